@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.18)
+project(meshseg VERSION 0.1.0 LANGUAGES CXX)
+
+# Release unless told otherwise: every figure this project quotes is a Release figure.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(MESHSEG_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MESHSEG_BUILD_BENCH "Build the benchmarks (CGAL comparison when CGAL is found)" ON)
+option(MESHSEG_BUILD_PYTHON "Build the Python module into addon/meshseg" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMesh REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(TBB REQUIRED)
+
+# Our own code builds without warnings at -Wall -Wextra; third-party headers are SYSTEM.
+set(MESHSEG_WARNINGS -Wall -Wextra)
+
+file(GLOB MESHSEG_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/native/src/*.cpp)
+add_library(meshseg_core STATIC ${MESHSEG_CORE_SOURCES})
+target_include_directories(meshseg_core PUBLIC ${CMAKE_SOURCE_DIR}/native/include)
+target_compile_options(meshseg_core PRIVATE ${MESHSEG_WARNINGS})
+target_compile_definitions(meshseg_core PUBLIC _USE_MATH_DEFINES)
+# OpenMesh's and Embree's headers are not ours: include them as system headers.
+get_target_property(_om_inc OpenMeshCore INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(meshseg_core SYSTEM PUBLIC ${_om_inc} ${EMBREE_INCLUDE_DIRS})
+target_link_libraries(meshseg_core PUBLIC Eigen3::Eigen OpenMeshCore embree TBB::tbb)
+
+if(MESHSEG_BUILD_PYTHON)
+  set(PYBIND11_FINDPYTHON ON)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python the module is built for")
+  find_package(Python 3.11 COMPONENTS Interpreter Development.Module REQUIRED)
+  find_package(pybind11 CONFIG REQUIRED)
+  file(GLOB MESHSEG_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/native/python/*.cpp)
+  pybind11_add_module(_native ${MESHSEG_PY_SOURCES})
+  target_compile_options(_native PRIVATE ${MESHSEG_WARNINGS})
+  target_link_libraries(_native PRIVATE meshseg_core)
+  # The module lives inside the package so that both python3 and Blender find it there.
+  set_target_properties(_native PROPERTIES
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_SOURCE_DIR}/addon/meshseg
+    LIBRARY_OUTPUT_DIRECTORY_RELEASE ${CMAKE_SOURCE_DIR}/addon/meshseg)
+endif()
+
+if(MESHSEG_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  file(GLOB MESHSEG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/native/*.cpp)
+  add_executable(meshseg_tests ${MESHSEG_TEST_SOURCES})
+  target_compile_options(meshseg_tests PRIVATE ${MESHSEG_WARNINGS})
+  target_compile_definitions(meshseg_tests PRIVATE
+    MESHSEG_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
+  target_link_libraries(meshseg_tests PRIVATE meshseg_core GTest::gtest GTest::gtest_main)
+  include(GoogleTest)
+  gtest_discover_tests(meshseg_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+if(MESHSEG_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

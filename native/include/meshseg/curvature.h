@@ -1,0 +1,35 @@
+#pragma once
+/// \file curvature.h
+/// \brief Principal curvatures per vertex (thesis 4.3.1, SPEC 2): Rusinkiewicz's per-face
+/// curvature tensor (Rusinkiewicz 2004, "Estimating curvatures and their derivatives on
+/// triangle meshes"), averaged over a small neighbourhood for robustness.
+///
+/// Sign convention: curvature is positive where the surface bends away from its normal, so
+/// a sphere with outward normals has K1 = K2 = 1/r > 0 and a concave crease of an outward-
+/// oriented closed mesh has K2 < 0 (the minima rule). Values are those of the normalised mesh
+/// (unit bounding-box diagonal); multiply by 1 / Mesh::bbox_diagonal() for input units.
+
+#include "meshseg/mesh.h"
+
+namespace meshseg {
+
+struct CurvatureOptions {
+  /// Rings of neighbours over which the per-vertex tensors are averaged (area-weighted) after
+  /// the per-face estimate; 0 keeps Rusinkiewicz's plain estimate. One ring removes most of
+  /// the noise of irregular sampling without blurring creases much (SPEC 2: "a small
+  /// neighbourhood").
+  int smoothing_rings = 1;
+};
+
+struct PrincipalCurvatures {
+  VectorXd k1;     ///< #V maximum principal curvature
+  VectorXd k2;     ///< #V minimum principal curvature (k1 >= k2)
+  MatrixX3d dir1;  ///< #V by 3 unit direction of k1
+  MatrixX3d dir2;  ///< #V by 3 unit direction of k2
+};
+
+/// \brief Principal curvatures and directions of every vertex.
+/// A vertex with no faces gets 0 curvature and zero directions.
+PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOptions& options = {});
+
+}  // namespace meshseg

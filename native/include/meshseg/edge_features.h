@@ -1,0 +1,59 @@
+#pragma once
+/// \file edge_features.h
+/// \brief The 8 per-vertex criteria and the 33 per-edge features of thesis 4.3.1 (SPEC 2).
+///
+/// Criteria, in this order: k1, k2, gaussian (k1*k2), mean ((k1+k2)/2), shape_index
+/// ((2/pi) atan((k1+k2)/(k1-k2))), curvedness (sqrt((k1^2+k2^2)/2)), global_curvature,
+/// shape_diameter (normalised to [0, 1]).
+///
+/// Edge e = (a, b) with faces (a, b, c) and (b, a, d) has side vertices c and d. Its features,
+/// in this order:
+///   for each criterion C:  C_side_sum = C(c)+C(d),  C_side_absdiff = |C(c)-C(d)|
+///   for each criterion C:  C_ring_sum, C_ring_absdiff, the same with C(c), C(d) replaced by the
+///                          means over the neighbours of c (resp. d) other than a and b
+///   dihedral_angle: angle between the two face normals in radians, negative where concave.
+/// A boundary edge (one face) takes its only side vertex for both sides and dihedral angle 0.
+
+#include "meshseg/curvature.h"
+#include "meshseg/global_curvature.h"
+#include "meshseg/mesh.h"
+#include "meshseg/shape_diameter.h"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace meshseg {
+
+constexpr int kNumCriteria = 8;
+constexpr int kNumEdgeFeatures = 4 * kNumCriteria + 1;
+
+/// Names of the 8 per-vertex criteria, in column order of EdgeFeatures::vertex_criteria.
+const std::vector<std::string>& criterion_names();
+/// Names of the 33 edge features, in column order of EdgeFeatures::features.
+const std::vector<std::string>& edge_feature_names();
+
+struct FeatureOptions {
+  CurvatureOptions curvature;
+  GlobalCurvatureOptions global_curvature;
+  ShapeDiameterOptions shape_diameter;
+};
+
+struct EdgeFeatures {
+  MatrixX2i edges;              ///< #E by 2 (a < b), Mesh::edges()
+  MatrixXdRow features;         ///< #E by 33, columns as edge_feature_names()
+  MatrixXdRow vertex_criteria;  ///< #V by 8, columns as criterion_names()
+  /// Wall-clock seconds per stage: curvature, global_curvature, shape_diameter, edge_assembly.
+  std::vector<std::pair<std::string, double>> seconds;
+};
+
+/// \brief Signed dihedral angle of edge e: the angle between its two face normals (0 when flat,
+/// pi/2 on a cube edge), positive where convex, negative where concave, 0 on a boundary edge.
+double signed_dihedral_angle(const Mesh& mesh, int edge);
+
+/// \brief The 8 criteria per vertex and the 33 features per edge.
+/// Invariant to rigid motion and uniform scale of the input (everything is computed on the
+/// normalised mesh).
+EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options = {});
+
+}  // namespace meshseg

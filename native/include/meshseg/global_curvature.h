@@ -1,0 +1,25 @@
+#pragma once
+/// \file global_curvature.h
+/// \brief Global curvature (thesis 4.3.1, after Lai et al. 2008; SPEC 2): the mean curvature
+/// averaged, area-weighted, over the geodesic disc around each vertex whose radius is 10% of
+/// the bounding-box diagonal.
+
+#include "meshseg/mesh.h"
+
+namespace meshseg {
+
+struct GlobalCurvatureOptions {
+  /// Disc radius as a fraction of the bounding-box diagonal (thesis 4.3.1: "10% of the
+  /// bounding box length").
+  double radius_fraction = 0.10;
+};
+
+/// \brief Area-weighted mean of `mean_curvature` over the geodesic disc of each vertex.
+/// \param mean_curvature #V per-vertex mean curvature (of the normalised mesh).
+/// \return #V global curvature. Geodesic distance is measured along the mesh, so the disc never
+///   leaks across a gap into another part or another connected component.
+/// \throw InvalidInput if mean_curvature does not have one value per vertex.
+VectorXd global_curvature(const Mesh& mesh, const VectorXd& mean_curvature,
+                          const GlobalCurvatureOptions& options = {});
+
+}  // namespace meshseg

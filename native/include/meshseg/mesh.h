@@ -1,0 +1,99 @@
+#pragma once
+/// \file mesh.h
+/// \brief The one mesh type of the native pipeline (SPEC section 1): a validated triangle mesh
+/// held in OpenMesh, scaled to unit bounding-box diagonal for every scale-dependent stage.
+///
+/// Vertex i and face j of the input arrays are vertex i and face j of the OpenMesh mesh (they
+/// are added in order and a face that cannot be added is an error, not a silent skip).
+/// Edges are numbered as OpenMesh creates them; `edges()` gives them as (a, b) with a < b.
+
+#include <Eigen/Core>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+
+#include <cstdint>
+#include <vector>
+
+namespace meshseg {
+
+/// Row-major so that numpy arrays map onto them without copies (libigl-python convention).
+using MatrixX3d = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+using MatrixX3i = Eigen::Matrix<std::int32_t, Eigen::Dynamic, 3, Eigen::RowMajor>;
+using MatrixX2i = Eigen::Matrix<std::int32_t, Eigen::Dynamic, 2, Eigen::RowMajor>;
+using MatrixXdRow = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using VectorXd = Eigen::VectorXd;
+using VectorXi = Eigen::Matrix<std::int32_t, Eigen::Dynamic, 1>;
+
+struct MeshTraits : public OpenMesh::DefaultTraits {
+  using Point = OpenMesh::Vec3d;
+  using Normal = OpenMesh::Vec3d;
+  VertexAttributes(OpenMesh::Attributes::Normal | OpenMesh::Attributes::Status);
+  FaceAttributes(OpenMesh::Attributes::Normal | OpenMesh::Attributes::Status);
+  EdgeAttributes(OpenMesh::Attributes::Status);
+  HalfedgeAttributes(OpenMesh::Attributes::PrevHalfedge);
+};
+using OpenMeshTriMesh = OpenMesh::TriMesh_ArrayKernelT<MeshTraits>;
+
+/// A validated triangle mesh. Build it with `Mesh::from_arrays`; it is immutable afterwards.
+class Mesh {
+ public:
+  /// \brief Validate V and F and build the mesh.
+  /// \param V #V by 3 vertex positions.
+  /// \param F #F by 3 vertex indices per triangle (0-based).
+  /// \throw InvalidInput for an empty mesh, a non-finite coordinate, an index out of range, a
+  ///   repeated index in a face, or a face OpenMesh cannot add (non-manifold edge or vertex, or
+  ///   a face whose orientation contradicts its neighbours'). Holes and several connected
+  ///   components are valid.
+  static Mesh from_arrays(const MatrixX3d& V, const MatrixX3i& F);
+
+  const OpenMeshTriMesh& om() const { return mesh_; }
+  int num_vertices() const { return static_cast<int>(mesh_.n_vertices()); }
+  int num_faces() const { return static_cast<int>(mesh_.n_faces()); }
+  int num_edges() const { return static_cast<int>(mesh_.n_edges()); }
+
+  /// Positions as given (not normalised).
+  const MatrixX3d& positions() const { return V_; }
+  const MatrixX3i& faces() const { return F_; }
+  /// Positions translated to the bounding-box centre and divided by the bounding-box diagonal,
+  /// so curvature-like quantities do not depend on the input's scale or placement (SPEC 1).
+  const MatrixX3d& normalized_positions() const { return Vn_; }
+  /// Bounding-box diagonal of the input positions (> 0 unless all vertices coincide).
+  double bbox_diagonal() const { return diagonal_; }
+
+  /// #E by 2 edge end points, a < b, in OpenMesh edge order.
+  const MatrixX2i& edges() const { return E_; }
+  /// Unit face normals of the normalised mesh (outward for a consistently oriented closed
+  /// mesh with counter-clockwise faces), #F by 3.
+  const MatrixX3d& face_normals() const { return face_normals_; }
+  /// Face areas of the normalised mesh.
+  const VectorXd& face_areas() const { return face_areas_; }
+  /// Area-weighted unit vertex normals of the normalised mesh, #V by 3.
+  const MatrixX3d& vertex_normals() const { return vertex_normals_; }
+  /// One third of the area of each vertex's faces (barycentric vertex area), normalised mesh.
+  const VectorXd& vertex_areas() const { return vertex_areas_; }
+  /// Total area of the normalised mesh.
+  double total_area() const { return total_area_; }
+
+  bool is_boundary_edge(int e) const { return mesh_.is_boundary(mesh_.edge_handle(e)); }
+
+  /// The two faces of edge e (the second is -1 on a boundary edge).
+  std::pair<int, int> edge_faces(int e) const;
+
+  /// Vertex adjacency as compressed rows: neighbours of v are
+  /// adjacency_targets()[adjacency_offsets()[v] .. adjacency_offsets()[v+1]).
+  const std::vector<int>& adjacency_offsets() const { return adj_offsets_; }
+  const std::vector<int>& adjacency_targets() const { return adj_targets_; }
+
+ private:
+  Mesh() = default;
+  OpenMeshTriMesh mesh_;
+  MatrixX3d V_, Vn_;
+  MatrixX3i F_;
+  MatrixX2i E_;
+  MatrixX3d face_normals_, vertex_normals_;
+  VectorXd face_areas_, vertex_areas_;
+  double diagonal_ = 0.0;
+  double total_area_ = 0.0;
+  std::vector<int> adj_offsets_, adj_targets_;
+};
+
+}  // namespace meshseg

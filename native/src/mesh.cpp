@@ -1,0 +1,152 @@
+#include "meshseg/mesh.h"
+
+#include "meshseg/errors.h"
+
+#include <OpenMesh/Core/System/omstream.hh>
+
+#include <cmath>
+#include <sstream>
+#include <string>
+
+namespace meshseg {
+namespace {
+
+std::string face_text(int f, const MatrixX3i& F) {
+  std::ostringstream s;
+  s << "face " << f << " (" << F(f, 0) << ", " << F(f, 1) << ", " << F(f, 2) << ")";
+  return s.str();
+}
+
+void validate_arrays(const MatrixX3d& V, const MatrixX3i& F) {
+  if (V.rows() == 0) throw InvalidInput("empty mesh: V has no vertices");
+  if (F.rows() == 0) throw InvalidInput("empty mesh: F has no faces");
+  for (Eigen::Index i = 0; i < V.rows(); ++i)
+    for (int k = 0; k < 3; ++k)
+      if (!std::isfinite(V(i, k))) {
+        std::ostringstream s;
+        s << "vertex " << i << " has a non-finite coordinate (" << V(i, 0) << ", " << V(i, 1)
+          << ", " << V(i, 2) << ")";
+        throw InvalidInput(s.str());
+      }
+  const auto n = static_cast<std::int64_t>(V.rows());
+  for (int f = 0; f < static_cast<int>(F.rows()); ++f) {
+    for (int k = 0; k < 3; ++k)
+      if (F(f, k) < 0 || F(f, k) >= n) {
+        std::ostringstream s;
+        s << face_text(f, F) << " has vertex index " << F(f, k) << " out of range [0, " << n
+          << ")";
+        throw InvalidInput(s.str());
+      }
+    if (F(f, 0) == F(f, 1) || F(f, 1) == F(f, 2) || F(f, 0) == F(f, 2))
+      throw InvalidInput(face_text(f, F) + " repeats a vertex index");
+  }
+}
+
+/// OpenMesh reports refused faces on its error stream; we report them as exceptions instead.
+struct SilenceOpenMeshErrors {
+  SilenceOpenMeshErrors() { omerr().disable(); }
+  ~SilenceOpenMeshErrors() { omerr().enable(); }
+};
+
+}  // namespace
+
+Mesh Mesh::from_arrays(const MatrixX3d& V, const MatrixX3i& F) {
+  validate_arrays(V, F);
+  Mesh m;
+  m.V_ = V;
+  m.F_ = F;
+
+  const Eigen::RowVector3d lo = V.colwise().minCoeff(), hi = V.colwise().maxCoeff();
+  m.diagonal_ = (hi - lo).norm();
+  if (!(m.diagonal_ > 0.0) || !std::isfinite(m.diagonal_))
+    throw InvalidInput("degenerate mesh: all vertices coincide (bounding-box diagonal is 0)");
+  const Eigen::RowVector3d centre = 0.5 * (lo + hi);
+  m.Vn_ = (V.rowwise() - centre) / m.diagonal_;
+
+  OpenMeshTriMesh& om = m.mesh_;
+  om.reserve(V.rows(), 3 * F.rows() / 2 + 3, F.rows());
+  for (Eigen::Index i = 0; i < V.rows(); ++i)
+    om.add_vertex(OpenMesh::Vec3d(m.Vn_(i, 0), m.Vn_(i, 1), m.Vn_(i, 2)));
+  {
+    SilenceOpenMeshErrors silence;
+    for (int f = 0; f < static_cast<int>(F.rows()); ++f) {
+      const auto fh = om.add_face(om.vertex_handle(F(f, 0)), om.vertex_handle(F(f, 1)),
+                                  om.vertex_handle(F(f, 2)));
+      if (!fh.is_valid())
+        throw InvalidInput(face_text(f, F) +
+                           " cannot be added: it makes a non-manifold edge or vertex, or its "
+                           "orientation contradicts a neighbouring face (or it duplicates one)");
+    }
+  }
+
+  // Canonical edges.
+  m.E_.resize(om.n_edges(), 2);
+  for (const auto eh : om.edges()) {
+    const int a = eh.v0().idx(), b = eh.v1().idx();
+    m.E_(eh.idx(), 0) = std::min(a, b);
+    m.E_(eh.idx(), 1) = std::max(a, b);
+  }
+
+  // Face normals and areas (of the normalised mesh). A zero-area face gets a zero normal and
+  // zero area, so it carries no weight anywhere.
+  const int nf = m.num_faces(), nv = m.num_vertices();
+  m.face_normals_.setZero(nf, 3);
+  m.face_areas_.setZero(nf);
+  for (int f = 0; f < nf; ++f) {
+    const Eigen::Vector3d p0 = m.Vn_.row(F(f, 0)), p1 = m.Vn_.row(F(f, 1)),
+                          p2 = m.Vn_.row(F(f, 2));
+    const Eigen::Vector3d c = (p1 - p0).cross(p2 - p0);
+    const double len = c.norm();
+    m.face_areas_(f) = 0.5 * len;
+    if (len > 0.0) m.face_normals_.row(f) = c / len;
+  }
+  m.total_area_ = m.face_areas_.sum();
+
+  m.vertex_normals_.setZero(nv, 3);
+  m.vertex_areas_.setZero(nv);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      m.vertex_normals_.row(F(f, k)) += m.face_areas_(f) * m.face_normals_.row(f);
+      m.vertex_areas_(F(f, k)) += m.face_areas_(f) / 3.0;
+    }
+  for (int v = 0; v < nv; ++v) {
+    const double len = m.vertex_normals_.row(v).norm();
+    if (len > 0.0) m.vertex_normals_.row(v) /= len;
+  }
+  for (const auto fh : om.faces()) {
+    const int f = fh.idx();
+    m.mesh_.set_normal(fh, OpenMesh::Vec3d(m.face_normals_(f, 0), m.face_normals_(f, 1),
+                                           m.face_normals_(f, 2)));
+  }
+  for (const auto vh : om.vertices()) {
+    const int v = vh.idx();
+    m.mesh_.set_normal(vh, OpenMesh::Vec3d(m.vertex_normals_(v, 0), m.vertex_normals_(v, 1),
+                                           m.vertex_normals_(v, 2)));
+  }
+
+  // Vertex adjacency (compressed rows) for graph algorithms that should not walk halfedges.
+  m.adj_offsets_.assign(nv + 1, 0);
+  for (int e = 0; e < m.num_edges(); ++e) {
+    ++m.adj_offsets_[m.E_(e, 0) + 1];
+    ++m.adj_offsets_[m.E_(e, 1) + 1];
+  }
+  for (int v = 0; v < nv; ++v) m.adj_offsets_[v + 1] += m.adj_offsets_[v];
+  m.adj_targets_.resize(m.adj_offsets_[nv]);
+  std::vector<int> fill(m.adj_offsets_.begin(), m.adj_offsets_.end() - 1);
+  for (int e = 0; e < m.num_edges(); ++e) {
+    m.adj_targets_[fill[m.E_(e, 0)]++] = m.E_(e, 1);
+    m.adj_targets_[fill[m.E_(e, 1)]++] = m.E_(e, 0);
+  }
+  return m;
+}
+
+std::pair<int, int> Mesh::edge_faces(int e) const {
+  const auto eh = mesh_.edge_handle(e);
+  const auto f0 = mesh_.face_handle(mesh_.halfedge_handle(eh, 0));
+  const auto f1 = mesh_.face_handle(mesh_.halfedge_handle(eh, 1));
+  int a = f0.is_valid() ? f0.idx() : -1, b = f1.is_valid() ? f1.idx() : -1;
+  if (a < 0) std::swap(a, b);
+  return {a, b};
+}
+
+}  // namespace meshseg
