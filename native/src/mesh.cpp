@@ -1,8 +1,14 @@
+// OpenMesh's PropertyT::push_back appends a default-constructed (deliberately uninitialised)
+// VectorT; GCC 12 reports that as maybe-uninitialized once add_vertex is inlined here. The
+// values are all written below before use.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
 #include "meshseg/mesh.h"
 
 #include "meshseg/errors.h"
 
 #include <OpenMesh/Core/System/omstream.hh>
+
 
 #include <cmath>
 #include <sstream>

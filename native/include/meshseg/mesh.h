@@ -8,6 +8,7 @@
 /// Edges are numbered as OpenMesh creates them; `edges()` gives them as (a, b) with a < b.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
 #include <cstdint>

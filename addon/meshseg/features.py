@@ -1,0 +1,58 @@
+"""The 33 geometric edge features of thesis section 4.3.1 (SPEC section 2)."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _native
+from ._arrays import as_faces, as_vertices
+
+
+def criterion_names():
+    """Names of the 8 per-vertex criteria, in column order."""
+    return list(_native.criterion_names())
+
+
+def edge_feature_names():
+    """Names of the 33 edge features, in column order."""
+    return list(_native.edge_feature_names())
+
+
+def feature_option_defaults():
+    """Default options of edge_features(), read from the C++ FeatureOptions struct."""
+    return dict(_native.feature_option_defaults())
+
+
+@dataclass
+class EdgeFeatureResult:
+    """edges: #E by 2 int32 (a < b); features: #E by 33; names: the 33 column names;
+    vertex_criteria: #V by 8; criterion_names: its 8 column names; seconds: time per stage."""
+
+    edges: np.ndarray
+    features: np.ndarray
+    names: list
+    vertex_criteria: np.ndarray
+    criterion_names: list
+    seconds: dict = field(default_factory=dict)
+
+    def __iter__(self):
+        # Lets callers write `E, X, names, C = edge_features(V, F)`.
+        return iter((self.edges, self.features, self.names, self.vertex_criteria))
+
+
+def edge_features(V, F, **options):
+    """Per-edge features of the triangle mesh (V #V by 3, F #F by 3).
+
+    Options (defaults from feature_option_defaults(), i.e. the C++ struct): the curvature
+    smoothing, the global-curvature disc radius and the shape-diameter ray settings.
+    The computation runs in C++ on all cores with the GIL released.
+    """
+    E, X, C, seconds = _native.edge_features(as_vertices(V), as_faces(F), dict(options))
+    return EdgeFeatureResult(
+        edges=E,
+        features=X,
+        names=edge_feature_names(),
+        vertex_criteria=C,
+        criterion_names=criterion_names(),
+        seconds=dict(seconds),
+    )

@@ -1,0 +1,12 @@
+#pragma once
+// Shared declarations of the binding files: one small file per native stage, all registered by
+// module.cpp (libigl-python-bindings layout).
+
+#include <pybind11/pybind11.h>
+
+namespace meshseg::python {
+
+void bind_mesh(pybind11::module_& m);
+void bind_edge_features(pybind11::module_& m);
+
+}  // namespace meshseg::python

@@ -1,0 +1,142 @@
+#include "meshseg/edge_features.h"
+
+#include "meshseg/errors.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cmath>
+
+namespace meshseg {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+enum CriterionColumn {
+  kK1, kK2, kGaussian, kMean, kShapeIndex, kCurvedness, kGlobalCurvature, kShapeDiameter
+};
+
+/// The vertex of face f that is neither a nor b.
+int third_vertex(const MatrixX3i& F, int f, int a, int b) {
+  for (int k = 0; k < 3; ++k)
+    if (F(f, k) != a && F(f, k) != b) return F(f, k);
+  return F(f, 0);  // unreachable on a validated mesh
+}
+
+/// Mean of each criterion over the neighbours of v other than a and b (thesis figure 4.3b);
+/// v's own values when it has no other neighbour (a valence-2 vertex).
+Eigen::Matrix<double, kNumCriteria, 1> ring_mean(const Mesh& mesh, const MatrixXdRow& criteria,
+                                                 int v, int a, int b) {
+  Eigen::Matrix<double, kNumCriteria, 1> sum = Eigen::Matrix<double, kNumCriteria, 1>::Zero();
+  int count = 0;
+  const auto& offsets = mesh.adjacency_offsets();
+  const auto& targets = mesh.adjacency_targets();
+  for (int i = offsets[v]; i < offsets[v + 1]; ++i) {
+    const int w = targets[i];
+    if (w == a || w == b) continue;
+    sum += criteria.row(w).transpose();
+    ++count;
+  }
+  if (count == 0) return criteria.row(v).transpose();
+  return sum / count;
+}
+
+}  // namespace
+
+const std::vector<std::string>& criterion_names() {
+  static const std::vector<std::string> names = {
+      "k1", "k2", "gaussian", "mean", "shape_index", "curvedness", "global_curvature",
+      "shape_diameter"};
+  return names;
+}
+
+const std::vector<std::string>& edge_feature_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const char* scope : {"side", "ring"})
+      for (const auto& criterion : criterion_names()) {
+        out.push_back(criterion + "_" + scope + "_sum");
+        out.push_back(criterion + "_" + scope + "_absdiff");
+      }
+    out.push_back("dihedral_angle");
+    return out;
+  }();
+  return names;
+}
+
+double signed_dihedral_angle(const Mesh& mesh, int edge) {
+  const auto [f0, f1] = mesh.edge_faces(edge);
+  if (f1 < 0) return 0.0;
+  const Eigen::Vector3d n0 = mesh.face_normals().row(f0), n1 = mesh.face_normals().row(f1);
+  const double angle = std::atan2(n0.cross(n1).norm(), n0.dot(n1));
+  // Convex when the far vertex of the second face lies below the plane of the first.
+  const int a = mesh.edges()(edge, 0), b = mesh.edges()(edge, 1);
+  const int d = third_vertex(mesh.faces(), f1, a, b);
+  const Eigen::Vector3d pa = mesh.normalized_positions().row(a),
+                        pd = mesh.normalized_positions().row(d);
+  return n0.dot(pd - pa) <= 0.0 ? angle : -angle;
+}
+
+EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options) {
+  EdgeFeatures out;
+  const int nv = mesh.num_vertices(), ne = mesh.num_edges();
+
+  auto start = Clock::now();
+  const PrincipalCurvatures curvature = principal_curvatures(mesh, options.curvature);
+  out.seconds.emplace_back("curvature", seconds_since(start));
+
+  out.vertex_criteria.resize(nv, kNumCriteria);
+  auto& C = out.vertex_criteria;
+  for (int v = 0; v < nv; ++v) {
+    const double k1 = curvature.k1(v), k2 = curvature.k2(v);
+    C(v, kK1) = k1;
+    C(v, kK2) = k2;
+    C(v, kGaussian) = k1 * k2;
+    C(v, kMean) = 0.5 * (k1 + k2);
+    // atan2 equals atan((k1+k2)/(k1-k2)) for k1 > k2 and gives +-1 on umbilics, 0 when flat.
+    C(v, kShapeIndex) = (2.0 / M_PI) * std::atan2(k1 + k2, k1 - k2);
+    C(v, kCurvedness) = std::sqrt(0.5 * (k1 * k1 + k2 * k2));
+  }
+
+  start = Clock::now();
+  const VectorXd mean = C.col(kMean);
+  C.col(kGlobalCurvature) = global_curvature(mesh, mean, options.global_curvature);
+  out.seconds.emplace_back("global_curvature", seconds_since(start));
+
+  start = Clock::now();
+  C.col(kShapeDiameter) = shape_diameter(mesh, options.shape_diameter).vertex_normalized;
+  out.seconds.emplace_back("shape_diameter", seconds_since(start));
+
+  start = Clock::now();
+  out.edges = mesh.edges();
+  out.features.resize(ne, kNumEdgeFeatures);
+  const MatrixX3i& F = mesh.faces();
+  tbb::parallel_for(tbb::blocked_range<int>(0, ne, 4096), [&](const tbb::blocked_range<int>& r) {
+    for (int e = r.begin(); e != r.end(); ++e) {
+      const int a = out.edges(e, 0), b = out.edges(e, 1);
+      const auto [f0, f1] = mesh.edge_faces(e);
+      const int c = third_vertex(F, f0, a, b);
+      const int d = f1 >= 0 ? third_vertex(F, f1, a, b) : c;
+      const Eigen::Matrix<double, kNumCriteria, 1> side_c = C.row(c).transpose(),
+                                                   side_d = C.row(d).transpose();
+      const auto ring_c = ring_mean(mesh, C, c, a, b);
+      const auto ring_d = f1 >= 0 ? ring_mean(mesh, C, d, a, b) : ring_c;
+      for (int k = 0; k < kNumCriteria; ++k) {
+        out.features(e, 2 * k) = side_c(k) + side_d(k);
+        out.features(e, 2 * k + 1) = std::abs(side_c(k) - side_d(k));
+        out.features(e, 2 * kNumCriteria + 2 * k) = ring_c(k) + ring_d(k);
+        out.features(e, 2 * kNumCriteria + 2 * k + 1) = std::abs(ring_c(k) - ring_d(k));
+      }
+      out.features(e, kNumEdgeFeatures - 1) = signed_dihedral_angle(mesh, e);
+    }
+  });
+  out.seconds.emplace_back("edge_assembly", seconds_since(start));
+  return out;
+}
+
+}  // namespace meshseg

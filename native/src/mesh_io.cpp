@@ -1,0 +1,364 @@
+#include "meshseg/mesh_io.h"
+
+#include "meshseg/errors.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+// Our own small readers instead of OpenMesh::IO: OpenMesh's readers repair what they cannot
+// add (duplicating vertices of non-manifold faces, dropping faces), which would silently change
+// the user's mesh and the face numbering the ground-truth labels refer to.
+
+namespace meshseg {
+namespace {
+
+struct PolygonSoup {
+  std::vector<double> xyz;
+  std::vector<std::vector<long long>> polygons;
+};
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) {
+  throw InvalidInput(path + ": " + what);
+}
+
+std::string lower_extension(const std::string& path) {
+  const auto dot = path.find_last_of('.');
+  if (dot == std::string::npos) return {};
+  std::string ext = path.substr(dot + 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+/// OFF, read line by line so that per-face colours after the indices are ignored.
+PolygonSoup read_off_file(std::istream& in, const std::string& path) {
+  std::string line;
+  int line_number = 0;
+  auto next_content_line = [&](std::string& out) {
+    while (std::getline(in, out)) {
+      ++line_number;
+      const auto hash = out.find('#');
+      if (hash != std::string::npos) out.erase(hash);
+      if (out.find_first_not_of(" \t\r\n") != std::string::npos) return true;
+    }
+    return false;
+  };
+  auto where = [&]() { return "line " + std::to_string(line_number) + ": "; };
+  if (!next_content_line(line)) fail(path, "empty file");
+  std::istringstream header(line);
+  std::string magic;
+  header >> magic;
+  if (magic != "OFF") fail(path, "not an OFF file (first token '" + magic + "', expected 'OFF')");
+  long long nv = -1, nf = -1, ne = 0;
+  if (!(header >> nv)) {
+    if (!next_content_line(line)) fail(path, "missing the vertex/face counts");
+    header.clear();
+    header.str(line);
+    header >> nv;
+  }
+  if (!(header >> nf) || nv < 0 || nf < 0) fail(path, where() + "bad vertex/face counts");
+  header >> ne;
+  PolygonSoup soup;
+  soup.xyz.resize(3 * nv);
+  for (long long i = 0; i < nv; ++i) {
+    if (!next_content_line(line))
+      fail(path, "unexpected end of file after " + std::to_string(i) + " of " +
+                     std::to_string(nv) + " vertices");
+    std::istringstream s(line);
+    if (!(s >> soup.xyz[3 * i] >> soup.xyz[3 * i + 1] >> soup.xyz[3 * i + 2]))
+      fail(path, where() + "vertex " + std::to_string(i) + " needs three numbers");
+  }
+  soup.polygons.resize(nf);
+  for (long long f = 0; f < nf; ++f) {
+    if (!next_content_line(line))
+      fail(path, "unexpected end of file after " + std::to_string(f) + " of " +
+                     std::to_string(nf) + " faces");
+    std::istringstream s(line);
+    long long n = 0;
+    if (!(s >> n)) fail(path, where() + "face " + std::to_string(f) + " has no vertex count");
+    if (n < 3)
+      fail(path, where() + "face " + std::to_string(f) + " has " + std::to_string(n) +
+                     " vertices (at least 3 needed)");
+    auto& polygon = soup.polygons[f];
+    polygon.resize(n);
+    for (long long k = 0; k < n; ++k)
+      if (!(s >> polygon[k]))
+        fail(path, where() + "face " + std::to_string(f) + " lists fewer than " +
+                       std::to_string(n) + " integer vertex indices");
+  }
+  return soup;
+}
+
+PolygonSoup read_obj_file(std::istream& in, const std::string& path) {
+  PolygonSoup soup;
+  std::string line;
+  int line_number = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (line.size() < 2) continue;
+    auto where = [&]() { return "line " + std::to_string(line_number) + ": "; };
+    if (line[0] == 'v' && (line[1] == ' ' || line[1] == '\t')) {
+      std::istringstream s(line.substr(2));
+      double x, y, z;
+      if (!(s >> x >> y >> z)) fail(path, where() + "a vertex needs three numbers");
+      soup.xyz.insert(soup.xyz.end(), {x, y, z});
+    } else if (line[0] == 'f' && (line[1] == ' ' || line[1] == '\t')) {
+      std::istringstream s(line.substr(2));
+      std::string corner;
+      std::vector<long long> polygon;
+      const long long vertices_so_far = static_cast<long long>(soup.xyz.size() / 3);
+      while (s >> corner) {
+        // "i", "i/t", "i//n", "i/t/n"; negative indices count back from the last vertex.
+        const std::string index_text = corner.substr(0, corner.find('/'));
+        long long index = 0;
+        try {
+          size_t used = 0;
+          index = std::stoll(index_text, &used);
+          if (used != index_text.size()) throw std::invalid_argument("trailing text");
+        } catch (const std::exception&) {
+          fail(path, where() + "'" + corner + "' is not a face corner");
+        }
+        if (index == 0) fail(path, where() + "OBJ vertex indices start at 1, found 0");
+        polygon.push_back(index > 0 ? index - 1 : vertices_so_far + index);
+      }
+      if (polygon.size() < 3)
+        fail(path, where() + "a face needs at least 3 vertices, found " +
+                       std::to_string(polygon.size()));
+      soup.polygons.push_back(std::move(polygon));
+    }
+  }
+  return soup;
+}
+
+// ---- PLY -------------------------------------------------------------------------------
+
+enum class PlyFormat { Ascii, BinaryLittleEndian, BinaryBigEndian };
+
+struct PlyProperty {
+  std::string name;
+  std::string type;        // scalar type, or the item type for a list
+  std::string count_type;  // non-empty for a list
+};
+
+struct PlyElement {
+  std::string name;
+  long long count = 0;
+  std::vector<PlyProperty> properties;
+};
+
+int ply_type_size(const std::string& type, const std::string& path) {
+  if (type == "char" || type == "uchar" || type == "int8" || type == "uint8") return 1;
+  if (type == "short" || type == "ushort" || type == "int16" || type == "uint16") return 2;
+  if (type == "int" || type == "uint" || type == "int32" || type == "uint32" ||
+      type == "float" || type == "float32")
+    return 4;
+  if (type == "double" || type == "float64") return 8;
+  fail(path, "unknown PLY property type '" + type + "'");
+}
+
+class PlyValueReader {
+ public:
+  PlyValueReader(std::istream& in, PlyFormat format, const std::string& path)
+      : in_(in), format_(format), path_(path) {}
+
+  double read(const std::string& type) {
+    if (format_ == PlyFormat::Ascii) {
+      double value;
+      if (!(in_ >> value)) fail(path_, "PLY body ends early or holds a non-number");
+      return value;
+    }
+    const int size = ply_type_size(type, path_);
+    unsigned char bytes[8];
+    if (!in_.read(reinterpret_cast<char*>(bytes), size)) fail(path_, "PLY body ends early");
+    if (format_ == PlyFormat::BinaryBigEndian) std::reverse(bytes, bytes + size);
+    auto as = [&](auto value) {
+      std::memcpy(&value, bytes, sizeof(value));
+      return static_cast<double>(value);
+    };
+    if (type == "char" || type == "int8") return as(std::int8_t{});
+    if (type == "uchar" || type == "uint8") return as(std::uint8_t{});
+    if (type == "short" || type == "int16") return as(std::int16_t{});
+    if (type == "ushort" || type == "uint16") return as(std::uint16_t{});
+    if (type == "int" || type == "int32") return as(std::int32_t{});
+    if (type == "uint" || type == "uint32") return as(std::uint32_t{});
+    if (type == "float" || type == "float32") return as(float{});
+    return as(double{});
+  }
+
+ private:
+  std::istream& in_;
+  PlyFormat format_;
+  const std::string& path_;
+};
+
+PolygonSoup read_ply_file(std::istream& in, const std::string& path) {
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0)
+    fail(path, "not a PLY file (it does not start with 'ply')");
+  PlyFormat format = PlyFormat::Ascii;
+  bool have_format = false;
+  std::vector<PlyElement> elements;
+  while (true) {
+    if (!std::getline(in, line)) fail(path, "PLY header has no end_header");
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream s(line);
+    std::string keyword;
+    s >> keyword;
+    if (keyword == "end_header") break;
+    if (keyword == "format") {
+      std::string name;
+      s >> name;
+      if (name == "ascii") format = PlyFormat::Ascii;
+      else if (name == "binary_little_endian") format = PlyFormat::BinaryLittleEndian;
+      else if (name == "binary_big_endian") format = PlyFormat::BinaryBigEndian;
+      else fail(path, "unknown PLY format '" + name + "'");
+      have_format = true;
+    } else if (keyword == "element") {
+      PlyElement element;
+      if (!(s >> element.name >> element.count) || element.count < 0)
+        fail(path, "bad PLY element line '" + line + "'");
+      elements.push_back(element);
+    } else if (keyword == "property") {
+      if (elements.empty()) fail(path, "PLY property before any element");
+      PlyProperty property;
+      std::string type;
+      s >> type;
+      if (type == "list") {
+        s >> property.count_type >> property.type >> property.name;
+        ply_type_size(property.count_type, path);
+      } else {
+        property.type = type;
+        s >> property.name;
+      }
+      ply_type_size(property.type, path);
+      elements.back().properties.push_back(property);
+    }
+    // comment / obj_info lines are ignored
+  }
+  if (!have_format) fail(path, "PLY header has no format line");
+
+  PolygonSoup soup;
+  PlyValueReader values(in, format, path);
+  bool have_vertices = false;
+  for (const auto& element : elements) {
+    if (element.name == "vertex") {
+      int ix = -1, iy = -1, iz = -1;
+      for (int p = 0; p < static_cast<int>(element.properties.size()); ++p) {
+        const auto& name = element.properties[p].name;
+        if (name == "x") ix = p;
+        if (name == "y") iy = p;
+        if (name == "z") iz = p;
+      }
+      if (ix < 0 || iy < 0 || iz < 0) fail(path, "PLY vertex element lacks x, y or z");
+      soup.xyz.resize(3 * element.count);
+      std::vector<double> row(element.properties.size());
+      for (long long i = 0; i < element.count; ++i) {
+        for (size_t p = 0; p < element.properties.size(); ++p) {
+          const auto& property = element.properties[p];
+          if (!property.count_type.empty()) {
+            const auto n = static_cast<long long>(values.read(property.count_type));
+            for (long long k = 0; k < n; ++k) values.read(property.type);
+            row[p] = 0.0;
+          } else {
+            row[p] = values.read(property.type);
+          }
+        }
+        soup.xyz[3 * i] = row[ix];
+        soup.xyz[3 * i + 1] = row[iy];
+        soup.xyz[3 * i + 2] = row[iz];
+      }
+      have_vertices = true;
+    } else if (element.name == "face") {
+      int list = -1;
+      for (int p = 0; p < static_cast<int>(element.properties.size()); ++p) {
+        const auto& property = element.properties[p];
+        if (!property.count_type.empty() &&
+            (property.name == "vertex_indices" || property.name == "vertex_index"))
+          list = p;
+      }
+      if (list < 0) fail(path, "PLY face element lacks a vertex_indices list");
+      soup.polygons.resize(element.count);
+      for (long long f = 0; f < element.count; ++f) {
+        for (int p = 0; p < static_cast<int>(element.properties.size()); ++p) {
+          const auto& property = element.properties[p];
+          if (property.count_type.empty()) {
+            values.read(property.type);
+            continue;
+          }
+          const double n_value = values.read(property.count_type);
+          const auto n = static_cast<long long>(n_value);
+          if (p == list && n < 3)
+            fail(path, "PLY face " + std::to_string(f) + " has " + std::to_string(n) +
+                           " vertices (at least 3 needed)");
+          for (long long k = 0; k < n; ++k) {
+            const double index = values.read(property.type);
+            if (p == list) soup.polygons[f].push_back(static_cast<long long>(index));
+          }
+        }
+      }
+    } else {
+      // Skip elements we do not use (edges, materials ...).
+      for (long long i = 0; i < element.count; ++i)
+        for (const auto& property : element.properties) {
+          if (property.count_type.empty()) {
+            values.read(property.type);
+          } else {
+            const auto n = static_cast<long long>(values.read(property.count_type));
+            for (long long k = 0; k < n; ++k) values.read(property.type);
+          }
+        }
+    }
+  }
+  if (!have_vertices) fail(path, "PLY file has no vertex element");
+  return soup;
+}
+
+LoadedMesh triangulate(const PolygonSoup& soup, const std::string& path) {
+  LoadedMesh out;
+  const long long nv = static_cast<long long>(soup.xyz.size() / 3);
+  out.V.resize(nv, 3);
+  for (long long i = 0; i < nv; ++i)
+    for (int k = 0; k < 3; ++k) out.V(i, k) = soup.xyz[3 * i + k];
+  long long num_triangles = 0;
+  for (const auto& polygon : soup.polygons) num_triangles += static_cast<long long>(polygon.size()) - 2;
+  out.F.resize(num_triangles, 3);
+  out.face_source.resize(num_triangles);
+  long long t = 0;
+  for (size_t p = 0; p < soup.polygons.size(); ++p) {
+    const auto& polygon = soup.polygons[p];
+    for (const long long index : polygon)
+      if (index < 0 || index >= nv)
+        fail(path, "polygon " + std::to_string(p) + " has vertex index " +
+                       std::to_string(index) + " out of range [0, " + std::to_string(nv) + ")");
+    // Fan triangulation keeps the polygon's orientation; good enough for the convex quads and
+    // n-gons of scanned or modelled meshes.
+    for (size_t k = 1; k + 1 < polygon.size(); ++k, ++t) {
+      out.F(t, 0) = static_cast<std::int32_t>(polygon[0]);
+      out.F(t, 1) = static_cast<std::int32_t>(polygon[k]);
+      out.F(t, 2) = static_cast<std::int32_t>(polygon[k + 1]);
+      out.face_source(t) = static_cast<std::int32_t>(p);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+LoadedMesh load_mesh_file(const std::string& path) {
+  const std::string ext = lower_extension(path);
+  if (ext != "off" && ext != "obj" && ext != "ply")
+    fail(path, "unknown mesh format '." + ext + "' (OFF, OBJ and PLY are read)");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, "cannot open the file (missing or unreadable)");
+  PolygonSoup soup = ext == "off" ? read_off_file(in, path)
+                     : ext == "obj" ? read_obj_file(in, path)
+                                    : read_ply_file(in, path);
+  return triangulate(soup, path);
+}
+
+}  // namespace meshseg

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Set-up: install the Debian packages meshseg needs that are missing (only those), then
+# configure and build in Release. Idempotent; quick when nothing changed.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(cmake g++ make
+          libopenmesh-dev libeigen3-dev pybind11-dev python3-dev python3-numpy python3-pytest
+          libembree-dev libtbb-dev libgtest-dev libcgal-dev blender)
+
+missing=()
+for package in "${PACKAGES[@]}"; do
+  status=$(dpkg-query -W -f='${Status}' "$package" 2>/dev/null || true)
+  [[ "$status" == "install ok installed" ]] || missing+=("$package")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing missing Debian packages: ${missing[*]}"
+  SUDO=""
+  if [[ $(id -u) -ne 0 ]]; then
+    command -v sudo >/dev/null || { echo "setup: need root (or sudo) to install ${missing[*]}" >&2; exit 1; }
+    SUDO=sudo
+  fi
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+BUILD_DIR=${MESHSEG_BUILD_DIR:-build}
+if [[ ! -f "$BUILD_DIR/CMakeCache.txt" ]]; then
+  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=/usr/bin/python3 >/dev/null
+fi
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+if ! cmake --build "$BUILD_DIR" -j"$(nproc)" >"$log" 2>&1; then
+  cat "$log" >&2
+  echo "setup: the build failed (full log above)" >&2
+  exit 1
+fi
+grep -E 'warning:' "$log" >&2 || true
+ls addon/meshseg/_native*.so >/dev/null

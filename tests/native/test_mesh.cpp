@@ -1,0 +1,239 @@
+// Mesh validation (SPEC 1) and file input: every bad input gives an InvalidInput naming what
+// is wrong, and valid but awkward input (holes, several components) is accepted.
+#include "meshseg/errors.h"
+#include "meshseg/mesh.h"
+#include "meshseg/mesh_io.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
+
+namespace {
+
+using meshseg::InvalidInput;
+using meshseg::Mesh;
+using meshseg::MatrixX3d;
+using meshseg::MatrixX3i;
+
+MatrixX3d tetrahedron_vertices() {
+  MatrixX3d V(4, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  return V;
+}
+
+MatrixX3i tetrahedron_faces() {
+  MatrixX3i F(4, 3);
+  F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+  return F;
+}
+
+/// Expects Mesh::from_arrays to throw InvalidInput whose message contains `needle`.
+void expect_invalid(const MatrixX3d& V, const MatrixX3i& F, const std::string& needle) {
+  try {
+    Mesh::from_arrays(V, F);
+    FAIL() << "no error, expected one mentioning '" << needle << "'";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(Mesh, TetrahedronIsValidAndOutward) {
+  const Mesh mesh = Mesh::from_arrays(tetrahedron_vertices(), tetrahedron_faces());
+  EXPECT_EQ(mesh.num_vertices(), 4);
+  EXPECT_EQ(mesh.num_faces(), 4);
+  EXPECT_EQ(mesh.num_edges(), 6);
+  EXPECT_NEAR(mesh.bbox_diagonal(), std::sqrt(3.0), 1e-12);
+  // Outward normals: each face normal points away from the centroid.
+  const Eigen::RowVector3d centroid = mesh.normalized_positions().colwise().mean();
+  for (int f = 0; f < 4; ++f) {
+    const Eigen::RowVector3d p = mesh.normalized_positions().row(mesh.faces()(f, 0));
+    EXPECT_GT(mesh.face_normals().row(f).dot(p - centroid), 0.0) << "face " << f;
+  }
+  for (int e = 0; e < mesh.num_edges(); ++e) {
+    EXPECT_LT(mesh.edges()(e, 0), mesh.edges()(e, 1));
+    EXPECT_FALSE(mesh.is_boundary_edge(e));
+  }
+  // Normalised: unit diagonal, centred.
+  const Eigen::RowVector3d lo = mesh.normalized_positions().colwise().minCoeff();
+  const Eigen::RowVector3d hi = mesh.normalized_positions().colwise().maxCoeff();
+  EXPECT_NEAR((hi - lo).norm(), 1.0, 1e-12);
+  EXPECT_NEAR((hi + lo).norm(), 0.0, 1e-12);
+}
+
+TEST(Mesh, RejectsEmpty) {
+  expect_invalid(MatrixX3d(0, 3), MatrixX3i(0, 3), "empty mesh");
+  expect_invalid(tetrahedron_vertices(), MatrixX3i(0, 3), "no faces");
+}
+
+TEST(Mesh, RejectsIndexOutOfRange) {
+  MatrixX3i F = tetrahedron_faces();
+  F(2, 1) = 4;
+  expect_invalid(tetrahedron_vertices(), F, "face 2 (0, 4, 2) has vertex index 4 out of range");
+  F(2, 1) = -1;
+  expect_invalid(tetrahedron_vertices(), F, "out of range");
+}
+
+TEST(Mesh, RejectsRepeatedIndex) {
+  MatrixX3i F = tetrahedron_faces();
+  F(1, 2) = 0;
+  expect_invalid(tetrahedron_vertices(), F, "face 1 (0, 1, 0) repeats a vertex index");
+}
+
+TEST(Mesh, RejectsNonFiniteCoordinates) {
+  MatrixX3d V = tetrahedron_vertices();
+  V(3, 1) = std::numeric_limits<double>::quiet_NaN();
+  expect_invalid(V, tetrahedron_faces(), "vertex 3 has a non-finite coordinate");
+  V(3, 1) = std::numeric_limits<double>::infinity();
+  expect_invalid(V, tetrahedron_faces(), "vertex 3 has a non-finite coordinate");
+}
+
+TEST(Mesh, RejectsNonManifoldEdge) {
+  // Three triangles on one edge (0, 1).
+  MatrixX3d V(5, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1;
+  MatrixX3i F(3, 3);
+  F << 0, 1, 2, 1, 0, 3, 0, 1, 4;
+  expect_invalid(V, F, "face 2 (0, 1, 4) cannot be added");
+}
+
+TEST(Mesh, RejectsDuplicateFace) {
+  MatrixX3i F(5, 3);
+  F << tetrahedron_faces(), 0, 2, 1;
+  expect_invalid(tetrahedron_vertices(), F, "face 4 (0, 2, 1) cannot be added");
+}
+
+TEST(Mesh, RejectsAllVerticesCoinciding) {
+  MatrixX3d V = MatrixX3d::Ones(4, 3);
+  expect_invalid(V, tetrahedron_faces(), "all vertices coincide");
+}
+
+TEST(Mesh, AcceptsHolesAndComponents) {
+  // Two disjoint open triangles: boundary everywhere, two components.
+  MatrixX3d V(6, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 5, 0, 0, 6, 0, 0, 5, 1, 0;
+  MatrixX3i F(2, 3);
+  F << 0, 1, 2, 3, 4, 5;
+  const Mesh mesh = Mesh::from_arrays(V, F);
+  EXPECT_EQ(mesh.num_edges(), 6);
+  for (int e = 0; e < 6; ++e) {
+    EXPECT_TRUE(mesh.is_boundary_edge(e));
+    EXPECT_EQ(mesh.edge_faces(e).second, -1);
+  }
+}
+
+// ---- files -----------------------------------------------------------------------------
+
+class MeshFiles : public ::testing::Test {
+ protected:
+  std::filesystem::path dir_;
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("meshseg_io_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    const auto path = dir_ / name;
+    std::ofstream(path, std::ios::binary) << text;
+    return path.string();
+  }
+  void expect_load_error(const std::string& path, const std::string& needle) {
+    try {
+      meshseg::load_mesh_file(path);
+      FAIL() << "no error for " << path << ", expected '" << needle << "'";
+    } catch (const InvalidInput& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  }
+};
+
+// A unit cube as 6 quads: each triangulates into 2 triangles.
+const char* kCubeOff =
+    "OFF\n# a comment\n8 6 0\n"
+    "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n"
+    "4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 1 2 6 5\n4 2 3 7 6\n4 3 0 4 7\n";
+
+TEST_F(MeshFiles, OffQuadsAreTriangulatedWithFaceSource) {
+  const auto loaded = meshseg::load_mesh_file(write("cube.off", kCubeOff));
+  ASSERT_EQ(loaded.V.rows(), 8);
+  ASSERT_EQ(loaded.F.rows(), 12);
+  for (int t = 0; t < 12; ++t) EXPECT_EQ(loaded.face_source(t), t / 2);
+  const Mesh mesh = Mesh::from_arrays(loaded.V, loaded.F);
+  EXPECT_EQ(mesh.num_edges(), 18);
+  for (int e = 0; e < mesh.num_edges(); ++e) EXPECT_FALSE(mesh.is_boundary_edge(e));
+}
+
+TEST_F(MeshFiles, ObjWithTexturesNormalsAndNegativeIndices) {
+  const auto loaded = meshseg::load_mesh_file(write(
+      "quad.OBJ",
+      "# quad\nv 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\nvn 0 0 1\nv 0 1 0\n"
+      "f 1/1/1 2/1/1 3/1/1 -1//1\n"));
+  ASSERT_EQ(loaded.V.rows(), 4);
+  ASSERT_EQ(loaded.F.rows(), 2);
+  EXPECT_EQ(loaded.F(1, 2), 3);
+  EXPECT_DOUBLE_EQ(loaded.V(3, 1), 1.0);
+}
+
+TEST_F(MeshFiles, PlyAsciiAndBinaryAgree) {
+  const std::string header_tail =
+      "element vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+      "property uchar red\nelement face 2\nproperty list uchar int vertex_indices\n"
+      "end_header\n";
+  const auto ascii = meshseg::load_mesh_file(write(
+      "a.ply", "ply\nformat ascii 1.0\ncomment x\n" + header_tail +
+                   "0 0 0 1\n1 0 0 2\n1 1 0 3\n0 1 0 4\n3 0 1 2\n3 0 2 3\n"));
+  std::string binary = "ply\nformat binary_little_endian 1.0\n" + header_tail;
+  auto put = [&](const void* p, size_t n) { binary.append(static_cast<const char*>(p), n); };
+  const float xyz[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  for (int i = 0; i < 4; ++i) {
+    put(xyz[i], 12);
+    const unsigned char red = 7;
+    put(&red, 1);
+  }
+  const int faces[2][3] = {{0, 1, 2}, {0, 2, 3}};
+  for (const auto& face : faces) {
+    const unsigned char n = 3;
+    put(&n, 1);
+    put(face, 12);
+  }
+  const auto bin = meshseg::load_mesh_file(write("b.ply", binary));
+  EXPECT_EQ(ascii.V, bin.V);
+  EXPECT_EQ(ascii.F, bin.F);
+  EXPECT_EQ(bin.F(1, 2), 3);
+}
+
+TEST_F(MeshFiles, ClearErrors) {
+  expect_load_error((dir_ / "missing.off").string(), "cannot open");
+  expect_load_error(write("x.stl", "solid"), "unknown mesh format '.stl'");
+  expect_load_error(write("bad.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n"), "end of file");
+  expect_load_error(write("bad2.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n"),
+                    "has 2 vertices (at least 3 needed)");
+  expect_load_error(write("bad3.off", "OFF\n3 1 0\n0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n"),
+                    "vertex 1 needs three numbers");
+  expect_load_error(write("bad4.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"),
+                    "vertex index 7 out of range");
+  expect_load_error(write("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n"),
+                    "'x' is not a face corner");
+  expect_load_error(write("bad.ply", "ply\nformat ascii 1.0\nelement vertex 1\n"),
+                    "no end_header");
+  expect_load_error(write("notoff.off", "PLY\n"), "not an OFF file");
+}
+
+TEST(SharedData, PrincetonMeshesLoad) {
+  const std::filesystem::path off = std::filesystem::path(MESHSEG_SHARED_DATA) /
+                                    "princeton-seg" / "off" / "1.off";
+  if (!std::filesystem::exists(off)) GTEST_SKIP() << "no shared data at " << off;
+  const auto loaded = meshseg::load_mesh_file(off.string());
+  EXPECT_EQ(loaded.V.rows(), 4706);
+  EXPECT_EQ(loaded.F.rows(), 9408);
+  const Mesh mesh = Mesh::from_arrays(loaded.V, loaded.F);
+  EXPECT_EQ(mesh.num_edges(), 14112);
+}
+
+}  // namespace
