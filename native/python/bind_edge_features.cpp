@@ -80,6 +80,7 @@ FeatureOptions feature_options_from_dict(const py::dict& given) {
 
 void bind_edge_features(py::module_& m) {
   m.attr("NUM_EDGE_FEATURES") = kNumEdgeFeatures;
+  m.attr("FEATURE_VERSION") = kFeatureVersion;
   m.def("criterion_names", &criterion_names, "Names of the 8 per-vertex criteria, in order.");
   m.def("edge_feature_names", &edge_feature_names, "Names of the 33 edge features, in order.");
 

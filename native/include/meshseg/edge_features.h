@@ -27,6 +27,9 @@ namespace meshseg {
 
 constexpr int kNumCriteria = 8;
 constexpr int kNumEdgeFeatures = 4 * kNumCriteria + 1;
+/// Bumped whenever a change to any feature stage changes its values: feature caches and model
+/// files record it, so stale features are recomputed rather than mixed with new ones.
+constexpr int kFeatureVersion = 1;
 
 /// Names of the 8 per-vertex criteria, in column order of EdgeFeatures::vertex_criteria.
 const std::vector<std::string>& criterion_names();

@@ -1,0 +1,123 @@
+"""The boundary-edge function H as a file (SPEC 3): versioned JSON with the feature names and
+order, the stumps, T and how it was trained."""
+
+import json
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _native
+from .features import edge_feature_names
+
+FORMAT = "meshseg-boundary-model"
+VERSION = 1
+DEFAULT_MODEL_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "models",
+                                  "default_boundary_model.json")
+
+
+class ModelFileError(ValueError):
+    """A model file that cannot be used: the message says why."""
+
+
+@dataclass
+class BoundaryModel:
+    """Discrete AdaBoost over decision stumps. Stump t votes +polarity[t] when
+    x[feature[t]] > threshold[t], else -polarity[t]; H = sum alpha h / sum alpha in [-1, 1]."""
+
+    feature: np.ndarray
+    threshold: np.ndarray
+    polarity: np.ndarray
+    alpha: np.ndarray
+    feature_names: list
+    training: dict = field(default_factory=dict)
+
+    @property
+    def rounds(self):
+        return len(self.feature)
+
+    def evaluate(self, X):
+        """H for every row of X (#E by 33), in [-1, 1], positive = boundary."""
+        return _native.evaluate_boundary_function(
+            self.feature, self.threshold, self.polarity, self.alpha, len(self.feature_names),
+            np.ascontiguousarray(X, dtype=np.float64))
+
+    def truncated(self, rounds):
+        """The model of the first `rounds` stumps (AdaBoost is greedy: what T = rounds gives)."""
+        if not 1 <= rounds <= self.rounds:
+            raise ValueError(f"rounds must be in [1, {self.rounds}], got {rounds}")
+        return BoundaryModel(self.feature[:rounds], self.threshold[:rounds],
+                             self.polarity[:rounds], self.alpha[:rounds],
+                             list(self.feature_names), dict(self.training, rounds=rounds))
+
+    def to_json(self):
+        return {
+            "format": FORMAT,
+            "version": VERSION,
+            "feature_names": list(self.feature_names),
+            "rounds": self.rounds,
+            "stumps": [
+                {"feature": int(f), "feature_name": self.feature_names[int(f)],
+                 "threshold": float(t), "polarity": int(p), "alpha": float(a)}
+                for f, t, p, a in zip(self.feature, self.threshold, self.polarity, self.alpha)
+            ],
+            "training": self.training,
+        }
+
+
+def save_model(model, path):
+    """Write the model as JSON (floats with full precision, so a reload gives identical H)."""
+    directory = os.path.dirname(os.path.abspath(path))
+    os.makedirs(directory, exist_ok=True)
+    tmp = f"{path}.tmp"
+    with open(tmp, "w") as out:
+        json.dump(model.to_json(), out, indent=1)
+        out.write("\n")
+    os.replace(tmp, path)
+
+
+def load_model(path=None):
+    """Read a model file (the shipped default when path is None).
+
+    Raises ModelFileError (a ValueError) for a file that is missing, not JSON, not a meshseg
+    model, of another version, of another feature set, or with malformed stumps."""
+    path = DEFAULT_MODEL_PATH if path is None else os.fspath(path)
+    try:
+        with open(path) as f:
+            data = json.load(f)
+    except FileNotFoundError:
+        raise ModelFileError(f"{path}: no such model file") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise ModelFileError(f"{path}: corrupt model file (not valid JSON: {e})") from None
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise ModelFileError(f"{path}: not a meshseg boundary model (no \"format\": \"{FORMAT}\")")
+    if data.get("version") != VERSION:
+        raise ModelFileError(f"{path}: model file version {data.get('version')!r}; this meshseg "
+                             f"reads version {VERSION} (retrain with `python3 -m meshseg train`)")
+    names = data.get("feature_names")
+    expected = edge_feature_names()
+    if names != expected:
+        if not isinstance(names, list):
+            detail = "it lists no feature names"
+        elif len(names) != len(expected):
+            detail = f"it has {len(names)} features, this meshseg computes {len(expected)}"
+        else:
+            i = next(i for i, (a, b) in enumerate(zip(names, expected)) if a != b)
+            detail = f"feature {i} is {names[i]!r} there and {expected[i]!r} here"
+        raise ModelFileError(f"{path}: model was trained on another feature set ({detail})")
+    stumps = data.get("stumps")
+    if not isinstance(stumps, list) or not stumps:
+        raise ModelFileError(f"{path}: model has no stumps")
+    try:
+        feature = np.array([s["feature"] for s in stumps], dtype=np.int32)
+        threshold = np.array([s["threshold"] for s in stumps], dtype=np.float64)
+        polarity = np.array([s["polarity"] for s in stumps], dtype=np.int32)
+        alpha = np.array([s["alpha"] for s in stumps], dtype=np.float64)
+    except (KeyError, TypeError, ValueError) as e:
+        raise ModelFileError(f"{path}: malformed stump ({e!r})") from None
+    if data.get("rounds") != len(stumps):
+        raise ModelFileError(f"{path}: says {data.get('rounds')} rounds but holds {len(stumps)} stumps")
+    if np.any((feature < 0) | (feature >= len(expected))) or np.any(np.abs(polarity) != 1) \
+            or not np.all(np.isfinite(threshold)) or not np.all(np.isfinite(alpha)) or np.any(alpha <= 0):
+        raise ModelFileError(f"{path}: malformed stump (feature index, polarity, threshold or alpha out of range)")
+    return BoundaryModel(feature, threshold, polarity, alpha, names, data.get("training", {}))
