@@ -1,0 +1,131 @@
+#pragma once
+/// \file segmentation.h
+/// \brief The on-line step of thesis 4.3.2 (SPEC 4): from the boundary-edge function H to
+/// closed boundaries and segment labels, in stages that can be called one by one:
+///
+///   interest_regions -> thin_region -> prune_branches -> complete_contour -> snake
+///   -> label_faces
+///
+/// plus `segment`, the one-shot pipeline. H is computed once (boundary_function) and reused when
+/// only the threshold or later-stage options change.
+
+#include "meshseg/mesh.h"
+
+#include <string>
+#include <vector>
+
+namespace meshseg {
+
+/// A set of mesh edges (indices into Mesh::edges()).
+using EdgeSet = std::vector<int>;
+/// A path or loop of mesh vertices, consecutive ones joined by mesh edges. A closed loop does
+/// not repeat its first vertex at the end.
+using VertexPath = std::vector<int>;
+
+struct InterestRegionOptions {
+  /// Edges with H > threshold are interest edges (thesis 4.3.2: H(x) > 0; lower = more
+  /// segments, thesis 4.4.5).
+  double threshold = 0.0;
+  /// Regions with fewer edges than this are noise and dropped. Not in the thesis (its H is
+  /// smooth enough that it "never encountered" such regions); 1 keeps every region.
+  int min_region_edges = 4;
+};
+
+/// \brief Connected sets of interest edges (edges sharing a vertex are connected), largest
+/// first; user edges (the thesis' paintbrush, 4.4.5) form extra regions of their own.
+/// \throw InvalidInput if H does not have one value per edge, H has a NaN, or a user edge is
+///   out of range.
+std::vector<EdgeSet> interest_regions(const Mesh& mesh, const VectorXd& H,
+                                      const InterestRegionOptions& options = {},
+                                      const std::vector<EdgeSet>& user_regions = {});
+
+/// \brief Thinning of one interest region (Hubeli & Gross 2001, thesis algorithm 5): border
+/// edges are peeled, lowest H first, as long as the region stays connected, until it is one
+/// edge wide. Small holes in the region (a few faces enclosed by it) are filled first so that
+/// they do not turn into spurious loops. The result is a connected graph of mesh edges: a loop
+/// where the region surrounds a part, a (possibly branching) path where it is elongated.
+EdgeSet thin_region(const Mesh& mesh, const VectorXd& H, const EdgeSet& region);
+
+/// One thinned region, as contours.
+struct Contour {
+  VertexPath vertices;
+  bool closed = false;
+};
+
+/// \brief Branch pruning (thesis 4.3.2, figure 4.7): of a thinned region, closed loops are kept
+/// as they are; a tree is reduced to the path joining the two external branches with the
+/// largest sum of H (plus the internal branches between them). Returns the loops of the region
+/// (one per independent cycle), or the single open path.
+std::vector<Contour> prune_branches(const Mesh& mesh, const VectorXd& H, const EdgeSet& thinned);
+
+struct ContourCompletionOptions {
+  /// Exponents of cost(e) = eta_d^w_d * eta_n^w_n * eta_e^w_e (thesis 4.3.2: w_d = w_n = 1,
+  /// w_e = 0.4).
+  double distance_weight = 1.0;
+  double normal_weight = 1.0;
+  double feature_weight = 0.4;
+};
+
+/// \brief Contour completion (Lee et al. 2005 with the learned function, thesis 4.3.2): closes
+/// an open contour by the cheapest path between its end points that avoids the contour itself.
+/// eta_d (inverse distances to the contour, high near it) makes the path go round the other
+/// side, eta_n (normal agreement with the contour's mean normal) lets it go over the back of the
+/// part, eta_e (low where H is high) draws it along learned boundaries; each normalised to
+/// [0, 1], edge values the mean of their two vertices.
+/// \return the closed loop, or an empty path when the end points cannot be joined (e.g. on
+///   different sides of a hole); the caller drops that contour with a warning.
+VertexPath complete_contour(const Mesh& mesh, const VectorXd& H, const VertexPath& open_contour,
+                            const ContourCompletionOptions& options = {});
+
+struct SnakeOptions {
+  /// E_int = alpha |v_i - v_{i-1}| + beta |v_{i+1} - 2 v_i + v_{i-1}| (thesis 4.3.2 after Jung &
+  /// Kim 2004: alpha = 0.2, beta = 0.8). Lengths are measured in mean edge lengths so that the
+  /// internal and external energies (E_ext in [0, 1]) are comparable on any mesh.
+  double alpha = 0.2;
+  double beta = 0.8;
+  /// Weight of E_ext, the mean of -H over a vertex's edges normalised to [0, 1] (thesis 4.3.2).
+  double external_weight = 1.0;
+  /// Iterations at most; the snake usually stops earlier, when no vertex moves.
+  int max_iterations = 200;
+};
+
+/// \brief Snake movement (Jung & Kim 2004 with the learned function, thesis algorithm 6): each
+/// vertex of the closed loop moves to the neighbour of least energy while the loop stays a
+/// simple closed edge path on the mesh; stops when no vertex moves or after max_iterations.
+VertexPath snake(const Mesh& mesh, const VectorXd& H, const VertexPath& loop,
+                 const SnakeOptions& options = {});
+
+struct Labels {
+  VectorXi face_labels;    ///< #F segment of each face, 0 .. num_segments-1, largest first
+  VectorXi vertex_labels;  ///< #V segment of the largest area of each vertex's faces
+  int num_segments = 0;
+};
+
+/// \brief Faces connected without crossing a boundary edge form one segment (SPEC 4.6).
+/// Segments are numbered by decreasing area.
+Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loops);
+
+struct SegmentationOptions {
+  InterestRegionOptions regions;
+  ContourCompletionOptions completion;
+  SnakeOptions snake;
+  /// Run the snake (thesis 4.3.2); off shows the contours as completed.
+  bool use_snake = true;
+};
+
+struct Segmentation {
+  Labels labels;
+  std::vector<VertexPath> boundary_loops;  ///< closed loops (vertex indices)
+  std::vector<std::string> warnings;       ///< contours that could not be closed, etc.
+  /// Wall-clock seconds per stage: regions, thinning, completion, snake, labels.
+  std::vector<std::pair<std::string, double>> seconds;
+  int num_regions = 0;
+};
+
+/// \brief The whole on-line pipeline from H (one value per edge, Mesh::edges() order).
+/// A contour that cannot be closed is dropped with a warning; it never costs the others.
+/// \throw InvalidInput for H of the wrong size or with NaN, or a user edge out of range.
+Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOptions& options = {},
+                     const std::vector<EdgeSet>& user_regions = {});
+
+}  // namespace meshseg

@@ -1,0 +1,731 @@
+#include "meshseg/segmentation.h"
+
+#include "meshseg/errors.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <numeric>
+#include <queue>
+#include <sstream>
+#include <utility>
+
+namespace meshseg {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+void check_edge_function(const Mesh& mesh, const VectorXd& H) {
+  if (H.size() != mesh.num_edges()) {
+    std::ostringstream s;
+    s << "H has " << H.size() << " values, the mesh has " << mesh.num_edges() << " edges";
+    throw InvalidInput(s.str());
+  }
+  for (Eigen::Index e = 0; e < H.size(); ++e)
+    if (!std::isfinite(H(e)))
+      throw InvalidInput("H of edge " + std::to_string(e) + " is not finite");
+}
+
+/// Edge index of the mesh edge joining u and v, or -1.
+int edge_between(const Mesh& mesh, int u, int v) {
+  const auto& om = mesh.om();
+  const auto h = om.find_halfedge(om.vertex_handle(u), om.vertex_handle(v));
+  return h.is_valid() ? om.edge_handle(h).idx() : -1;
+}
+
+/// The three edges of every face.
+std::vector<std::array<int, 3>> face_edges(const Mesh& mesh) {
+  const auto& om = mesh.om();
+  std::vector<std::array<int, 3>> out(mesh.num_faces());
+  for (const auto fh : om.faces()) {
+    int k = 0;
+    for (const auto heh : om.fh_range(fh)) out[fh.idx()][k++] = om.edge_handle(heh).idx();
+  }
+  return out;
+}
+
+/// Per-vertex mean of H over the vertex's edges.
+VectorXd vertex_mean_edge_function(const Mesh& mesh, const VectorXd& H) {
+  VectorXd sum = VectorXd::Zero(mesh.num_vertices());
+  Eigen::VectorXi count = Eigen::VectorXi::Zero(mesh.num_vertices());
+  for (int e = 0; e < mesh.num_edges(); ++e)
+    for (int k = 0; k < 2; ++k) {
+      sum(mesh.edges()(e, k)) += H(e);
+      ++count(mesh.edges()(e, k));
+    }
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (count(v) > 0) sum(v) /= count(v);
+  return sum;
+}
+
+/// Min-max normalisation into [0, 1] (a constant field becomes 0).
+VectorXd normalized01(const VectorXd& x) {
+  const double lo = x.minCoeff(), hi = x.maxCoeff();
+  if (!(hi > lo)) return VectorXd::Zero(x.size());
+  return (x.array() - lo) / (hi - lo);
+}
+
+double mean_edge_length(const Mesh& mesh) {
+  double sum = 0.0;
+  const auto& P = mesh.normalized_positions();
+  for (int e = 0; e < mesh.num_edges(); ++e)
+    sum += (P.row(mesh.edges()(e, 0)) - P.row(mesh.edges()(e, 1))).norm();
+  return mesh.num_edges() > 0 ? sum / mesh.num_edges() : 1.0;
+}
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  }
+  void unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+/// Neighbours in the graph formed by a set of mesh edges.
+struct EdgeGraph {
+  std::vector<std::vector<std::pair<int, int>>> adjacency;  // vertex -> (neighbour, edge)
+  std::vector<int> vertices;
+
+  EdgeGraph(const Mesh& mesh, const EdgeSet& edges) : adjacency(mesh.num_vertices()) {
+    for (const int e : edges) {
+      const int a = mesh.edges()(e, 0), b = mesh.edges()(e, 1);
+      if (adjacency[a].empty()) vertices.push_back(a);
+      if (adjacency[b].empty()) vertices.push_back(b);
+      adjacency[a].emplace_back(b, e);
+      adjacency[b].emplace_back(a, e);
+    }
+    std::sort(vertices.begin(), vertices.end());
+  }
+  int degree(int v) const { return static_cast<int>(adjacency[v].size()); }
+};
+
+/// Vertex path from `from` to `to` in a tree given by BFS parents rooted at `to`.
+VertexPath path_to_root(int from, const std::vector<int>& parent) {
+  VertexPath path{from};
+  while (parent[path.back()] != path.back()) path.push_back(parent[path.back()]);
+  return path;
+}
+
+}  // namespace
+
+// ---- 1. interest regions -----------------------------------------------------------------
+
+std::vector<EdgeSet> interest_regions(const Mesh& mesh, const VectorXd& H,
+                                      const InterestRegionOptions& options,
+                                      const std::vector<EdgeSet>& user_regions) {
+  check_edge_function(mesh, H);
+  if (!std::isfinite(options.threshold)) throw InvalidInput("threshold must be finite");
+  for (size_t r = 0; r < user_regions.size(); ++r)
+    for (const int e : user_regions[r])
+      if (e < 0 || e >= mesh.num_edges())
+        throw InvalidInput("user region " + std::to_string(r) + " has edge " +
+                           std::to_string(e) + " out of range [0, " +
+                           std::to_string(mesh.num_edges()) + ")");
+
+  UnionFind components(mesh.num_vertices());
+  std::vector<int> selected;
+  for (int e = 0; e < mesh.num_edges(); ++e)
+    if (H(e) > options.threshold) {
+      selected.push_back(e);
+      components.unite(mesh.edges()(e, 0), mesh.edges()(e, 1));
+    }
+  std::vector<int> region_of_root(mesh.num_vertices(), -1);
+  std::vector<EdgeSet> regions;
+  for (const int e : selected) {
+    const int root = components.find(mesh.edges()(e, 0));
+    if (region_of_root[root] < 0) {
+      region_of_root[root] = static_cast<int>(regions.size());
+      regions.emplace_back();
+    }
+    regions[region_of_root[root]].push_back(e);
+  }
+  regions.erase(std::remove_if(regions.begin(), regions.end(),
+                               [&](const EdgeSet& r) {
+                                 return static_cast<int>(r.size()) <
+                                        std::max(1, options.min_region_edges);
+                               }),
+                regions.end());
+  std::stable_sort(regions.begin(), regions.end(),
+                   [](const EdgeSet& a, const EdgeSet& b) { return a.size() > b.size(); });
+  for (const auto& user : user_regions) {
+    EdgeSet region(user.begin(), user.end());
+    std::sort(region.begin(), region.end());
+    region.erase(std::unique(region.begin(), region.end()), region.end());
+    if (!region.empty()) regions.push_back(std::move(region));
+  }
+  return regions;
+}
+
+// ---- 2. thinning -------------------------------------------------------------------------
+
+EdgeSet thin_region(const Mesh& mesh, const VectorXd& H, const EdgeSet& region) {
+  check_edge_function(mesh, H);
+  const int ne = mesh.num_edges(), nf = mesh.num_faces(), nv = mesh.num_vertices();
+  if (region.empty()) return {};
+  const auto faces = face_edges(mesh);
+  std::vector<char> in_region(ne, 0), region_vertex(nv, 0);
+  for (const int e : region) {
+    if (e < 0 || e >= ne) throw InvalidInput("region edge " + std::to_string(e) + " out of range");
+    in_region[e] = 1;
+    region_vertex[mesh.edges()(e, 0)] = region_vertex[mesh.edges()(e, 1)] = 1;
+  }
+  // Close one-edge gaps: an edge between two region vertices belongs to the region.
+  for (int e = 0; e < ne; ++e)
+    if (region_vertex[mesh.edges()(e, 0)] && region_vertex[mesh.edges()(e, 1)]) in_region[e] = 1;
+
+  // Fill small holes: components of faces not covered by the region (joined across non-region
+  // edges) all of whose vertices lie within two rings of the region are holes in it (a few
+  // below-threshold edges inside a boundary band), not the parts the region separates.
+  {
+    std::vector<int> component(nf, -1);
+    std::vector<std::vector<int>> members;
+    for (int f = 0; f < nf; ++f) {
+      const auto& fe = faces[f];
+      if (component[f] >= 0 || (in_region[fe[0]] && in_region[fe[1]] && in_region[fe[2]])) continue;
+      const int c = static_cast<int>(members.size());
+      members.emplace_back();
+      std::vector<int> stack{f};
+      component[f] = c;
+      while (!stack.empty()) {
+        const int g = stack.back();
+        stack.pop_back();
+        members[c].push_back(g);
+        for (const int e : faces[g]) {
+          if (in_region[e]) continue;
+          const auto [f0, f1] = mesh.edge_faces(e);
+          for (const int h : {f0, f1})
+            if (h >= 0 && component[h] < 0) {
+              component[h] = c;
+              stack.push_back(h);
+            }
+        }
+      }
+    }
+    constexpr int kHoleRings = 2;
+    std::vector<int> depth(nv, -1);
+    for (auto& hole : members) {
+      // Multi-source BFS from the region vertices of this component, over its own vertices.
+      std::vector<int> verts;
+      for (const int f : hole)
+        for (int k = 0; k < 3; ++k) verts.push_back(mesh.faces()(f, k));
+      std::sort(verts.begin(), verts.end());
+      verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+      std::deque<int> queue;
+      for (const int v : verts)
+        if (region_vertex[v]) {
+          depth[v] = 0;
+          queue.push_back(v);
+        }
+      if (queue.empty()) continue;  // a component the region does not touch
+      int max_depth = 0;
+      while (!queue.empty()) {
+        const int v = queue.front();
+        queue.pop_front();
+        max_depth = std::max(max_depth, depth[v]);
+        if (max_depth > kHoleRings) break;
+        const auto& off = mesh.adjacency_offsets();
+        for (int i = off[v]; i < off[v + 1]; ++i) {
+          const int w = mesh.adjacency_targets()[i];
+          if (depth[w] >= 0 || !std::binary_search(verts.begin(), verts.end(), w)) continue;
+          depth[w] = depth[v] + 1;
+          queue.push_back(w);
+        }
+      }
+      const bool reached_all =
+          std::all_of(verts.begin(), verts.end(), [&](int v) { return depth[v] >= 0; });
+      if (max_depth <= kHoleRings && reached_all)
+        for (const int f : hole)
+          for (const int e : faces[f]) in_region[e] = 1;
+      for (const int v : verts) depth[v] = -1;
+    }
+  }
+
+  // Peel: an edge on exactly one filled triangle (all three edges in the region) is a free
+  // edge of the region; removing it opens that triangle, and the triangle's two other edges
+  // keep the region connected (thesis figure 4.6b). Peeling goes from the region's border
+  // inwards (depth), lowest H first at equal depth, so what is left runs along the middle of
+  // the band and along the crest of H.
+  auto filled = [&](int f) {
+    return f >= 0 && in_region[faces[f][0]] && in_region[faces[f][1]] && in_region[faces[f][2]];
+  };
+  auto filled_count = [&](int e) {
+    const auto [f0, f1] = mesh.edge_faces(e);
+    return static_cast<int>(filled(f0)) + static_cast<int>(filled(f1));
+  };
+  // Depth of each region vertex: rings from the region's border (vertices with an edge out).
+  std::vector<int> vdepth(nv, -1);
+  {
+    std::deque<int> queue;
+    for (int v = 0; v < nv; ++v) {
+      if (!region_vertex[v]) continue;
+      const auto& off = mesh.adjacency_offsets();
+      for (int i = off[v]; i < off[v + 1]; ++i) {
+        const int e = edge_between(mesh, v, mesh.adjacency_targets()[i]);
+        if (!in_region[e]) {
+          vdepth[v] = 0;
+          queue.push_back(v);
+          break;
+        }
+      }
+      if (vdepth[v] < 0 && mesh.om().is_boundary(mesh.om().vertex_handle(v))) {
+        vdepth[v] = 0;
+        queue.push_back(v);
+      }
+    }
+    while (!queue.empty()) {
+      const int v = queue.front();
+      queue.pop_front();
+      const auto& off = mesh.adjacency_offsets();
+      for (int i = off[v]; i < off[v + 1]; ++i) {
+        const int w = mesh.adjacency_targets()[i];
+        if (vdepth[w] >= 0 || !in_region[edge_between(mesh, v, w)]) continue;
+        vdepth[w] = vdepth[v] + 1;
+        queue.push_back(w);
+      }
+    }
+    for (int v = 0; v < nv; ++v)
+      if (vdepth[v] < 0) vdepth[v] = 0;
+  }
+  using Key = std::tuple<int, double, int>;  // (depth, H, edge)
+  std::priority_queue<Key, std::vector<Key>, std::greater<Key>> free_edges;
+  auto push_if_free = [&](int e) {
+    if (in_region[e] && filled_count(e) == 1)
+      free_edges.emplace(vdepth[mesh.edges()(e, 0)] + vdepth[mesh.edges()(e, 1)], H(e), e);
+  };
+  for (int e = 0; e < ne; ++e) push_if_free(e);
+  while (true) {
+    while (!free_edges.empty()) {
+      const int e = std::get<2>(free_edges.top());
+      free_edges.pop();
+      if (!in_region[e] || filled_count(e) != 1) continue;  // stale entry
+      in_region[e] = 0;
+      const auto [f0, f1] = mesh.edge_faces(e);
+      for (const int f : {f0, f1})
+        if (f >= 0)
+          for (const int g : faces[f]) push_if_free(g);
+    }
+    // A region covering a whole closed component has no free edge: puncture it at its lowest
+    // H edge and go on, so that it too ends one edge wide.
+    int puncture = -1;
+    for (int e = 0; e < ne; ++e)
+      if (in_region[e] && filled_count(e) == 2 && (puncture < 0 || H(e) < H(puncture)))
+        puncture = e;
+    if (puncture < 0) break;
+    in_region[puncture] = 0;
+    const auto [f0, f1] = mesh.edge_faces(puncture);
+    for (const int f : {f0, f1})
+      for (const int g : faces[f]) push_if_free(g);
+  }
+  EdgeSet out;
+  for (int e = 0; e < ne; ++e)
+    if (in_region[e]) out.push_back(e);
+  return out;
+}
+
+// ---- 3. branch pruning -------------------------------------------------------------------
+
+std::vector<Contour> prune_branches(const Mesh& mesh, const VectorXd& H, const EdgeSet& thinned) {
+  check_edge_function(mesh, H);
+  std::vector<Contour> out;
+  if (thinned.empty()) return out;
+  EdgeGraph graph(mesh, thinned);
+  const int nv = mesh.num_vertices();
+
+  // 2-core by leaf stripping: what remains are the region's loops.
+  std::vector<int> degree(nv, 0);
+  for (const int v : graph.vertices) degree[v] = graph.degree(v);
+  std::vector<char> stripped(nv, 0);
+  std::vector<int> leaves;
+  for (const int v : graph.vertices)
+    if (degree[v] <= 1) leaves.push_back(v);
+  while (!leaves.empty()) {
+    const int v = leaves.back();
+    leaves.pop_back();
+    if (stripped[v]) continue;
+    stripped[v] = 1;
+    for (const auto& [w, e] : graph.adjacency[v])
+      if (!stripped[w] && --degree[w] == 1) leaves.push_back(w);
+  }
+  std::vector<int> core;
+  for (const int v : graph.vertices)
+    if (!stripped[v]) core.push_back(v);
+
+  if (!core.empty()) {
+    // One loop per independent cycle of the core: BFS tree plus each non-tree edge.
+    std::vector<int> parent(nv, -1), parent_edge(nv, -1), level(nv, -1);
+    std::vector<int> non_tree;
+    std::vector<char> seen_edge(mesh.num_edges(), 0);
+    for (const int root : core) {
+      if (level[root] >= 0) continue;
+      level[root] = 0;
+      parent[root] = root;
+      std::deque<int> queue{root};
+      while (!queue.empty()) {
+        const int v = queue.front();
+        queue.pop_front();
+        for (const auto& [w, e] : graph.adjacency[v]) {
+          if (stripped[w] || seen_edge[e]) continue;
+          seen_edge[e] = 1;
+          if (level[w] < 0) {
+            level[w] = level[v] + 1;
+            parent[w] = v;
+            parent_edge[w] = e;
+            queue.push_back(w);
+          } else {
+            non_tree.push_back(e);
+          }
+        }
+      }
+    }
+    for (const int e : non_tree) {
+      int a = mesh.edges()(e, 0), b = mesh.edges()(e, 1);
+      VertexPath up_a{a}, up_b{b};
+      while (a != b) {
+        if (level[a] >= level[b]) {
+          a = parent[a];
+          up_a.push_back(a);
+        } else {
+          b = parent[b];
+          up_b.push_back(b);
+        }
+      }
+      // up_a: e.a .. lca, up_b: e.b .. lca. Loop: a-side up to lca, then down to b.
+      Contour loop;
+      loop.closed = true;
+      loop.vertices = up_a;
+      for (int i = static_cast<int>(up_b.size()) - 2; i >= 0; --i) loop.vertices.push_back(up_b[i]);
+      if (loop.vertices.size() >= 3) out.push_back(std::move(loop));
+    }
+    return out;
+  }
+
+  // A tree. Its leaves' external branches run to the first junction; keep the two of largest
+  // H sum and the tree path between them (thesis figure 4.7).
+  std::vector<int> tree_leaves;
+  for (const int v : graph.vertices)
+    if (graph.degree(v) == 1) tree_leaves.push_back(v);
+  if (tree_leaves.size() < 2) return out;
+  std::vector<std::pair<double, int>> branch_weight;
+  for (const int leaf : tree_leaves) {
+    double weight = 0.0;
+    int previous = -1, v = leaf;
+    while (true) {
+      int next = -1, via = -1;
+      for (const auto& [w, e] : graph.adjacency[v])
+        if (w != previous) {
+          next = w;
+          via = e;
+          break;
+        }
+      if (next < 0) break;
+      weight += H(via);
+      previous = v;
+      v = next;
+      if (graph.degree(v) != 2) break;
+    }
+    branch_weight.emplace_back(weight, leaf);
+  }
+  std::sort(branch_weight.begin(), branch_weight.end(),
+            [](const auto& x, const auto& y) { return x.first > y.first || (x.first == y.first && x.second < y.second); });
+  const int first = branch_weight[0].second, second = branch_weight[1].second;
+  std::vector<int> parent(nv, -1);
+  parent[second] = second;
+  std::deque<int> queue{second};
+  while (!queue.empty()) {
+    const int v = queue.front();
+    queue.pop_front();
+    for (const auto& [w, e] : graph.adjacency[v])
+      if (parent[w] < 0) {
+        parent[w] = v;
+        queue.push_back(w);
+      }
+  }
+  Contour path;
+  path.vertices = path_to_root(first, parent);
+  out.push_back(std::move(path));
+  return out;
+}
+
+// ---- 4. contour completion ---------------------------------------------------------------
+
+VertexPath complete_contour(const Mesh& mesh, const VectorXd& H, const VertexPath& open_contour,
+                            const ContourCompletionOptions& options) {
+  check_edge_function(mesh, H);
+  const int nv = mesh.num_vertices();
+  if (open_contour.size() < 2) return {};
+  for (const int v : open_contour)
+    if (v < 0 || v >= nv) throw InvalidInput("contour vertex " + std::to_string(v) + " out of range");
+  const int source = open_contour.front(), target = open_contour.back();
+  if (source == target) return {};
+  const auto& P = mesh.normalized_positions();
+  const auto& N = mesh.vertex_normals();
+
+  // eta_d: sum of inverse distances to the contour, high near it. Distances are bounded below
+  // by half an edge so the contour's own vertices stay finite.
+  const double floor_distance = 0.5 * mean_edge_length(mesh);
+  VectorXd eta_d(nv);
+  for (int v = 0; v < nv; ++v) {
+    double sum = 0.0;
+    for (const int c : open_contour)
+      sum += 1.0 / std::max(floor_distance, (P.row(v) - P.row(c)).norm());
+    eta_d(v) = sum;
+  }
+  eta_d = normalized01(eta_d);
+
+  // eta_n: 1 where the normal agrees with the contour's mean normal within the angle between
+  // the end points' normals, smaller towards the opposite side.
+  Eigen::RowVector3d contour_normal = Eigen::RowVector3d::Zero();
+  for (const int c : open_contour) contour_normal += N.row(c);
+  if (contour_normal.norm() > 0) contour_normal.normalize();
+  const double cos_alpha = std::clamp(N.row(source).dot(N.row(target)), -1.0 + 1e-9, 1.0);
+  VectorXd eta_n(nv);
+  for (int v = 0; v < nv; ++v) {
+    const double agreement = contour_normal.dot(N.row(v));
+    eta_n(v) = agreement >= cos_alpha ? 1.0 : (agreement + 1.0) / (cos_alpha + 1.0);
+  }
+  eta_n = normalized01(eta_n);
+
+  // eta_e: low where the learned function is high.
+  const VectorXd eta_e = VectorXd::Ones(nv) - normalized01(vertex_mean_edge_function(mesh, H));
+
+  std::vector<char> blocked(nv, 0);
+  for (size_t i = 1; i + 1 < open_contour.size(); ++i) blocked[open_contour[i]] = 1;
+  std::vector<char> contour_edge(mesh.num_edges(), 0);
+  for (size_t i = 0; i + 1 < open_contour.size(); ++i) {
+    const int e = edge_between(mesh, open_contour[i], open_contour[i + 1]);
+    if (e >= 0) contour_edge[e] = 1;
+  }
+
+  // Dijkstra from target to source; a tiny constant keeps zero-cost edges from making ties
+  // arbitrary.
+  constexpr double kCostFloor = 1e-6;
+  std::vector<double> distance(nv, std::numeric_limits<double>::infinity());
+  std::vector<int> previous(nv, -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  distance[target] = 0.0;
+  queue.emplace(0.0, target);
+  const auto& off = mesh.adjacency_offsets();
+  const auto& targets = mesh.adjacency_targets();
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > distance[v]) continue;
+    if (v == source) break;
+    for (int i = off[v]; i < off[v + 1]; ++i) {
+      const int w = targets[i];
+      if (blocked[w]) continue;
+      const int e = edge_between(mesh, v, w);
+      if (contour_edge[e]) continue;
+      const double cost =
+          kCostFloor + std::pow(0.5 * (eta_d(v) + eta_d(w)), options.distance_weight) *
+                           std::pow(0.5 * (eta_n(v) + eta_n(w)), options.normal_weight) *
+                           std::pow(0.5 * (eta_e(v) + eta_e(w)), options.feature_weight);
+      if (d + cost < distance[w]) {
+        distance[w] = d + cost;
+        previous[w] = v;
+        queue.emplace(distance[w], w);
+      }
+    }
+  }
+  if (previous[source] < 0) return {};
+  // Loop: the contour from source to target, then the path back (previous[] leads to target).
+  VertexPath loop(open_contour.begin(), open_contour.end());
+  std::vector<int> back;
+  for (int v = previous[source]; v != target; v = previous[v]) back.push_back(v);
+  // back runs from the vertex after source towards target; the loop returns target -> source.
+  for (auto it = back.rbegin(); it != back.rend(); ++it) loop.push_back(*it);
+  if (loop.size() < 3) return {};
+  return loop;
+}
+
+// ---- 5. snake ------------------------------------------------------------------------------
+
+VertexPath snake(const Mesh& mesh, const VectorXd& H, const VertexPath& loop,
+                 const SnakeOptions& options) {
+  check_edge_function(mesh, H);
+  if (options.max_iterations < 0) throw InvalidInput("snake max_iterations must be >= 0");
+  const int n = static_cast<int>(loop.size());
+  if (n < 4) return loop;  // a triangle loop has nowhere to go
+  const auto& P = mesh.normalized_positions();
+  const double unit = mean_edge_length(mesh);
+  const VectorXd external =
+      VectorXd::Ones(mesh.num_vertices()) - normalized01(vertex_mean_edge_function(mesh, H));
+  auto adjacent = [&](int u, int v) { return edge_between(mesh, u, v) >= 0; };
+
+  VertexPath current = loop;
+  std::vector<char> on_loop(mesh.num_vertices(), 0);
+  for (const int v : current) on_loop[v] = 1;
+  auto energy = [&](int prev, int v, int next) {
+    const Eigen::RowVector3d a = P.row(prev), b = P.row(v), c = P.row(next);
+    return options.alpha * (b - a).norm() / unit + options.beta * (c - 2.0 * b + a).norm() / unit +
+           options.external_weight * external(v);
+  };
+  const auto& off = mesh.adjacency_offsets();
+  const auto& targets = mesh.adjacency_targets();
+  for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
+    bool moved = false;
+    for (int i = 0; i < n; ++i) {
+      const int prev = current[(i + n - 1) % n], v = current[i], next = current[(i + 1) % n];
+      double best = energy(prev, v, next);
+      int best_vertex = v;
+      for (int k = off[v]; k < off[v + 1]; ++k) {
+        const int w = targets[k];
+        // The loop stays a simple closed edge path: w must be new and join both neighbours.
+        if (on_loop[w] || !adjacent(prev, w) || !adjacent(w, next)) continue;
+        const double e = energy(prev, w, next);
+        if (e < best - 1e-12) {
+          best = e;
+          best_vertex = w;
+        }
+      }
+      if (best_vertex != v) {
+        on_loop[v] = 0;
+        on_loop[best_vertex] = 1;
+        current[i] = best_vertex;
+        moved = true;
+      }
+    }
+    if (!moved) break;
+  }
+  return current;
+}
+
+// ---- 6. labels -----------------------------------------------------------------------------
+
+Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loops) {
+  const int nf = mesh.num_faces(), nv = mesh.num_vertices();
+  std::vector<char> cut(mesh.num_edges(), 0);
+  for (size_t l = 0; l < boundary_loops.size(); ++l) {
+    const auto& loop = boundary_loops[l];
+    for (size_t i = 0; i < loop.size(); ++i) {
+      const int u = loop[i], v = loop[(i + 1) % loop.size()];
+      if (u < 0 || u >= nv || v < 0 || v >= nv)
+        throw InvalidInput("boundary loop " + std::to_string(l) + " has a vertex out of range");
+      const int e = edge_between(mesh, u, v);
+      if (e < 0)
+        throw InvalidInput("boundary loop " + std::to_string(l) + ": vertices " +
+                           std::to_string(u) + " and " + std::to_string(v) +
+                           " are not joined by an edge");
+      cut[e] = 1;
+    }
+  }
+  const auto faces = face_edges(mesh);
+  std::vector<int> component(nf, -1);
+  std::vector<double> area;
+  for (int f = 0; f < nf; ++f) {
+    if (component[f] >= 0) continue;
+    const int c = static_cast<int>(area.size());
+    area.push_back(0.0);
+    std::vector<int> stack{f};
+    component[f] = c;
+    while (!stack.empty()) {
+      const int g = stack.back();
+      stack.pop_back();
+      area[c] += mesh.face_areas()(g);
+      for (const int e : faces[g]) {
+        if (cut[e]) continue;
+        const auto [f0, f1] = mesh.edge_faces(e);
+        for (const int h : {f0, f1})
+          if (h >= 0 && component[h] < 0) {
+            component[h] = c;
+            stack.push_back(h);
+          }
+      }
+    }
+  }
+  std::vector<int> order(area.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return area[a] > area[b]; });
+  std::vector<int> rank(area.size());
+  for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<int>(i);
+
+  Labels labels;
+  labels.num_segments = static_cast<int>(area.size());
+  labels.face_labels.resize(nf);
+  for (int f = 0; f < nf; ++f) labels.face_labels(f) = rank[component[f]];
+  labels.vertex_labels = VectorXi::Constant(nv, -1);
+  std::vector<double> best_area(nv, -1.0);
+  // A vertex takes the segment holding most of its faces' area (ties: the lower label).
+  for (const auto vh : mesh.om().vertices()) {
+    std::vector<std::pair<int, double>> share;
+    for (const auto fh : mesh.om().vf_range(vh)) {
+      const int label = labels.face_labels(fh.idx());
+      auto it = std::find_if(share.begin(), share.end(), [&](const auto& s) { return s.first == label; });
+      if (it == share.end()) share.emplace_back(label, mesh.face_areas()(fh.idx()));
+      else it->second += mesh.face_areas()(fh.idx());
+    }
+    for (const auto& [label, a] : share)
+      if (a > best_area[vh.idx()] ||
+          (a == best_area[vh.idx()] && label < labels.vertex_labels(vh.idx()))) {
+        best_area[vh.idx()] = a;
+        labels.vertex_labels(vh.idx()) = label;
+      }
+  }
+  return labels;
+}
+
+// ---- the pipeline --------------------------------------------------------------------------
+
+Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOptions& options,
+                     const std::vector<EdgeSet>& user_regions) {
+  Segmentation out;
+  auto start = Clock::now();
+  const auto regions = interest_regions(mesh, H, options.regions, user_regions);
+  out.num_regions = static_cast<int>(regions.size());
+  out.seconds.emplace_back("regions", seconds_since(start));
+
+  double thinning = 0, completion = 0, snaking = 0;
+  for (size_t r = 0; r < regions.size(); ++r) {
+    start = Clock::now();
+    const auto contours = prune_branches(mesh, H, thin_region(mesh, H, regions[r]));
+    thinning += seconds_since(start);
+    if (contours.empty()) {
+      out.warnings.push_back("region " + std::to_string(r) + " (" +
+                             std::to_string(regions[r].size()) +
+                             " edges) thinned to no contour; dropped");
+      continue;
+    }
+    for (const auto& contour : contours) {
+      VertexPath loop = contour.vertices;
+      if (!contour.closed) {
+        start = Clock::now();
+        loop = complete_contour(mesh, H, contour.vertices, options.completion);
+        completion += seconds_since(start);
+        if (loop.empty()) {
+          out.warnings.push_back("region " + std::to_string(r) +
+                                 ": the open contour could not be closed; dropped");
+          continue;
+        }
+      }
+      if (options.use_snake) {
+        start = Clock::now();
+        loop = snake(mesh, H, loop, options.snake);
+        snaking += seconds_since(start);
+      }
+      out.boundary_loops.push_back(std::move(loop));
+    }
+  }
+  out.seconds.emplace_back("thinning", thinning);
+  out.seconds.emplace_back("completion", completion);
+  out.seconds.emplace_back("snake", snaking);
+  start = Clock::now();
+  out.labels = label_faces(mesh, out.boundary_loops);
+  out.seconds.emplace_back("labels", seconds_since(start));
+  return out;
+}
+
+}  // namespace meshseg
