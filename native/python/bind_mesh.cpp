@@ -1,10 +1,9 @@
-#include "bindings.h"
-
-#include "meshseg/mesh.h"
-#include "meshseg/mesh_io.h"
-
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
+
+#include "bindings.h"
+#include "meshseg/mesh.h"
+#include "meshseg/mesh_io.h"
 
 namespace py = pybind11;
 

@@ -6,4 +6,5 @@ PYBIND11_MODULE(_native, m) {
       "which checks arrays before they get here.";
   meshseg::python::bind_mesh(m);
   meshseg::python::bind_edge_features(m);
+  meshseg::python::bind_segmentation(m);
 }

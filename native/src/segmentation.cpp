@@ -1,7 +1,5 @@
 #include "meshseg/segmentation.h"
 
-#include "meshseg/errors.h"
-
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -12,6 +10,8 @@
 #include <queue>
 #include <sstream>
 #include <utility>
+
+#include "meshseg/errors.h"
 
 namespace meshseg {
 namespace {
@@ -131,9 +131,8 @@ std::vector<EdgeSet> interest_regions(const Mesh& mesh, const VectorXd& H,
   for (size_t r = 0; r < user_regions.size(); ++r)
     for (const int e : user_regions[r])
       if (e < 0 || e >= mesh.num_edges())
-        throw InvalidInput("user region " + std::to_string(r) + " has edge " +
-                           std::to_string(e) + " out of range [0, " +
-                           std::to_string(mesh.num_edges()) + ")");
+        throw InvalidInput("user region " + std::to_string(r) + " has edge " + std::to_string(e) +
+                           " out of range [0, " + std::to_string(mesh.num_edges()) + ")");
 
   UnionFind components(mesh.num_vertices());
   std::vector<int> selected;
@@ -438,8 +437,9 @@ std::vector<Contour> prune_branches(const Mesh& mesh, const VectorXd& H, const E
     }
     branch_weight.emplace_back(weight, leaf);
   }
-  std::sort(branch_weight.begin(), branch_weight.end(),
-            [](const auto& x, const auto& y) { return x.first > y.first || (x.first == y.first && x.second < y.second); });
+  std::sort(branch_weight.begin(), branch_weight.end(), [](const auto& x, const auto& y) {
+    return x.first > y.first || (x.first == y.first && x.second < y.second);
+  });
   const int first = branch_weight[0].second, second = branch_weight[1].second;
   std::vector<int> parent(nv, -1);
   parent[second] = second;
@@ -467,7 +467,8 @@ VertexPath complete_contour(const Mesh& mesh, const VectorXd& H, const VertexPat
   const int nv = mesh.num_vertices();
   if (open_contour.size() < 2) return {};
   for (const int v : open_contour)
-    if (v < 0 || v >= nv) throw InvalidInput("contour vertex " + std::to_string(v) + " out of range");
+    if (v < 0 || v >= nv)
+      throw InvalidInput("contour vertex " + std::to_string(v) + " out of range");
   const int source = open_contour.front(), target = open_contour.back();
   if (source == target) return {};
   const auto& P = mesh.normalized_positions();
@@ -664,9 +665,12 @@ Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loo
     std::vector<std::pair<int, double>> share;
     for (const auto fh : mesh.om().vf_range(vh)) {
       const int label = labels.face_labels(fh.idx());
-      auto it = std::find_if(share.begin(), share.end(), [&](const auto& s) { return s.first == label; });
-      if (it == share.end()) share.emplace_back(label, mesh.face_areas()(fh.idx()));
-      else it->second += mesh.face_areas()(fh.idx());
+      auto it =
+          std::find_if(share.begin(), share.end(), [&](const auto& s) { return s.first == label; });
+      if (it == share.end())
+        share.emplace_back(label, mesh.face_areas()(fh.idx()));
+      else
+        it->second += mesh.face_areas()(fh.idx());
     }
     for (const auto& [label, a] : share)
       if (a > best_area[vh.idx()] ||

@@ -1,0 +1,232 @@
+// The on-line pipeline of thesis 4.3.2 on procedural meshes with a synthetic edge function whose
+// true boundaries are known.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <random>
+#include <set>
+
+#include "meshseg/errors.h"
+#include "meshseg/segmentation.h"
+#include "procedural_meshes.h"
+
+namespace {
+
+using namespace meshseg;
+
+/// H(e) = +1 on edges whose midpoint satisfies `boundary`, -1 elsewhere.
+VectorXd edge_function(const Mesh& mesh,
+                       const std::function<bool(const Eigen::Vector3d&)>& boundary) {
+  VectorXd H(mesh.num_edges());
+  for (int e = 0; e < mesh.num_edges(); ++e) {
+    const Eigen::Vector3d mid =
+        0.5 * (mesh.positions().row(mesh.edges()(e, 0)) + mesh.positions().row(mesh.edges()(e, 1)))
+                  .transpose();
+    H(e) = boundary(mid) ? 1.0 : -1.0;
+  }
+  return H;
+}
+
+Mesh tube() {
+  // Radius 0.5, height 4, 32 segments, 64 rings (ring spacing 1/16): capped.
+  const auto m = test::cylinder(0.5, 4.0, 32, 64, true, 4);
+  return Mesh::from_arrays(m.V, m.F);
+}
+
+/// Every loop is a simple closed edge path on the mesh.
+void expect_valid_loops(const Mesh& mesh, const Segmentation& s) {
+  for (const auto& loop : s.boundary_loops) {
+    ASSERT_GE(loop.size(), 3u);
+    std::set<int> distinct(loop.begin(), loop.end());
+    EXPECT_EQ(distinct.size(), loop.size()) << "loop repeats a vertex";
+    for (size_t i = 0; i < loop.size(); ++i) {
+      const auto h = mesh.om().find_halfedge(mesh.om().vertex_handle(loop[i]),
+                                             mesh.om().vertex_handle(loop[(i + 1) % loop.size()]));
+      EXPECT_TRUE(h.is_valid()) << "loop step " << i << " is not a mesh edge";
+    }
+  }
+  ASSERT_EQ(s.labels.face_labels.size(), mesh.num_faces());
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    EXPECT_GE(s.labels.face_labels(f), 0);
+    EXPECT_LT(s.labels.face_labels(f), s.labels.num_segments);
+  }
+}
+
+/// Fraction of faces whose label agrees with the side (z > cut) they lie on, best over the
+/// two ways of naming the sides.
+double side_agreement(const Mesh& mesh, const Labels& labels, double cut) {
+  int agree = 0;
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    double z = 0;
+    for (int k = 0; k < 3; ++k) z += mesh.positions()(mesh.faces()(f, k), 2) / 3.0;
+    agree += (z > cut) == (labels.face_labels(f) == labels.face_labels(0));
+  }
+  const double a = static_cast<double>(agree) / mesh.num_faces();
+  return std::max(a, 1.0 - a);
+}
+
+TEST(Segmentation, RingBandGivesOneLoopAndTwoSegments) {
+  const Mesh mesh = tube();
+  const VectorXd H =
+      edge_function(mesh, [](const Eigen::Vector3d& p) { return std::abs(p.z()) < 0.1; });
+  const auto s = segment(mesh, H);
+  expect_valid_loops(mesh, s);
+  EXPECT_EQ(s.num_regions, 1);
+  ASSERT_EQ(s.boundary_loops.size(), 1u);
+  EXPECT_EQ(s.labels.num_segments, 2);
+  for (const int v : s.boundary_loops[0]) EXPECT_LT(std::abs(mesh.positions()(v, 2)), 0.1);
+  EXPECT_GT(side_agreement(mesh, s.labels, 0.0), 0.97);
+  EXPECT_TRUE(s.warnings.empty());
+}
+
+TEST(Segmentation, ThinningKeepsARingClosedAndABandOpen) {
+  const Mesh mesh = tube();
+  const VectorXd ring =
+      edge_function(mesh, [](const Eigen::Vector3d& p) { return std::abs(p.z()) < 0.15; });
+  const auto regions = interest_regions(mesh, ring);
+  ASSERT_EQ(regions.size(), 1u);
+  const auto thinned = thin_region(mesh, ring, regions[0]);
+  EXPECT_LT(thinned.size(), regions[0].size() / 3);
+  const auto contours = prune_branches(mesh, ring, thinned);
+  ASSERT_EQ(contours.size(), 1u);
+  EXPECT_TRUE(contours[0].closed);
+  EXPECT_GE(contours[0].vertices.size(), 32u);
+
+  // A band along the length (|y| small, x > 0, |z| < 1.5): an open path along z.
+  const VectorXd band = edge_function(mesh, [](const Eigen::Vector3d& p) {
+    return p.x() > 0.3 && std::abs(p.y()) < 0.2 && std::abs(p.z()) < 1.5;
+  });
+  const auto band_regions = interest_regions(mesh, band);
+  ASSERT_EQ(band_regions.size(), 1u);
+  const auto paths = prune_branches(mesh, band, thin_region(mesh, band, band_regions[0]));
+  ASSERT_EQ(paths.size(), 1u);
+  EXPECT_FALSE(paths[0].closed);
+  const double length = std::abs(mesh.positions()(paths[0].vertices.front(), 2) -
+                                 mesh.positions()(paths[0].vertices.back(), 2));
+  EXPECT_GT(length, 2.5);
+}
+
+TEST(Segmentation, HalfRingIsCompletedAroundTheBack) {
+  const Mesh mesh = tube();
+  const VectorXd H = edge_function(
+      mesh, [](const Eigen::Vector3d& p) { return std::abs(p.z()) < 0.1 && p.x() > 0.05; });
+  const auto s = segment(mesh, H);
+  expect_valid_loops(mesh, s);
+  ASSERT_EQ(s.boundary_loops.size(), 1u);
+  EXPECT_EQ(s.labels.num_segments, 2);
+  // The loop goes all the way round: it has vertices with x < -0.4.
+  bool reaches_back = false;
+  for (const int v : s.boundary_loops[0]) reaches_back |= mesh.positions()(v, 0) < -0.4;
+  EXPECT_TRUE(reaches_back);
+  EXPECT_GT(side_agreement(mesh, s.labels, 0.0), 0.9);
+}
+
+TEST(Segmentation, TwoBandsGiveThreeSegmentsAndThresholdControlsThem) {
+  const Mesh mesh = tube();
+  VectorXd H =
+      edge_function(mesh, [](const Eigen::Vector3d& p) { return std::abs(p.z() - 0.8) < 0.1; });
+  const VectorXd other =
+      edge_function(mesh, [](const Eigen::Vector3d& p) { return std::abs(p.z() + 0.8) < 0.1; });
+  H = H.cwiseMax(0.5 * other);  // the second band is weaker: 0.5 instead of 1
+  const auto both = segment(mesh, H);
+  expect_valid_loops(mesh, both);
+  EXPECT_EQ(both.labels.num_segments, 3);
+  SegmentationOptions strict;
+  strict.regions.threshold = 0.7;
+  EXPECT_EQ(segment(mesh, H, strict).labels.num_segments, 2);
+  strict.regions.threshold = 2.0;
+  const auto none = segment(mesh, H, strict);
+  EXPECT_EQ(none.labels.num_segments, 1);
+  EXPECT_TRUE(none.boundary_loops.empty());
+}
+
+TEST(Segmentation, UserRegionActsLikeAPaintbrush) {
+  const Mesh mesh = tube();
+  const VectorXd H = VectorXd::Constant(mesh.num_edges(), -1.0);
+  EdgeSet painted;
+  const VectorXd ring =
+      edge_function(mesh, [](const Eigen::Vector3d& p) { return std::abs(p.z() - 1.0) < 0.05; });
+  for (int e = 0; e < mesh.num_edges(); ++e)
+    if (ring(e) > 0) painted.push_back(e);
+  const auto s = segment(mesh, H, {}, {painted});
+  expect_valid_loops(mesh, s);
+  EXPECT_EQ(s.labels.num_segments, 2);
+  EXPECT_GT(side_agreement(mesh, s.labels, 1.0), 0.97);
+}
+
+TEST(Segmentation, SnakeMovesTowardsHighH) {
+  const Mesh mesh = tube();
+  // H peaks on the ring z = 0 and falls off linearly; start the snake on a ring at z = 0.25.
+  VectorXd H(mesh.num_edges());
+  for (int e = 0; e < mesh.num_edges(); ++e) {
+    const double z =
+        0.5 * (mesh.positions()(mesh.edges()(e, 0), 2) + mesh.positions()(mesh.edges()(e, 1), 2));
+    H(e) = 1.0 - 2.0 * std::abs(z);
+  }
+  VertexPath start;
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (std::abs(mesh.positions()(v, 2) - 0.25) < 1e-9 &&
+        std::hypot(mesh.positions()(v, 0), mesh.positions()(v, 1)) > 0.49)
+      start.push_back(v);
+  ASSERT_EQ(start.size(), 32u);
+  std::sort(start.begin(), start.end(), [&](int a, int b) {
+    return std::atan2(mesh.positions()(a, 1), mesh.positions()(a, 0)) <
+           std::atan2(mesh.positions()(b, 1), mesh.positions()(b, 0));
+  });
+  const auto moved = snake(mesh, H, start);
+  double mean_z = 0;
+  for (const int v : moved) mean_z += std::abs(mesh.positions()(v, 2)) / moved.size();
+  EXPECT_LT(mean_z, 0.1);
+}
+
+TEST(Segmentation, BadInputIsRefused) {
+  const Mesh mesh = tube();
+  EXPECT_THROW(segment(mesh, VectorXd::Zero(3)), InvalidInput);
+  VectorXd H = VectorXd::Zero(mesh.num_edges());
+  H(5) = std::nan("");
+  EXPECT_THROW(segment(mesh, H), InvalidInput);
+  H(5) = 0;
+  EXPECT_THROW(segment(mesh, H, {}, {{mesh.num_edges()}}), InvalidInput);
+  EXPECT_THROW(label_faces(mesh, {{0, 1, 2000000}}), InvalidInput);
+}
+
+// Randomised robustness: damaged and perturbed meshes with noisy H never throw anything but
+// InvalidInput (here: nothing at all), never hang, and always give valid loops and labels.
+TEST(Segmentation, RandomizedDamagedMeshes) {
+  std::mt19937 random(12345);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int trial = 0; trial < 40; ++trial) {
+    auto shape = trial % 3 == 0   ? test::icosphere(1.0, 3)
+                 : trial % 3 == 1 ? test::torus(1.0, 0.3, 32, 12)
+                                  : test::cylinder(0.3, 2.0, 16, 24, true, 2);
+    // Perturb positions and cut random holes (drop faces).
+    for (Eigen::Index v = 0; v < shape.V.rows(); ++v)
+      for (int k = 0; k < 3; ++k) shape.V(v, k) += 0.02 * (unit(random) - 0.5);
+    std::vector<int> kept;
+    const double drop = 0.1 * unit(random);
+    for (Eigen::Index f = 0; f < shape.F.rows(); ++f)
+      if (unit(random) > drop) kept.push_back(static_cast<int>(f));
+    MatrixX3i F(kept.size(), 3);
+    for (size_t i = 0; i < kept.size(); ++i) F.row(i) = shape.F.row(kept[i]);
+    std::unique_ptr<Mesh> mesh;
+    try {
+      mesh = std::make_unique<Mesh>(Mesh::from_arrays(shape.V, F));
+    } catch (const InvalidInput&) {
+      continue;  // dropping faces can leave a non-manifold vertex: refused, fine
+    }
+    VectorXd H(mesh->num_edges());
+    const double smooth_phase = 6.0 * unit(random);
+    for (int e = 0; e < mesh->num_edges(); ++e) {
+      const double z = mesh->positions()(mesh->edges()(e, 0), 2);
+      H(e) = std::sin(4.0 * z + smooth_phase) + 0.8 * (unit(random) - 0.5);
+    }
+    SegmentationOptions options;
+    options.regions.threshold = 0.5 * unit(random);
+    Segmentation s;
+    ASSERT_NO_THROW(s = segment(*mesh, H, options)) << "trial " << trial;
+    expect_valid_loops(*mesh, s);
+  }
+}
+
+}  // namespace
