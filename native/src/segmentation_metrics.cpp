@@ -115,6 +115,8 @@ Contingency contingency(const Labelling& A, const Labelling& B, const VectorXd& 
 
   t.a_marginal.assign(static_cast<std::size_t>(A.count), Cell{});
   t.b_marginal.assign(static_cast<std::size_t>(B.count), Cell{});
+  t.cells.reserve(
+      std::min(n, static_cast<std::size_t>(A.count) * static_cast<std::size_t>(B.count)));
   for (std::size_t i = 0; i < n;) {
     Cell c;
     c.a = A.label[order[i]];

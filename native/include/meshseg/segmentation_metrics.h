@@ -185,8 +185,11 @@ double probabilistic_rand_index(const Mesh& mesh, const VectorXi& segmentation,
 /// \brief 3D Normalized Probabilistic Rand Index (eq. 3.5):
 /// (3D-PRI - E[3D-PRI]) / (1 - E[3D-PRI]), the maximum index fixed at 1 as the thesis does
 /// after Unnikrishnan et al. E[3D-PRI] is one constant for a whole corpus (eq. 3.4), see
-/// expected_probabilistic_rand_index(). In [-1, 1] for E <= 0.5; 1 = perfect, 0 = as good as
-/// a random segmentation, negative = worse.
+/// expected_probabilistic_rand_index(). 1 = perfect, 0 = as good as a random segmentation,
+/// negative = worse; the lower bound is -E/(1-E). The thesis argues E <= 0.5 and hence a
+/// bound of -1, but with face-pair counting E is usually higher (about 0.9 on Princeton
+/// model 1 with random segmentations of the humans' mean segment count), so values below -1
+/// are possible and the useful range is compressed towards [0, 1].
 /// \param expected_pri E[3D-PRI] of the corpus, in [0, 1).
 /// \throw InvalidInput if expected_pri is not a finite number in [0, 1), or as
 ///   probabilistic_rand_index().
@@ -219,7 +222,10 @@ struct RandomBaselineOptions {
   /// Segments per random segmentation; 0 = the rounded mean number of segments of the
   /// model's ground truths (the thesis' "middle segmentation", 3.4.1), raised to the number
   /// of connected components and capped at #F. Thesis 3.3.4 lets it range from 2 to the
-  /// number of vertices and finds E[3D-PRI] almost invariant to the choice (figure 3.8).
+  /// number of vertices and finds E[3D-PRI] almost invariant to the choice (figure 3.8). With
+  /// face-pair counting that holds only from about the ground truths' count upwards: on
+  /// Princeton model 1 (16 humans, 16 segments on average) E is 0.49 / 0.76 / 0.87 / 0.90 /
+  /// 0.89 for 2 / 5 / 10 / 50 / 1000 segments. Hence the default ties it to the ground truths.
   int num_segments = 0;
   /// Random segmentations per model; eq. 3.4 uses one. More only lower the variance.
   int samples_per_model = 1;
