@@ -7,4 +7,5 @@ PYBIND11_MODULE(_native, m) {
   meshseg::python::bind_mesh(m);
   meshseg::python::bind_edge_features(m);
   meshseg::python::bind_segmentation(m);
+  meshseg::python::bind_segmentation_metrics(m);
 }

@@ -1,0 +1,119 @@
+"""Segmentation (thesis 4.3.2, SPEC 4): from the learned boundary-edge function H to closed
+boundaries and labels. `Segmenter` computes features and H once; `segment()` can then be called
+again with another threshold or other later-stage options at the cost of the pipeline alone."""
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _native
+from ._arrays import as_faces, as_vertices
+from .features import edge_features
+from .model import BoundaryModel, load_model
+
+
+def segmentation_option_defaults():
+    """Default options of segment(), read from the C++ SegmentationOptions struct."""
+    return dict(_native.segmentation_option_defaults())
+
+
+@dataclass
+class SegmentationResult:
+    """face_labels (#F), vertex_labels (#V), num_segments, boundary_loops (lists of vertex
+    indices, closed), warnings, seconds per stage (features and H included when computed)."""
+
+    face_labels: np.ndarray
+    vertex_labels: np.ndarray
+    num_segments: int
+    boundary_loops: list
+    warnings: list = field(default_factory=list)
+    seconds: dict = field(default_factory=dict)
+    num_regions: int = 0
+
+
+class Segmenter:
+    """Features and H of one mesh, computed once, for several segmentations."""
+
+    def __init__(self, V, F, model=None, H=None, **feature_options):
+        self.V = as_vertices(V)
+        self.F = as_faces(F)
+        self.seconds = {}
+        if H is None:
+            if not isinstance(model, BoundaryModel):
+                model = load_model(model)
+            t = time.perf_counter()
+            features = edge_features(self.V, self.F, **feature_options)
+            self.seconds["features"] = time.perf_counter() - t
+            self.edges = features.edges
+            t = time.perf_counter()
+            self.H = model.evaluate(features.features)
+            self.seconds["boundary_function"] = time.perf_counter() - t
+        else:
+            self.edges = _native.mesh_edges(self.V, self.F)
+            self.H = np.ascontiguousarray(H, dtype=np.float64)
+            if self.H.shape != (len(self.edges),):
+                raise ValueError(f"H must have one value per edge ({len(self.edges)}), got shape {self.H.shape}")
+
+    def segment(self, user_edges=(), **options):
+        """Run the pipeline. user_edges: lists of edge indices, or of (a, b) vertex pairs, each
+        an extra interest region (the thesis' paintbrush)."""
+        regions = [self._edge_indices(r) for r in user_edges]
+        out = _native.segment(self.V, self.F, self.H, dict(options), regions)
+        seconds = dict(self.seconds)
+        seconds.update(out["seconds"])
+        return SegmentationResult(out["face_labels"], out["vertex_labels"], out["num_segments"],
+                                  [np.asarray(l, dtype=np.int32) for l in out["boundary_loops"]],
+                                  list(out["warnings"]), seconds, out["num_regions"])
+
+    def _edge_indices(self, region):
+        region = np.asarray(region)
+        if region.ndim == 2 and region.shape[1] == 2:
+            lookup = {(int(a), int(b)): i for i, (a, b) in enumerate(self.edges)}
+            out = []
+            for a, b in region:
+                key = (min(int(a), int(b)), max(int(a), int(b)))
+                if key not in lookup:
+                    raise ValueError(f"user edge ({a}, {b}) is not an edge of the mesh")
+                out.append(lookup[key])
+            return out
+        if region.ndim != 1 or not np.issubdtype(region.dtype, np.integer) and region.size:
+            raise ValueError("a user region is a list of edge indices or of (a, b) vertex pairs")
+        return [int(e) for e in region]
+
+
+def segment(V, F, model=None, H=None, user_edges=(), **options):
+    """One-shot segmentation of the triangle mesh (V, F) with the model (path, BoundaryModel or
+    None for the shipped default), or with a given edge function H."""
+    return Segmenter(V, F, model=model, H=H).segment(user_edges=user_edges, **options)
+
+
+def write_seg(path, face_labels):
+    """Princeton layout: one label per line, line i for face i."""
+    np.savetxt(path, np.asarray(face_labels, dtype=np.int64), fmt="%d")
+
+
+def segment_colors(num_segments):
+    """Distinct RGB colours (0-255), one per segment, deterministic."""
+    golden = 0.618033988749895
+    colors = []
+    for i in range(num_segments):
+        h = (0.11 + i * golden) % 1.0
+        s, v = 0.65 + 0.25 * ((i // 7) % 2), 0.95 - 0.2 * ((i // 3) % 2)
+        k = np.array([5.0, 3.0, 1.0]) + h * 6.0
+        rgb = v - v * s * np.clip(np.minimum(k % 6.0, 4.0 - k % 6.0), 0.0, 1.0)
+        colors.append(tuple(int(round(255 * c)) for c in rgb))
+    return np.array(colors, dtype=np.uint8).reshape(-1, 3)
+
+
+def write_colored_ply(path, V, F, face_labels):
+    """ASCII PLY with one colour per face from its segment."""
+    colors = segment_colors(int(np.max(face_labels)) + 1 if len(face_labels) else 0)
+    with open(path, "w") as out:
+        out.write("ply\nformat ascii 1.0\ncomment meshseg segmentation\n")
+        out.write(f"element vertex {len(V)}\nproperty double x\nproperty double y\nproperty double z\n")
+        out.write(f"element face {len(F)}\nproperty list uchar int vertex_indices\n")
+        out.write("property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n")
+        np.savetxt(out, V, fmt="%.9g")
+        rows = np.column_stack([np.full(len(F), 3), F, colors[face_labels]])
+        np.savetxt(out, rows, fmt="%d")
