@@ -3,6 +3,14 @@
 /// \brief Global curvature (thesis 4.3.1, after Lai et al. 2008; SPEC 2): the mean curvature
 /// averaged, area-weighted, over the geodesic disc around each vertex whose radius is 10% of
 /// the bounding-box diagonal.
+///
+/// Computation (details and measured accuracy in global_curvature.cpp): the exact definition,
+/// one truncated Dijkstra per vertex, is too slow (~1500 vertices per disc on a 25k-vertex
+/// mesh), so the disc means are computed exactly, in parallel, at a greedy geodesic net of
+/// centres spaced 0.15 R apart (~8% of the vertices on Princeton meshes) and interpolated to
+/// every vertex by a weighted least-squares linear fit through the centres within 0.225 R
+/// geodesic distance. Against the exact definition on Princeton 284 the median error is 0.3%
+/// and the maximum 6% of the global curvature's range.
 
 #include "meshseg/mesh.h"
 
