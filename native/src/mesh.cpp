@@ -48,6 +48,38 @@ void validate_arrays(const MatrixX3d& V, const MatrixX3i& F) {
   }
 }
 
+/// Area centroid of the surface (the vertex mean when every face is degenerate).
+Eigen::RowVector3d area_centroid(const MatrixX3d& V, const MatrixX3i& F) {
+  Eigen::RowVector3d sum = Eigen::RowVector3d::Zero();
+  double area = 0.0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::RowVector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+    const double A = 0.5 * (b - a).cross(c - a).norm();
+    sum += A * (a + b + c) / 3.0;
+    area += A;
+  }
+  return area > 0.0 ? Eigen::RowVector3d(sum / area) : Eigen::RowVector3d(V.colwise().mean());
+}
+
+/// 2 sqrt(3) x the RMS distance of the surface from its area centroid (Mesh::scale()). The
+/// integral of |p|^2 over a triangle with corners a, b, c is A (|a|^2 + |b|^2 + |c|^2 + a.b +
+/// b.c + c.a) / 6, exactly. Falls back to the vertices' RMS distance when the area is 0.
+double rotation_invariant_scale(const MatrixX3d& V, const MatrixX3i& F) {
+  const Eigen::RowVector3d centre = area_centroid(V, F);
+  double second_moment = 0.0, area = 0.0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::RowVector3d a = V.row(F(f, 0)) - centre, b = V.row(F(f, 1)) - centre,
+                             c = V.row(F(f, 2)) - centre;
+    const double A = 0.5 * (b - a).cross(c - a).norm();
+    second_moment += A * (a.squaredNorm() + b.squaredNorm() + c.squaredNorm() + a.dot(b) +
+                          b.dot(c) + c.dot(a)) / 6.0;
+    area += A;
+  }
+  const double mean_square =
+      area > 0.0 ? second_moment / area : (V.rowwise() - centre).rowwise().squaredNorm().mean();
+  return 2.0 * std::sqrt(3.0) * std::sqrt(mean_square);
+}
+
 /// OpenMesh reports refused faces on its error stream; we report them as exceptions instead.
 struct SilenceOpenMeshErrors {
   SilenceOpenMeshErrors() { omerr().disable(); }
@@ -66,8 +98,10 @@ Mesh Mesh::from_arrays(const MatrixX3d& V, const MatrixX3i& F) {
   m.diagonal_ = (hi - lo).norm();
   if (!(m.diagonal_ > 0.0) || !std::isfinite(m.diagonal_))
     throw InvalidInput("degenerate mesh: all vertices coincide (bounding-box diagonal is 0)");
-  const Eigen::RowVector3d centre = 0.5 * (lo + hi);
-  m.Vn_ = (V.rowwise() - centre) / m.diagonal_;
+  m.scale_ = rotation_invariant_scale(V, F);
+  if (!(m.scale_ > 0.0) || !std::isfinite(m.scale_))
+    throw InvalidInput("degenerate mesh: it has no extent (scale is 0)");
+  m.Vn_ = (V.rowwise() - area_centroid(V, F)) / m.scale_;
 
   OpenMeshTriMesh& om = m.mesh_;
   om.reserve(V.rows(), 3 * F.rows() / 2 + 3, F.rows());

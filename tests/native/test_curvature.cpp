@@ -25,7 +25,7 @@ struct InputUnitCurvatures {
   VectorXd k1, k2;
 };
 InputUnitCurvatures input_units(const Mesh& mesh, const PrincipalCurvatures& c) {
-  return {c.k1 / mesh.bbox_diagonal(), c.k2 / mesh.bbox_diagonal()};
+  return {c.k1 / mesh.scale(), c.k2 / mesh.scale()};
 }
 
 void expect_all_finite(const PrincipalCurvatures& c) {

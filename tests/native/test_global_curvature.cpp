@@ -107,7 +107,7 @@ TEST(GlobalCurvature, SphereEqualsItsConstantMeanCurvature) {
   const Mesh mesh = to_mesh(pm::icosphere(radius, 5));
   const VectorXd H = mean_curvature(mesh);
   const VectorXd G = global_curvature(mesh, H);
-  const double expected = mesh.bbox_diagonal() / radius;  // 1/r in normalised units
+  const double expected = mesh.scale() / radius;  // 1/r in normalised units
   for (int v = 0; v < mesh.num_vertices(); ++v) ASSERT_NEAR(G(v), expected, 1e-9 * expected);
 }
 
@@ -147,7 +147,7 @@ TEST(GlobalCurvature, DiscsDoNotLeakAcrossAGapBetweenComponents) {
   const Mesh mesh = to_mesh(pm::merged(small, big));
   const VectorXd H = mean_curvature(mesh);
   const VectorXd G = global_curvature(mesh, H);
-  const double diagonal = mesh.bbox_diagonal();
+  const double diagonal = mesh.scale();
   const int n_small = static_cast<int>(small.V.rows());
   for (int v = 0; v < mesh.num_vertices(); ++v) {
     const double expected = diagonal / (v < n_small ? small_r : big_r);

@@ -7,7 +7,7 @@
 /// Sign convention: curvature is positive where the surface bends away from its normal, so
 /// a sphere with outward normals has K1 = K2 = 1/r > 0 and a concave crease of an outward-
 /// oriented closed mesh has K2 < 0 (the minima rule). Values are those of the normalised mesh
-/// (unit bounding-box diagonal); multiply by 1 / Mesh::bbox_diagonal() for input units.
+/// (unit Mesh::scale()); multiply by 1 / Mesh::scale() for input units.
 
 #include "meshseg/mesh.h"
 

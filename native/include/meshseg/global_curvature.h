@@ -2,7 +2,7 @@
 /// \file global_curvature.h
 /// \brief Global curvature (thesis 4.3.1, after Lai et al. 2008; SPEC 2): the mean curvature
 /// averaged, area-weighted, over the geodesic disc around each vertex whose radius is 10% of
-/// the bounding-box diagonal.
+/// the mesh size (Mesh::scale(), the rotation-invariant stand-in for the bounding-box diagonal).
 ///
 /// Computation (details and measured accuracy in global_curvature.cpp): the exact definition,
 /// one truncated Dijkstra per vertex, is too slow (~1500 vertices per disc on a 25k-vertex
@@ -17,7 +17,7 @@
 namespace meshseg {
 
 struct GlobalCurvatureOptions {
-  /// Disc radius as a fraction of the bounding-box diagonal (thesis 4.3.1: "10% of the
+  /// Disc radius as a fraction of Mesh::scale() (thesis 4.3.1: "10% of the
   /// bounding box length").
   double radius_fraction = 0.10;
 };

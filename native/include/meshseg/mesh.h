@@ -54,10 +54,17 @@ class Mesh {
   /// Positions as given (not normalised).
   const MatrixX3d& positions() const { return V_; }
   const MatrixX3i& faces() const { return F_; }
-  /// Positions translated to the bounding-box centre and divided by the bounding-box diagonal,
-  /// so curvature-like quantities do not depend on the input's scale or placement (SPEC 1).
+  /// Positions minus the surface's area centroid, divided by scale(), so curvature-like
+  /// quantities do not depend on the input's scale or placement (SPEC 1).
   const MatrixX3d& normalized_positions() const { return Vn_; }
-  /// Bounding-box diagonal of the input positions (> 0 unless all vertices coincide).
+  /// The mesh's size, the unit of every normalised quantity: 2 sqrt(3) times the RMS distance of
+  /// the surface from its area centroid. SPEC 1 says "bounding-box diagonal"; this equals the
+  /// bounding-box diagonal of a sphere or a thin rod (about 1.3 times it on a cube) but, unlike
+  /// the axis-aligned box, it does not change when the mesh is rotated, so the features are
+  /// invariant to rigid motion as well as to uniform scale.
+  double scale() const { return scale_; }
+  /// Diagonal of the axis-aligned bounding box of the input positions (for reporting errors as
+  /// a percentage of it).
   double bbox_diagonal() const { return diagonal_; }
 
   /// #E by 2 edge end points, a < b, in OpenMesh edge order.
@@ -93,6 +100,7 @@ class Mesh {
   MatrixX3d face_normals_, vertex_normals_;
   VectorXd face_areas_, vertex_areas_;
   double diagonal_ = 0.0;
+  double scale_ = 0.0;
   double total_area_ = 0.0;
   std::vector<int> adj_offsets_, adj_targets_;
 };
