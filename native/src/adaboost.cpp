@@ -3,6 +3,7 @@
 #include "meshseg/errors.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -10,7 +11,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <utility>
 
@@ -163,30 +166,112 @@ double threshold_between(double a, double b) {
 /// The feature columns argsorted once for all rounds: column j occupies
 /// order[j * N .. (j + 1) * N), ascending by (value, example index).
 struct SortedColumns {
-  std::vector<std::uint32_t> order;
+  std::unique_ptr<std::uint32_t[]> order;
   std::vector<char> splittable;  ///< column has at least two distinct values
 };
+
+/// Order-preserving map of a finite double onto uint64: flip every bit of a negative number,
+/// only the sign bit of a positive one. -0.0 is mapped as +0.0 so that equal values get equal
+/// keys (then "keys differ" is exactly "values differ").
+std::uint64_t sort_key(double x) {
+  if (x == 0.0) x = 0.0;
+  std::uint64_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  return (bits >> 63) ? ~bits : bits | (std::uint64_t(1) << 63);
+}
+
+/// Argsort of column j by (value, example index), written with run-end flags into `out`.
+/// LSD radix sort on the 64-bit keys, 16 bits per pass: stable, so equal values stay in index
+/// order. Measured at N = 2M: ~0.1 s per column against ~0.3 s for std::sort of (value, index)
+/// pairs; 8- and 11-bit digits were slower here (their histogram pass was). Passes in
+/// which every key has the same digit (common: a feature's values share sign and most of the
+/// exponent) are skipped.
+/// Per-thread buffers of the radix sort, allocated once per thread rather than per column and
+/// left uninitialised: zero-filling and first-touching 48 MB for each of 33 columns took longer
+/// than the sort itself (measured at N = 2M).
+struct SortScratch {
+  static constexpr int kBits = 16, kBuckets = 1 << kBits, kPasses = 64 / kBits;
+  Index size = 0;
+  std::unique_ptr<std::uint64_t[]> keys, keys_tmp;
+  std::unique_ptr<std::uint32_t[]> index, index_tmp;
+  // Counts fit in 32 bits (N < 2^31 is checked at entry) and keep the 4 tables in 1 MB.
+  std::vector<std::uint32_t> count = std::vector<std::uint32_t>(kPasses * kBuckets);
+
+  void reserve(Index n) {
+    if (size >= n) return;
+    keys.reset(new std::uint64_t[n]);
+    keys_tmp.reset(new std::uint64_t[n]);
+    index.reset(new std::uint32_t[n]);
+    index_tmp.reset(new std::uint32_t[n]);
+    size = n;
+  }
+};
+
+/// Argsort of column j by (value, example index), written with run-end flags into `out`.
+/// LSD radix sort on the 64-bit keys, 16 bits per pass: stable, so equal values stay in index
+/// order. Measured at N = 2M: ~0.1 s per column against ~0.3 s for std::sort of (value, index)
+/// pairs; 8- and 11-bit digits were slower here (their histogram pass was). Passes in
+/// which every key has the same digit (common: a feature's values share sign and most of the
+/// exponent) are skipped.
+void argsort_column(const Eigen::Ref<const MatrixXdRow>& X, Index j, SortScratch& scratch,
+                    std::uint32_t* out, bool& splittable) {
+  constexpr int kBits = SortScratch::kBits, kBuckets = SortScratch::kBuckets;
+  constexpr int kPasses = SortScratch::kPasses;
+  const Index n = X.rows();
+  scratch.reserve(n);
+  std::uint64_t* keys = scratch.keys.get();
+  std::uint64_t* keys_tmp = scratch.keys_tmp.get();
+  std::uint32_t* index = scratch.index.get();
+  std::uint32_t* index_tmp = scratch.index_tmp.get();
+  std::fill(scratch.count.begin(), scratch.count.end(), 0u);
+  std::uint32_t* count = scratch.count.data();
+  for (Index i = 0; i < n; ++i) {
+    const std::uint64_t key = sort_key(X(i, j));
+    keys[i] = key;
+    index[i] = static_cast<std::uint32_t>(i);
+    for (int pass = 0; pass < kPasses; ++pass)
+      ++count[pass * kBuckets + ((key >> (pass * kBits)) & (kBuckets - 1))];
+  }
+  for (int pass = 0; pass < kPasses; ++pass) {
+    const int shift = pass * kBits;
+    std::uint32_t* c = count + pass * kBuckets;
+    if (c[(keys[0] >> shift) & (kBuckets - 1)] == static_cast<std::uint32_t>(n)) continue;
+    std::uint32_t start = 0;
+    for (int bucket = 0; bucket < kBuckets; ++bucket) {
+      const std::uint32_t size = c[bucket];
+      c[bucket] = start;
+      start += size;
+    }
+    for (Index i = 0; i < n; ++i) {
+      const std::uint32_t dest = c[(keys[i] >> shift) & (kBuckets - 1)]++;
+      keys_tmp[dest] = keys[i];
+      index_tmp[dest] = index[i];
+    }
+    std::swap(keys, keys_tmp);
+    std::swap(index, index_tmp);
+  }
+  splittable = false;
+  for (Index k = 0; k < n; ++k) {
+    const bool run_end = k + 1 < n && keys[k] != keys[k + 1];
+    out[k] = index[k] | (run_end ? kRunEnd : 0u);
+    splittable |= run_end;
+  }
+}
 
 SortedColumns sort_columns(const Eigen::Ref<const MatrixXdRow>& X) {
   const Index n = X.rows();
   const Index d = X.cols();
   SortedColumns sorted;
-  sorted.order.resize(static_cast<std::size_t>(n * d));
+  // Not value-initialised: every entry is written by argsort_column.
+  sorted.order.reset(new std::uint32_t[static_cast<std::size_t>(n * d)]);
   sorted.splittable.assign(static_cast<std::size_t>(d), 0);
+  tbb::enumerable_thread_specific<SortScratch> scratch;
   tbb::parallel_for(tbb::blocked_range<Index>(0, d, 1), [&](const tbb::blocked_range<Index>& r) {
-    std::vector<std::pair<double, std::uint32_t>> keyed(static_cast<std::size_t>(n));
+    SortScratch& local = scratch.local();
     for (Index j = r.begin(); j != r.end(); ++j) {
-      for (Index i = 0; i < n; ++i) keyed[i] = {X(i, j), static_cast<std::uint32_t>(i)};
-      // Pairs compare by value, then by index: a total order, so the result is unique.
-      std::sort(keyed.begin(), keyed.end());
-      std::uint32_t* out = sorted.order.data() + j * n;
-      bool any_split = false;
-      for (Index k = 0; k < n; ++k) {
-        const bool run_end = k + 1 < n && keyed[k].first < keyed[k + 1].first;
-        out[k] = keyed[k].second | (run_end ? kRunEnd : 0u);
-        any_split |= run_end;
-      }
-      sorted.splittable[j] = any_split;
+      bool splittable = false;
+      argsort_column(X, j, local, sorted.order.get() + j * n, splittable);
+      sorted.splittable[j] = splittable;
     }
   });
   return sorted;
@@ -201,11 +286,24 @@ struct ColumnSweep {
   Index k_min = -1, k_max = -1;
 };
 
+/// How many positions ahead the sweep prefetches the weight it will need. The weights are
+/// gathered in a random order from an array of N doubles (16 MB for the real training set),
+/// so without prefetching the sweep waits on memory at nearly every position; 64 positions
+/// cover the memory latency (measured: about 3x faster at N = 2M).
+constexpr Index kPrefetchDistance = 64;
+
+inline void prefetch(const void* address) {
+#if defined(__GNUC__) || defined(__clang__)
+  __builtin_prefetch(address);
+#else
+  (void)address;
+#endif
+}
+
 ColumnSweep sweep_column(const std::uint32_t* order, const double* d, Index n) {
   ColumnSweep s;
   double c = 0.0;
-  // The last position never ends a run, so it is left out.
-  for (Index k = 0; k + 1 < n; ++k) {
+  auto step = [&](Index k) {
     const std::uint32_t e = order[k];
     c += d[e & kExampleMask];
     if (e & kRunEnd) {
@@ -218,7 +316,16 @@ ColumnSweep sweep_column(const std::uint32_t* order, const double* d, Index n) {
         s.k_max = k;
       }
     }
+  };
+  // The last position never ends a run, so it is left out.
+  const Index last = n - 1;
+  const Index prefetched = std::max<Index>(0, last - kPrefetchDistance);
+  Index k = 0;
+  for (; k < prefetched; ++k) {
+    prefetch(d + (order[k + kPrefetchDistance] & kExampleMask));
+    step(k);
   }
+  for (; k < last; ++k) step(k);
   return s;
 }
 
@@ -285,7 +392,7 @@ AdaBoostTraining train_adaboost(const Eigen::Ref<const MatrixXdRow>& X,
                       [&](const tbb::blocked_range<int>& r) {
                         for (int j = r.begin(); j != r.end(); ++j)
                           if (sorted.splittable[j])
-                            sweeps[j] = sweep_column(sorted.order.data() + j * n, diff.data(), n);
+                            sweeps[j] = sweep_column(sorted.order.get() + j * n, diff.data(), n);
                       });
 
     // With c = sum over x <= threshold of (w_pos - w_neg):
@@ -314,7 +421,7 @@ AdaBoostTraining train_adaboost(const Eigen::Ref<const MatrixXdRow>& X,
     const double clamped = std::clamp(err, options.min_error, 1.0 - options.min_error);
     const double alpha = 0.5 * std::log((1.0 - clamped) / clamped);
 
-    const std::uint32_t* order = sorted.order.data() + static_cast<Index>(best.feature) * n;
+    const std::uint32_t* order = sorted.order.get() + static_cast<Index>(best.feature) * n;
     const double a = X(order[best.position] & kExampleMask, best.feature);
     const double b = X(order[best.position + 1] & kExampleMask, best.feature);
     Stump stump{best.feature, threshold_between(a, b), best.polarity, alpha};
