@@ -300,20 +300,25 @@ inline void prefetch(const void* address) {
 #endif
 }
 
-ColumnSweep sweep_column(const std::uint32_t* order, const double* d, Index n) {
-  ColumnSweep s;
-  double c = 0.0;
-  auto step = [&](Index k) {
-    const std::uint32_t e = order[k];
-    c += d[e & kExampleMask];
+/// Sweeps K columns in one loop. Each column's cumulative sum is a serial chain of additions;
+/// interleaving K independent chains lets the CPU overlap them (measured at N = 2M: 1.0 ns per
+/// position and column for K = 2 against 1.7 ns one column at a time). Every column's result
+/// is exactly what a sweep of that column alone gives.
+template <int K>
+void sweep_columns(const std::uint32_t* const* orders, const double* d, Index n, ColumnSweep* out) {
+  std::array<ColumnSweep, K> s;
+  std::array<double, K> c{};
+  auto step = [&](int col, Index k) {
+    const std::uint32_t e = orders[col][k];
+    c[col] += d[e & kExampleMask];
     if (e & kRunEnd) {
-      if (c < s.c_min) {
-        s.c_min = c;
-        s.k_min = k;
+      if (c[col] < s[col].c_min) {
+        s[col].c_min = c[col];
+        s[col].k_min = k;
       }
-      if (c > s.c_max) {
-        s.c_max = c;
-        s.k_max = k;
+      if (c[col] > s[col].c_max) {
+        s[col].c_max = c[col];
+        s[col].k_max = k;
       }
     }
   };
@@ -321,12 +326,14 @@ ColumnSweep sweep_column(const std::uint32_t* order, const double* d, Index n) {
   const Index last = n - 1;
   const Index prefetched = std::max<Index>(0, last - kPrefetchDistance);
   Index k = 0;
-  for (; k < prefetched; ++k) {
-    prefetch(d + (order[k + kPrefetchDistance] & kExampleMask));
-    step(k);
-  }
-  for (; k < last; ++k) step(k);
-  return s;
+  for (; k < prefetched; ++k)
+    for (int col = 0; col < K; ++col) {
+      prefetch(d + (orders[col][k + kPrefetchDistance] & kExampleMask));
+      step(col, k);
+    }
+  for (; k < last; ++k)
+    for (int col = 0; col < K; ++col) step(col, k);
+  for (int col = 0; col < K; ++col) out[col] = s[col];
 }
 
 struct Candidate {
@@ -380,6 +387,15 @@ AdaBoostTraining train_adaboost(const Eigen::Ref<const MatrixXdRow>& X,
   VectorXd F = VectorXd::Zero(n);
   std::vector<std::uint8_t> above(static_cast<std::size_t>(n));
   std::vector<ColumnSweep> sweeps(static_cast<std::size_t>(num_features));
+  // Splittable columns in pairs swept together (see sweep_columns); -1 marks a lone column.
+  std::vector<std::pair<int, int>> sweep_groups;
+  {
+    std::vector<int> columns;
+    for (int j = 0; j < num_features; ++j)
+      if (sorted.splittable[j]) columns.push_back(j);
+    for (std::size_t i = 0; i < columns.size(); i += 2)
+      sweep_groups.emplace_back(columns[i], i + 1 < columns.size() ? columns[i + 1] : -1);
+  }
   double exponential_loss = 1.0;
 
   for (int t = 0; t < options.rounds; ++t) {
@@ -388,11 +404,21 @@ AdaBoostTraining train_adaboost(const Eigen::Ref<const MatrixXdRow>& X,
     });
     const double W_pos = mass[0], W_neg = mass[1];
 
-    tbb::parallel_for(tbb::blocked_range<int>(0, num_features, 1),
-                      [&](const tbb::blocked_range<int>& r) {
-                        for (int j = r.begin(); j != r.end(); ++j)
-                          if (sorted.splittable[j])
-                            sweeps[j] = sweep_column(sorted.order.get() + j * n, diff.data(), n);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sweep_groups.size(), 1),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t g = r.begin(); g != r.end(); ++g) {
+                          const int j0 = sweep_groups[g].first, j1 = sweep_groups[g].second;
+                          const std::uint32_t* orders[2] = {sorted.order.get() + j0 * n,
+                                                            sorted.order.get() + std::max(j1, 0) * n};
+                          if (j1 < 0) {
+                            sweep_columns<1>(orders, diff.data(), n, &sweeps[j0]);
+                          } else {
+                            ColumnSweep pair[2];
+                            sweep_columns<2>(orders, diff.data(), n, pair);
+                            sweeps[j0] = pair[0];
+                            sweeps[j1] = pair[1];
+                          }
+                        }
                       });
 
     // With c = sum over x <= threshold of (w_pos - w_neg):
