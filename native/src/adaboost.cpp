@@ -43,10 +43,11 @@ template <int K, typename Partial>
 std::array<double, K> deterministic_sums(Index n, const Partial& partial) {
   const Index chunks = (n + kChunk - 1) / kChunk;
   std::vector<std::array<double, K>> parts(static_cast<std::size_t>(chunks));
-  tbb::parallel_for(tbb::blocked_range<Index>(0, chunks, 1), [&](const tbb::blocked_range<Index>& r) {
-    for (Index c = r.begin(); c != r.end(); ++c)
-      parts[static_cast<std::size_t>(c)] = partial(c * kChunk, std::min(n, (c + 1) * kChunk));
-  });
+  tbb::parallel_for(
+      tbb::blocked_range<Index>(0, chunks, 1), [&](const tbb::blocked_range<Index>& r) {
+        for (Index c = r.begin(); c != r.end(); ++c)
+          parts[static_cast<std::size_t>(c)] = partial(c * kChunk, std::min(n, (c + 1) * kChunk));
+      });
   std::array<double, K> total{};
   for (const auto& part : parts)
     for (int k = 0; k < K; ++k) total[k] += part[k];
@@ -137,22 +138,20 @@ VectorXd combined_votes(const BoostedStumps& model, const Eigen::Ref<const Matri
   validate_model(model);
   if (X.cols() != model.num_features) {
     std::ostringstream s;
-    s << "X has " << X.cols() << " feature columns but the model expects "
-      << model.num_features;
+    s << "X has " << X.cols() << " feature columns but the model expects " << model.num_features;
     throw InvalidInput(s.str());
   }
   if (X.rows() > 0) validate_features(X);
   VectorXd F(X.rows());
-  tbb::parallel_for(tbb::blocked_range<Index>(0, X.rows(), 4096),
-                    [&](const tbb::blocked_range<Index>& r) {
-                      for (Index i = r.begin(); i != r.end(); ++i) {
-                        double f = 0.0;
-                        for (const Stump& st : model.stumps)
-                          f += X(i, st.feature) > st.threshold ? st.polarity * st.alpha
-                                                               : -st.polarity * st.alpha;
-                        F(i) = f;
-                      }
-                    });
+  tbb::parallel_for(
+      tbb::blocked_range<Index>(0, X.rows(), 4096), [&](const tbb::blocked_range<Index>& r) {
+        for (Index i = r.begin(); i != r.end(); ++i) {
+          double f = 0.0;
+          for (const Stump& st : model.stumps)
+            f += X(i, st.feature) > st.threshold ? st.polarity * st.alpha : -st.polarity * st.alpha;
+          F(i) = f;
+        }
+      });
   return F;
 }
 
@@ -408,8 +407,9 @@ AdaBoostTraining train_adaboost(const Eigen::Ref<const MatrixXdRow>& X,
                       [&](const tbb::blocked_range<std::size_t>& r) {
                         for (std::size_t g = r.begin(); g != r.end(); ++g) {
                           const int j0 = sweep_groups[g].first, j1 = sweep_groups[g].second;
-                          const std::uint32_t* orders[2] = {sorted.order.get() + j0 * n,
-                                                            sorted.order.get() + std::max(j1, 0) * n};
+                          const std::uint32_t* orders[2] = {
+                              sorted.order.get() + j0 * n,
+                              sorted.order.get() + std::max(j1, 0) * n};
                           if (j1 < 0) {
                             sweep_columns<1>(orders, diff.data(), n, &sweeps[j0]);
                           } else {
@@ -453,10 +453,11 @@ AdaBoostTraining train_adaboost(const Eigen::Ref<const MatrixXdRow>& X,
     Stump stump{best.feature, threshold_between(a, b), best.polarity, alpha};
 
     // Sorted positions after best.position hold exactly the examples with x > threshold.
-    tbb::parallel_for(tbb::blocked_range<Index>(0, n, kChunk), [&](const tbb::blocked_range<Index>& r) {
-      for (Index k = r.begin(); k != r.end(); ++k)
-        above[order[k] & kExampleMask] = k > best.position;
-    });
+    tbb::parallel_for(tbb::blocked_range<Index>(0, n, kChunk),
+                      [&](const tbb::blocked_range<Index>& r) {
+                        for (Index k = r.begin(); k != r.end(); ++k)
+                          above[order[k] & kExampleMask] = k > best.position;
+                      });
 
     // Reweight: a part the stump gets right is multiplied by exp(-alpha), a part it gets
     // wrong by exp(alpha); then normalise by Z (Freund & Schapire 1997).
@@ -475,13 +476,14 @@ AdaBoostTraining train_adaboost(const Eigen::Ref<const MatrixXdRow>& X,
     });
     const double Z = sums[0];
     const double inv_Z = 1.0 / Z;
-    tbb::parallel_for(tbb::blocked_range<Index>(0, n, kChunk), [&](const tbb::blocked_range<Index>& r) {
-      for (Index i = r.begin(); i != r.end(); ++i) {
-        w_pos(i) *= inv_Z;
-        w_neg(i) *= inv_Z;
-        diff(i) = w_pos(i) - w_neg(i);
-      }
-    });
+    tbb::parallel_for(tbb::blocked_range<Index>(0, n, kChunk),
+                      [&](const tbb::blocked_range<Index>& r) {
+                        for (Index i = r.begin(); i != r.end(); ++i) {
+                          w_pos(i) *= inv_Z;
+                          w_neg(i) *= inv_Z;
+                          diff(i) = w_pos(i) - w_neg(i);
+                        }
+                      });
     exponential_loss *= Z;
 
     result.model.stumps.push_back(stump);

@@ -21,8 +21,9 @@ void validate_labelings(const std::vector<VectorXi>& labelings, Eigen::Index exp
   for (std::size_t k = 0; k < labelings.size(); ++k)
     if (labelings[k].size() != expected) {
       std::ostringstream s;
-      s << what << " labeling " << k << " has " << labelings[k].size() << " labels, but the mesh has "
-        << expected << " " << what << "s (one label per " << what << " is required)";
+      s << what << " labeling " << k << " has " << labelings[k].size()
+        << " labels, but the mesh has " << expected << " " << what << "s (one label per " << what
+        << " is required)";
       throw InvalidInput(s.str());
     }
 }

@@ -66,8 +66,7 @@ double brute_force_best_error(const MatrixXdRow& X, const VectorXd& w_pos, const
     for (std::size_t k = 0; k + 1 < values.size(); ++k) {
       const double thr = 0.5 * (values[k] + values[k + 1]);
       double err_up = 0.0;  // polarity +1
-      for (Eigen::Index i = 0; i < X.rows(); ++i)
-        err_up += X(i, j) > thr ? w_neg(i) : w_pos(i);
+      for (Eigen::Index i = 0; i < X.rows(); ++i) err_up += X(i, j) > thr ? w_neg(i) : w_pos(i);
       const double total = w_pos.sum() + w_neg.sum();
       best = std::min({best, err_up, total - err_up});
     }
@@ -95,8 +94,10 @@ TEST(AdaBoost, FirstStumpFindsTheSeparatingFeature) {
     // Feature 2 separates perfectly: negatives in [0, 0.4), positives in [0.6, 1).
     X(i, 2) = positive ? 0.6 + 0.4 * rng.uniform() : 0.4 * rng.uniform();
     p(i) = positive ? 1.0 : 0.0;
-    if (positive) min_positive = std::min(min_positive, X(i, 2));
-    else max_negative = std::max(max_negative, X(i, 2));
+    if (positive)
+      min_positive = std::min(min_positive, X(i, 2));
+    else
+      max_negative = std::max(max_negative, X(i, 2));
   }
   AdaBoostOptions options;
   options.rounds = 20;
@@ -185,7 +186,8 @@ TEST(AdaBoost, EveryRoundPicksTheExactlyBestStump) {
     EXPECT_NEAR(trained.rounds[t].stump_error, best, 1e-12) << "round " << t;
     EXPECT_NEAR(stump_error(s, X, w_pos, w_neg), best, 1e-12) << "round " << t;
     EXPECT_NEAR(s.alpha, 0.5 * std::log((1 - best) / best), 1e-9) << "round " << t;
-    for (int i = 0; i < n; ++i) F(i) += stump_votes_boundary(s, X.row(i).data()) ? s.alpha : -s.alpha;
+    for (int i = 0; i < n; ++i)
+      F(i) += stump_votes_boundary(s, X.row(i).data()) ? s.alpha : -s.alpha;
   }
 }
 
@@ -320,7 +322,8 @@ TEST(Evaluate, HandMadeModelAndRange) {
   AdaBoostOptions options;
   options.rounds = 40;
   const AdaBoostTraining trained = meshseg::train_adaboost(Xr, p, options);
-  const VectorXd Hr = meshseg::evaluate(trained.model, uniform_matrix(50000, 4, rng) * 3.0 - MatrixXdRow::Constant(50000, 4, 1.0));
+  const VectorXd Hr = meshseg::evaluate(
+      trained.model, uniform_matrix(50000, 4, rng) * 3.0 - MatrixXdRow::Constant(50000, 4, 1.0));
   EXPECT_LE(Hr.maxCoeff(), 1.0);
   EXPECT_GE(Hr.minCoeff(), -1.0);
   EXPECT_GT(Hr.maxCoeff(), 0.0);
@@ -340,7 +343,8 @@ TEST(Evaluate, TruncatedIsTheModelOfFewerRounds) {
   const BoostedStumps cut = meshseg::truncated(full.model, 5);
   ASSERT_EQ(cut.stumps.size(), 5u);
   EXPECT_EQ(meshseg::evaluate(cut, X), meshseg::evaluate(shorter.model, X));
-  EXPECT_DOUBLE_EQ(meshseg::weighted_training_error(cut, X, p), shorter.rounds.back().training_error);
+  EXPECT_DOUBLE_EQ(meshseg::weighted_training_error(cut, X, p),
+                   shorter.rounds.back().training_error);
   EXPECT_THROW(meshseg::truncated(full.model, 0), InvalidInput);
   EXPECT_THROW(meshseg::truncated(full.model, 13), InvalidInput);
 }
@@ -373,8 +377,8 @@ TEST(AdaBoost, RejectsBadInput) {
     pb(2) = bad;
     EXPECT_NE(message(X, pb).find("p(2)"), std::string::npos) << bad;
   }
-  for (const double bad : {std::numeric_limits<double>::quiet_NaN(),
-                           std::numeric_limits<double>::infinity()}) {
+  for (const double bad :
+       {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
     MatrixXdRow Xb = X;
     Xb(3, 1) = bad;
     EXPECT_NE(message(Xb, p).find("X(3, 1)"), std::string::npos) << bad;
@@ -398,7 +402,8 @@ TEST(Evaluate, RejectsBadInput) {
   model.stumps = {Stump{1, 0.5, 1, 1.0}};
   const MatrixXdRow X = MatrixXdRow::Zero(3, 2);
   ASSERT_NO_THROW(meshseg::evaluate(model, X));
-  const std::string cols = invalid_input_message([&] { meshseg::evaluate(model, MatrixXdRow::Zero(3, 33)); });
+  const std::string cols =
+      invalid_input_message([&] { meshseg::evaluate(model, MatrixXdRow::Zero(3, 33)); });
   EXPECT_NE(cols.find("33 feature columns but the model expects 2"), std::string::npos) << cols;
   MatrixXdRow Xnan = X;
   Xnan(1, 0) = std::numeric_limits<double>::quiet_NaN();
@@ -409,16 +414,22 @@ TEST(Evaluate, RejectsBadInput) {
     change(m);
     return invalid_input_message([&] { meshseg::evaluate(m, X); });
   };
-  EXPECT_NE(broken([](BoostedStumps& m) { m.stumps.clear(); }).find("no stumps"), std::string::npos);
-  EXPECT_NE(broken([](BoostedStumps& m) { m.stumps[0].feature = 2; }).find("feature 2"), std::string::npos);
-  EXPECT_NE(broken([](BoostedStumps& m) { m.stumps[0].polarity = 0; }).find("polarity"), std::string::npos);
-  EXPECT_NE(broken([](BoostedStumps& m) { m.stumps[0].alpha = 0.0; }).find("alpha"), std::string::npos);
-  EXPECT_NE(broken([](BoostedStumps& m) { m.stumps[0].threshold = NAN; }).find("threshold"), std::string::npos);
+  EXPECT_NE(broken([](BoostedStumps& m) { m.stumps.clear(); }).find("no stumps"),
+            std::string::npos);
+  EXPECT_NE(broken([](BoostedStumps& m) { m.stumps[0].feature = 2; }).find("feature 2"),
+            std::string::npos);
+  EXPECT_NE(broken([](BoostedStumps& m) { m.stumps[0].polarity = 0; }).find("polarity"),
+            std::string::npos);
+  EXPECT_NE(broken([](BoostedStumps& m) { m.stumps[0].alpha = 0.0; }).find("alpha"),
+            std::string::npos);
+  EXPECT_NE(broken([](BoostedStumps& m) { m.stumps[0].threshold = NAN; }).find("threshold"),
+            std::string::npos);
 
   VectorXd p(3);
   p << 0, 1, 2;
-  EXPECT_NE(invalid_input_message([&] { meshseg::weighted_training_error(model, X, p); }).find("p(2)"),
-            std::string::npos);
+  EXPECT_NE(
+      invalid_input_message([&] { meshseg::weighted_training_error(model, X, p); }).find("p(2)"),
+      std::string::npos);
 }
 
 /// Not a pass/fail test: run with --gtest_also_run_disabled_tests to print the training time
@@ -442,15 +453,14 @@ TEST(AdaBoost, DISABLED_TrainingTime2Mx33x50Rounds) {
   const VectorXd H = meshseg::evaluate(trained.model, X);
   const auto t3 = std::chrono::steady_clock::now();
   auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
-  std::cout << "[timing] " << n << " x " << d << ", " << trained.model.stumps.size()
-            << " rounds, " << tbb::this_task_arena::max_concurrency() << " threads\n"
+  std::cout << "[timing] " << n << " x " << d << ", " << trained.model.stumps.size() << " rounds, "
+            << tbb::this_task_arena::max_concurrency() << " threads\n"
             << "[timing]   data generation     " << secs(t0, t1) << " s\n"
             << "[timing]   train_adaboost      " << secs(t1, t2) << " s (sort "
-            << trained.sort_seconds << " s, boosting " << trained.boost_seconds << " s = "
-            << trained.boost_seconds / trained.model.stumps.size() << " s/round)\n"
+            << trained.sort_seconds << " s, boosting " << trained.boost_seconds
+            << " s = " << trained.boost_seconds / trained.model.stumps.size() << " s/round)\n"
             << "[timing]   evaluate            " << secs(t2, t3) << " s\n"
-            << "[timing]   training error      " << trained.rounds.back().training_error
-            << "\n";
+            << "[timing]   training error      " << trained.rounds.back().training_error << "\n";
   EXPECT_EQ(H.size(), n);
 }
 

@@ -18,9 +18,9 @@
 namespace {
 
 using meshseg::InvalidInput;
-using meshseg::Mesh;
 using meshseg::MatrixX3d;
 using meshseg::MatrixX3i;
+using meshseg::Mesh;
 using meshseg::VectorXd;
 using meshseg::VectorXi;
 
@@ -228,8 +228,9 @@ TEST(EdgeBoundaryProbability, RejectsLabelingsOfTheWrongSize) {
   const VectorXi short_labels = good.head(good.size() - 1);
 
   EXPECT_THROW(meshseg::edge_boundary_probability(mesh, {}), InvalidInput);
-  const std::string msg = invalid_input_message(
-      [&] { meshseg::edge_boundary_probability(mesh, {good, short_labels}); });
+  const std::string msg = invalid_input_message([&] {
+    meshseg::edge_boundary_probability(mesh, {good, short_labels});
+  });
   EXPECT_NE(msg.find("labeling 1"), std::string::npos) << msg;
   EXPECT_NE(msg.find("11 labels"), std::string::npos) << msg;
   EXPECT_NE(msg.find("12 face"), std::string::npos) << msg;
