@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -160,7 +161,7 @@ TEST(AdaBoost, EveryRoundPicksTheExactlyBestStump) {
   // rebuilt from the model of the first t - 1 stumps (w ~ w0 exp(-y F)) and the brute-force
   // minimum compared with the stump chosen.
   SplitMix rng(3);
-  const int n = 120, d = 4;
+  const int n = 120, d = 5;  // odd: columns are swept in pairs plus a lone one
   MatrixXdRow X(n, d);
   VectorXd p(n);
   for (int i = 0; i < n; ++i) {
@@ -448,7 +449,10 @@ TEST(AdaBoost, DISABLED_TrainingTime2Mx33x50Rounds) {
   const auto t1 = std::chrono::steady_clock::now();
   AdaBoostOptions options;
   options.rounds = 50;
+  // Process CPU time too: on a shared machine wall time also counts other processes' turns.
+  const std::clock_t cpu1 = std::clock();
   const AdaBoostTraining trained = meshseg::train_adaboost(X, p, options);
+  const std::clock_t cpu2 = std::clock();
   const auto t2 = std::chrono::steady_clock::now();
   const VectorXd H = meshseg::evaluate(trained.model, X);
   const auto t3 = std::chrono::steady_clock::now();
@@ -458,7 +462,8 @@ TEST(AdaBoost, DISABLED_TrainingTime2Mx33x50Rounds) {
             << "[timing]   data generation     " << secs(t0, t1) << " s\n"
             << "[timing]   train_adaboost      " << secs(t1, t2) << " s (sort "
             << trained.sort_seconds << " s, boosting " << trained.boost_seconds
-            << " s = " << trained.boost_seconds / trained.model.stumps.size() << " s/round)\n"
+            << " s = " << trained.boost_seconds / trained.model.stumps.size() << " s/round), CPU "
+            << double(cpu2 - cpu1) / CLOCKS_PER_SEC << " s\n"
             << "[timing]   evaluate            " << secs(t2, t3) << " s\n"
             << "[timing]   training error      " << trained.rounds.back().training_error << "\n";
   EXPECT_EQ(H.size(), n);
