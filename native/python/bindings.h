@@ -8,6 +8,7 @@ namespace meshseg::python {
 
 void bind_mesh(pybind11::module_& m);
 void bind_edge_features(pybind11::module_& m);
+void bind_learning(pybind11::module_& m);
 void bind_segmentation(pybind11::module_& m);
 void bind_segmentation_metrics(pybind11::module_& m);
 

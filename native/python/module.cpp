@@ -6,6 +6,7 @@ PYBIND11_MODULE(_native, m) {
       "which checks arrays before they get here.";
   meshseg::python::bind_mesh(m);
   meshseg::python::bind_edge_features(m);
+  meshseg::python::bind_learning(m);
   meshseg::python::bind_segmentation(m);
   meshseg::python::bind_segmentation_metrics(m);
 }

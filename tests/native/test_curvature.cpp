@@ -252,16 +252,14 @@ TEST(PrincipalCurvatures, InvariantUnderScaleTranslationAndRotation) {
   EXPECT_LT((c1.k1 - c0.k1).cwiseAbs().maxCoeff(), 1e-6 * scale_of_k);
   EXPECT_LT((c1.k2 - c0.k2).cwiseAbs().maxCoeff(), 1e-6 * scale_of_k);
 
-  // A general rotation changes the axis-aligned bounding box, hence the normalising diagonal:
-  // the curvatures in input units are what is invariant.
+  // Mesh::scale() does not change under rotation, so the normalised curvatures are invariant
+  // to a general rigid motion plus uniform scale too.
   const Eigen::Matrix3d rotation =
       Eigen::AngleAxisd(0.7, Eigen::Vector3d(1.0, 2.0, -0.5).normalized()).toRotationMatrix();
   const Mesh rotated = to_mesh(pm::transformed(shape, 10.0, rotation, {1, 2, 3}));
   const PrincipalCurvatures c2 = principal_curvatures(rotated);
-  const InputUnitCurvatures k0 = input_units(reference, c0), k2 = input_units(rotated, c2);
-  const double scale_of_k_input = k0.k1.cwiseAbs().maxCoeff();
-  EXPECT_LT((10.0 * k2.k1 - k0.k1).cwiseAbs().maxCoeff(), 1e-6 * scale_of_k_input);
-  EXPECT_LT((10.0 * k2.k2 - k0.k2).cwiseAbs().maxCoeff(), 1e-6 * scale_of_k_input);
+  EXPECT_LT((c2.k1 - c0.k1).cwiseAbs().maxCoeff(), 1e-6 * scale_of_k);
+  EXPECT_LT((c2.k2 - c0.k2).cwiseAbs().maxCoeff(), 1e-6 * scale_of_k);
   // Directions rotate with the mesh (up to sign); the torus has no umbilics.
   for (int v = 0; v < reference.num_vertices(); ++v) {
     const Eigen::Vector3d d0 = rotation * c0.dir1.row(v).transpose();

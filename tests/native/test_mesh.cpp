@@ -58,11 +58,17 @@ TEST(Mesh, TetrahedronIsValidAndOutward) {
     EXPECT_LT(mesh.edges()(e, 0), mesh.edges()(e, 1));
     EXPECT_FALSE(mesh.is_boundary_edge(e));
   }
-  // Normalised: unit diagonal, centred.
-  const Eigen::RowVector3d lo = mesh.normalized_positions().colwise().minCoeff();
-  const Eigen::RowVector3d hi = mesh.normalized_positions().colwise().maxCoeff();
-  EXPECT_NEAR((hi - lo).norm(), 1.0, 1e-12);
-  EXPECT_NEAR((hi + lo).norm(), 0.0, 1e-12);
+  // Normalised: centred on the area centroid, and the scale does not change under rotation.
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.9, Eigen::Vector3d(1.0, -2.0, 0.5).normalized()).toRotationMatrix();
+  const MatrixX3d turned = (tetrahedron_vertices() * R.transpose()).eval();
+  const Mesh rotated = Mesh::from_arrays(turned, tetrahedron_faces());
+  EXPECT_NEAR(rotated.scale(), mesh.scale(), 1e-12 * mesh.scale());
+  EXPECT_GT(std::abs(rotated.bbox_diagonal() - mesh.bbox_diagonal()), 1e-3);
+  EXPECT_LT((rotated.normalized_positions() - mesh.normalized_positions() * R.transpose())
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-12);
 }
 
 TEST(Mesh, RejectsEmpty) {
