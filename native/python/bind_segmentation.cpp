@@ -23,12 +23,16 @@ const std::vector<OptionField<SegmentationOptions>>& segmentation_option_fields(
                    &ContourCompletionOptions::normal_weight),
       nested_field("completion_feature_weight", "w_e of the completion cost", &O::completion,
                    &ContourCompletionOptions::feature_weight),
+      nested_field("completion_avoid_rings", "rings the closing path keeps from the contour",
+                   &O::completion, &ContourCompletionOptions::avoid_rings),
       nested_field("snake_alpha", "snake length weight", &O::snake, &SnakeOptions::alpha),
       nested_field("snake_beta", "snake curvature weight", &O::snake, &SnakeOptions::beta),
       nested_field("snake_external_weight", "snake weight of -H", &O::snake,
                    &SnakeOptions::external_weight),
       nested_field("snake_max_iterations", "snake iterations at most", &O::snake,
                    &SnakeOptions::max_iterations),
+      nested_field("snake_max_drift_rings", "rings the snake may drift from its start",
+                   &O::snake, &SnakeOptions::max_drift_rings),
       direct_field("use_snake", "run the snake", &O::use_snake),
   };
   return fields;

@@ -411,50 +411,38 @@ std::vector<Contour> prune_branches(const Mesh& mesh, const VectorXd& H, const E
     return out;
   }
 
-  // A tree. Its leaves' external branches run to the first junction; keep the two of largest
-  // H sum and the tree path between them (thesis figure 4.7).
-  std::vector<int> tree_leaves;
-  for (const int v : graph.vertices)
-    if (graph.degree(v) == 1) tree_leaves.push_back(v);
-  if (tree_leaves.size() < 2) return out;
-  std::vector<std::pair<double, int>> branch_weight;
-  for (const int leaf : tree_leaves) {
-    double weight = 0.0;
-    int previous = -1, v = leaf;
-    while (true) {
-      int next = -1, via = -1;
+  // A tree. The thesis keeps the two external branches with the largest sum of H and the
+  // internal branches joining them (figure 4.7). After thinning a wide region the tree is a
+  // spine with many short spurs, where "the branch to the first junction" is a spur even at the
+  // spine's ends; so we keep the leaf-to-leaf path of largest H sum (the tree's heaviest path,
+  // found by two farthest-point searches), which is the thesis' choice when spurs are short.
+  // Every edge weighs at least a little, so that among equal H the longer path wins.
+  auto heaviest_from = [&](int start, std::vector<int>& parent) {
+    std::vector<double> weight(nv, -1.0);
+    parent.assign(nv, -1);
+    weight[start] = 0.0;
+    parent[start] = start;
+    std::vector<int> stack{start};
+    int best = start;
+    while (!stack.empty()) {
+      const int v = stack.back();
+      stack.pop_back();
+      if (weight[v] > weight[best]) best = v;
       for (const auto& [w, e] : graph.adjacency[v])
-        if (w != previous) {
-          next = w;
-          via = e;
-          break;
+        if (parent[w] < 0) {
+          parent[w] = v;
+          weight[w] = weight[v] + std::max(H(e), 0.0) + 1e-3;
+          stack.push_back(w);
         }
-      if (next < 0) break;
-      weight += H(via);
-      previous = v;
-      v = next;
-      if (graph.degree(v) != 2) break;
     }
-    branch_weight.emplace_back(weight, leaf);
-  }
-  std::sort(branch_weight.begin(), branch_weight.end(), [](const auto& x, const auto& y) {
-    return x.first > y.first || (x.first == y.first && x.second < y.second);
-  });
-  const int first = branch_weight[0].second, second = branch_weight[1].second;
-  std::vector<int> parent(nv, -1);
-  parent[second] = second;
-  std::deque<int> queue{second};
-  while (!queue.empty()) {
-    const int v = queue.front();
-    queue.pop_front();
-    for (const auto& [w, e] : graph.adjacency[v])
-      if (parent[w] < 0) {
-        parent[w] = v;
-        queue.push_back(w);
-      }
-  }
+    return best;
+  };
+  std::vector<int> parent;
+  const int first = heaviest_from(graph.vertices.front(), parent);
+  const int second = heaviest_from(first, parent);
+  if (first == second) return out;
   Contour path;
-  path.vertices = path_to_root(first, parent);
+  path.vertices = path_to_root(second, parent);
   out.push_back(std::move(path));
   return out;
 }
@@ -502,47 +490,85 @@ VertexPath complete_contour(const Mesh& mesh, const VectorXd& H, const VertexPat
   // eta_e: low where the learned function is high.
   const VectorXd eta_e = VectorXd::Ones(nv) - normalized01(vertex_mean_edge_function(mesh, H));
 
-  std::vector<char> blocked(nv, 0);
-  for (size_t i = 1; i + 1 < open_contour.size(); ++i) blocked[open_contour[i]] = 1;
   std::vector<char> contour_edge(mesh.num_edges(), 0);
   for (size_t i = 0; i + 1 < open_contour.size(); ++i) {
     const int e = edge_between(mesh, open_contour[i], open_contour[i + 1]);
     if (e >= 0) contour_edge[e] = 1;
   }
+  const auto& off = mesh.adjacency_offsets();
+  const auto& targets = mesh.adjacency_targets();
+  // Vertices within `rings` of `sources` (rings = 0: the sources themselves).
+  auto within_rings = [&](const std::vector<int>& sources, int rings) {
+    std::vector<int> depth(nv, -1);
+    std::deque<int> queue;
+    for (const int v : sources) {
+      depth[v] = 0;
+      queue.push_back(v);
+    }
+    while (!queue.empty()) {
+      const int v = queue.front();
+      queue.pop_front();
+      if (depth[v] >= rings) continue;
+      for (int i = off[v]; i < off[v + 1]; ++i)
+        if (depth[targets[i]] < 0) {
+          depth[targets[i]] = depth[v] + 1;
+          queue.push_back(targets[i]);
+        }
+    }
+    std::vector<char> inside(nv, 0);
+    for (int v = 0; v < nv; ++v) inside[v] = depth[v] >= 0;
+    return inside;
+  };
+  const std::vector<int> interior(open_contour.begin() + 1, open_contour.end() - 1);
 
   // Dijkstra from target to source; a tiny constant keeps zero-cost edges from making ties
   // arbitrary.
-  constexpr double kCostFloor = 1e-6;
-  std::vector<double> distance(nv, std::numeric_limits<double>::infinity());
-  std::vector<int> previous(nv, -1);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-  distance[target] = 0.0;
-  queue.emplace(0.0, target);
-  const auto& off = mesh.adjacency_offsets();
-  const auto& targets = mesh.adjacency_targets();
-  while (!queue.empty()) {
-    const auto [d, v] = queue.top();
-    queue.pop();
-    if (d > distance[v]) continue;
-    if (v == source) break;
-    for (int i = off[v]; i < off[v + 1]; ++i) {
-      const int w = targets[i];
-      if (blocked[w]) continue;
-      const int e = edge_between(mesh, v, w);
-      if (contour_edge[e]) continue;
-      const double cost =
-          kCostFloor + std::pow(0.5 * (eta_d(v) + eta_d(w)), options.distance_weight) *
-                           std::pow(0.5 * (eta_n(v) + eta_n(w)), options.normal_weight) *
-                           std::pow(0.5 * (eta_e(v) + eta_e(w)), options.feature_weight);
-      if (d + cost < distance[w]) {
-        distance[w] = d + cost;
-        previous[w] = v;
-        queue.emplace(distance[w], w);
+  auto cheapest_path = [&](const std::vector<char>& blocked, std::vector<int>& previous) {
+    constexpr double kCostFloor = 1e-6;
+    std::vector<double> distance(nv, std::numeric_limits<double>::infinity());
+    previous.assign(nv, -1);
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+    distance[target] = 0.0;
+    queue.emplace(0.0, target);
+    while (!queue.empty()) {
+      const auto [d, v] = queue.top();
+      queue.pop();
+      if (d > distance[v]) continue;
+      if (v == source) return true;
+      for (int i = off[v]; i < off[v + 1]; ++i) {
+        const int w = targets[i];
+        if (blocked[w]) continue;
+        const int e = edge_between(mesh, v, w);
+        if (contour_edge[e]) continue;
+        const double cost =
+            kCostFloor + std::pow(0.5 * (eta_d(v) + eta_d(w)), options.distance_weight) *
+                             std::pow(0.5 * (eta_n(v) + eta_n(w)), options.normal_weight) *
+                             std::pow(0.5 * (eta_e(v) + eta_e(w)), options.feature_weight);
+        if (d + cost < distance[w]) {
+          distance[w] = d + cost;
+          previous[w] = v;
+          queue.emplace(distance[w], w);
+        }
       }
     }
+    return false;
+  };
+  // First keep the path away from the contour's band (away from it by more than avoid_rings,
+  // except near the end points it must leave from); where that leaves no way, only the contour
+  // itself is avoided.
+  std::vector<int> previous;
+  bool found = false;
+  if (options.avoid_rings > 0 && !interior.empty()) {
+    std::vector<char> blocked = within_rings(interior, options.avoid_rings);
+    const std::vector<char> near_ends = within_rings({source, target}, options.avoid_rings);
+    for (int v = 0; v < nv; ++v)
+      if (near_ends[v]) blocked[v] = 0;
+    for (const int v : interior) blocked[v] = 1;
+    found = cheapest_path(blocked, previous);
   }
-  if (previous[source] < 0) return {};
+  if (!found) found = cheapest_path(within_rings(interior, 0), previous);
+  if (!found) return {};
   // Loop: the contour from source to target, then the path back (previous[] leads to target).
   VertexPath loop(open_contour.begin(), open_contour.end());
   std::vector<int> back;
@@ -559,46 +585,93 @@ VertexPath snake(const Mesh& mesh, const VectorXd& H, const VertexPath& loop,
                  const SnakeOptions& options) {
   check_edge_function(mesh, H);
   if (options.max_iterations < 0) throw InvalidInput("snake max_iterations must be >= 0");
-  const int n = static_cast<int>(loop.size());
-  if (n < 4) return loop;  // a triangle loop has nowhere to go
+  if (options.max_drift_rings < 0) throw InvalidInput("snake max_drift_rings must be >= 0");
+  const int nv = mesh.num_vertices();
+  for (const int v : loop)
+    if (v < 0 || v >= nv) throw InvalidInput("snake loop vertex " + std::to_string(v) + " out of range");
+  if (loop.size() < 4) return loop;  // a triangle loop has nowhere to go
   const auto& P = mesh.normalized_positions();
-  const double unit = mean_edge_length(mesh);
   const VectorXd external =
-      VectorXd::Ones(mesh.num_vertices()) - normalized01(vertex_mean_edge_function(mesh, H));
-  auto adjacent = [&](int u, int v) { return edge_between(mesh, u, v) >= 0; };
-
-  VertexPath current = loop;
-  std::vector<char> on_loop(mesh.num_vertices(), 0);
-  for (const int v : current) on_loop[v] = 1;
-  auto energy = [&](int prev, int v, int next) {
-    const Eigen::RowVector3d a = P.row(prev), b = P.row(v), c = P.row(next);
-    return options.alpha * (b - a).norm() / unit + options.beta * (c - 2.0 * b + a).norm() / unit +
-           options.external_weight * external(v);
-  };
+      VectorXd::Ones(nv) - normalized01(vertex_mean_edge_function(mesh, H));
   const auto& off = mesh.adjacency_offsets();
   const auto& targets = mesh.adjacency_targets();
+  auto adjacent = [&](int u, int v) { return edge_between(mesh, u, v) >= 0; };
+
+  // The snake refines a boundary locally: it may not drift more than max_drift_rings from the
+  // loop it started as (otherwise a loop could slide off a part and contract to nothing).
+  std::vector<int> rings(nv, -1);
+  {
+    std::deque<int> queue;
+    for (const int v : loop) {
+      rings[v] = 0;
+      queue.push_back(v);
+    }
+    while (!queue.empty()) {
+      const int v = queue.front();
+      queue.pop_front();
+      if (rings[v] >= options.max_drift_rings) continue;
+      for (int k = off[v]; k < off[v + 1]; ++k)
+        if (rings[targets[k]] < 0) {
+          rings[targets[k]] = rings[v] + 1;
+          queue.push_back(targets[k]);
+        }
+    }
+  }
+
+  VertexPath current = loop;
+  std::vector<char> on_loop(nv, 0);
+  for (const int v : current) on_loop[v] = 1;
+  auto internal = [&](int prev, int v, int next) {
+    const Eigen::RowVector3d a = P.row(prev), b = P.row(v), c = P.row(next);
+    return options.alpha * (b - a).norm() + options.beta * (c - 2.0 * b + a).norm();
+  };
+  // A free vertex joining u and w (a common neighbour not on the loop), least E_ext first.
+  auto connector = [&](int u, int w, int exclude) {
+    int best = -1;
+    for (int k = off[u]; k < off[u + 1]; ++k) {
+      const int x = targets[k];
+      if (x == exclude || x == w || on_loop[x] || rings[x] < 0 || !adjacent(x, w)) continue;
+      if (best < 0 || external(x) < external(best)) best = x;
+    }
+    return best;
+  };
+
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     bool moved = false;
-    for (int i = 0; i < n; ++i) {
+    for (size_t i = 0; i < current.size(); ++i) {
+      const size_t n = current.size();
       const int prev = current[(i + n - 1) % n], v = current[i], next = current[(i + 1) % n];
-      double best = energy(prev, v, next);
-      int best_vertex = v;
+      double best = internal(prev, v, next) + options.external_weight * external(v);
+      VertexPath best_replacement;
+      // Moving v to a neighbour w keeps the loop a closed edge path when prev and next reach w
+      // directly or through one free vertex each (the local re-routing of Jung & Kim 2004).
       for (int k = off[v]; k < off[v + 1]; ++k) {
         const int w = targets[k];
-        // The loop stays a simple closed edge path: w must be new and join both neighbours.
-        if (on_loop[w] || !adjacent(prev, w) || !adjacent(w, next)) continue;
-        const double e = energy(prev, w, next);
-        if (e < best - 1e-12) {
+        if (on_loop[w] || rings[w] < 0) continue;
+        const int left = adjacent(prev, w) ? -2 : connector(prev, w, v);
+        const int right = adjacent(w, next) ? -2 : connector(next, w, v);
+        if (left == -1 || right == -1 || (left >= 0 && left == right)) continue;
+        VertexPath replacement;
+        if (left >= 0) replacement.push_back(left);
+        replacement.push_back(w);
+        if (right >= 0) replacement.push_back(right);
+        double ext = 0.0;
+        for (const int x : replacement) ext += external(x);
+        const double e = internal(prev, w, next) +
+                         options.external_weight * ext / static_cast<double>(replacement.size());
+        if (e < best - 1e-9) {
           best = e;
-          best_vertex = w;
+          best_replacement = std::move(replacement);
         }
       }
-      if (best_vertex != v) {
-        on_loop[v] = 0;
-        on_loop[best_vertex] = 1;
-        current[i] = best_vertex;
-        moved = true;
-      }
+      if (best_replacement.empty()) continue;
+      on_loop[v] = 0;
+      for (const int x : best_replacement) on_loop[x] = 1;
+      current.erase(current.begin() + static_cast<std::ptrdiff_t>(i));
+      current.insert(current.begin() + static_cast<std::ptrdiff_t>(i), best_replacement.begin(),
+                     best_replacement.end());
+      i += best_replacement.size() - 1;
+      moved = true;
     }
     if (!moved) break;
   }

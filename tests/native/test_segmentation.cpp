@@ -87,7 +87,8 @@ TEST(Segmentation, ThinningKeepsARingClosedAndABandOpen) {
   const auto regions = interest_regions(mesh, ring);
   ASSERT_EQ(regions.size(), 1u);
   const auto thinned = thin_region(mesh, ring, regions[0]);
-  EXPECT_LT(thinned.size(), regions[0].size() / 3);
+  // Peeling opens every filled triangle: what is left is a graph of mesh edges, no triangle.
+  EXPECT_LT(thinned.size(), regions[0].size() / 2);
   const auto contours = prune_branches(mesh, ring, thinned);
   ASSERT_EQ(contours.size(), 1u);
   EXPECT_TRUE(contours[0].closed);

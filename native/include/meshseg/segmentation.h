@@ -64,6 +64,11 @@ struct ContourCompletionOptions {
   double distance_weight = 1.0;
   double normal_weight = 1.0;
   double feature_weight = 0.4;
+  /// The closing path keeps more than this many rings away from the contour's interior (not in
+  /// the thesis): inside the interest region H is high, so the cost is low, and without this the
+  /// path would run back alongside the contour and close a sliver instead of going round the
+  /// part. 0 avoids only the contour itself; when no path exists at this distance, that is tried.
+  int avoid_rings = 2;
 };
 
 /// \brief Contour completion (Lee et al. 2005 with the learned function, thesis 4.3.2): closes
@@ -79,19 +84,24 @@ VertexPath complete_contour(const Mesh& mesh, const VectorXd& H, const VertexPat
 
 struct SnakeOptions {
   /// E_int = alpha |v_i - v_{i-1}| + beta |v_{i+1} - 2 v_i + v_{i-1}| (thesis 4.3.2 after Jung &
-  /// Kim 2004: alpha = 0.2, beta = 0.8). Lengths are measured in mean edge lengths so that the
-  /// internal and external energies (E_ext in [0, 1]) are comparable on any mesh.
+  /// Kim 2004: alpha = 0.2, beta = 0.8), lengths on the normalised mesh (unit Mesh::scale()),
+  /// where they are small against E_ext in [0, 1]: the snake follows H and the internal
+  /// energy decides between moves of similar E_ext.
   double alpha = 0.2;
   double beta = 0.8;
   /// Weight of E_ext, the mean of -H over a vertex's edges normalised to [0, 1] (thesis 4.3.2).
   double external_weight = 1.0;
   /// Iterations at most; the snake usually stops earlier, when no vertex moves.
   int max_iterations = 200;
+  /// Rings of vertices the snake may move away from its starting loop: it refines a boundary
+  /// locally and must not slide off a part (not in the thesis, which runs few iterations).
+  int max_drift_rings = 4;
 };
 
 /// \brief Snake movement (Jung & Kim 2004 with the learned function, thesis algorithm 6): each
 /// vertex of the closed loop moves to the neighbour of least energy while the loop stays a
-/// simple closed edge path on the mesh; stops when no vertex moves or after max_iterations.
+/// simple closed edge path on the mesh (prev and next re-join the moved vertex directly or
+/// through one free vertex each); stops when no vertex moves or after max_iterations.
 VertexPath snake(const Mesh& mesh, const VectorXd& H, const VertexPath& loop,
                  const SnakeOptions& options = {});
 
