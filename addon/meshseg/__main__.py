@@ -37,6 +37,41 @@ def _cmd_classify(args):
     return 0
 
 
+def _cmd_segment(args):
+    from .mesh import load_mesh
+    from .segmentation import Segmenter, write_colored_ply, write_seg
+
+    start = time.perf_counter()
+    mesh = load_mesh(args.mesh)
+    options = {} if args.threshold is None else {"threshold": args.threshold}
+    result = Segmenter(mesh.V, mesh.F, model=args.model).segment(**options)
+    elapsed = time.perf_counter() - start
+    write_seg(args.output, result.face_labels)
+    if args.ply:
+        write_colored_ply(args.ply, mesh.V, mesh.F, result.face_labels)
+    sizes = np.bincount(result.face_labels, minlength=result.num_segments)
+    print(f"{args.mesh}: {result.num_segments} segments, {len(result.boundary_loops)} boundaries "
+          f"in {elapsed:.2f} s; faces per segment: {' '.join(map(str, sizes))}")
+    for warning in result.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    print(f"wrote {args.output}" + (f" and {args.ply}" if args.ply else ""))
+    return 0
+
+
+def _cmd_evaluate(args):
+    from .evaluation import evaluate, format_table
+    from .learning import parse_ids
+
+    ids = parse_ids(args.ids) if args.ids else None
+    options = {} if args.threshold is None else {"threshold": args.threshold}
+    start = time.perf_counter()
+    rows, summary = evaluate(args.data, args.out, ids=ids, model=args.model, jobs=args.jobs,
+                             cache_dir=args.cache, progress=not args.quiet, **options)
+    print(format_table(rows, summary))
+    print(f"{len(rows)} models in {time.perf_counter() - start:.1f} s; segmentations in {args.out}")
+    return 0
+
+
 def write_edge_values(path, edges, H):
     """.npz: arrays 'edges' and 'H'; anything else: text lines 'a b H' in edge order."""
     if path.endswith(".npz"):
@@ -66,6 +101,25 @@ def build_parser():
     p.add_argument("--model", help="model file (default: the shipped model)")
     p.add_argument("-o", "--output", required=True, help="output: .npz or text 'a b H' lines")
     p.set_defaults(run=_cmd_classify)
+
+    p = sub.add_parser("segment", help="segment a mesh into parts")
+    p.add_argument("mesh", help="OFF, OBJ or PLY file")
+    p.add_argument("--model", help="model file (default: the shipped model)")
+    p.add_argument("--threshold", type=float, help="H threshold (default 0; lower = more segments)")
+    p.add_argument("-o", "--output", required=True, help="segmentation to write (.seg: a label per face)")
+    p.add_argument("--ply", help="also write a PLY with segment colours")
+    p.set_defaults(run=_cmd_segment)
+
+    p = sub.add_parser("evaluate", help="segment a Princeton-layout directory and score it")
+    p.add_argument("--data", required=True, help="Princeton-layout directory (off/, seg/Benchmark/)")
+    p.add_argument("--ids", help="model ids, e.g. 1-6,21-26 (default: all)")
+    p.add_argument("--model", help="model file (default: the shipped model)")
+    p.add_argument("--threshold", type=float, help="H threshold (default 0)")
+    p.add_argument("--jobs", type=int, help="parallel processes (default: the number of cores)")
+    p.add_argument("--cache", help="feature cache directory")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--out", required=True, help="directory for the predicted N.seg files")
+    p.set_defaults(run=_cmd_evaluate)
     return parser
 
 
