@@ -56,7 +56,8 @@ int main(int argc, char** argv) {
   }
 
   SurfaceMesh mesh;
-  if (!CGAL::IO::read_polygon_mesh(path, mesh) || mesh.is_empty() || !CGAL::is_triangle_mesh(mesh)) {
+  if (!CGAL::IO::read_polygon_mesh(path, mesh) || mesh.is_empty() ||
+      !CGAL::is_triangle_mesh(mesh)) {
     std::cerr << "cannot read a triangle mesh from " << path << "\n";
     return 2;
   }

@@ -16,7 +16,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -30,7 +29,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 /// More rays than this per face is certainly a mistake (and would only cost memory and time).
 constexpr int kMaxRays = 4096;
-/// Rays start this far (normalised units, i.e. a fraction of the bounding-box diagonal) from the
+/// Ray tnear (normalised units, i.e. a fraction of the bounding-box diagonal): rays start at the
 /// face centroid. The origin face is rejected in the filter anyway; tnear only keeps float
 /// round-off at the origin from producing zero-length hits on the origin's neighbours.
 constexpr float kRayNear = 1e-6f;
@@ -197,29 +196,62 @@ using EmbreeScene = EmbreeHandle<RTCScene, rtcReleaseScene>;
 using EmbreeGeometry = EmbreeHandle<RTCGeometry, rtcReleaseGeometry>;
 
 /// The intersect context handed to the filter. Embree passes our RTCIntersectContext pointer
-/// back to the filter, so the extra fields ride along behind it (the pattern of Embree's own
+/// back to the filter, so the extra field rides along behind it (the pattern of Embree's own
 /// tutorials).
 struct SdfIntersectContext {
   RTCIntersectContext embree;  // must stay first
-  const float* face_normals;   // #F x 3, normalised mesh
   unsigned origin_face;
 };
 
 /// Shapira et al. 2008 ignore intersections "with normals pointing in the same direction as the
-/// ray": only the inner side of the opposite wall counts. Here that is the other way round
-/// because our normals point outward: a hit counts when the hit face's outward normal has a
-/// positive dot product with the ray (the ray leaves the volume through it). Rejected hits make
+/// ray": only the inner side of the opposite wall counts. Our normals point outward, so here
+/// that reads the other way round: a hit counts when the hit face's outward normal has a
+/// positive dot product with the ray (the ray leaves the volume through it). Embree's geometry
+/// normal Ng points to the side from which the triangle is counter-clockwise, i.e. along our
+/// outward normal (the sphere tests fail otherwise). Using it instead of a normal array of our
+/// own saves a random memory access per hit (a few percent on 284.off). Rejected hits make
 /// Embree continue the traversal, so the ray goes on to the next candidate.
 void keep_inner_side_hits(const RTCFilterFunctionNArguments* args) {
-  const auto* ctx = reinterpret_cast<const SdfIntersectContext*>(args->context);
+  const auto* context = reinterpret_cast<const SdfIntersectContext*>(args->context);
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] == 0) continue;
-    const unsigned face = RTCHitN_primID(args->hit, args->N, i);
-    const float* n = ctx->face_normals + 3 * static_cast<std::size_t>(face);
-    const float facing = n[0] * RTCRayN_dir_x(args->ray, args->N, i) +
-                         n[1] * RTCRayN_dir_y(args->ray, args->N, i) +
-                         n[2] * RTCRayN_dir_z(args->ray, args->N, i);
-    if (face == ctx->origin_face || !(facing > 0.0f)) args->valid[i] = 0;
+    const float facing =
+        RTCHitN_Ng_x(args->hit, args->N, i) * RTCRayN_dir_x(args->ray, args->N, i) +
+        RTCHitN_Ng_y(args->hit, args->N, i) * RTCRayN_dir_y(args->ray, args->N, i) +
+        RTCHitN_Ng_z(args->hit, args->N, i) * RTCRayN_dir_z(args->ray, args->N, i);
+    if (!(facing > 0.0f) || RTCHitN_primID(args->hit, args->N, i) == context->origin_face)
+      args->valid[i] = 0;
+  }
+}
+
+/// Casts the rays of one face and appends the length and weight of every ray with a valid hit.
+/// One rtcIntersect1 per ray: on 284.off, 4-, 8- and 16-wide packets of a face's rays (same
+/// origin) were no faster (the rays diverge across the interior; Embree traverses incoherent
+/// packets ray by ray), and RTC_INTERSECT_CONTEXT_FLAG_COHERENT was about 40% slower.
+void cast_face_rays(RTCScene scene, SdfIntersectContext& context, const float origin[3],
+                    const std::vector<float>& directions, int num_rays, const VectorXd& ray_weights,
+                    std::vector<double>& lengths, std::vector<double>& weights) {
+  for (int r = 0; r < num_rays; ++r) {
+    RTCRayHit rayhit;
+    rayhit.ray.org_x = origin[0];
+    rayhit.ray.org_y = origin[1];
+    rayhit.ray.org_z = origin[2];
+    rayhit.ray.dir_x = directions[3 * r];
+    rayhit.ray.dir_y = directions[3 * r + 1];
+    rayhit.ray.dir_z = directions[3 * r + 2];
+    rayhit.ray.tnear = kRayNear;
+    rayhit.ray.tfar = std::numeric_limits<float>::infinity();
+    rayhit.ray.time = 0.0f;
+    rayhit.ray.mask = ~0u;
+    rayhit.ray.id = static_cast<unsigned>(r);
+    rayhit.ray.flags = 0;
+    rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene, &context.embree, &rayhit);
+    if (rayhit.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
+      lengths.push_back(rayhit.ray.tfar);
+      weights.push_back(ray_weights(r));
+    }
   }
 }
 
@@ -234,7 +266,8 @@ double filtered_weighted_mean(const std::vector<double>& lengths,
   const std::size_t mid = n / 2;
   std::nth_element(scratch.begin(), scratch.begin() + mid, scratch.end());
   double median = scratch[mid];
-  if (n % 2 == 0) median = 0.5 * (median + *std::max_element(scratch.begin(), scratch.begin() + mid));
+  if (n % 2 == 0)
+    median = 0.5 * (median + *std::max_element(scratch.begin(), scratch.begin() + mid));
 
   double mean = 0.0;
   for (double l : lengths) mean += l;
@@ -286,11 +319,6 @@ ShapeDiameter shape_diameter(const Mesh& mesh, const ShapeDiameterOptions& optio
   const MatrixX3d& N = mesh.face_normals();
   const VectorXd& area = mesh.face_areas();
 
-  // Float copies for the filter, which runs inside Embree's traversal for every candidate hit.
-  std::vector<float> face_normals(3 * static_cast<std::size_t>(nf));
-  for (int f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) face_normals[3 * f + k] = static_cast<float>(N(f, k));
-
   EmbreeDevice device;
   if (rtcGetDeviceProperty(device.get(), RTC_DEVICE_PROPERTY_FILTER_FUNCTION_SUPPORTED) == 0)
     throw ComputationError(
@@ -331,8 +359,8 @@ ShapeDiameter shape_diameter(const Mesh& mesh, const ShapeDiameterOptions& optio
   tbb::parallel_for(tbb::blocked_range<int>(0, nf, 64), [&](const tbb::blocked_range<int>& range) {
     SdfIntersectContext context;
     rtcInitIntersectContext(&context.embree);
-    context.face_normals = face_normals.data();
     std::vector<double> lengths, weights, scratch;
+    std::vector<float> directions(3 * static_cast<std::size_t>(num_rays));
     lengths.reserve(num_rays);
     weights.reserve(num_rays);
     for (int f = range.begin(); f != range.end(); ++f) {
@@ -341,38 +369,23 @@ ShapeDiameter shape_diameter(const Mesh& mesh, const ShapeDiameterOptions& optio
       const Eigen::Vector3d origin = (p0 + p1 + p2) / 3.0;
       const Eigen::Vector3d axis = -N.row(f).transpose();  // inward normal
       // The face frame is built from the face itself (first edge), not from world axes, so the
-      // pattern turns with the mesh and the SDF is exactly invariant under rotation.
+      // pattern turns with the mesh and the SDF is invariant under rotation up to round-off.
       const Eigen::Vector3d edge = p1 - p0;
       const Eigen::Vector3d tangent = (edge - edge.dot(axis) * axis).normalized();
       const Eigen::Vector3d bitangent = axis.cross(tangent);
       context.origin_face = static_cast<unsigned>(f);
       lengths.clear();
       weights.clear();
+      float origin_f[3] = {static_cast<float>(origin.x()), static_cast<float>(origin.y()),
+                           static_cast<float>(origin.z())};
       for (int r = 0; r < num_rays; ++r) {
         const Eigen::Vector3d dir = local_directions(r, 0) * tangent +
                                     local_directions(r, 1) * bitangent +
                                     local_directions(r, 2) * axis;
-        RTCRayHit rayhit;
-        rayhit.ray.org_x = static_cast<float>(origin.x());
-        rayhit.ray.org_y = static_cast<float>(origin.y());
-        rayhit.ray.org_z = static_cast<float>(origin.z());
-        rayhit.ray.dir_x = static_cast<float>(dir.x());
-        rayhit.ray.dir_y = static_cast<float>(dir.y());
-        rayhit.ray.dir_z = static_cast<float>(dir.z());
-        rayhit.ray.tnear = kRayNear;
-        rayhit.ray.tfar = std::numeric_limits<float>::infinity();
-        rayhit.ray.time = 0.0f;
-        rayhit.ray.mask = ~0u;
-        rayhit.ray.id = static_cast<unsigned>(r);
-        rayhit.ray.flags = 0;
-        rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(scene.get(), &context.embree, &rayhit);
-        if (rayhit.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
-          lengths.push_back(rayhit.ray.tfar);
-          weights.push_back(ray_weights(r));
-        }
+        for (int k = 0; k < 3; ++k) directions[3 * r + k] = static_cast<float>(dir(k));
       }
+      cast_face_rays(scene.get(), context, origin_f, directions, num_rays, ray_weights, lengths,
+                     weights);
       if (lengths.empty()) continue;
       face_sdf(f) = filtered_weighted_mean(lengths, weights, options.outlier_deviations, scratch);
       has_hit(f) = 1;
@@ -406,7 +419,7 @@ ShapeDiameter shape_diameter(const Mesh& mesh, const ShapeDiameterOptions& optio
     }
   VectorXd vertex_sdf(nv);
   for (int v = 0; v < nv; ++v)
-    vertex_sdf(v) = weight(v) > 0.0 ? weighted(v) / weight(v)
+    vertex_sdf(v) = weight(v) > 0.0  ? weighted(v) / weight(v)
                     : count(v) > 0.0 ? plain(v) / count(v)
                                      : fallback;
 

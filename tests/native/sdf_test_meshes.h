@@ -44,10 +44,10 @@ inline TriangleArrays icosphere(double radius, int levels,
                                     {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
                                     {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
   for (auto& p : v) p.normalize();
-  std::vector<std::array<int, 3>> f = {
-      {0, 11, 5},  {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-      {11, 10, 2}, {10, 7, 6}, {7, 1, 8},   {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-      {3, 8, 9},   {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  std::vector<std::array<int, 3>> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                       {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                       {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                       {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
   for (int level = 0; level < levels; ++level) {
     std::map<std::pair<int, int>, int> midpoint;
     auto middle = [&](int a, int b) {
@@ -81,8 +81,7 @@ inline TriangleArrays box(const Eigen::Vector3d& size, double cell) {
   std::vector<Eigen::Vector3d> v;
   std::vector<std::array<int, 3>> f;
   std::array<int, 3> cells{};
-  for (int k = 0; k < 3; ++k)
-    cells[k] = std::max(1, static_cast<int>(std::lround(size(k) / cell)));
+  for (int k = 0; k < 3; ++k) cells[k] = std::max(1, static_cast<int>(std::lround(size(k) / cell)));
   // Vertices on the box's edges are shared by two sides: weld them by integer grid position.
   std::map<std::tuple<int, int, int>, int> index;
   auto vertex = [&](const std::array<int, 3>& g) {
@@ -145,8 +144,10 @@ TriangleArrays without_faces(const TriangleArrays& mesh, Predicate drop) {
   out.V = mesh.V;
   std::vector<int> kept;
   for (int f = 0; f < static_cast<int>(mesh.F.rows()); ++f) {
-    const Eigen::Vector3d c = (mesh.V.row(mesh.F(f, 0)) + mesh.V.row(mesh.F(f, 1)) +
-                               mesh.V.row(mesh.F(f, 2))).transpose() / 3.0;
+    const Eigen::Vector3d c =
+        (mesh.V.row(mesh.F(f, 0)) + mesh.V.row(mesh.F(f, 1)) + mesh.V.row(mesh.F(f, 2)))
+            .transpose() /
+        3.0;
     if (!drop(c)) kept.push_back(f);
   }
   out.F.resize(static_cast<Eigen::Index>(kept.size()), 3);

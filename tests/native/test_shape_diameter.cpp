@@ -159,18 +159,19 @@ TEST(ShapeDiameter, ThinSlabGivesItsThickness) {
 
 TEST(ShapeDiameter, InvariantUnderScaleAndRotation) {
   // A box with two spheres: thick and thin parts, so the normalised field is not trivial.
-  TriangleArrays shape = sdf_test::concatenate(
-      sdf_test::box({1.0, 0.6, 0.2}, 0.05),
-      sdf_test::concatenate(sdf_test::icosphere(0.3, 3, {2.0, 0.3, 0.1}),
-                            sdf_test::icosphere(0.1, 3, {-0.5, 0.3, 0.1})));
+  TriangleArrays shape =
+      sdf_test::concatenate(sdf_test::box({1.0, 0.6, 0.2}, 0.05),
+                            sdf_test::concatenate(sdf_test::icosphere(0.3, 3, {2.0, 0.3, 0.1}),
+                                                  sdf_test::icosphere(0.1, 3, {-0.5, 0.3, 0.1})));
   const ShapeDiameter reference = shape_diameter(make_mesh(shape));
 
   const Eigen::Matrix3d rotation =
       Eigen::AngleAxisd(0.7, Eigen::Vector3d(1.0, 2.0, -0.5).normalized()).toRotationMatrix();
   TriangleArrays moved = shape;
   for (Eigen::Index i = 0; i < moved.V.rows(); ++i)
-    moved.V.row(i) = (10.0 * rotation * shape.V.row(i).transpose() +
-                      Eigen::Vector3d(3.0, -7.0, 11.0)).transpose();
+    moved.V.row(i) =
+        (10.0 * rotation * shape.V.row(i).transpose() + Eigen::Vector3d(3.0, -7.0, 11.0))
+            .transpose();
   const ShapeDiameter s = shape_diameter(make_mesh(moved));
 
   // Embree intersects in single precision, so the lengths agree to float round-off (measured:
@@ -178,8 +179,8 @@ TEST(ShapeDiameter, InvariantUnderScaleAndRotation) {
   constexpr double kRelative = 1e-6;
   double worst_normalized = 0.0, worst_raw = 0.0;
   for (Eigen::Index v = 0; v < s.vertex_raw.size(); ++v) {
-    worst_normalized = std::max(worst_normalized, std::abs(s.vertex_normalized(v) -
-                                                           reference.vertex_normalized(v)));
+    worst_normalized = std::max(worst_normalized,
+                                std::abs(s.vertex_normalized(v) - reference.vertex_normalized(v)));
     worst_raw = std::max(worst_raw, std::abs(s.vertex_raw(v) - 10.0 * reference.vertex_raw(v)) /
                                         (10.0 * reference.vertex_raw(v)));
   }
@@ -190,15 +191,16 @@ TEST(ShapeDiameter, InvariantUnderScaleAndRotation) {
 }
 
 TEST(ShapeDiameter, NormalizationIsTheAlphaLogCurve) {
-  const TriangleArrays shape = sdf_test::concatenate(sdf_test::icosphere(1.0, 2),
-                                                     sdf_test::box({0.3, 0.3, 2.0}, 0.1));
+  const TriangleArrays shape =
+      sdf_test::concatenate(sdf_test::icosphere(1.0, 2), sdf_test::box({0.3, 0.3, 2.0}, 0.1));
   ShapeDiameterOptions o;
   o.normalization_alpha = 4.0;
   const ShapeDiameter s = shape_diameter(make_mesh(shape), o);
   const double lo = s.vertex_raw.minCoeff(), hi = s.vertex_raw.maxCoeff();
   ASSERT_GT(hi - lo, 0.1 * hi);
   for (Eigen::Index v = 0; v < s.vertex_raw.size(); ++v) {
-    const double expected = std::log(4.0 * (s.vertex_raw(v) - lo) / (hi - lo) + 1.0) / std::log(5.0);
+    const double expected =
+        std::log(4.0 * (s.vertex_raw(v) - lo) / (hi - lo) + 1.0) / std::log(5.0);
     ASSERT_NEAR(s.vertex_normalized(v), expected, 1e-12);
   }
   EXPECT_DOUBLE_EQ(s.vertex_normalized.minCoeff(), 0.0);
@@ -209,8 +211,9 @@ TEST(ShapeDiameter, SphereWithHoleUsesTheFallbackWhereRaysEscape) {
   const double radius = 1.0;
   // Keep the cap below z = -0.5 r: from its bottom, every ray within 60 degrees of the inward
   // normal leaves through the opening.
-  const TriangleArrays cap = sdf_test::without_faces(
-      sdf_test::icosphere(radius, 4), [&](const Eigen::Vector3d& c) { return c.z() > -0.5 * radius; });
+  const TriangleArrays cap =
+      sdf_test::without_faces(sdf_test::icosphere(radius, 4),
+                              [&](const Eigen::Vector3d& c) { return c.z() > -0.5 * radius; });
   const Mesh mesh = make_mesh(cap);
   const ShapeDiameter s = shape_diameter(mesh);
   expect_all_finite(s);
@@ -254,7 +257,8 @@ TEST(ShapeDiameter, TwoComponentsGetTheirOwnDiameters) {
   const Mesh mesh = make_mesh(sdf_test::concatenate(a, b));
   const ShapeDiameter s = shape_diameter(mesh);
   const int split = static_cast<int>(a.F.rows());
-  const double expected_big = predicted_sphere_sdf(big), expected_small = predicted_sphere_sdf(small);
+  const double expected_big = predicted_sphere_sdf(big),
+               expected_small = predicted_sphere_sdf(small);
   for (int f = 0; f < mesh.num_faces(); ++f) {
     const double expected = f < split ? expected_big : expected_small;
     ASSERT_NEAR(s.face_raw(f), expected, 0.03 * expected) << "face " << f;
@@ -262,8 +266,8 @@ TEST(ShapeDiameter, TwoComponentsGetTheirOwnDiameters) {
 }
 
 TEST(ShapeDiameter, IsDeterministic) {
-  const Mesh mesh = make_mesh(sdf_test::concatenate(sdf_test::icosphere(1.0, 3),
-                                                    sdf_test::box({0.3, 0.3, 2.0}, 0.05)));
+  const Mesh mesh = make_mesh(
+      sdf_test::concatenate(sdf_test::icosphere(1.0, 3), sdf_test::box({0.3, 0.3, 2.0}, 0.05)));
   const ShapeDiameter a = shape_diameter(mesh), b = shape_diameter(mesh);
   EXPECT_EQ(a.face_raw, b.face_raw);
   EXPECT_EQ(a.vertex_normalized, b.vertex_normalized);
@@ -332,9 +336,8 @@ TEST(ShapeDiameter, TimingOnPrincetonModel284) {
   std::sort(seconds.begin(), seconds.end());
   int with_hit = 0;
   for (Eigen::Index f = 0; f < s.face_has_hit.size(); ++f) with_hit += s.face_has_hit(f);
-  std::cout << "[ timing ] shape_diameter on 284.off (" << mesh.num_faces()
-            << " faces): median " << seconds[seconds.size() / 2] << " s, faces with a hit "
-            << with_hit << "\n";
+  std::cout << "[ timing ] shape_diameter on 284.off (" << mesh.num_faces() << " faces): median "
+            << seconds[seconds.size() / 2] << " s, faces with a hit " << with_hit << "\n";
   expect_all_finite(s);
   EXPECT_GT(with_hit, 0.95 * mesh.num_faces());
 }
