@@ -3,9 +3,9 @@
 /// skeletonisation using the shape diameter function", The Visual Computer 2008), rays cast with
 /// Embree 3.
 ///
-/// Everything is computed on the normalised mesh (unit bounding-box diagonal), so the ray
+/// Everything is computed on the normalised mesh (unit Mesh::scale()), so the ray
 /// epsilon and the "constant field" tolerance do not depend on the input's scale; raw values are
-/// multiplied by the bounding-box diagonal at the end to give them in the input's units.
+/// multiplied by Mesh::scale() at the end to give them in the input's units.
 
 #include "meshseg/shape_diameter.h"
 
@@ -29,7 +29,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 /// More rays than this per face is certainly a mistake (and would only cost memory and time).
 constexpr int kMaxRays = 4096;
-/// Ray tnear (normalised units, i.e. a fraction of the bounding-box diagonal): rays start at the
+/// Ray tnear (normalised units, i.e. a fraction of Mesh::scale()): rays start at the
 /// face centroid. The origin face is rejected in the filter anyway; tnear only keeps float
 /// round-off at the origin from producing zero-length hits on the origin's neighbours.
 constexpr float kRayNear = 1e-6f;
@@ -436,9 +436,8 @@ ShapeDiameter shape_diameter(const Mesh& mesh, const ShapeDiameterOptions& optio
       result.vertex_normalized(v) =
           std::clamp(std::log1p(alpha * (vertex_sdf(v) - lo) / (hi - lo)) / log_norm, 0.0, 1.0);
   }
-  const double diagonal = mesh.bbox_diagonal();
-  result.face_raw = face_sdf * diagonal;
-  result.vertex_raw = vertex_sdf * diagonal;
+  result.face_raw = face_sdf * mesh.scale();
+  result.vertex_raw = vertex_sdf * mesh.scale();
   result.face_has_hit = std::move(has_hit);
   return result;
 }
