@@ -38,7 +38,8 @@ if(MESHSEG_BUILD_PYTHON)
   find_package(Python 3.11 COMPONENTS Interpreter Development.Module REQUIRED)
   find_package(pybind11 CONFIG REQUIRED)
   file(GLOB MESHSEG_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/native/python/*.cpp)
-  pybind11_add_module(_native ${MESHSEG_PY_SOURCES})
+  # NO_EXTRAS: no LTO (its serial link step is slow and noisy), our own flags only.
+  pybind11_add_module(_native NO_EXTRAS ${MESHSEG_PY_SOURCES})
   target_compile_options(_native PRIVATE ${MESHSEG_WARNINGS})
   target_link_libraries(_native PRIVATE meshseg_core)
   # The module lives inside the package so that both python3 and Blender find it there.

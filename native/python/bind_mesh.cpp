@@ -1,6 +1,8 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <tuple>
+
 #include "bindings.h"
 #include "meshseg/mesh.h"
 #include "meshseg/mesh_io.h"
@@ -14,7 +16,8 @@ void bind_mesh(py::module_& m) {
       "validate_mesh",
       [](const MatrixX3d& V, const MatrixX3i& F) {
         const Mesh mesh = Mesh::from_arrays(V, F);
-        return py::make_tuple(mesh.num_vertices(), mesh.num_edges(), mesh.num_faces());
+        // A C++ tuple: it becomes a Python object only after the GIL is taken back.
+        return std::make_tuple(mesh.num_vertices(), mesh.num_edges(), mesh.num_faces());
       },
       py::arg("V"), py::arg("F"),
       "Validate a triangle mesh (#V by 3 float64, #F by 3 int32); returns (#V, #E, #F) or "

@@ -13,6 +13,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// Curvedness (unit-scale mesh) below which a vertex counts as flat for the shape index: real
+/// curvatures of a unit-size mesh are >= 1e-3, round-off on flat faces is ~1e-13.
+constexpr double kFlatCurvedness = 1e-8;
+
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
@@ -98,9 +102,12 @@ EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options) {
     C(v, kK2) = k2;
     C(v, kGaussian) = k1 * k2;
     C(v, kMean) = 0.5 * (k1 + k2);
-    // atan2 equals atan((k1+k2)/(k1-k2)) for k1 > k2 and gives +-1 on umbilics, 0 when flat.
-    C(v, kShapeIndex) = (2.0 / M_PI) * std::atan2(k1 + k2, k1 - k2);
     C(v, kCurvedness) = std::sqrt(0.5 * (k1 * k1 + k2 * k2));
+    // atan2 equals atan((k1+k2)/(k1-k2)) for k1 > k2 and gives +-1 on umbilics. Where the
+    // surface is flat the ratio is 0/0 and round-off would pick any value: call it 0.
+    C(v, kShapeIndex) = C(v, kCurvedness) > kFlatCurvedness
+                            ? (2.0 / M_PI) * std::atan2(k1 + k2, k1 - k2)
+                            : 0.0;
   }
 
   start = Clock::now();

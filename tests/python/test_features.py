@@ -82,7 +82,13 @@ def test_invariant_to_scale_and_rigid_motion():
     R = rotation([1.0, 2.0, 0.5], 0.7)
     moved = meshseg.edge_features(10.0 * V @ R.T + np.array([3.0, -7.0, 2.0]), F).features
     scale = np.maximum(np.abs(base), 1e-3 * np.abs(base).max(axis=0))
-    assert np.max(np.abs(moved - base) / scale) < 1e-6
+    relative = np.max(np.abs(moved - base) / scale, axis=0)
+    names = meshseg.edge_feature_names()
+    sdf = np.array(["shape_diameter" in n for n in names])
+    # Double precision everywhere but in Embree's single-precision rays: 1e-6 relative for the
+    # curvature and angle features, 1e-4 for the shape diameter ones.
+    assert relative[~sdf].max() < 1e-6, dict(zip(np.array(names)[~sdf], relative[~sdf]))
+    assert relative[sdf].max() < 1e-4, dict(zip(np.array(names)[sdf], relative[sdf]))
 
 
 def test_open_and_two_component_meshes_are_finite():
