@@ -34,6 +34,11 @@ const std::vector<OptionField<SegmentationOptions>>& segmentation_option_fields(
       nested_field("snake_max_drift_rings", "rings the snake may drift from its start",
                    &O::snake, &SnakeOptions::max_drift_rings),
       direct_field("use_snake", "run the snake", &O::use_snake),
+      direct_field("parallel_loop_distance",
+                   "drop loops this close (in loop radii) alongside a stronger one",
+                   &O::parallel_loop_distance),
+      direct_field("min_segment_area", "merge segments below this fraction of the area",
+                   &O::min_segment_area),
   };
   return fields;
 }

@@ -389,6 +389,11 @@ std::vector<Contour> prune_branches(const Mesh& mesh, const VectorXd& H, const E
         }
       }
     }
+    // One closed boundary per region (thesis 4.3.2): of the core's independent cycles (BFS tree
+    // plus one non-tree edge each) keep the one of largest H sum. Other cycles come from
+    // below-threshold holes in a wide band and would cut slivers.
+    double best_weight = -std::numeric_limits<double>::infinity();
+    Contour best;
     for (const int e : non_tree) {
       int a = mesh.edges()(e, 0), b = mesh.edges()(e, 1);
       VertexPath up_a{a}, up_b{b};
@@ -406,8 +411,17 @@ std::vector<Contour> prune_branches(const Mesh& mesh, const VectorXd& H, const E
       loop.closed = true;
       loop.vertices = up_a;
       for (int i = static_cast<int>(up_b.size()) - 2; i >= 0; --i) loop.vertices.push_back(up_b[i]);
-      if (loop.vertices.size() >= 3) out.push_back(std::move(loop));
+      if (loop.vertices.size() < 3) continue;
+      double weight = 0.0;
+      for (size_t i = 0; i < loop.vertices.size(); ++i)
+        weight += H(edge_between(mesh, loop.vertices[i],
+                                 loop.vertices[(i + 1) % loop.vertices.size()]));
+      if (weight > best_weight) {
+        best_weight = weight;
+        best = std::move(loop);
+      }
     }
+    if (!best.vertices.empty()) out.push_back(std::move(best));
     return out;
   }
 
@@ -755,6 +769,110 @@ Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loo
   return labels;
 }
 
+// ---- clean-up of the boundaries (not in the thesis) ----------------------------------------
+
+std::vector<VertexPath> drop_parallel_loops(const Mesh& mesh, const VectorXd& H,
+                                            std::vector<VertexPath> loops, double distance) {
+  check_edge_function(mesh, H);
+  if (!(distance > 0.0) || loops.size() < 2) return loops;
+  const auto& P = mesh.normalized_positions();
+  auto mean_h = [&](const VertexPath& loop) {
+    double sum = 0.0;
+    for (size_t i = 0; i < loop.size(); ++i)
+      sum += H(edge_between(mesh, loop[i], loop[(i + 1) % loop.size()]));
+    return sum / static_cast<double>(loop.size());
+  };
+  auto radius = [&](const VertexPath& loop) {  // of the circle of the loop's length
+    double length = 0.0;
+    for (size_t i = 0; i < loop.size(); ++i)
+      length += (P.row(loop[i]) - P.row(loop[(i + 1) % loop.size()])).norm();
+    return length / (2.0 * M_PI);
+  };
+  // Strongest loops first: a weaker loop running alongside a kept one is dropped.
+  std::stable_sort(loops.begin(), loops.end(), [&](const VertexPath& a, const VertexPath& b) {
+    return mean_h(a) > mean_h(b);
+  });
+  std::vector<VertexPath> kept;
+  for (auto& loop : loops) {
+    const double reach = distance * radius(loop);
+    bool parallel = false;
+    for (const auto& other : kept) {
+      int close = 0;
+      for (const int v : loop) {
+        double nearest = std::numeric_limits<double>::infinity();
+        for (const int w : other) nearest = std::min(nearest, (P.row(v) - P.row(w)).squaredNorm());
+        close += nearest <= reach * reach;
+      }
+      parallel |= close >= 0.8 * static_cast<double>(loop.size());
+    }
+    if (!parallel) kept.push_back(std::move(loop));
+  }
+  return kept;
+}
+
+Labels merge_small_segments(const Mesh& mesh, const Labels& labels, double min_area_fraction) {
+  const int nf = mesh.num_faces();
+  if (labels.face_labels.size() != nf) throw InvalidInput("face labels do not match the mesh");
+  const int n = labels.num_segments;
+  std::vector<double> area(n, 0.0);
+  for (int f = 0; f < nf; ++f) area[labels.face_labels(f)] += mesh.face_areas()(f);
+  const double min_area = min_area_fraction * mesh.total_area();
+  // Shared boundary length between segments.
+  std::vector<std::vector<std::pair<int, double>>> shared(n);
+  const auto& P = mesh.normalized_positions();
+  for (int e = 0; e < mesh.num_edges(); ++e) {
+    const auto [f0, f1] = mesh.edge_faces(e);
+    if (f1 < 0) continue;
+    const int a = labels.face_labels(f0), b = labels.face_labels(f1);
+    if (a == b) continue;
+    const double length = (P.row(mesh.edges()(e, 0)) - P.row(mesh.edges()(e, 1))).norm();
+    for (const auto& [x, y] : {std::pair<int, int>{a, b}, std::pair<int, int>{b, a}}) {
+      auto it = std::find_if(shared[x].begin(), shared[x].end(), [&](const auto& s) { return s.first == y; });
+      if (it == shared[x].end()) shared[x].emplace_back(y, length);
+      else it->second += length;
+    }
+  }
+  UnionFind merged(n);
+  std::vector<double> merged_area = area;
+  // Smallest first, each into the neighbour it shares the longest boundary with.
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return area[a] < area[b]; });
+  for (const int s : order) {
+    const int root = merged.find(s);
+    if (merged_area[root] >= min_area) continue;
+    int best = -1;
+    double best_length = 0.0;
+    for (const auto& [t, length] : shared[s])
+      if (merged.find(t) != root && length > best_length) {
+        best = t;
+        best_length = length;
+      }
+    if (best < 0) continue;  // an isolated component stays a segment of its own
+    const int other = merged.find(best);
+    const double total = merged_area[root] + merged_area[other];
+    merged.unite(root, other);
+    merged_area[merged.find(root)] = total;
+  }
+  // Renumber by decreasing area.
+  std::vector<double> final_area(n, 0.0);
+  for (int s = 0; s < n; ++s) final_area[merged.find(s)] += area[s];
+  std::vector<int> roots;
+  for (int s = 0; s < n; ++s)
+    if (merged.find(s) == s) roots.push_back(s);
+  std::stable_sort(roots.begin(), roots.end(), [&](int a, int b) { return final_area[a] > final_area[b]; });
+  std::vector<int> rank(n, -1);
+  for (size_t i = 0; i < roots.size(); ++i) rank[roots[i]] = static_cast<int>(i);
+  Labels out;
+  out.num_segments = static_cast<int>(roots.size());
+  out.face_labels.resize(nf);
+  for (int f = 0; f < nf; ++f) out.face_labels(f) = rank[merged.find(labels.face_labels(f))];
+  out.vertex_labels.resize(labels.vertex_labels.size());
+  for (Eigen::Index v = 0; v < labels.vertex_labels.size(); ++v)
+    out.vertex_labels(v) = labels.vertex_labels(v) < 0 ? -1 : rank[merged.find(labels.vertex_labels(v))];
+  return out;
+}
+
 // ---- the pipeline --------------------------------------------------------------------------
 
 Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOptions& options,
@@ -800,7 +918,21 @@ Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOpti
   out.seconds.emplace_back("completion", completion);
   out.seconds.emplace_back("snake", snaking);
   start = Clock::now();
-  out.labels = label_faces(mesh, out.boundary_loops);
+  out.boundary_loops = drop_parallel_loops(mesh, H, std::move(out.boundary_loops),
+                                           options.parallel_loop_distance);
+  out.labels = merge_small_segments(mesh, label_faces(mesh, out.boundary_loops),
+                                    options.min_segment_area);
+  // Keep the loops that still separate two segments along most of their length.
+  std::vector<VertexPath> separating;
+  for (auto& loop : out.boundary_loops) {
+    int cuts = 0;
+    for (size_t i = 0; i < loop.size(); ++i) {
+      const auto [f0, f1] = mesh.edge_faces(edge_between(mesh, loop[i], loop[(i + 1) % loop.size()]));
+      cuts += f1 >= 0 && out.labels.face_labels(f0) != out.labels.face_labels(f1);
+    }
+    if (2 * cuts >= static_cast<int>(loop.size())) separating.push_back(std::move(loop));
+  }
+  out.boundary_loops = std::move(separating);
   out.seconds.emplace_back("labels", seconds_since(start));
   return out;
 }

@@ -65,3 +65,29 @@ def rotation(axis, angle):
     axis = np.asarray(axis, float) / np.linalg.norm(axis)
     K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
     return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+
+
+def waisted_tube(length=4.0, radius=0.5, waist=0.45, segments=48, stations=97):
+    """Closed tube along z whose radius narrows sharply at z = 0 (a concave crease ring where a
+    person would cut it in two). Returns V, F and the vertex indices of the waist ring."""
+    z = np.linspace(-length / 2, length / 2, stations)
+    r = radius * (1.0 - waist * np.exp(-(z / 0.12) ** 2))
+    # Hemispherical ends, so the only crease is the waist.
+    end = np.clip((np.abs(z) - (length / 2 - radius)) / radius, 0.0, 0.995)
+    r = r * np.sqrt(1.0 - end ** 2)
+    angles = 2 * np.pi * np.arange(segments) / segments
+    V = [(r[s] * np.cos(a), r[s] * np.sin(a), z[s]) for s in range(stations) for a in angles]
+    V += [(0.0, 0.0, z[0] - 0.01), (0.0, 0.0, z[-1] + 0.01)]
+    bottom, top = len(V) - 2, len(V) - 1
+    F = []
+    for s in range(stations - 1):
+        for k in range(segments):
+            a, b = s * segments + k, s * segments + (k + 1) % segments
+            c, d = b + segments, a + segments
+            F += [(a, b, c), (a, c, d)]
+    for k in range(segments):
+        F.append((bottom, (k + 1) % segments, k))
+        last = (stations - 1) * segments
+        F.append((top, last + k, last + (k + 1) % segments))
+    middle = stations // 2
+    return np.array(V), np.array(F, dtype=np.int32), np.arange(middle * segments, (middle + 1) * segments)

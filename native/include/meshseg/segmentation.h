@@ -4,7 +4,7 @@
 /// closed boundaries and segment labels, in stages that can be called one by one:
 ///
 ///   interest_regions -> thin_region -> prune_branches -> complete_contour -> snake
-///   -> label_faces
+///   -> drop_parallel_loops -> label_faces -> merge_small_segments
 ///
 /// plus `segment`, the one-shot pipeline. H is computed once (boundary_function) and reused when
 /// only the threshold or later-stage options change.
@@ -52,10 +52,11 @@ struct Contour {
   bool closed = false;
 };
 
-/// \brief Branch pruning (thesis 4.3.2, figure 4.7): of a thinned region, closed loops are kept
-/// as they are; a tree is reduced to the path joining the two external branches with the
-/// largest sum of H (plus the internal branches between them). Returns the loops of the region
-/// (one per independent cycle), or the single open path.
+/// \brief Branch pruning (thesis 4.3.2, figure 4.7): one contour per region. A thinned region
+/// with cycles gives its cycle of largest H sum (spurs stripped; other cycles come from holes
+/// in a wide band); a tree gives its leaf-to-leaf path of largest H sum, which is the thesis'
+/// "two external branches of largest H plus the internal branches joining them" when spurs are
+/// short.
 std::vector<Contour> prune_branches(const Mesh& mesh, const VectorXd& H, const EdgeSet& thinned);
 
 struct ContourCompletionOptions {
@@ -115,12 +116,30 @@ struct Labels {
 /// Segments are numbered by decreasing area.
 Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loops);
 
+/// \brief Of loops that run alongside each other (at least 80% of one's vertices within
+/// `distance` times its radius, length / 2 pi, of another), keep the one of higher mean H. Not
+/// in the thesis: two interest regions on either side of one crease would otherwise cut a
+/// sliver segment between them.
+std::vector<VertexPath> drop_parallel_loops(const Mesh& mesh, const VectorXd& H,
+                                            std::vector<VertexPath> loops, double distance);
+
+/// \brief Segments smaller than min_area_fraction of the surface join the neighbour they share
+/// the longest boundary with (smallest first). Not in the thesis: a noisy H leaves a few tiny
+/// segments that no human would make.
+Labels merge_small_segments(const Mesh& mesh, const Labels& labels, double min_area_fraction);
+
 struct SegmentationOptions {
   InterestRegionOptions regions;
   ContourCompletionOptions completion;
   SnakeOptions snake;
   /// Run the snake (thesis 4.3.2); off shows the contours as completed.
   bool use_snake = true;
+  /// A loop within this many of its radii alongside a stronger one is dropped
+  /// (drop_parallel_loops); 0 keeps all. Not in the thesis.
+  double parallel_loop_distance = 0.6;
+  /// Segments below this fraction of the area are merged into a neighbour
+  /// (merge_small_segments); 0 keeps all. Not in the thesis.
+  double min_segment_area = 0.003;
 };
 
 struct Segmentation {

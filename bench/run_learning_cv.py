@@ -1,0 +1,115 @@
+#!/usr/bin/python3
+"""Cross-validation of the boundary-edge function on ../shared/data/princeton-seg (issue 3 item 7,
+issue 4 item 5): 6 folds, fold k tests on the k-th model of every category and trains on the
+other five per category. For several numbers of rounds T it prints the edge-level precision and
+recall of H > 0 against the human boundaries (soft: p(e) is the fraction of humans cutting e),
+the balanced test error, and, for the T values of --segment-rounds, the segmentation's mean
+1 - Rand Index over the test models. Times: features (cached after the first run) and boosting.
+
+Usage: bench/run_learning_cv.py [--rounds 10,25,50,100,200,300] [--segment-rounds 50,200]
+"""
+
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "addon"))
+
+from meshseg import _native  # noqa: E402
+from meshseg.evaluation import read_categories  # noqa: E402
+from meshseg.features import edge_feature_names  # noqa: E402
+from meshseg.learning import princeton_models, read_labels, training_set  # noqa: E402
+from meshseg.model import BoundaryModel  # noqa: E402
+from meshseg.segmentation import Segmenter  # noqa: E402
+
+DATA = os.path.join(os.path.dirname(ROOT), "shared", "data", "princeton-seg")
+
+
+def index_in_category(data_dir):
+    import csv
+    out = {}
+    with open(os.path.join(data_dir, "categories.tsv")) as f:
+        for row in csv.reader((l for l in f if not l.startswith("#")), delimiter="\t"):
+            out[int(row[0])] = int(row[2])
+    return out
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--rounds", default="10,25,50,100,200,300")
+    parser.add_argument("--segment-rounds", default="50,100,200")
+    parser.add_argument("--folds", default="1,2,3,4,5,6")
+    parser.add_argument("--cache", default=None)
+    args = parser.parse_args()
+    rounds = [int(r) for r in args.rounds.split(",")]
+    segment_rounds = [int(r) for r in args.segment_rounds.split(",") if r]
+    folds = [int(k) for k in args.folds.split(",")]
+    T_max = max(rounds + segment_rounds)
+
+    models = princeton_models(DATA)
+    position = index_in_category(DATA)
+    categories = read_categories(DATA)
+    t = time.perf_counter()
+    X, p, ranges, stats = training_set(models, args.cache, progress=True)
+    print(f"features of {len(models)} models: {time.perf_counter() - t:.1f} s "
+          f"({stats['meshes_from_cache']} from cache, {stats['feature_seconds_fresh']:.1f} s fresh)")
+    row_model = np.concatenate([np.full(b - a, m.model_id) for m, (a, b) in zip(models, ranges)])
+
+    edge_rows = {T: [] for T in rounds}
+    seg_rows = {T: [] for T in segment_rounds}
+    for k in folds:
+        test_ids = {m.model_id for m in models if position[m.model_id] == k}
+        test = np.isin(row_model, list(test_ids))
+        t = time.perf_counter()
+        trained = _native.train_adaboost(np.ascontiguousarray(X[~test]), p[~test], {"rounds": T_max})
+        boost = time.perf_counter() - t
+        full = BoundaryModel(trained["feature"], trained["threshold"], trained["polarity"],
+                             trained["alpha"], edge_feature_names())
+        print(f"fold {k}: trained {full.rounds} rounds on {int((~test).sum())} edges in {boost:.1f} s")
+        Xt, pt = np.ascontiguousarray(X[test]), p[test]
+        for T in rounds:
+            m = full.truncated(min(T, full.rounds))
+            H = m.evaluate(Xt)
+            chosen = H > 0
+            precision = pt[chosen].sum() / max(chosen.sum(), 1)
+            recall = pt[chosen].sum() / pt.sum()
+            err = _native.weighted_training_error(m.feature, m.threshold, m.polarity, m.alpha,
+                                                  33, Xt, pt, True)
+            edge_rows[T].append((precision, recall, err))
+        for T in segment_rounds:
+            m = full.truncated(min(T, full.rounds))
+            for model in (mm for mm in models if mm.model_id in test_ids):
+                a, b = ranges[models.index(model)]
+                from meshseg.mesh import load_mesh
+                mesh = load_mesh(model.mesh_path)
+                start = time.perf_counter()
+                result = Segmenter(mesh.V, mesh.F, H=m.evaluate(np.ascontiguousarray(X[a:b]))).segment()
+                seconds = time.perf_counter() - start
+                truths = [read_labels(s, mesh.num_faces) for s in model.seg_paths]
+                score = dict(_native.evaluate_segmentation(mesh.V, mesh.F, result.face_labels, truths))
+                seg_rows[T].append((model.model_id, categories.get(model.model_id, "?"),
+                                    score["rand_index_error"], result.num_segments, seconds))
+
+    print("\nedge level, H > 0 vs human boundaries (mean over folds)")
+    print(f"{'T':>5}{'precision':>11}{'recall':>9}{'balanced err':>14}")
+    for T in rounds:
+        P, R, E = np.mean(edge_rows[T], axis=0)
+        print(f"{T:>5}{P:>11.3f}{R:>9.3f}{E:>14.4f}")
+    for T in segment_rounds:
+        rows = seg_rows[T]
+        print(f"\nsegmentation with T = {T}: mean 1 - Rand Index over {len(rows)} held-out models "
+              f"= {100 * np.mean([r[2] for r in rows]):.2f}%  (median pipeline "
+              f"{np.median([r[4] for r in rows]):.2f} s, mean segments {np.mean([r[3] for r in rows]):.1f})")
+        by_category = {}
+        for r in rows:
+            by_category.setdefault(r[1], []).append(r[2])
+        print("  " + "  ".join(f"{c} {100 * np.mean(v):.1f}" for c, v in sorted(by_category.items())))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

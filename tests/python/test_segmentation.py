@@ -1,0 +1,123 @@
+"""Segmentation through the Python package and the command line (thesis 4.3.2, SPEC 4, 5)."""
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import meshseg
+from meshseg import _native
+from meshseg.segmentation import Segmenter, segment, segmentation_option_defaults, write_colored_ply, write_seg
+from shapes import waisted_tube
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ENV = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "addon"))
+
+
+@pytest.fixture(scope="module")
+def tube():
+    V, F, waist = waisted_tube()
+    return V, F, waist, Segmenter(V, F)
+
+
+def test_waisted_tube_splits_at_the_waist(tube):
+    V, F, waist, segmenter = tube
+    result = segmenter.segment()
+    assert result.num_segments == 2
+    assert len(result.boundary_loops) == 1
+    loop_z = V[result.boundary_loops[0], 2]
+    assert np.all(np.abs(loop_z) < 0.25)
+    centres = V[F].mean(axis=1)[:, 2]
+    labels = result.face_labels
+    agree = np.mean((centres > 0) == (labels == labels[np.argmax(centres)]))
+    assert agree > 0.95
+    assert set(result.seconds) >= {"features", "boundary_function", "regions", "snake", "labels"}
+
+
+def test_threshold_reuses_features_and_controls_segments(tube):
+    V, F, waist, segmenter = tube
+    H_before = segmenter.H
+    none = segmenter.segment(threshold=1.5)
+    assert none.num_segments == 1 and not none.boundary_loops
+    assert segmenter.H is H_before
+    more = segmenter.segment(threshold=-0.2)
+    assert more.num_segments >= 2
+
+
+def test_user_edges_paintbrush(tube):
+    V, F, waist, segmenter = tube
+    ring = np.isclose(V[:, 2], V[:, 2][np.argmin(np.abs(V[:, 2] - 1.2))]) & (np.hypot(V[:, 0], V[:, 1]) > 0.1)
+    ids = np.flatnonzero(ring)
+    ids = ids[np.argsort(np.arctan2(V[ids, 1], V[ids, 0]))]
+    pairs = np.column_stack([ids, np.roll(ids, -1)])
+    result = segmenter.segment(user_edges=[pairs])
+    assert result.num_segments == 3
+    with pytest.raises(ValueError, match="is not an edge of the mesh"):
+        segmenter.segment(user_edges=[[(0, len(V) - 1)]])
+
+
+def test_options_and_bad_input(tube):
+    V, F, waist, segmenter = tube
+    defaults = segmentation_option_defaults()
+    assert defaults["threshold"] == 0.0 and defaults["snake_alpha"] == 0.2 and defaults["snake_beta"] == 0.8
+    assert defaults["completion_feature_weight"] == 0.4
+    with pytest.raises(ValueError, match="unknown segmentation option 'treshold'"):
+        segmenter.segment(treshold=0.1)
+    with pytest.raises(ValueError, match="wrong type"):
+        segmenter.segment(threshold="low")
+    with pytest.raises(ValueError, match="one value per edge"):
+        Segmenter(V, F, H=np.zeros(5))
+    H = segmenter.H.copy()
+    H[3] = np.nan
+    with pytest.raises(ValueError, match="not finite"):
+        segment(V, F, H=H)
+
+
+def test_seg_and_ply_outputs(tube, tmp_path):
+    V, F, waist, segmenter = tube
+    result = segmenter.segment()
+    write_seg(tmp_path / "t.seg", result.face_labels)
+    np.testing.assert_array_equal(np.loadtxt(tmp_path / "t.seg", dtype=int), result.face_labels)
+    write_colored_ply(tmp_path / "t.ply", V, F, result.face_labels)
+    back = meshseg.load_mesh(tmp_path / "t.ply")
+    np.testing.assert_array_equal(back.F, F)
+    np.testing.assert_allclose(back.V, V, atol=1e-8)
+
+
+def test_metrics_of_identical_and_degenerate_segmentations(tube):
+    V, F, waist, segmenter = tube
+    labels = segmenter.segment().face_labels
+    same = _native.evaluate_segmentation(V, F, labels, [labels])
+    assert same["rand_index_error"] == 0.0 and same["gce"] == 0.0 and same["cut_discrepancy"] == 0.0
+    one = np.zeros(len(F), dtype=np.int32)
+    degenerate = _native.evaluate_segmentation(V, F, one, [labels])
+    # Two halves of about equal area: about half the face pairs are split by the human.
+    assert 0.4 < degenerate["rand_index_error"] < 0.6
+    assert degenerate["gce"] == 0.0 and degenerate["lce"] == 0.0  # one segment refines nothing
+    assert degenerate["cut_discrepancy_infinite_pairs"] == 1
+
+
+def test_segment_command_line(tmp_path):
+    out = tmp_path / "arm.seg"
+    run = subprocess.run([sys.executable, "-m", "meshseg", "segment", os.path.join(ROOT, "blend_samples", "arm.off"),
+                          "-o", str(out), "--ply", str(tmp_path / "arm.ply")], env=ENV, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert "segments" in run.stdout
+    labels = np.loadtxt(out, dtype=int)
+    assert len(labels) == 11520 and labels.max() >= 1
+
+
+def test_evaluate_command_line(shared_data, tmp_path):
+    run = subprocess.run([sys.executable, "-m", "meshseg", "evaluate", "--data",
+                          os.path.join(shared_data, "princeton-seg"), "--ids", "1,21", "--jobs", "2",
+                          "--quiet", "--out", str(tmp_path / "pred")], env=ENV, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert (tmp_path / "pred" / "1.seg").exists() and (tmp_path / "pred" / "21.seg").exists()
+    lines = run.stdout.splitlines()
+    assert lines[0].split()[:4] == ["category", "n", "1-RI", "CD"]
+    assert any(line.startswith("Human") for line in lines) and any(line.startswith("Cup") for line in lines)
+    overall = next(line for line in lines if line.startswith("all "))
+    ri_error = float(overall.split()[2])
+    assert 0.0 < ri_error < 0.5
