@@ -23,7 +23,7 @@ from meshseg import _native  # noqa: E402
 from meshseg.evaluation import read_categories  # noqa: E402
 from meshseg.features import edge_feature_names  # noqa: E402
 from meshseg.learning import princeton_models, read_labels, training_set  # noqa: E402
-from meshseg.model import BoundaryModel  # noqa: E402
+from meshseg.model import BoundaryModel, load_model, save_model  # noqa: E402
 from meshseg.segmentation import Segmenter  # noqa: E402
 
 DATA = os.path.join(os.path.dirname(ROOT), "shared", "data", "princeton-seg")
@@ -44,6 +44,8 @@ def main():
     parser.add_argument("--segment-rounds", default="50,100,200")
     parser.add_argument("--folds", default="1,2,3,4,5,6")
     parser.add_argument("--cache", default=None)
+    parser.add_argument("--model-dir", default=None,
+                        help="keep the fold models here and reuse them when present")
     args = parser.parse_args()
     rounds = [int(r) for r in args.rounds.split(",")]
     segment_rounds = [int(r) for r in args.segment_rounds.split(",") if r]
@@ -65,11 +67,17 @@ def main():
         test_ids = {m.model_id for m in models if position[m.model_id] == k}
         test = np.isin(row_model, list(test_ids))
         t = time.perf_counter()
-        trained = _native.train_adaboost(np.ascontiguousarray(X[~test]), p[~test], {"rounds": T_max})
+        saved = os.path.join(args.model_dir, f"fold{k}_T{T_max}.json") if args.model_dir else None
+        if saved and os.path.exists(saved):
+            full = load_model(saved)
+        else:
+            trained = _native.train_adaboost(np.ascontiguousarray(X[~test]), p[~test], {"rounds": T_max})
+            full = BoundaryModel(trained["feature"], trained["threshold"], trained["polarity"],
+                                 trained["alpha"], edge_feature_names())
+            if saved:
+                save_model(full, saved)
         boost = time.perf_counter() - t
-        full = BoundaryModel(trained["feature"], trained["threshold"], trained["polarity"],
-                             trained["alpha"], edge_feature_names())
-        print(f"fold {k}: trained {full.rounds} rounds on {int((~test).sum())} edges in {boost:.1f} s")
+        print(f"fold {k}: {full.rounds} rounds on {int((~test).sum())} edges in {boost:.1f} s")
         Xt, pt = np.ascontiguousarray(X[test]), p[test]
         for T in rounds:
             m = full.truncated(min(T, full.rounds))

@@ -119,6 +119,50 @@ VertexPath path_to_root(int from, const std::vector<int>& parent) {
   return path;
 }
 
+/// Splits a set of edges in which every vertex has even degree (the rim of a piece of surface)
+/// into simple cycles: walk unused edges until the walk comes back to a vertex it has visited,
+/// cut that cycle off, go on.
+std::vector<VertexPath> simple_cycles(const Mesh& mesh, const std::vector<int>& edges) {
+  std::vector<std::vector<std::pair<int, int>>> adjacency(mesh.num_vertices());
+  for (const int e : edges) {
+    adjacency[mesh.edges()(e, 0)].emplace_back(mesh.edges()(e, 1), e);
+    adjacency[mesh.edges()(e, 1)].emplace_back(mesh.edges()(e, 0), e);
+  }
+  std::vector<char> used(mesh.num_edges(), 0);
+  std::vector<int> position(mesh.num_vertices(), -1);
+  std::vector<VertexPath> cycles;
+  for (const int start_edge : edges) {
+    if (used[start_edge]) continue;
+    VertexPath walk{mesh.edges()(start_edge, 0)};
+    position[walk[0]] = 0;
+    int v = walk[0];
+    while (true) {
+      int next = -1;
+      for (const auto& [w, e] : adjacency[v])
+        if (!used[e]) {
+          used[e] = 1;
+          next = w;
+          break;
+        }
+      if (next < 0) break;  // an open trail (odd degrees): nothing to close
+      if (position[next] >= 0) {
+        // Cut off the cycle next .. v .. next.
+        VertexPath cycle(walk.begin() + position[next], walk.end());
+        for (size_t i = 1; i < cycle.size(); ++i) position[cycle[i]] = -1;
+        walk.resize(position[next] + 1);
+        if (cycle.size() >= 3) cycles.push_back(std::move(cycle));
+        v = next;
+        continue;
+      }
+      position[next] = static_cast<int>(walk.size());
+      walk.push_back(next);
+      v = next;
+    }
+    for (const int w : walk) position[w] = -1;
+  }
+  return cycles;
+}
+
 }  // namespace
 
 // ---- 1. interest regions -----------------------------------------------------------------
@@ -363,65 +407,58 @@ std::vector<Contour> prune_branches(const Mesh& mesh, const VectorXd& H, const E
     if (!stripped[v]) core.push_back(v);
 
   if (!core.empty()) {
-    // One loop per independent cycle of the core: BFS tree plus each non-tree edge.
-    std::vector<int> parent(nv, -1), parent_edge(nv, -1), level(nv, -1);
-    std::vector<int> non_tree;
-    std::vector<char> seen_edge(mesh.num_edges(), 0);
-    for (const int root : core) {
-      if (level[root] >= 0) continue;
-      level[root] = 0;
-      parent[root] = root;
-      std::deque<int> queue{root};
-      while (!queue.empty()) {
-        const int v = queue.front();
-        queue.pop_front();
-        for (const auto& [w, e] : graph.adjacency[v]) {
-          if (stripped[w] || seen_edge[e]) continue;
-          seen_edge[e] = 1;
-          if (level[w] < 0) {
-            level[w] = level[v] + 1;
-            parent[w] = v;
-            parent_edge[w] = e;
-            queue.push_back(w);
-          } else {
-            non_tree.push_back(e);
-          }
+    // The core's cycles cut the surface into pieces. Every piece but the largest is a part the
+    // region surrounds (an arm it rings, each leg where a region covers the underside of an
+    // octopus), and its rim is one closed boundary. Holes of a few faces were filled before
+    // thinning; a piece still small becomes a tiny segment that merge_small_segments absorbs.
+    std::vector<char> cut(mesh.num_edges(), 0);
+    for (const int v : core)
+      for (const auto& [w, e] : graph.adjacency[v])
+        if (!stripped[w]) cut[e] = 1;
+    const auto faces = face_edges(mesh);
+    const int nf = mesh.num_faces();
+    std::vector<int> piece(nf, -1);
+    std::vector<double> area;
+    for (int f = 0; f < nf; ++f) {
+      if (piece[f] >= 0) continue;
+      const int c = static_cast<int>(area.size());
+      area.push_back(0.0);
+      std::vector<int> stack{f};
+      piece[f] = c;
+      while (!stack.empty()) {
+        const int g = stack.back();
+        stack.pop_back();
+        area[c] += mesh.face_areas()(g);
+        for (const int e : faces[g]) {
+          if (cut[e]) continue;
+          const auto [f0, f1] = mesh.edge_faces(e);
+          for (const int h : {f0, f1})
+            if (h >= 0 && piece[h] < 0) {
+              piece[h] = c;
+              stack.push_back(h);
+            }
         }
       }
     }
-    // One closed boundary per region (thesis 4.3.2): of the core's independent cycles (BFS tree
-    // plus one non-tree edge each) keep the one of largest H sum. Other cycles come from
-    // below-threshold holes in a wide band and would cut slivers.
-    double best_weight = -std::numeric_limits<double>::infinity();
-    Contour best;
-    for (const int e : non_tree) {
-      int a = mesh.edges()(e, 0), b = mesh.edges()(e, 1);
-      VertexPath up_a{a}, up_b{b};
-      while (a != b) {
-        if (level[a] >= level[b]) {
-          a = parent[a];
-          up_a.push_back(a);
-        } else {
-          b = parent[b];
-          up_b.push_back(b);
-        }
-      }
-      // up_a: e.a .. lca, up_b: e.b .. lca. Loop: a-side up to lca, then down to b.
-      Contour loop;
-      loop.closed = true;
-      loop.vertices = up_a;
-      for (int i = static_cast<int>(up_b.size()) - 2; i >= 0; --i) loop.vertices.push_back(up_b[i]);
-      if (loop.vertices.size() < 3) continue;
-      double weight = 0.0;
-      for (size_t i = 0; i < loop.vertices.size(); ++i)
-        weight += H(edge_between(mesh, loop.vertices[i],
-                                 loop.vertices[(i + 1) % loop.vertices.size()]));
-      if (weight > best_weight) {
-        best_weight = weight;
-        best = std::move(loop);
+    // Pieces of the same connected component of the mesh compete for "largest" separately.
+    const int largest = static_cast<int>(std::max_element(area.begin(), area.end()) - area.begin());
+    std::vector<std::vector<int>> rim(area.size());
+    for (int e = 0; e < mesh.num_edges(); ++e) {
+      if (!cut[e]) continue;
+      const auto [f0, f1] = mesh.edge_faces(e);
+      if (f1 < 0 || piece[f0] == piece[f1]) continue;
+      rim[piece[f0]].push_back(e);
+      rim[piece[f1]].push_back(e);
+    }
+    for (size_t c = 0; c < area.size(); ++c) {
+      if (static_cast<int>(c) == largest || rim[c].empty()) continue;
+      for (auto& cycle : simple_cycles(mesh, rim[c])) {
+        Contour loop;
+        loop.closed = true;
+        loop.vertices = std::move(cycle);
+        out.push_back(std::move(loop));
       }
     }
-    if (!best.vertices.empty()) out.push_back(std::move(best));
     return out;
   }
 

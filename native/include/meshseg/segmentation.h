@@ -52,11 +52,12 @@ struct Contour {
   bool closed = false;
 };
 
-/// \brief Branch pruning (thesis 4.3.2, figure 4.7): one contour per region. A thinned region
-/// with cycles gives its cycle of largest H sum (spurs stripped; other cycles come from holes
-/// in a wide band); a tree gives its leaf-to-leaf path of largest H sum, which is the thesis'
-/// "two external branches of largest H plus the internal branches joining them" when spurs are
-/// short.
+/// \brief Branch pruning (thesis 4.3.2, figure 4.7). A thinned region with cycles gives one
+/// closed contour around each part it surrounds: its spurs are stripped, its cycles cut the
+/// surface into pieces, and the rim of every piece but the largest is a loop (a band around an
+/// arm gives one loop; a region covering the underside of an octopus gives one per leg). A
+/// tree gives one open path, its leaf-to-leaf path of largest H sum, which is the thesis' "two
+/// external branches of largest H plus the internal branches joining them" when spurs are short.
 std::vector<Contour> prune_branches(const Mesh& mesh, const VectorXd& H, const EdgeSet& thinned);
 
 struct ContourCompletionOptions {
