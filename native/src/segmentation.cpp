@@ -72,6 +72,15 @@ VectorXd normalized01(const VectorXd& x) {
   return (x.array() - lo) / (hi - lo);
 }
 
+/// Length of a vertex path on the normalised mesh (closed: with the last-to-first step).
+double path_length(const Mesh& mesh, const VertexPath& path, bool closed) {
+  const auto& P = mesh.normalized_positions();
+  double length = 0.0;
+  for (size_t i = 0; i + 1 < path.size(); ++i) length += (P.row(path[i]) - P.row(path[i + 1])).norm();
+  if (closed && path.size() > 2) length += (P.row(path.back()) - P.row(path.front())).norm();
+  return length;
+}
+
 double mean_edge_length(const Mesh& mesh) {
   double sum = 0.0;
   const auto& P = mesh.normalized_positions();
@@ -117,6 +126,59 @@ VertexPath path_to_root(int from, const std::vector<int>& parent) {
   VertexPath path{from};
   while (parent[path.back()] != path.back()) path.push_back(parent[path.back()]);
   return path;
+}
+
+/// Of the independent cycles of a graph (BFS tree plus one non-tree edge each), the one of
+/// largest H sum. `removed` marks vertices that are not part of the graph any more.
+VertexPath heaviest_cycle(const Mesh& mesh, const VectorXd& H,
+                          const std::vector<std::vector<std::pair<int, int>>>& adjacency,
+                          const std::vector<char>& removed, const std::vector<int>& vertices) {
+  const int nv = mesh.num_vertices();
+  std::vector<int> parent(nv, -1), level(nv, -1);
+  std::vector<char> seen_edge(mesh.num_edges(), 0);
+  std::vector<int> non_tree;
+  for (const int root : vertices) {
+    if (level[root] >= 0) continue;
+    level[root] = 0;
+    parent[root] = root;
+    std::deque<int> queue{root};
+    while (!queue.empty()) {
+      const int v = queue.front();
+      queue.pop_front();
+      for (const auto& [w, e] : adjacency[v]) {
+        if (removed[w] || seen_edge[e]) continue;
+        seen_edge[e] = 1;
+        if (level[w] < 0) {
+          level[w] = level[v] + 1;
+          parent[w] = v;
+          queue.push_back(w);
+        } else {
+          non_tree.push_back(e);
+        }
+      }
+    }
+  }
+  VertexPath best;
+  double best_weight = -std::numeric_limits<double>::infinity();
+  for (const int e : non_tree) {
+    int a = mesh.edges()(e, 0), b = mesh.edges()(e, 1);
+    VertexPath up_a{a}, up_b{b};
+    while (a != b) {
+      if (level[a] >= level[b]) up_a.push_back(a = parent[a]);
+      else up_b.push_back(b = parent[b]);
+    }
+    VertexPath cycle = up_a;  // e.a .. lowest common ancestor .. e.b
+    for (int i = static_cast<int>(up_b.size()) - 2; i >= 0; --i) cycle.push_back(up_b[i]);
+    if (cycle.size() < 3) continue;
+    double weight = 0.0;
+    for (size_t i = 0; i < cycle.size(); ++i)
+      weight += H(edge_between(mesh, cycle[i], cycle[(i + 1) % cycle.size()]));
+    if (weight > best_weight) {
+      best_weight = weight;
+      best = std::move(cycle);
+    }
+  }
+  return best;
 }
 
 /// Splits a set of edges in which every vertex has even degree (the rim of a piece of surface)
@@ -458,6 +520,15 @@ std::vector<Contour> prune_branches(const Mesh& mesh, const VectorXd& H, const E
         loop.vertices = std::move(cycle);
         out.push_back(std::move(loop));
       }
+    }
+    // A ring around a handle (a chair's back support, joined to the seat at both ends) cuts
+    // nothing off on its own, yet it is a boundary: with the ring at the support's other end it
+    // separates the support. Keep the region's heaviest cycle then.
+    if (out.empty()) {
+      Contour loop;
+      loop.closed = true;
+      loop.vertices = heaviest_cycle(mesh, H, graph.adjacency, stripped, core);
+      if (loop.vertices.size() >= 3) out.push_back(std::move(loop));
     }
     return out;
   }
@@ -942,6 +1013,11 @@ Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOpti
                                  ": the open contour could not be closed; dropped");
           continue;
         }
+        // A small blob of H > 0 gives a short contour whose completion would invent nearly
+        // the whole boundary: that is noise, not a boundary a person would draw.
+        if (path_length(mesh, contour.vertices, false) <
+            options.min_contour_fraction * path_length(mesh, loop, true))
+          continue;
       }
       if (options.use_snake) {
         start = Clock::now();

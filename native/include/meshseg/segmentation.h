@@ -135,6 +135,9 @@ struct SegmentationOptions {
   SnakeOptions snake;
   /// Run the snake (thesis 4.3.2); off shows the contours as completed.
   bool use_snake = true;
+  /// An open contour shorter than this fraction of its completed loop is dropped: completion
+  /// would invent most of that boundary. Not in the thesis (its regions "never" were blobs).
+  double min_contour_fraction = 0.25;
   /// A loop within this many of its radii alongside a stronger one is dropped
   /// (drop_parallel_loops); 0 keeps all. Not in the thesis.
   double parallel_loop_distance = 0.6;
