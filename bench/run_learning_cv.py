@@ -44,6 +44,8 @@ def main():
     parser.add_argument("--segment-rounds", default="50,100,200")
     parser.add_argument("--folds", default="1,2,3,4,5,6")
     parser.add_argument("--cache", default=None)
+    parser.add_argument("--option", action="append", default=[],
+                        help="segmentation option NAME=VALUE (repeatable)")
     parser.add_argument("--model-dir", default=None,
                         help="keep the fold models here and reuse them when present")
     args = parser.parse_args()
@@ -51,6 +53,7 @@ def main():
     segment_rounds = [int(r) for r in args.segment_rounds.split(",") if r]
     folds = [int(k) for k in args.folds.split(",")]
     T_max = max(rounds + segment_rounds)
+    seg_options = {k: float(v) for k, v in (o.split("=", 1) for o in args.option)}
 
     models = princeton_models(DATA)
     position = index_in_category(DATA)
@@ -95,7 +98,7 @@ def main():
                 from meshseg.mesh import load_mesh
                 mesh = load_mesh(model.mesh_path)
                 start = time.perf_counter()
-                result = Segmenter(mesh.V, mesh.F, H=m.evaluate(np.ascontiguousarray(X[a:b]))).segment()
+                result = Segmenter(mesh.V, mesh.F, H=m.evaluate(np.ascontiguousarray(X[a:b]))).segment(**seg_options)
                 seconds = time.perf_counter() - start
                 truths = [read_labels(s, mesh.num_faces) for s in model.seg_paths]
                 score = dict(_native.evaluate_segmentation(mesh.V, mesh.F, result.face_labels, truths))

@@ -81,6 +81,48 @@ double path_length(const Mesh& mesh, const VertexPath& path, bool closed) {
   return length;
 }
 
+/// Area of the smaller side of a loop, over the area of the disc of the loop's length: about 1
+/// for a patch on a flat or gently curved surface, 2 for a hemispherical cap, 1 + 2h/r for a
+/// cylinder of length h and radius r. Infinity when the loop alone separates nothing (a ring
+/// around a handle).
+double part_compactness(const Mesh& mesh, const VertexPath& loop) {
+  std::vector<char> cut(mesh.num_edges(), 0);
+  for (size_t i = 0; i < loop.size(); ++i) {
+    const int e = edge_between(mesh, loop[i], loop[(i + 1) % loop.size()]);
+    if (e >= 0) cut[e] = 1;
+  }
+  const auto& om = mesh.om();
+  std::vector<int> side(mesh.num_faces(), -1);
+  std::vector<double> area;
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    if (side[f] >= 0) continue;
+    const int c = static_cast<int>(area.size());
+    area.push_back(0.0);
+    std::vector<int> stack{f};
+    side[f] = c;
+    while (!stack.empty()) {
+      const int g = stack.back();
+      stack.pop_back();
+      area[c] += mesh.face_areas()(g);
+      for (const auto heh : om.fh_range(om.face_handle(g))) {
+        if (cut[om.edge_handle(heh).idx()]) continue;
+        const auto opposite = om.face_handle(om.opposite_halfedge_handle(heh));
+        if (opposite.is_valid() && side[opposite.idx()] < 0) {
+          side[opposite.idx()] = c;
+          stack.push_back(opposite.idx());
+        }
+      }
+    }
+  }
+  if (area.size() < 2) return std::numeric_limits<double>::infinity();
+  // The loop's two sides are the pieces its edges separate; other pieces are other components.
+  const auto [f0, f1] = mesh.edge_faces(edge_between(mesh, loop[0], loop[1]));
+  if (f1 < 0 || side[f0] == side[f1]) return std::numeric_limits<double>::infinity();
+  const double smaller = std::min(area[side[f0]], area[side[f1]]);
+  const double length = path_length(mesh, loop, true);
+  return smaller / (length * length / (4.0 * M_PI));
+}
+
 double mean_edge_length(const Mesh& mesh) {
   double sum = 0.0;
   const auto& P = mesh.normalized_positions();
@@ -743,9 +785,11 @@ VertexPath snake(const Mesh& mesh, const VectorXd& H, const VertexPath& loop,
   VertexPath current = loop;
   std::vector<char> on_loop(nv, 0);
   for (const int v : current) on_loop[v] = 1;
+  const double unit =
+      options.length_unit_edges > 0 ? options.length_unit_edges * mean_edge_length(mesh) : 1.0;
   auto internal = [&](int prev, int v, int next) {
     const Eigen::RowVector3d a = P.row(prev), b = P.row(v), c = P.row(next);
-    return options.alpha * (b - a).norm() + options.beta * (c - 2.0 * b + a).norm();
+    return (options.alpha * (b - a).norm() + options.beta * (c - 2.0 * b + a).norm()) / unit;
   };
   // A free vertex joining u and w (a common neighbour not on the loop), least E_ext first.
   auto connector = [&](int u, int w, int exclude) {
@@ -1024,6 +1068,9 @@ Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOpti
         loop = snake(mesh, H, loop, options.snake);
         snaking += seconds_since(start);
       }
+      if (options.min_part_compactness > 0 &&
+          part_compactness(mesh, loop) < options.min_part_compactness)
+        continue;
       out.boundary_loops.push_back(std::move(loop));
     }
   }

@@ -93,6 +93,9 @@ struct SnakeOptions {
   double beta = 0.8;
   /// Weight of E_ext, the mean of -H over a vertex's edges normalised to [0, 1] (thesis 4.3.2).
   double external_weight = 1.0;
+  /// Unit of the lengths in E_int, in mean edge lengths; 0 measures them on the normalised mesh.
+  /// Not in the thesis, whose lengths are in the model's own units.
+  double length_unit_edges = 0.0;
   /// Iterations at most; the snake usually stops earlier, when no vertex moves.
   int max_iterations = 200;
   /// Rings of vertices the snake may move away from its starting loop: it refines a boundary
@@ -138,6 +141,10 @@ struct SegmentationOptions {
   /// An open contour shorter than this fraction of its completed loop is dropped: completion
   /// would invent most of that boundary. Not in the thesis (its regions "never" were blobs).
   double min_contour_fraction = 0.25;
+  /// A loop whose smaller side has less area than this many discs of the loop's length is a
+  /// patch on a surface rather than a cut around a part, and is dropped; 0 keeps all. Not in
+  /// the thesis.
+  double min_part_compactness = 0.0;
   /// A loop within this many of its radii alongside a stronger one is dropped
   /// (drop_parallel_loops); 0 keeps all. Not in the thesis.
   double parallel_loop_distance = 0.6;
