@@ -93,9 +93,11 @@ struct SnakeOptions {
   double beta = 0.8;
   /// Weight of E_ext, the mean of -H over a vertex's edges normalised to [0, 1] (thesis 4.3.2).
   double external_weight = 1.0;
-  /// Unit of the lengths in E_int, in mean edge lengths; 0 measures them on the normalised mesh.
-  /// Not in the thesis, whose lengths are in the model's own units.
-  double length_unit_edges = 0.0;
+  /// Unit of the lengths in E_int, in mean edge lengths (0: the normalised mesh's unit). Not in
+  /// the thesis, whose lengths are in each model's own units. Measured (bench/run_learning_cv.py,
+  /// fold 1): 1 - RI 16.2% with lengths on the unit-scale mesh, where E_int is negligible and
+  /// the snake chases noise in H, 13.4-13.8% for any unit from 2 to 16 edges.
+  double length_unit_edges = 4.0;
   /// Iterations at most; the snake usually stops earlier, when no vertex moves.
   int max_iterations = 200;
   /// Rings of vertices the snake may move away from its starting loop: it refines a boundary
