@@ -51,6 +51,39 @@ std::vector<std::array<int, 3>> face_edges(const Mesh& mesh) {
   return out;
 }
 
+/// Faces joined across edges that are not cut: the piece of every face and each piece's area.
+struct FacePieces {
+  std::vector<int> piece;
+  std::vector<double> area;
+};
+
+FacePieces face_pieces(const Mesh& mesh, const std::vector<char>& cut) {
+  const auto& om = mesh.om();
+  FacePieces out;
+  out.piece.assign(mesh.num_faces(), -1);
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    if (out.piece[f] >= 0) continue;
+    const int c = static_cast<int>(out.area.size());
+    out.area.push_back(0.0);
+    std::vector<int> stack{f};
+    out.piece[f] = c;
+    while (!stack.empty()) {
+      const int g = stack.back();
+      stack.pop_back();
+      out.area[c] += mesh.face_areas()(g);
+      for (const auto heh : om.fh_range(om.face_handle(g))) {
+        if (cut[om.edge_handle(heh).idx()]) continue;
+        const auto opposite = om.face_handle(om.opposite_halfedge_handle(heh));
+        if (opposite.is_valid() && out.piece[opposite.idx()] < 0) {
+          out.piece[opposite.idx()] = c;
+          stack.push_back(opposite.idx());
+        }
+      }
+    }
+  }
+  return out;
+}
+
 /// Per-vertex mean of H over the vertex's edges.
 VectorXd vertex_mean_edge_function(const Mesh& mesh, const VectorXd& H) {
   VectorXd sum = VectorXd::Zero(mesh.num_vertices());
@@ -91,29 +124,9 @@ double part_compactness(const Mesh& mesh, const VertexPath& loop) {
     const int e = edge_between(mesh, loop[i], loop[(i + 1) % loop.size()]);
     if (e >= 0) cut[e] = 1;
   }
-  const auto& om = mesh.om();
-  std::vector<int> side(mesh.num_faces(), -1);
-  std::vector<double> area;
-  for (int f = 0; f < mesh.num_faces(); ++f) {
-    if (side[f] >= 0) continue;
-    const int c = static_cast<int>(area.size());
-    area.push_back(0.0);
-    std::vector<int> stack{f};
-    side[f] = c;
-    while (!stack.empty()) {
-      const int g = stack.back();
-      stack.pop_back();
-      area[c] += mesh.face_areas()(g);
-      for (const auto heh : om.fh_range(om.face_handle(g))) {
-        if (cut[om.edge_handle(heh).idx()]) continue;
-        const auto opposite = om.face_handle(om.opposite_halfedge_handle(heh));
-        if (opposite.is_valid() && side[opposite.idx()] < 0) {
-          side[opposite.idx()] = c;
-          stack.push_back(opposite.idx());
-        }
-      }
-    }
-  }
+  const FacePieces pieces = face_pieces(mesh, cut);
+  const auto& side = pieces.piece;
+  const auto& area = pieces.area;
   if (area.size() < 2) return std::numeric_limits<double>::infinity();
   // The loop's two sides are the pieces its edges separate; other pieces are other components.
   const auto [f0, f1] = mesh.edge_faces(edge_between(mesh, loop[0], loop[1]));
@@ -519,31 +532,9 @@ std::vector<Contour> prune_branches(const Mesh& mesh, const VectorXd& H, const E
     for (const int v : core)
       for (const auto& [w, e] : graph.adjacency[v])
         if (!stripped[w]) cut[e] = 1;
-    const auto faces = face_edges(mesh);
-    const int nf = mesh.num_faces();
-    std::vector<int> piece(nf, -1);
-    std::vector<double> area;
-    for (int f = 0; f < nf; ++f) {
-      if (piece[f] >= 0) continue;
-      const int c = static_cast<int>(area.size());
-      area.push_back(0.0);
-      std::vector<int> stack{f};
-      piece[f] = c;
-      while (!stack.empty()) {
-        const int g = stack.back();
-        stack.pop_back();
-        area[c] += mesh.face_areas()(g);
-        for (const int e : faces[g]) {
-          if (cut[e]) continue;
-          const auto [f0, f1] = mesh.edge_faces(e);
-          for (const int h : {f0, f1})
-            if (h >= 0 && piece[h] < 0) {
-              piece[h] = c;
-              stack.push_back(h);
-            }
-        }
-      }
-    }
+    const FacePieces pieces = face_pieces(mesh, cut);
+    const auto& piece = pieces.piece;
+    const auto& area = pieces.area;
     // Pieces of the same connected component of the mesh compete for "largest" separately.
     const int largest = static_cast<int>(std::max_element(area.begin(), area.end()) - area.begin());
     std::vector<std::vector<int>> rim(area.size());
@@ -830,6 +821,25 @@ VertexPath snake(const Mesh& mesh, const VectorXd& H, const VertexPath& loop,
           best_replacement = std::move(replacement);
         }
       }
+      // Or drop v where prev and next are neighbours: a bump cut short (the loop stays a
+      // closed edge path and gets shorter).
+      bool remove = false;
+      if (n > 3 && adjacent(prev, next)) {
+        const Eigen::RowVector3d a = P.row(prev), c = P.row(next);
+        const double e = options.alpha * (c - a).norm() / unit +
+                         options.external_weight * 0.5 * (external(prev) + external(next));
+        if (e < best - 1e-9) {
+          best = e;
+          remove = true;
+        }
+      }
+      if (remove) {
+        on_loop[v] = 0;
+        current.erase(current.begin() + static_cast<std::ptrdiff_t>(i));
+        --i;  // the next vertex now sits at i (unsigned wrap-around at 0 is undone by ++i)
+        moved = true;
+        continue;
+      }
       if (best_replacement.empty()) continue;
       on_loop[v] = 0;
       for (const int x : best_replacement) on_loop[x] = 1;
@@ -863,30 +873,9 @@ Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loo
       cut[e] = 1;
     }
   }
-  const auto faces = face_edges(mesh);
-  std::vector<int> component(nf, -1);
-  std::vector<double> area;
-  for (int f = 0; f < nf; ++f) {
-    if (component[f] >= 0) continue;
-    const int c = static_cast<int>(area.size());
-    area.push_back(0.0);
-    std::vector<int> stack{f};
-    component[f] = c;
-    while (!stack.empty()) {
-      const int g = stack.back();
-      stack.pop_back();
-      area[c] += mesh.face_areas()(g);
-      for (const int e : faces[g]) {
-        if (cut[e]) continue;
-        const auto [f0, f1] = mesh.edge_faces(e);
-        for (const int h : {f0, f1})
-          if (h >= 0 && component[h] < 0) {
-            component[h] = c;
-            stack.push_back(h);
-          }
-      }
-    }
-  }
+  const FacePieces pieces = face_pieces(mesh, cut);
+  const auto& component = pieces.piece;
+  const auto& area = pieces.area;
   std::vector<int> order(area.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return area[a] > area[b]; });

@@ -1,6 +1,7 @@
 // AdaBoost over decision stumps (thesis 4.3.1, SPEC 3): exact stump search, soft labels,
 // determinism, evaluation, input validation.
 
+#include "expect_invalid.h"
 #include "meshseg/adaboost.h"
 #include "meshseg/errors.h"
 
@@ -350,15 +351,7 @@ TEST(Evaluate, TruncatedIsTheModelOfFewerRounds) {
   EXPECT_THROW(meshseg::truncated(full.model, 13), InvalidInput);
 }
 
-template <typename F>
-std::string invalid_input_message(F&& f) {
-  try {
-    f();
-  } catch (const InvalidInput& e) {
-    return e.what();
-  }
-  return "<no InvalidInput thrown>";
-}
+using meshseg::test::invalid_input_message;
 
 TEST(AdaBoost, RejectsBadInput) {
   MatrixXdRow X(4, 2);

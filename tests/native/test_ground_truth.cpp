@@ -1,6 +1,7 @@
 // Ground truth (SPEC 3): per-edge boundary probability from face and vertex labelings, and the
 // label-file readers.
 
+#include "expect_invalid.h"
 #include "meshseg/errors.h"
 #include "meshseg/ground_truth.h"
 
@@ -117,15 +118,7 @@ struct TempFile {
   ~TempFile() { std::remove(path.c_str()); }
 };
 
-template <typename F>
-std::string invalid_input_message(F&& f) {
-  try {
-    f();
-  } catch (const InvalidInput& e) {
-    return e.what();
-  }
-  return "<no InvalidInput thrown>";
-}
+using meshseg::test::invalid_input_message;
 
 TEST(EdgeBoundaryProbability, BoxSidesTwoLabelingsDisagreeOnOneCubeEdge) {
   const int n = 3;

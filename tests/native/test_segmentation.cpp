@@ -175,10 +175,70 @@ TEST(Segmentation, SnakeMovesTowardsHighH) {
     return std::atan2(mesh.positions()(a, 1), mesh.positions()(a, 0)) <
            std::atan2(mesh.positions()(b, 1), mesh.positions()(b, 0));
   });
-  const auto moved = snake(mesh, H, start);
+  // Lengths on the unit-scale mesh (the thesis' balance): E_ext leads.
+  SnakeOptions follow_h;
+  follow_h.length_unit_edges = 0.0;
+  const auto moved = snake(mesh, H, start, follow_h);
   double mean_z = 0;
   for (const int v : moved) mean_z += std::abs(mesh.positions()(v, 2)) / moved.size();
   EXPECT_LT(mean_z, 0.1);
+  // With the default unit the internal energy holds a smooth loop in place where H barely
+  // changes from ring to ring.
+  const auto held = snake(mesh, H, start);
+  double held_z = 0;
+  for (const int v : held) held_z += std::abs(mesh.positions()(v, 2)) / held.size();
+  EXPECT_GT(held_z, 0.2);
+}
+
+TEST(Segmentation, SnakeSmoothsAJaggedLoop) {
+  const Mesh mesh = tube();
+  const VectorXd H = VectorXd::Constant(mesh.num_edges(), -1.0);
+  // A loop around the tube that zigzags between the rings z = 0 and z = 1/16 every step.
+  auto ring_vertex = [&](int j, double z) {
+    for (int v = 0; v < mesh.num_vertices(); ++v)
+      if (std::abs(mesh.positions()(v, 2) - z) < 1e-9 &&
+          std::abs(std::atan2(mesh.positions()(v, 1), mesh.positions()(v, 0)) -
+                   std::atan2(std::sin(2 * M_PI * j / 32), std::cos(2 * M_PI * j / 32))) < 1e-6 &&
+          std::hypot(mesh.positions()(v, 0), mesh.positions()(v, 1)) > 0.49)
+        return v;
+    return -1;
+  };
+  VertexPath zigzag;
+  for (int j = 0; j < 32; ++j) {
+    const int low = ring_vertex(j, 0.0), high = ring_vertex(j, 0.0625);
+    ASSERT_GE(low, 0);
+    ASSERT_GE(high, 0);
+    if (j % 2 == 0) {
+      zigzag.push_back(low);
+      zigzag.push_back(high);
+    } else {
+      zigzag.push_back(high);
+      zigzag.push_back(low);
+    }
+  }
+  // Keep only steps that are mesh edges (the quads' diagonals decide which ones are).
+  auto length = [&](const VertexPath& loop) {
+    double sum = 0;
+    for (size_t i = 0; i < loop.size(); ++i)
+      sum += (mesh.positions().row(loop[i]) - mesh.positions().row(loop[(i + 1) % loop.size()])).norm();
+    return sum;
+  };
+  Segmentation check;
+  check.boundary_loops = {zigzag};
+  bool all_edges = true;
+  for (size_t i = 0; i < zigzag.size(); ++i)
+    all_edges &= mesh.om().find_halfedge(mesh.om().vertex_handle(zigzag[i]),
+                                         mesh.om().vertex_handle(zigzag[(i + 1) % zigzag.size()])).is_valid();
+  ASSERT_TRUE(all_edges);
+  const auto smooth = snake(mesh, H, zigzag);
+  check.boundary_loops = {smooth};
+  expect_valid_loops(mesh, check.boundary_loops.empty() ? Segmentation{} : [&] {
+    Segmentation s;
+    s.boundary_loops = {smooth};
+    s.labels = label_faces(mesh, s.boundary_loops);
+    return s;
+  }());
+  EXPECT_LT(length(smooth), 0.85 * length(zigzag));
 }
 
 TEST(Segmentation, BadInputIsRefused) {
