@@ -1,0 +1,199 @@
+"""Segmentation of a polygon mesh as an editor stores it (SPEC 1): polygons triangulated by the
+caller, vertices that no polygon uses, loose edges. The core segments triangles of the used
+vertices only; the results come back per original polygon and per original vertex.
+
+Choices, for what the core leaves open:
+- A polygon split into triangles takes the segment holding most of its triangles' area (a
+  boundary may run along a polygon's internal diagonal; the polygon then goes to one side).
+- A vertex takes the segment holding most of its polygons' area (ties: the lower label), as
+  the core does for triangles, so every vertex is in exactly one segment.
+- A loose vertex (in no polygon: isolated, or only on loose edges) takes the segment of the
+  nearest vertex that is in a polygon. So every vertex still has exactly one segment.
+- Segments are numbered 0..S-1 in the core's order; a segment that lost all its polygons to
+  the area vote disappears and the numbers close up.
+No bpy here: the Blender layer reads and writes the arrays, this module is plain numpy.
+"""
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .segmentation import Segmenter
+
+
+class Cancelled(Exception):
+    """Raised from a stage callback to stop the work between stages."""
+
+
+@dataclass
+class PolygonMesh:
+    """V: #V by 3 positions. triangles: #T by 3 vertex indices. triangle_polygon: #T, the
+    polygon each triangle comes from. loop_vertex, loop_polygon: per polygon corner, its vertex
+    and polygon (for vertex areas). edges: #E by 2, the editor's edges (loose ones included)."""
+
+    V: np.ndarray
+    triangles: np.ndarray
+    triangle_polygon: np.ndarray
+    num_polygons: int
+    loop_vertex: np.ndarray
+    loop_polygon: np.ndarray
+    edges: np.ndarray
+
+
+@dataclass
+class PolygonSegmentation:
+    """polygon_labels (#P), vertex_labels (#V, every vertex labelled), boundary_edges (#E bool:
+    an edge between polygons of two segments), num_segments, loose_vertices (their indices),
+    warnings, seconds per stage."""
+
+    polygon_labels: np.ndarray
+    vertex_labels: np.ndarray
+    boundary_edges: np.ndarray
+    num_segments: int
+    loose_vertices: np.ndarray
+    warnings: list = field(default_factory=list)
+    seconds: dict = field(default_factory=dict)
+
+
+def segment_polygon_mesh(mesh, model=None, user_edge_regions=(), on_stage=None, **options):
+    """Segment `mesh` (PolygonMesh). user_edge_regions: lists of indices into mesh.edges, each a
+    user interest region (the paintbrush); edges in no polygon are dropped with a warning.
+    on_stage(name) is called before each stage and may raise Cancelled.
+    Raises ValueError for a mesh the core refuses (the message is the core's)."""
+    stage = on_stage or (lambda name: None)
+    warnings = []
+    if mesh.num_polygons == 0 or len(mesh.triangles) == 0:
+        raise ValueError("the mesh has no faces to segment")
+    used = np.unique(mesh.triangles)
+    compact = np.full(len(mesh.V), -1, dtype=np.int64)
+    compact[used] = np.arange(len(used))
+    V = mesh.V[used]
+    F = compact[mesh.triangles].astype(np.int32)
+
+    regions = []
+    face_edges = _polygon_edge_mask(mesh)
+    for region in user_edge_regions:
+        region = np.asarray(region, dtype=np.int64)
+        kept = region[face_edges[region]]
+        if len(kept) < len(region):
+            warnings.append(f"{len(region) - len(kept)} interest edge(s) in no face were ignored")
+        if len(kept):
+            regions.append(compact[mesh.edges[kept]])
+
+    stage("features")
+    segmenter = Segmenter(V, F, model=model)
+    stage("segmentation")
+    result = segmenter.segment(user_edges=regions, **options)
+    warnings += list(result.warnings)
+
+    stage("mapping")
+    start = time.perf_counter()
+    areas = triangle_areas(V, F)
+    polygon_labels = _polygon_labels(result.face_labels, mesh.triangle_polygon, areas,
+                                     mesh.num_polygons)
+    polygon_labels, num_segments = _close_up_labels(polygon_labels)
+    polygon_areas = np.bincount(mesh.triangle_polygon, weights=areas, minlength=mesh.num_polygons)
+    vertex_labels = _vertex_labels(mesh, polygon_labels, polygon_areas, num_segments)
+    loose = np.flatnonzero(vertex_labels < 0)
+    if len(loose):
+        vertex_labels[loose] = vertex_labels[_nearest(mesh.V, loose, used)]
+        warnings.append(f"{len(loose)} loose vertex(es) in no face joined the nearest segment")
+    boundary = boundary_edge_mask(mesh, polygon_labels)
+    seconds = dict(result.seconds, mapping=time.perf_counter() - start)
+    return PolygonSegmentation(polygon_labels, vertex_labels, boundary, num_segments, loose,
+                               warnings, seconds)
+
+
+def triangle_areas(V, F):
+    return 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
+
+
+def boundary_edge_mask(mesh, polygon_labels):
+    """#E bool: edges whose polygons carry more than one label. An edge belongs to a polygon
+    when both its vertices are consecutive corners of it; found through the triangles, whose
+    edges include every polygon edge."""
+    keys, edge_label_min, edge_label_max = _edge_label_range(mesh, polygon_labels)
+    edge_keys = _edge_keys(mesh.edges, len(mesh.V))
+    at = np.searchsorted(keys, edge_keys)
+    at = np.minimum(at, max(len(keys) - 1, 0))
+    found = (keys[at] == edge_keys) if len(keys) else np.zeros(len(edge_keys), dtype=bool)
+    return found & (edge_label_min[at] != edge_label_max[at])
+
+
+def _edge_keys(pairs, num_vertices):
+    pairs = np.sort(np.asarray(pairs, dtype=np.int64).reshape(-1, 2), axis=1)
+    return pairs[:, 0] * num_vertices + pairs[:, 1]
+
+
+def _triangle_edge_keys(mesh):
+    T = mesh.triangles.astype(np.int64)
+    pairs = np.concatenate([T[:, [0, 1]], T[:, [1, 2]], T[:, [2, 0]]])
+    owner = np.tile(mesh.triangle_polygon, 3)
+    return _edge_keys(pairs, len(mesh.V)), owner
+
+
+def _edge_label_range(mesh, polygon_labels):
+    keys, owner = _triangle_edge_keys(mesh)
+    labels = polygon_labels[owner]
+    unique, inverse = np.unique(keys, return_inverse=True)
+    low = np.full(len(unique), np.iinfo(np.int64).max)
+    high = np.full(len(unique), np.iinfo(np.int64).min)
+    np.minimum.at(low, inverse, labels)
+    np.maximum.at(high, inverse, labels)
+    return unique, low, high
+
+
+def _polygon_edge_mask(mesh):
+    """#E bool: edges that are a side of some polygon (not loose)."""
+    keys, _ = _triangle_edge_keys(mesh)
+    return np.isin(_edge_keys(mesh.edges, len(mesh.V)), keys)
+
+
+def _polygon_labels(triangle_labels, triangle_polygon, areas, num_polygons):
+    num_labels = int(triangle_labels.max()) + 1
+    key = triangle_polygon.astype(np.int64) * num_labels + triangle_labels
+    unique, inverse = np.unique(key, return_inverse=True)
+    area = np.bincount(inverse, weights=areas)
+    polygon, label = np.divmod(unique, num_labels)
+    # Per polygon the label of largest area; a degenerate (zero-area) polygon still gets one.
+    order = np.lexsort((label, -area, polygon))
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = polygon[order][1:] != polygon[order][:-1]
+    out = np.full(num_polygons, -1, dtype=np.int64)
+    out[polygon[order][first]] = label[order][first]
+    return out
+
+
+def _close_up_labels(labels):
+    unique, inverse = np.unique(labels, return_inverse=True)
+    return inverse.astype(np.int32), len(unique)
+
+
+def _vertex_labels(mesh, polygon_labels, polygon_areas, num_segments):
+    out = np.full(len(mesh.V), -1, dtype=np.int32)
+    if len(mesh.loop_vertex) == 0:
+        return out
+    key = mesh.loop_vertex.astype(np.int64) * num_segments + polygon_labels[mesh.loop_polygon]
+    unique, inverse = np.unique(key, return_inverse=True)
+    # A tiny floor keeps vertices of zero-area polygons labelled.
+    area = np.bincount(inverse, weights=polygon_areas[mesh.loop_polygon] + 1e-300)
+    vertex, label = np.divmod(unique, num_segments)
+    order = np.lexsort((label, -area, vertex))
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = vertex[order][1:] != vertex[order][:-1]
+    out[vertex[order][first]] = label[order][first]
+    return out
+
+
+def _nearest(V, queries, candidates):
+    """Index (into V) of the nearest candidate vertex for each query vertex (brute force: loose
+    vertices are few; chunks keep the distance matrix near 16 M entries)."""
+    out = np.empty(len(queries), dtype=np.int64)
+    C = V[candidates]
+    chunk = max(1, 16_000_000 // max(len(C), 1))
+    for start in range(0, len(queries), chunk):
+        Q = V[queries[start:start + chunk]]
+        d = ((Q[:, None, :] - C[None, :, :]) ** 2).sum(axis=2)
+        out[start:start + chunk] = candidates[np.argmin(d, axis=1)]
+    return out
