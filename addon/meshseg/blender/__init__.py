@@ -1,16 +1,25 @@
 """The bpy layer of meshseg. Imported only from meshseg.register(), so that the rest of the
-package works without Blender. Operators and panels register here (issue 6 builds them)."""
+package works without Blender.
 
-import bpy  # noqa: F401  (fails loudly outside Blender, by design)
+Modules: mesh_io (evaluated mesh <-> arrays, what the add-on writes on a mesh), operators,
+panel, preferences, properties (panel settings, last result), progress."""
 
-_classes = ()
+import bpy
+
+from . import mesh_io, operators, panel, preferences, properties, progress  # noqa: F401
+
+# Order matters: property groups before the pointers to them, parent panels before children.
+_classes = (*preferences.classes, *properties.classes, *operators.classes, *panel.classes)
 
 
 def register():
     for cls in _classes:
         bpy.utils.register_class(cls)
+    properties.register_properties()
 
 
 def unregister():
+    properties.unregister_properties()
     for cls in reversed(_classes):
         bpy.utils.unregister_class(cls)
+    operators.clear_caches()

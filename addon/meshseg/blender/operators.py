@@ -1,0 +1,388 @@
+"""Operators.
+
+All real work is in execute(), so a script under `blender -b` runs exactly what a click runs.
+Segment's invoke() in the interactive UI runs the same three steps, with the middle one (no
+bpy: features, H, pipeline) in a worker thread so that the UI stays live and Esc cancels:
+
+    prepare_segment (main thread, reads bpy) -> compute_segment (no bpy) -> apply_segment (writes)
+
+Nothing is written before apply_segment, so a failure anywhere leaves the scene as it was;
+every exception becomes an ERROR report and {'CANCELLED'}.
+"""
+
+import os
+import threading
+import time
+import traceback
+from dataclasses import dataclass
+
+import bmesh
+import bpy
+import numpy as np
+from bpy.types import Operator
+
+from ..errors import MeshsegError
+from ..polygons import Cancelled, PolygonMesh, segment_polygon_mesh
+from ..segmentation import segment_colors
+from . import mesh_io
+from .preferences import resolve_model_path
+from .progress import StageProgress
+from .properties import SegmentOptions
+
+SEGMENT_STAGES = ("reading mesh", "features", "segmentation", "mapping", "writing")
+
+
+# ---- the three steps of Segment -----------------------------------------------------------
+
+@dataclass
+class SegmentJob:
+    """Everything compute_segment needs, read from bpy on the main thread."""
+
+    object_name: str
+    mesh: PolygonMesh
+    model_path: str  # None: the shipped model
+    interest_regions: list
+    options: dict
+    mark_seams: bool
+    frame: int
+
+
+def prepare_segment(context, obj, settings):
+    mesh = mesh_io.read_polygon_mesh(context, obj)
+    regions = mesh_io.read_interest_regions(obj.data) if settings.use_interest_edges else []
+    model_path = resolve_model_path(context, settings.model_path)
+    if model_path is not None and not os.path.isfile(model_path):
+        raise mesh_io.MeshInputError(f"model file not found: {model_path}")
+    return SegmentJob(obj.name, mesh, model_path, regions, settings.segmentation_options(),
+                      settings.mark_seams, context.scene.frame_current)
+
+
+_model_cache = {}
+
+
+def _load_model(path):
+    """The model of a file, re-read only when the file changed (redo reruns are frequent)."""
+    from ..model import load_model
+
+    key = (path, os.path.getmtime(path) if path else 0.0)
+    if key not in _model_cache:
+        _model_cache.clear()
+        _model_cache[key] = load_model(path)
+    return _model_cache[key]
+
+
+def clear_caches():
+    _model_cache.clear()
+
+
+def compute_segment(job, on_stage):
+    """No bpy here: runs in the worker thread of the interactive UI."""
+    start = time.perf_counter()
+    model = _load_model(job.model_path)
+    result = segment_polygon_mesh(job.mesh, model=model, user_edge_regions=job.interest_regions,
+                                  on_stage=on_stage, **job.options)
+    result.seconds["total"] = time.perf_counter() - start
+    return result
+
+
+def apply_segment(context, obj, job, result):
+    """Write the result onto the original mesh; everything is computed before the first write."""
+    mesh = obj.data
+    if obj.type != 'MESH' or len(mesh.vertices) != len(job.mesh.V) \
+            or len(mesh.polygons) != job.mesh.num_polygons or len(mesh.edges) != len(job.mesh.edges):
+        raise mesh_io.MeshInputError(f"'{obj.name}' changed while it was being segmented; run again")
+    colors = segment_colors(result.num_segments)
+    mesh_io.write_segment_groups(obj, result.vertex_labels, result.num_segments)
+    mesh_io.write_segment_attributes(mesh, result.polygon_labels, colors)
+    if job.mark_seams:
+        mesh_io.write_seams(mesh, result.boundary_edges)
+    else:
+        mesh_io.remove_our_seams(mesh)
+    mesh.update()
+    summary = obj.meshseg_result
+    summary.has_segmentation = True
+    summary.num_segments = result.num_segments
+    summary.seconds = result.seconds["total"]
+    summary.frame = job.frame
+    summary.threshold = job.options["threshold"]
+    summary.model = os.path.basename(job.model_path) if job.model_path else "shipped model"
+    summary.num_loose_vertices = len(result.loose_vertices)
+    summary.warnings = "; ".join(result.warnings)
+
+
+def report_failure(operator, error, what):
+    """Turn any exception into a report; unexpected ones also print their traceback."""
+    if isinstance(error, Cancelled):
+        operator.report({'WARNING'}, f"{what} cancelled; nothing was changed")
+        return {'CANCELLED'}
+    message = str(error) or type(error).__name__
+    if "non-manifold" in message:
+        message += (" (the faces are triangles of the mesh; Select > Select All by Trait > "
+                    "Non Manifold shows where)")
+    if not isinstance(error, (ValueError, MeshsegError, RuntimeError, OSError)):
+        traceback.print_exc()
+        message = f"{type(error).__name__}: {message}"
+    operator.report({'ERROR'}, f"{what} failed, nothing was changed: {message}")
+    return {'CANCELLED'}
+
+
+def _active_mesh_poll(cls, context, modes):
+    obj = context.active_object
+    if obj is None or obj.type != 'MESH':
+        cls.poll_message_set("The active object must be a mesh")
+        return False
+    if context.mode not in modes:
+        cls.poll_message_set("Not available in this mode" if len(modes) > 1 else "Switch to Object Mode first")
+        return False
+    return True
+
+
+class _SegmentWorker:
+    """State shared with the worker thread: plain Python only (no bpy structs off the main
+    thread, so not the operator itself)."""
+
+    def __init__(self, job):
+        self.job = job
+        self.stage = SEGMENT_STAGES[1]
+        self.cancel = threading.Event()
+        self.result = None
+        self.error = None
+        self.thread = threading.Thread(target=self.run, name="meshseg segment", daemon=True)
+
+    def run(self):
+        def on_stage(name):
+            if self.cancel.is_set():
+                raise Cancelled()
+            self.stage = name
+
+        try:
+            self.result = compute_segment(self.job, on_stage)
+        except BaseException as error:  # reported on the main thread
+            self.error = error
+
+
+class MESHSEG_OT_segment(SegmentOptions, Operator):
+    """Segment the active mesh (as evaluated at the current frame) into parts: one vertex
+    group per segment and a colour per face"""
+
+    bl_idname = "meshseg.segment"
+    bl_label = "Segment Mesh"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        return _active_mesh_poll(cls, context, {'OBJECT'})
+
+    def execute(self, context):
+        obj = context.active_object
+        try:
+            with StageProgress(context, "segment", SEGMENT_STAGES) as progress:
+                progress.stage("reading mesh")
+                job = prepare_segment(context, obj, self)
+                result = compute_segment(job, progress.stage)
+                progress.stage("writing")
+                apply_segment(context, obj, job, result)
+        except Exception as error:
+            return report_failure(self, error, "Segmentation")
+        self._report_done(obj, result)
+        return {'FINISHED'}
+
+    def _report_done(self, obj, result):
+        for warning in result.warnings:
+            self.report({'WARNING'}, warning)
+        self.report({'INFO'}, f"Segmented '{obj.name}': {result.num_segments} segments in "
+                              f"{result.seconds['total']:.2f} s")
+
+    # -- interactive: worker thread, progress, Esc ------------------------------------------
+
+    def invoke(self, context, event):
+        if bpy.app.background or context.window is None:
+            return self.execute(context)
+        try:
+            job = prepare_segment(context, context.active_object, self)
+        except Exception as error:
+            return report_failure(self, error, "Segmentation")
+        self._worker = _SegmentWorker(job)
+        self._area = context.area
+        window_manager = context.window_manager
+        self._timer = window_manager.event_timer_add(0.1, window=context.window)
+        window_manager.modal_handler_add(self)
+        window_manager.progress_begin(0, len(SEGMENT_STAGES))
+        self._worker.thread.start()
+        self._show_status(context)
+        return {'RUNNING_MODAL'}
+
+    def _show_status(self, context):
+        stage = self._worker.stage
+        context.window_manager.progress_update(SEGMENT_STAGES.index(stage))
+        context.workspace.status_text_set(f"meshseg: {stage} of '{self._worker.job.object_name}' "
+                                          f"... Esc to cancel")
+
+    def _end_modal(self, context):
+        window_manager = context.window_manager
+        window_manager.event_timer_remove(self._timer)
+        window_manager.progress_end()
+        context.workspace.status_text_set(None)
+
+    def modal(self, context, event):
+        worker = self._worker
+        if event.type == 'ESC' and event.value == 'PRESS':
+            # The running native stage finishes in the background; its result is dropped.
+            worker.cancel.set()
+            self._end_modal(context)
+            return report_failure(self, Cancelled(), "Segmentation")
+        if event.type != 'TIMER':
+            return {'PASS_THROUGH'}
+        if worker.thread.is_alive():
+            self._show_status(context)
+            return {'RUNNING_MODAL'}
+        self._end_modal(context)
+        if worker.error is not None:
+            return report_failure(self, worker.error, "Segmentation")
+        obj = bpy.data.objects.get(worker.job.object_name)
+        try:
+            if obj is None or context.mode != 'OBJECT':
+                raise mesh_io.MeshInputError(f"'{worker.job.object_name}' is gone or in Edit Mode; run again")
+            apply_segment(context, obj, worker.job, worker.result)
+        except Exception as error:
+            return report_failure(self, error, "Segmentation")
+        self._show_colors_in_viewport(context)
+        self._report_done(obj, worker.result)
+        return {'FINISHED'}
+
+    def _show_colors_in_viewport(self, context):
+        """Solid shading by attribute in the 3D view the button was pressed in (UI only: there
+        is no view in background mode, and other views are the user's business)."""
+        area = self._area
+        if area is None or area.type != 'VIEW_3D' or area not in context.screen.areas[:]:
+            return
+        shading = area.spaces.active.shading
+        if shading.type == 'SOLID':
+            shading.color_type = 'VERTEX'
+
+
+class MESHSEG_OT_clear_segmentation(Operator):
+    """Remove what Segment wrote on the active mesh: its vertex groups, colour and index
+    attributes and the seams it marked (the user's groups and seams stay)"""
+
+    bl_idname = "meshseg.clear_segmentation"
+    bl_label = "Remove Segmentation"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        return _active_mesh_poll(cls, context, {'OBJECT'})
+
+    def execute(self, context):
+        obj = context.active_object
+        mesh = obj.data
+        groups = [g for g in obj.vertex_groups if g.name.startswith(mesh_io.SEGMENT_GROUP_PREFIX)]
+        names = (mesh_io.SEGMENT_COLOR_ATTRIBUTE, mesh_io.SEGMENT_INDEX_ATTRIBUTE, mesh_io.OUR_SEAMS_ATTRIBUTE)
+        if not groups and not any(mesh.attributes.get(n) for n in names):
+            self.report({'INFO'}, f"'{obj.name}' has no segmentation")
+            return {'CANCELLED'}
+        for group in groups:
+            obj.vertex_groups.remove(group)
+        mesh_io.remove_our_seams(mesh)
+        for name in names:
+            mesh_io.remove_attribute(mesh, name)
+        obj.meshseg_result.has_segmentation = False
+        mesh.update()
+        self.report({'INFO'}, f"Removed the segmentation of '{obj.name}'")
+        return {'FINISHED'}
+
+
+# ---- interest edges (the thesis' paintbrush) ----------------------------------------------
+
+class MESHSEG_OT_add_interest_edges(Operator):
+    """Make the selected edges a user interest region: the next Segment treats them as a
+    likely boundary (the thesis' paintbrush)"""
+
+    bl_idname = "meshseg.add_interest_edges"
+    bl_label = "Add Interest Edges"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        return _active_mesh_poll(cls, context, {'EDIT_MESH', 'OBJECT'})
+
+    def execute(self, context):
+        obj = context.active_object
+        try:
+            if context.mode == 'EDIT_MESH':
+                count, number = self._add_in_edit_mode(obj.data)
+            else:
+                count, number = self._add_in_object_mode(obj.data)
+        except Exception as error:
+            return report_failure(self, error, "Adding interest edges")
+        if count == 0:
+            self.report({'ERROR'}, "No edges selected: select the edges of a boundary in Edit Mode first")
+            return {'CANCELLED'}
+        self.report({'INFO'}, f"Interest region {number}: {count} edges (used by the next Segment)")
+        return {'FINISHED'}
+
+    @staticmethod
+    def _add_in_edit_mode(mesh):
+        # In Edit Mode the BMesh is the truth; its int edge layer is the INT edge attribute.
+        bm = bmesh.from_edit_mesh(mesh)
+        if not any(e.select for e in bm.edges):
+            return 0, 0
+        layers = bm.edges.layers.int
+        # A new layer reallocates the edges: collect them only after it exists.
+        layer = layers.get(mesh_io.INTEREST_ATTRIBUTE) or layers.new(mesh_io.INTEREST_ATTRIBUTE)
+        selected = [e for e in bm.edges if e.select]
+        number = max((e[layer] for e in bm.edges), default=0) + 1
+        for edge in selected:
+            edge[layer] = number
+        bmesh.update_edit_mesh(mesh, loop_triangles=False, destructive=False)
+        return len(selected), number
+
+    @staticmethod
+    def _add_in_object_mode(mesh):
+        selected = mesh_io.selected_edges(mesh)
+        if not selected.any():
+            return 0, 0
+        return int(selected.sum()), mesh_io.add_interest_region(mesh, selected)
+
+
+class MESHSEG_OT_clear_interest_edges(Operator):
+    """Forget all user interest regions of the active mesh"""
+
+    bl_idname = "meshseg.clear_interest_edges"
+    bl_label = "Clear Interest Edges"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        return _active_mesh_poll(cls, context, {'EDIT_MESH', 'OBJECT'})
+
+    def execute(self, context):
+        mesh = context.active_object.data
+        if context.mode == 'EDIT_MESH':
+            bm = bmesh.from_edit_mesh(mesh)
+            layer = bm.edges.layers.int.get(mesh_io.INTEREST_ATTRIBUTE)
+            found = layer is not None
+            if found:
+                bm.edges.layers.int.remove(layer)
+                bmesh.update_edit_mesh(mesh, loop_triangles=False, destructive=False)
+        else:
+            found = mesh.attributes.get(mesh_io.INTEREST_ATTRIBUTE) is not None
+            mesh_io.remove_attribute(mesh, mesh_io.INTEREST_ATTRIBUTE)
+        if not found:
+            self.report({'INFO'}, "The mesh has no interest edges")
+            return {'CANCELLED'}
+        self.report({'INFO'}, "Interest edges cleared")
+        return {'FINISHED'}
+
+
+def interest_region_count(context, mesh):
+    """For the panel: how many interest regions the mesh has (Edit Mode included)."""
+    if context.mode == 'EDIT_MESH':
+        bm = bmesh.from_edit_mesh(mesh)
+        layer = bm.edges.layers.int.get(mesh_io.INTEREST_ATTRIBUTE)
+        return 0 if layer is None else len({e[layer] for e in bm.edges} - {0})
+    return len(mesh_io.read_interest_regions(mesh))
+
+
+classes = (MESHSEG_OT_segment, MESHSEG_OT_clear_segmentation, MESHSEG_OT_add_interest_edges,
+           MESHSEG_OT_clear_interest_edges)

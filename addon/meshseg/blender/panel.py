@@ -1,0 +1,92 @@
+"""The sidebar panel: 3D View > Sidebar (N) > meshseg."""
+
+import bpy
+
+from .operators import interest_region_count
+
+
+class _MeshsegPanel:
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "meshseg"
+
+
+class MESHSEG_PT_main(_MeshsegPanel, bpy.types.Panel):
+    bl_label = "meshseg"
+
+    def draw(self, context):
+        obj = context.active_object
+        if obj is None or obj.type != 'MESH':
+            self.layout.label(text="Select a mesh object", icon='INFO')
+        else:
+            self.layout.label(text=f"{obj.name}: {len(obj.data.vertices)} vertices, "
+                                   f"{len(obj.data.polygons)} faces", icon='MESH_DATA')
+
+
+class MESHSEG_PT_segment(_MeshsegPanel, bpy.types.Panel):
+    bl_label = "Segment"
+    bl_parent_id = "MESHSEG_PT_main"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        settings = context.scene.meshseg
+        layout.prop(settings, "threshold")
+        layout.prop(settings, "model_path")
+        column = layout.column(align=True)
+        column.prop(settings, "snake_alpha", text="Snake Alpha")
+        column.prop(settings, "snake_beta", text="Beta")
+        layout.prop(settings, "mark_seams")
+        layout.prop(settings, "use_interest_edges")
+        # The button passes the panel's settings; scripts pass their own to bpy.ops.
+        operator = layout.operator("meshseg.segment", icon='MOD_EXPLODE')
+        settings.copy_options_to(operator)
+        layout.operator("meshseg.clear_segmentation", icon='X')
+
+
+class MESHSEG_PT_interest_edges(_MeshsegPanel, bpy.types.Panel):
+    bl_label = "Interest Edges"
+    bl_parent_id = "MESHSEG_PT_main"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw(self, context):
+        layout = self.layout
+        obj = context.active_object
+        if obj is not None and obj.type == 'MESH':
+            count = interest_region_count(context, obj.data)
+            layout.label(text=f"{count} region(s) painted" if count else "No regions painted")
+        if context.mode != 'EDIT_MESH':
+            layout.label(text="Select edges in Edit Mode, then add", icon='INFO')
+        row = layout.row(align=True)
+        row.operator("meshseg.add_interest_edges", icon='ADD')
+        row.operator("meshseg.clear_interest_edges", text="Clear", icon='TRASH')
+
+
+class MESHSEG_PT_result(_MeshsegPanel, bpy.types.Panel):
+    bl_label = "Last Result"
+    bl_parent_id = "MESHSEG_PT_main"
+
+    @classmethod
+    def poll(cls, context):
+        obj = context.active_object
+        return obj is not None and obj.type == 'MESH'
+
+    def draw(self, context):
+        layout = self.layout
+        summary = context.active_object.meshseg_result
+        if not summary.has_segmentation:
+            layout.label(text="Not segmented yet")
+            return
+        column = layout.column(align=True)
+        column.label(text=f"Segments: {summary.num_segments}")
+        column.label(text=f"Time: {summary.seconds:.2f} s (frame {summary.frame})")
+        column.label(text=f"Threshold: {summary.threshold:.3f}, {summary.model}")
+        if summary.num_loose_vertices:
+            column.label(text=f"Loose vertices joined: {summary.num_loose_vertices}")
+        if summary.warnings:
+            for warning in summary.warnings.split("; "):
+                column.label(text=warning, icon='ERROR')
+
+
+classes = (MESHSEG_PT_main, MESHSEG_PT_segment, MESHSEG_PT_interest_edges, MESHSEG_PT_result)
