@@ -6,7 +6,7 @@ panel, preferences, properties (panel settings, last result), progress."""
 
 import bpy
 
-from . import mesh_io, operators, panel, preferences, properties, progress  # noqa: F401
+from . import operators, panel, preferences, properties
 
 # Order matters: property groups before the pointers to them, parent panels before children.
 _classes = (*preferences.classes, *properties.classes, *operators.classes, *panel.classes)

@@ -18,7 +18,6 @@ from dataclasses import dataclass
 
 import bmesh
 import bpy
-import numpy as np
 from bpy.types import Operator
 
 from ..errors import MeshsegError
