@@ -1,0 +1,106 @@
+"""Segment one mesh object of a .blend file in headless Blender, for batch use.
+
+    blender -b FILE.blend --python scripts/segment_blend.py -- --object NAME --out OUT.blend
+        [--frame F] [--threshold T] [--model MODEL.json] [--snake-alpha A] [--snake-beta B]
+        [--seams] [--render OUT.png]
+
+Runs bpy.ops.meshseg.segment on the object as evaluated at frame F (default: the file's current
+frame), saves the result (vertex groups meshseg_segment_NNN, colour attribute meshseg_segments)
+to OUT.blend, optionally renders a PNG with the segment colours (Workbench), and prints
+segments and time. Exit status 1 with the operator's message when it fails.
+
+The add-on is used as installed and enabled if it is; otherwise it is enabled from the checkout
+this script lives in (its addon/ directory goes on sys.path, then addon_utils.enable("meshseg")).
+"""
+
+import argparse
+import os
+import sys
+
+import bpy
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def ensure_addon():
+    """Enable meshseg: the installed add-on if there is one, else this checkout's."""
+    if hasattr(bpy.types, "MESHSEG_OT_segment"):
+        return
+    import addon_utils
+
+    if not any(module.__name__ == "meshseg" for module in addon_utils.modules()):
+        sys.path.insert(0, os.path.join(ROOT, "addon"))
+    addon_utils.enable("meshseg", default_set=True)
+    if not hasattr(bpy.types, "MESHSEG_OT_segment"):
+        raise SystemExit("segment_blend.py: the meshseg add-on could not be enabled (see above)")
+
+
+def parse_args():
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    parser = argparse.ArgumentParser(prog="blender -b FILE.blend --python scripts/segment_blend.py --")
+    parser.add_argument("--object", required=True, help="name of the mesh object")
+    parser.add_argument("--out", help="where to save the segmented .blend (default: not saved)")
+    parser.add_argument("--frame", type=int, help="frame to segment at (default: the file's)")
+    parser.add_argument("--threshold", type=float)
+    parser.add_argument("--model", help="boundary model file (default: the shipped model)")
+    parser.add_argument("--snake-alpha", type=float)
+    parser.add_argument("--snake-beta", type=float)
+    parser.add_argument("--seams", action="store_true", help="mark the boundaries as seams")
+    parser.add_argument("--render", help="render a PNG with the segment colours")
+    return parser.parse_args(argv)
+
+
+def select_only(obj):
+    for other in bpy.context.view_layer.objects:
+        other.select_set(False)
+    obj.select_set(True)
+    bpy.context.view_layer.objects.active = obj
+
+
+def render_segments(path, obj):
+    """Workbench, flat lighting off (studio), colour by the active colour attribute."""
+    scene = bpy.context.scene
+    scene.render.engine = 'BLENDER_WORKBENCH'
+    shading = scene.display.shading
+    shading.light = 'STUDIO'
+    shading.color_type = 'VERTEX'
+    shading.show_object_outline = True
+    if scene.camera is None:
+        bpy.ops.object.camera_add()
+        scene.camera = bpy.context.active_object
+        select_only(obj)
+        bpy.ops.view3d.camera_to_view_selected()
+    scene.render.image_settings.file_format = 'PNG'
+    scene.render.filepath = os.path.abspath(path)
+    bpy.ops.render.render(write_still=True)
+    print(f"segment_blend.py: rendered {path}")
+
+
+def main():
+    args = parse_args()
+    ensure_addon()
+    obj = bpy.data.objects.get(args.object)
+    if obj is None:
+        names = ", ".join(o.name for o in bpy.data.objects if o.type == 'MESH')
+        raise SystemExit(f"segment_blend.py: no object '{args.object}' (meshes here: {names})")
+    if args.frame is not None:
+        bpy.context.scene.frame_set(args.frame)
+    select_only(obj)
+    options = {"threshold": args.threshold, "model_path": args.model, "snake_alpha": args.snake_alpha,
+               "snake_beta": args.snake_beta}
+    options = {k: v for k, v in options.items() if v is not None}
+    try:
+        bpy.ops.meshseg.segment(mark_seams=args.seams, **options)
+    except RuntimeError as error:  # the operator's ERROR report
+        raise SystemExit(f"segment_blend.py: {error}")
+    summary = obj.meshseg_result
+    print(f"segment_blend.py: '{obj.name}' frame {summary.frame}: {summary.num_segments} segments, "
+          f"{summary.seconds:.2f} s")
+    if args.render:
+        render_segments(args.render, obj)
+    if args.out:
+        bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.out), compress=True)
+        print(f"segment_blend.py: saved {args.out}")
+
+
+main()
