@@ -1,0 +1,127 @@
+"""Helpers for the add-on tests: samples, scene snapshots, reading what Segment wrote."""
+
+import os
+
+import bpy
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SAMPLES = os.path.join(ROOT, "blend_samples")
+# file name -> object name
+SAMPLE_OBJECTS = {"bending_tube": "tube", "waving_arm": "arm", "walking_quadruped": "quadruped",
+                  "static_teddy": "teddy"}
+GROUP_PREFIX = "meshseg_segment_"
+
+
+def open_sample(name, frame=1):
+    """Open blend_samples/NAME.blend at `frame`; return its mesh object, active and selected."""
+    bpy.ops.wm.open_mainfile(filepath=os.path.join(SAMPLES, name + ".blend"))
+    bpy.context.scene.frame_set(frame)
+    obj = bpy.data.objects[SAMPLE_OBJECTS[name]]
+    make_active(obj)
+    return obj
+
+
+def make_active(obj):
+    for other in bpy.context.view_layer.objects:
+        other.select_set(False)
+    obj.select_set(True)
+    bpy.context.view_layer.objects.active = obj
+
+
+def new_mesh_object(name, vertices, faces, edges=()):
+    mesh = bpy.data.meshes.new(name)
+    mesh.from_pydata([tuple(v) for v in vertices], list(edges), [tuple(f) for f in faces])
+    mesh.update()
+    obj = bpy.data.objects.new(name, mesh)
+    bpy.context.scene.collection.objects.link(obj)
+    make_active(obj)
+    return obj
+
+
+def empty_scene():
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+
+
+def array(collection, attribute, dtype, width=1):
+    out = np.empty(len(collection) * width, dtype=dtype)
+    collection.foreach_get(attribute, out)
+    return out.reshape(-1, width) if width > 1 else out
+
+
+def group_weights(obj):
+    """{group name: {vertex index: weight}} of every vertex group."""
+    names = {g.index: g.name for g in obj.vertex_groups}
+    out = {name: {} for name in names.values()}
+    for vertex in obj.data.vertices:
+        for element in vertex.groups:
+            out[names[element.group]][vertex.index] = round(element.weight, 6)
+    return out
+
+
+def snapshot():
+    """Everything a failed or undone operator must leave as it was, per object: positions,
+    shape keys, vertex groups and weights, mesh attributes (names, domains, values), seams,
+    and the last-result summary."""
+    state = {}
+    for obj in bpy.data.objects:
+        entry = {"type": obj.type, "matrix": np.array(obj.matrix_world).round(9).tolist()}
+        summary = getattr(obj, "meshseg_result", None)
+        if summary is not None:
+            entry["summary"] = (summary.has_segmentation, summary.num_segments, summary.frame)
+        if obj.type == 'MESH':
+            mesh = obj.data
+            entry["co"] = array(mesh.vertices, "co", np.float32, 3).tobytes()
+            entry["groups"] = group_weights(obj)
+            entry["seams"] = array(mesh.edges, "use_seam", bool).tobytes()
+            entry["attributes"] = {}
+            for attribute in mesh.attributes:
+                if attribute.name.startswith("."):
+                    continue  # selection and other internal layers
+                key = "color" if attribute.data_type in ('BYTE_COLOR', 'FLOAT_COLOR') else "value"
+                if attribute.data_type in ('FLOAT_VECTOR',):
+                    key = "vector"
+                values = np.empty(len(attribute.data) * (4 if key == "color" else 3 if key == "vector" else 1),
+                                  dtype=bool if attribute.data_type == 'BOOLEAN' else np.float64
+                                  if attribute.data_type not in ('INT',) else np.int32)
+                attribute.data.foreach_get(key, values)
+                entry["attributes"][attribute.name] = (attribute.domain, attribute.data_type, values.tobytes())
+            if mesh.shape_keys is not None:
+                entry["shape_keys"] = {k.name: array(k.data, "co", np.float32, 3).tobytes()
+                                       for k in mesh.shape_keys.key_blocks}
+        state[obj.name] = entry
+    return state
+
+
+def segment_membership(obj):
+    """#V by #our-groups 0/1 matrix (weight 1 required) and the group names in label order."""
+    ours = sorted(g.name for g in obj.vertex_groups if g.name.startswith(GROUP_PREFIX))
+    column = {obj.vertex_groups[name].index: k for k, name in enumerate(ours)}
+    member = np.zeros((len(obj.data.vertices), len(ours)), dtype=np.int32)
+    for vertex in obj.data.vertices:
+        for element in vertex.groups:
+            if element.group in column:
+                assert abs(element.weight - 1.0) < 1e-6
+                member[vertex.index, column[element.group]] += 1
+    return member, ours
+
+
+def polygon_segment_index(mesh):
+    attribute = mesh.attributes["meshseg_segment_index"]
+    assert (attribute.domain, attribute.data_type) == ('FACE', 'INT')
+    return array(attribute.data, "value", np.int32)
+
+
+def corner_colors_srgb(mesh):
+    attribute = mesh.attributes["meshseg_segments"]
+    assert (attribute.domain, attribute.data_type) == ('CORNER', 'BYTE_COLOR')
+    return np.round(array(attribute.data, "color_srgb", np.float32, 4)[:, :3] * 255).astype(int)
+
+
+def loop_polygons(mesh):
+    starts = array(mesh.polygons, "loop_start", np.int32)
+    totals = array(mesh.polygons, "loop_total", np.int32)
+    owner = np.empty(len(mesh.loops), dtype=np.int32)
+    for p, (start, total) in enumerate(zip(starts, totals)):
+        owner[start:start + total] = p
+    return owner
