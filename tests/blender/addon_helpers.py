@@ -40,7 +40,9 @@ def new_mesh_object(name, vertices, faces, edges=()):
 
 
 def empty_scene():
-    bpy.ops.wm.read_factory_settings(use_empty=True)
+    """An empty scene. (Not read_factory_settings: that also resets the preferences and so
+    disables the add-on.)"""
+    bpy.ops.wm.read_homefile(use_empty=True)
 
 
 def array(collection, attribute, dtype, width=1):
