@@ -196,6 +196,7 @@ def new_scene():
 
 
 def save(path):
+    bpy.context.preferences.filepaths.save_version = 0  # no .blend1 backups next to the samples
     bpy.ops.wm.save_as_mainfile(filepath=path, compress=True)
     print(f"wrote {os.path.relpath(path, ROOT)} ({os.path.getsize(path) / 1e6:.2f} MB)")
 

@@ -19,8 +19,9 @@ class MESHSEG_PT_main(_MeshsegPanel, bpy.types.Panel):
         if obj is None or obj.type != 'MESH':
             self.layout.label(text="Select a mesh object", icon='INFO')
         else:
-            self.layout.label(text=f"{obj.name}: {len(obj.data.vertices)} vertices, "
-                                   f"{len(obj.data.polygons)} faces", icon='MESH_DATA')
+            column = self.layout.column(align=True)
+            column.label(text=obj.name, icon='MESH_DATA')
+            column.label(text=f"{len(obj.data.vertices)} vertices, {len(obj.data.polygons)} faces")
 
 
 class MESHSEG_PT_segment(_MeshsegPanel, bpy.types.Panel):
@@ -34,11 +35,13 @@ class MESHSEG_PT_segment(_MeshsegPanel, bpy.types.Panel):
         settings = context.scene.meshseg
         layout.prop(settings, "threshold")
         layout.prop(settings, "model_path")
+        layout.label(text="Snake weights")
         column = layout.column(align=True)
-        column.prop(settings, "snake_alpha", text="Snake Alpha")
+        column.prop(settings, "snake_alpha", text="Alpha")
         column.prop(settings, "snake_beta", text="Beta")
-        layout.prop(settings, "mark_seams")
-        layout.prop(settings, "use_interest_edges")
+        column = layout.column(heading="Use")
+        column.prop(settings, "use_interest_edges", text="Interest Edges")
+        column.prop(settings, "mark_seams", text="Mark Seams")
         # The button passes the panel's settings; scripts pass their own to bpy.ops.
         operator = layout.operator("meshseg.segment", icon='MOD_EXPLODE')
         settings.copy_options_to(operator)
@@ -81,7 +84,8 @@ class MESHSEG_PT_result(_MeshsegPanel, bpy.types.Panel):
         column = layout.column(align=True)
         column.label(text=f"Segments: {summary.num_segments}")
         column.label(text=f"Time: {summary.seconds:.2f} s (frame {summary.frame})")
-        column.label(text=f"Threshold: {summary.threshold:.3f}, {summary.model}")
+        column.label(text=f"Threshold: {summary.threshold:.3f}")
+        column.label(text=f"Model: {summary.model}")
         if summary.num_loose_vertices:
             column.label(text=f"Loose vertices joined: {summary.num_loose_vertices}")
         if summary.warnings:
