@@ -1,0 +1,97 @@
+// The 33 edge features (thesis 4.3.1, SPEC 2): names and order, the signed dihedral angle on
+// convex and concave right-angle edges, the side / ring sums and differences, boundary edges.
+#include "meshseg/edge_features.h"
+#include "procedural_meshes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace {
+
+using namespace meshseg;
+
+Mesh to_mesh(const test::TriangleMesh& m) { return Mesh::from_arrays(m.V, m.F); }
+
+Eigen::Vector3d midpoint(const Mesh& mesh, int e) {
+  return 0.5 * (mesh.positions().row(mesh.edges()(e, 0)) + mesh.positions().row(mesh.edges()(e, 1)))
+                   .transpose();
+}
+
+TEST(EdgeFeatures, NamesAndOrder) {
+  const auto& names = edge_feature_names();
+  ASSERT_EQ(static_cast<int>(names.size()), kNumEdgeFeatures);
+  EXPECT_EQ(names[0], "k1_side_sum");
+  EXPECT_EQ(names[3], "k2_side_absdiff");
+  EXPECT_EQ(names[15], "shape_diameter_side_absdiff");
+  EXPECT_EQ(names[16], "k1_ring_sum");
+  EXPECT_EQ(names[32], "dihedral_angle");
+  EXPECT_EQ(criterion_names().size(), 8u);
+}
+
+TEST(EdgeFeatures, DihedralAngleConvexAndConcave) {
+  // L-shaped prism of unit cells: the reflex edge runs along y at x = z = 1.
+  const Mesh mesh = to_mesh(test::l_shape(1.0, 2));
+  int concave = 0, convex = 0;
+  for (int e = 0; e < mesh.num_edges(); ++e) {
+    const double angle = signed_dihedral_angle(mesh, e) * 180.0 / M_PI;
+    const Eigen::Vector3d m = midpoint(mesh, e);
+    const bool on_reflex_edge = std::abs(m.x() - 1.0) < 1e-9 && std::abs(m.z() - 1.0) < 1e-9;
+    if (on_reflex_edge) {
+      EXPECT_NEAR(angle, -90.0, 1e-9) << "edge " << e;
+      ++concave;
+    } else if (std::abs(angle) > 1e-6) {
+      EXPECT_NEAR(angle, 90.0, 1e-9) << "edge " << e;
+      ++convex;
+    }
+  }
+  EXPECT_EQ(concave, 2);  // one cell deep, two subdivisions
+  EXPECT_GT(convex, 20);
+}
+
+TEST(EdgeFeatures, SideAndRingColumnsFollowTheCriteria) {
+  const Mesh mesh = to_mesh(test::bumpy_sphere(1.0, 3, 0.2, 3.0));
+  const EdgeFeatures f = edge_features(mesh);
+  ASSERT_EQ(f.features.rows(), mesh.num_edges());
+  ASSERT_EQ(f.features.cols(), kNumEdgeFeatures);
+  ASSERT_EQ(f.vertex_criteria.rows(), mesh.num_vertices());
+  const auto& F = mesh.faces();
+  for (int e = 0; e < mesh.num_edges(); e += 37) {
+    const auto [f0, f1] = mesh.edge_faces(e);
+    const int a = mesh.edges()(e, 0), b = mesh.edges()(e, 1);
+    auto third = [&](int face) {
+      for (int k = 0; k < 3; ++k)
+        if (F(face, k) != a && F(face, k) != b) return F(face, k);
+      return -1;
+    };
+    const int c = third(f0), d = third(f1);
+    for (int k = 0; k < kNumCriteria; ++k) {
+      const double cc = f.vertex_criteria(c, k), cd = f.vertex_criteria(d, k);
+      EXPECT_NEAR(f.features(e, 2 * k), cc + cd, 1e-12);
+      EXPECT_NEAR(f.features(e, 2 * k + 1), std::abs(cc - cd), 1e-12);
+      EXPECT_GE(f.features(e, 2 * kNumCriteria + 2 * k + 1), 0.0);
+    }
+    // Gaussian and mean criteria are products and means of k1, k2.
+    EXPECT_NEAR(f.vertex_criteria(c, 2), f.vertex_criteria(c, 0) * f.vertex_criteria(c, 1), 1e-12);
+    EXPECT_NEAR(f.vertex_criteria(c, 3), 0.5 * (f.vertex_criteria(c, 0) + f.vertex_criteria(c, 1)), 1e-12);
+    EXPECT_LE(std::abs(f.vertex_criteria(c, 4)), 1.0);
+  }
+  for (const auto& [stage, seconds] : f.seconds) EXPECT_GE(seconds, 0.0) << stage;
+}
+
+TEST(EdgeFeatures, BoundaryEdgesAreDefined) {
+  // An open tube: its rims are boundary edges with one face.
+  const Mesh mesh = to_mesh(test::cylinder(0.5, 2.0, 24, 12, false));
+  const EdgeFeatures f = edge_features(mesh);
+  ASSERT_TRUE(f.features.allFinite());
+  int boundary = 0;
+  for (int e = 0; e < mesh.num_edges(); ++e) {
+    if (!mesh.is_boundary_edge(e)) continue;
+    ++boundary;
+    EXPECT_EQ(f.features(e, kNumEdgeFeatures - 1), 0.0);
+    for (int k = 0; k < kNumCriteria; ++k) EXPECT_EQ(f.features(e, 2 * k + 1), 0.0);
+  }
+  EXPECT_EQ(boundary, 48);
+}
+
+}  // namespace
