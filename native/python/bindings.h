@@ -11,5 +11,6 @@ void bind_edge_features(pybind11::module_& m);
 void bind_learning(pybind11::module_& m);
 void bind_segmentation(pybind11::module_& m);
 void bind_segmentation_metrics(pybind11::module_& m);
+void bind_animation(pybind11::module_& m);
 
 }  // namespace meshseg::python

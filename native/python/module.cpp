@@ -35,4 +35,5 @@ PYBIND11_MODULE(_native, m) {
   meshseg::python::bind_learning(m);
   meshseg::python::bind_segmentation(m);
   meshseg::python::bind_segmentation_metrics(m);
+  meshseg::python::bind_animation(m);
 }

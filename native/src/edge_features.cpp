@@ -86,7 +86,11 @@ double signed_dihedral_angle(const Mesh& mesh, int edge) {
   return n0.dot(pd - pa) <= 0.0 ? angle : -angle;
 }
 
-EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options) {
+namespace {
+
+/// edge_features(), with the pose-invariant columns copied from `reference` when it is given.
+EdgeFeatures compute_edge_features(const Mesh& mesh, const FeatureOptions& options,
+                                   const MatrixXdRow* reference) {
   EdgeFeatures out;
   const int nv = mesh.num_vertices(), ne = mesh.num_edges();
 
@@ -110,14 +114,19 @@ EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options) {
                             : 0.0;
   }
 
-  start = Clock::now();
-  const VectorXd mean = C.col(kMean);
-  C.col(kGlobalCurvature) = global_curvature(mesh, mean, options.global_curvature);
-  out.seconds.emplace_back("global_curvature", seconds_since(start));
+  if (reference) {
+    C.col(kGlobalCurvature) = reference->col(kGlobalCurvature);
+    C.col(kShapeDiameter) = reference->col(kShapeDiameter);
+  } else {
+    start = Clock::now();
+    const VectorXd mean = C.col(kMean);
+    C.col(kGlobalCurvature) = global_curvature(mesh, mean, options.global_curvature);
+    out.seconds.emplace_back("global_curvature", seconds_since(start));
 
-  start = Clock::now();
-  C.col(kShapeDiameter) = shape_diameter(mesh, options.shape_diameter).vertex_normalized;
-  out.seconds.emplace_back("shape_diameter", seconds_since(start));
+    start = Clock::now();
+    C.col(kShapeDiameter) = shape_diameter(mesh, options.shape_diameter).vertex_normalized;
+    out.seconds.emplace_back("shape_diameter", seconds_since(start));
+  }
 
   start = Clock::now();
   out.edges = mesh.edges();
@@ -144,6 +153,23 @@ EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options) {
   });
   out.seconds.emplace_back("edge_assembly", seconds_since(start));
   return out;
+}
+
+}  // namespace
+
+EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options) {
+  return compute_edge_features(mesh, options, nullptr);
+}
+
+EdgeFeatures edge_features_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
+                                 const FeatureOptions& options) {
+  if (reference_criteria.rows() != mesh.num_vertices() || reference_criteria.cols() != kNumCriteria)
+    throw InvalidInput("reference_criteria must be #V by " + std::to_string(kNumCriteria) + " (" +
+                       std::to_string(mesh.num_vertices()) + " by " +
+                       std::to_string(kNumCriteria) + "), got " +
+                       std::to_string(reference_criteria.rows()) + " by " +
+                       std::to_string(reference_criteria.cols()));
+  return compute_edge_features(mesh, options, &reference_criteria);
 }
 
 }  // namespace meshseg

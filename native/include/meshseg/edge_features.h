@@ -59,4 +59,15 @@ double signed_dihedral_angle(const Mesh& mesh, int edge);
 /// normalised mesh).
 EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options = {});
 
+/// \brief edge_features() of another pose of a mesh whose pose-invariant criteria are known:
+/// the curvature criteria are computed on `mesh`, the global_curvature and shape_diameter
+/// columns are copied from `reference_criteria` (the vertex_criteria of a reference pose with
+/// the same connectivity). Both are intrinsic by design: the SDF is pose-oblivious (Shapira et
+/// al. 2008) and the global curvature averages over a geodesic disc, which a near-isometric
+/// (articulated) motion keeps; they are also 80% of edge_features()' time. Used for animated
+/// meshes (animation.h); `seconds` holds curvature and edge_assembly only.
+/// \throw InvalidInput if reference_criteria is not #V by 8.
+EdgeFeatures edge_features_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
+                                 const FeatureOptions& options = {});
+
 }  // namespace meshseg

@@ -1,0 +1,372 @@
+"""Kinematic skeletons and rigs of animated meshes (thesis 4.5, SPEC 6).
+
+    result = extract_skeleton(F, frames)          # frames: (K, #V, 3), one connectivity F
+
+runs, in order:
+
+1. the boundary-edge function H on the reference frame (full features) and on every `step`-th
+   frame (features reusing the reference's pose-invariant SDF and global curvature, frames in
+   parallel in C++, see native/include/meshseg/animation.h);
+2. the segmentation pipeline once, on the reference frame, with the per-edge maximum of H over
+   the frames as the edge function: the union of the per-frame interest regions (SPEC 6);
+3. small segments and segments that move as one are merged (skeleton.h);
+4. the kinematic skeleton: a joint at each boundary's centroid, a node at each segment's,
+   positions per frame from the same vertices; a tree rooted at the largest segment;
+5. the rig: one bone per segment, a rigid transform per segment and frame, skin weights, and
+   the reconstruction error of linear blend skinning with them (rig.h).
+
+Choices (documented once here and in the C++ headers):
+
+* Reference frame: the first frame (option `reference_frame`). The rest or bind pose of
+  animation files is nearly always the first frame, and Blender builds the armature's rest
+  pose there; H is the maximum over all frames anyway, so the choice only fixes the geometry
+  the contours are completed on and the pose bones are defined in.
+* Root: per connected part, the segment of largest area (usually the torso); loops in the
+  segment graph are broken by keeping the longest boundaries (maximum spanning tree).
+* Weights: each vertex belongs to its segment, blended with the segment across the nearest
+  boundary over a geodesic band, then refined by least squares against the frames.
+* Articulated flag: the motion counts as articulated when the rig reproduces it within
+  `articulated_max_error_percent` of the bounding-box diagonal (RMS); cloth, which no rigid
+  parts explain, does not.
+
+Bones, for building a Blender armature (see SkeletonResult): bone s deforms segment s (vertex
+group s = weights[:, s]); bone_heads / bone_tails / bone_z_axes are in the coordinates of the
+reference frame; bone_parents[s] is the parent bone (-1: root); transforms[k, s] is the 4x4
+rigid motion of segment s from the reference frame to frame k, so (armature object at the
+identity) pose_bone.matrix = transforms[k, s] @ rest_matrices()[s].
+"""
+
+import json
+import os
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _native
+from ._arrays import as_faces
+from .animation_io import as_frames
+from .errors import MeshsegError
+from .model import BoundaryModel, load_model
+from .segmentation import Segmenter, segmentation_option_defaults
+
+
+class SkeletonCancelled(MeshsegError):
+    """extract_skeleton was cancelled (by `cancel` or by `progress` returning False)."""
+
+
+def skeleton_option_defaults():
+    """Defaults of the skeleton, rig and per-frame options extract_skeleton accepts (read from the
+    C++ option structs), besides the segmentation options of segmentation_option_defaults()."""
+    out = dict(_native.frame_option_defaults())
+    out.update(_native.skeleton_option_defaults())
+    return out
+
+
+@dataclass
+class SkeletonResult:
+    """What extract_skeleton returns. K frames, #V vertices, S segments = S bones, J joints.
+
+    Segmentation (one for all frames):
+      face_labels (#F), vertex_labels (#V): segment 0..S-1, numbered by decreasing area.
+      boundary_loops: closed vertex loops of the segmentation (before merging segments).
+    Kinematic skeleton (thesis 4.5; libigl layout):
+      C (J+S, 3): points in the reference frame, rows 0..J-1 joints (boundary centroids),
+        rows J.. nodes (segment centroids, node s = row J+s).
+      C_frames (K, J+S, 3): the same points in every frame.
+      BE (#BE, 2): bone edges into C (node -> joint -> node); P (#BE): parent bone, -1 root.
+      joint_segments (J, 2): (parent segment, child segment) of each joint.
+      segment_parent (S): parent segment, -1 for a root; roots: the root segments.
+    Rig (one bone per segment, bone s deforms segment s):
+      weights (#V, S): rows sum to 1, at most two non-zeros.
+      bone_heads, bone_tails, bone_z_axes (S, 3): rest bones in the reference frame; z_axes
+        give the roll (Blender: EditBone.align_roll(z)).
+      bone_parents (S): parent bone, -1 root; bone_connected (S): head == parent's tail.
+      transforms (K, S, 4, 4): rigid motion of each bone from the reference frame to frame k
+        (x_k = T @ [x, 1]).
+      error_percent: RMS over vertices and frames of linear blend skinning with weights and
+        transforms against the frames, % of the bounding-box diagonal; max_error_percent the
+        largest vertex error; rigid_error_percent without blending; frame_error_percent (K).
+      articulated: False when the rig cannot reproduce the motion (error above
+        articulated_max_error_percent): not a skeletal motion (e.g. cloth).
+    reference_frame, frames_used (the frames H was computed on), bbox_diagonal, warnings,
+    seconds per stage, options (all options used).
+    """
+
+    face_labels: np.ndarray
+    vertex_labels: np.ndarray
+    num_segments: int
+    boundary_loops: list
+    C: np.ndarray
+    C_frames: np.ndarray
+    BE: np.ndarray
+    P: np.ndarray
+    num_joints: int
+    joint_segments: np.ndarray
+    segment_parent: np.ndarray
+    roots: list
+    weights: np.ndarray
+    bone_heads: np.ndarray
+    bone_tails: np.ndarray
+    bone_z_axes: np.ndarray
+    bone_parents: np.ndarray
+    bone_connected: np.ndarray
+    transforms: np.ndarray
+    error_percent: float
+    max_error_percent: float
+    rigid_error_percent: float
+    frame_error_percent: np.ndarray
+    articulated: bool
+    reference_frame: int
+    frames_used: np.ndarray
+    bbox_diagonal: float
+    H_max: np.ndarray = None
+    warnings: list = field(default_factory=list)
+    seconds: dict = field(default_factory=dict)
+    options: dict = field(default_factory=dict)
+
+    @property
+    def num_bones(self):
+        return len(self.bone_heads)
+
+    @property
+    def joints(self):
+        """(J, 3) joint positions in the reference frame."""
+        return self.C[:self.num_joints]
+
+    @property
+    def joint_tracks(self):
+        """(K, J, 3) joint positions per frame."""
+        return self.C_frames[:, :self.num_joints]
+
+    def rest_matrices(self):
+        """(S, 4, 4) rest matrix of each bone (Blender's Bone.matrix_local): columns x, y (along
+        the bone), z (roll axis), head."""
+        y = self.bone_tails - self.bone_heads
+        y /= np.linalg.norm(y, axis=1, keepdims=True)
+        z = self.bone_z_axes
+        x = np.cross(y, z)
+        M = np.zeros((self.num_bones, 4, 4))
+        M[:, :3, 0], M[:, :3, 1], M[:, :3, 2], M[:, :3, 3] = x, y, z, self.bone_heads
+        M[:, 3, 3] = 1.0
+        return M
+
+    def pose_matrices(self, k):
+        """(S, 4, 4) armature-space matrix of each bone in frame k (PoseBone.matrix)."""
+        return self.transforms[k] @ self.rest_matrices()
+
+    def bone_positions(self, k):
+        """(S, 3), (S, 3): heads and tails of the bones in frame k."""
+        T = self.transforms[k]
+        heads = np.einsum("sij,sj->si", T[:, :3, :3], self.bone_heads) + T[:, :3, 3]
+        tails = np.einsum("sij,sj->si", T[:, :3, :3], self.bone_tails) + T[:, :3, 3]
+        return heads, tails
+
+    def skin(self, V=None):
+        """(K, #V, 3) linear blend skinning of V (default: the reference frame's positions,
+        which reproduces the input frames within error_percent)."""
+        if V is None:
+            raise ValueError("skin() needs the reference positions V")
+        Vh = np.concatenate([V, np.ones((len(V), 1))], axis=1)
+        out = np.empty((len(self.transforms), len(V), 3))
+        for k, T in enumerate(self.transforms):
+            per_bone = np.einsum("sij,vj->vsi", T[:, :3, :], Vh)
+            out[k] = np.einsum("vs,vsi->vi", self.weights, per_bone)
+        return out
+
+    def summary(self):
+        """A dict of the scalars and small arrays (what the JSON output holds)."""
+        return {
+            "num_frames": int(len(self.transforms)),
+            "num_vertices": int(len(self.vertex_labels)),
+            "num_segments": int(self.num_segments),
+            "num_joints": int(self.num_joints),
+            "num_bones": int(self.num_bones),
+            "reference_frame": int(self.reference_frame),
+            "frames_used": [int(k) for k in self.frames_used],
+            "bbox_diagonal": float(self.bbox_diagonal),
+            "error_percent": float(self.error_percent),
+            "max_error_percent": float(self.max_error_percent),
+            "rigid_error_percent": float(self.rigid_error_percent),
+            "articulated": bool(self.articulated),
+            "roots": [int(r) for r in self.roots],
+            "warnings": list(self.warnings),
+            "seconds": {k: float(v) for k, v in self.seconds.items()},
+            "options": self.options,
+        }
+
+
+def _split_options(options):
+    seg_defaults = segmentation_option_defaults()
+    frame_defaults = dict(_native.frame_option_defaults())
+    skel_defaults = dict(_native.skeleton_option_defaults())
+    seg, frame, skel = {}, {}, {}
+    for name, value in options.items():
+        if name in seg_defaults:
+            seg[name] = value
+        elif name in frame_defaults:
+            frame[name] = value
+        elif name in skel_defaults:
+            skel[name] = value
+        else:
+            known = sorted(list(seg_defaults) + list(frame_defaults) + list(skel_defaults))
+            raise ValueError(f"unknown extract_skeleton option {name!r} (known: {', '.join(known)})")
+    return seg, frame, skel
+
+
+def _cancel_requested(cancel):
+    if cancel is None:
+        return False
+    if hasattr(cancel, "is_set"):
+        return cancel.is_set()
+    return bool(cancel())
+
+
+def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, progress=None,
+                     cancel=None, frames_per_call=None, **options):
+    """Segment an animated mesh once for all frames and extract its skeleton and rig.
+
+    F: (#F, 3) triangles. frames: (K, #V, 3) positions (or a list of #V by 3 arrays; a single
+    #V by 3 array is one frame, which gives a static segmentation and an identity motion).
+    step: compute H on every step-th frame (the reference frame always); the rig is fitted to
+      all K frames regardless.
+    model: a BoundaryModel, a model file path, or None for the shipped default.
+    reference_frame: index of the frame the segmentation and the rest pose are built on.
+    H: skip the model: an (#E,) edge function, or (n, #E) per-frame values whose maximum is
+      used (edges in mesh_edges order); for tests and for callers that have H already.
+    progress: callable(fraction in [0, 1], message), called between frames from the calling
+      thread; returning False cancels.
+    cancel: callable returning True, or a threading.Event, polled between frames; cancelling
+      raises SkeletonCancelled.
+    frames_per_call: frames per native call (default 4 per core); smaller = finer progress.
+    options: segmentation options (segmentation_option_defaults()), and skeleton, rig and
+      per-frame options (skeleton_option_defaults()).
+
+    Raises ValueError for bad input (naming it): shapes, NaN positions, a vertex count that
+    differs between frames, a reference frame out of range, an unknown option.
+    """
+    F = as_faces(F)
+    frames = as_frames(frames)
+    K, nv = frames.shape[0], frames.shape[1]
+    if not isinstance(step, (int, np.integer)) or step < 1:
+        raise ValueError(f"step must be an integer >= 1, got {step!r}")
+    if not isinstance(reference_frame, (int, np.integer)) or not -K <= reference_frame < K:
+        raise ValueError(f"reference_frame {reference_frame!r} out of range for {K} frames")
+    reference_frame = int(reference_frame) % K
+    seg_options, frame_options, skel_options = _split_options(options)
+    V = frames[reference_frame]
+    num_vertices, num_edges, _ = _native.validate_mesh(V, F)
+    if num_vertices != nv:
+        raise ValueError(f"frames have {nv} vertices, F's mesh has {num_vertices}")
+    flat = frames.reshape(K, 3 * nv)
+    seconds = {}
+
+    def report(fraction, message):
+        if _cancel_requested(cancel):
+            raise SkeletonCancelled("extract_skeleton cancelled")
+        if progress is not None and progress(float(fraction), message) is False:
+            raise SkeletonCancelled("extract_skeleton cancelled")
+
+    used = np.unique(np.concatenate([np.arange(0, K, step), [reference_frame]]))
+    report(0.0, "boundary function of the reference frame")
+    if H is None:
+        from .features import edge_features
+
+        if not isinstance(model, BoundaryModel):
+            model = load_model(model)
+        t = time.perf_counter()
+        ref = edge_features(V, F)
+        H_max = model.evaluate(ref.features)
+        seconds["reference_features"] = time.perf_counter() - t
+        others = used[used != reference_frame]
+        chunk = frames_per_call or 4 * (os.cpu_count() or 1)
+        seconds["frame_features"] = 0.0
+        t = time.perf_counter()
+        for start in range(0, len(others), chunk):
+            report(0.05 + 0.85 * start / max(1, len(others)),
+                   f"boundary function, frame {others[start]} of {K}")
+            idx = others[start:start + chunk]
+            _, h_max, _ = _native.frame_boundary_functions(
+                V, F, ref.vertex_criteria, np.ascontiguousarray(flat[idx]), model.feature,
+                model.threshold, model.polarity, model.alpha, len(model.feature_names),
+                frame_options)
+            np.maximum(H_max, h_max, out=H_max)
+        seconds["frame_features"] = time.perf_counter() - t
+    else:
+        H = np.asarray(H, dtype=np.float64)
+        if H.ndim == 2:
+            H = H.max(axis=0)
+        if H.shape != (num_edges,):
+            raise ValueError(f"H must have one value per edge ({num_edges}) or shape (n, "
+                             f"{num_edges}), got {np.shape(H)}")
+        if not np.all(np.isfinite(H)):
+            raise ValueError("H has a non-finite value")
+        H_max = np.ascontiguousarray(H)
+    report(0.9, "segmentation of the reference frame")
+    t = time.perf_counter()
+    segmentation = Segmenter(V, F, H=H_max).segment(**seg_options)
+    seconds["segmentation"] = time.perf_counter() - t
+    report(0.95, "skeleton and rig")
+    out = _native.skeleton_and_rig(V, F, flat, segmentation.face_labels.astype(np.int32),
+                                   [list(map(int, l)) for l in segmentation.boundary_loops],
+                                   skel_options)
+    seconds.update(out["seconds"])
+    S = out["num_segments"]
+    transforms = np.zeros((K, S, 4, 4))
+    T = out["transforms"].reshape(K, S, 12)
+    transforms[:, :, :3, :3] = T[:, :, :9].reshape(K, S, 3, 3)
+    transforms[:, :, :3, 3] = T[:, :, 9:]
+    transforms[:, :, 3, 3] = 1.0
+    J = out["num_joints"]
+    all_options = dict(segmentation_option_defaults())
+    all_options.update(skeleton_option_defaults())
+    all_options.update(options)
+    all_options.update(step=int(step), reference_frame=reference_frame)
+    result = SkeletonResult(
+        face_labels=out["face_labels"], vertex_labels=out["vertex_labels"], num_segments=S,
+        boundary_loops=segmentation.boundary_loops, C=out["C"],
+        C_frames=out["C_frames"].reshape(K, out["C"].shape[0], 3), BE=out["BE"], P=out["P"],
+        num_joints=J, joint_segments=out["joint_segments"].reshape(J, 2),
+        segment_parent=out["segment_parent"], roots=list(out["roots"]), weights=out["weights"],
+        bone_heads=out["bone_heads"], bone_tails=out["bone_tails"],
+        bone_z_axes=out["bone_z_axes"], bone_parents=out["bone_parents"],
+        bone_connected=out["bone_connected"], transforms=transforms,
+        error_percent=out["error_percent"], max_error_percent=out["max_error_percent"],
+        rigid_error_percent=out["rigid_error_percent"],
+        frame_error_percent=out["frame_error_percent"], articulated=bool(out["articulated"]),
+        reference_frame=reference_frame, frames_used=used,
+        bbox_diagonal=float(np.linalg.norm(V.max(0) - V.min(0))), H_max=H_max,
+        warnings=list(segmentation.warnings) + list(out["warnings"]), seconds=seconds,
+        options=all_options)
+    report(1.0, "done")
+    return result
+
+
+def save_skeleton(result, path_prefix):
+    """Write <prefix>.json (summary, bones, parents, joints) and <prefix>.npz (every array).
+    Returns the two paths."""
+    summary = result.summary()
+    summary.update(
+        bones=[{"index": s, "segment": s, "parent": int(result.bone_parents[s]),
+                "head": result.bone_heads[s].tolist(), "tail": result.bone_tails[s].tolist(),
+                "z_axis": result.bone_z_axes[s].tolist(),
+                "connected": bool(result.bone_connected[s])}
+               for s in range(result.num_bones)],
+        skeleton={"C": result.C.tolist(), "BE": result.BE.tolist(), "P": result.P.tolist(),
+                  "num_joints": int(result.num_joints),
+                  "joint_segments": result.joint_segments.tolist(),
+                  "segment_parent": result.segment_parent.tolist()})
+    json_path, npz_path = f"{path_prefix}.json", f"{path_prefix}.npz"
+    with open(json_path, "w") as out:
+        json.dump(summary, out, indent=1)
+        out.write("\n")
+    np.savez_compressed(
+        npz_path, face_labels=result.face_labels, vertex_labels=result.vertex_labels,
+        C=result.C, C_frames=result.C_frames, joint_tracks=result.joint_tracks, BE=result.BE,
+        P=result.P, joint_segments=result.joint_segments, segment_parent=result.segment_parent,
+        weights=result.weights, bone_heads=result.bone_heads, bone_tails=result.bone_tails,
+        bone_z_axes=result.bone_z_axes, bone_parents=result.bone_parents,
+        bone_connected=result.bone_connected, transforms=result.transforms,
+        rest_matrices=result.rest_matrices(), frame_error_percent=result.frame_error_percent,
+        error_percent=result.error_percent, articulated=result.articulated)
+    return json_path, npz_path

@@ -1,0 +1,84 @@
+#pragma once
+/// \file rig.h
+/// \brief A rig that reproduces the motion of a segmented animated mesh (SPEC 6, beyond the
+/// thesis): one bone per segment, a rigid transform per segment and frame (weighted Kabsch
+/// from the reference frame), skin weights blended across the boundaries and refined by least
+/// squares against the frames, and the reconstruction error of linear blend skinning with
+/// them.
+///
+/// Bones, as a Blender armature needs them (all in the reference frame's coordinates):
+///   - bone s deforms segment s (weights column s); its parent is the bone of the parent
+///     segment (KinematicSkeleton::segment_parent), -1 for a root;
+///   - head: the joint to the parent (the boundary centroid), or the segment's centroid for a
+///     root; tail: the joint to the only child when there is one, the far end of the segment
+///     for a leaf (along head -> centroid, the 95th percentile of the vertices' extent), the
+///     centroid when there are several children; a root with several or no children points
+///     along the segment's principal axis. Every bone is at least min_bone_length long and no
+///     two bones have the same head and tail.
+///   - z_axis: the bone's roll, the segment's second principal axis made orthogonal to the bone.
+/// Per frame, bone s moves rigidly: x_k = R_ks x + t_ks for a point x of the reference frame.
+/// In Blender (armature object at the identity), pose_bone.matrix = T_ks @ bone.matrix_local.
+
+#include "meshseg/animation.h"
+#include "meshseg/mesh.h"
+#include "meshseg/segmentation.h"
+#include "meshseg/skeleton.h"
+
+namespace meshseg {
+
+struct RigOptions {
+  /// Geodesic width, on each side of a boundary, over which the weights blend from 0.5 to the
+  /// segment's own 1, as a fraction of the bounding-box diagonal (not in the thesis; SPEC 6 asks
+  /// for weights "blended across boundaries": a few percent is a typical skinning falloff).
+  double blend_width = 0.03;
+  /// Refine the weights by least squares against the frames (SPEC 6, optional): each vertex
+  /// within refine_width of a boundary gets the weight w in [0, 1] between its segment and the
+  /// one across that best reproduces its positions over all frames, pulled slightly towards the
+  /// geometric blend (not in the thesis).
+  bool refine_weights = true;
+  /// Geodesic distance from a boundary within which weights are refined (fraction of the
+  /// diagonal); wider than blend_width so that a boundary placed a little off the true joint
+  /// is corrected (not in the thesis).
+  double refine_width = 0.08;
+  /// The motion counts as articulated when the rig's RMS error is at most this percentage of
+  /// the bounding-box diagonal (not in the thesis: set between the captured articulated
+  /// sequences, about 1% with the default options, and cloth, horse-collapse, about 5%).
+  double articulated_max_error_percent = 2.5;
+  /// Shortest bone, fraction of the bounding-box diagonal (Blender drops zero-length bones).
+  double min_bone_length = 0.01;
+};
+
+struct Rig {
+  int num_bones = 0;  ///< = number of segments
+  /// #V by #bones skin weights, rows summing to 1, at most two non-zero per row.
+  MatrixXdRow weights;
+  /// K by 12 #bones: for frame k and bone s, columns 12 s .. 12 s + 11 hold R_ks (3 by 3,
+  /// row-major) then t_ks, the rigid motion from the reference frame to frame k.
+  FrameMatrix transforms;
+  MatrixX3d bone_heads;   ///< #bones by 3, reference frame
+  MatrixX3d bone_tails;   ///< #bones by 3, reference frame
+  MatrixX3d bone_z_axes;  ///< #bones by 3 unit roll axis, orthogonal to tail - head
+  VectorXi bone_parents;  ///< #bones parent bone, -1 for a root
+  /// #bones 1 where the head is the parent's tail (Blender's use_connect).
+  VectorXi bone_connected;
+  /// K RMS over the vertices of |LBS(weights, transforms) - frame| per frame, % of the
+  /// reference frame's bounding-box diagonal.
+  VectorXd frame_error_percent;
+  double error_percent = 0.0;        ///< RMS over vertices and frames, % of the diagonal
+  double max_error_percent = 0.0;    ///< largest vertex error over all frames, % of the diagonal
+  double rigid_error_percent = 0.0;  ///< RMS with each vertex moved by its own segment only
+  bool articulated = true;           ///< error_percent <= articulated_max_error_percent
+};
+
+/// \brief Fit the rig of a segmented animated mesh.
+/// \param reference the reference frame's mesh.
+/// \param frames K by 3#V positions, the motion to reproduce.
+/// \param skeleton the kinematic skeleton of the same segmentation.
+/// \param labels the segmentation (face and vertex labels, skeleton's segments).
+/// \throw InvalidInput for frames of the wrong width or with a non-finite position, labels
+///   that do not match the mesh or the skeleton, options out of range.
+Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+            const KinematicSkeleton& skeleton, const Labels& labels,
+            const RigOptions& options = {});
+
+}  // namespace meshseg

@@ -1,0 +1,94 @@
+#pragma once
+/// \file skeleton.h
+/// \brief Kinematic skeleton of an animated mesh (thesis 4.5, figure 4.21; SPEC 6), from one
+/// segmentation valid for all frames:
+///
+///   merge_segments  -> kinematic_skeleton
+///
+/// A joint sits at the centroid of each boundary loop (the part of it shared by the two
+/// segments that share most of it, thesis figure 4.21), a node at the centroid of each
+/// segment; positions are recomputed per frame from the same weighted vertex sets, so the
+/// skeleton moves with the mesh. The graph (segments joined by joints) becomes a tree: per
+/// connected part of the mesh, the root is the segment of largest area and the tree is the
+/// maximum spanning tree under shared boundary length, so where boundaries make a cycle the
+/// shortest boundary is dropped. Arrays follow libigl (forward_kinematics.h): points C, bone
+/// edges BE into C, parents P per bone (-1 for a root bone).
+
+#include "meshseg/animation.h"
+#include "meshseg/mesh.h"
+#include "meshseg/segmentation.h"
+
+#include <string>
+#include <vector>
+
+namespace meshseg {
+
+struct SegmentMergeOptions {
+  /// Segments with less than this fraction of the total area are merged into the neighbour
+  /// they share the longest border with (not in the thesis: where contours cross, the
+  /// pipeline leaves slivers of a few faces, and each would become a joint). 0 keeps all.
+  double min_area_fraction = 0.01;
+  /// Two adjacent segments are merged when one rigid motion fits their union over the frames
+  /// almost as well as two do: when the union's RMS rigid-fit residual exceeds the two separate
+  /// fits' by less than this fraction of the bounding-box diagonal (not in the thesis, which
+  /// keeps geometric boundaries of parts that never move, figure 4.19's ears: a joint that
+  /// never bends is an extra joint for an animator). Greedy, least increase first. 0 = off;
+  /// ignored when there is one frame (no motion to judge).
+  double rigid_tolerance = 0.004;
+};
+
+/// \brief Merge small segments, then segments that move as one (SegmentMergeOptions).
+/// \param reference the mesh of the reference frame.
+/// \param frames K by 3#V positions (animation.h), the motion the rigidity is judged on.
+/// \param face_labels #F segment per face (segmentation.h Labels::face_labels).
+/// \return labels renumbered 0.. by decreasing area; vertex labels = segment of the largest
+///   area of the vertex's faces.
+/// \throw InvalidInput for labels of the wrong size or negative, frames of the wrong width or
+///   with a non-finite position, options out of range.
+Labels merge_segments(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                      const VectorXi& face_labels, const SegmentMergeOptions& options = {});
+
+struct KinematicSkeleton {
+  int num_joints = 0;    ///< J: boundaries in the tree
+  int num_segments = 0;  ///< S: segments (= nodes)
+  /// J + S points of the reference frame: rows 0..J-1 joints (boundary centroids), rows
+  /// J..J+S-1 nodes (segment area centroids, node s = segment s).
+  MatrixX3d C;
+  /// K by 3(J+S): the points in every frame (FrameMatrix layout).
+  FrameMatrix C_frames;
+  /// Bone edges into C: for a joint j between parent segment p and child segment c, the bones
+  /// (node p -> joint j) and (joint j -> node c), parents before children.
+  MatrixX2i BE;
+  /// #BE parent bone of each bone, -1 for the bones leaving a root node (libigl convention).
+  VectorXi P;
+  /// #J (parent segment, child segment) of each joint.
+  MatrixX2i joint_segments;
+  /// #J the boundary vertices each joint is the centroid of.
+  std::vector<VertexPath> joint_vertices;
+  /// #S parent segment of each segment, -1 for a root.
+  VectorXi segment_parent;
+  /// #S the joint joining each segment to its parent, -1 for a root.
+  VectorXi segment_joint;
+  /// #S area of each segment (reference frame, input units).
+  VectorXd segment_area;
+  /// Root segments, one per connected part of the segment graph.
+  std::vector<int> roots;
+  /// Boundaries not in the tree (closing a cycle, or separating nothing) and why.
+  std::vector<std::string> warnings;
+};
+
+/// \brief The kinematic skeleton of a segmented animated mesh (thesis 4.5).
+/// \param reference the mesh of the reference frame.
+/// \param frames K by 3#V positions.
+/// \param face_labels #F segment per face, 0..S-1 (e.g. merge_segments' output).
+/// \param boundary_loops closed vertex loops of the segmentation (Segmentation::boundary_loops);
+///   a loop whose edges no longer separate two segments (after merging) gives no joint.
+/// \throw InvalidInput for labels of the wrong size, negative or with an unused label below the
+///   largest, a loop with a vertex out of range or two consecutive vertices that are not an
+///   edge, frames of the wrong width or with a non-finite position.
+KinematicSkeleton kinematic_skeleton(const Mesh& reference,
+                                     const Eigen::Ref<const FrameMatrix>& frames,
+                                     const VectorXi& face_labels,
+                                     const std::vector<VertexPath>& boundary_loops);
+
+}  // namespace meshseg

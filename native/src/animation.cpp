@@ -1,0 +1,105 @@
+#include "meshseg/animation.h"
+
+#include "meshseg/errors.h"
+
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <sstream>
+
+namespace meshseg {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+}  // namespace
+
+MatrixX3d frame_positions(const Eigen::Ref<const FrameMatrix>& frames, int k) {
+  const Eigen::Index nv = frames.cols() / 3;
+  return Eigen::Map<const MatrixX3d>(frames.row(k).data(), nv, 3);
+}
+
+void validate_frames(const Eigen::Ref<const FrameMatrix>& frames, int num_vertices) {
+  if (frames.rows() == 0) throw InvalidInput("frames: no frames");
+  if (frames.cols() != 3 * static_cast<Eigen::Index>(num_vertices)) {
+    std::ostringstream s;
+    s << "frames have " << frames.cols() / 3.0 << " vertices per frame (" << frames.cols()
+      << " coordinates) but the mesh has " << num_vertices;
+    throw InvalidInput(s.str());
+  }
+  for (Eigen::Index k = 0; k < frames.rows(); ++k)
+    for (Eigen::Index c = 0; c < frames.cols(); ++c)
+      if (!std::isfinite(frames(k, c))) {
+        std::ostringstream s;
+        s << "frames: frame " << k << " vertex " << c / 3 << " has a non-finite position";
+        throw InvalidInput(s.str());
+      }
+}
+
+FrameBoundaryFunctions frame_boundary_functions(const Mesh& reference,
+                                                const MatrixXdRow& reference_criteria,
+                                                const Eigen::Ref<const FrameMatrix>& frames,
+                                                const BoostedStumps& model,
+                                                const FrameBoundaryOptions& options) {
+  validate_frames(frames, reference.num_vertices());
+  if (options.reuse_pose_invariant_criteria &&
+      (reference_criteria.rows() != reference.num_vertices() ||
+       reference_criteria.cols() != kNumCriteria))
+    throw InvalidInput("reference_criteria must be #V by 8 (the reference frame's vertex "
+                       "criteria)");
+  if (model.num_features != kNumEdgeFeatures)
+    throw InvalidInput("the model expects " + std::to_string(model.num_features) +
+                       " features, edge features have " + std::to_string(kNumEdgeFeatures));
+
+  const int n = static_cast<int>(frames.rows()), ne = reference.num_edges();
+  FrameBoundaryFunctions out;
+  out.H.resize(n, ne);
+  std::atomic<double> feature_seconds{0.0}, h_seconds{0.0};
+  std::exception_ptr failure;
+  int failed_frame = n;
+  std::mutex failure_mutex;
+  const auto add = [](std::atomic<double>& total, double s) {
+    double old = total.load();
+    while (!total.compare_exchange_weak(old, old + s)) {
+    }
+  };
+  tbb::parallel_for(0, n, [&](int k) {
+    try {
+      auto start = Clock::now();
+      const Mesh mesh = Mesh::from_arrays(frame_positions(frames, k), reference.faces());
+      const EdgeFeatures features =
+          options.reuse_pose_invariant_criteria
+              ? edge_features_posed(mesh, reference_criteria, options.features)
+              : edge_features(mesh, options.features);
+      auto mid = Clock::now();
+      out.H.row(k) = evaluate(model, features.features).transpose();
+      add(feature_seconds, std::chrono::duration<double>(mid - start).count());
+      add(h_seconds, std::chrono::duration<double>(Clock::now() - mid).count());
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(failure_mutex);
+      if (k < failed_frame) {
+        failed_frame = k;
+        failure = std::current_exception();
+      }
+    }
+  });
+  if (failure) {
+    try {
+      std::rethrow_exception(failure);
+    } catch (const InvalidInput& e) {
+      throw InvalidInput("frames: frame " + std::to_string(failed_frame) +
+                         " is not a valid mesh: " + e.what());
+    }
+  }
+  out.H_max = out.H.colwise().maxCoeff().transpose();
+  // Per-frame times summed over frames (CPU-like), as the stage tables report them.
+  out.seconds.emplace_back("features", feature_seconds.load());
+  out.seconds.emplace_back("boundary_function", h_seconds.load());
+  return out;
+}
+
+}  // namespace meshseg

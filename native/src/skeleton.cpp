@@ -1,0 +1,396 @@
+#include "meshseg/skeleton.h"
+
+#include "kabsch.h"
+#include "meshseg/errors.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <queue>
+#include <sstream>
+#include <utility>
+
+namespace meshseg {
+namespace {
+
+using LabelPair = std::pair<int, int>;
+
+LabelPair ordered(int a, int b) { return {std::min(a, b), std::max(a, b)}; }
+
+/// Union-find over segment labels.
+struct DisjointSets {
+  std::vector<int> parent;
+  explicit DisjointSets(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  }
+};
+
+void check_face_labels(const Mesh& mesh, const VectorXi& face_labels) {
+  if (face_labels.size() != mesh.num_faces())
+    throw InvalidInput("face_labels must have one label per face (" +
+                       std::to_string(mesh.num_faces()) + "), got " +
+                       std::to_string(face_labels.size()));
+  if (face_labels.size() && face_labels.minCoeff() < 0)
+    throw InvalidInput("face_labels has a negative label");
+}
+
+double edge_length(const Mesh& mesh, int e) {
+  return (mesh.positions().row(mesh.edges()(e, 0)) - mesh.positions().row(mesh.edges()(e, 1)))
+      .norm();
+}
+
+/// Face areas in input units.
+VectorXd input_face_areas(const Mesh& mesh) {
+  return mesh.face_areas() * (mesh.scale() * mesh.scale());
+}
+
+/// Border length (input units) between every pair of different labels that touch.
+std::map<LabelPair, double> border_lengths(const Mesh& mesh, const std::vector<int>& label) {
+  std::map<LabelPair, double> border;
+  for (int e = 0; e < mesh.num_edges(); ++e) {
+    const auto [f0, f1] = mesh.edge_faces(e);
+    if (f1 < 0 || label[f0] == label[f1]) continue;
+    border[ordered(label[f0], label[f1])] += edge_length(mesh, e);
+  }
+  return border;
+}
+
+/// Labels renumbered 0.. by decreasing area (ties: smaller old label first), vertex labels the
+/// segment of the largest area of the vertex's faces.
+Labels renumbered(const Mesh& mesh, const std::vector<int>& label) {
+  const int nf = mesh.num_faces();
+  const int n = label.empty() ? 0 : *std::max_element(label.begin(), label.end()) + 1;
+  std::vector<double> area(n, 0.0);
+  const VectorXd& A = mesh.face_areas();
+  for (int f = 0; f < nf; ++f) area[label[f]] += A(f);
+  std::vector<int> order;
+  for (int l = 0; l < n; ++l)
+    if (area[l] > 0.0 || std::find(label.begin(), label.end(), l) != label.end())
+      order.push_back(l);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return area[a] > area[b]; });
+  std::vector<int> new_label(n, -1);
+  for (std::size_t i = 0; i < order.size(); ++i) new_label[order[i]] = static_cast<int>(i);
+  Labels out;
+  out.num_segments = static_cast<int>(order.size());
+  out.face_labels.resize(nf);
+  for (int f = 0; f < nf; ++f) out.face_labels(f) = new_label[label[f]];
+  // Vertex label: largest area among the vertex's faces.
+  const int nv = mesh.num_vertices();
+  out.vertex_labels.setZero(nv);
+  std::vector<double> best(nv, -1.0);
+  const MatrixX3i& F = mesh.faces();
+  // Sum per (vertex, label) through a small per-vertex map.
+  std::vector<std::vector<std::pair<int, double>>> share(nv);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      auto& s = share[F(f, k)];
+      const int l = out.face_labels(f);
+      auto it = std::find_if(s.begin(), s.end(), [&](const auto& p) { return p.first == l; });
+      if (it == s.end())
+        s.emplace_back(l, A(f) + 1e-300);
+      else
+        it->second += A(f) + 1e-300;
+    }
+  for (int v = 0; v < nv; ++v)
+    for (const auto& [l, a] : share[v])
+      if (a > best[v] || (a == best[v] && l < out.vertex_labels(v))) {
+        best[v] = a;
+        out.vertex_labels(v) = l;
+      }
+  return out;
+}
+
+}  // namespace
+
+Labels merge_segments(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                      const VectorXi& face_labels, const SegmentMergeOptions& options) {
+  check_face_labels(reference, face_labels);
+  validate_frames(frames, reference.num_vertices());
+  if (!(options.min_area_fraction >= 0.0 && options.min_area_fraction < 1.0))
+    throw InvalidInput("min_area_fraction must be in [0, 1)");
+  if (!(options.rigid_tolerance >= 0.0) || !std::isfinite(options.rigid_tolerance))
+    throw InvalidInput("rigid_tolerance must be >= 0");
+  const int nf = reference.num_faces();
+  std::vector<int> label(face_labels.data(), face_labels.data() + nf);
+  const VectorXd& A = reference.face_areas();
+  const double total = A.sum();
+
+  // 1. Small segments into the neighbour with the longest common border, smallest first.
+  for (;;) {
+    const int n = *std::max_element(label.begin(), label.end()) + 1;
+    std::vector<double> area(n, 0.0);
+    for (int f = 0; f < nf; ++f) area[label[f]] += A(f);
+    const auto border = border_lengths(reference, label);
+    int smallest = -1;
+    for (int l = 0; l < n; ++l)
+      if (area[l] > 0.0 && area[l] < options.min_area_fraction * total &&
+          (smallest < 0 || area[l] < area[smallest])) {
+        // Only a segment that has a neighbour can be merged.
+        bool has_neighbour = false;
+        for (const auto& [pair, len] : border)
+          if (pair.first == l || pair.second == l) has_neighbour = true;
+        if (has_neighbour) smallest = l;
+      }
+    if (smallest < 0) break;
+    int target = -1;
+    double longest = -1.0;
+    for (const auto& [pair, len] : border) {
+      if (pair.first != smallest && pair.second != smallest) continue;
+      const int other = pair.first == smallest ? pair.second : pair.first;
+      if (len > longest) longest = len, target = other;
+    }
+    for (int& l : label)
+      if (l == smallest) l = target;
+  }
+
+  // 2. Segments that move as one. Rigid-fit statistics per segment and frame are additive, so
+  // a merge costs a sum; the union's residual is judged against the two separate residuals.
+  const int K = static_cast<int>(frames.rows());
+  if (options.rigid_tolerance > 0.0 && K > 1) {
+    Labels current = renumbered(reference, label);
+    const int S = current.num_segments, nv = reference.num_vertices();
+    for (int f = 0; f < nf; ++f) label[f] = current.face_labels(f);
+    std::vector<std::vector<detail::RigidStats>> stats(S, std::vector<detail::RigidStats>(K));
+    const MatrixX3d& X = reference.positions();
+    const VectorXd& w = reference.vertex_areas();
+    tbb::parallel_for(0, K, [&](int k) {
+      for (int v = 0; v < nv; ++v) {
+        const Eigen::Vector3d y(frames(k, 3 * v), frames(k, 3 * v + 1), frames(k, 3 * v + 2));
+        stats[current.vertex_labels(v)][k].add(w(v), X.row(v).transpose(), y);
+      }
+    });
+    const auto residual = [&](const std::vector<detail::RigidStats>& s) {
+      double r = 0.0;
+      for (const auto& sk : s) r += detail::fit_rigid(sk).residual;
+      return r;
+    };
+    std::vector<double> res(S);
+    for (int s = 0; s < S; ++s) res[s] = residual(stats[s]);
+    std::vector<double> weight(S, 0.0);
+    for (int v = 0; v < nv; ++v) weight[current.vertex_labels(v)] += w(v);
+    const double tolerance = options.rigid_tolerance * reference.bbox_diagonal();
+    for (;;) {
+      std::map<LabelPair, double> border = border_lengths(reference, label);
+      double best_cost = tolerance;
+      LabelPair best{-1, -1};
+      std::vector<detail::RigidStats> best_stats;
+      for (const auto& [pair, len] : border) {
+        const auto [a, b] = pair;
+        std::vector<detail::RigidStats> u = stats[a];
+        for (int k = 0; k < K; ++k) u[k] += stats[b][k];
+        const double wsum = (weight[a] + weight[b]) * K;
+        if (!(wsum > 0.0)) continue;
+        const double cost =
+            std::sqrt(residual(u) / wsum) - std::sqrt((res[a] + res[b]) / wsum);
+        if (cost < best_cost) best_cost = cost, best = pair, best_stats = std::move(u);
+      }
+      if (best.first < 0) break;
+      const auto [a, b] = best;
+      stats[a] = std::move(best_stats);
+      res[a] = residual(stats[a]);
+      weight[a] += weight[b];
+      for (int& l : label)
+        if (l == b) l = a;
+    }
+  }
+  return renumbered(reference, label);
+}
+
+KinematicSkeleton kinematic_skeleton(const Mesh& reference,
+                                     const Eigen::Ref<const FrameMatrix>& frames,
+                                     const VectorXi& face_labels,
+                                     const std::vector<VertexPath>& boundary_loops) {
+  check_face_labels(reference, face_labels);
+  validate_frames(frames, reference.num_vertices());
+  const int nf = reference.num_faces(), nv = reference.num_vertices();
+  const int S = nf ? face_labels.maxCoeff() + 1 : 0;
+  KinematicSkeleton out;
+  out.num_segments = S;
+  out.segment_area.setZero(S);
+  const VectorXd area = input_face_areas(reference);
+  for (int f = 0; f < nf; ++f) out.segment_area(face_labels(f)) += area(f);
+  for (int s = 0; s < S; ++s)
+    if (!(out.segment_area(s) > 0.0) &&
+        std::find(face_labels.data(), face_labels.data() + nf, s) == face_labels.data() + nf)
+      throw InvalidInput("face_labels skips label " + std::to_string(s) +
+                         " (labels must be 0..S-1, each used)");
+
+  // Joints: per loop, the label pair sharing most of its length (thesis figure 4.21).
+  const auto& om = reference.om();
+  struct Candidate {
+    int loop;
+    LabelPair segments;
+    double length;
+    std::vector<std::pair<int, double>> weights;  // vertex, weight (half edge lengths)
+  };
+  std::vector<Candidate> candidates;
+  for (std::size_t i = 0; i < boundary_loops.size(); ++i) {
+    const VertexPath& loop = boundary_loops[i];
+    const int n = static_cast<int>(loop.size());
+    std::map<LabelPair, double> share;
+    std::map<LabelPair, std::map<int, double>> vertex_weight;
+    for (int j = 0; j < n; ++j) {
+      const int u = loop[j], v = loop[(j + 1) % n];
+      if (u < 0 || u >= nv || v < 0 || v >= nv)
+        throw InvalidInput("boundary loop " + std::to_string(i) + " has a vertex out of range");
+      if (n < 3 && j == n - 1) break;  // a two-vertex "loop" has one edge
+      const auto h = om.find_halfedge(om.vertex_handle(u), om.vertex_handle(v));
+      if (!h.is_valid())
+        throw InvalidInput("boundary loop " + std::to_string(i) + ": vertices " +
+                           std::to_string(u) + " and " + std::to_string(v) +
+                           " are consecutive but not joined by an edge");
+      const int e = om.edge_handle(h).idx();
+      const auto [f0, f1] = reference.edge_faces(e);
+      if (f1 < 0 || face_labels(f0) == face_labels(f1)) continue;
+      const LabelPair pair = ordered(face_labels(f0), face_labels(f1));
+      const double len = edge_length(reference, e);
+      share[pair] += len;
+      vertex_weight[pair][u] += 0.5 * len;
+      vertex_weight[pair][v] += 0.5 * len;
+    }
+    if (share.empty()) {
+      out.warnings.push_back("boundary loop " + std::to_string(i) +
+                             " separates no two segments: no joint");
+      continue;
+    }
+    const auto best = std::max_element(share.begin(), share.end(), [](const auto& a,
+                                                                       const auto& b) {
+      return a.second < b.second;
+    });
+    Candidate c{static_cast<int>(i), best->first, best->second, {}};
+    for (const auto& [v, wv] : vertex_weight[best->first]) c.weights.emplace_back(v, wv);
+    candidates.push_back(std::move(c));
+  }
+
+  // Maximum spanning tree under shared length (Kruskal), rooted at each part's largest segment.
+  std::vector<int> order(candidates.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return candidates[a].length > candidates[b].length; });
+  DisjointSets sets(S);
+  std::vector<std::vector<std::pair<int, int>>> adjacent(S);  // (other segment, candidate)
+  for (const int c : order) {
+    const auto [a, b] = candidates[c].segments;
+    const int ra = sets.find(a), rb = sets.find(b);
+    if (ra == rb) {
+      out.warnings.push_back("boundary loop " + std::to_string(candidates[c].loop) +
+                             " between segments " + std::to_string(a) + " and " +
+                             std::to_string(b) + " closes a cycle: no joint (loop broken)");
+      continue;
+    }
+    sets.parent[ra] = rb;
+    adjacent[a].emplace_back(b, c);
+    adjacent[b].emplace_back(a, c);
+  }
+  out.segment_parent.setConstant(S, -1);
+  out.segment_joint.setConstant(S, -1);
+  std::vector<bool> seen(S, false);
+  std::vector<int> joint_candidate;  // joint -> candidate, in BFS order
+  std::vector<int> segment_order;
+  std::vector<int> by_area(S);
+  std::iota(by_area.begin(), by_area.end(), 0);
+  std::stable_sort(by_area.begin(), by_area.end(),
+                   [&](int a, int b) { return out.segment_area(a) > out.segment_area(b); });
+  for (const int root : by_area) {
+    if (seen[root]) continue;
+    out.roots.push_back(root);
+    std::queue<int> queue;
+    queue.push(root);
+    seen[root] = true;
+    while (!queue.empty()) {
+      const int s = queue.front();
+      queue.pop();
+      segment_order.push_back(s);
+      for (const auto& [t, c] : adjacent[s]) {
+        if (seen[t]) continue;
+        seen[t] = true;
+        out.segment_parent(t) = s;
+        out.segment_joint(t) = static_cast<int>(joint_candidate.size());
+        joint_candidate.push_back(c);
+        queue.push(t);
+      }
+    }
+  }
+  const int J = static_cast<int>(joint_candidate.size());
+  out.num_joints = J;
+  out.joint_segments.resize(J, 2);
+  for (int s = 0; s < S; ++s)
+    if (out.segment_joint(s) >= 0) {
+      out.joint_segments(out.segment_joint(s), 0) = out.segment_parent(s);
+      out.joint_segments(out.segment_joint(s), 1) = s;
+    }
+
+  // Point weights: joints from their boundary vertices, nodes from the area of their faces.
+  std::vector<std::vector<std::pair<int, double>>> point_weights(J + S);
+  for (int j = 0; j < J; ++j) {
+    point_weights[j] = candidates[joint_candidate[j]].weights;
+    VertexPath vertices;
+    for (const auto& [v, wv] : point_weights[j]) vertices.push_back(v);
+    out.joint_vertices.push_back(std::move(vertices));
+  }
+  {
+    std::vector<std::map<int, double>> node(S);
+    const MatrixX3i& F = reference.faces();
+    for (int f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) node[face_labels(f)][F(f, k)] += area(f) / 3.0;
+    for (int s = 0; s < S; ++s)
+      point_weights[J + s].assign(node[s].begin(), node[s].end());
+  }
+  const auto point_at = [&](int p, const auto& position) {
+    Eigen::RowVector3d sum = Eigen::RowVector3d::Zero();
+    double wsum = 0.0;
+    for (const auto& [v, wv] : point_weights[p]) {
+      sum += wv * position(v);
+      wsum += wv;
+    }
+    if (wsum > 0.0) return Eigen::RowVector3d(sum / wsum);
+    // Zero-area segment: plain vertex mean.
+    sum.setZero();
+    for (const auto& [v, wv] : point_weights[p]) sum += position(v);
+    return Eigen::RowVector3d(sum / std::max<std::size_t>(1, point_weights[p].size()));
+  };
+  out.C.resize(J + S, 3);
+  for (int p = 0; p < J + S; ++p)
+    out.C.row(p) = point_at(p, [&](int v) { return reference.positions().row(v); });
+  const int K = static_cast<int>(frames.rows());
+  out.C_frames.resize(K, 3 * (J + S));
+  tbb::parallel_for(0, K, [&](int k) {
+    for (int p = 0; p < J + S; ++p) {
+      const Eigen::RowVector3d c = point_at(p, [&](int v) {
+        return Eigen::RowVector3d(frames(k, 3 * v), frames(k, 3 * v + 1), frames(k, 3 * v + 2));
+      });
+      for (int d = 0; d < 3; ++d) out.C_frames(k, 3 * p + d) = c(d);
+    }
+  });
+
+  // Bones: (node p -> joint j), (joint j -> node c), in BFS order of the child segments.
+  std::vector<std::array<int, 2>> bones;
+  std::vector<int> parents;
+  std::vector<int> bone_into_node(S, -1);  // bone ending at node s
+  for (const int s : segment_order) {
+    const int j = out.segment_joint(s);
+    if (j < 0) continue;
+    const int p = out.segment_parent(s);
+    bones.push_back({J + p, j});
+    parents.push_back(bone_into_node[p]);
+    bones.push_back({j, J + s});
+    parents.push_back(static_cast<int>(bones.size()) - 2);
+    bone_into_node[s] = static_cast<int>(bones.size()) - 1;
+  }
+  out.BE.resize(static_cast<Eigen::Index>(bones.size()), 2);
+  out.P.resize(static_cast<Eigen::Index>(bones.size()));
+  for (std::size_t b = 0; b < bones.size(); ++b) {
+    out.BE(b, 0) = bones[b][0];
+    out.BE(b, 1) = bones[b][1];
+    out.P(b) = parents[b];
+  }
+  return out;
+}
+
+}  // namespace meshseg
