@@ -115,6 +115,7 @@ class SkeletonResult:
     error_percent: float
     max_error_percent: float
     rigid_error_percent: float
+    core_error_percent: float
     frame_error_percent: np.ndarray
     articulated: bool
     reference_frame: int
@@ -188,6 +189,7 @@ class SkeletonResult:
             "error_percent": float(self.error_percent),
             "max_error_percent": float(self.max_error_percent),
             "rigid_error_percent": float(self.rigid_error_percent),
+            "core_error_percent": float(self.core_error_percent),
             "articulated": bool(self.articulated),
             "roots": [int(r) for r in self.roots],
             "warnings": list(self.warnings),
@@ -302,6 +304,8 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
         if not np.all(np.isfinite(H)):
             raise ValueError("H has a non-finite value")
         H_max = np.ascontiguousarray(H)
+    if "threshold" not in seg_options:
+        seg_options["threshold"] = float(_native.merged_interest_threshold(H_max, frame_options))
     report(0.9, "segmentation of the reference frame")
     t = time.perf_counter()
     segmentation = Segmenter(V, F, H=H_max).segment(**seg_options)
@@ -321,7 +325,8 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
     all_options = dict(segmentation_option_defaults())
     all_options.update(skeleton_option_defaults())
     all_options.update(options)
-    all_options.update(step=int(step), reference_frame=reference_frame)
+    all_options.update(step=int(step), reference_frame=reference_frame,
+                       threshold=seg_options["threshold"])
     result = SkeletonResult(
         face_labels=out["face_labels"], vertex_labels=out["vertex_labels"], num_segments=S,
         boundary_loops=segmentation.boundary_loops, C=out["C"],
@@ -333,6 +338,7 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
         bone_connected=out["bone_connected"], transforms=transforms,
         error_percent=out["error_percent"], max_error_percent=out["max_error_percent"],
         rigid_error_percent=out["rigid_error_percent"],
+        core_error_percent=out["core_error_percent"],
         frame_error_percent=out["frame_error_percent"], articulated=bool(out["articulated"]),
         reference_frame=reference_frame, frames_used=used,
         bbox_diagonal=float(np.linalg.norm(V.max(0) - V.min(0))), H_max=H_max,

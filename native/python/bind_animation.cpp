@@ -55,6 +55,10 @@ const std::vector<OptionField<FrameBoundaryOptions>>& frame_option_fields() {
       direct_field("reuse_pose_invariant_criteria",
                    "take SDF and global curvature of every frame from the reference frame",
                    &O::reuse_pose_invariant_criteria),
+      direct_field("interest_fraction",
+                   "without an explicit threshold: fraction of edges that are interest edges "
+                   "of the merged H (0: threshold 0, the literal union)",
+                   &O::interest_fraction),
   };
   return fields;
 }
@@ -112,6 +116,15 @@ void bind_animation(py::module_& m) {
       "H of every frame (frames: n by 3#V) in parallel; returns (H n by #E, H_max #E, seconds).");
 
   m.def(
+      "merged_interest_threshold",
+      [](const VectorXd& H_max, const py::dict& options_dict) {
+        const auto options = options_from_dict(frame_option_fields(), options_dict, "frame");
+        return merged_interest_threshold(H_max, options);
+      },
+      py::arg("H_max"), py::arg("options") = py::dict(),
+      "Threshold of the merged edge function (FrameBoundaryOptions::interest_fraction).");
+
+  m.def(
       "skeleton_and_rig",
       [](const MatrixX3d& V, const MatrixX3i& F, const Eigen::Ref<const MatrixXdRow>& frames,
          const VectorXi& face_labels, const std::vector<VertexPath>& boundary_loops,
@@ -163,6 +176,7 @@ void bind_animation(py::module_& m) {
         out["error_percent"] = rig.error_percent;
         out["max_error_percent"] = rig.max_error_percent;
         out["rigid_error_percent"] = rig.rigid_error_percent;
+        out["core_error_percent"] = rig.core_error_percent;
         out["articulated"] = rig.articulated;
         out["seconds"] = seconds;
         return out;

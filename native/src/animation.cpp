@@ -4,6 +4,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -100,6 +101,19 @@ FrameBoundaryFunctions frame_boundary_functions(const Mesh& reference,
   out.seconds.emplace_back("features", feature_seconds.load());
   out.seconds.emplace_back("boundary_function", h_seconds.load());
   return out;
+}
+
+double merged_interest_threshold(const VectorXd& H_max, const FrameBoundaryOptions& options) {
+  if (!(options.interest_fraction >= 0.0 && options.interest_fraction <= 1.0))
+    throw InvalidInput("interest_fraction must be in [0, 1]");
+  if (H_max.size() == 0) throw InvalidInput("H_max is empty");
+  if (!H_max.allFinite()) throw InvalidInput("H_max has a non-finite value");
+  if (options.interest_fraction == 0.0) return 0.0;
+  std::vector<double> h(H_max.data(), H_max.data() + H_max.size());
+  const auto n = static_cast<double>(h.size() - 1);
+  const auto at = static_cast<std::size_t>(std::floor((1.0 - options.interest_fraction) * n));
+  std::nth_element(h.begin(), h.begin() + at, h.end());
+  return std::max(0.0, h[at]);
 }
 
 }  // namespace meshseg

@@ -156,7 +156,10 @@ Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
 
   // Reconstruction error.
   rig.frame_error_percent.setZero(K);
-  std::vector<double> frame_sq(K, 0.0), frame_rigid_sq(K, 0.0), frame_max(K, 0.0);
+  std::vector<double> frame_sq(K, 0.0), frame_rigid_sq(K, 0.0), frame_max(K, 0.0),
+      frame_core_sq(K, 0.0);
+  int num_core = 0;
+  for (int v = 0; v < nv; ++v) num_core += dist[v] >= blend;
   tbb::parallel_for(0, K, [&](int k) {
     for (int v = 0; v < nv; ++v) {
       const Eigen::Vector3d x = X.row(v).transpose();
@@ -167,19 +170,23 @@ Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
       const double e2 = (p - y).squaredNorm();
       frame_sq[k] += e2;
       frame_rigid_sq[k] += (own - y).squaredNorm();
+      if (dist[v] >= blend) frame_core_sq[k] += (own - y).squaredNorm();
       frame_max[k] = std::max(frame_max[k], e2);
     }
   });
-  double total = 0.0, total_rigid = 0.0, worst = 0.0;
+  double total = 0.0, total_rigid = 0.0, total_core = 0.0, worst = 0.0;
   for (int k = 0; k < K; ++k) {
     rig.frame_error_percent(k) = 100.0 * std::sqrt(frame_sq[k] / nv) / diag;
     total += frame_sq[k];
     total_rigid += frame_rigid_sq[k];
+    total_core += frame_core_sq[k];
     worst = std::max(worst, frame_max[k]);
   }
   rig.error_percent = 100.0 * std::sqrt(total / (static_cast<double>(nv) * K)) / diag;
   rig.rigid_error_percent = 100.0 * std::sqrt(total_rigid / (static_cast<double>(nv) * K)) / diag;
   rig.max_error_percent = 100.0 * std::sqrt(worst) / diag;
+  rig.core_error_percent =
+      num_core ? 100.0 * std::sqrt(total_core / (static_cast<double>(num_core) * K)) / diag : 0.0;
   rig.articulated = rig.error_percent <= options.articulated_max_error_percent;
 
   // Bones.

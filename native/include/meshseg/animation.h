@@ -39,6 +39,15 @@ struct FrameBoundaryOptions {
   /// articulated motion barely changes them, and they are 80% of the feature time; measured on
   /// the shared animations, the sign of H changes on under 1% of the edges). false = thesis.
   bool reuse_pose_invariant_criteria = true;
+  /// Interest edges of the merged function are its top `interest_fraction` of edges (never
+  /// below H = 0), unless the caller gives a threshold. Not in the thesis (which thresholds at
+  /// 0): the maximum over K frames grows with K, so at a fixed threshold the union of the
+  /// per-frame regions swallows more of the mesh the longer the sequence (65% of crane's edges
+  /// at 0 with the provisional model, 39% on one frame), the regions merge and thinning keeps
+  /// a few contours of them. A fixed fraction makes the result independent of K. 0.15 was
+  /// chosen on the shared animations (bench/run_skeleton_quality.py: 0.08, 0.15, 0.25 tried).
+  /// 0 = the literal union at threshold 0 (SPEC 6).
+  double interest_fraction = 0.15;
 };
 
 struct FrameBoundaryFunctions {
@@ -66,5 +75,10 @@ FrameBoundaryFunctions frame_boundary_functions(const Mesh& reference,
                                                 const Eigen::Ref<const FrameMatrix>& frames,
                                                 const BoostedStumps& model,
                                                 const FrameBoundaryOptions& options = {});
+
+/// \brief The threshold of the merged edge function: the (1 - interest_fraction) quantile of
+/// H_max, at least 0; 0 when interest_fraction is 0.
+/// \throw InvalidInput for an empty H_max, a NaN, or interest_fraction outside [0, 1].
+double merged_interest_threshold(const VectorXd& H_max, const FrameBoundaryOptions& options = {});
 
 }  // namespace meshseg

@@ -40,10 +40,13 @@ struct RigOptions {
   /// diagonal); wider than blend_width so that a boundary placed a little off the true joint
   /// is corrected (not in the thesis).
   double refine_width = 0.08;
-  /// The motion counts as articulated when the rig's RMS error is at most this percentage of
-  /// the bounding-box diagonal (not in the thesis: set between the captured articulated
-  /// sequences, about 1% with the default options, and cloth, horse-collapse, about 5%).
-  double articulated_max_error_percent = 2.5;
+  /// The motion counts as articulated when the rig's RMS error (error_percent) is at most this
+  /// percentage of the bounding-box diagonal (not in the thesis; SPEC 6 asks that cloth be told
+  /// apart by "a high error or a flag"). Measured with the default options
+  /// (bench/run_skeleton_quality.py): crane 1.1, pdance 1.0, gt-rig models 0.4-0.8, cat and
+  /// lion poses about 2.0, horse-collapse (cloth) 2.3. The margin to the pose sets is small:
+  /// their under-segmentation, not their motion, puts them near the line.
+  double articulated_max_error_percent = 2.2;
   /// Shortest bone, fraction of the bounding-box diagonal (Blender drops zero-length bones).
   double min_bone_length = 0.01;
 };
@@ -67,7 +70,13 @@ struct Rig {
   double error_percent = 0.0;        ///< RMS over vertices and frames, % of the diagonal
   double max_error_percent = 0.0;    ///< largest vertex error over all frames, % of the diagonal
   double rigid_error_percent = 0.0;  ///< RMS with each vertex moved by its own segment only
-  bool articulated = true;           ///< error_percent <= articulated_max_error_percent
+  /// RMS rigid error of the segments' cores (vertices at least blend_width from any boundary,
+  /// moved by their segment's transform): how far the parts themselves are from rigid, whatever
+  /// happens at the joints. Small for articulated motion, large for cloth.
+  double core_error_percent = 0.0;
+  /// error_percent <= articulated_max_error_percent: the rig reproduces the motion. When false
+  /// the rig is still returned, but it is not a faithful skeleton (e.g. cloth).
+  bool articulated = true;
 };
 
 /// \brief Fit the rig of a segmented animated mesh.

@@ -1,0 +1,171 @@
+#!/usr/bin/env python3
+"""Skeleton quality on the shared animations (issue 5, item 6). Prints one table:
+
+* <model>-gt-rig (cylinder, cheburashka, cow): the sequence is the rest mesh followed by every
+  posed mesh of poses-*/ (natural order); for every true joint of the .tgf skeleton, the
+  distance to the nearest point of the extracted skeleton (joints, segment nodes and bone
+  tails, reference frame = rest mesh) as % of the rest mesh's bounding-box diagonal: mean and
+  max; "extra" counts extracted joints that are nobody's nearest joint (goal: mean <= 5%,
+  max <= 10%).
+* crane, pdance, cat-poses, lion-poses, horse-collapse: segments, joints, rig error (RMS, %
+  of the diagonal; goal <= 1.5% on crane and pdance) and the articulated flag (horse-collapse,
+  cloth, must be flagged as not articulated).
+
+    /usr/bin/python3 bench/run_skeleton_quality.py [--render DIR] [--only NAME ...]
+        [--option name=value ...]
+
+--render writes DIR/<name>.png: three frames with segment colours, bones (heads red, tails
+blue) and, for the gt-rig models, the true joints as small black dots.
+"""
+
+import argparse
+import glob
+import os
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, os.path.join(ROOT, "addon"))
+sys.path.insert(0, HERE)
+
+from meshseg.animation import extract_skeleton  # noqa: E402
+from meshseg.animation_io import load_sequence, natural_key, read_mesh_frames  # noqa: E402
+from meshseg.mesh import load_mesh  # noqa: E402
+
+DATA = os.path.join(os.path.dirname(ROOT), "shared", "data", "animations")
+GT_MODELS = ["cylinder", "cheburashka", "cow"]
+SEQUENCES = ["crane", "pdance", "cat-poses", "lion-poses", "horse-collapse"]
+VIEWS = {"cylinder": "front", "cheburashka": "front", "cow": "side", "crane": "front",
+         "pdance": "front", "cat-poses": "side", "lion-poses": "side", "horse-collapse": "side"}
+
+
+def read_tgf(path):
+    """Joint positions (#joints by 3) and bones (#bones by 2, 0-based) of a .tgf skeleton."""
+    joints, bones, section = [], [], 0
+    with open(path) as f:
+        for line in f:
+            parts = line.split()
+            if not parts:
+                continue
+            if parts[0] == "#":
+                section += 1
+                continue
+            if section == 0:
+                joints.append([float(x) for x in parts[1:4]])
+            elif section == 1:
+                bones.append([int(parts[0]) - 1, int(parts[1]) - 1])
+    return np.array(joints), np.array(bones, dtype=int).reshape(-1, 2)
+
+
+def gt_sequence(model):
+    """(F, frames, true joints) of a gt-rig model: rest mesh then every pose."""
+    directory = os.path.join(DATA, f"{model}-gt-rig")
+    rest = [p for p in glob.glob(os.path.join(directory, "*.obj"))][0]
+    mesh = load_mesh(rest)
+    poses = sorted(glob.glob(os.path.join(directory, "poses-*", "*.obj")),
+                   key=lambda p: natural_key(os.path.relpath(p, directory)))
+    F, frames = read_mesh_frames([rest] + poses, mesh.F)
+    joints, _ = read_tgf(os.path.join(directory, f"{model}.tgf"))
+    return F, frames, joints
+
+
+def named_sequence(name):
+    F, frames = load_sequence(os.path.join(DATA, name, f"{name}.obj"),
+                              os.path.join(DATA, name, f"{name}.pc2"))
+    if name == "horse-collapse":
+        frames = frames[:48]  # the issue's 48-frame sequence
+    return F, frames
+
+
+def skeleton_points(result):
+    """Every point of the extracted skeleton in the reference frame: joints, nodes, bone tails."""
+    return np.concatenate([result.C, result.bone_tails])
+
+
+def joint_errors(result, true_joints, diagonal):
+    points = skeleton_points(result)
+    d = np.linalg.norm(true_joints[:, None] - points[None], axis=2)
+    nearest = d.min(axis=1) / diagonal * 100
+    # Extra joints: extracted joints (boundary centroids) that are no true joint's nearest joint.
+    J = result.num_joints
+    extra = 0
+    if J:
+        dj = np.linalg.norm(true_joints[:, None] - result.joints[None], axis=2)
+        claimed = set(np.argmin(dj, axis=1).tolist())
+        extra = J - len(claimed)
+    return nearest, extra
+
+
+def render(path, name, F, frames, result, true_joints=None):
+    import skeleton_render as R
+
+    images = []
+    for k in sorted({0, len(frames) // 2, len(frames) - 1}):
+        heads, tails = result.bone_positions(k)
+        S = len(heads)
+        points = np.concatenate([heads, tails])
+        colours = [(200, 0, 0)] * S + [(0, 0, 200)] * S
+        images.append(R.render(frames[k], F, result.face_labels, points=points,
+                               edges=[(s, S + s) for s in range(S)], point_colors=colours,
+                               view=VIEWS.get(name, "front"), size=320,
+                               extra_points=true_joints if k == 0 else None))
+    R.write_png(path, R.montage(images, len(images)))
+
+
+def parse_options(pairs):
+    options = {}
+    for pair in pairs or []:
+        name, value = pair.split("=", 1)
+        try:
+            options[name] = int(value)
+        except ValueError:
+            try:
+                options[name] = float(value)
+            except ValueError:
+                options[name] = {"true": True, "false": False}.get(value.lower(), value)
+    return options
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--render", help="directory for PNG pictures")
+    parser.add_argument("--only", nargs="*", help="names to run (default: all)")
+    parser.add_argument("--option", action="append", help="extract_skeleton option name=value")
+    args = parser.parse_args(argv)
+    if not os.path.isdir(DATA):
+        print(f"no shared data at {DATA}")
+        return 0
+    options = parse_options(args.option)
+    if args.render:
+        os.makedirs(args.render, exist_ok=True)
+    names = args.only or GT_MODELS + SEQUENCES
+    print(f"{'sequence':16} {'V':>6} {'K':>4} {'seg':>4} {'jnt':>4} {'err%':>6} {'core%':>6} {'art':>5} "
+          f"{'gtJ':>4} {'mean%':>6} {'max%':>6} {'extra':>5} {'time s':>7}")
+    for name in names:
+        true_joints = None
+        if name in GT_MODELS:
+            F, frames, true_joints = gt_sequence(name)
+        else:
+            F, frames = named_sequence(name)
+        start = time.perf_counter()
+        result = extract_skeleton(F, frames, **options)
+        elapsed = time.perf_counter() - start
+        row = (f"{name:16} {frames.shape[1]:6d} {frames.shape[0]:4d} {result.num_segments:4d} "
+               f"{result.num_joints:4d} {result.error_percent:6.2f} {result.core_error_percent:6.2f} "
+               f"{'yes' if result.articulated else 'NO':>5} ")
+        if true_joints is not None:
+            nearest, extra = joint_errors(result, true_joints, result.bbox_diagonal)
+            row += f"{len(true_joints):4d} {nearest.mean():6.2f} {nearest.max():6.2f} {extra:5d} "
+        else:
+            row += f"{'':4} {'':6} {'':6} {'':5} "
+        print(row + f"{elapsed:7.2f}", flush=True)
+        if args.render:
+            render(os.path.join(args.render, f"{name}.png"), name, F, frames, result, true_joints)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
