@@ -26,6 +26,8 @@ from .features import (  # noqa: E402
     edge_features,
     feature_option_defaults,
 )
+from .animation import SkeletonResult, SkeletonCancelled, extract_skeleton, save_skeleton  # noqa: E402
+from .animation_io import load_sequence, read_frames, read_mdd, read_pc2  # noqa: E402
 
 __all__ = [
     "MeshsegError",
@@ -38,6 +40,14 @@ __all__ = [
     "edge_feature_names",
     "edge_features",
     "feature_option_defaults",
+    "SkeletonResult",
+    "SkeletonCancelled",
+    "extract_skeleton",
+    "save_skeleton",
+    "load_sequence",
+    "read_frames",
+    "read_pc2",
+    "read_mdd",
 ]
 
 

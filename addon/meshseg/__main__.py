@@ -1,4 +1,4 @@
-"""Command line: python3 -m meshseg {train,classify} ... (plain python3, outside Blender)."""
+"""Command line: python3 -m meshseg {train,classify,segment,evaluate,skeleton} ... (plain python3, outside Blender)."""
 
 import argparse
 import os
@@ -72,6 +72,32 @@ def _cmd_evaluate(args):
     return 0
 
 
+def _cmd_skeleton(args):
+    from .animation import extract_skeleton, save_skeleton
+    from .animation_io import load_sequence
+    from .progress import ProgressBar
+
+    start = time.perf_counter()
+    F, frames = load_sequence(args.mesh, args.frames)
+    options = {} if args.threshold is None else {"threshold": args.threshold}
+    if args.quiet:
+        result = extract_skeleton(F, frames, step=args.step, model=args.model, **options)
+    else:
+        with ProgressBar(100, "skeleton") as bar:
+            def progress(fraction, message):
+                bar.advance(message, steps=int(round(100 * fraction)) - bar.done)
+            result = extract_skeleton(F, frames, step=args.step, model=args.model,
+                                      progress=progress, **options)
+    out = os.path.splitext(args.output)[0] if args.output.endswith((".json", ".npz")) else args.output
+    json_path, npz_path = save_skeleton(result, out)
+    print(f"{args.mesh}: {len(frames)} frames, {result.num_segments} segments, {result.num_joints} "
+          f"joints, {result.num_bones} bones; rig error {result.error_percent:.2f}% of the diagonal"
+          f"{'' if result.articulated else ' (NOT articulated: the rig does not explain the motion)'}"
+          f" in {time.perf_counter() - start:.2f} s")
+    print(f"wrote {json_path} and {npz_path}")
+    return 0
+
+
 def write_edge_values(path, edges, H):
     """.npz: arrays 'edges' and 'H'; anything else: text lines 'a b H' in edge order."""
     if path.endswith(".npz"):
@@ -120,6 +146,19 @@ def build_parser():
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--out", required=True, help="directory for the predicted N.seg files")
     p.set_defaults(run=_cmd_evaluate)
+
+    p = sub.add_parser("skeleton", help="kinematic skeleton and rig of an animated mesh")
+    p.add_argument("mesh", help="mesh file (OBJ, OFF or PLY): connectivity and reference frame")
+    p.add_argument("--frames", help="PC2 or MDD cache, or a folder of mesh frames (default: the "
+                                    "mesh alone, one frame)")
+    p.add_argument("--step", type=int, default=1, help="boundary function on every n-th frame")
+    p.add_argument("--model", help="model file (default: the shipped model)")
+    p.add_argument("--threshold", type=float,
+                   help="H threshold of the merged function (default: the top interest_fraction)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-o", "--output", required=True,
+                   help="output prefix: writes PREFIX.json and PREFIX.npz")
+    p.set_defaults(run=_cmd_skeleton)
     return parser
 
 

@@ -257,6 +257,9 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
     reference_frame = int(reference_frame) % K
     seg_options, frame_options, skel_options = _split_options(options)
     V = frames[reference_frame]
+    if len(F) and F.max() >= nv:
+        raise ValueError(f"F refers to vertex {int(F.max())} but the frames have {nv} vertices "
+                         "per frame (frames of another mesh?)")
     num_vertices, num_edges, _ = _native.validate_mesh(V, F)
     if num_vertices != nv:
         raise ValueError(f"frames have {nv} vertices, F's mesh has {num_vertices}")

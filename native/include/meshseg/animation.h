@@ -36,8 +36,12 @@ struct FrameBoundaryOptions {
   FeatureOptions features;
   /// Take the global curvature and the SDF of every frame from the reference frame instead of
   /// recomputing them (not in the thesis, which recomputes everything: both are intrinsic, so an
-  /// articulated motion barely changes them, and they are 80% of the feature time; measured on
-  /// the shared animations, the sign of H changes on under 1% of the edges). false = thesis.
+  /// articulated motion changes them little, and they are over 80% of the feature time: 6-8
+  /// times faster per frame). Measured with the provisional model on 6 frames each of crane,
+  /// pdance, horse-collapse and cat-poses: the sign of H differs from the full computation on
+  /// 1-15% of the edges (many edges have H near 0), the top 15% of edges on 1-10%; the
+  /// skeleton table of bench/run_skeleton_quality.py with and without it is in the branch's
+  /// report. false = the thesis' full per-frame features.
   bool reuse_pose_invariant_criteria = true;
   /// Interest edges of the merged function are its top `interest_fraction` of edges (never
   /// below H = 0), unless the caller gives a threshold. Not in the thesis (which thresholds at

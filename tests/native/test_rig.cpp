@@ -1,0 +1,140 @@
+// The rig (rig.h) on procedural animations with known rigid parts: per-segment transforms,
+// weights, reconstruction error, bones fit for a Blender armature, and bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "meshseg/errors.h"
+#include "meshseg/rig.h"
+#include "meshseg/skeleton.h"
+#include "procedural_animations.h"
+
+namespace {
+
+using namespace meshseg;
+
+struct Fitted {
+  Labels labels;
+  KinematicSkeleton skeleton;
+  Rig rig;
+};
+
+Fitted fit(const test::Animation& a, const RigOptions& options = {}) {
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  Fitted out;
+  out.labels = merge_segments(mesh, a.frames, a.face_labels);
+  out.skeleton = kinematic_skeleton(mesh, a.frames, out.labels.face_labels, a.loops);
+  out.rig = fit_rig(mesh, a.frames, out.skeleton, out.labels, options);
+  return out;
+}
+
+void expect_valid_bones(const Rig& rig, double diagonal) {
+  for (int s = 0; s < rig.num_bones; ++s) {
+    const Eigen::Vector3d d = (rig.bone_tails.row(s) - rig.bone_heads.row(s)).transpose();
+    EXPECT_GT(d.norm(), 0.005 * diagonal) << "bone " << s;
+    EXPECT_NEAR(rig.bone_z_axes.row(s).norm(), 1.0, 1e-9);
+    EXPECT_NEAR(rig.bone_z_axes.row(s).dot(d.normalized()), 0.0, 1e-9);
+    for (int t = 0; t < s; ++t)
+      EXPECT_FALSE((rig.bone_heads.row(s) - rig.bone_heads.row(t)).norm() < 1e-9 &&
+                   (rig.bone_tails.row(s) - rig.bone_tails.row(t)).norm() < 1e-9)
+          << "bones " << s << " and " << t << " coincide";
+    EXPECT_LT(rig.bone_parents(s), rig.num_bones);
+  }
+  for (int v = 0; v < rig.weights.rows(); ++v) {
+    EXPECT_NEAR(rig.weights.row(v).sum(), 1.0, 1e-12);
+    EXPECT_GE(rig.weights.row(v).minCoeff(), 0.0);
+    EXPECT_LE((rig.weights.row(v).array() > 0).count(), 2);
+  }
+}
+
+TEST(Rig, BendingTubeIsReproducedAndRefinementHelps) {
+  const auto a = test::bending_tube({0.0, 0.3, 0.6, 0.9, 1.2});
+  const Fitted f = fit(a);
+  const double diagonal = Mesh::from_arrays(a.mesh.V, a.mesh.F).bbox_diagonal();
+  EXPECT_EQ(f.rig.num_bones, 2);
+  EXPECT_TRUE(f.rig.articulated);
+  // Each half is rigid, so the only error is in the one row of faces that stretches at the
+  // bend; least squares puts every other vertex on its own part.
+  EXPECT_LT(f.rig.error_percent, 0.5);
+  // Away from the bend the parts are rigid; the fit is not exact only because the joint
+  // ring's vertices (static) count, with a small weight, for the part whose label they carry.
+  EXPECT_LT(f.rig.core_error_percent, 0.1);
+  RigOptions geometric;
+  geometric.refine_weights = false;
+  const Fitted g = fit(a, geometric);
+  EXPECT_GT(g.rig.error_percent, f.rig.error_percent);
+  // The transform of the moving half in the last frame is the 1.2 rad turn about x (up to the
+  // same small bias).
+  const int moving = f.skeleton.C(f.skeleton.num_joints + 0, 2) > 0 ? 0 : 1;
+  const double* m = f.rig.transforms.row(4).data() + 12 * moving;
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(1.2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(m[3 * r + c], R(r, c), 5e-3);
+  for (int r = 0; r < 3; ++r) EXPECT_NEAR(m[9 + r], 0.0, 5e-3);
+  // The moving bone's head is the joint, and its parent the static half's bone.
+  EXPECT_LT(f.rig.bone_heads.row(moving).norm(), 1e-9);
+  EXPECT_EQ(f.rig.bone_parents(moving), 1 - moving);
+  EXPECT_EQ(f.rig.bone_parents(1 - moving), -1);
+  expect_valid_bones(f.rig, diagonal);
+  // The leaf bone reaches towards the end of the tube (z = 2), along the axis.
+  EXPECT_GT(f.rig.bone_tails(moving, 2), 1.5);
+}
+
+TEST(Rig, TwoJointArmAndFigureAreReproducedWithin1Percent) {
+  const auto arm = test::two_joint_arm({0, 0.4, 0.8, 0.4, -0.3}, {0, 0.3, -0.5, 0.9, 0.2});
+  const Fitted f = fit(arm);
+  EXPECT_EQ(f.rig.num_bones, 3);
+  EXPECT_LT(f.rig.error_percent, 1.0);
+  EXPECT_TRUE(f.rig.articulated);
+  expect_valid_bones(f.rig, Mesh::from_arrays(arm.mesh.V, arm.mesh.F).bbox_diagonal());
+  // The middle bone runs from one joint to the other (connected to its parent's tail or head).
+  const auto figure = test::articulated_figure(6);
+  const Fitted g = fit(figure);
+  EXPECT_EQ(g.rig.num_bones, 6);
+  EXPECT_LT(g.rig.error_percent, 1.0);
+  expect_valid_bones(g.rig, Mesh::from_arrays(figure.mesh.V, figure.mesh.F).bbox_diagonal());
+  // Every limb bone starts at its true joint and hangs from the torso's bone.
+  for (int s = 1; s < 6; ++s) {
+    EXPECT_EQ(g.rig.bone_parents(s), 0);
+    double best = 1e9;
+    for (const auto& joint : figure.joints)
+      best = std::min(best, (g.rig.bone_heads.row(s).transpose() - joint).norm());
+    EXPECT_LT(best, 1e-9);
+  }
+}
+
+TEST(Rig, NonRigidMotionIsNotArticulated) {
+  // Every vertex moves on its own (a wave along the tube): no rigid parts explain it.
+  auto a = test::bending_tube({0.0, 0.0, 0.0, 0.0});
+  for (int k = 1; k < a.frames.rows(); ++k)
+    for (int v = 0; v < a.mesh.V.rows(); ++v) {
+      const double z = a.mesh.V(v, 2);
+      a.frames(k, 3 * v) += 0.3 * std::sin(3.0 * z + k);
+    }
+  const Fitted f = fit(a);
+  EXPECT_GT(f.rig.error_percent, 2.2);
+  EXPECT_FALSE(f.rig.articulated);
+}
+
+TEST(Rig, OneFrameIsTheIdentity) {
+  const auto a = test::bending_tube({0.0});
+  const Fitted f = fit(a);
+  EXPECT_LT(f.rig.error_percent, 1e-9);
+  EXPECT_EQ(f.rig.transforms.rows(), 1);
+}
+
+TEST(Rig, BadInputIsRefused) {
+  const auto a = test::bending_tube({0.0, 0.5});
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const Labels labels = merge_segments(mesh, a.frames, a.face_labels);
+  const KinematicSkeleton s = kinematic_skeleton(mesh, a.frames, labels.face_labels, a.loops);
+  RigOptions bad;
+  bad.blend_width = 0;
+  EXPECT_THROW(fit_rig(mesh, a.frames, s, labels, bad), InvalidInput);
+  Labels wrong = labels;
+  wrong.num_segments = 5;
+  EXPECT_THROW(fit_rig(mesh, a.frames, s, wrong, {}), InvalidInput);
+  EXPECT_THROW(fit_rig(mesh, a.frames.leftCols(9), s, labels, {}), InvalidInput);
+}
+
+}  // namespace

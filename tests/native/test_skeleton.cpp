@@ -1,0 +1,197 @@
+// Kinematic skeleton (thesis 4.5) and segment merging on procedural animations whose joints are
+// known: a bending tube, a two-joint arm and a small articulated figure; plus the per-frame
+// boundary functions and bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "meshseg/animation.h"
+#include "meshseg/errors.h"
+#include "meshseg/skeleton.h"
+#include "procedural_animations.h"
+
+namespace {
+
+using namespace meshseg;
+
+Eigen::Vector3d frame_point(const KinematicSkeleton& s, int k, int p) {
+  return Eigen::Vector3d(s.C_frames(k, 3 * p), s.C_frames(k, 3 * p + 1), s.C_frames(k, 3 * p + 2));
+}
+
+TEST(KinematicSkeleton, BendingTubeHasOneJointAtTheBendInEveryFrame) {
+  const auto a = test::bending_tube({0.0, 0.3, 0.6, 0.9, 1.2});
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  ASSERT_EQ(a.loops.size(), 1u);
+  const KinematicSkeleton s = kinematic_skeleton(mesh, a.frames, a.face_labels, a.loops);
+  EXPECT_EQ(s.num_segments, 2);
+  ASSERT_EQ(s.num_joints, 1);
+  EXPECT_TRUE(s.warnings.empty());
+  // The joint ring does not move: its centroid stays at the origin.
+  for (int k = 0; k < a.frames.rows(); ++k) EXPECT_LT(frame_point(s, k, 0).norm(), 1e-9);
+  // Nodes: the centroid of each half, on the axis; the moving half's node turns with it.
+  ASSERT_EQ(s.C.rows(), 3);
+  const int moving = s.joint_segments(0, 1) == 1 || s.joint_segments(0, 0) == 1 ? 1 : -1;
+  ASSERT_EQ(moving, 1);
+  // Which node is the moving half: the one with z > 0 in the reference frame.
+  const int up = s.C(1, 2) > 0 ? 1 : 2;
+  EXPECT_NEAR(s.C(up, 2), -s.C(3 - up, 2), 1e-9);
+  EXPECT_NEAR(s.C(up, 0), 0.0, 1e-9);
+  const double angle = 1.2;
+  const Eigen::Vector3d expected =
+      Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitX()) * s.C.row(up).transpose();
+  EXPECT_LT((frame_point(s, 4, up) - expected).norm(), 1e-9);
+  // libigl arrays: node -> joint -> node, parents before children.
+  ASSERT_EQ(s.BE.rows(), 2);
+  EXPECT_EQ(s.P(0), -1);
+  EXPECT_EQ(s.P(1), 0);
+  EXPECT_EQ(s.BE(0, 1), 0);
+  EXPECT_EQ(s.BE(1, 0), 0);
+  EXPECT_EQ(s.roots.size(), 1u);
+}
+
+TEST(KinematicSkeleton, TwoJointArmIsAChainWithJointsOnTheAxis) {
+  const auto a = test::two_joint_arm({0, 0.4, 0.8, 0.4}, {0, 0.3, -0.5, 0.9});
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const KinematicSkeleton s = kinematic_skeleton(mesh, a.frames, a.face_labels, a.loops);
+  ASSERT_EQ(s.num_joints, 2);
+  EXPECT_EQ(s.num_segments, 3);
+  ASSERT_EQ(s.roots.size(), 1u);
+  // Each true joint has an extracted joint at it (exactly: the rings move rigidly).
+  for (const auto& joint : a.joints) {
+    double best = 1e9;
+    for (int j = 0; j < s.num_joints; ++j) best = std::min(best, (s.C.row(j).transpose() - joint).norm());
+    EXPECT_LT(best, 1e-9);
+  }
+  // A chain: exactly one segment has two neighbours in the tree.
+  std::vector<int> degree(3, 0);
+  for (int j = 0; j < s.num_joints; ++j) ++degree[s.joint_segments(j, 0)], ++degree[s.joint_segments(j, 1)];
+  EXPECT_EQ(std::count(degree.begin(), degree.end(), 2), 1);
+  // The second joint follows the first rotation: frame 2 rotates it by 0.8 about x at joint 1.
+  const int j2 = std::abs(s.C(0, 2) - 0.5) < 1e-9 ? 0 : 1;
+  const Eigen::Vector3d expected =
+      a.joints[0] + Eigen::AngleAxisd(0.8, Eigen::Vector3d::UnitX()) * (a.joints[1] - a.joints[0]);
+  EXPECT_LT((frame_point(s, 2, j2) - expected).norm(), 1e-9);
+}
+
+TEST(KinematicSkeleton, ArticulatedFigureIsAStarRootedAtTheTorso) {
+  const auto a = test::articulated_figure(5);
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  ASSERT_EQ(a.loops.size(), 5u);
+  const Labels labels = merge_segments(mesh, a.frames, a.face_labels);
+  EXPECT_EQ(labels.num_segments, 6);
+  const KinematicSkeleton s = kinematic_skeleton(mesh, a.frames, labels.face_labels, a.loops);
+  ASSERT_EQ(s.num_joints, 5);
+  ASSERT_EQ(s.roots.size(), 1u);
+  const int root = s.roots[0];
+  EXPECT_EQ(root, 0);  // the torso is the largest segment
+  for (int j = 0; j < 5; ++j) EXPECT_EQ(s.joint_segments(j, 0), root);
+  for (const auto& joint : a.joints) {
+    double best = 1e9;
+    for (int j = 0; j < s.num_joints; ++j) best = std::min(best, (s.C.row(j).transpose() - joint).norm());
+    EXPECT_LT(best, 1e-9);
+  }
+  EXPECT_EQ(s.BE.rows(), 10);
+}
+
+TEST(KinematicSkeleton, ACycleOfBoundariesIsBroken) {
+  // Two loops between the same two segments (a segment that is a band, cut twice) would give a
+  // cycle: the shorter one is dropped with a warning.
+  const auto a = test::two_joint_arm({0, 0.5}, {0, 0.5});
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  VectorXi two = a.face_labels;
+  for (int f = 0; f < two.size(); ++f) two(f) = two(f) == 1 ? 1 : 0;  // ends share label 0
+  const KinematicSkeleton s = kinematic_skeleton(mesh, a.frames, two, a.loops);
+  EXPECT_EQ(s.num_joints, 1);
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings[0].find("cycle"), std::string::npos);
+}
+
+TEST(MergeSegments, SplitOfARigidPartAndSliversAreMerged) {
+  const auto a = test::bending_tube({0.0, 0.4, 0.8});
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  VectorXi labels = a.face_labels;
+  // Split the static half in two at z = -1 (it moves as one), and add a one-face sliver.
+  for (int f = 0; f < labels.size(); ++f) {
+    const double z = (a.mesh.V(a.mesh.F(f, 0), 2) + a.mesh.V(a.mesh.F(f, 1), 2) +
+                      a.mesh.V(a.mesh.F(f, 2), 2)) / 3;
+    if (z < -1) labels(f) = 2;
+  }
+  labels(0) = 3;
+  const Labels merged = merge_segments(mesh, a.frames, labels);
+  EXPECT_EQ(merged.num_segments, 2);
+  // The true split survives: faces on either side of z = 0 differ.
+  std::set<std::pair<int, int>> pairs;
+  for (int f = 0; f < labels.size(); ++f) pairs.insert({a.face_labels(f), merged.face_labels(f)});
+  EXPECT_EQ(pairs.size(), 2u);
+  // Without motion (one frame) only the sliver goes.
+  const Labels still = merge_segments(mesh, a.frames.topRows(1), labels);
+  EXPECT_EQ(still.num_segments, 3);
+  SegmentMergeOptions off;
+  off.rigid_tolerance = 0;
+  off.min_area_fraction = 0;
+  EXPECT_EQ(merge_segments(mesh, a.frames, labels, off).num_segments, 4);
+}
+
+TEST(KinematicSkeleton, BadInputIsRefused) {
+  const auto a = test::bending_tube({0.0, 0.3});
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  EXPECT_THROW(kinematic_skeleton(mesh, a.frames, a.face_labels.head(10), a.loops), InvalidInput);
+  VectorXi gap = a.face_labels;
+  for (int f = 0; f < gap.size(); ++f) gap(f) *= 2;  // labels 0 and 2: 1 unused
+  EXPECT_THROW(kinematic_skeleton(mesh, a.frames, gap, a.loops), InvalidInput);
+  EXPECT_THROW(kinematic_skeleton(mesh, a.frames.leftCols(30), a.face_labels, a.loops),
+               InvalidInput);
+  FrameMatrix nan = a.frames;
+  nan(1, 7) = std::nan("");
+  EXPECT_THROW(kinematic_skeleton(mesh, nan, a.face_labels, a.loops), InvalidInput);
+  std::vector<VertexPath> bad = {{0, 1, 300}};
+  EXPECT_THROW(kinematic_skeleton(mesh, a.frames, a.face_labels, bad), InvalidInput);
+  EXPECT_THROW(kinematic_skeleton(mesh, FrameMatrix(0, a.frames.cols()), a.face_labels, a.loops),
+               InvalidInput);
+  EXPECT_THROW(merge_segments(mesh, a.frames, a.face_labels.head(3)), InvalidInput);
+}
+
+TEST(FrameBoundaryFunctions, MaximumOverFramesAndReuseOfInvariantCriteria) {
+  const auto a = test::bending_tube({0.0, 0.6, 1.2});
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const EdgeFeatures reference = edge_features(mesh);
+  // A one-stump model on the dihedral angle: boundary where the surface folds (concave).
+  BoostedStumps model;
+  model.num_features = kNumEdgeFeatures;
+  model.stumps.push_back({kNumEdgeFeatures - 1, -0.05, -1, 1.0});
+  const auto H = frame_boundary_functions(mesh, reference.vertex_criteria, a.frames, model);
+  ASSERT_EQ(H.H.rows(), 3);
+  ASSERT_EQ(H.H.cols(), mesh.num_edges());
+  for (int e = 0; e < mesh.num_edges(); ++e)
+    EXPECT_EQ(H.H_max(e), H.H.col(e).maxCoeff());
+  // The straight tube has no concave edge; the bent one has, on the inside of the bend.
+  EXPECT_EQ((H.H.row(0).array() > 0).count(), 0);
+  EXPECT_GT((H.H.row(2).array() > 0).count(), 0);
+  // With the full per-frame features the dihedral-angle stump gives the same H.
+  FrameBoundaryOptions full;
+  full.reuse_pose_invariant_criteria = false;
+  const auto H_full = frame_boundary_functions(mesh, reference.vertex_criteria, a.frames, model, full);
+  EXPECT_EQ((H_full.H - H.H).cwiseAbs().maxCoeff(), 0.0);
+  // Threshold of the merged function: the top fraction of edges.
+  VectorXd h(100);
+  for (int i = 0; i < 100; ++i) h(i) = i / 100.0;
+  FrameBoundaryOptions fraction;
+  fraction.interest_fraction = 0.1;
+  EXPECT_NEAR(merged_interest_threshold(h, fraction), 0.89, 1e-12);
+  fraction.interest_fraction = 0;
+  EXPECT_EQ(merged_interest_threshold(h, fraction), 0.0);
+  // Bad input.
+  EXPECT_THROW(frame_boundary_functions(mesh, reference.vertex_criteria,
+                                        a.frames.leftCols(a.frames.cols() - 3), model),
+               InvalidInput);
+  EXPECT_THROW(frame_boundary_functions(mesh, reference.vertex_criteria.topRows(5), a.frames,
+                                        model),
+               InvalidInput);
+  FrameMatrix flipped = a.frames;
+  flipped.row(1).setConstant(0.0);  // every vertex at one point: a degenerate frame
+  EXPECT_THROW(frame_boundary_functions(mesh, reference.vertex_criteria, flipped, model),
+               InvalidInput);
+}
+
+}  // namespace

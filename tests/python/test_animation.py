@@ -1,0 +1,314 @@
+"""Animated meshes (issue 5, SPEC 6): sequence input and its errors, extract_skeleton on
+procedural animations with known joints (synthetic H, so the numbers do not depend on the
+shipped model), progress and cancelling, the CLI, and the shared data when present."""
+
+import json
+import os
+import threading
+
+import numpy as np
+import pytest
+
+from meshseg import _native
+from meshseg.__main__ import main
+from meshseg.animation import SkeletonCancelled, extract_skeleton, save_skeleton
+from meshseg.animation_io import (as_frames, load_sequence, read_frames, read_mdd, read_pc2,
+                                  write_mdd, write_pc2)
+
+
+def tube(radius=0.5, length=4.0, segments=24, rings=32):
+    """Capped tube along z from -length/2 to length/2 (outward, CCW faces)."""
+    V, F = [], []
+    for k in range(rings + 1):
+        z = -length / 2 + length * k / rings
+        for j in range(segments):
+            phi = 2 * np.pi * j / segments
+            V.append((radius * np.cos(phi), radius * np.sin(phi), z))
+    for k in range(rings):
+        for j in range(segments):
+            a, b = k * segments + j, k * segments + (j + 1) % segments
+            c, d = a + segments, b + segments
+            F += [(a, b, d), (a, d, c)]
+    bottom, top = len(V), len(V) + 1
+    V += [(0, 0, -length / 2), (0, 0, length / 2)]
+    last = rings * segments
+    for j in range(segments):
+        n = (j + 1) % segments
+        F.append((bottom, n, j))
+        F.append((top, last + j, last + n))
+    return np.array(V, float), np.array(F, np.int32)
+
+
+def rotate_x(P, centre, angle):
+    c, s = np.cos(angle), np.sin(angle)
+    R = np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+    return (P - centre) @ R.T + centre
+
+
+def bending_tube(angles):
+    V, F = tube()
+    frames = []
+    for a in angles:
+        X = V.copy()
+        up = V[:, 2] > 1e-9
+        X[up] = rotate_x(V[up], np.zeros(3), a)
+        frames.append(X)
+    return V, F, np.array(frames)
+
+
+def two_joint_arm(a1, a2):
+    V, F = tube(radius=0.4, length=3.0, rings=30)
+    j1, j2 = np.array([0, 0, -0.5]), np.array([0, 0, 0.5])
+    frames = []
+    for a, b in zip(a1, a2):
+        X = V.copy()
+        top, mid = V[:, 2] > 0.5 + 1e-9, V[:, 2] > -0.5 + 1e-9
+        X[top] = rotate_x(X[top], j2, b)
+        X[mid] = rotate_x(X[mid], j1, a)
+        frames.append(X)
+    return V, F, np.array(frames), [j1, j2]
+
+
+def ring_H(V, F, zs, width=0.07):
+    """Synthetic H: +1 on edges within `width` of a plane z = z_i, -1 elsewhere."""
+    E = _native.mesh_edges(V, F)
+    mid = 0.5 * (V[E[:, 0], 2] + V[E[:, 1], 2])
+    near = np.zeros(len(E), bool)
+    for z in zs:
+        near |= np.abs(mid - z) < width
+    return np.where(near, 1.0, -1.0)
+
+
+# --- sequence input ---------------------------------------------------------------------------
+
+def test_pc2_and_mdd_round_trip(tmp_path):
+    _, _, frames = bending_tube([0.0, 0.5, 1.0])
+    write_pc2(tmp_path / "a.pc2", frames)
+    write_mdd(tmp_path / "a.mdd", frames)
+    for read in (read_pc2, read_mdd):
+        got, _ = read(tmp_path / ("a.pc2" if read is read_pc2 else "a.mdd"))
+        assert got.shape == frames.shape and got.dtype == np.float64
+        assert np.max(np.abs(got - frames)) < 1e-6
+
+
+@pytest.mark.parametrize("damage, message", [
+    (lambda b: b[:20], "truncated"),
+    (lambda b: b[:-4], "truncated"),
+    (lambda b: b + b"\0\0\0\0", "bytes after"),
+    (lambda b: b"POINTCACHE3\0" + b[12:], "not a PC2"),
+    (lambda b: b[:12] + (2).to_bytes(4, "little") + b[16:], "version"),
+    (lambda b: b[:16] + (-3).to_bytes(4, "little", signed=True) + b[20:], "malformed"),
+])
+def test_bad_pc2_is_refused(tmp_path, damage, message):
+    _, _, frames = bending_tube([0.0, 0.5])
+    write_pc2(tmp_path / "a.pc2", frames)
+    data = (tmp_path / "a.pc2").read_bytes()
+    (tmp_path / "b.pc2").write_bytes(damage(data))
+    with pytest.raises(ValueError, match=message):
+        read_pc2(tmp_path / "b.pc2")
+
+
+def test_bad_mdd_is_refused(tmp_path):
+    _, _, frames = bending_tube([0.0, 0.5])
+    write_mdd(tmp_path / "a.mdd", frames)
+    data = (tmp_path / "a.mdd").read_bytes()
+    for damaged, message in [(data[:6], "truncated"), (data[:-1], "truncated"),
+                             (data + b"x", "bytes after"),
+                             ((0).to_bytes(4, "big") + data[4:], "malformed")]:
+        (tmp_path / "b.mdd").write_bytes(damaged)
+        with pytest.raises(ValueError, match=message):
+            read_mdd(tmp_path / "b.mdd")
+    with pytest.raises(ValueError, match="no such"):
+        read_mdd(tmp_path / "missing.mdd")
+
+
+def test_nan_positions_are_refused(tmp_path):
+    _, _, frames = bending_tube([0.0, 0.5])
+    frames[1, 7, 2] = np.nan
+    with pytest.raises(ValueError, match="frame 1 vertex 7"):
+        as_frames(frames)
+    with pytest.raises(ValueError, match="non-finite"):
+        write_pc2(tmp_path / "nan.pc2", frames)  # the writer refuses it too
+    from meshseg.animation_io import PC2_HEADER, PC2_MAGIC
+    with open(tmp_path / "nan.pc2", "wb") as out:
+        out.write(PC2_HEADER.pack(PC2_MAGIC, 1, frames.shape[1], 0.0, 1.0, frames.shape[0]))
+        out.write(frames.astype("<f4").tobytes())
+    with pytest.raises(ValueError, match="non-finite"):
+        read_pc2(tmp_path / "nan.pc2")
+
+
+def write_obj(path, V, F):
+    with open(path, "w") as out:
+        for v in V:
+            out.write(f"v {v[0]:.9g} {v[1]:.9g} {v[2]:.9g}\n")
+        for f in F:
+            out.write(f"f {f[0] + 1} {f[1] + 1} {f[2] + 1}\n")
+
+
+def test_obj_folder_in_natural_order(tmp_path):
+    V, F, frames = bending_tube([0.0, 0.2, 0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 1.6, 1.8, 2.0, 2.2])
+    for k, X in enumerate(frames):
+        write_obj(tmp_path / f"frame{k}.obj", X, F)
+    F2, got = read_frames(tmp_path)
+    assert np.array_equal(F2, F)
+    assert np.max(np.abs(got - frames)) < 1e-6  # frame10 after frame9, not after frame1
+
+
+def test_changing_connectivity_or_vertex_count_is_refused(tmp_path):
+    V, F, frames = bending_tube([0.0, 0.5, 1.0])
+    write_obj(tmp_path / "f1.obj", frames[0], F)
+    write_obj(tmp_path / "f2.obj", frames[1], F[::-1])
+    with pytest.raises(ValueError, match="f2.obj.*connectivity"):
+        read_frames(tmp_path)
+    os.remove(tmp_path / "f2.obj")
+    write_obj(tmp_path / "f2.obj", frames[1][:-1], F[F.max(axis=1) < len(V) - 1])
+    with pytest.raises(ValueError, match="f2.obj"):
+        read_frames(tmp_path)
+    with pytest.raises(ValueError, match="frame 1 has 9 vertices"):
+        as_frames([np.zeros((10, 3)), np.zeros((9, 3))])
+    write_pc2(tmp_path / "small.pc2", frames[:, :-1])
+    write_obj(tmp_path / "mesh.obj", V, F)
+    with pytest.raises(ValueError, match="vertices"):
+        load_sequence(tmp_path / "mesh.obj", tmp_path / "small.pc2")
+    with pytest.raises(ValueError, match="vertices per frame"):
+        extract_skeleton(F, frames[:, :-1], H=ring_H(V, F, [0]))
+
+
+def test_single_frame_is_a_static_segmentation():
+    V, F, frames = bending_tube([0.0])
+    r = extract_skeleton(F, frames[0], H=ring_H(V, F, [0.0]))
+    assert r.num_segments == 2 and r.num_joints == 1
+    assert r.error_percent < 1e-9 and r.articulated
+    assert r.transforms.shape == (1, 2, 4, 4)
+    assert np.allclose(r.transforms[0], np.eye(4), atol=1e-9)
+
+
+# --- extract_skeleton on procedural animations ------------------------------------------------
+
+def test_bending_tube_joint_and_error():
+    V, F, frames = bending_tube([0.0, 0.3, 0.6, 0.9, 1.2])
+    r = extract_skeleton(F, frames, H=ring_H(V, F, [0.0]))
+    assert r.num_segments == 2
+    assert r.num_joints == 1
+    diagonal = np.linalg.norm(V.max(0) - V.min(0))
+    assert np.linalg.norm(r.joints[0]) < 0.02 * diagonal
+    # The joint ring stays put in every frame (it does not move in this animation).
+    assert np.max(np.linalg.norm(r.joint_tracks[:, 0], axis=1)) < 0.02 * diagonal
+    assert r.error_percent < 1.0 and r.articulated
+    assert np.allclose(r.weights.sum(axis=1), 1.0)
+    assert r.BE.shape == (2, 2) and list(r.P) == [-1, 0]
+
+
+def test_two_joint_arm_joints_and_error():
+    V, F, frames, joints = two_joint_arm([0, 0.4, 0.8, 0.4, -0.3], [0, 0.3, -0.5, 0.9, 0.2])
+    r = extract_skeleton(F, frames, H=ring_H(V, F, [-0.5, 0.5]))
+    assert r.num_joints == 2 and r.num_segments == 3
+    diagonal = np.linalg.norm(V.max(0) - V.min(0))
+    for j in joints:
+        assert np.min(np.linalg.norm(r.joints - j, axis=1)) < 0.02 * diagonal
+    assert r.error_percent < 1.0
+    # Bones: one per segment, non-zero, a single root, parents form a tree.
+    lengths = np.linalg.norm(r.bone_tails - r.bone_heads, axis=1)
+    assert np.all(lengths > 0.005 * diagonal)
+    assert list(r.bone_parents).count(-1) == 1
+    # The rig reproduces the frames: linear blend skinning of the reference positions.
+    skinned = r.skin(frames[0])
+    rms = np.sqrt(np.mean(np.sum((skinned - frames) ** 2, axis=2))) / diagonal * 100
+    assert abs(rms - r.error_percent) < 1e-6
+    # Pose matrices: rest matrix moved by the frame's transform; y axis along the bone.
+    M = r.rest_matrices()
+    assert np.allclose(M[:, :3, 1], (r.bone_tails - r.bone_heads) / lengths[:, None])
+    heads, tails = r.bone_positions(3)
+    assert np.allclose(r.pose_matrices(3)[:, :3, 3], heads)
+
+
+def test_step_uses_every_nth_frame_and_the_reference():
+    V, F, frames = bending_tube([0.0, 0.2, 0.4, 0.6, 0.8, 1.0])
+    r = extract_skeleton(F, frames, H=ring_H(V, F, [0.0]), step=4, reference_frame=1)
+    assert list(r.frames_used) == [0, 1, 4]
+    assert r.reference_frame == 1
+    with pytest.raises(ValueError, match="step"):
+        extract_skeleton(F, frames, step=0)
+    with pytest.raises(ValueError, match="reference_frame"):
+        extract_skeleton(F, frames, reference_frame=6)
+    with pytest.raises(ValueError, match="unknown extract_skeleton option 'tresh'"):
+        extract_skeleton(F, frames, tresh=0.2)
+    with pytest.raises(ValueError, match="H must have"):
+        extract_skeleton(F, frames, H=np.zeros(5))
+
+
+def test_with_the_shipped_model_it_runs_and_is_consistent():
+    # No numbers that depend on the (provisional) model: only the structure of the result.
+    V, F, frames = bending_tube([0.0, 0.5, 1.0, 1.5])
+    calls = []
+    r = extract_skeleton(F, frames, progress=lambda f, m: calls.append((f, m)), frames_per_call=1)
+    assert r.num_segments >= 1 and len(r.bone_heads) == r.num_segments
+    assert r.C_frames.shape == (4, r.num_joints + r.num_segments, 3)
+    assert np.allclose(r.weights.sum(axis=1), 1.0)
+    fractions = [f for f, _ in calls]
+    assert fractions == sorted(fractions) and fractions[0] == 0.0 and fractions[-1] == 1.0
+    assert len(calls) >= 5  # one report per frame at least
+
+
+def test_cancel_between_frames():
+    V, F, frames = bending_tube([0.0, 0.5, 1.0, 1.5])
+    event = threading.Event()
+    event.set()
+    with pytest.raises(SkeletonCancelled):
+        extract_skeleton(F, frames, cancel=event)
+    seen = []
+
+    def progress(fraction, message):
+        seen.append(fraction)
+        return fraction < 0.1  # cancel after the first frame
+
+    with pytest.raises(SkeletonCancelled):
+        extract_skeleton(F, frames, progress=progress, frames_per_call=1)
+    assert 0 < len(seen) < 5
+
+
+# --- output and command line ------------------------------------------------------------------
+
+def test_save_and_cli(tmp_path, capsys):
+    V, F, frames = bending_tube([0.0, 0.4, 0.8])
+    r = extract_skeleton(F, frames, H=ring_H(V, F, [0.0]))
+    json_path, npz_path = save_skeleton(r, str(tmp_path / "tube"))
+    data = json.load(open(json_path))
+    assert data["num_joints"] == 1 and len(data["bones"]) == 2
+    assert {"head", "tail", "parent", "segment", "z_axis"} <= set(data["bones"][0])
+    arrays = np.load(npz_path)
+    assert arrays["weights"].shape == (len(V), 2)
+    assert arrays["transforms"].shape == (3, 2, 4, 4)
+    assert arrays["joint_tracks"].shape == (3, 1, 3)
+
+    write_obj(tmp_path / "tube.obj", frames[0], F)
+    write_pc2(tmp_path / "tube.pc2", frames)
+    assert main(["skeleton", str(tmp_path / "tube.obj"), "--frames", str(tmp_path / "tube.pc2"),
+                 "--quiet", "-o", str(tmp_path / "out")]) == 0
+    assert os.path.exists(tmp_path / "out.json") and os.path.exists(tmp_path / "out.npz")
+    assert "segments" in capsys.readouterr().out
+    # A cache of another mesh is an error message and exit code 2, not a traceback.
+    write_pc2(tmp_path / "bad.pc2", frames[:, :10])
+    assert main(["skeleton", str(tmp_path / "tube.obj"), "--frames", str(tmp_path / "bad.pc2"),
+                 "--quiet", "-o", str(tmp_path / "bad")]) == 2
+    assert "vertices" in capsys.readouterr().err
+
+
+# --- shared data ------------------------------------------------------------------------------
+
+def test_shared_cylinder_gt_rig(shared_data):
+    import glob
+
+    from meshseg.animation_io import read_mesh_frames
+    from meshseg.mesh import load_mesh
+
+    directory = os.path.join(shared_data, "animations", "cylinder-gt-rig")
+    if not os.path.isdir(directory):
+        pytest.skip("no cylinder-gt-rig in the shared data")
+    rest = os.path.join(directory, "cylinder.obj")
+    poses = sorted(glob.glob(os.path.join(directory, "poses-*", "*.obj")))
+    F, frames = read_mesh_frames([rest] + poses, load_mesh(rest).F)
+    r = extract_skeleton(F, frames)
+    assert r.transforms.shape[:2] == (len(frames), r.num_segments)
+    assert np.allclose(r.weights.sum(axis=1), 1.0)
+    assert np.all(np.linalg.norm(r.bone_tails - r.bone_heads, axis=1) > 0)
