@@ -21,6 +21,9 @@ Choices (documented once here and in the C++ headers):
   animation files is nearly always the first frame, and Blender builds the armature's rest
   pose there; H is the maximum over all frames anyway, so the choice only fixes the geometry
   the contours are completed on and the pose bones are defined in.
+* Threshold: unless `threshold` is given, the interest edges of the merged function are its
+  top `interest_fraction` (0.15) of edges (never below 0): the maximum over K frames grows with
+  K, so the literal union at H > 0 (interest_fraction=0) swallows most of a long sequence.
 * Root: per connected part, the segment of largest area (usually the torso); loops in the
   segment graph are broken by keeping the longest boundaries (maximum spanning tree).
 * Weights: each vertex belongs to its segment, blended with the segment across the nearest
