@@ -27,9 +27,12 @@ namespace meshseg {
 
 struct AdaBoostOptions {
   /// Boosting rounds T (thesis 4.3.1: "a finite number of iterations t = 1..T"; the thesis
-  /// gives no value). 200 is a placeholder until T is chosen by cross-validation on the
-  /// Princeton set (SPEC 3); truncated() gives the models of fewer rounds for that.
-  int rounds = 200;
+  /// gives no value). Chosen by 6-fold cross-validation on the 114 shared Princeton models
+  /// (bench/run_learning_cv.py: train on 5 models per category, test on the sixth): mean
+  /// 1 - Rand Index of the segmentations 15.95% at T = 10, 15.74% at 25, 15.28% at 50, 16.5% at
+  /// 100, 17.0% at 200. The edge-level error keeps falling slowly past 50 (0.208 at 50, 0.203 at
+  /// 200) but the segmentations get worse: more rounds sharpen H into patchier regions.
+  int rounds = 50;
   /// Scale the initial weights so that the positive mass equals the negative mass (SPEC 3:
   /// "balance the classes' initial weights"). Boundary edges are a few percent of all edges;
   /// without balancing, "nothing is a boundary" would already be a near-perfect classifier.
