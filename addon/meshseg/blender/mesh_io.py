@@ -50,10 +50,10 @@ def _topology(mesh):
             _get(mesh.loops, "vertex_index", np.int32, len(mesh.loops)))
 
 
-def read_polygon_mesh(context, obj):
-    """The object's mesh as evaluated now (depsgraph), in world space, as a PolygonMesh
-    indexed like the original mesh. Raises MeshInputError for an empty mesh, a mesh without
-    faces, or modifiers that change the topology."""
+def read_polygon_mesh(context, obj, world_space=True):
+    """The object's mesh as evaluated now (depsgraph), in world space (or the object's own
+    space), as a PolygonMesh indexed like the original mesh. Raises MeshInputError for an
+    empty mesh, a mesh without faces, or modifiers that change the topology."""
     original = obj.data
     if len(original.vertices) == 0:
         raise MeshInputError(f"'{obj.name}' has an empty mesh (no vertices)")
@@ -79,11 +79,46 @@ def read_polygon_mesh(context, obj):
         edges = _get(mesh.edges, "vertices", np.int32, len(mesh.edges), 2)
     finally:
         evaluated_object.to_mesh_clear()
-    # World space, so that non-uniform object scale shapes the parts as the user sees them.
-    matrix = np.array(obj.matrix_world, dtype=np.float64)
-    V = V @ matrix[:3, :3].T + matrix[:3, 3]
+    if world_space:
+        # Non-uniform object scale then shapes the parts as the user sees them.
+        matrix = np.array(obj.matrix_world, dtype=np.float64)
+        V = V @ matrix[:3, :3].T + matrix[:3, 3]
     return PolygonMesh(V, triangles, triangle_polygon, len(original.polygons), loop_vertex,
                        loop_polygon, edges)
+
+
+def read_frames(context, obj, frame_numbers, on_frame=None):
+    """(K, #V, 3) positions of the evaluated mesh at each scene frame of frame_numbers, in
+    the object's own space (what its modifiers and an armature work in). The scene returns
+    to its current frame afterwards. on_frame(index) is called before each frame. Raises
+    MeshInputError when the vertex count differs from the original mesh on any frame."""
+    scene = context.scene
+    current = scene.frame_current, scene.frame_subframe
+    count = len(obj.data.vertices)
+    frames = np.empty((len(frame_numbers), count, 3), dtype=np.float64)
+    buffer = np.empty(3 * count, dtype=np.float32)
+    try:
+        for index, number in enumerate(frame_numbers):
+            if on_frame is not None:
+                on_frame(index)
+            scene.frame_set(int(number))
+            evaluated_object = obj.evaluated_get(context.evaluated_depsgraph_get())
+            mesh = evaluated_object.to_mesh()
+            try:
+                if len(mesh.vertices) != count:
+                    raise MeshInputError(
+                        f"the vertex count of '{obj.name}' changes over the frames: {count} "
+                        f"vertices in the mesh, {len(mesh.vertices)} after its modifiers at "
+                        f"frame {number}. A skeleton needs the same vertices in every frame: "
+                        f"disable the modifier that adds or removes geometry (Build, Geometry "
+                        f"Nodes, Remesh, ...) or fix the cache's point count")
+                mesh.vertices.foreach_get("co", buffer)
+            finally:
+                evaluated_object.to_mesh_clear()
+            frames[index] = buffer.reshape(count, 3)
+    finally:
+        scene.frame_set(current[0], subframe=current[1])
+    return frames
 
 
 def loop_owners(mesh):

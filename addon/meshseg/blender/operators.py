@@ -11,7 +11,6 @@ every exception becomes an ERROR report and {'CANCELLED'}.
 """
 
 import os
-import threading
 import time
 import traceback
 from dataclasses import dataclass
@@ -20,13 +19,16 @@ import bmesh
 import bpy
 from bpy.types import Operator
 
+from ..animation import SkeletonCancelled
 from ..errors import MeshsegError
 from ..polygons import Cancelled, PolygonMesh, segment_polygon_mesh
 from ..segmentation import segment_colors
 from . import mesh_io
 from .preferences import resolve_model_path
 from .progress import StageProgress
-from .properties import SegmentOptions
+from . import rig as rigging
+from .properties import SegmentOptions, SkeletonOptions
+from .worker import ModalWorkerMixin, interactive
 
 SEGMENT_STAGES = ("reading mesh", "features", "segmentation", "mapping", "writing")
 
@@ -111,7 +113,7 @@ def apply_segment(context, obj, job, result):
 
 def report_failure(operator, error, what):
     """Turn any exception into a report; unexpected ones also print their traceback."""
-    if isinstance(error, Cancelled):
+    if isinstance(error, (Cancelled, SkeletonCancelled)):
         operator.report({'WARNING'}, f"{what} cancelled; nothing was changed")
         return {'CANCELLED'}
     message = str(error) or type(error).__name__
@@ -136,31 +138,15 @@ def _active_mesh_poll(cls, context, modes):
     return True
 
 
-class _SegmentWorker:
-    """State shared with the worker thread: plain Python only (no bpy structs off the main
-    thread, so not the operator itself)."""
+def _compute_segment_with_progress(job, report):
+    """compute_segment for the Worker: stages become fractions."""
+    def on_stage(name):
+        report(SEGMENT_STAGES.index(name) / len(SEGMENT_STAGES), f"{name} of '{job.object_name}'")
 
-    def __init__(self, job):
-        self.job = job
-        self.stage = SEGMENT_STAGES[1]
-        self.cancel = threading.Event()
-        self.result = None
-        self.error = None
-        self.thread = threading.Thread(target=self.run, name="meshseg segment", daemon=True)
-
-    def run(self):
-        def on_stage(name):
-            if self.cancel.is_set():
-                raise Cancelled()
-            self.stage = name
-
-        try:
-            self.result = compute_segment(self.job, on_stage)
-        except BaseException as error:  # reported on the main thread
-            self.error = error
+    return compute_segment(job, on_stage)
 
 
-class MESHSEG_OT_segment(SegmentOptions, Operator):
+class MESHSEG_OT_segment(ModalWorkerMixin, SegmentOptions, Operator):
     """Segment the active mesh (as evaluated at the current frame) into parts: one vertex
     group per segment and a colour per face"""
 
@@ -194,59 +180,24 @@ class MESHSEG_OT_segment(SegmentOptions, Operator):
 
     # -- interactive: worker thread, progress, Esc ------------------------------------------
 
+    what = "Segmentation"
+
     def invoke(self, context, event):
-        if bpy.app.background or context.window is None:
+        if not interactive(context):
             return self.execute(context)
         try:
             job = prepare_segment(context, context.active_object, self)
         except Exception as error:
-            return report_failure(self, error, "Segmentation")
-        self._worker = _SegmentWorker(job)
-        self._area = context.area
-        window_manager = context.window_manager
-        self._timer = window_manager.event_timer_add(0.1, window=context.window)
-        window_manager.modal_handler_add(self)
-        window_manager.progress_begin(0, len(SEGMENT_STAGES))
-        self._worker.thread.start()
-        self._show_status(context)
-        return {'RUNNING_MODAL'}
+            return report_failure(self, error, self.what)
+        return self.start_worker(context, job, _compute_segment_with_progress, "segment")
 
-    def _show_status(self, context):
-        stage = self._worker.stage
-        context.window_manager.progress_update(SEGMENT_STAGES.index(stage))
-        context.workspace.status_text_set(f"meshseg: {stage} of '{self._worker.job.object_name}' "
-                                          f"... Esc to cancel")
-
-    def _end_modal(self, context):
-        window_manager = context.window_manager
-        window_manager.event_timer_remove(self._timer)
-        window_manager.progress_end()
-        context.workspace.status_text_set(None)
-
-    def modal(self, context, event):
-        worker = self._worker
-        if event.type == 'ESC' and event.value == 'PRESS':
-            # The running native stage finishes in the background; its result is dropped.
-            worker.cancel.set()
-            self._end_modal(context)
-            return report_failure(self, Cancelled(), "Segmentation")
-        if event.type != 'TIMER':
-            return {'PASS_THROUGH'}
-        if worker.thread.is_alive():
-            self._show_status(context)
-            return {'RUNNING_MODAL'}
-        self._end_modal(context)
-        if worker.error is not None:
-            return report_failure(self, worker.error, "Segmentation")
-        obj = bpy.data.objects.get(worker.job.object_name)
-        try:
-            if obj is None or context.mode != 'OBJECT':
-                raise mesh_io.MeshInputError(f"'{worker.job.object_name}' is gone or in Edit Mode; run again")
-            apply_segment(context, obj, worker.job, worker.result)
-        except Exception as error:
-            return report_failure(self, error, "Segmentation")
+    def finish_worker(self, context, job, result):
+        obj = bpy.data.objects.get(job.object_name)
+        if obj is None or context.mode != 'OBJECT':
+            raise mesh_io.MeshInputError(f"'{job.object_name}' is gone or in Edit Mode; run again")
+        apply_segment(context, obj, job, result)
         self._show_colors_in_viewport(context)
-        self._report_done(obj, worker.result)
+        self._report_done(obj, result)
         return {'FINISHED'}
 
     def _show_colors_in_viewport(self, context):
@@ -258,6 +209,96 @@ class MESHSEG_OT_segment(SegmentOptions, Operator):
         shading = area.spaces.active.shading
         if shading.type == 'SOLID':
             shading.color_type = 'VERTEX'
+
+
+# ---- Extract Skeleton ----------------------------------------------------------------------
+
+def prepare_skeleton(context, obj, settings):
+    model_path = resolve_model_path(context, settings.skeleton_model_path)
+    if model_path is not None and not os.path.isfile(model_path):
+        raise mesh_io.MeshInputError(f"model file not found: {model_path}")
+    return rigging.prepare_rig(context, obj, settings, model_path)
+
+
+def compute_skeleton(job, report):
+    """No bpy here: runs in the worker thread of the interactive UI."""
+    return rigging.compute_rig(job, report, _load_model)
+
+
+def _console_report(title):
+    """report(fraction, message) for execute(): console lines in background mode, at most one
+    per message."""
+    last = [None]
+
+    def report(fraction, message):
+        if bpy.app.background and message != last[0]:
+            last[0] = message
+            print(f"meshseg {title}: {100 * fraction:3.0f}% {message}", flush=True)
+
+    return report
+
+
+class MESHSEG_OT_extract_skeleton(ModalWorkerMixin, SkeletonOptions, Operator):
+    """Extract a skeleton from the animation of the active mesh (shape keys, Mesh Cache or any
+    deformer, read per frame) and rig a copy of it: an armature, skin weights, optionally baked
+    bone keys"""
+
+    bl_idname = "meshseg.extract_skeleton"
+    bl_label = "Extract Skeleton"
+    bl_options = {'REGISTER', 'UNDO'}
+    what = "Skeleton extraction"
+
+    @classmethod
+    def poll(cls, context):
+        return _active_mesh_poll(cls, context, {'OBJECT'})
+
+    def execute(self, context):
+        source = rigging.rig_source(context.active_object)
+        report = _console_report("skeleton")
+        try:
+            with StageProgress(context, "skeleton", ("reading frames", "skeleton", "rig")) as progress:
+                progress.stage("reading frames")
+                job = prepare_skeleton(context, source, self)
+                progress.stage("skeleton")
+                computation = compute_skeleton(job, report)
+                progress.stage("rig")
+                rig, copy = rigging.apply_rig(context, source, job, computation)
+        except Exception as error:
+            return report_failure(self, error, self.what)
+        self._report_done(source, rig, computation, job)
+        return {'FINISHED'}
+
+    def _report_done(self, source, rig, computation, job):
+        result = computation.result
+        for warning in result.warnings:
+            self.report({'WARNING'}, warning)
+        if not result.articulated:
+            self.report({'WARNING'}, f"The motion of '{source.name}' is not articulated: a rig "
+                                     f"reproduces it only within {result.error_percent:.2f}% "
+                                     f"(e.g. cloth or soft deformation)")
+        baked = ", keys baked" if job.bake_keys else ""
+        self.report({'INFO'}, f"Rigged '{source.name}' as '{rig.name}': {result.num_segments} "
+                              f"segments, {len(rig.data.bones)} bones{baked}, error "
+                              f"{result.error_percent:.3f}% of the diagonal (RMS; largest "
+                              f"{result.max_error_percent:.2f}%), frames {job.frame_numbers[0]}-"
+                              f"{job.frame_numbers[-1]}, {computation.seconds:.2f} s")
+
+    def invoke(self, context, event):
+        if not interactive(context):
+            return self.execute(context)
+        try:
+            job = prepare_skeleton(context, rigging.rig_source(context.active_object), self)
+        except Exception as error:
+            return report_failure(self, error, self.what)
+        return self.start_worker(context, job, compute_skeleton, "skeleton")
+
+    def finish_worker(self, context, job, computation):
+        source = bpy.data.objects.get(job.object_name)
+        if source is None or context.mode != 'OBJECT':
+            raise mesh_io.MeshInputError(f"'{job.object_name}' is gone or not in Object Mode; run again")
+        rig, copy = rigging.apply_rig(context, source, job, computation)
+        self._report_done(source, rig, computation, job)
+        return {'FINISHED'}
 
 
 class MESHSEG_OT_clear_segmentation(Operator):
@@ -383,5 +424,5 @@ def interest_region_count(context, mesh):
     return len(mesh_io.read_interest_regions(mesh))
 
 
-classes = (MESHSEG_OT_segment, MESHSEG_OT_clear_segmentation, MESHSEG_OT_add_interest_edges,
+classes = (MESHSEG_OT_segment, MESHSEG_OT_extract_skeleton, MESHSEG_OT_clear_segmentation, MESHSEG_OT_add_interest_edges,
            MESHSEG_OT_clear_interest_edges)

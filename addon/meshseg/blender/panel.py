@@ -48,6 +48,49 @@ class MESHSEG_PT_segment(_MeshsegPanel, bpy.types.Panel):
         layout.operator("meshseg.clear_segmentation", icon='X')
 
 
+class MESHSEG_PT_skeleton(_MeshsegPanel, bpy.types.Panel):
+    bl_label = "Skeleton"
+    bl_parent_id = "MESHSEG_PT_main"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        settings = context.scene.meshseg
+        layout.prop(settings, "use_scene_range")
+        column = layout.column(align=True)
+        column.enabled = not settings.use_scene_range
+        column.prop(settings, "frame_start", text="Frames Start")
+        column.prop(settings, "frame_end", text="End")
+        layout.prop(settings, "step")
+        layout.prop(settings, "auto_threshold")
+        row = layout.row()
+        row.enabled = not settings.auto_threshold
+        row.prop(settings, "skeleton_threshold")
+        layout.prop(settings, "skeleton_model_path")
+        column = layout.column(heading="Weights")
+        column.prop(settings, "refine_weights", text="Refine")
+        column.prop(settings, "blend_width")
+        layout.prop(settings, "rigid_tolerance")
+        column = layout.column(heading="Rig")
+        column.prop(settings, "bake_keys")
+        column.prop(settings, "connect_bones")
+        column.prop(settings, "hide_source")
+        operator = layout.operator("meshseg.extract_skeleton", icon='ARMATURE_DATA')
+        settings.copy_skeleton_options_to(operator)
+        obj = context.active_object
+        summary = obj.meshseg_result if obj is not None and obj.type == 'MESH' else None
+        if summary is None or not summary.has_skeleton:
+            return
+        box = layout.box().column(align=True)
+        box.label(text=f"Last: frames {summary.frame_start}-{summary.frame_end}")
+        box.label(text=f"Segments {summary.num_segments}, bones {summary.num_bones}")
+        box.label(text=f"Error {summary.error_percent:.3f}% (max {summary.max_error_percent:.2f}%)")
+        box.label(text=f"Time {summary.skeleton_seconds:.2f} s" + (", keys baked" if summary.baked else ""))
+        if not summary.articulated:
+            box.label(text="Not articulated motion", icon='ERROR')
+
+
 class MESHSEG_PT_interest_edges(_MeshsegPanel, bpy.types.Panel):
     bl_label = "Interest Edges"
     bl_parent_id = "MESHSEG_PT_main"
@@ -93,4 +136,4 @@ class MESHSEG_PT_result(_MeshsegPanel, bpy.types.Panel):
                 column.label(text=warning, icon='ERROR')
 
 
-classes = (MESHSEG_PT_main, MESHSEG_PT_segment, MESHSEG_PT_interest_edges, MESHSEG_PT_result)
+classes = (MESHSEG_PT_main, MESHSEG_PT_segment, MESHSEG_PT_skeleton, MESHSEG_PT_interest_edges, MESHSEG_PT_result)
