@@ -21,6 +21,9 @@ Choices (documented once here and in the C++ headers):
   animation files is nearly always the first frame, and Blender builds the armature's rest
   pose there; H is the maximum over all frames anyway, so the choice only fixes the geometry
   the contours are completed on and the pose bones are defined in.
+* Threshold: unless `threshold` is given, the interest edges of the merged function are its
+  top `interest_fraction` (0.15) of edges (never below 0): the maximum over K frames grows with
+  K, so the literal union at H > 0 (interest_fraction=0) swallows most of a long sequence.
 * Root: per connected part, the segment of largest area (usually the torso); loops in the
   segment graph are broken by keeping the longest boundaries (maximum spanning tree).
 * Weights: each vertex belongs to its segment, blended with the segment across the nearest
@@ -257,6 +260,9 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
     reference_frame = int(reference_frame) % K
     seg_options, frame_options, skel_options = _split_options(options)
     V = frames[reference_frame]
+    if len(F) and F.max() >= nv:
+        raise ValueError(f"F refers to vertex {int(F.max())} but the frames have {nv} vertices "
+                         "per frame (frames of another mesh?)")
     num_vertices, num_edges, _ = _native.validate_mesh(V, F)
     if num_vertices != nv:
         raise ValueError(f"frames have {nv} vertices, F's mesh has {num_vertices}")
