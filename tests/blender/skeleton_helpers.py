@@ -1,0 +1,48 @@
+"""Helpers for the Extract Skeleton tests: per-frame positions, the objects a run makes."""
+
+import bpy
+import numpy as np
+
+# Few frames of the 24 and H on every 4th: the tests stay quick, the motion stays (each sample
+# bends through its whole range within frames 1-13).
+FRAMES = (1, 13)
+STEP = 4
+
+
+def evaluated_positions(obj, frame):
+    """#V by 3 positions of obj's evaluated mesh at `frame`, in its own space."""
+    scene = bpy.context.scene
+    scene.frame_set(frame)
+    evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    mesh = evaluated.to_mesh()
+    out = np.empty(3 * len(mesh.vertices), dtype=np.float32)
+    mesh.vertices.foreach_get("co", out)
+    evaluated.to_mesh_clear()
+    return out.reshape(-1, 3).astype(np.float64)
+
+
+def extract(**options):
+    """extract_skeleton over FRAMES with STEP unless told otherwise."""
+    settings = dict(use_scene_range=False, frame_start=FRAMES[0], frame_end=FRAMES[1], step=STEP)
+    settings.update(options)
+    return bpy.ops.meshseg.extract_skeleton(**settings)
+
+
+def rig_objects(source_name):
+    return bpy.data.objects.get(f"{source_name}_rig"), bpy.data.objects.get(f"{source_name}_rigged")
+
+
+def native_skeleton(source, frames=FRAMES, step=STEP, **options):
+    """extract_skeleton called directly on what the operator reads: the evaluated mesh, object
+    space, triangulated by Blender."""
+    from meshseg.animation import extract_skeleton
+    from meshseg.blender import mesh_io
+
+    bpy.context.scene.frame_set(frames[0])
+    mesh = mesh_io.read_polygon_mesh(bpy.context, source, world_space=False)
+    positions = mesh_io.read_frames(bpy.context, source, list(range(frames[0], frames[1] + 1)))
+    return extract_skeleton(mesh.triangles, positions, step=step, **options), positions
+
+
+def rms_percent(a, b, diagonal):
+    return 100.0 * np.sqrt(np.mean(np.sum((a - b) ** 2, axis=-1))) / diagonal

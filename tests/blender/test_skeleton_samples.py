@@ -1,0 +1,139 @@
+"""Extract Skeleton in headless Blender on the animated samples: the armature and its bones
+agree with the native skeleton, every vertex is in exactly one segment group, the weights are
+the native ones, the baked rig alone reproduces the animation within the reported error, the
+source object and the user's data are untouched, undo restores the scene."""
+
+import bpy
+import numpy as np
+import pytest
+
+from addon_helpers import SAMPLE_OBJECTS, group_weights, open_sample, segment_membership, snapshot
+from skeleton_helpers import (FRAMES, evaluated_positions, extract, native_skeleton,
+                              rig_objects, rms_percent)
+
+ANIMATED = ("bending_tube", "waving_arm", "walking_quadruped")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def meshseg_addon():
+    import addon_utils
+
+    module = addon_utils.enable("meshseg", default_set=True)
+    assert module is not None and hasattr(bpy.types, "MESHSEG_OT_extract_skeleton")
+    yield module
+    addon_utils.disable("meshseg", default_set=True)
+
+
+def add_user_group(obj):
+    group = obj.vertex_groups.new(name="user_group")
+    group.add(list(range(0, len(obj.data.vertices), 3)), 0.25, 'REPLACE')
+
+
+def bone_index(bone):
+    return int(bone.name.rsplit("_", 1)[1])
+
+
+def bone_parent_indices(rig):
+    """Parent per bone, in bone number order (Blender keeps bones in hierarchy order)."""
+    bones = sorted(rig.data.bones, key=bone_index)
+    return np.array([bone_index(b.parent) if b.parent else -1 for b in bones])
+
+
+@pytest.mark.parametrize("sample", ANIMATED)
+def test_extract_skeleton_on_sample(sample):
+    source = open_sample(sample)
+    add_user_group(source)
+    before = snapshot()[source.name]
+    assert extract() == {'FINISHED'}
+    rig, copy = rig_objects(source.name)
+    assert rig.type == 'ARMATURE' and copy.type == 'MESH'
+
+    # The source: hidden, every piece of its data as it was.
+    after = snapshot()[source.name]
+    for key in ("co", "groups", "shape_keys", "attributes", "matrix"):
+        assert after[key] == before[key], key
+    assert source.hide_get() and source.hide_render
+
+    # Bones and hierarchy are the native skeleton's (same input, same options).
+    native, positions = native_skeleton(source)
+    summary = source.meshseg_result
+    assert summary.has_skeleton and summary.num_bones == native.num_bones == len(rig.data.bones)
+    assert summary.num_segments == native.num_segments
+    assert np.array_equal(bone_parent_indices(rig), native.bone_parents)
+    assert sum(b.parent is None for b in rig.data.bones) == len(native.roots)
+    assert sorted(b.name for b in rig.data.bones) == [f"meshseg_bone_{s:03d}" for s in range(native.num_bones)]
+    for bone in rig.data.bones:
+        s = bone_index(bone)
+        assert np.allclose(bone.head_local, native.bone_heads[s], atol=1e-5)
+        assert bone.length > 0
+    assert summary.error_percent == pytest.approx(native.error_percent, rel=1e-4)
+
+    # The rigged copy: the user's group copied unchanged, every vertex in exactly one segment
+    # group, the deforming groups carry the native weights, the modifier points at the rig.
+    assert group_weights(copy)["user_group"] == before["groups"]["user_group"]
+    member, names = segment_membership(copy)
+    assert len(names) == native.num_segments
+    assert np.all(member.sum(axis=1) == 1)
+    assert np.array_equal(member.argmax(axis=1), native.vertex_labels)
+    weights = group_weights(copy)
+    for s in range(native.num_bones):
+        column = np.zeros(len(copy.data.vertices))
+        for vertex, weight in weights[f"meshseg_bone_{s:03d}"].items():
+            column[vertex] = weight
+        assert np.allclose(column, native.weights[:, s], atol=2e-5)
+    modifiers = [m for m in copy.modifiers]
+    assert [(m.type, m.object) for m in modifiers] == [('ARMATURE', rig)]
+    assert copy.parent == rig and copy.data.shape_keys is None
+    assert np.allclose(np.array(rig.matrix_world), np.array(source.matrix_world))
+
+    # The baked armature alone reproduces the animation within the reported error.
+    diagonal = native.bbox_diagonal
+    rigged = np.array([evaluated_positions(copy, f) for f in range(FRAMES[0], FRAMES[1] + 1)])
+    baked_error = rms_percent(rigged, positions, diagonal)
+    assert baked_error <= 1.02 * summary.error_percent + 1e-3, (baked_error, summary.error_percent)
+    # At rest (first frame) the copy sits on the source.
+    assert rms_percent(rigged[0], positions[0], diagonal) <= 1.02 * native.frame_error_percent[0] + 1e-3
+
+
+def test_without_baking_the_rig_stays_at_rest_and_a_rerun_replaces_it():
+    source = open_sample("bending_tube")
+    assert extract(bake_keys=False, hide_source=False) == {'FINISHED'}
+    rig, copy = rig_objects("tube")
+    assert rig.animation_data is None or rig.animation_data.action is None
+    assert not source.hide_get()
+    rest = evaluated_positions(copy, 1)
+    assert np.allclose(evaluated_positions(copy, 9), rest, atol=1e-6)
+    # Run again from the rigged copy: the source is rigged again, the first rig replaced.
+    assert bpy.context.active_object == copy
+    count = len(bpy.data.objects)
+    assert extract() == {'FINISHED'}
+    assert len(bpy.data.objects) == count
+    rig, copy = rig_objects("tube")
+    assert rig.animation_data.action is not None
+
+
+def test_undo_restores_the_scene():
+    source = open_sample("waving_arm")
+    add_user_group(source)
+    bpy.ops.ed.undo_push(message="before extract")
+    before = snapshot()
+    # undo=True: the operator pushes its own undo step, as a click does (see test_addon_segment).
+    assert bpy.ops.meshseg.extract_skeleton('EXEC_DEFAULT', True, use_scene_range=False,
+                                            frame_start=1, frame_end=13, step=4) == {'FINISHED'}
+    assert snapshot() != before
+    bpy.ops.ed.undo()
+    assert snapshot() == before
+    assert "arm_rig" not in bpy.data.objects and "arm_rigged" not in bpy.data.objects
+    assert not bpy.data.objects["arm"].hide_get()
+    bpy.ops.ed.redo()
+    assert "arm_rig" in bpy.data.objects
+
+
+def test_connected_bones_keep_their_heads_on_the_parents_tails():
+    source = open_sample("walking_quadruped")
+    assert extract(connect_bones=True, rigid_tolerance=0.0) == {'FINISHED'}
+    rig, _ = rig_objects(source.name)
+    connected = [b for b in rig.data.bones if b.use_connect]
+    for bone in connected:
+        assert np.allclose(bone.head_local, bone.parent.tail_local, atol=1e-5)
+    assert len(rig.data.bones) == source.meshseg_result.num_bones > 1
