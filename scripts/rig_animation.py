@@ -1,7 +1,7 @@
 """Rig one animated mesh object of a .blend file in headless Blender, for batch use.
 
     blender -b FILE.blend --python scripts/rig_animation.py -- --object NAME --frames A-B
-        --out OUT.blend [--step N] [--threshold T] [--model MODEL.json] [--no-bake]
+        --out OUT.blend [--step N] [--threshold T] [--model MODEL.json] [--rigid-tolerance R] [--no-bake]
         [--no-refine] [--connect] [--render OUT.png] [--json OUT.json]
 
 Runs bpy.ops.meshseg.extract_skeleton on the object over frames A-B (its evaluated mesh per
@@ -52,6 +52,8 @@ def parse_args():
     parser.add_argument("--out", required=True, help="where to save the rigged .blend")
     parser.add_argument("--threshold", type=float, help="fixed threshold (default: automatic)")
     parser.add_argument("--model", help="boundary model file (default: the shipped model)")
+    parser.add_argument("--rigid-tolerance", type=float,
+                        help="merge segments that move as one within this fraction of the diagonal (0: keep all)")
     parser.add_argument("--no-bake", action="store_true", help="do not key the bones")
     parser.add_argument("--no-refine", action="store_true", help="geometric weights only (quicker)")
     parser.add_argument("--connect", action="store_true", help="connect bones to their parents")
@@ -79,6 +81,8 @@ def main():
         options.update(use_scene_range=False, frame_start=args.frames[0], frame_end=args.frames[1])
     if args.threshold is not None:
         options.update(auto_threshold=False, skeleton_threshold=args.threshold)
+    if args.rigid_tolerance is not None:
+        options["rigid_tolerance"] = args.rigid_tolerance
     if args.model:
         options["skeleton_model_path"] = args.model
     try:
