@@ -150,7 +150,7 @@ Labels merge_segments(const Mesh& reference, const Eigen::Ref<const FrameMatrix>
   }
 
   // 2. Segments that move as one. Rigid-fit statistics per segment and frame are additive, so
-  // a merge costs a sum; the union's residual is judged against the two separate residuals.
+  // a merge costs a sum; the union is merged when one rigid motion fits it within tolerance.
   const int K = static_cast<int>(frames.rows());
   if (options.rigid_tolerance > 0.0 && K > 1) {
     Labels current = renumbered(reference, label);
@@ -170,8 +170,6 @@ Labels merge_segments(const Mesh& reference, const Eigen::Ref<const FrameMatrix>
       for (const auto& sk : s) r += detail::fit_rigid(sk).residual;
       return r;
     };
-    std::vector<double> res(S);
-    for (int s = 0; s < S; ++s) res[s] = residual(stats[s]);
     std::vector<double> weight(S, 0.0);
     for (int v = 0; v < nv; ++v) weight[current.vertex_labels(v)] += w(v);
     const double tolerance = options.rigid_tolerance * reference.bbox_diagonal();
@@ -186,14 +184,14 @@ Labels merge_segments(const Mesh& reference, const Eigen::Ref<const FrameMatrix>
         for (int k = 0; k < K; ++k) u[k] += stats[b][k];
         const double wsum = (weight[a] + weight[b]) * K;
         if (!(wsum > 0.0)) continue;
-        const double cost =
-            std::sqrt(residual(u) / wsum) - std::sqrt((res[a] + res[b]) / wsum);
+        // The union's own RMS residual, not its increase over the parts': increases are
+        // small at every step of a chain of merges and would add up until one segment is left.
+        const double cost = std::sqrt(residual(u) / wsum);
         if (cost < best_cost) best_cost = cost, best = pair, best_stats = std::move(u);
       }
       if (best.first < 0) break;
       const auto [a, b] = best;
       stats[a] = std::move(best_stats);
-      res[a] = residual(stats[a]);
       weight[a] += weight[b];
       for (int& l : label)
         if (l == b) l = a;

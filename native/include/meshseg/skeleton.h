@@ -28,9 +28,9 @@ struct SegmentMergeOptions {
   /// they share the longest border with (not in the thesis: where contours cross, the
   /// pipeline leaves slivers of a few faces, and each would become a joint). 0 keeps all.
   double min_area_fraction = 0.01;
-  /// Two adjacent segments are merged when one rigid motion fits their union over the frames
-  /// almost as well as two do: when the union's RMS rigid-fit residual exceeds the two separate
-  /// fits' by less than this fraction of the bounding-box diagonal (not in the thesis, which
+  /// Two adjacent segments are merged when one rigid motion fits their union over the frames:
+  /// when the union's RMS rigid-fit residual is below this fraction of the bounding-box
+  /// diagonal (not in the thesis, which
   /// keeps geometric boundaries of parts that never move, figure 4.19's ears: a joint that
   /// never bends is an extra joint for an animator). Greedy, least increase first. 0 = off;
   /// ignored when there is one frame (no motion to judge).
