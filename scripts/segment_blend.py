@@ -20,19 +20,11 @@ import sys
 import bpy
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+
+from blender_batch import ensure_addon  # noqa: E402
 
 
-def ensure_addon():
-    """Enable meshseg: the installed add-on if there is one, else this checkout's."""
-    if hasattr(bpy.types, "MESHSEG_OT_segment"):
-        return
-    import addon_utils
-
-    if not any(module.__name__ == "meshseg" for module in addon_utils.modules()):
-        sys.path.insert(0, os.path.join(ROOT, "addon"))
-    addon_utils.enable("meshseg", default_set=True)
-    if not hasattr(bpy.types, "MESHSEG_OT_segment"):
-        raise SystemExit("segment_blend.py: the meshseg add-on could not be enabled (see above)")
 
 
 def parse_args():
@@ -78,7 +70,7 @@ def render_segments(path, obj):
 
 def main():
     args = parse_args()
-    ensure_addon()
+    ensure_addon("MESHSEG_OT_segment", "segment_blend.py")
     obj = bpy.data.objects.get(args.object)
     if obj is None:
         names = ", ".join(o.name for o in bpy.data.objects if o.type == 'MESH')

@@ -10,6 +10,7 @@
 #include "meshseg/rig.h"
 #include "meshseg/skeleton.h"
 #include "option_fields.h"
+#include "stump_arrays.h"
 
 namespace py = pybind11;
 
@@ -63,18 +64,6 @@ const std::vector<OptionField<FrameBoundaryOptions>>& frame_option_fields() {
   return fields;
 }
 
-BoostedStumps stumps(const VectorXi& feature, const VectorXd& threshold, const VectorXi& polarity,
-                     const VectorXd& alpha, int num_features) {
-  const auto n = feature.size();
-  if (threshold.size() != n || polarity.size() != n || alpha.size() != n)
-    throw InvalidInput("stump arrays feature, threshold, polarity and alpha differ in length");
-  BoostedStumps model;
-  model.num_features = num_features;
-  for (Eigen::Index t = 0; t < n; ++t)
-    model.stumps.push_back({feature(t), threshold(t), polarity(t), alpha(t)});
-  return model;
-}
-
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
@@ -99,7 +88,7 @@ void bind_animation(py::module_& m) {
          const VectorXd& threshold, const VectorXi& polarity, const VectorXd& alpha,
          int num_features, const py::dict& options_dict) {
         const auto options = options_from_dict(frame_option_fields(), options_dict, "frame");
-        const BoostedStumps model = stumps(feature, threshold, polarity, alpha, num_features);
+        const BoostedStumps model = stumps_from_arrays(feature, threshold, polarity, alpha, num_features);
         FrameBoundaryFunctions result;
         {
           py::gil_scoped_release release;

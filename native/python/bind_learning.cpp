@@ -4,6 +4,7 @@
 #include "meshseg/errors.h"
 #include "meshseg/ground_truth.h"
 #include "option_fields.h"
+#include "stump_arrays.h"
 
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
@@ -22,19 +23,6 @@ const std::vector<OptionField<AdaBoostOptions>>& adaboost_option_fields() {
       direct_field("min_error", "stump error clamp before alpha", &O::min_error),
   };
   return fields;
-}
-
-/// A model given as the four stump arrays of the Python BoundaryModel.
-BoostedStumps stumps_from_arrays(const VectorXi& feature, const VectorXd& threshold,
-                                 const VectorXi& polarity, const VectorXd& alpha, int num_features) {
-  const auto n = feature.size();
-  if (threshold.size() != n || polarity.size() != n || alpha.size() != n)
-    throw InvalidInput("stump arrays feature, threshold, polarity and alpha differ in length");
-  BoostedStumps model;
-  model.num_features = num_features;
-  for (Eigen::Index t = 0; t < n; ++t)
-    model.stumps.push_back({feature(t), threshold(t), polarity(t), alpha(t)});
-  return model;
 }
 
 }  // namespace
