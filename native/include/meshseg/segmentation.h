@@ -145,8 +145,10 @@ struct SegmentationOptions {
   double min_contour_fraction = 0.25;
   /// A loop whose smaller side has less area than this many discs of the loop's length is a
   /// patch on a surface rather than a cut around a part, and is dropped; 0 keeps all. Not in
-  /// the thesis.
-  double min_part_compactness = 0.0;
+  /// the thesis. 6-fold cross-validation (bench/run_learning_cv.py, T = 50): mean 1 - Rand
+  /// Index 15.28% with 0, 14.83% with 1.0, 14.70% with 1.1, 15.14% with 1.25, 16.85% (fold 1)
+  /// with 1.5.
+  double min_part_compactness = 1.1;
   /// A loop within this many of its radii alongside a stronger one is dropped
   /// (drop_parallel_loops); 0 keeps all. Not in the thesis.
   double parallel_loop_distance = 0.6;
