@@ -99,8 +99,12 @@ Mesh Mesh::from_arrays(const MatrixX3d& V, const MatrixX3i& F) {
   if (!(m.diagonal_ > 0.0) || !std::isfinite(m.diagonal_))
     throw InvalidInput("degenerate mesh: all vertices coincide (bounding-box diagonal is 0)");
   m.scale_ = rotation_invariant_scale(V, F);
-  if (!(m.scale_ > 0.0) || !std::isfinite(m.scale_))
-    throw InvalidInput("degenerate mesh: it has no extent (scale is 0)");
+  if (!(m.scale_ > 0.0) || !std::isfinite(m.scale_)) {
+    std::ostringstream s;
+    s << "degenerate mesh: its size (RMS distance from the centroid) is " << m.scale_
+      << (std::isfinite(m.scale_) ? ", it has no extent" : ": coordinates too large for double precision");
+    throw InvalidInput(s.str());
+  }
   m.Vn_ = (V.rowwise() - area_centroid(V, F)) / m.scale_;
 
   OpenMeshTriMesh& om = m.mesh_;
