@@ -356,14 +356,24 @@ double cut_discrepancy(const Mesh& mesh, const VectorXi& segmentation,
   return (d12 + d21) / radius;
 }
 
-HammingDistance hamming_distance(const Mesh& mesh, const VectorXi& segmentation,
-                                 const VectorXi& ground_truth) {
+namespace {
+
+/// The face-area contingency table of two validated labelings, for the area-weighted metrics
+/// (a = the segmentation S1, b = the ground truth S2).
+Contingency area_contingency(const Mesh& mesh, const VectorXi& segmentation,
+                             const VectorXi& ground_truth, const char* metric) {
   check_labels(mesh, segmentation, "segmentation");
   check_labels(mesh, ground_truth, "ground_truth");
-  check_area(mesh, "hamming_distance");
+  check_area(mesh, metric);
+  return contingency(relabel(segmentation), relabel(ground_truth), mesh.face_areas());
+}
+
+}  // namespace
+
+HammingDistance hamming_distance(const Mesh& mesh, const VectorXi& segmentation,
+                                 const VectorXi& ground_truth) {
   // Table's a = S1 (segmentation), b = S2 (ground truth).
-  const Contingency t =
-      contingency(relabel(segmentation), relabel(ground_truth), mesh.face_areas());
+  const Contingency t = area_contingency(mesh, segmentation, ground_truth, "hamming_distance");
   HammingDistance h;
   h.missing_rate = directional_hamming(t, /*y_is_b=*/true) / mesh.total_area();
   h.false_alarm_rate = directional_hamming(t, /*y_is_b=*/false) / mesh.total_area();
@@ -373,11 +383,7 @@ HammingDistance hamming_distance(const Mesh& mesh, const VectorXi& segmentation,
 
 ConsistencyError consistency_error(const Mesh& mesh, const VectorXi& segmentation,
                                    const VectorXi& ground_truth) {
-  check_labels(mesh, segmentation, "segmentation");
-  check_labels(mesh, ground_truth, "ground_truth");
-  check_area(mesh, "consistency_error");
-  const Contingency t =
-      contingency(relabel(segmentation), relabel(ground_truth), mesh.face_areas());
+  const Contingency t = area_contingency(mesh, segmentation, ground_truth, "consistency_error");
   // All faces of one cell share R(S1, f) and R(S2, f), hence both refinement errors:
   // E(S1,S2,f) = 1 - |cell| / |R1|, E(S2,S1,f) = 1 - |cell| / |R2|.
   double sum12 = 0.0, sum21 = 0.0, sum_min = 0.0;
@@ -397,11 +403,7 @@ ConsistencyError consistency_error(const Mesh& mesh, const VectorXi& segmentatio
 
 double overlap_index(const Mesh& mesh, const VectorXi& segmentation,
                      const VectorXi& ground_truth) {
-  check_labels(mesh, segmentation, "segmentation");
-  check_labels(mesh, ground_truth, "ground_truth");
-  check_area(mesh, "overlap_index");
-  const Contingency t =
-      contingency(relabel(segmentation), relabel(ground_truth), mesh.face_areas());
+  const Contingency t = area_contingency(mesh, segmentation, ground_truth, "overlap_index");
   std::vector<double> best(static_cast<std::size_t>(t.ka), 0.0);
   for (const Cell& c : t.cells) best[c.a] = std::max(best[c.a], c.area);
   double sum = 0.0;
