@@ -10,14 +10,8 @@ from addon_helpers import (array, empty_scene, make_active, new_mesh_object, ope
                            polygon_segment_index, segment_membership, snapshot)
 
 
-@pytest.fixture(scope="module", autouse=True)
-def meshseg_addon():
-    import addon_utils
-
-    module = addon_utils.enable("meshseg", default_set=True)
-    assert module is not None
-    yield module
-    addon_utils.disable("meshseg", default_set=True)
+# Every test here runs with the add-on enabled (conftest.meshseg_addon).
+pytestmark = pytest.mark.usefixtures("meshseg_addon")
 
 
 def tube_ring_edges(mesh, ring, around=32):

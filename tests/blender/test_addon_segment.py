@@ -10,14 +10,8 @@ from addon_helpers import (SAMPLE_OBJECTS, array, corner_colors_srgb, group_weig
                            open_sample, polygon_segment_index, segment_membership, snapshot)
 
 
-@pytest.fixture(scope="module", autouse=True)
-def meshseg_addon():
-    import addon_utils
-
-    module = addon_utils.enable("meshseg", default_set=True)
-    assert module is not None and hasattr(bpy.types, "MESHSEG_OT_segment")
-    yield module
-    addon_utils.disable("meshseg", default_set=True)
+# Every test here runs with the add-on enabled (conftest.meshseg_addon).
+pytestmark = pytest.mark.usefixtures("meshseg_addon")
 
 
 def add_user_data(obj):

@@ -13,14 +13,8 @@ from skeleton_helpers import FRAMES, STEP, evaluated_positions, extract, rig_obj
 from meshseg.animation_io import write_pc2
 
 
-@pytest.fixture(scope="module", autouse=True)
-def meshseg_addon():
-    import addon_utils
-
-    module = addon_utils.enable("meshseg", default_set=True)
-    assert module is not None
-    yield module
-    addon_utils.disable("meshseg", default_set=True)
+# Every test here runs with the add-on enabled (conftest.meshseg_addon).
+pytestmark = pytest.mark.usefixtures("meshseg_addon")
 
 
 def refused(message, **options):

@@ -14,14 +14,8 @@ from skeleton_helpers import (FRAMES, evaluated_positions, extract, native_skele
 ANIMATED = ("bending_tube", "waving_arm", "walking_quadruped")
 
 
-@pytest.fixture(scope="module", autouse=True)
-def meshseg_addon():
-    import addon_utils
-
-    module = addon_utils.enable("meshseg", default_set=True)
-    assert module is not None and hasattr(bpy.types, "MESHSEG_OT_extract_skeleton")
-    yield module
-    addon_utils.disable("meshseg", default_set=True)
+# Every test here runs with the add-on enabled (conftest.meshseg_addon).
+pytestmark = pytest.mark.usefixtures("meshseg_addon")
 
 
 def add_user_group(obj):
