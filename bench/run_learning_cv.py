@@ -7,6 +7,8 @@ the balanced test error, and, for the T values of --segment-rounds, the segmenta
 1 - Rand Index over the test models. Times: features (cached after the first run) and boosting.
 
 Usage: bench/run_learning_cv.py [--rounds 10,25,50,100,200,300] [--segment-rounds 50,200]
+    [--model-dir DIR] [--cache DIR] [--option NAME=VALUE] [--feature-option NAME=VALUE]
+    [--per-model OUT.tsv] [--oracle-h]
 """
 
 import argparse
@@ -46,20 +48,31 @@ def main():
     parser.add_argument("--cache", default=None)
     parser.add_argument("--option", action="append", default=[],
                         help="segmentation option NAME=VALUE (repeatable)")
+    parser.add_argument("--feature-option", action="append", default=[],
+                        help="feature option NAME=VALUE (repeatable; use a separate --model-dir)")
+    parser.add_argument("--oracle-h", action="store_true",
+                        help="segment with H = 2 p - 1 from the test model's own humans: what the "
+                             "pipeline reaches with a perfect edge function (use --option threshold=-0.5)")
     parser.add_argument("--model-dir", default=None,
                         help="keep the fold models here and reuse them when present")
+    parser.add_argument("--per-model", default=None,
+                        help="write id, category, 1 - RI, segments and humans' segment counts here (TSV)")
     args = parser.parse_args()
     rounds = [int(r) for r in args.rounds.split(",")]
     segment_rounds = [int(r) for r in args.segment_rounds.split(",") if r]
     folds = [int(k) for k in args.folds.split(",")]
     T_max = max(rounds + segment_rounds)
     seg_options = {k: float(v) for k, v in (o.split("=", 1) for o in args.option)}
+    feature_options = {k: int(v) if v.lstrip("-").isdigit() else float(v)
+                       for k, v in (o.split("=", 1) for o in args.feature_option)}
+    if args.model_dir:
+        os.makedirs(args.model_dir, exist_ok=True)
 
     models = princeton_models(DATA)
     position = index_in_category(DATA)
     categories = read_categories(DATA)
     t = time.perf_counter()
-    X, p, ranges, stats = training_set(models, args.cache, progress=True)
+    X, p, ranges, stats = training_set(models, args.cache, progress=True, **feature_options)
     print(f"features of {len(models)} models: {time.perf_counter() - t:.1f} s "
           f"({stats['meshes_from_cache']} from cache, {stats['feature_seconds_fresh']:.1f} s fresh)")
     row_model = np.concatenate([np.full(b - a, m.model_id) for m, (a, b) in zip(models, ranges)])
@@ -98,12 +111,16 @@ def main():
                 from meshseg.mesh import load_mesh
                 mesh = load_mesh(model.mesh_path)
                 start = time.perf_counter()
-                result = Segmenter(mesh.V, mesh.F, H=m.evaluate(np.ascontiguousarray(X[a:b]))).segment(**seg_options)
+                Hm = m.evaluate(np.ascontiguousarray(X[a:b]))
+                if args.oracle_h:
+                    Hm = 2 * p[a:b] - 1
+                result = Segmenter(mesh.V, mesh.F, H=Hm).segment(**seg_options)
                 seconds = time.perf_counter() - start
                 truths = [read_labels(s, mesh.num_faces) for s in model.seg_paths]
                 score = dict(_native.evaluate_segmentation(mesh.V, mesh.F, result.face_labels, truths))
                 seg_rows[T].append((model.model_id, categories.get(model.model_id, "?"),
-                                    score["rand_index_error"], result.num_segments, seconds))
+                                    score["rand_index_error"], result.num_segments, seconds,
+                                    [len(np.unique(t)) for t in truths]))
 
     print("\nedge level, H > 0 vs human boundaries (mean over folds)")
     print(f"{'T':>5}{'precision':>11}{'recall':>9}{'balanced err':>14}")
@@ -119,6 +136,11 @@ def main():
         for r in rows:
             by_category.setdefault(r[1], []).append(r[2])
         print("  " + "  ".join(f"{c} {100 * np.mean(v):.1f}" for c, v in sorted(by_category.items())))
+        if args.per_model:
+            with open(args.per_model, "w") as out:
+                out.write("T\tid\tcategory\trand_index_error\tsegments\thuman_segments_median\n")
+                for r in sorted(rows):
+                    out.write(f"{T}\t{r[0]}\t{r[1]}\t{r[2]:.5f}\t{r[3]}\t{np.median(r[5]):g}\n")
     return 0
 
 
