@@ -11,6 +11,9 @@
   of the diagonal; goal <= 1.5% on crane and pdance) and the articulated flag (horse-collapse,
   cloth, must be flagged as not articulated).
 
+Every row also gives the cuts made by motion (split_nonrigid_segments) and the smallest ratio of
+the enclosed volume to the reference frame's (the articulated flag's volume test).
+
     /usr/bin/python3 bench/run_skeleton_quality.py [--render DIR] [--only NAME ...]
         [--option name=value ...]
 
@@ -143,7 +146,7 @@ def main(argv=None):
         os.makedirs(args.render, exist_ok=True)
     names = args.only or GT_MODELS + SEQUENCES
     print(f"{'sequence':16} {'V':>6} {'K':>4} {'seg':>4} {'jnt':>4} {'err%':>6} {'core%':>6} {'art':>5} "
-          f"{'gtJ':>4} {'mean%':>6} {'max%':>6} {'extra':>5} {'time s':>7}")
+          f"{'cuts':>4} {'vol':>5} {'gtJ':>4} {'mean%':>6} {'max%':>6} {'extra':>5} {'time s':>7}")
     for name in names:
         true_joints = None
         if name in GT_MODELS:
@@ -155,7 +158,8 @@ def main(argv=None):
         elapsed = time.perf_counter() - start
         row = (f"{name:16} {frames.shape[1]:6d} {frames.shape[0]:4d} {result.num_segments:4d} "
                f"{result.num_joints:4d} {result.error_percent:6.2f} {result.core_error_percent:6.2f} "
-               f"{'yes' if result.articulated else 'NO':>5} ")
+               f"{'yes' if result.articulated else 'NO':>5} {result.num_motion_cuts:4d} "
+               f"{result.min_volume_ratio:5.2f} ")
         if true_joints is not None:
             nearest, extra = joint_errors(result, true_joints, result.bbox_diagonal)
             row += f"{len(true_joints):4d} {nearest.mean():6.2f} {nearest.max():6.2f} {extra:5d} "

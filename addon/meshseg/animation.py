@@ -9,7 +9,9 @@ runs, in order:
    parallel in C++, see native/include/meshseg/animation.h);
 2. the segmentation pipeline once, on the reference frame, with the per-edge maximum of H over
    the frames as the edge function: the union of the per-frame interest regions (SPEC 6);
-3. small segments and segments that move as one are merged (skeleton.h);
+3. small segments and segments that move as one are merged; segments that no single rigid
+   motion explains are cut by motion where two rigid motions explain them best (a joint with
+   no geometric crease, e.g. a twisting smooth tube), and the parts merged again (skeleton.h);
 4. the kinematic skeleton: a joint at each boundary's centroid, a node at each segment's,
    positions per frame from the same vertices; a tree rooted at the largest segment;
 5. the rig: one bone per segment, a rigid transform per segment and frame, skin weights, and
@@ -29,8 +31,9 @@ Choices (documented once here and in the C++ headers):
 * Weights: each vertex belongs to its segment, blended with the segment across the nearest
   boundary over a geodesic band, then refined by least squares against the frames.
 * Articulated flag: the motion counts as articulated when the rig reproduces it within
-  `articulated_max_error_percent` of the bounding-box diagonal (RMS); cloth, which no rigid
-  parts explain, does not.
+  `articulated_max_error_percent` of the bounding-box diagonal (RMS) and the enclosed volume
+  stays within `articulated_min_volume_ratio` of the reference frame's (rig.h); cloth, which
+  no rigid parts explain and which does not keep its volume, does not.
 
 Bones, for building a Blender armature (see SkeletonResult): bone s deforms segment s (vertex
 group s = weights[:, s]); bone_heads / bone_tails / bone_z_axes are in the coordinates of the
@@ -73,6 +76,8 @@ class SkeletonResult:
     Segmentation (one for all frames):
       face_labels (#F), vertex_labels (#V): segment 0..S-1, numbered by decreasing area.
       boundary_loops: closed vertex loops of the segmentation (before merging segments).
+      motion_loops: closed vertex loops of the cuts made by motion (split_nonrigid_segments);
+        num_motion_cuts: how many cuts.
     Kinematic skeleton (thesis 4.5; libigl layout):
       C (J+S, 3): points in the reference frame, rows 0..J-1 joints (boundary centroids),
         rows J.. nodes (segment centroids, node s = row J+s).
@@ -91,7 +96,9 @@ class SkeletonResult:
         transforms against the frames, % of the bounding-box diagonal; max_error_percent the
         largest vertex error; rigid_error_percent without blending; frame_error_percent (K).
       articulated: False when the rig cannot reproduce the motion (error above
-        articulated_max_error_percent): not a skeletal motion (e.g. cloth).
+        articulated_max_error_percent) or the enclosed volume changes beyond
+        articulated_min_volume_ratio (min_volume_ratio, max_volume_ratio over the frames): not a
+        skeletal motion (e.g. cloth).
     reference_frame, frames_used (the frames H was computed on), bbox_diagonal, warnings,
     seconds per stage, options (all options used).
     """
@@ -125,6 +132,10 @@ class SkeletonResult:
     frames_used: np.ndarray
     bbox_diagonal: float
     H_max: np.ndarray = None
+    motion_loops: list = field(default_factory=list)
+    num_motion_cuts: int = 0
+    min_volume_ratio: float = 1.0
+    max_volume_ratio: float = 1.0
     warnings: list = field(default_factory=list)
     seconds: dict = field(default_factory=dict)
     options: dict = field(default_factory=dict)
@@ -194,6 +205,9 @@ class SkeletonResult:
             "rigid_error_percent": float(self.rigid_error_percent),
             "core_error_percent": float(self.core_error_percent),
             "articulated": bool(self.articulated),
+            "num_motion_cuts": int(self.num_motion_cuts),
+            "min_volume_ratio": float(self.min_volume_ratio),
+            "max_volume_ratio": float(self.max_volume_ratio),
             "roots": [int(r) for r in self.roots],
             "warnings": list(self.warnings),
             "seconds": {k: float(v) for k, v in self.seconds.items()},
@@ -348,6 +362,9 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
         frame_error_percent=out["frame_error_percent"], articulated=bool(out["articulated"]),
         reference_frame=reference_frame, frames_used=used,
         bbox_diagonal=float(np.linalg.norm(V.max(0) - V.min(0))), H_max=H_max,
+        motion_loops=[list(map(int, l)) for l in out["split_loops"]],
+        num_motion_cuts=int(out["num_splits"]), min_volume_ratio=float(out["min_volume_ratio"]),
+        max_volume_ratio=float(out["max_volume_ratio"]),
         warnings=list(segmentation.warnings) + list(out["warnings"]), seconds=seconds,
         options=all_options)
     report(1.0, "done")

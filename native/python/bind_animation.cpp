@@ -22,6 +22,7 @@ using Clock = std::chrono::steady_clock;
 /// Everything the skeleton stages take, as one flat option family.
 struct SkeletonRigOptions {
   SegmentMergeOptions merge;
+  SegmentSplitOptions split;
   RigOptions rig;
 };
 
@@ -35,6 +36,21 @@ const std::vector<OptionField<SkeletonRigOptions>>& skeleton_option_fields() {
                    "neighbours whose union moves rigidly within this (fraction of the diagonal) "
                    "are merged; 0 = off",
                    &O::merge, &SegmentMergeOptions::rigid_tolerance),
+      nested_field("split_tolerance",
+                   "segments whose RMS rigid residual exceeds this (fraction of the diagonal) "
+                   "are cut where two rigid motions explain them best; 0 = off",
+                   &O::split, &SegmentSplitOptions::split_tolerance),
+      nested_field("split_max_ratio",
+                   "a cut is made only if it brings the residual below this fraction of the "
+                   "segment's",
+                   &O::split, &SegmentSplitOptions::split_max_ratio),
+      nested_field("split_min_area_fraction",
+                   "smallest part a cut may leave (fraction of the area)", &O::split,
+                   &SegmentSplitOptions::min_area_fraction),
+      nested_field("max_splits", "most cuts made by motion", &O::split,
+                   &SegmentSplitOptions::max_splits),
+      nested_field("split_candidates", "cut positions tried per segment and border", &O::split,
+                   &SegmentSplitOptions::cut_candidates),
       nested_field("blend_width", "geodesic width of the weight blend (fraction of the diagonal)",
                    &O::rig, &RigOptions::blend_width),
       nested_field("refine_weights", "refine weights by least squares against the frames",
@@ -44,6 +60,10 @@ const std::vector<OptionField<SkeletonRigOptions>>& skeleton_option_fields() {
       nested_field("articulated_max_error_percent",
                    "rig error (% of the diagonal) up to which the motion counts as articulated",
                    &O::rig, &RigOptions::articulated_max_error_percent),
+      nested_field("articulated_min_volume_ratio",
+                   "the enclosed volume must stay within this ratio of the reference frame's "
+                   "(and its inverse) for the motion to count as articulated; 0 = off",
+                   &O::rig, &RigOptions::articulated_min_volume_ratio),
       nested_field("min_bone_length", "shortest bone (fraction of the diagonal)", &O::rig,
                    &RigOptions::min_bone_length),
   };
@@ -122,6 +142,8 @@ void bind_animation(py::module_& m) {
         Labels labels;
         KinematicSkeleton skeleton;
         Rig rig;
+        int num_splits = 0;
+        std::vector<VertexPath> split_loops;
         std::vector<std::pair<std::string, double>> times;
         {
           py::gil_scoped_release release;
@@ -130,7 +152,19 @@ void bind_animation(py::module_& m) {
           labels = merge_segments(mesh, frames, face_labels, options.merge);
           times.emplace_back("merge", seconds_since(start));
           start = Clock::now();
-          skeleton = kinematic_skeleton(mesh, frames, labels.face_labels, boundary_loops);
+          std::vector<VertexPath> loops = boundary_loops;
+          SegmentSplit split = split_nonrigid_segments(mesh, frames, labels.face_labels,
+                                                       options.split);
+          if (split.num_splits > 0) {
+            // The new parts may move with a neighbour across an old boundary, or be slivers.
+            labels = merge_segments(mesh, frames, split.labels.face_labels, options.merge);
+            loops.insert(loops.end(), split.loops.begin(), split.loops.end());
+          }
+          num_splits = split.num_splits;
+          split_loops = split.loops;
+          times.emplace_back("split", seconds_since(start));
+          start = Clock::now();
+          skeleton = kinematic_skeleton(mesh, frames, labels.face_labels, loops);
           times.emplace_back("skeleton", seconds_since(start));
           start = Clock::now();
           rig = fit_rig(mesh, frames, skeleton, labels, options.rig);
@@ -167,6 +201,10 @@ void bind_animation(py::module_& m) {
         out["rigid_error_percent"] = rig.rigid_error_percent;
         out["core_error_percent"] = rig.core_error_percent;
         out["articulated"] = rig.articulated;
+        out["num_splits"] = num_splits;
+        out["min_volume_ratio"] = rig.min_volume_ratio;
+        out["max_volume_ratio"] = rig.max_volume_ratio;
+        out["split_loops"] = split_loops;
         out["seconds"] = seconds;
         return out;
       },

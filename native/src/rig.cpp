@@ -75,6 +75,49 @@ Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& d) {
   return d.cross(a).normalized();
 }
 
+/// Enclosed volume of each frame: the divergence theorem over the faces, each hole of the mesh
+/// capped by a fan from its boundary's centroid (cap triangles follow the boundary half-edges,
+/// which run opposite to the faces', so the capped surface is consistently oriented).
+VectorXd enclosed_volumes(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames) {
+  const auto& om = mesh.om();
+  std::vector<std::vector<int>> holes;  // boundary loops as vertex sequences
+  std::vector<char> seen(om.n_halfedges(), 0);
+  for (const auto h : om.halfedges()) {
+    if (!om.is_boundary(h) || seen[h.idx()]) continue;
+    std::vector<int> loop;
+    auto g = h;
+    do {
+      seen[g.idx()] = 1;
+      loop.push_back(om.from_vertex_handle(g).idx());
+      g = om.next_halfedge_handle(g);
+    } while (g != h && !seen[g.idx()] && loop.size() <= om.n_halfedges());
+    holes.push_back(std::move(loop));
+  }
+  const MatrixX3i& F = mesh.faces();
+  const int K = static_cast<int>(frames.rows()), nv = mesh.num_vertices();
+  VectorXd volume(K);
+  tbb::parallel_for(0, K, [&](int k) {
+    const auto x = [&](int v) {
+      return Eigen::Vector3d(frames(k, 3 * v), frames(k, 3 * v + 1), frames(k, 3 * v + 2));
+    };
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (int v = 0; v < nv; ++v) centre += x(v);
+    centre /= std::max(1, nv);
+    double sum = 0.0;
+    for (int f = 0; f < F.rows(); ++f)
+      sum += (x(F(f, 0)) - centre).dot((x(F(f, 1)) - centre).cross(x(F(f, 2)) - centre));
+    for (const auto& loop : holes) {
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (const int v : loop) c += x(v);
+      c = c / static_cast<double>(loop.size()) - centre;
+      for (std::size_t i = 0; i < loop.size(); ++i)
+        sum += c.dot((x(loop[i]) - centre).cross(x(loop[(i + 1) % loop.size()]) - centre));
+    }
+    volume(k) = sum / 6.0;
+  });
+  return volume;
+}
+
 }  // namespace
 
 Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
@@ -91,9 +134,11 @@ Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
   if (skeleton.C.rows() != J + S || skeleton.segment_parent.size() != S)
     throw InvalidInput("malformed skeleton (C must have #joints + #segments rows)");
   if (!(options.blend_width > 0.0) || !(options.refine_width >= 0.0) ||
-      !(options.min_bone_length > 0.0) || !(options.articulated_max_error_percent > 0.0))
+      !(options.min_bone_length > 0.0) || !(options.articulated_max_error_percent > 0.0) ||
+      !(options.articulated_min_volume_ratio >= 0.0 && options.articulated_min_volume_ratio <= 1.0))
     throw InvalidInput("rig options: blend_width, min_bone_length and "
-                       "articulated_max_error_percent must be > 0, refine_width >= 0");
+                       "articulated_max_error_percent must be > 0, refine_width >= 0, "
+                       "articulated_min_volume_ratio in [0, 1]");
   const double diag = reference.bbox_diagonal();
   const double blend = options.blend_width * diag;
   const double refine = options.refine_weights ? options.refine_width * diag : 0.0;
@@ -188,6 +233,24 @@ Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
   rig.core_error_percent =
       num_core ? 100.0 * std::sqrt(total_core / (static_cast<double>(num_core) * K)) / diag : 0.0;
   rig.articulated = rig.error_percent <= options.articulated_max_error_percent;
+  if (K > 1) {
+    // The reference frame is the mesh's own positions: its volume from X, the others' from the
+    // frames (a frame equal to the reference gives exactly 1).
+    FrameMatrix reference_row(1, 3 * nv);
+    for (int v = 0; v < nv; ++v)
+      for (int d = 0; d < 3; ++d) reference_row(0, 3 * v + d) = X(v, d);
+    const double v0 = enclosed_volumes(reference, reference_row)(0);
+    // A surface enclosing less than a 1e-6 fraction of its bounding box's cube is a sheet.
+    if (std::abs(v0) > 1e-6 * diag * diag * diag) {
+      const VectorXd ratio = enclosed_volumes(reference, frames) / v0;
+      rig.min_volume_ratio = ratio.minCoeff();
+      rig.max_volume_ratio = ratio.maxCoeff();
+      if (options.articulated_min_volume_ratio > 0.0 &&
+          !(rig.min_volume_ratio >= options.articulated_min_volume_ratio &&
+            rig.max_volume_ratio * options.articulated_min_volume_ratio <= 1.0))
+        rig.articulated = false;
+    }
+  }
 
   // Bones.
   std::vector<std::vector<int>> child_joints(S);

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <queue>
@@ -61,6 +62,34 @@ std::map<LabelPair, double> border_lengths(const Mesh& mesh, const std::vector<i
   return border;
 }
 
+/// Vertex label: the label of the largest area among the vertex's faces (ties: smaller label).
+VectorXi vertex_labels_of(const Mesh& mesh, const VectorXi& face_labels) {
+  const int nv = mesh.num_vertices(), nf = mesh.num_faces();
+  const VectorXd& A = mesh.face_areas();
+  const MatrixX3i& F = mesh.faces();
+  VectorXi out = VectorXi::Zero(nv);
+  std::vector<double> best(nv, -1.0);
+  // Sum per (vertex, label) through a small per-vertex map.
+  std::vector<std::vector<std::pair<int, double>>> share(nv);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      auto& s = share[F(f, k)];
+      const int l = face_labels(f);
+      auto it = std::find_if(s.begin(), s.end(), [&](const auto& p) { return p.first == l; });
+      if (it == s.end())
+        s.emplace_back(l, A(f) + 1e-300);
+      else
+        it->second += A(f) + 1e-300;
+    }
+  for (int v = 0; v < nv; ++v)
+    for (const auto& [l, a] : share[v])
+      if (a > best[v] || (a == best[v] && l < out(v))) {
+        best[v] = a;
+        out(v) = l;
+      }
+  return out;
+}
+
 /// Labels renumbered 0.. by decreasing area (ties: smaller old label first), vertex labels the
 /// segment of the largest area of the vertex's faces.
 Labels renumbered(const Mesh& mesh, const std::vector<int>& label) {
@@ -80,29 +109,7 @@ Labels renumbered(const Mesh& mesh, const std::vector<int>& label) {
   out.num_segments = static_cast<int>(order.size());
   out.face_labels.resize(nf);
   for (int f = 0; f < nf; ++f) out.face_labels(f) = new_label[label[f]];
-  // Vertex label: largest area among the vertex's faces.
-  const int nv = mesh.num_vertices();
-  out.vertex_labels.setZero(nv);
-  std::vector<double> best(nv, -1.0);
-  const MatrixX3i& F = mesh.faces();
-  // Sum per (vertex, label) through a small per-vertex map.
-  std::vector<std::vector<std::pair<int, double>>> share(nv);
-  for (int f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) {
-      auto& s = share[F(f, k)];
-      const int l = out.face_labels(f);
-      auto it = std::find_if(s.begin(), s.end(), [&](const auto& p) { return p.first == l; });
-      if (it == s.end())
-        s.emplace_back(l, A(f) + 1e-300);
-      else
-        it->second += A(f) + 1e-300;
-    }
-  for (int v = 0; v < nv; ++v)
-    for (const auto& [l, a] : share[v])
-      if (a > best[v] || (a == best[v] && l < out.vertex_labels(v))) {
-        best[v] = a;
-        out.vertex_labels(v) = l;
-      }
+  out.vertex_labels = vertex_labels_of(mesh, out.face_labels);
   return out;
 }
 
@@ -198,6 +205,264 @@ Labels merge_segments(const Mesh& reference, const Eigen::Ref<const FrameMatrix>
     }
   }
   return renumbered(reference, label);
+}
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+/// Edge-path (Dijkstra) distance from `sources`, moving only between vertices with inside[v].
+std::vector<double> distance_within(const Mesh& mesh, const std::vector<char>& inside,
+                                    const std::vector<int>& sources) {
+  const auto& off = mesh.adjacency_offsets();
+  const auto& tgt = mesh.adjacency_targets();
+  const MatrixX3d& X = mesh.positions();
+  std::vector<double> dist(mesh.num_vertices(), kInfinity);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for (const int v : sources) {
+    dist[v] = 0.0;
+    queue.emplace(0.0, v);
+  }
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > dist[v]) continue;
+    for (int i = off[v]; i < off[v + 1]; ++i) {
+      const int w = tgt[i];
+      if (!inside[w]) continue;
+      const double nd = d + (X.row(v) - X.row(w)).norm();
+      if (nd < dist[w]) {
+        dist[w] = nd;
+        queue.emplace(nd, w);
+      }
+    }
+  }
+  return dist;
+}
+
+/// The edges in `cut` (edge indices) as closed vertex trails; false when some trail does not
+/// close (the cut reaches a hole of the mesh).
+bool closed_trails(const Mesh& mesh, const std::vector<int>& cut, std::vector<VertexPath>& out) {
+  std::map<int, std::vector<std::pair<int, int>>> at;  // vertex -> (edge slot, other vertex)
+  for (std::size_t i = 0; i < cut.size(); ++i) {
+    const int a = mesh.edges()(cut[i], 0), b = mesh.edges()(cut[i], 1);
+    at[a].emplace_back(static_cast<int>(i), b);
+    at[b].emplace_back(static_cast<int>(i), a);
+  }
+  for (const auto& [v, list] : at)
+    if (list.size() % 2) return false;
+  std::vector<char> used(cut.size(), 0);
+  for (std::size_t i = 0; i < cut.size(); ++i) {
+    if (used[i]) continue;
+    used[i] = 1;
+    const int start = mesh.edges()(cut[i], 0);
+    VertexPath trail{start};
+    int cur = mesh.edges()(cut[i], 1);
+    while (cur != start) {
+      trail.push_back(cur);
+      int next = -1;
+      for (const auto& [slot, other] : at[cur])
+        if (!used[slot]) {
+          used[slot] = 1;
+          next = other;
+          break;
+        }
+      if (next < 0) return false;
+      cur = next;
+    }
+    out.push_back(std::move(trail));
+  }
+  return true;
+}
+
+}  // namespace
+
+SegmentSplit split_nonrigid_segments(const Mesh& reference,
+                                     const Eigen::Ref<const FrameMatrix>& frames,
+                                     const VectorXi& face_labels,
+                                     const SegmentSplitOptions& options) {
+  check_face_labels(reference, face_labels);
+  validate_frames(frames, reference.num_vertices());
+  if (!(options.split_tolerance >= 0.0) || !std::isfinite(options.split_tolerance))
+    throw InvalidInput("split_tolerance must be >= 0");
+  if (!(options.split_max_ratio > 0.0 && options.split_max_ratio < 1.0))
+    throw InvalidInput("split_max_ratio must be in (0, 1)");
+  if (!(options.min_area_fraction >= 0.0 && options.min_area_fraction < 0.5))
+    throw InvalidInput("split min_area_fraction must be in [0, 0.5)");
+  if (options.max_splits < 0) throw InvalidInput("max_splits must be >= 0");
+  if (options.cut_candidates < 2 || options.cut_candidates > 10000)
+    throw InvalidInput("cut_candidates must be in [2, 10000]");
+  const int nf = reference.num_faces(), nv = reference.num_vertices();
+  const int K = static_cast<int>(frames.rows());
+  std::vector<int> label(face_labels.data(), face_labels.data() + nf);
+  SegmentSplit out;
+  if (options.split_tolerance == 0.0 || options.max_splits == 0 || K < 2 || nf == 0) {
+    out.labels = renumbered(reference, label);
+    return out;
+  }
+  const MatrixX3d& X = reference.positions();
+  const VectorXd& w = reference.vertex_areas();
+  const double diag = reference.bbox_diagonal(), total_area = w.sum();
+  const auto& off = reference.adjacency_offsets();
+  const auto& tgt = reference.adjacency_targets();
+  const MatrixX3i& F = reference.faces();
+  const auto y_of = [&](int k, int v) {
+    return Eigen::Vector3d(frames(k, 3 * v), frames(k, 3 * v + 1), frames(k, 3 * v + 2));
+  };
+  int next_label = *std::max_element(label.begin(), label.end()) + 1;
+  std::vector<int> todo;
+  for (int l = next_label - 1; l >= 0; --l) todo.push_back(l);
+
+  // One attempt on segment s; true when it was cut.
+  const auto try_split = [&](int s, const VectorXi& vlabel) {
+    std::vector<int> members;
+    std::vector<char> inside(nv, 0);
+    for (int v = 0; v < nv; ++v)
+      if (vlabel(v) == s) members.push_back(v), inside[v] = 1;
+    if (members.size() < 8) return false;
+    double wsum = 0.0;
+    for (const int v : members) wsum += w(v);
+    if (!(wsum > 0.0)) return false;
+    // The segment's own residual.
+    std::vector<double> whole(K, 0.0);
+    tbb::parallel_for(0, K, [&](int k) {
+      detail::RigidStats st;
+      for (const int v : members) st.add(w(v), X.row(v).transpose(), y_of(k, v));
+      whole[k] = detail::fit_rigid(st).residual;
+    });
+    const double whole_sum = std::accumulate(whole.begin(), whole.end(), 0.0);
+    const double rms = std::sqrt(whole_sum / (wsum * K));
+    if (!(rms > options.split_tolerance * diag)) return false;
+    // Sources: the segment's border with each neighbour, else a geodesic diameter end.
+    std::map<int, std::vector<int>> border;
+    for (const int v : members)
+      for (int i = off[v]; i < off[v + 1]; ++i)
+        if (vlabel(tgt[i]) != s) {
+          auto& b = border[vlabel(tgt[i])];
+          if (b.empty() || b.back() != v) b.push_back(v);
+        }
+    std::vector<std::vector<int>> sources;
+    for (auto& [n, b] : border) sources.push_back(std::move(b));
+    if (sources.empty()) {
+      const std::vector<double> d0 = distance_within(reference, inside, {members[0]});
+      int far = members[0];
+      for (const int v : members)
+        if (std::isfinite(d0[v]) && d0[v] > d0[far]) far = v;
+      sources.push_back({far});
+    }
+    const int B = options.cut_candidates;
+    double best_cost = kInfinity, best_t = 0.0;
+    std::vector<double> best_dist;
+    for (const auto& source : sources) {
+      std::vector<double> dist = distance_within(reference, inside, source);
+      std::vector<double> sorted;
+      for (const int v : members)
+        if (std::isfinite(dist[v])) sorted.push_back(dist[v]);
+      std::sort(sorted.begin(), sorted.end());
+      std::vector<double> cuts;  // candidate thresholds t: near = dist < t
+      for (int i = 1; i < B; ++i) {
+        const double t = sorted[static_cast<std::size_t>(i) * (sorted.size() - 1) / B];
+        if (t > 0.0 && (cuts.empty() || t > cuts.back())) cuts.push_back(t);
+      }
+      if (cuts.empty()) continue;
+      const int nb = static_cast<int>(cuts.size()) + 1;  // bins: [0, t0), [t0, t1), ..., [t_last, inf]
+      std::vector<int> bin(members.size());
+      std::vector<double> bin_area(nb, 0.0);
+      for (std::size_t i = 0; i < members.size(); ++i) {
+        const double d = dist[members[i]];
+        bin[i] = static_cast<int>(std::upper_bound(cuts.begin(), cuts.end(), d) - cuts.begin());
+        bin_area[bin[i]] += w(members[i]);
+      }
+      // cost[k][c]: residual of frame k with the cut at cuts[c].
+      std::vector<std::vector<double>> cost(K, std::vector<double>(cuts.size(), 0.0));
+      tbb::parallel_for(0, K, [&](int k) {
+        std::vector<detail::RigidStats> bins(nb);
+        for (std::size_t i = 0; i < members.size(); ++i)
+          bins[bin[i]].add(w(members[i]), X.row(members[i]).transpose(), y_of(k, members[i]));
+        std::vector<detail::RigidStats> suffix(nb + 1);
+        for (int b = nb - 1; b >= 0; --b) {
+          suffix[b] = suffix[b + 1];
+          suffix[b] += bins[b];
+        }
+        detail::RigidStats near;
+        for (std::size_t c = 0; c < cuts.size(); ++c) {
+          near += bins[c];
+          cost[k][c] = detail::fit_rigid(near).residual + detail::fit_rigid(suffix[c + 1]).residual;
+        }
+      });
+      double near_area = 0.0;
+      for (std::size_t c = 0; c < cuts.size(); ++c) {
+        near_area += bin_area[c];
+        const double min_area = options.min_area_fraction * total_area;
+        if (near_area < min_area || wsum - near_area < min_area) continue;
+        double sum = 0.0;
+        for (int k = 0; k < K; ++k) sum += cost[k][c];
+        if (sum < best_cost) best_cost = sum, best_t = cuts[c], best_dist = dist;
+      }
+    }
+    if (best_dist.empty() ||
+        !(std::sqrt(best_cost / (wsum * K)) <= options.split_max_ratio * rms))
+      return false;
+    // Faces of s: near when the mean distance of their vertices in s is below the cut.
+    std::vector<int> side(nf, -1);  // 0 near, 1 far, -1 not in s
+    for (int f = 0; f < nf; ++f) {
+      if (label[f] != s) continue;
+      double sum = 0.0;
+      int n = 0;
+      for (int c = 0; c < 3; ++c)
+        if (std::isfinite(best_dist[F(f, c)])) sum += best_dist[F(f, c)], ++n;
+      side[f] = n && sum / n < best_t ? 0 : 1;
+    }
+    std::vector<int> cut;
+    for (int e = 0; e < reference.num_edges(); ++e) {
+      const auto [f0, f1] = reference.edge_faces(e);
+      if (f1 >= 0 && side[f0] >= 0 && side[f1] >= 0 && side[f0] != side[f1]) cut.push_back(e);
+    }
+    std::vector<VertexPath> trails;
+    if (cut.empty() || !closed_trails(reference, cut, trails)) return false;
+    // Each connected part of either side becomes a segment (the first near part keeps s).
+    std::vector<int> component(nf, -1);
+    bool kept = false;
+    for (int f0 = 0; f0 < nf; ++f0) {
+      if (side[f0] < 0 || component[f0] >= 0) continue;
+      const int l = side[f0] == 0 && !kept ? s : next_label++;
+      if (l == s) kept = true;
+      std::vector<int> stack{f0};
+      component[f0] = l;
+      while (!stack.empty()) {
+        const int f = stack.back();
+        stack.pop_back();
+        label[f] = l;
+        for (int c = 0; c < 3; ++c) {
+          const auto h = reference.om().find_halfedge(reference.om().vertex_handle(F(f, c)),
+                                                      reference.om().vertex_handle(F(f, (c + 1) % 3)));
+          if (!h.is_valid()) continue;
+          const auto [g0, g1] = reference.edge_faces(reference.om().edge_handle(h).idx());
+          const int g = g0 == f ? g1 : g0;
+          if (g >= 0 && component[g] < 0 && side[g] == side[f]) {
+            component[g] = l;
+            stack.push_back(g);
+          }
+        }
+      }
+      todo.push_back(l);
+    }
+    for (auto& t : trails) out.loops.push_back(std::move(t));
+    return true;
+  };
+
+  VectorXi vlabel = vertex_labels_of(reference, Eigen::Map<const VectorXi>(label.data(), nf));
+  while (!todo.empty() && out.num_splits < options.max_splits) {
+    const int s = todo.back();
+    todo.pop_back();
+    if (try_split(s, vlabel)) {
+      ++out.num_splits;
+      vlabel = vertex_labels_of(reference, Eigen::Map<const VectorXi>(label.data(), nf));
+    }
+  }
+  out.labels = renumbered(reference, label);
+  return out;
 }
 
 KinematicSkeleton kinematic_skeleton(const Mesh& reference,

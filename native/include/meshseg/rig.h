@@ -47,6 +47,16 @@ struct RigOptions {
   /// lion poses about 2.0, horse-collapse (cloth) 2.3. The margin to the pose sets is small:
   /// their under-segmentation, not their motion, puts them near the line.
   double articulated_max_error_percent = 2.2;
+  /// The motion counts as articulated only when the volume the surface encloses (holes capped by
+  /// a fan to each hole's centroid) stays, in every frame, between this fraction of the
+  /// reference frame's and its inverse (not in the thesis). Rigid parts turning about joints
+  /// keep the volume, up to the skinning losses at the joints; a collapse or cloth does not.
+  /// With motion-based cuts (SegmentSplitOptions) enough bones reproduce even cloth within
+  /// articulated_max_error_percent, so the error alone no longer tells it apart. Measured on the
+  /// shared animations: lowest ratio 0.70 on the twisting cylinder, 0.81 cheburashka, 0.87-0.96
+  /// on crane, pdance, cow, cat and lion poses, 0.27 on horse-collapse (cloth). A surface that
+  /// encloses no volume (a flat sheet) is not tested. 0 = off.
+  double articulated_min_volume_ratio = 0.5;
   /// Shortest bone, fraction of the bounding-box diagonal (Blender drops zero-length bones).
   double min_bone_length = 0.01;
 };
@@ -74,8 +84,13 @@ struct Rig {
   /// moved by their segment's transform): how far the parts themselves are from rigid, whatever
   /// happens at the joints. Small for articulated motion, large for cloth.
   double core_error_percent = 0.0;
-  /// error_percent <= articulated_max_error_percent: the rig reproduces the motion. When false
-  /// the rig is still returned, but it is not a faithful skeleton (e.g. cloth).
+  /// Smallest and largest ratio, over the frames, of the enclosed volume to the reference
+  /// frame's (holes capped); both 1 when the surface encloses no volume.
+  double min_volume_ratio = 1.0;
+  double max_volume_ratio = 1.0;
+  /// error_percent <= articulated_max_error_percent and the volume kept within
+  /// articulated_min_volume_ratio: the rig reproduces a skeletal motion. When false the rig is
+  /// still returned, but it is not a faithful skeleton (e.g. cloth).
   bool articulated = true;
 };
 

@@ -3,7 +3,7 @@
 /// \brief Kinematic skeleton of an animated mesh (thesis 4.5, figure 4.21; SPEC 6), from one
 /// segmentation valid for all frames:
 ///
-///   merge_segments  -> kinematic_skeleton
+///   merge_segments -> split_nonrigid_segments -> merge_segments -> kinematic_skeleton
 ///
 /// A joint sits at the centroid of each boundary loop (the part of it shared by the two
 /// segments that share most of it, thesis figure 4.21), a node at the centroid of each
@@ -47,6 +47,53 @@ struct SegmentMergeOptions {
 ///   with a non-finite position, options out of range.
 Labels merge_segments(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
                       const VectorXi& face_labels, const SegmentMergeOptions& options = {});
+
+struct SegmentSplitOptions {
+  /// A segment is tested for a cut when one rigid motion does not explain it: when its RMS
+  /// rigid-fit residual over the frames is above this fraction of the bounding-box diagonal.
+  /// Beyond the thesis, whose segments come from the edge function alone (4.5): where the
+  /// geometry has no crease at a joint (a smooth tube that twists or bends), no boundary is
+  /// found and the segment spans the joint; the motion-based methods the thesis cites (4.5:
+  /// rigid parts of uniform motion) would find it. Must be at least
+  /// SegmentMergeOptions::rigid_tolerance so a cut is never merged back. 0 = off; ignored
+  /// with one frame.
+  double split_tolerance = 0.01;
+  /// A cut is made only when the two parts' RMS residual (each with its own rigid motion) is at
+  /// most this fraction of the segment's: a real joint removes most of the residual, a cut
+  /// through a part that deforms everywhere (cloth) only some of it.
+  double split_max_ratio = 0.5;
+  /// Neither part of a cut may have less than this fraction of the mesh's area.
+  double min_area_fraction = 0.01;
+  /// At most this many cuts in all (each cut adds one segment and one joint).
+  int max_splits = 16;
+  /// Cut positions tried per segment and source: quantiles of the geodesic distance.
+  int cut_candidates = 48;
+};
+
+struct SegmentSplit {
+  /// Labels renumbered 0.. by decreasing area (as merge_segments').
+  Labels labels;
+  /// The closed vertex loops of the cuts (edges between the two parts of each cut), to pass to
+  /// kinematic_skeleton with the segmentation's own loops.
+  std::vector<VertexPath> loops;
+  int num_splits = 0;
+};
+
+/// \brief Cut segments that do not move rigidly (SegmentSplitOptions) where one rigid motion
+/// per part explains them best. Cuts are level sets of the geodesic distance, inside the
+/// segment, from its border with one neighbour (or, for a segment with no neighbour, from one
+/// end of its geodesic diameter), so each cut is a closed loop across the segment and the
+/// joint sits at its centroid; of the cut_candidates distance quantiles per source, the cut of
+/// least total residual (sum over the frames of both parts' Kabsch residuals) is taken. Parts
+/// are tested again, up to max_splits cuts. A cut whose edges do not form closed loops (it
+/// reaches a hole of the mesh) is not made.
+/// \param face_labels #F segment per face (e.g. merge_segments' output).
+/// \throw InvalidInput for labels of the wrong size or negative, frames of the wrong width or
+///   with a non-finite position, options out of range.
+SegmentSplit split_nonrigid_segments(const Mesh& reference,
+                                     const Eigen::Ref<const FrameMatrix>& frames,
+                                     const VectorXi& face_labels,
+                                     const SegmentSplitOptions& options = {});
 
 struct KinematicSkeleton {
   int num_joints = 0;    ///< J: boundaries in the tree
