@@ -139,6 +139,10 @@ void bind_animation(py::module_& m) {
          const VectorXi& face_labels, const std::vector<VertexPath>& boundary_loops,
          const py::dict& options_dict) {
         const auto options = options_from_dict(skeleton_option_fields(), options_dict, "skeleton");
+        if (options.split.split_tolerance > 0.0 &&
+            options.split.split_tolerance < options.merge.rigid_tolerance)
+          throw InvalidInput("split_tolerance must be 0 (off) or at least rigid_tolerance (a cut "
+                             "would be merged back)");
         Labels labels;
         KinematicSkeleton skeleton;
         Rig rig;

@@ -241,39 +241,46 @@ std::vector<double> distance_within(const Mesh& mesh, const std::vector<char>& i
   return dist;
 }
 
-/// The edges in `cut` (edge indices) as closed vertex trails; false when some trail does not
-/// close (the cut reaches a hole of the mesh).
-bool closed_trails(const Mesh& mesh, const std::vector<int>& cut, std::vector<VertexPath>& out) {
+/// The edges in `cut` (edge indices) as vertex trails that use every edge once: open paths
+/// between the vertices of odd degree first (a cut that ends on the segment's border with
+/// another segment, or on a hole), then closed loops.
+std::vector<VertexPath> cut_trails(const Mesh& mesh, const std::vector<int>& cut) {
   std::map<int, std::vector<std::pair<int, int>>> at;  // vertex -> (edge slot, other vertex)
   for (std::size_t i = 0; i < cut.size(); ++i) {
     const int a = mesh.edges()(cut[i], 0), b = mesh.edges()(cut[i], 1);
     at[a].emplace_back(static_cast<int>(i), b);
     at[b].emplace_back(static_cast<int>(i), a);
   }
-  for (const auto& [v, list] : at)
-    if (list.size() % 2) return false;
   std::vector<char> used(cut.size(), 0);
-  for (std::size_t i = 0; i < cut.size(); ++i) {
-    if (used[i]) continue;
-    used[i] = 1;
-    const int start = mesh.edges()(cut[i], 0);
+  std::map<int, std::size_t> next_slot;
+  const auto step = [&](int v) {
+    auto& list = at[v];
+    for (std::size_t& i = next_slot[v]; i < list.size(); ++i)
+      if (!used[list[i].first]) {
+        used[list[i].first] = 1;
+        return list[i].second;
+      }
+    return -1;
+  };
+  const auto walk = [&](int start) {
     VertexPath trail{start};
-    int cur = mesh.edges()(cut[i], 1);
-    while (cur != start) {
+    for (int cur = step(start); cur >= 0; cur = step(cur)) {
+      if (cur == start) break;  // closed: the start is not repeated
       trail.push_back(cur);
-      int next = -1;
-      for (const auto& [slot, other] : at[cur])
-        if (!used[slot]) {
-          used[slot] = 1;
-          next = other;
-          break;
-        }
-      if (next < 0) return false;
-      cur = next;
     }
-    out.push_back(std::move(trail));
-  }
-  return true;
+    return trail;
+  };
+  std::vector<VertexPath> out;
+  for (const auto& [v, list] : at)
+    if (list.size() % 2)
+      while (next_slot[v] < list.size() && std::any_of(list.begin(), list.end(), [&](const auto& p) {
+               return !used[p.first];
+             }))
+        out.push_back(walk(v));
+  for (const auto& [v, list] : at)
+    while (std::any_of(list.begin(), list.end(), [&](const auto& p) { return !used[p.first]; }))
+      out.push_back(walk(v));
+  return out;
 }
 
 }  // namespace
@@ -419,8 +426,8 @@ SegmentSplit split_nonrigid_segments(const Mesh& reference,
       const auto [f0, f1] = reference.edge_faces(e);
       if (f1 >= 0 && side[f0] >= 0 && side[f1] >= 0 && side[f0] != side[f1]) cut.push_back(e);
     }
-    std::vector<VertexPath> trails;
-    if (cut.empty() || !closed_trails(reference, cut, trails)) return false;
+    if (cut.empty()) return false;
+    std::vector<VertexPath> trails = cut_trails(reference, cut);
     // Each connected part of either side becomes a segment (the first near part keeps s).
     std::vector<int> component(nf, -1);
     bool kept = false;
@@ -504,6 +511,8 @@ KinematicSkeleton kinematic_skeleton(const Mesh& reference,
         throw InvalidInput("boundary loop " + std::to_string(i) + " has a vertex out of range");
       if (n < 3 && j == n - 1) break;  // a two-vertex "loop" has one edge
       const auto h = om.find_halfedge(om.vertex_handle(u), om.vertex_handle(v));
+      // Last and first not neighbours: an open path (a motion cut ending on another boundary).
+      if (j == n - 1 && !h.is_valid()) break;
       if (!h.is_valid())
         throw InvalidInput("boundary loop " + std::to_string(i) + ": vertices " +
                            std::to_string(u) + " and " + std::to_string(v) +

@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -172,6 +173,53 @@ inline Animation articulated_figure(int num_frames) {
       else if (x.x() > 4 + 1e-9) limb = 3;
       else if (x.z() > 5 + 1e-9) limb = 4;
       const Eigen::Vector3d y = limb >= 0 ? motion[limb](x) : x;
+      a.frames.block(k, 3 * v, 1, 3) = y.transpose();
+    }
+  }
+  return a;
+}
+
+/// A smooth tube along z (radius 0.4, length 4, capped) skinned, as linear blend skinning does,
+/// to a chain of rigid parts with joints at `joint_z` (increasing): part i turns about joint i
+/// by bend[k][i] about x after a twist of twist[k][i] about z, on top of the parts below it.
+/// Weights blend with a smoothstep over `band` on either side of each joint, so no geometric
+/// crease marks a joint and the parts bend and twist smoothly near them (the shared cylinder's
+/// motion). One segment: face labels all 0, no loops.
+inline Animation smooth_chain(const std::vector<double>& joint_z,
+                              const std::vector<std::vector<double>>& bend,
+                              const std::vector<std::vector<double>>& twist, double band = 0.2) {
+  Animation a;
+  a.mesh = cylinder(0.4, 4.0, 24, 48, true, 3);
+  a.face_labels = VectorXi::Zero(a.mesh.F.rows());
+  for (const double z : joint_z) a.joints.emplace_back(0, 0, z);
+  const int nv = static_cast<int>(a.mesh.V.rows()), J = static_cast<int>(joint_z.size());
+  const int K = static_cast<int>(bend.size());
+  a.frames.resize(K, 3 * nv);
+  const auto smooth = [](double x) {
+    x = std::clamp(x, 0.0, 1.0);
+    return x * x * (3.0 - 2.0 * x);
+  };
+  for (int k = 0; k < K; ++k) {
+    // Affine transforms of the parts: part 0 static, part i = part i-1 then joint i-1's turn.
+    std::vector<Eigen::Affine3d> T(J + 1, Eigen::Affine3d::Identity());
+    for (int j = 0; j < J; ++j) {
+      const Eigen::Vector3d c = a.joints[j];
+      const Eigen::Affine3d turn = Eigen::Translation3d(c) *
+                                   Eigen::AngleAxisd(bend[k][j], Eigen::Vector3d::UnitX()) *
+                                   Eigen::AngleAxisd(twist[k][j], Eigen::Vector3d::UnitZ()) *
+                                   Eigen::Translation3d(-c);
+      T[j + 1] = T[j] * turn;
+    }
+    for (int v = 0; v < nv; ++v) {
+      const Eigen::Vector3d x = a.mesh.V.row(v).transpose();
+      // s[j]: how much the vertex follows the parts above joint j.
+      Eigen::Vector3d y = Eigen::Vector3d::Zero();
+      double above = 1.0;
+      for (int i = 0; i <= J; ++i) {
+        const double next = i < J ? smooth((x.z() - joint_z[i] + band) / (2 * band)) : 0.0;
+        y += (above - next) * (T[i] * x);
+        above = next;
+      }
       a.frames.block(k, 3 * v, 1, 3) = y.transpose();
     }
   }

@@ -116,6 +116,49 @@ TEST(Rig, NonRigidMotionIsNotArticulated) {
   EXPECT_FALSE(f.rig.articulated);
 }
 
+TEST(Rig, VolumeLossIsNotArticulated) {
+  // The figure's limbs turn, and in addition the whole figure flattens in y (its depth) to 40%:
+  // the volume drops to 40%, whatever the rig error.
+  auto a = test::articulated_figure(5);
+  for (int k = 0; k < a.frames.rows(); ++k) {
+    const double scale = 1.0 - 0.6 * k / (a.frames.rows() - 1.0);
+    for (int v = 0; v < a.mesh.V.rows(); ++v) a.frames(k, 3 * v + 1) = 0.5 + scale * (a.frames(k, 3 * v + 1) - 0.5);
+  }
+  RigOptions lenient;
+  lenient.articulated_max_error_percent = 100;
+  const Fitted f = fit(a, lenient);
+  // (The limbs' turns alone change the volume by under 1%: the faces at the joints stretch.)
+  EXPECT_NEAR(f.rig.min_volume_ratio, 0.4, 0.01);
+  EXPECT_NEAR(f.rig.max_volume_ratio, 1.0, 0.01);
+  EXPECT_FALSE(f.rig.articulated);
+  lenient.articulated_min_volume_ratio = 0;
+  EXPECT_TRUE(fit(a, lenient).rig.articulated);
+  // Rigid parts keep the volume up to the joints' small stretch.
+  const Fitted g = fit(test::articulated_figure(5));
+  EXPECT_GT(g.rig.min_volume_ratio, 0.9);
+  EXPECT_TRUE(g.rig.articulated);
+}
+
+TEST(Rig, OpenSurfaceVolumeHasItsHolesCapped) {
+  // An open tube (no caps) squashed in x to half: the capped volume halves exactly.
+  test::Animation a;
+  a.mesh = test::cylinder(0.5, 4.0, 24, 8, false, 1);
+  a.face_labels = VectorXi::Zero(a.mesh.F.rows());
+  const int nv = static_cast<int>(a.mesh.V.rows());
+  a.frames.resize(2, 3 * nv);
+  for (int v = 0; v < nv; ++v) {
+    a.frames.block(0, 3 * v, 1, 3) = a.mesh.V.row(v);
+    a.frames.block(1, 3 * v, 1, 3) = a.mesh.V.row(v);
+    a.frames(1, 3 * v) *= 0.5;
+  }
+  const Fitted f = fit(a);
+  EXPECT_NEAR(f.rig.min_volume_ratio, 0.5, 1e-9);
+  EXPECT_FALSE(f.rig.articulated);
+  RigOptions bad;
+  bad.articulated_min_volume_ratio = 1.5;
+  EXPECT_THROW(fit(a, bad), InvalidInput);
+}
+
 TEST(Rig, OneFrameIsTheIdentity) {
   const auto a = test::bending_tube({0.0});
   const Fitted f = fit(a);

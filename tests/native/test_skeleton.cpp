@@ -194,4 +194,108 @@ TEST(FrameBoundaryFunctions, MaximumOverFramesAndReuseOfInvariantCriteria) {
                InvalidInput);
 }
 
+// --- motion cuts (split_nonrigid_segments) ------------------------------------------------------
+
+/// Every consecutive pair of the loop (and the closing pair, when the loop is closed) is an edge.
+bool is_edge_path(const Mesh& mesh, const VertexPath& loop, bool closed) {
+  const auto& om = mesh.om();
+  const std::size_t n = loop.size();
+  for (std::size_t i = 0; i + (closed ? 0 : 1) < n; ++i)
+    if (!om.find_halfedge(om.vertex_handle(loop[i]), om.vertex_handle(loop[(i + 1) % n])).is_valid())
+      return false;
+  return true;
+}
+
+Eigen::Vector3d centroid(const Mesh& mesh, const VertexPath& loop) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const int v : loop) c += mesh.positions().row(v).transpose();
+  return c / static_cast<double>(loop.size());
+}
+
+TEST(SplitNonrigidSegments, SmoothlyBendingAndTwistingTubeIsCutAtItsJoint) {
+  // One segment, no crease: the top half bends and twists about the origin, skinned smoothly.
+  const auto a = test::smooth_chain({0.0}, {{0.0}, {0.4}, {0.8}, {0.2}, {-0.6}},
+                                    {{0.0}, {0.5}, {-0.3}, {0.9}, {0.4}});
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const double diagonal = mesh.bbox_diagonal();
+  const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
+  EXPECT_EQ(split.num_splits, 1);
+  ASSERT_EQ(split.labels.num_segments, 2);
+  ASSERT_EQ(split.loops.size(), 1u);
+  // The cut is a closed ring across the tube, at the joint (rings are 1.8% of the diagonal
+  // apart).
+  EXPECT_TRUE(is_edge_path(mesh, split.loops[0], true));
+  EXPECT_GE(split.loops[0].size(), 24u);
+  EXPECT_LT((centroid(mesh, split.loops[0]) - a.joints[0]).norm(), 0.03 * diagonal);
+  // The parts are the two halves: every face below z = -0.4 on one side, above 0.4 on the other.
+  std::set<int> below, above;
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    const double z = (a.mesh.V(a.mesh.F(f, 0), 2) + a.mesh.V(a.mesh.F(f, 1), 2) +
+                      a.mesh.V(a.mesh.F(f, 2), 2)) / 3;
+    if (z < -0.4) below.insert(split.labels.face_labels(f));
+    if (z > 0.4) above.insert(split.labels.face_labels(f));
+  }
+  ASSERT_EQ(below.size(), 1u);
+  ASSERT_EQ(above.size(), 1u);
+  EXPECT_NE(*below.begin(), *above.begin());
+  // The skeleton of the cut segmentation has its joint there.
+  const KinematicSkeleton s = kinematic_skeleton(mesh, a.frames, split.labels.face_labels, split.loops);
+  ASSERT_EQ(s.num_joints, 1);
+  EXPECT_LT((s.C.row(0).transpose() - a.joints[0]).norm(), 0.03 * diagonal);
+  // Off: one segment.
+  SegmentSplitOptions off;
+  off.split_tolerance = 0;
+  EXPECT_EQ(split_nonrigid_segments(mesh, a.frames, a.face_labels, off).labels.num_segments, 1);
+  // One frame: no motion to judge.
+  EXPECT_EQ(split_nonrigid_segments(mesh, a.frames.topRows(1), a.face_labels).num_splits, 0);
+}
+
+TEST(SplitNonrigidSegments, SmoothTwoJointChainGetsBothJoints) {
+  const auto a = test::smooth_chain({-0.7, 0.7}, {{0, 0}, {0.5, 0.3}, {-0.4, 0.8}, {0.7, -0.5}, {0.2, 0.6}},
+                                    {{0, 0}, {0.3, -0.4}, {0.6, 0.2}, {-0.2, 0.7}, {0, 0}});
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const double diagonal = mesh.bbox_diagonal();
+  const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
+  EXPECT_EQ(split.num_splits, 2);
+  EXPECT_EQ(split.labels.num_segments, 3);
+  const KinematicSkeleton s = kinematic_skeleton(mesh, a.frames, split.labels.face_labels, split.loops);
+  ASSERT_EQ(s.num_joints, 2);
+  // Cuts are greedy: the first one splits the whole chain in two, between the joints' bands,
+  // and is not moved afterwards, so the tolerance is wider than for one joint (measured 3.8%).
+  for (const auto& joint : a.joints) {
+    double best = 1e9;
+    for (int j = 0; j < s.num_joints; ++j) best = std::min(best, (s.C.row(j).transpose() - joint).norm());
+    EXPECT_LT(best, 0.05 * diagonal);
+  }
+}
+
+TEST(SplitNonrigidSegments, RigidPartsAreNotCutAndBadOptionsAreRefused) {
+  // The bending tube's true halves are rigid: nothing to cut, labels only renumbered.
+  const auto a = test::bending_tube({0.0, 0.4, 0.8, 1.2});
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
+  EXPECT_EQ(split.num_splits, 0);
+  EXPECT_EQ(split.labels.num_segments, 2);
+  EXPECT_TRUE(split.loops.empty());
+  // As one segment it is cut, at the bend.
+  const VectorXi one = VectorXi::Zero(a.face_labels.size());
+  const SegmentSplit cut = split_nonrigid_segments(mesh, a.frames, one);
+  ASSERT_EQ(cut.num_splits, 1);
+  EXPECT_LT(centroid(mesh, cut.loops[0]).norm(), 0.03 * mesh.bbox_diagonal());
+  SegmentSplitOptions bad;
+  bad.split_max_ratio = 1.0;
+  EXPECT_THROW(split_nonrigid_segments(mesh, a.frames, one, bad), InvalidInput);
+  bad = {};
+  bad.split_tolerance = -1;
+  EXPECT_THROW(split_nonrigid_segments(mesh, a.frames, one, bad), InvalidInput);
+  bad = {};
+  bad.cut_candidates = 1;
+  EXPECT_THROW(split_nonrigid_segments(mesh, a.frames, one, bad), InvalidInput);
+  bad = {};
+  bad.max_splits = -1;
+  EXPECT_THROW(split_nonrigid_segments(mesh, a.frames, one, bad), InvalidInput);
+  EXPECT_THROW(split_nonrigid_segments(mesh, a.frames, one.head(5)), InvalidInput);
+  EXPECT_THROW(split_nonrigid_segments(mesh, a.frames.leftCols(9), one), InvalidInput);
+}
+
 }  // namespace

@@ -222,6 +222,39 @@ def test_two_joint_arm_joints_and_error():
     assert np.allclose(r.pose_matrices(3)[:, :3, 3], heads)
 
 
+def smoothly_bending_tube(angles, twists, band=0.25):
+    """The tube skinned to two parts with a smooth blend over |z| < band (no crease at the
+    joint, like the shared cylinder): the top part bends about x and twists about z at 0."""
+    V, F = tube()
+    t = np.clip((V[:, 2] + band) / (2 * band), 0.0, 1.0)
+    w = (t * t * (3 - 2 * t))[:, None]
+    frames = []
+    for a, b in zip(angles, twists):
+        c, s = np.cos(b), np.sin(b)
+        twisted = V @ np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]).T
+        frames.append((1 - w) * V + w * rotate_x(twisted, np.zeros(3), a))
+    return V, F, np.array(frames)
+
+
+def test_joint_without_a_boundary_is_found_by_motion():
+    V, F, frames = smoothly_bending_tube([0.0, 0.4, 0.8, 0.2, -0.6], [0.0, 0.5, -0.3, 0.9, 0.4])
+    diagonal = np.linalg.norm(V.max(0) - V.min(0))
+    no_boundary = -np.ones(len(_native.mesh_edges(V, F)))
+    r = extract_skeleton(F, frames, H=no_boundary)
+    assert r.num_motion_cuts == 1 and r.num_segments == 2 and r.num_joints == 1
+    assert np.linalg.norm(r.joints[0]) < 0.03 * diagonal
+    assert len(r.motion_loops) == 1 and len(r.motion_loops[0]) >= 24
+    assert r.articulated and r.error_percent < 1.0
+    assert 0.9 < r.min_volume_ratio <= r.max_volume_ratio < 1.1
+    # Without motion cuts: one segment, which one rigid motion cannot reproduce.
+    r0 = extract_skeleton(F, frames, H=no_boundary, split_tolerance=0.0)
+    assert r0.num_segments == 1 and r0.num_motion_cuts == 0
+    assert not r0.articulated and r0.error_percent > 2 * r.error_percent
+    assert r.summary()["num_motion_cuts"] == 1
+    with pytest.raises(ValueError, match="split_tolerance"):
+        extract_skeleton(F, frames, H=no_boundary, split_tolerance=0.001)
+
+
 def test_step_uses_every_nth_frame_and_the_reference():
     V, F, frames = bending_tube([0.0, 0.2, 0.4, 0.6, 0.8, 1.0])
     r = extract_skeleton(F, frames, H=ring_H(V, F, [0.0]), step=4, reference_frame=1)

@@ -51,7 +51,8 @@ struct FrameBoundaryOptions {
   /// a few contours of them. A fixed fraction makes the result independent of K. 0.25 was
   /// chosen on the shared animations with the 50-round model (bench/run_skeleton_quality.py):
   /// at 0.25 the rig error is 0.42% on cow, 0.96% crane, 0.43% pdance, 1.9% cat, 1.2% lion and
-  /// only cloth (horse-collapse) and the twisting cylinder are flagged not articulated; at 0.15
+  /// only cloth (horse-collapse) and the twisting cylinder were flagged not articulated (before
+  /// motion cuts, skeleton.h, which now find the cylinder's missing joint); at 0.15
   /// cat, lion and cow were flagged too (errors 5.8%, 5.4%, 2.2%: the hind legs got no
   /// boundary), though cheburashka's joints sat closer (mean 3.4% vs 5.5% of the diagonal).
   /// 0 = the literal union at threshold 0 (SPEC 6).

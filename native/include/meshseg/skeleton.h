@@ -56,12 +56,18 @@ struct SegmentSplitOptions {
   /// found and the segment spans the joint; the motion-based methods the thesis cites (4.5:
   /// rigid parts of uniform motion) would find it. Must be at least
   /// SegmentMergeOptions::rigid_tolerance so a cut is never merged back. 0 = off; ignored
-  /// with one frame.
-  double split_tolerance = 0.01;
+  /// with one frame. 0.015 measured on the shared animations (bench/run_skeleton_quality.py,
+  /// with split_max_ratio 0.6): 0.008 and 0.01 also cut the cow's hind leg (two extra joints,
+  /// mean joint distance 4.29% instead of 4.23%) and cut cat and lion poses more (19 segments
+  /// each instead of 16 and 17) for the same joints elsewhere.
+  double split_tolerance = 0.015;
   /// A cut is made only when the two parts' RMS residual (each with its own rigid motion) is at
   /// most this fraction of the segment's: a real joint removes most of the residual, a cut
-  /// through a part that deforms everywhere (cloth) only some of it.
-  double split_max_ratio = 0.5;
+  /// through a part that deforms everywhere (cloth) only some of it. 0.6 measured: at 0.5
+  /// cheburashka's head and torso stay one segment (ratio 0.58; joints mean 5.4%, max 15.5% of
+  /// the diagonal instead of 3.7% and 7.2%); at 0.65 and above cat and lion poses get 21-23
+  /// segments, cuts through parts that bend smoothly.
+  double split_max_ratio = 0.6;
   /// Neither part of a cut may have less than this fraction of the mesh's area.
   double min_area_fraction = 0.01;
   /// At most this many cuts in all (each cut adds one segment and one joint).
@@ -73,8 +79,8 @@ struct SegmentSplitOptions {
 struct SegmentSplit {
   /// Labels renumbered 0.. by decreasing area (as merge_segments').
   Labels labels;
-  /// The closed vertex loops of the cuts (edges between the two parts of each cut), to pass to
-  /// kinematic_skeleton with the segmentation's own loops.
+  /// The vertex loops of the cuts (edges between the two parts of each cut; open paths where a
+  /// cut ends on another boundary), to pass to kinematic_skeleton with the segmentation's own.
   std::vector<VertexPath> loops;
   int num_splits = 0;
 };
@@ -85,8 +91,8 @@ struct SegmentSplit {
 /// end of its geodesic diameter), so each cut is a closed loop across the segment and the
 /// joint sits at its centroid; of the cut_candidates distance quantiles per source, the cut of
 /// least total residual (sum over the frames of both parts' Kabsch residuals) is taken. Parts
-/// are tested again, up to max_splits cuts. A cut whose edges do not form closed loops (it
-/// reaches a hole of the mesh) is not made.
+/// are tested again, up to max_splits cuts. A cut that ends on the segment's border with another
+/// segment (or on a hole) is an open path.
 /// \param face_labels #F segment per face (e.g. merge_segments' output).
 /// \throw InvalidInput for labels of the wrong size or negative, frames of the wrong width or
 ///   with a non-finite position, options out of range.
@@ -129,10 +135,11 @@ struct KinematicSkeleton {
 /// \param frames K by 3#V positions.
 /// \param face_labels #F segment per face, 0..S-1 (e.g. merge_segments' output).
 /// \param boundary_loops closed vertex loops of the segmentation (Segmentation::boundary_loops);
-///   a loop whose edges no longer separate two segments (after merging) gives no joint.
+///   a loop whose edges no longer separate two segments (after merging) gives no joint. A loop
+///   whose last and first vertices are not neighbours is an open path (SegmentSplit::loops).
 /// \throw InvalidInput for labels of the wrong size, negative or with an unused label below the
-///   largest, a loop with a vertex out of range or two consecutive vertices that are not an
-///   edge, frames of the wrong width or with a non-finite position.
+///   largest, a loop with a vertex out of range or two consecutive vertices (other than the
+///   last and the first) that are not an edge, frames of the wrong width or with a non-finite position.
 KinematicSkeleton kinematic_skeleton(const Mesh& reference,
                                      const Eigen::Ref<const FrameMatrix>& frames,
                                      const VectorXi& face_labels,
