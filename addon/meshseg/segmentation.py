@@ -21,7 +21,9 @@ def segmentation_option_defaults():
 @dataclass
 class SegmentationResult:
     """face_labels (#F), vertex_labels (#V), num_segments, boundary_loops (lists of vertex
-    indices, closed), warnings, seconds per stage (features and H included when computed)."""
+    indices, closed), warnings, seconds per stage (features and H included when computed),
+    the interest threshold of the level kept and the boundary evidence (sum of H |e| over the
+    boundary edges) that chose it."""
 
     face_labels: np.ndarray
     vertex_labels: np.ndarray
@@ -30,6 +32,8 @@ class SegmentationResult:
     warnings: list = field(default_factory=list)
     seconds: dict = field(default_factory=dict)
     num_regions: int = 0
+    threshold: float = 0.0
+    boundary_evidence: float = 0.0
 
 
 class Segmenter:
@@ -64,7 +68,8 @@ class Segmenter:
         seconds.update(out["seconds"])
         return SegmentationResult(out["face_labels"], out["vertex_labels"], out["num_segments"],
                                   [np.asarray(l, dtype=np.int32) for l in out["boundary_loops"]],
-                                  list(out["warnings"]), seconds, out["num_regions"])
+                                  list(out["warnings"]), seconds, out["num_regions"],
+                                  out["threshold"], out["boundary_evidence"])
 
     def _edge_indices(self, region):
         region = np.asarray(region)

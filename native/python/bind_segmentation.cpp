@@ -17,6 +17,11 @@ const std::vector<OptionField<SegmentationOptions>>& segmentation_option_fields(
                    &InterestRegionOptions::threshold),
       nested_field("min_region_edges", "smaller interest regions are dropped as noise", &O::regions,
                    &InterestRegionOptions::min_region_edges),
+      nested_field("levels", "thresholds tried from `threshold` up; the one whose boundaries "
+                   "carry the most H is kept (1: `threshold` only)",
+                   &O::level_selection, &LevelSelectionOptions::levels),
+      nested_field("level_step", "step between the thresholds tried", &O::level_selection,
+                   &LevelSelectionOptions::step),
       nested_field("completion_distance_weight", "w_d of the completion cost", &O::completion,
                    &ContourCompletionOptions::distance_weight),
       nested_field("completion_normal_weight", "w_n of the completion cost", &O::completion,
@@ -78,6 +83,8 @@ void bind_segmentation(py::module_& m) {
         out["boundary_loops"] = result.boundary_loops;
         out["warnings"] = result.warnings;
         out["num_regions"] = result.num_regions;
+        out["threshold"] = result.threshold;
+        out["boundary_evidence"] = result.boundary_evidence;
         out["seconds"] = seconds;
         return out;
       },

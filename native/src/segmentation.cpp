@@ -11,6 +11,8 @@
 #include <sstream>
 #include <utility>
 
+#include <tbb/parallel_for.h>
+
 #include "meshseg/errors.h"
 
 namespace meshseg {
@@ -1016,8 +1018,12 @@ Labels merge_small_segments(const Mesh& mesh, const Labels& labels, double min_a
 
 // ---- the pipeline --------------------------------------------------------------------------
 
-Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOptions& options,
-                     const std::vector<EdgeSet>& user_regions) {
+namespace {
+
+// The pipeline at one threshold (options.regions.threshold).
+Segmentation segment_at_level(const Mesh& mesh, const VectorXd& H,
+                              const SegmentationOptions& options,
+                              const std::vector<EdgeSet>& user_regions) {
   Segmentation out;
   auto start = Clock::now();
   const auto regions = interest_regions(mesh, H, options.regions, user_regions);
@@ -1083,6 +1089,50 @@ Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOpti
   }
   out.boundary_loops = std::move(separating);
   out.seconds.emplace_back("labels", seconds_since(start));
+  out.threshold = options.regions.threshold;
+  out.boundary_evidence = boundary_evidence(mesh, H, out.boundary_loops);
+  return out;
+}
+
+}  // namespace
+
+double boundary_evidence(const Mesh& mesh, const VectorXd& H, const std::vector<VertexPath>& loops) {
+  double sum = 0;
+  for (const auto& loop : loops)
+    for (size_t i = 0; i < loop.size(); ++i) {
+      const int u = loop[i], v = loop[(i + 1) % loop.size()];
+      sum += H(edge_between(mesh, u, v)) *
+             (mesh.normalized_positions().row(u) - mesh.normalized_positions().row(v)).norm();
+    }
+  return sum;
+}
+
+Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOptions& options,
+                     const std::vector<EdgeSet>& user_regions) {
+  const auto& level = options.level_selection;
+  if (level.levels < 1) throw InvalidInput("level_selection.levels must be at least 1");
+  if (!(level.step > 0) || !std::isfinite(level.step))
+    throw InvalidInput("level_selection.step must be positive and finite");
+  // Validate H, the threshold and the user regions once, before the levels run in parallel
+  // (an exception inside a parallel task would still reach the caller, but later).
+  (void)interest_regions(mesh, H, options.regions, user_regions);
+  std::vector<Segmentation> results(static_cast<size_t>(level.levels));
+  tbb::parallel_for(0, level.levels, [&](int k) {
+    SegmentationOptions at = options;
+    at.regions.threshold = options.regions.threshold + k * level.step;
+    results[static_cast<size_t>(k)] = segment_at_level(mesh, H, at, user_regions);
+  });
+  size_t best = 0;
+  for (size_t k = 1; k < results.size(); ++k)
+    if (results[k].boundary_evidence > results[best].boundary_evidence) best = k;
+  Segmentation out = std::move(results[best]);
+  if (level.levels > 1) {
+    // Stage times summed over the levels: the work done, whichever level was kept.
+    for (size_t k = 0; k < results.size(); ++k)
+      if (k != best)
+        for (size_t s = 0; s < out.seconds.size() && s < results[k].seconds.size(); ++s)
+          out.seconds[s].second += results[k].seconds[s].second;
+  }
   return out;
 }
 

@@ -142,6 +142,51 @@ TEST(Segmentation, TwoBandsGiveThreeSegmentsAndThresholdControlsThem) {
   EXPECT_TRUE(none.boundary_loops.empty());
 }
 
+// Level selection keeps the threshold whose boundaries carry the most H: a weak half ring whose
+// completion runs through H = -1 is a loss, a weak full ring is a gain.
+TEST(Segmentation, LevelSelectionKeepsTheBoundariesWithMostEvidence) {
+  const Mesh mesh = tube();
+  const VectorXd strong =
+      edge_function(mesh, [](const Eigen::Vector3d& p) { return std::abs(p.z() - 0.8) < 0.1; });
+  const VectorXd weak_half = edge_function(
+      mesh, [](const Eigen::Vector3d& p) { return std::abs(p.z() + 0.8) < 0.1 && p.x() > 0.05; });
+  const VectorXd weak_full =
+      edge_function(mesh, [](const Eigen::Vector3d& p) { return std::abs(p.z() + 0.8) < 0.1; });
+  const auto with_weak = [&](const VectorXd& weak) {
+    VectorXd H = VectorXd::Constant(mesh.num_edges(), -1.0);
+    for (int e = 0; e < mesh.num_edges(); ++e) {
+      if (weak(e) > 0) H(e) = 0.03;
+      if (strong(e) > 0) H(e) = 0.5;
+    }
+    return H;
+  };
+  SegmentationOptions single;
+  single.level_selection.levels = 1;
+
+  const VectorXd half = with_weak(weak_half);
+  const auto at_zero = segment(mesh, half, single);
+  EXPECT_EQ(at_zero.labels.num_segments, 3);  // the half ring is completed round the back
+  EXPECT_DOUBLE_EQ(at_zero.threshold, 0.0);
+  const auto chosen = segment(mesh, half);
+  expect_valid_loops(mesh, chosen);
+  EXPECT_EQ(chosen.labels.num_segments, 2);
+  EXPECT_DOUBLE_EQ(chosen.threshold, 0.05);
+  EXPECT_GT(chosen.boundary_evidence, at_zero.boundary_evidence);
+  EXPECT_NEAR(chosen.boundary_evidence, boundary_evidence(mesh, half, chosen.boundary_loops), 1e-12);
+  EXPECT_GT(side_agreement(mesh, chosen.labels, 0.8), 0.97);
+
+  const auto full = segment(mesh, with_weak(weak_full));
+  EXPECT_EQ(full.labels.num_segments, 3);
+  EXPECT_DOUBLE_EQ(full.threshold, 0.0);
+
+  SegmentationOptions bad;
+  bad.level_selection.levels = 0;
+  EXPECT_THROW(segment(mesh, half, bad), InvalidInput);
+  bad.level_selection.levels = 3;
+  bad.level_selection.step = std::nan("");
+  EXPECT_THROW(segment(mesh, half, bad), InvalidInput);
+}
+
 TEST(Segmentation, UserRegionActsLikeAPaintbrush) {
   const Mesh mesh = tube();
   const VectorXd H = VectorXd::Constant(mesh.num_edges(), -1.0);

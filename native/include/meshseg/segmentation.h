@@ -134,8 +134,27 @@ std::vector<VertexPath> drop_parallel_loops(const Mesh& mesh, const VectorXd& H,
 /// segments that no human would make.
 Labels merge_small_segments(const Mesh& mesh, const Labels& labels, double min_area_fraction);
 
+/// Automatic choice of the segmentation level (thesis 4.4.5 lets the user lower or raise the
+/// threshold, coarse to fine; this picks a level without the user). The pipeline runs with the
+/// thresholds t, t + step, ..., t + (levels - 1) step (t = InterestRegionOptions::threshold) and
+/// keeps the segmentation whose boundaries carry the most learned boundary evidence: the largest
+/// sum of H(e) |e| over its boundary edges (the lowest level on a tie). A boundary through H < 0
+/// lowers the sum, so spurious loops and cuts through the middle of parts lose, while every
+/// well-supported cut adds to it. Not in the thesis, whose H gives thin interest regions at 0;
+/// with the balanced classes of SPEC 3 H > 0 covers bands far wider than the human cuts, and the
+/// best level differs from model to model. 6-fold cross-validation (bench/run_learning_cv.py,
+/// T = 50): mean 1 - Rand Index 14.70% at the fixed threshold 0 (levels = 1, SPEC 4.1), 12.38%
+/// with levels 0, 0.1, 0.2, 11.66% with 0, 0.05, ..., 0.2.
+struct LevelSelectionOptions {
+  /// Number of thresholds tried; 1 is the plain SPEC 4.1 pipeline at `threshold`.
+  int levels = 5;
+  /// Step between the thresholds tried (H is in [-1, 1]).
+  double step = 0.05;
+};
+
 struct SegmentationOptions {
   InterestRegionOptions regions;
+  LevelSelectionOptions level_selection;
   ContourCompletionOptions completion;
   SnakeOptions snake;
   /// Run the snake (thesis 4.3.2); off shows the contours as completed.
@@ -164,9 +183,18 @@ struct Segmentation {
   /// Wall-clock seconds per stage: regions, thinning, completion, snake, labels.
   std::vector<std::pair<std::string, double>> seconds;
   int num_regions = 0;
+  /// The interest threshold of the level kept (LevelSelectionOptions), and the sum of H(e) |e|
+  /// over its boundary edges that chose it.
+  double threshold = 0.0;
+  double boundary_evidence = 0.0;
 };
 
-/// \brief The whole on-line pipeline from H (one value per edge, Mesh::edges() order).
+/// \brief Sum of H(e) |e| over the edges of the loops: the boundary evidence that
+/// LevelSelectionOptions maximises.
+double boundary_evidence(const Mesh& mesh, const VectorXd& H, const std::vector<VertexPath>& loops);
+
+/// \brief The whole on-line pipeline from H (one value per edge, Mesh::edges() order), at the
+/// level chosen by options.level_selection (the levels run in parallel).
 /// A contour that cannot be closed is dropped with a warning; it never costs the others.
 /// \throw InvalidInput for H of the wrong size or with NaN, or a user edge out of range.
 Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOptions& options = {},
