@@ -37,21 +37,32 @@ def _cmd_classify(args):
     return 0
 
 
+def _level_options(args):
+    """--threshold T alone segments at T; without it the level is chosen automatically from
+    threshold 0 up (SegmentationOptions::level_selection); --levels N overrides either."""
+    options = {}
+    if args.threshold is not None:
+        options.update(threshold=args.threshold, levels=1)
+    if args.levels is not None:
+        options["levels"] = args.levels
+    return options
+
+
 def _cmd_segment(args):
     from .mesh import load_mesh
     from .segmentation import Segmenter, write_colored_ply, write_seg
 
     start = time.perf_counter()
     mesh = load_mesh(args.mesh)
-    options = {} if args.threshold is None else {"threshold": args.threshold}
-    result = Segmenter(mesh.V, mesh.F, model=args.model).segment(**options)
+    result = Segmenter(mesh.V, mesh.F, model=args.model).segment(**_level_options(args))
     elapsed = time.perf_counter() - start
     write_seg(args.output, result.face_labels)
     if args.ply:
         write_colored_ply(args.ply, mesh.V, mesh.F, result.face_labels)
     sizes = np.bincount(result.face_labels, minlength=result.num_segments)
     print(f"{args.mesh}: {result.num_segments} segments, {len(result.boundary_loops)} boundaries "
-          f"in {elapsed:.2f} s; faces per segment: {' '.join(map(str, sizes))}")
+          f"at threshold {result.threshold:g} in {elapsed:.2f} s; faces per segment: "
+          f"{' '.join(map(str, sizes))}")
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     print(f"wrote {args.output}" + (f" and {args.ply}" if args.ply else ""))
@@ -63,10 +74,9 @@ def _cmd_evaluate(args):
     from .learning import parse_ids
 
     ids = parse_ids(args.ids) if args.ids else None
-    options = {} if args.threshold is None else {"threshold": args.threshold}
     start = time.perf_counter()
     rows, summary = evaluate(args.data, args.out, ids=ids, model=args.model, jobs=args.jobs,
-                             cache_dir=args.cache, progress=not args.quiet, **options)
+                             cache_dir=args.cache, progress=not args.quiet, **_level_options(args))
     print(format_table(rows, summary))
     print(f"{len(rows)} models in {time.perf_counter() - start:.1f} s; segmentations in {args.out}")
     return 0
@@ -131,7 +141,11 @@ def build_parser():
     p = sub.add_parser("segment", help="segment a mesh into parts")
     p.add_argument("mesh", help="OFF, OBJ or PLY file")
     p.add_argument("--model", help="model file (default: the shipped model)")
-    p.add_argument("--threshold", type=float, help="H threshold (default 0; lower = more segments)")
+    p.add_argument("--threshold", type=float,
+                   help="fixed H threshold (lower = more segments; default: chosen automatically)")
+    p.add_argument("--levels", type=int,
+                   help="thresholds tried, 0.05 apart from --threshold up; the one whose boundaries "
+                        "carry the most H is kept (default: 5, or 1 with --threshold)")
     p.add_argument("-o", "--output", required=True, help="segmentation to write (.seg: a label per face)")
     p.add_argument("--ply", help="also write a PLY with segment colours")
     p.set_defaults(run=_cmd_segment)
@@ -140,7 +154,10 @@ def build_parser():
     p.add_argument("--data", required=True, help="Princeton-layout directory (off/, seg/Benchmark/)")
     p.add_argument("--ids", help="model ids, e.g. 1-6,21-26 (default: all)")
     p.add_argument("--model", help="model file (default: the shipped model)")
-    p.add_argument("--threshold", type=float, help="H threshold (default 0)")
+    p.add_argument("--threshold", type=float, help="fixed H threshold (default: chosen automatically)")
+    p.add_argument("--levels", type=int,
+                   help="thresholds tried, 0.05 apart from --threshold up; the one whose boundaries "
+                        "carry the most H is kept (default: 5, or 1 with --threshold)")
     p.add_argument("--jobs", type=int, help="parallel processes (default: the number of cores)")
     p.add_argument("--cache", help="feature cache directory")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -326,6 +326,9 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
         H_max = np.ascontiguousarray(H)
     if "threshold" not in seg_options:
         seg_options["threshold"] = float(_native.merged_interest_threshold(H_max, frame_options))
+    # The merged function's threshold is chosen by interest_fraction (FrameBoundaryOptions), so
+    # the static level selection stays off unless asked for.
+    seg_options.setdefault("levels", 1)
     report(0.9, "segmentation of the reference frame")
     t = time.perf_counter()
     segmentation = Segmenter(V, F, H=H_max).segment(**seg_options)

@@ -5,6 +5,7 @@ the segment of each polygon, the user's data untouched, re-runs replacing only o
 import bpy
 import numpy as np
 import pytest
+from meshseg.segmentation import segmentation_option_defaults
 
 from addon_helpers import (SAMPLE_OBJECTS, array, corner_colors_srgb, group_weights, loop_polygons,
                            open_sample, polygon_segment_index, segment_membership, snapshot)
@@ -105,9 +106,9 @@ def test_rerun_replaces_only_our_own_groups():
     obj = open_sample("walking_quadruped")
     add_user_data(obj)
     obj.vertex_groups.active_index = obj.vertex_groups["user_group"].index
-    bpy.ops.meshseg.segment(threshold=-0.1)
+    bpy.ops.meshseg.segment(threshold=-0.1, auto_level=False)
     first = obj.meshseg_result.num_segments
-    bpy.ops.meshseg.segment(threshold=0.3)
+    bpy.ops.meshseg.segment(threshold=0.3, auto_level=False)
     second = obj.meshseg_result.num_segments
     assert first != second
     check_segmentation(obj)
@@ -116,6 +117,16 @@ def test_rerun_replaces_only_our_own_groups():
     assert len([n for n in names if n.startswith("meshseg_segment_")]) == second
     assert obj.vertex_groups.active.name == "user_group"
     assert abs(obj.meshseg_result.threshold - 0.3) < 1e-6
+
+
+def test_auto_level_reports_the_threshold_it_kept():
+    obj = open_sample("static_teddy")
+    bpy.ops.meshseg.segment(threshold=0.0, auto_level=True)
+    kept = obj.meshseg_result.threshold
+    levels = segmentation_option_defaults()["levels"]
+    step = segmentation_option_defaults()["level_step"]
+    assert any(abs(kept - k * step) < 1e-9 for k in range(levels)), kept
+    check_segmentation(obj)
 
 
 def test_seams_on_boundaries_and_user_seams_kept():

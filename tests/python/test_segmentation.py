@@ -46,6 +46,20 @@ def test_threshold_reuses_features_and_controls_segments(tube):
     assert more.num_segments >= 2
 
 
+def test_level_selection_keeps_the_level_of_most_boundary_evidence(tube):
+    V, F, waist, segmenter = tube
+    defaults = segmentation_option_defaults()
+    levels = [segmenter.segment(threshold=k * defaults["level_step"], levels=1)
+              for k in range(defaults["levels"])]
+    chosen = segmenter.segment()
+    best = max(range(len(levels)), key=lambda k: (levels[k].boundary_evidence, -k))
+    assert chosen.threshold == pytest.approx(levels[best].threshold)
+    assert chosen.boundary_evidence == pytest.approx(max(r.boundary_evidence for r in levels))
+    np.testing.assert_array_equal(chosen.face_labels, levels[best].face_labels)
+    with pytest.raises(ValueError, match="levels"):
+        segmenter.segment(levels=0)
+
+
 def test_user_edges_paintbrush(tube):
     V, F, waist, segmenter = tube
     ring = np.isclose(V[:, 2], V[:, 2][np.argmin(np.abs(V[:, 2] - 1.2))]) & (np.hypot(V[:, 0], V[:, 1]) > 0.1)
@@ -107,6 +121,10 @@ def test_segment_command_line(tmp_path):
     assert "segments" in run.stdout
     labels = np.loadtxt(out, dtype=int)
     assert len(labels) == 11520 and labels.max() >= 1
+    fixed = subprocess.run([sys.executable, "-m", "meshseg", "segment", os.path.join(ROOT, "blend_samples", "arm.off"),
+                            "-o", str(out), "--threshold", "0.15"], env=ENV, capture_output=True, text=True)
+    assert fixed.returncode == 0, fixed.stderr
+    assert "at threshold 0.15 " in fixed.stdout  # a given threshold is used as it is
 
 
 def test_evaluate_command_line(shared_data, tmp_path):

@@ -105,7 +105,7 @@ def apply_segment(context, obj, job, result):
     summary.num_segments = result.num_segments
     summary.seconds = result.seconds["total"]
     summary.frame = job.frame
-    summary.threshold = job.options["threshold"]
+    summary.threshold = result.threshold
     summary.model = os.path.basename(job.model_path) if job.model_path else "shipped model"
     summary.num_loose_vertices = len(result.loose_vertices)
     summary.warnings = "; ".join(result.warnings)

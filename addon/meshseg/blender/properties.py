@@ -21,6 +21,12 @@ class SegmentOptions:
         "lower = more segments (H is in [-1, 1])",
         default=_DEFAULTS["threshold"], min=-1.0, max=1.0, step=5, precision=3,
     )
+    auto_level: BoolProperty(
+        name="Auto Level",
+        description="Try thresholds from Threshold up and keep the segmentation whose boundaries "
+        "carry the most boundary evidence (off: segment at Threshold exactly)",
+        default=_DEFAULTS["levels"] > 1,
+    )
     model_path: StringProperty(
         name="Model",
         description="Boundary model file (JSON); empty = the add-on preference, or the "
@@ -51,7 +57,8 @@ class SegmentOptions:
 
     def segmentation_options(self):
         """The options of meshseg's segment() that these properties set."""
-        return dict(threshold=self.threshold, snake_alpha=self.snake_alpha,
+        levels = max(_DEFAULTS["levels"], 2) if self.auto_level else 1
+        return dict(threshold=self.threshold, levels=levels, snake_alpha=self.snake_alpha,
                     snake_beta=self.snake_beta)
 
     def copy_options_to(self, target):
@@ -160,7 +167,8 @@ class MESHSEG_PG_result(bpy.types.PropertyGroup):
     num_segments: IntProperty(name="Segments", default=0)
     seconds: FloatProperty(name="Time", default=0.0, unit='TIME_ABSOLUTE', precision=2)
     frame: IntProperty(name="Frame", default=0)
-    threshold: FloatProperty(name="Threshold", default=0.0, precision=3)
+    threshold: FloatProperty(name="Threshold", default=0.0, precision=3,
+                             description="Interest threshold of the segmentation kept")
     model: StringProperty(name="Model", default="")
     num_loose_vertices: IntProperty(name="Loose Vertices", default=0)
     warnings: StringProperty(name="Warnings", default="")
