@@ -40,6 +40,10 @@ const std::vector<OptionField<SkeletonRigOptions>>& skeleton_option_fields() {
                    "segments whose RMS rigid residual exceeds this (fraction of the diagonal) "
                    "are cut where two rigid motions explain them best; 0 = off",
                    &O::split, &SegmentSplitOptions::split_tolerance),
+      nested_field("split_frame_tolerance",
+                   "segments whose worst frame's RMS rigid residual exceeds this (fraction of the "
+                   "diagonal) are cut the same way; 0 = off",
+                   &O::split, &SegmentSplitOptions::split_frame_tolerance),
       nested_field("split_max_ratio",
                    "a cut is made only if it brings the residual below this fraction of the "
                    "segment's",

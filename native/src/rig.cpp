@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <queue>
 #include <utility>
 #include <vector>
@@ -118,6 +119,77 @@ VectorXd enclosed_volumes(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>&
   return volume;
 }
 
+
+/// Principal axis of the solid each segment encloses: the segment's faces and, over each cycle
+/// of its border, a fan to the cycle's centroid (the cap where the neighbour was), integrated as
+/// tetrahedra from the segment's node. A zero vector for a segment that encloses (almost) no
+/// volume (a sheet, a patch), whose caller falls back to the surface's axis.
+std::vector<Eigen::Vector3d> solid_principal_axes(const Mesh& mesh, const VectorXi& face_labels,
+                                                  const MatrixX3d& nodes, double diag) {
+  const int S = static_cast<int>(nodes.rows());
+  const MatrixX3i& F = mesh.faces();
+  const MatrixX3d& X = mesh.positions();
+  const auto& om = mesh.om();
+  std::vector<double> volume(S, 0.0);
+  std::vector<Eigen::Vector3d> first(S, Eigen::Vector3d::Zero());
+  std::vector<Eigen::Matrix3d> second(S, Eigen::Matrix3d::Zero());
+  const auto add_tet = [&](int s, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                           const Eigen::Vector3d& c) {
+    const Eigen::Vector3d o = nodes.row(s).transpose();
+    const Eigen::Vector3d p = a - o, q = b - o, r = c - o, sum = p + q + r;
+    const double v = p.dot(q.cross(r)) / 6.0;
+    volume[s] += v;
+    first[s] += v * sum / 4.0;
+    second[s] += v / 20.0 *
+                 (p * p.transpose() + q * q.transpose() + r * r.transpose() + sum * sum.transpose());
+  };
+  // Border half-edges (a -> b in a face of s whose other side is not in s), by segment.
+  std::vector<std::map<int, std::vector<int>>> border(S);
+  for (int f = 0; f < F.rows(); ++f) {
+    const int s = face_labels(f);
+    add_tet(s, X.row(F(f, 0)).transpose(), X.row(F(f, 1)).transpose(), X.row(F(f, 2)).transpose());
+    for (int c = 0; c < 3; ++c) {
+      const int a = F(f, c), b = F(f, (c + 1) % 3);
+      const auto h = om.find_halfedge(om.vertex_handle(a), om.vertex_handle(b));
+      const auto g = h.is_valid() ? om.face_handle(om.opposite_halfedge_handle(h))
+                                  : OpenMesh::FaceHandle();
+      if (!g.is_valid() || face_labels(g.idx()) != s) border[s][a].push_back(b);
+    }
+  }
+  std::vector<Eigen::Vector3d> axes(S, Eigen::Vector3d::Zero());
+  for (int s = 0; s < S; ++s) {
+    // Cycles of the border (every vertex has as many border half-edges in as out).
+    auto& out = border[s];
+    for (auto it = out.begin(); it != out.end(); ++it)
+      while (!it->second.empty()) {
+        std::vector<int> cycle{it->first};
+        int v = it->first;
+        for (;;) {
+          auto& next = out[v];
+          if (next.empty()) break;
+          const int w = next.back();
+          next.pop_back();
+          if (w == it->first) break;
+          cycle.push_back(w);
+          v = w;
+        }
+        Eigen::Vector3d c = Eigen::Vector3d::Zero();
+        for (const int u : cycle) c += X.row(u).transpose();
+        c /= static_cast<double>(cycle.size());
+        for (std::size_t i = 0; i < cycle.size(); ++i) {
+          const int a = cycle[i], b = cycle[(i + 1) % cycle.size()];
+          add_tet(s, X.row(b).transpose(), X.row(a).transpose(), c);
+        }
+      }
+    if (!(volume[s] > 1e-6 * diag * diag * diag)) continue;
+    const Eigen::Vector3d mean = first[s] / volume[s];
+    const Eigen::Matrix3d cov = second[s] / volume[s] - mean * mean.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    if (eig.info() == Eigen::Success && eig.eigenvalues()(0) > 0.0)
+      axes[s] = eig.eigenvectors().col(2);
+  }
+  return axes;
+}
 }  // namespace
 
 Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
@@ -263,6 +335,8 @@ Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
   rig.bone_parents = skeleton.segment_parent;
   rig.bone_connected.setZero(S);
   const double min_length = options.min_bone_length * diag;
+  const std::vector<Eigen::Vector3d> solid_axes =
+      solid_principal_axes(reference, labels.face_labels, skeleton.C.bottomRows(S), diag);
   for (int s = 0; s < S; ++s) {
     const Eigen::Vector3d node = skeleton.C.row(J + s).transpose();
     // Principal axes of the segment's vertices (area-weighted).
@@ -275,7 +349,10 @@ Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
     }
     if (wsum > 0.0) cov /= wsum;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-    const Eigen::Vector3d axis1 = eig.eigenvectors().col(2);
+    // The long axis of the solid the segment encloses where it has one: a stout part's surface
+    // (a torso with the holes of its limbs) has nearly equal surface moments.
+    const Eigen::Vector3d axis1 =
+        solid_axes[s].squaredNorm() > 0.0 ? solid_axes[s] : Eigen::Vector3d(eig.eigenvectors().col(2));
     // Extent of the segment along a direction from a point: 95th percentile of projections.
     const auto extent = [&](const Eigen::Vector3d& from, const Eigen::Vector3d& dir) {
       std::vector<double> proj;

@@ -293,6 +293,8 @@ SegmentSplit split_nonrigid_segments(const Mesh& reference,
   validate_frames(frames, reference.num_vertices());
   if (!(options.split_tolerance >= 0.0) || !std::isfinite(options.split_tolerance))
     throw InvalidInput("split_tolerance must be >= 0");
+  if (!(options.split_frame_tolerance >= 0.0) || !std::isfinite(options.split_frame_tolerance))
+    throw InvalidInput("split_frame_tolerance must be >= 0");
   if (!(options.split_max_ratio > 0.0 && options.split_max_ratio < 1.0))
     throw InvalidInput("split_max_ratio must be in (0, 1)");
   if (!(options.min_area_fraction >= 0.0 && options.min_area_fraction < 0.5))
@@ -340,7 +342,12 @@ SegmentSplit split_nonrigid_segments(const Mesh& reference,
     });
     const double whole_sum = std::accumulate(whole.begin(), whole.end(), 0.0);
     const double rms = std::sqrt(whole_sum / (wsum * K));
-    if (!(rms > options.split_tolerance * diag)) return false;
+    double worst = 0.0;
+    for (const double r : whole) worst = std::max(worst, r);
+    worst = std::sqrt(worst / wsum);
+    if (!(rms > options.split_tolerance * diag) &&
+        !(options.split_frame_tolerance > 0.0 && worst > options.split_frame_tolerance * diag))
+      return false;
     // Sources: the segment's border with each neighbour, else a geodesic diameter end.
     std::map<int, std::vector<int>> border;
     for (const int v : members)

@@ -159,6 +159,29 @@ TEST(Rig, OpenSurfaceVolumeHasItsHolesCapped) {
   EXPECT_THROW(fit(a, bad), InvalidInput);
 }
 
+TEST(Rig, StoutRootBoneFollowsTheLongAxisOfItsSolid) {
+  // A fat tube (radius 1) along z, cut into a middle segment of length 2 (the root, open where
+  // its two children attach) and two ends. The middle's surface moments are larger across the
+  // tube (r^2 / 2 = 0.5) than along it (L^2 / 12 = 0.33), its solid's are not (r^2 / 4 = 0.25):
+  // the root bone runs along the tube, as a torso's along its spine.
+  test::Animation a;
+  a.mesh = test::cylinder(1.0, 4.0, 32, 40, true, 3);
+  a.face_labels = test::labels_by_centroid(
+      a.mesh, [](const Eigen::Vector3d& c) { return c.z() < -1 ? 1 : c.z() > 1 ? 2 : 0; });
+  a.loops = test::label_boundary_loops(a.mesh, a.face_labels);
+  const int nv = static_cast<int>(a.mesh.V.rows());
+  a.frames.resize(1, 3 * nv);
+  for (int v = 0; v < nv; ++v) a.frames.block(0, 3 * v, 1, 3) = a.mesh.V.row(v);
+  const Fitted f = fit(a);
+  ASSERT_EQ(f.skeleton.num_segments, 3);
+  ASSERT_EQ(f.skeleton.roots.size(), 1u);
+  const int root = f.skeleton.roots[0];
+  const Eigen::Vector3d d = (f.rig.bone_tails.row(root) - f.rig.bone_heads.row(root)).transpose();
+  EXPECT_GT(std::abs(d.normalized().z()), 0.99) << d.transpose();
+  EXPECT_NEAR(d.norm(), 0.95, 0.1);  // from the centre to the 95th percentile along the axis
+  expect_valid_bones(f.rig, Mesh::from_arrays(a.mesh.V, a.mesh.F).bbox_diagonal());
+}
+
 TEST(Rig, OneFrameIsTheIdentity) {
   const auto a = test::bending_tube({0.0});
   const Fitted f = fit(a);

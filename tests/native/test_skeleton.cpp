@@ -269,6 +269,26 @@ TEST(SplitNonrigidSegments, SmoothTwoJointChainGetsBothJoints) {
   }
 }
 
+TEST(SplitNonrigidSegments, AJointThatBendsInOneFrameOfManyIsCut) {
+  // The smooth tube bends at its joint in one frame of 16: over all frames the RMS residual is
+  // a quarter of that frame's, below split_tolerance; the worst frame is above
+  // split_frame_tolerance (a gt-rig pose set moves each joint in a few poses only).
+  std::vector<std::vector<double>> bend(16, {0.0}), twist(16, {0.0});
+  bend[9] = {0.6};
+  const auto a = test::smooth_chain({0.0}, bend, twist);
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  SegmentSplitOptions rms_only;
+  rms_only.split_frame_tolerance = 0;
+  EXPECT_EQ(split_nonrigid_segments(mesh, a.frames, a.face_labels, rms_only).num_splits, 0);
+  const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
+  ASSERT_EQ(split.num_splits, 1);
+  ASSERT_EQ(split.loops.size(), 1u);
+  EXPECT_LT((centroid(mesh, split.loops[0]) - a.joints[0]).norm(), 0.03 * mesh.bbox_diagonal());
+  SegmentSplitOptions bad;
+  bad.split_frame_tolerance = -1;
+  EXPECT_THROW(split_nonrigid_segments(mesh, a.frames, a.face_labels, bad), InvalidInput);
+}
+
 TEST(SplitNonrigidSegments, RigidPartsAreNotCutAndBadOptionsAreRefused) {
   // The bending tube's true halves are rigid: nothing to cut, labels only renumbered.
   const auto a = test::bending_tube({0.0, 0.4, 0.8, 1.2});

@@ -13,7 +13,14 @@
 ///     root; tail: the joint to the only child when there is one, the far end of the segment
 ///     for a leaf (along head -> centroid, the 95th percentile of the vertices' extent), the
 ///     centroid when there are several children; a root with several or no children points
-///     along the segment's principal axis. Every bone is at least min_bone_length long and no
+///     along the segment's principal axis, towards its larger extent (95th percentile). The
+///     principal axis is that of the solid the segment encloses (its faces plus a fan over each
+///     cycle of its border, where the neighbours attach), or of its surface when it encloses no
+///     volume (a sheet). Not in the thesis: a stout part's surface, open where its limbs attach,
+///     has nearly equal moments (the cow's torso: surface axes 25.8, 24.2, 21.2, the largest
+///     pointing down into the belly, the torso bone's tail 11.6% of the diagonal from the true
+///     hip; solid axes 21.1, 17.9, 16.4, the largest along the spine, tail 6.9% from the hip).
+///     Every bone is at least min_bone_length long and no
 ///     two bones have the same head and tail.
 ///   - z_axis: the bone's roll, the segment's second principal axis made orthogonal to the bone.
 /// Per frame, bone s moves rigidly: x_k = R_ks x + t_ks for a point x of the reference frame.

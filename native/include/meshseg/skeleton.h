@@ -61,6 +61,19 @@ struct SegmentSplitOptions {
   /// mean joint distance 4.29% instead of 4.23%) and cut cat and lion poses more (19 segments
   /// each instead of 16 and 17) for the same joints elsewhere.
   double split_tolerance = 0.015;
+  /// A segment is also tested for a cut when the RMS rigid-fit residual (over its vertices) of
+  /// its worst frame is above this fraction of the diagonal. Not in the thesis. The RMS over
+  /// all frames dilutes a joint that bends in a few frames only (by sqrt(K / frames bent)):
+  /// a pose set such as cow-gt-rig moves each joint in one to three of its ten poses, and the
+  /// cow's left hind leg (hip to hoof, knee bent in 2 poses) has an RMS residual of 1.37% but
+  /// 3.66% in its worst pose, so it was never tested and the knee had no joint (true knee
+  /// 11.3% of the diagonal from the skeleton). 0.03 measured (bench/run_skeleton_quality.py):
+  /// the cow's knee is cut (true knee 5.0% away; cow joints mean 3.99%, max 6.96%, instead of
+  /// 3.94% and 11.25%) and nothing else changes; at 0.02 cat and lion poses get one more cut
+  /// each; at 0.04 the cow's leg is not tested. A cut joint that bends in very few frames of a
+  /// long sequence may still be merged back (SegmentMergeOptions::rigid_tolerance is on the
+  /// RMS). Only with split_tolerance > 0 (split_tolerance 0 turns every cut off); 0 = off.
+  double split_frame_tolerance = 0.03;
   /// A cut is made only when the two parts' RMS residual (each with its own rigid motion) is at
   /// most this fraction of the segment's: a real joint removes most of the residual, a cut
   /// through a part that deforms everywhere (cloth) only some of it. 0.6 measured: at 0.5
