@@ -62,7 +62,8 @@ def main():
     segment_rounds = [int(r) for r in args.segment_rounds.split(",") if r]
     folds = [int(k) for k in args.folds.split(",")]
     T_max = max(rounds + segment_rounds)
-    seg_options = {k: float(v) for k, v in (o.split("=", 1) for o in args.option)}
+    seg_options = {k: int(v) if v.lstrip("-").isdigit() else float(v)
+                   for k, v in (o.split("=", 1) for o in args.option)}
     feature_options = {k: int(v) if v.lstrip("-").isdigit() else float(v)
                        for k, v in (o.split("=", 1) for o in args.feature_option)}
     if args.model_dir:
