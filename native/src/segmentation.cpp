@@ -35,22 +35,61 @@ void check_edge_function(const Mesh& mesh, const VectorXd& H) {
       throw InvalidInput("H of edge " + std::to_string(e) + " is not finite");
 }
 
-/// Edge index of the mesh edge joining u and v, or -1.
-int edge_between(const Mesh& mesh, int u, int v) {
-  const auto& om = mesh.om();
-  const auto h = om.find_halfedge(om.vertex_handle(u), om.vertex_handle(v));
-  return h.is_valid() ? om.edge_handle(h).idx() : -1;
-}
+/// Connectivity that the stages look up in their inner loops, as flat arrays: OpenMesh's
+/// find_halfedge and circulators cost more than the work around them. Built once per segment()
+/// call and only read afterwards, so the levels that run in parallel share it.
+struct MeshTables {
+  std::vector<std::array<int, 3>> face_edges;       ///< in OpenMesh's halfedge order
+  std::vector<std::array<int, 3>> face_neighbours;  ///< the face across each of face_edges, or -1
+  std::vector<std::pair<int, int>> edge_faces;      ///< as Mesh::edge_faces
+  /// Edge to each neighbour, parallel to Mesh::adjacency_targets().
+  std::vector<int> adjacency_edges;
+  double mean_edge_length = 1.0;  ///< on the normalised mesh
+  /// x, y and z of the normalised positions, each contiguous (for vectorised loops).
+  std::array<Eigen::ArrayXd, 3> coordinates;
 
-/// The three edges of every face.
-std::vector<std::array<int, 3>> face_edges(const Mesh& mesh) {
+  explicit MeshTables(const Mesh& mesh);
+
+  /// Edge index of the mesh edge joining u and v, or -1.
+  int edge_between(const Mesh& mesh, int u, int v) const {
+    const auto& off = mesh.adjacency_offsets();
+    const auto& targets = mesh.adjacency_targets();
+    for (int i = off[u]; i < off[u + 1]; ++i)
+      if (targets[i] == v) return adjacency_edges[i];
+    return -1;
+  }
+};
+
+MeshTables::MeshTables(const Mesh& mesh) {
   const auto& om = mesh.om();
-  std::vector<std::array<int, 3>> out(mesh.num_faces());
+  const int ne = mesh.num_edges(), nf = mesh.num_faces();
+  edge_faces.resize(ne);
+  for (int e = 0; e < ne; ++e) edge_faces[e] = mesh.edge_faces(e);
+  face_edges.resize(nf);
+  face_neighbours.resize(nf);
   for (const auto fh : om.faces()) {
     int k = 0;
-    for (const auto heh : om.fh_range(fh)) out[fh.idx()][k++] = om.edge_handle(heh).idx();
+    for (const auto heh : om.fh_range(fh)) {
+      const int e = om.edge_handle(heh).idx();
+      const auto opposite = om.face_handle(om.opposite_halfedge_handle(heh));
+      face_edges[fh.idx()][k] = e;
+      face_neighbours[fh.idx()][k] = opposite.is_valid() ? opposite.idx() : -1;
+      ++k;
+    }
   }
-  return out;
+  // The same fill order as Mesh's adjacency rows (edge order), so the slots line up.
+  adjacency_edges.resize(mesh.adjacency_targets().size());
+  std::vector<int> fill(mesh.adjacency_offsets().begin(), mesh.adjacency_offsets().end() - 1);
+  for (int e = 0; e < ne; ++e) {
+    adjacency_edges[fill[mesh.edges()(e, 0)]++] = e;
+    adjacency_edges[fill[mesh.edges()(e, 1)]++] = e;
+  }
+  double sum = 0.0;
+  const auto& P = mesh.normalized_positions();
+  for (int e = 0; e < ne; ++e)
+    sum += (P.row(mesh.edges()(e, 0)) - P.row(mesh.edges()(e, 1))).norm();
+  mean_edge_length = ne > 0 ? sum / ne : 1.0;
+  for (int k = 0; k < 3; ++k) coordinates[k] = P.col(k).array();
 }
 
 /// Faces joined across edges that are not cut: the piece of every face and each piece's area.
@@ -59,26 +98,26 @@ struct FacePieces {
   std::vector<double> area;
 };
 
-FacePieces face_pieces(const Mesh& mesh, const std::vector<char>& cut) {
-  const auto& om = mesh.om();
+FacePieces face_pieces(const Mesh& mesh, const MeshTables& tables, const std::vector<char>& cut) {
   FacePieces out;
   out.piece.assign(mesh.num_faces(), -1);
+  std::vector<int> stack;
   for (int f = 0; f < mesh.num_faces(); ++f) {
     if (out.piece[f] >= 0) continue;
     const int c = static_cast<int>(out.area.size());
     out.area.push_back(0.0);
-    std::vector<int> stack{f};
+    stack.assign(1, f);
     out.piece[f] = c;
     while (!stack.empty()) {
       const int g = stack.back();
       stack.pop_back();
       out.area[c] += mesh.face_areas()(g);
-      for (const auto heh : om.fh_range(om.face_handle(g))) {
-        if (cut[om.edge_handle(heh).idx()]) continue;
-        const auto opposite = om.face_handle(om.opposite_halfedge_handle(heh));
-        if (opposite.is_valid() && out.piece[opposite.idx()] < 0) {
-          out.piece[opposite.idx()] = c;
-          stack.push_back(opposite.idx());
+      for (int k = 0; k < 3; ++k) {
+        if (cut[tables.face_edges[g][k]]) continue;
+        const int opposite = tables.face_neighbours[g][k];
+        if (opposite >= 0 && out.piece[opposite] < 0) {
+          out.piece[opposite] = c;
+          stack.push_back(opposite);
         }
       }
     }
@@ -107,6 +146,11 @@ VectorXd normalized01(const VectorXd& x) {
   return (x.array() - lo) / (hi - lo);
 }
 
+/// 1 - the vertex mean of H normalised to [0, 1]: low where the learned function is high.
+VectorXd low_edge_function(const Mesh& mesh, const VectorXd& H) {
+  return VectorXd::Ones(mesh.num_vertices()) - normalized01(vertex_mean_edge_function(mesh, H));
+}
+
 /// Length of a vertex path on the normalised mesh (closed: with the last-to-first step).
 double path_length(const Mesh& mesh, const VertexPath& path, bool closed) {
   const auto& P = mesh.normalized_positions();
@@ -120,30 +164,22 @@ double path_length(const Mesh& mesh, const VertexPath& path, bool closed) {
 /// for a patch on a flat or gently curved surface, 2 for a hemispherical cap, 1 + 2h/r for a
 /// cylinder of length h and radius r. Infinity when the loop alone separates nothing (a ring
 /// around a handle).
-double part_compactness(const Mesh& mesh, const VertexPath& loop) {
+double part_compactness(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop) {
   std::vector<char> cut(mesh.num_edges(), 0);
   for (size_t i = 0; i < loop.size(); ++i) {
-    const int e = edge_between(mesh, loop[i], loop[(i + 1) % loop.size()]);
+    const int e = tables.edge_between(mesh, loop[i], loop[(i + 1) % loop.size()]);
     if (e >= 0) cut[e] = 1;
   }
-  const FacePieces pieces = face_pieces(mesh, cut);
+  const FacePieces pieces = face_pieces(mesh, tables, cut);
   const auto& side = pieces.piece;
   const auto& area = pieces.area;
   if (area.size() < 2) return std::numeric_limits<double>::infinity();
   // The loop's two sides are the pieces its edges separate; other pieces are other components.
-  const auto [f0, f1] = mesh.edge_faces(edge_between(mesh, loop[0], loop[1]));
+  const auto [f0, f1] = tables.edge_faces[tables.edge_between(mesh, loop[0], loop[1])];
   if (f1 < 0 || side[f0] == side[f1]) return std::numeric_limits<double>::infinity();
   const double smaller = std::min(area[side[f0]], area[side[f1]]);
   const double length = path_length(mesh, loop, true);
   return smaller / (length * length / (4.0 * M_PI));
-}
-
-double mean_edge_length(const Mesh& mesh) {
-  double sum = 0.0;
-  const auto& P = mesh.normalized_positions();
-  for (int e = 0; e < mesh.num_edges(); ++e)
-    sum += (P.row(mesh.edges()(e, 0)) - P.row(mesh.edges()(e, 1))).norm();
-  return mesh.num_edges() > 0 ? sum / mesh.num_edges() : 1.0;
 }
 
 struct UnionFind {
@@ -187,7 +223,7 @@ VertexPath path_to_root(int from, const std::vector<int>& parent) {
 
 /// Of the independent cycles of a graph (BFS tree plus one non-tree edge each), the one of
 /// largest H sum. `removed` marks vertices that are not part of the graph any more.
-VertexPath heaviest_cycle(const Mesh& mesh, const VectorXd& H,
+VertexPath heaviest_cycle(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
                           const std::vector<std::vector<std::pair<int, int>>>& adjacency,
                           const std::vector<char>& removed, const std::vector<int>& vertices) {
   const int nv = mesh.num_vertices();
@@ -229,7 +265,7 @@ VertexPath heaviest_cycle(const Mesh& mesh, const VectorXd& H,
     if (cycle.size() < 3) continue;
     double weight = 0.0;
     for (size_t i = 0; i < cycle.size(); ++i)
-      weight += H(edge_between(mesh, cycle[i], cycle[(i + 1) % cycle.size()]));
+      weight += H(tables.edge_between(mesh, cycle[i], cycle[(i + 1) % cycle.size()]));
     if (weight > best_weight) {
       best_weight = weight;
       best = std::move(cycle);
@@ -333,54 +369,109 @@ std::vector<EdgeSet> interest_regions(const Mesh& mesh, const VectorXd& H,
 
 // ---- 2. thinning -------------------------------------------------------------------------
 
-EdgeSet thin_region(const Mesh& mesh, const VectorXd& H, const EdgeSet& region) {
-  check_edge_function(mesh, H);
+namespace {
+
+// The work is kept to the region and the few rings around it: the region's edges, vertices
+// and holes are listed as they are found instead of scanning the whole mesh for them.
+EdgeSet thin_region(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                    const EdgeSet& region) {
   const int ne = mesh.num_edges(), nf = mesh.num_faces(), nv = mesh.num_vertices();
   if (region.empty()) return {};
-  const auto faces = face_edges(mesh);
+  const auto& faces = tables.face_edges;
+  const auto& off = mesh.adjacency_offsets();
+  const auto& targets = mesh.adjacency_targets();
+  const auto& slot_edges = tables.adjacency_edges;
   std::vector<char> in_region(ne, 0), region_vertex(nv, 0);
+  std::vector<int> region_edges;     // every edge that was ever in the region, once
+  std::vector<int> region_vertices;  // once each
+  auto add_edge = [&](int e) {
+    if (in_region[e]) return;
+    in_region[e] = 1;
+    region_edges.push_back(e);
+  };
   for (const int e : region) {
     if (e < 0 || e >= ne) throw InvalidInput("region edge " + std::to_string(e) + " out of range");
-    in_region[e] = 1;
-    region_vertex[mesh.edges()(e, 0)] = region_vertex[mesh.edges()(e, 1)] = 1;
+    add_edge(e);
+    for (int k = 0; k < 2; ++k) {
+      const int v = mesh.edges()(e, k);
+      if (!region_vertex[v]) region_vertices.push_back(v);
+      region_vertex[v] = 1;
+    }
   }
   // Close one-edge gaps: an edge between two region vertices belongs to the region.
-  for (int e = 0; e < ne; ++e)
-    if (region_vertex[mesh.edges()(e, 0)] && region_vertex[mesh.edges()(e, 1)]) in_region[e] = 1;
+  for (const int v : region_vertices)
+    for (int i = off[v]; i < off[v + 1]; ++i)
+      if (region_vertex[targets[i]]) add_edge(slot_edges[i]);
 
+  auto covered = [&](int f) {
+    return in_region[faces[f][0]] && in_region[faces[f][1]] && in_region[faces[f][2]];
+  };
   // Fill small holes: components of faces not covered by the region (joined across non-region
   // edges) all of whose vertices lie within two rings of the region are holes in it (a few
   // below-threshold edges inside a boundary band), not the parts the region separates.
   {
-    std::vector<int> component(nf, -1);
-    std::vector<std::vector<int>> members;
-    for (int f = 0; f < nf; ++f) {
-      const auto& fe = faces[f];
-      if (component[f] >= 0 || (in_region[fe[0]] && in_region[fe[1]] && in_region[fe[2]])) continue;
-      const int c = static_cast<int>(members.size());
-      members.emplace_back();
-      std::vector<int> stack{f};
-      component[f] = c;
-      while (!stack.empty()) {
-        const int g = stack.back();
-        stack.pop_back();
-        members[c].push_back(g);
-        for (const int e : faces[g]) {
-          if (in_region[e]) continue;
-          const auto [f0, f1] = mesh.edge_faces(e);
-          for (const int h : {f0, f1})
-            if (h >= 0 && component[h] < 0) {
-              component[h] = c;
-              stack.push_back(h);
-            }
-        }
+    constexpr int kHoleRings = 2;
+    // Mesh distance (in rings, up to kHoleRings) from the region: a component with a vertex
+    // farther than that is no hole, since its own BFS below can only be longer.
+    std::vector<int> near_depth(nv, -1);
+    {
+      std::deque<int> queue(region_vertices.begin(), region_vertices.end());
+      for (const int v : region_vertices) near_depth[v] = 0;
+      while (!queue.empty()) {
+        const int v = queue.front();
+        queue.pop_front();
+        if (near_depth[v] >= kHoleRings) continue;
+        for (int i = off[v]; i < off[v + 1]; ++i)
+          if (near_depth[targets[i]] < 0) {
+            near_depth[targets[i]] = near_depth[v] + 1;
+            queue.push_back(targets[i]);
+          }
       }
     }
-    constexpr int kHoleRings = 2;
+    auto near_region = [&](int f) {
+      return near_depth[mesh.faces()(f, 0)] >= 0 && near_depth[mesh.faces()(f, 1)] >= 0 &&
+             near_depth[mesh.faces()(f, 2)] >= 0;
+    };
+    // Every component the region touches has a face on a region vertex: flood from those, and
+    // stop a flood as soon as it leaves the rings (that component is no hole). A flood that
+    // meets a face of a stopped one is in the same component, so it stops too.
+    std::vector<int> component(nf, -1);
+    std::vector<std::vector<int>> holes;
+    int num_components = 0;
+    std::vector<int> stack;
+    for (const int v : region_vertices)
+      for (int i = off[v]; i < off[v + 1]; ++i)
+        for (const int seed : {tables.edge_faces[slot_edges[i]].first,
+                               tables.edge_faces[slot_edges[i]].second}) {
+          if (seed < 0 || component[seed] >= 0 || covered(seed)) continue;
+          const int c = num_components++;
+          std::vector<int> members;
+          bool is_hole = true;
+          stack.assign(1, seed);
+          component[seed] = c;
+          while (!stack.empty() && is_hole) {
+            const int g = stack.back();
+            stack.pop_back();
+            members.push_back(g);
+            if (!near_region(g)) is_hole = false;
+            for (int k = 0; k < 3 && is_hole; ++k) {
+              if (in_region[faces[g][k]]) continue;
+              const int h = tables.face_neighbours[g][k];
+              if (h < 0) continue;
+              if (component[h] >= 0 && component[h] != c) is_hole = false;
+              if (component[h] < 0) {
+                component[h] = c;
+                stack.push_back(h);
+              }
+            }
+          }
+          if (is_hole) holes.push_back(std::move(members));
+        }
     std::vector<int> depth(nv, -1);
-    for (auto& hole : members) {
+    std::vector<int> verts;
+    for (const auto& hole : holes) {
       // Multi-source BFS from the region vertices of this component, over its own vertices.
-      std::vector<int> verts;
+      verts.clear();
       for (const int f : hole)
         for (int k = 0; k < 3; ++k) verts.push_back(mesh.faces()(f, k));
       std::sort(verts.begin(), verts.end());
@@ -391,16 +482,14 @@ EdgeSet thin_region(const Mesh& mesh, const VectorXd& H, const EdgeSet& region) 
           depth[v] = 0;
           queue.push_back(v);
         }
-      if (queue.empty()) continue;  // a component the region does not touch
       int max_depth = 0;
       while (!queue.empty()) {
         const int v = queue.front();
         queue.pop_front();
         max_depth = std::max(max_depth, depth[v]);
         if (max_depth > kHoleRings) break;
-        const auto& off = mesh.adjacency_offsets();
         for (int i = off[v]; i < off[v + 1]; ++i) {
-          const int w = mesh.adjacency_targets()[i];
+          const int w = targets[i];
           if (depth[w] >= 0 || !std::binary_search(verts.begin(), verts.end(), w)) continue;
           depth[w] = depth[v] + 1;
           queue.push_back(w);
@@ -410,7 +499,7 @@ EdgeSet thin_region(const Mesh& mesh, const VectorXd& H, const EdgeSet& region) 
           std::all_of(verts.begin(), verts.end(), [&](int v) { return depth[v] >= 0; });
       if (max_depth <= kHoleRings && reached_all)
         for (const int f : hole)
-          for (const int e : faces[f]) in_region[e] = 1;
+          for (const int e : faces[f]) add_edge(e);
       for (const int v : verts) depth[v] = -1;
     }
   }
@@ -420,29 +509,20 @@ EdgeSet thin_region(const Mesh& mesh, const VectorXd& H, const EdgeSet& region) 
   // keep the region connected (thesis figure 4.6b). Peeling goes from the region's border
   // inwards (depth), lowest H first at equal depth, so what is left runs along the middle of
   // the band and along the crest of H.
-  auto filled = [&](int f) {
-    return f >= 0 && in_region[faces[f][0]] && in_region[faces[f][1]] && in_region[faces[f][2]];
-  };
+  auto filled = [&](int f) { return f >= 0 && covered(f); };
   auto filled_count = [&](int e) {
-    const auto [f0, f1] = mesh.edge_faces(e);
+    const auto [f0, f1] = tables.edge_faces[e];
     return static_cast<int>(filled(f0)) + static_cast<int>(filled(f1));
   };
   // Depth of each region vertex: rings from the region's border (vertices with an edge out).
+  // -1 (never reached) counts as 0.
   std::vector<int> vdepth(nv, -1);
   {
     std::deque<int> queue;
-    for (int v = 0; v < nv; ++v) {
-      if (!region_vertex[v]) continue;
-      const auto& off = mesh.adjacency_offsets();
-      for (int i = off[v]; i < off[v + 1]; ++i) {
-        const int e = edge_between(mesh, v, mesh.adjacency_targets()[i]);
-        if (!in_region[e]) {
-          vdepth[v] = 0;
-          queue.push_back(v);
-          break;
-        }
-      }
-      if (vdepth[v] < 0 && mesh.om().is_boundary(mesh.om().vertex_handle(v))) {
+    for (const int v : region_vertices) {
+      bool border = mesh.om().is_boundary(mesh.om().vertex_handle(v));
+      for (int i = off[v]; i < off[v + 1] && !border; ++i) border = !in_region[slot_edges[i]];
+      if (border) {
         vdepth[v] = 0;
         queue.push_back(v);
       }
@@ -450,57 +530,68 @@ EdgeSet thin_region(const Mesh& mesh, const VectorXd& H, const EdgeSet& region) 
     while (!queue.empty()) {
       const int v = queue.front();
       queue.pop_front();
-      const auto& off = mesh.adjacency_offsets();
       for (int i = off[v]; i < off[v + 1]; ++i) {
-        const int w = mesh.adjacency_targets()[i];
-        if (vdepth[w] >= 0 || !in_region[edge_between(mesh, v, w)]) continue;
+        const int w = targets[i];
+        if (vdepth[w] >= 0 || !in_region[slot_edges[i]]) continue;
         vdepth[w] = vdepth[v] + 1;
         queue.push_back(w);
       }
     }
-    for (int v = 0; v < nv; ++v)
-      if (vdepth[v] < 0) vdepth[v] = 0;
   }
-  using Key = std::tuple<int, double, int>;  // (depth, H, edge)
+  auto depth_of = [&](int v) { return std::max(vdepth[v], 0); };
+  // (depth, H, edge) orders the free edges totally, so the order they are pushed in does not
+  // matter.
+  using Key = std::tuple<int, double, int>;
   std::priority_queue<Key, std::vector<Key>, std::greater<Key>> free_edges;
   auto push_if_free = [&](int e) {
     if (in_region[e] && filled_count(e) == 1)
-      free_edges.emplace(vdepth[mesh.edges()(e, 0)] + vdepth[mesh.edges()(e, 1)], H(e), e);
+      free_edges.emplace(depth_of(mesh.edges()(e, 0)) + depth_of(mesh.edges()(e, 1)), H(e), e);
   };
-  for (int e = 0; e < ne; ++e) push_if_free(e);
+  for (const int e : region_edges) push_if_free(e);
   while (true) {
     while (!free_edges.empty()) {
       const int e = std::get<2>(free_edges.top());
       free_edges.pop();
       if (!in_region[e] || filled_count(e) != 1) continue;  // stale entry
       in_region[e] = 0;
-      const auto [f0, f1] = mesh.edge_faces(e);
+      const auto [f0, f1] = tables.edge_faces[e];
       for (const int f : {f0, f1})
         if (f >= 0)
           for (const int g : faces[f]) push_if_free(g);
     }
     // A region covering a whole closed component has no free edge: puncture it at its lowest
-    // H edge and go on, so that it too ends one edge wide.
+    // H edge (the lowest index among equal H) and go on, so that it too ends one edge wide.
     int puncture = -1;
-    for (int e = 0; e < ne; ++e)
-      if (in_region[e] && filled_count(e) == 2 && (puncture < 0 || H(e) < H(puncture)))
+    for (const int e : region_edges)
+      if (in_region[e] && filled_count(e) == 2 &&
+          (puncture < 0 || H(e) < H(puncture) || (H(e) == H(puncture) && e < puncture)))
         puncture = e;
     if (puncture < 0) break;
     in_region[puncture] = 0;
-    const auto [f0, f1] = mesh.edge_faces(puncture);
+    const auto [f0, f1] = tables.edge_faces[puncture];
     for (const int f : {f0, f1})
       for (const int g : faces[f]) push_if_free(g);
   }
   EdgeSet out;
-  for (int e = 0; e < ne; ++e)
+  for (const int e : region_edges)
     if (in_region[e]) out.push_back(e);
+  std::sort(out.begin(), out.end());
   return out;
+}
+
+}  // namespace
+
+EdgeSet thin_region(const Mesh& mesh, const VectorXd& H, const EdgeSet& region) {
+  check_edge_function(mesh, H);
+  return thin_region(mesh, MeshTables(mesh), H, region);
 }
 
 // ---- 3. branch pruning -------------------------------------------------------------------
 
-std::vector<Contour> prune_branches(const Mesh& mesh, const VectorXd& H, const EdgeSet& thinned) {
-  check_edge_function(mesh, H);
+namespace {
+
+std::vector<Contour> prune_branches(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                                    const EdgeSet& thinned) {
   std::vector<Contour> out;
   if (thinned.empty()) return out;
   EdgeGraph graph(mesh, thinned);
@@ -531,18 +622,22 @@ std::vector<Contour> prune_branches(const Mesh& mesh, const VectorXd& H, const E
     // octopus), and its rim is one closed boundary. Holes of a few faces were filled before
     // thinning; a piece still small becomes a tiny segment that merge_small_segments absorbs.
     std::vector<char> cut(mesh.num_edges(), 0);
+    std::vector<int> cut_edges;
     for (const int v : core)
       for (const auto& [w, e] : graph.adjacency[v])
-        if (!stripped[w]) cut[e] = 1;
-    const FacePieces pieces = face_pieces(mesh, cut);
+        if (!stripped[w] && !cut[e]) {
+          cut[e] = 1;
+          cut_edges.push_back(e);
+        }
+    std::sort(cut_edges.begin(), cut_edges.end());
+    const FacePieces pieces = face_pieces(mesh, tables, cut);
     const auto& piece = pieces.piece;
     const auto& area = pieces.area;
     // Pieces of the same connected component of the mesh compete for "largest" separately.
     const int largest = static_cast<int>(std::max_element(area.begin(), area.end()) - area.begin());
     std::vector<std::vector<int>> rim(area.size());
-    for (int e = 0; e < mesh.num_edges(); ++e) {
-      if (!cut[e]) continue;
-      const auto [f0, f1] = mesh.edge_faces(e);
+    for (const int e : cut_edges) {
+      const auto [f0, f1] = tables.edge_faces[e];
       if (f1 < 0 || piece[f0] == piece[f1]) continue;
       rim[piece[f0]].push_back(e);
       rim[piece[f1]].push_back(e);
@@ -562,7 +657,7 @@ std::vector<Contour> prune_branches(const Mesh& mesh, const VectorXd& H, const E
     if (out.empty()) {
       Contour loop;
       loop.closed = true;
-      loop.vertices = heaviest_cycle(mesh, H, graph.adjacency, stripped, core);
+      loop.vertices = heaviest_cycle(mesh, tables, H, graph.adjacency, stripped, core);
       if (loop.vertices.size() >= 3) out.push_back(std::move(loop));
     }
     return out;
@@ -604,11 +699,36 @@ std::vector<Contour> prune_branches(const Mesh& mesh, const VectorXd& H, const E
   return out;
 }
 
+}  // namespace
+
+std::vector<Contour> prune_branches(const Mesh& mesh, const VectorXd& H, const EdgeSet& thinned) {
+  check_edge_function(mesh, H);
+  return prune_branches(mesh, MeshTables(mesh), H, thinned);
+}
+
 // ---- 4. contour completion ---------------------------------------------------------------
 
-VertexPath complete_contour(const Mesh& mesh, const VectorXd& H, const VertexPath& open_contour,
+namespace {
+
+/// What completion and the snake derive from H alone: computed once per segment() call, not
+/// once per contour, and only read afterwards (the levels share it).
+struct EdgeFunctionTables {
+  /// 1 - the vertex mean of H normalised to [0, 1]: eta_e of completion, E_ext of the snake.
+  VectorXd low_h;
+  /// Per edge, the eta_e factor of the completion cost: (mean low_h of its ends)^w_e.
+  std::vector<double> feature_factor;
+
+  EdgeFunctionTables(const Mesh& mesh, const VectorXd& H, double feature_weight)
+      : low_h(low_edge_function(mesh, H)), feature_factor(mesh.num_edges()) {
+    for (int e = 0; e < mesh.num_edges(); ++e)
+      feature_factor[e] =
+          std::pow(0.5 * (low_h(mesh.edges()(e, 0)) + low_h(mesh.edges()(e, 1))), feature_weight);
+  }
+};
+
+VertexPath complete_contour(const Mesh& mesh, const MeshTables& tables,
+                            const EdgeFunctionTables& h_tables, const VertexPath& open_contour,
                             const ContourCompletionOptions& options) {
-  check_edge_function(mesh, H);
   const int nv = mesh.num_vertices();
   if (open_contour.size() < 2) return {};
   for (const int v : open_contour)
@@ -621,14 +741,16 @@ VertexPath complete_contour(const Mesh& mesh, const VectorXd& H, const VertexPat
 
   // eta_d: sum of inverse distances to the contour, high near it. Distances are bounded below
   // by half an edge so the contour's own vertices stay finite.
-  const double floor_distance = 0.5 * mean_edge_length(mesh);
-  VectorXd eta_d(nv);
-  for (int v = 0; v < nv; ++v) {
-    double sum = 0.0;
-    for (const int c : open_contour)
-      sum += 1.0 / std::max(floor_distance, (P.row(v) - P.row(c)).norm());
-    eta_d(v) = sum;
-  }
+  // One contour vertex at a time over all mesh vertices, so that Eigen vectorises it; each
+  // vertex still adds its terms in contour order.
+  const double floor_distance = 0.5 * tables.mean_edge_length;
+  const auto& X = tables.coordinates;
+  VectorXd eta_d = VectorXd::Zero(nv);
+  for (const int c : open_contour)
+    eta_d.array() += 1.0 / ((X[0] - P(c, 0)).square() + (X[1] - P(c, 1)).square() +
+                            (X[2] - P(c, 2)).square())
+                               .sqrt()
+                               .max(floor_distance);
   eta_d = normalized01(eta_d);
 
   // eta_n: 1 where the normal agrees with the contour's mean normal within the angle between
@@ -644,12 +766,11 @@ VertexPath complete_contour(const Mesh& mesh, const VectorXd& H, const VertexPat
   }
   eta_n = normalized01(eta_n);
 
-  // eta_e: low where the learned function is high.
-  const VectorXd eta_e = VectorXd::Ones(nv) - normalized01(vertex_mean_edge_function(mesh, H));
+  // eta_e, low where the learned function is high, enters as h_tables.feature_factor.
 
   std::vector<char> contour_edge(mesh.num_edges(), 0);
   for (size_t i = 0; i + 1 < open_contour.size(); ++i) {
-    const int e = edge_between(mesh, open_contour[i], open_contour[i + 1]);
+    const int e = tables.edge_between(mesh, open_contour[i], open_contour[i + 1]);
     if (e >= 0) contour_edge[e] = 1;
   }
   const auto& off = mesh.adjacency_offsets();
@@ -682,7 +803,10 @@ VertexPath complete_contour(const Mesh& mesh, const VectorXd& H, const VertexPat
   // arbitrary.
   auto cheapest_path = [&](const std::vector<char>& blocked, std::vector<int>& previous) {
     constexpr double kCostFloor = 1e-6;
+    // pow(x, 1) is x (glibc's pow is within 1 ULP), and the default weights are 1.
+    auto weighted = [](double x, double weight) { return weight == 1.0 ? x : std::pow(x, weight); };
     std::vector<double> distance(nv, std::numeric_limits<double>::infinity());
+    std::vector<char> settled(nv, 0);
     previous.assign(nv, -1);
     using Item = std::pair<double, int>;
     std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
@@ -693,15 +817,17 @@ VertexPath complete_contour(const Mesh& mesh, const VectorXd& H, const VertexPat
       queue.pop();
       if (d > distance[v]) continue;
       if (v == source) return true;
+      settled[v] = 1;
       for (int i = off[v]; i < off[v + 1]; ++i) {
         const int w = targets[i];
-        if (blocked[w]) continue;
-        const int e = edge_between(mesh, v, w);
+        // A settled vertex gets no closer (costs are positive): its edge's cost is not needed.
+        if (blocked[w] || settled[w]) continue;
+        const int e = tables.adjacency_edges[i];
         if (contour_edge[e]) continue;
         const double cost =
-            kCostFloor + std::pow(0.5 * (eta_d(v) + eta_d(w)), options.distance_weight) *
-                             std::pow(0.5 * (eta_n(v) + eta_n(w)), options.normal_weight) *
-                             std::pow(0.5 * (eta_e(v) + eta_e(w)), options.feature_weight);
+            kCostFloor + weighted(0.5 * (eta_d(v) + eta_d(w)), options.distance_weight) *
+                             weighted(0.5 * (eta_n(v) + eta_n(w)), options.normal_weight) *
+                             h_tables.feature_factor[e];
         if (d + cost < distance[w]) {
           distance[w] = d + cost;
           previous[w] = v;
@@ -736,11 +862,22 @@ VertexPath complete_contour(const Mesh& mesh, const VectorXd& H, const VertexPat
   return loop;
 }
 
+}  // namespace
+
+VertexPath complete_contour(const Mesh& mesh, const VectorXd& H, const VertexPath& open_contour,
+                            const ContourCompletionOptions& options) {
+  check_edge_function(mesh, H);
+  return complete_contour(mesh, MeshTables(mesh), EdgeFunctionTables(mesh, H, options.feature_weight),
+                          open_contour, options);
+}
+
 // ---- 5. snake ------------------------------------------------------------------------------
 
-VertexPath snake(const Mesh& mesh, const VectorXd& H, const VertexPath& loop,
-                 const SnakeOptions& options) {
-  check_edge_function(mesh, H);
+namespace {
+
+/// `external`: E_ext of each vertex, EdgeFunctionTables::low_h.
+VertexPath snake(const Mesh& mesh, const MeshTables& tables, const VectorXd& external,
+                 const VertexPath& loop, const SnakeOptions& options) {
   if (options.max_iterations < 0) throw InvalidInput("snake max_iterations must be >= 0");
   if (options.max_drift_rings < 0) throw InvalidInput("snake max_drift_rings must be >= 0");
   const int nv = mesh.num_vertices();
@@ -748,11 +885,9 @@ VertexPath snake(const Mesh& mesh, const VectorXd& H, const VertexPath& loop,
     if (v < 0 || v >= nv) throw InvalidInput("snake loop vertex " + std::to_string(v) + " out of range");
   if (loop.size() < 4) return loop;  // a triangle loop has nowhere to go
   const auto& P = mesh.normalized_positions();
-  const VectorXd external =
-      VectorXd::Ones(nv) - normalized01(vertex_mean_edge_function(mesh, H));
   const auto& off = mesh.adjacency_offsets();
   const auto& targets = mesh.adjacency_targets();
-  auto adjacent = [&](int u, int v) { return edge_between(mesh, u, v) >= 0; };
+  auto adjacent = [&](int u, int v) { return tables.edge_between(mesh, u, v) >= 0; };
 
   // The snake refines a boundary locally: it may not drift more than max_drift_rings from the
   // loop it started as (otherwise a loop could slide off a part and contract to nothing).
@@ -779,7 +914,7 @@ VertexPath snake(const Mesh& mesh, const VectorXd& H, const VertexPath& loop,
   std::vector<char> on_loop(nv, 0);
   for (const int v : current) on_loop[v] = 1;
   const double unit =
-      options.length_unit_edges > 0 ? options.length_unit_edges * mean_edge_length(mesh) : 1.0;
+      options.length_unit_edges > 0 ? options.length_unit_edges * tables.mean_edge_length : 1.0;
   auto internal = [&](int prev, int v, int next) {
     const Eigen::RowVector3d a = P.row(prev), b = P.row(v), c = P.row(next);
     return (options.alpha * (b - a).norm() + options.beta * (c - 2.0 * b + a).norm()) / unit;
@@ -856,9 +991,20 @@ VertexPath snake(const Mesh& mesh, const VectorXd& H, const VertexPath& loop,
   return current;
 }
 
+}  // namespace
+
+VertexPath snake(const Mesh& mesh, const VectorXd& H, const VertexPath& loop,
+                 const SnakeOptions& options) {
+  check_edge_function(mesh, H);
+  return snake(mesh, MeshTables(mesh), low_edge_function(mesh, H), loop, options);
+}
+
 // ---- 6. labels -----------------------------------------------------------------------------
 
-Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loops) {
+namespace {
+
+Labels label_faces(const Mesh& mesh, const MeshTables& tables,
+                   const std::vector<VertexPath>& boundary_loops) {
   const int nf = mesh.num_faces(), nv = mesh.num_vertices();
   std::vector<char> cut(mesh.num_edges(), 0);
   for (size_t l = 0; l < boundary_loops.size(); ++l) {
@@ -867,7 +1013,7 @@ Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loo
       const int u = loop[i], v = loop[(i + 1) % loop.size()];
       if (u < 0 || u >= nv || v < 0 || v >= nv)
         throw InvalidInput("boundary loop " + std::to_string(l) + " has a vertex out of range");
-      const int e = edge_between(mesh, u, v);
+      const int e = tables.edge_between(mesh, u, v);
       if (e < 0)
         throw InvalidInput("boundary loop " + std::to_string(l) + ": vertices " +
                            std::to_string(u) + " and " + std::to_string(v) +
@@ -875,7 +1021,7 @@ Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loo
       cut[e] = 1;
     }
   }
-  const FacePieces pieces = face_pieces(mesh, cut);
+  const FacePieces pieces = face_pieces(mesh, tables, cut);
   const auto& component = pieces.piece;
   const auto& area = pieces.area;
   std::vector<int> order(area.size());
@@ -912,17 +1058,25 @@ Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loo
   return labels;
 }
 
+}  // namespace
+
+Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loops) {
+  return label_faces(mesh, MeshTables(mesh), boundary_loops);
+}
+
 // ---- clean-up of the boundaries (not in the thesis) ----------------------------------------
 
-std::vector<VertexPath> drop_parallel_loops(const Mesh& mesh, const VectorXd& H,
-                                            std::vector<VertexPath> loops, double distance) {
-  check_edge_function(mesh, H);
+namespace {
+
+std::vector<VertexPath> drop_parallel_loops(const Mesh& mesh, const MeshTables& tables,
+                                            const VectorXd& H, std::vector<VertexPath> loops,
+                                            double distance) {
   if (!(distance > 0.0) || loops.size() < 2) return loops;
   const auto& P = mesh.normalized_positions();
   auto mean_h = [&](const VertexPath& loop) {
     double sum = 0.0;
     for (size_t i = 0; i < loop.size(); ++i)
-      sum += H(edge_between(mesh, loop[i], loop[(i + 1) % loop.size()]));
+      sum += H(tables.edge_between(mesh, loop[i], loop[(i + 1) % loop.size()]));
     return sum / static_cast<double>(loop.size());
   };
   auto radius = [&](const VertexPath& loop) {  // of the circle of the loop's length
@@ -951,6 +1105,14 @@ std::vector<VertexPath> drop_parallel_loops(const Mesh& mesh, const VectorXd& H,
     if (!parallel) kept.push_back(std::move(loop));
   }
   return kept;
+}
+
+}  // namespace
+
+std::vector<VertexPath> drop_parallel_loops(const Mesh& mesh, const VectorXd& H,
+                                            std::vector<VertexPath> loops, double distance) {
+  check_edge_function(mesh, H);
+  return drop_parallel_loops(mesh, MeshTables(mesh), H, std::move(loops), distance);
 }
 
 Labels merge_small_segments(const Mesh& mesh, const Labels& labels, double min_area_fraction) {
@@ -1020,8 +1182,22 @@ Labels merge_small_segments(const Mesh& mesh, const Labels& labels, double min_a
 
 namespace {
 
-// The pipeline at one threshold (options.regions.threshold).
-Segmentation segment_at_level(const Mesh& mesh, const VectorXd& H,
+double boundary_evidence(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                         const std::vector<VertexPath>& loops) {
+  double sum = 0;
+  for (const auto& loop : loops)
+    for (size_t i = 0; i < loop.size(); ++i) {
+      const int u = loop[i], v = loop[(i + 1) % loop.size()];
+      sum += H(tables.edge_between(mesh, u, v)) *
+             (mesh.normalized_positions().row(u) - mesh.normalized_positions().row(v)).norm();
+    }
+  return sum;
+}
+
+// The pipeline at one threshold (options.regions.threshold). The tables are shared with the
+// other levels, read-only.
+Segmentation segment_at_level(const Mesh& mesh, const MeshTables& tables,
+                              const EdgeFunctionTables& h_tables, const VectorXd& H,
                               const SegmentationOptions& options,
                               const std::vector<EdgeSet>& user_regions) {
   Segmentation out;
@@ -1033,7 +1209,8 @@ Segmentation segment_at_level(const Mesh& mesh, const VectorXd& H,
   double thinning = 0, completion = 0, snaking = 0;
   for (size_t r = 0; r < regions.size(); ++r) {
     start = Clock::now();
-    const auto contours = prune_branches(mesh, H, thin_region(mesh, H, regions[r]));
+    const auto contours =
+        prune_branches(mesh, tables, H, thin_region(mesh, tables, H, regions[r]));
     thinning += seconds_since(start);
     if (contours.empty()) {
       out.warnings.push_back("region " + std::to_string(r) + " (" +
@@ -1045,7 +1222,7 @@ Segmentation segment_at_level(const Mesh& mesh, const VectorXd& H,
       VertexPath loop = contour.vertices;
       if (!contour.closed) {
         start = Clock::now();
-        loop = complete_contour(mesh, H, contour.vertices, options.completion);
+        loop = complete_contour(mesh, tables, h_tables, contour.vertices, options.completion);
         completion += seconds_since(start);
         if (loop.empty()) {
           out.warnings.push_back("region " + std::to_string(r) +
@@ -1060,11 +1237,11 @@ Segmentation segment_at_level(const Mesh& mesh, const VectorXd& H,
       }
       if (options.use_snake) {
         start = Clock::now();
-        loop = snake(mesh, H, loop, options.snake);
+        loop = snake(mesh, tables, h_tables.low_h, loop, options.snake);
         snaking += seconds_since(start);
       }
       if (options.min_part_compactness > 0 &&
-          part_compactness(mesh, loop) < options.min_part_compactness)
+          part_compactness(mesh, tables, loop) < options.min_part_compactness)
         continue;
       out.boundary_loops.push_back(std::move(loop));
     }
@@ -1073,16 +1250,17 @@ Segmentation segment_at_level(const Mesh& mesh, const VectorXd& H,
   out.seconds.emplace_back("completion", completion);
   out.seconds.emplace_back("snake", snaking);
   start = Clock::now();
-  out.boundary_loops = drop_parallel_loops(mesh, H, std::move(out.boundary_loops),
+  out.boundary_loops = drop_parallel_loops(mesh, tables, H, std::move(out.boundary_loops),
                                            options.parallel_loop_distance);
-  out.labels = merge_small_segments(mesh, label_faces(mesh, out.boundary_loops),
+  out.labels = merge_small_segments(mesh, label_faces(mesh, tables, out.boundary_loops),
                                     options.min_segment_area);
   // Keep the loops that still separate two segments along most of their length.
   std::vector<VertexPath> separating;
   for (auto& loop : out.boundary_loops) {
     int cuts = 0;
     for (size_t i = 0; i < loop.size(); ++i) {
-      const auto [f0, f1] = mesh.edge_faces(edge_between(mesh, loop[i], loop[(i + 1) % loop.size()]));
+      const auto [f0, f1] =
+          tables.edge_faces[tables.edge_between(mesh, loop[i], loop[(i + 1) % loop.size()])];
       cuts += f1 >= 0 && out.labels.face_labels(f0) != out.labels.face_labels(f1);
     }
     if (2 * cuts >= static_cast<int>(loop.size())) separating.push_back(std::move(loop));
@@ -1090,21 +1268,14 @@ Segmentation segment_at_level(const Mesh& mesh, const VectorXd& H,
   out.boundary_loops = std::move(separating);
   out.seconds.emplace_back("labels", seconds_since(start));
   out.threshold = options.regions.threshold;
-  out.boundary_evidence = boundary_evidence(mesh, H, out.boundary_loops);
+  out.boundary_evidence = boundary_evidence(mesh, tables, H, out.boundary_loops);
   return out;
 }
 
 }  // namespace
 
 double boundary_evidence(const Mesh& mesh, const VectorXd& H, const std::vector<VertexPath>& loops) {
-  double sum = 0;
-  for (const auto& loop : loops)
-    for (size_t i = 0; i < loop.size(); ++i) {
-      const int u = loop[i], v = loop[(i + 1) % loop.size()];
-      sum += H(edge_between(mesh, u, v)) *
-             (mesh.normalized_positions().row(u) - mesh.normalized_positions().row(v)).norm();
-    }
-  return sum;
+  return boundary_evidence(mesh, MeshTables(mesh), H, loops);
 }
 
 Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOptions& options,
@@ -1116,11 +1287,13 @@ Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOpti
   // Validate H, the threshold and the user regions once, before the levels run in parallel
   // (an exception inside a parallel task would still reach the caller, but later).
   (void)interest_regions(mesh, H, options.regions, user_regions);
+  const MeshTables tables(mesh);
+  const EdgeFunctionTables h_tables(mesh, H, options.completion.feature_weight);
   std::vector<Segmentation> results(static_cast<size_t>(level.levels));
   tbb::parallel_for(0, level.levels, [&](int k) {
     SegmentationOptions at = options;
     at.regions.threshold = options.regions.threshold + k * level.step;
-    results[static_cast<size_t>(k)] = segment_at_level(mesh, H, at, user_regions);
+    results[static_cast<size_t>(k)] = segment_at_level(mesh, tables, h_tables, H, at, user_regions);
   });
   size_t best = 0;
   for (size_t k = 1; k < results.size(); ++k)
