@@ -47,6 +47,11 @@ struct MeshTables {
   double mean_edge_length = 1.0;  ///< on the normalised mesh
   /// x, y and z of the normalised positions, each contiguous (for vectorised loops).
   std::array<Eigen::ArrayXd, 3> coordinates;
+  /// Connected components of the faces: each face's, and each one's area (as face_pieces sums
+  /// it) and lowest face.
+  std::vector<int> face_component;
+  std::vector<double> component_area;
+  std::vector<int> component_first_face;
 
   explicit MeshTables(const Mesh& mesh);
 
@@ -59,6 +64,46 @@ struct MeshTables {
     return -1;
   }
 };
+
+/// Faces joined across edges that are not cut: the piece of every face and each piece's area.
+struct FacePieces {
+  std::vector<int> piece;
+  std::vector<double> area;
+};
+
+/// Labels the piece of `start` (faces joined across edges not cut, and not labelled yet) `c`
+/// and returns its area. A piece's area is summed in this order from its lowest face, so a
+/// piece measured on its own from there has the very same area as in face_pieces.
+double grow_piece(const Mesh& mesh, const MeshTables& tables, const std::vector<char>& cut,
+                  int start, int c, std::vector<int>& piece) {
+  double area = 0.0;
+  std::vector<int> stack{start};
+  piece[start] = c;
+  while (!stack.empty()) {
+    const int g = stack.back();
+    stack.pop_back();
+    area += mesh.face_areas()(g);
+    for (int k = 0; k < 3; ++k) {
+      if (cut[tables.face_edges[g][k]]) continue;
+      const int opposite = tables.face_neighbours[g][k];
+      if (opposite >= 0 && piece[opposite] < 0) {
+        piece[opposite] = c;
+        stack.push_back(opposite);
+      }
+    }
+  }
+  return area;
+}
+
+FacePieces face_pieces(const Mesh& mesh, const MeshTables& tables, const std::vector<char>& cut) {
+  FacePieces out;
+  out.piece.assign(mesh.num_faces(), -1);
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    if (out.piece[f] < 0)
+      out.area.push_back(
+          grow_piece(mesh, tables, cut, f, static_cast<int>(out.area.size()), out.piece));
+  return out;
+}
 
 MeshTables::MeshTables(const Mesh& mesh) {
   const auto& om = mesh.om();
@@ -90,39 +135,11 @@ MeshTables::MeshTables(const Mesh& mesh) {
     sum += (P.row(mesh.edges()(e, 0)) - P.row(mesh.edges()(e, 1))).norm();
   mean_edge_length = ne > 0 ? sum / ne : 1.0;
   for (int k = 0; k < 3; ++k) coordinates[k] = P.col(k).array();
-}
-
-/// Faces joined across edges that are not cut: the piece of every face and each piece's area.
-struct FacePieces {
-  std::vector<int> piece;
-  std::vector<double> area;
-};
-
-FacePieces face_pieces(const Mesh& mesh, const MeshTables& tables, const std::vector<char>& cut) {
-  FacePieces out;
-  out.piece.assign(mesh.num_faces(), -1);
-  std::vector<int> stack;
-  for (int f = 0; f < mesh.num_faces(); ++f) {
-    if (out.piece[f] >= 0) continue;
-    const int c = static_cast<int>(out.area.size());
-    out.area.push_back(0.0);
-    stack.assign(1, f);
-    out.piece[f] = c;
-    while (!stack.empty()) {
-      const int g = stack.back();
-      stack.pop_back();
-      out.area[c] += mesh.face_areas()(g);
-      for (int k = 0; k < 3; ++k) {
-        if (cut[tables.face_edges[g][k]]) continue;
-        const int opposite = tables.face_neighbours[g][k];
-        if (opposite >= 0 && out.piece[opposite] < 0) {
-          out.piece[opposite] = c;
-          stack.push_back(opposite);
-        }
-      }
-    }
-  }
-  return out;
+  FacePieces components = face_pieces(mesh, *this, std::vector<char>(ne, 0));
+  face_component = std::move(components.piece);
+  component_area = std::move(components.area);
+  component_first_face.assign(component_area.size(), -1);
+  for (int f = nf - 1; f >= 0; --f) component_first_face[face_component[f]] = f;
 }
 
 /// Per-vertex mean of H over the vertex's edges.
@@ -165,19 +182,56 @@ double path_length(const Mesh& mesh, const VertexPath& path, bool closed) {
 /// cylinder of length h and radius r. Infinity when the loop alone separates nothing (a ring
 /// around a handle).
 double part_compactness(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop) {
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
   std::vector<char> cut(mesh.num_edges(), 0);
   for (size_t i = 0; i < loop.size(); ++i) {
     const int e = tables.edge_between(mesh, loop[i], loop[(i + 1) % loop.size()]);
     if (e >= 0) cut[e] = 1;
   }
-  const FacePieces pieces = face_pieces(mesh, tables, cut);
-  const auto& side = pieces.piece;
-  const auto& area = pieces.area;
-  if (area.size() < 2) return std::numeric_limits<double>::infinity();
-  // The loop's two sides are the pieces its edges separate; other pieces are other components.
+  // The loop's two sides are the pieces on either side of its first edge. They grow one face
+  // at a time each, so that the work is about twice the smaller side's, not the whole mesh:
+  // a complete side that has less area than the other has grown already is the smaller one.
   const auto [f0, f1] = tables.edge_faces[tables.edge_between(mesh, loop[0], loop[1])];
-  if (f1 < 0 || side[f0] == side[f1]) return std::numeric_limits<double>::infinity();
-  const double smaller = std::min(area[side[f0]], area[side[f1]]);
+  if (f1 < 0) return kInfinity;
+  std::vector<int> side(mesh.num_faces(), -1);
+  std::array<std::vector<int>, 2> stack{std::vector<int>{f0}, std::vector<int>{f1}}, faces;
+  std::array<double, 2> grown{0.0, 0.0};
+  side[f0] = 0;
+  side[f1] = 1;
+  auto grow_one_face = [&](int s) {  // false when the sides meet: the loop separates nothing
+    const int g = stack[s].back();
+    stack[s].pop_back();
+    faces[s].push_back(g);
+    grown[s] += mesh.face_areas()(g);
+    for (int k = 0; k < 3; ++k) {
+      const int h = tables.face_neighbours[g][k];
+      if (cut[tables.face_edges[g][k]] || h < 0) continue;
+      if (side[h] == 1 - s) return false;
+      if (side[h] < 0) {
+        side[h] = s;
+        stack[s].push_back(h);
+      }
+    }
+    return true;
+  };
+  // The area face_pieces gives a side: summed from its lowest face (the growth above sums in
+  // another order, and is only compared with a margin far above its rounding).
+  auto exact_area = [&](int s) {
+    std::vector<int> piece(mesh.num_faces(), -1);
+    return grow_piece(mesh, tables, cut, *std::min_element(faces[s].begin(), faces[s].end()), 0,
+                      piece);
+  };
+  constexpr double kMargin = 1e-9;
+  double smaller = kInfinity;
+  while (smaller == kInfinity) {
+    for (int s = 0; s < 2; ++s)
+      if (!stack[s].empty() && !grow_one_face(s)) return kInfinity;
+    if (stack[0].empty() && stack[1].empty())
+      smaller = std::min(exact_area(0), exact_area(1));
+    else
+      for (int s = 0; s < 2; ++s)
+        if (stack[s].empty() && grown[s] < (1.0 - kMargin) * grown[1 - s]) smaller = exact_area(s);
+  }
   const double length = path_length(mesh, loop, true);
   return smaller / (length * length / (4.0 * M_PI));
 }
@@ -213,6 +267,139 @@ struct EdgeGraph {
   }
   int degree(int v) const { return static_cast<int>(adjacency[v].size()); }
 };
+
+/// Rims of the pieces a cut makes of the surface (faces joined across edges not cut), every
+/// piece but the largest, in face_pieces order (by lowest face); each rim is its cut edges in
+/// index order. `cut_edges` lists the cut edges in index order.
+///
+/// Most cuts cut small parts off a large rest, so the pieces are grown from the cut edges and a
+/// growth stops once it holds more than half of its connected component: that is the largest
+/// piece there, and the work is the small pieces', not the mesh's. Where that cannot tell the
+/// largest piece for sure (no piece over half, several components cut, areas within rounding
+/// of each other), every piece is measured as face_pieces does.
+std::vector<std::vector<int>> rims_but_largest(const Mesh& mesh, const MeshTables& tables,
+                                               const std::vector<char>& cut,
+                                               const std::vector<int>& cut_edges) {
+  constexpr double kMargin = 1e-9;  // far above the rounding of a sum of face areas
+  const int nf = mesh.num_faces();
+  auto rims_of = [&](const std::vector<int>& piece, int num_pieces, int largest,
+                     const std::vector<int>& order) {
+    std::vector<std::vector<int>> rim(num_pieces);
+    for (const int e : cut_edges) {
+      const auto [f0, f1] = tables.edge_faces[e];
+      if (f1 < 0 || piece[f0] == piece[f1]) continue;
+      rim[piece[f0]].push_back(e);
+      rim[piece[f1]].push_back(e);
+    }
+    std::vector<std::vector<int>> out;
+    for (const int c : order)
+      if (c != largest && !rim[c].empty()) out.push_back(std::move(rim[c]));
+    return out;
+  };
+
+  // Grow the piece of each cut edge's faces; `growth` labels the faces reached.
+  struct Growth {
+    bool complete = true;  // false: stopped, part of its component's piece over half
+    int lowest_face = 0;
+    double area = 0.0;  // when complete, as face_pieces sums it
+  };
+  std::vector<Growth> growths;
+  std::vector<int> growth(nf, -1);
+  std::vector<int> stack;
+  int stopped_component = -1;
+  bool several_stopped = false;
+  for (const int e : cut_edges)
+    for (const int seed : {tables.edge_faces[e].first, tables.edge_faces[e].second}) {
+      if (seed < 0 || growth[seed] >= 0) continue;
+      const int c = static_cast<int>(growths.size());
+      const int component = tables.face_component[seed];
+      const double half = 0.5 * (1.0 + kMargin) * tables.component_area[component];
+      Growth g;
+      g.lowest_face = seed;
+      double grown = 0.0;
+      stack.assign(1, seed);
+      growth[seed] = c;
+      while (!stack.empty() && g.complete) {
+        const int f = stack.back();
+        stack.pop_back();
+        g.lowest_face = std::min(g.lowest_face, f);
+        grown += mesh.face_areas()(f);
+        if (grown > half) g.complete = false;
+        for (int k = 0; k < 3 && g.complete; ++k) {
+          const int h = tables.face_neighbours[f][k];
+          if (cut[tables.face_edges[f][k]] || h < 0) continue;
+          // A complete piece has no neighbour outside it: this is a stopped growth's piece.
+          if (growth[h] >= 0 && growth[h] != c) g.complete = false;
+          if (growth[h] < 0) {
+            growth[h] = c;
+            stack.push_back(h);
+          }
+        }
+      }
+      if (!g.complete) {
+        several_stopped |= stopped_component >= 0 && stopped_component != component;
+        stopped_component = component;
+      }
+      growths.push_back(g);
+    }
+
+  if (!several_stopped) {
+    std::vector<int> scratch(nf, -1);
+    std::vector<double> cut_off_area(tables.component_area.size(), 0.0);
+    for (auto& g : growths)
+      if (g.complete) {
+        g.area = grow_piece(mesh, tables, cut, g.lowest_face, 0, scratch);
+        cut_off_area[tables.face_component[g.lowest_face]] += g.area;
+      }
+    // Candidates for the largest piece: the complete pieces, the components not cut (whole
+    // pieces, measured as face_pieces measures them) and the stopped piece, as (area, lowest
+    // face); the largest area wins, the lowest face on a tie (face_pieces order).
+    std::vector<char> is_cut(tables.component_area.size(), 0);
+    for (const auto& g : growths) is_cut[tables.face_component[g.lowest_face]] = 1;
+    double best_area = -1.0;
+    int best_face = -1;  // the lowest face of the largest piece
+    for (size_t k = 0; k < is_cut.size(); ++k)
+      if (!is_cut[k] && tables.component_area[k] > best_area) {
+        best_area = tables.component_area[k];
+        best_face = tables.component_first_face[k];
+      }
+    for (const auto& g : growths)
+      if (g.complete && (g.area > best_area || (g.area == best_area && g.lowest_face < best_face))) {
+        best_area = g.area;
+        best_face = g.lowest_face;
+      }
+    const bool stopped = stopped_component >= 0;
+    const double stopped_area =  // within rounding
+        stopped ? tables.component_area[stopped_component] - cut_off_area[stopped_component] : 0.0;
+    if (!stopped || stopped_area > (1.0 + kMargin) * best_area) {
+      // Number the complete pieces by lowest face, as face_pieces does; the stopped piece,
+      // the largest, last.
+      std::vector<int> order;
+      for (size_t c = 0; c < growths.size(); ++c)
+        if (growths[c].complete) order.push_back(static_cast<int>(c));
+      std::sort(order.begin(), order.end(), [&](int a, int b) {
+        return growths[a].lowest_face < growths[b].lowest_face;
+      });
+      const int stopped_piece = static_cast<int>(growths.size());
+      int largest = stopped_piece;
+      if (!stopped)
+        for (const int c : order)
+          if (growths[c].lowest_face == best_face) largest = c;
+      std::vector<int> piece(nf, -1);
+      for (const int e : cut_edges)
+        for (const int f : {tables.edge_faces[e].first, tables.edge_faces[e].second})
+          if (f >= 0) piece[f] = growths[growth[f]].complete ? growth[f] : stopped_piece;
+      return rims_of(piece, stopped_piece + 1, largest, order);
+    }
+  }
+
+  const FacePieces pieces = face_pieces(mesh, tables, cut);
+  const auto& area = pieces.area;
+  const int largest = static_cast<int>(std::max_element(area.begin(), area.end()) - area.begin());
+  std::vector<int> order(area.size());
+  std::iota(order.begin(), order.end(), 0);
+  return rims_of(pieces.piece, static_cast<int>(area.size()), largest, order);
+}
 
 /// Vertex path from `from` to `to` in a tree given by BFS parents rooted at `to`.
 VertexPath path_to_root(int from, const std::vector<int>& parent) {
@@ -630,21 +817,8 @@ std::vector<Contour> prune_branches(const Mesh& mesh, const MeshTables& tables, 
           cut_edges.push_back(e);
         }
     std::sort(cut_edges.begin(), cut_edges.end());
-    const FacePieces pieces = face_pieces(mesh, tables, cut);
-    const auto& piece = pieces.piece;
-    const auto& area = pieces.area;
-    // Pieces of the same connected component of the mesh compete for "largest" separately.
-    const int largest = static_cast<int>(std::max_element(area.begin(), area.end()) - area.begin());
-    std::vector<std::vector<int>> rim(area.size());
-    for (const int e : cut_edges) {
-      const auto [f0, f1] = tables.edge_faces[e];
-      if (f1 < 0 || piece[f0] == piece[f1]) continue;
-      rim[piece[f0]].push_back(e);
-      rim[piece[f1]].push_back(e);
-    }
-    for (size_t c = 0; c < area.size(); ++c) {
-      if (static_cast<int>(c) == largest || rim[c].empty()) continue;
-      for (auto& cycle : simple_cycles(mesh, rim[c])) {
+    for (const auto& rim : rims_but_largest(mesh, tables, cut, cut_edges)) {
+      for (auto& cycle : simple_cycles(mesh, rim)) {
         Contour loop;
         loop.closed = true;
         loop.vertices = std::move(cycle);
