@@ -33,7 +33,9 @@ def parse_args():
     parser.add_argument("--object", required=True, help="name of the mesh object")
     parser.add_argument("--out", help="where to save the segmented .blend (default: not saved)")
     parser.add_argument("--frame", type=int, help="frame to segment at (default: the file's)")
-    parser.add_argument("--threshold", type=float)
+    parser.add_argument("--threshold", type=float,
+                        help="segment at this threshold exactly (default: the level is chosen "
+                             "automatically, Auto Level)")
     parser.add_argument("--model", help="boundary model file (default: the shipped model)")
     parser.add_argument("--snake-alpha", type=float)
     parser.add_argument("--snake-beta", type=float)
@@ -81,13 +83,15 @@ def main():
     options = {"threshold": args.threshold, "model_path": args.model, "snake_alpha": args.snake_alpha,
                "snake_beta": args.snake_beta}
     options = {k: v for k, v in options.items() if v is not None}
+    if args.threshold is not None:
+        options["auto_level"] = False
     try:
         bpy.ops.meshseg.segment(mark_seams=args.seams, **options)
     except RuntimeError as error:  # the operator's ERROR report
         raise SystemExit(f"segment_blend.py: {error}")
     summary = obj.meshseg_result
     print(f"segment_blend.py: '{obj.name}' frame {summary.frame}: {summary.num_segments} segments, "
-          f"{summary.seconds:.2f} s")
+          f"threshold {summary.threshold:.3g}, {summary.seconds:.2f} s")
     if args.render:
         render_segments(args.render, obj)
     if args.out:

@@ -47,8 +47,6 @@ const std::vector<OptionField<SegmentationOptions>>& segmentation_option_fields(
       direct_field("min_contour_fraction",
                    "drop open contours shorter than this fraction of their completed loop",
                    &O::min_contour_fraction),
-      direct_field("drop_loops_against_evidence", "drop loops whose sum of H |e| is negative",
-                   &O::drop_loops_against_evidence),
       direct_field("parallel_loop_distance",
                    "drop loops this close (in loop radii) alongside a stronger one",
                    &O::parallel_loop_distance),

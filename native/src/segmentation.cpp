@@ -1417,7 +1417,6 @@ Segmentation segment_at_level(const Mesh& mesh, const MeshTables& tables,
       if (options.min_part_compactness > 0 &&
           part_compactness(mesh, tables, loop) < options.min_part_compactness)
         continue;
-      if (options.drop_loops_against_evidence && boundary_evidence(mesh, H, {loop}) < 0) continue;
       out.boundary_loops.push_back(std::move(loop));
     }
   }

@@ -133,11 +133,11 @@ def test_segment_blend_script(tmp_path):
     out_blend, out_png = tmp_path / "out.blend", tmp_path / "out.png"
     out = run_blender(["--factory-startup", os.path.join(SAMPLES, "bending_tube.blend"),
                        "--python-exit-code", "1", "--python", os.path.join(ROOT, "scripts", "segment_blend.py"),
-                       "--", "--object", "tube", "--frame", "7", "--seams", "--out", str(out_blend),
-                       "--render", str(out_png)])
+                       "--", "--object", "tube", "--frame", "7", "--seams", "--threshold", "0",
+                       "--out", str(out_blend), "--render", str(out_png)])
     line = next(l for l in out.splitlines() if l.startswith("segment_blend.py: 'tube'"))
     segments = int(line.split(": ")[2].split()[0])
-    assert "frame 7" in line and out_png.stat().st_size > 10000
+    assert "frame 7" in line and "threshold 0," in line and out_png.stat().st_size > 10000
     bpy.ops.wm.open_mainfile(filepath=str(out_blend))
     obj = bpy.data.objects["tube"]
     assert len([g for g in obj.vertex_groups if g.name.startswith("meshseg_segment_")]) == segments

@@ -125,7 +125,7 @@ def test_auto_level_reports_the_threshold_it_kept():
     kept = obj.meshseg_result.threshold
     levels = segmentation_option_defaults()["levels"]
     step = segmentation_option_defaults()["level_step"]
-    assert any(abs(kept - k * step) < 1e-9 for k in range(levels)), kept
+    assert any(abs(kept - k * step) < 1e-6 for k in range(levels)), kept  # a 32-bit float property
     check_segmentation(obj)
 
 

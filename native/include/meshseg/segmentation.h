@@ -146,7 +146,9 @@ Labels merge_small_segments(const Mesh& mesh, const Labels& labels, double min_a
 /// T = 50): mean 1 - Rand Index 14.70% at the fixed threshold 0 (levels = 1, SPEC 4.1), 12.38%
 /// with levels 0, 0.1, 0.2, 11.66% with 0, 0.05, ..., 0.2 and 11.40% with 0, 0.05, ..., 0.25;
 /// finer steps (0.025) or a level below 0 did no better (11.45%, 12.25%), and neither did
-/// scoring sum (H(e) - c) |e| for c from -0.05 to 0.05.
+/// scoring sum (H(e) - c) |e| for c from -0.05 to 0.05. Dropping, at every level, the loops whose
+/// own evidence is negative gave 11.35%, a gain within noise, and it would drop a half ring
+/// completed round the back through H < 0 and a paintbrush loop, so it is not done.
 struct LevelSelectionOptions {
   /// Number of thresholds tried; 1 is the plain SPEC 4.1 pipeline at `threshold`.
   int levels = 6;
@@ -170,11 +172,6 @@ struct SegmentationOptions {
   /// Index 15.28% with 0, 14.83% with 1.0, 14.70% with 1.1, 15.14% with 1.25, 16.85% (fold 1)
   /// with 1.5.
   double min_part_compactness = 1.1;
-  /// Drop a loop whose own boundary evidence (sum of H(e) |e| over its edges) is negative: it
-  /// runs mostly where the learned function says "no boundary". Not in the thesis; the per-loop
-  /// form of LevelSelectionOptions' criterion (removing such a loop raises its level's evidence).
-  /// Cross-validation with 6 levels: 11.40% without, 11.35% with.
-  bool drop_loops_against_evidence = true;
   /// A loop within this many of its radii alongside a stronger one is dropped
   /// (drop_parallel_loops); 0 keeps all. Not in the thesis.
   double parallel_loop_distance = 0.6;
