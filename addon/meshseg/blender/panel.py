@@ -33,7 +33,7 @@ class MESHSEG_PT_segment(_MeshsegPanel, bpy.types.Panel):
         layout.use_property_split = True
         layout.use_property_decorate = False
         settings = context.scene.meshseg
-        layout.prop(settings, "threshold", text="Lowest Threshold" if settings.auto_level else "Threshold")
+        layout.prop(settings, "threshold")  # with Auto Level: the lowest threshold tried
         layout.prop(settings, "auto_level")
         layout.prop(settings, "model_path")
         layout.label(text="Snake weights")

@@ -18,7 +18,7 @@ class SegmentOptions:
     threshold: FloatProperty(
         name="Threshold",
         description="Edges whose learned boundary value H exceeds this form interest regions; "
-        "lower = more segments (H is in [-1, 1])",
+        "lower = more segments (H is in [-1, 1]). With Auto Level, the lowest threshold tried",
         default=_DEFAULTS["threshold"], min=-1.0, max=1.0, step=5, precision=3,
     )
     auto_level: BoolProperty(
