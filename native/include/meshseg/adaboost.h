@@ -31,7 +31,9 @@ struct AdaBoostOptions {
   /// (bench/run_learning_cv.py: train on 5 models per category, test on the sixth): mean
   /// 1 - Rand Index of the segmentations 15.95% at T = 10, 15.74% at 25, 15.28% at 50, 16.5% at
   /// 100, 17.0% at 200. The edge-level error keeps falling slowly past 50 (0.208 at 50, 0.203 at
-  /// 200) but the segmentations get worse: more rounds sharpen H into patchier regions.
+  /// 200) but the segmentations get worse: more rounds sharpen H into patchier regions. With the
+  /// automatic level of segmentation.h (LevelSelectionOptions, 6 levels) T = 50 stays best:
+  /// 12.36% at 25, 11.40% at 50, 11.99% at 100.
   int rounds = 50;
   /// Scale the initial weights so that the positive mass equals the negative mass (SPEC 3:
   /// "balance the classes' initial weights"). Boundary edges are a few percent of all edges;
