@@ -23,14 +23,16 @@ sys.path.insert(0, os.path.join(ROOT, "addon"))
 import meshseg  # noqa: E402
 from meshseg.learning import parse_ids, princeton_models  # noqa: E402
 from meshseg.model import load_model  # noqa: E402
-from meshseg.segmentation import Segmenter  # noqa: E402
+from meshseg.segmentation import Segmenter, segmentation_option_defaults  # noqa: E402
 
 DATA = os.path.join(os.path.dirname(ROOT), "shared", "data", "princeton-seg")
 
-# Default options (5 levels), and each of the default levels on its own.
+# The default options, and each of the default levels on its own.
+_DEFAULTS = segmentation_option_defaults()
 OPTION_SETS = {"default": {}}
 OPTION_SETS.update({f"levels1_t{t:.2f}": {"levels": 1, "threshold": t}
-                    for t in (0.0, 0.05, 0.1, 0.15, 0.2)})
+                    for t in (_DEFAULTS["threshold"] + k * _DEFAULTS["level_step"]
+                              for k in range(_DEFAULTS["levels"]))})
 
 
 def model_h(model_info, mesh, model, cache_dir):

@@ -40,6 +40,13 @@ def index_in_category(data_dir):
     return out
 
 
+def parse_options(pairs):
+    """NAME=VALUE strings as a dict: integers where the value is one (the bindings refuse a
+    float for an int option), floats otherwise."""
+    return {k: int(v) if v.lstrip("-").isdigit() else float(v)
+            for k, v in (o.split("=", 1) for o in pairs)}
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--rounds", default="10,25,50,100,200,300")
@@ -62,10 +69,8 @@ def main():
     segment_rounds = [int(r) for r in args.segment_rounds.split(",") if r]
     folds = [int(k) for k in args.folds.split(",")]
     T_max = max(rounds + segment_rounds)
-    seg_options = {k: int(v) if v.lstrip("-").isdigit() else float(v)
-                   for k, v in (o.split("=", 1) for o in args.option)}
-    feature_options = {k: int(v) if v.lstrip("-").isdigit() else float(v)
-                       for k, v in (o.split("=", 1) for o in args.feature_option)}
+    seg_options = parse_options(args.option)
+    feature_options = parse_options(args.feature_option)
     if args.model_dir:
         os.makedirs(args.model_dir, exist_ok=True)
 

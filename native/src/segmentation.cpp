@@ -63,6 +63,10 @@ struct MeshTables {
       if (targets[i] == v) return adjacency_edges[i];
     return -1;
   }
+  /// Edge from the i-th vertex of a closed loop to the next one (the last to the first).
+  int loop_edge(const Mesh& mesh, const VertexPath& loop, size_t i) const {
+    return edge_between(mesh, loop[i], loop[(i + 1) % loop.size()]);
+  }
 };
 
 /// Faces joined across edges that are not cut: the piece of every face and each piece's area.
@@ -185,7 +189,7 @@ double part_compactness(const Mesh& mesh, const MeshTables& tables, const Vertex
   constexpr double kInfinity = std::numeric_limits<double>::infinity();
   std::vector<char> cut(mesh.num_edges(), 0);
   for (size_t i = 0; i < loop.size(); ++i) {
-    const int e = tables.edge_between(mesh, loop[i], loop[(i + 1) % loop.size()]);
+    const int e = tables.loop_edge(mesh, loop, i);
     if (e >= 0) cut[e] = 1;
   }
   // The loop's two sides are the pieces on either side of its first edge. They grow one face
@@ -452,7 +456,7 @@ VertexPath heaviest_cycle(const Mesh& mesh, const MeshTables& tables, const Vect
     if (cycle.size() < 3) continue;
     double weight = 0.0;
     for (size_t i = 0; i < cycle.size(); ++i)
-      weight += H(tables.edge_between(mesh, cycle[i], cycle[(i + 1) % cycle.size()]));
+      weight += H(tables.loop_edge(mesh, cycle, i));
     if (weight > best_weight) {
       best_weight = weight;
       best = std::move(cycle);
@@ -509,9 +513,13 @@ std::vector<VertexPath> simple_cycles(const Mesh& mesh, const std::vector<int>& 
 
 // ---- 1. interest regions -----------------------------------------------------------------
 
-std::vector<EdgeSet> interest_regions(const Mesh& mesh, const VectorXd& H,
-                                      const InterestRegionOptions& options,
-                                      const std::vector<EdgeSet>& user_regions) {
+namespace {
+
+/// What interest_regions refuses: H of the wrong size or not finite, a threshold that is not
+/// finite, a user edge out of range.
+void check_interest_region_input(const Mesh& mesh, const VectorXd& H,
+                                 const InterestRegionOptions& options,
+                                 const std::vector<EdgeSet>& user_regions) {
   check_edge_function(mesh, H);
   if (!std::isfinite(options.threshold)) throw InvalidInput("threshold must be finite");
   for (size_t r = 0; r < user_regions.size(); ++r)
@@ -519,6 +527,14 @@ std::vector<EdgeSet> interest_regions(const Mesh& mesh, const VectorXd& H,
       if (e < 0 || e >= mesh.num_edges())
         throw InvalidInput("user region " + std::to_string(r) + " has edge " + std::to_string(e) +
                            " out of range [0, " + std::to_string(mesh.num_edges()) + ")");
+}
+
+}  // namespace
+
+std::vector<EdgeSet> interest_regions(const Mesh& mesh, const VectorXd& H,
+                                      const InterestRegionOptions& options,
+                                      const std::vector<EdgeSet>& user_regions) {
+  check_interest_region_input(mesh, H, options, user_regions);
 
   UnionFind components(mesh.num_vertices());
   std::vector<int> selected;
@@ -1250,7 +1266,7 @@ std::vector<VertexPath> drop_parallel_loops(const Mesh& mesh, const MeshTables& 
   auto mean_h = [&](const VertexPath& loop) {
     double sum = 0.0;
     for (size_t i = 0; i < loop.size(); ++i)
-      sum += H(tables.edge_between(mesh, loop[i], loop[(i + 1) % loop.size()]));
+      sum += H(tables.loop_edge(mesh, loop, i));
     return sum / static_cast<double>(loop.size());
   };
   auto radius = [&](const VertexPath& loop) {  // of the circle of the loop's length
@@ -1433,8 +1449,7 @@ Segmentation segment_at_level(const Mesh& mesh, const MeshTables& tables,
   for (auto& loop : out.boundary_loops) {
     int cuts = 0;
     for (size_t i = 0; i < loop.size(); ++i) {
-      const auto [f0, f1] =
-          tables.edge_faces[tables.edge_between(mesh, loop[i], loop[(i + 1) % loop.size()])];
+      const auto [f0, f1] = tables.edge_faces[tables.loop_edge(mesh, loop, i)];
       cuts += f1 >= 0 && out.labels.face_labels(f0) != out.labels.face_labels(f1);
     }
     if (2 * cuts >= static_cast<int>(loop.size())) separating.push_back(std::move(loop));
@@ -1460,7 +1475,7 @@ Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOpti
     throw InvalidInput("level_selection.step must be positive and finite");
   // Validate H, the threshold and the user regions once, before the levels run in parallel
   // (an exception inside a parallel task would still reach the caller, but later).
-  (void)interest_regions(mesh, H, options.regions, user_regions);
+  check_interest_region_input(mesh, H, options.regions, user_regions);
   const MeshTables tables(mesh);
   const EdgeFunctionTables h_tables(mesh, H, options.completion.feature_weight);
   std::vector<Segmentation> results(static_cast<size_t>(level.levels));

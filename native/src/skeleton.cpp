@@ -448,13 +448,9 @@ SegmentSplit split_nonrigid_segments(const Mesh& reference,
         const int f = stack.back();
         stack.pop_back();
         label[f] = l;
-        for (int c = 0; c < 3; ++c) {
-          const auto h = reference.om().find_halfedge(reference.om().vertex_handle(F(f, c)),
-                                                      reference.om().vertex_handle(F(f, (c + 1) % 3)));
-          if (!h.is_valid()) continue;
-          const auto [g0, g1] = reference.edge_faces(reference.om().edge_handle(h).idx());
-          const int g = g0 == f ? g1 : g0;
-          if (g >= 0 && component[g] < 0 && side[g] == side[f]) {
+        for (const auto gh : reference.om().ff_range(reference.om().face_handle(f))) {
+          const int g = gh.idx();
+          if (component[g] < 0 && side[g] == side[f]) {
             component[g] = l;
             stack.push_back(g);
           }

@@ -57,7 +57,7 @@ class SegmentOptions:
 
     def segmentation_options(self):
         """The options of meshseg's segment() that these properties set."""
-        levels = max(_DEFAULTS["levels"], 2) if self.auto_level else 1
+        levels = _DEFAULTS["levels"] if self.auto_level else 1
         return dict(threshold=self.threshold, levels=levels, snake_alpha=self.snake_alpha,
                     snake_beta=self.snake_beta)
 
