@@ -22,8 +22,8 @@ def segmentation_option_defaults():
 class SegmentationResult:
     """face_labels (#F), vertex_labels (#V), num_segments, boundary_loops (lists of vertex
     indices, closed), warnings, seconds per stage (features and H included when computed),
-    the interest threshold of the level kept and the boundary evidence (sum of H |e| over the
-    boundary edges) that chose it."""
+    the interest threshold of the level kept, the boundary evidence (sum of H |e| over the
+    boundary edges) that chose it, and how many boundary loops were added from other levels."""
 
     face_labels: np.ndarray
     vertex_labels: np.ndarray
@@ -34,6 +34,7 @@ class SegmentationResult:
     num_regions: int = 0
     threshold: float = 0.0
     boundary_evidence: float = 0.0
+    added_loops: int = 0
 
 
 class Segmenter:
@@ -69,7 +70,7 @@ class Segmenter:
         return SegmentationResult(out["face_labels"], out["vertex_labels"], out["num_segments"],
                                   [np.asarray(l, dtype=np.int32) for l in out["boundary_loops"]],
                                   list(out["warnings"]), seconds, out["num_regions"],
-                                  out["threshold"], out["boundary_evidence"])
+                                  out["threshold"], out["boundary_evidence"], out["added_loops"])
 
     def _edge_indices(self, region):
         region = np.asarray(region)

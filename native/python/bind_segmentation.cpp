@@ -22,6 +22,10 @@ const std::vector<OptionField<SegmentationOptions>>& segmentation_option_fields(
                    &O::level_selection, &LevelSelectionOptions::levels),
       nested_field("level_step", "step between the thresholds tried", &O::level_selection,
                    &LevelSelectionOptions::step),
+      nested_field("added_loop_min_mean_h",
+                   "loops of other levels with at least this mean H join the kept level's "
+                   "(above 1: none)",
+                   &O::level_selection, &LevelSelectionOptions::added_loop_min_mean_h),
       nested_field("completion_distance_weight", "w_d of the completion cost", &O::completion,
                    &ContourCompletionOptions::distance_weight),
       nested_field("completion_normal_weight", "w_n of the completion cost", &O::completion,
@@ -85,6 +89,7 @@ void bind_segmentation(py::module_& m) {
         out["num_regions"] = result.num_regions;
         out["threshold"] = result.threshold;
         out["boundary_evidence"] = result.boundary_evidence;
+        out["added_loops"] = result.added_loops;
         out["seconds"] = seconds;
         return out;
       },

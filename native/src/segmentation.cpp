@@ -69,6 +69,24 @@ struct MeshTables {
   }
 };
 
+/// Every loop's vertices are in range and consecutive ones (the last and the first too) are
+/// joined by a mesh edge.
+void check_loops(const Mesh& mesh, const MeshTables& tables, const std::vector<VertexPath>& loops) {
+  const int nv = mesh.num_vertices();
+  for (size_t l = 0; l < loops.size(); ++l) {
+    const auto& loop = loops[l];
+    for (size_t i = 0; i < loop.size(); ++i) {
+      const int u = loop[i], v = loop[(i + 1) % loop.size()];
+      if (u < 0 || u >= nv || v < 0 || v >= nv)
+        throw InvalidInput("boundary loop " + std::to_string(l) + " has a vertex out of range");
+      if (tables.edge_between(mesh, u, v) < 0)
+        throw InvalidInput("boundary loop " + std::to_string(l) + ": vertices " +
+                           std::to_string(u) + " and " + std::to_string(v) +
+                           " are not joined by an edge");
+    }
+  }
+}
+
 /// Faces joined across edges that are not cut: the piece of every face and each piece's area.
 struct FacePieces {
   std::vector<int> piece;
@@ -1196,21 +1214,10 @@ namespace {
 Labels label_faces(const Mesh& mesh, const MeshTables& tables,
                    const std::vector<VertexPath>& boundary_loops) {
   const int nf = mesh.num_faces(), nv = mesh.num_vertices();
+  check_loops(mesh, tables, boundary_loops);
   std::vector<char> cut(mesh.num_edges(), 0);
-  for (size_t l = 0; l < boundary_loops.size(); ++l) {
-    const auto& loop = boundary_loops[l];
-    for (size_t i = 0; i < loop.size(); ++i) {
-      const int u = loop[i], v = loop[(i + 1) % loop.size()];
-      if (u < 0 || u >= nv || v < 0 || v >= nv)
-        throw InvalidInput("boundary loop " + std::to_string(l) + " has a vertex out of range");
-      const int e = tables.edge_between(mesh, u, v);
-      if (e < 0)
-        throw InvalidInput("boundary loop " + std::to_string(l) + ": vertices " +
-                           std::to_string(u) + " and " + std::to_string(v) +
-                           " are not joined by an edge");
-      cut[e] = 1;
-    }
-  }
+  for (const auto& loop : boundary_loops)
+    for (size_t i = 0; i < loop.size(); ++i) cut[tables.loop_edge(mesh, loop, i)] = 1;
   const FacePieces pieces = face_pieces(mesh, tables, cut);
   const auto& component = pieces.piece;
   const auto& area = pieces.area;
@@ -1258,27 +1265,30 @@ Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loo
 
 namespace {
 
-std::vector<VertexPath> drop_parallel_loops(const Mesh& mesh, const MeshTables& tables,
-                                            const VectorXd& H, std::vector<VertexPath> loops,
-                                            double distance) {
+/// Mean of H along a closed loop, weighted by edge length.
+double mean_loop_h(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                   const VertexPath& loop) {
+  const auto& P = mesh.normalized_positions();
+  double sum = 0.0, length = 0.0;
+  for (size_t i = 0; i < loop.size(); ++i) {
+    const double edge_length = (P.row(loop[i]) - P.row(loop[(i + 1) % loop.size()])).norm();
+    sum += H(tables.loop_edge(mesh, loop, i)) * edge_length;
+    length += edge_length;
+  }
+  return length > 0.0 ? sum / length : 0.0;
+}
+
+/// Loops in decreasing order of priority; one running alongside a loop kept before it is dropped.
+std::vector<VertexPath> drop_parallel_loops_in_order(const Mesh& mesh, std::vector<VertexPath> loops,
+                                                     double distance) {
   if (!(distance > 0.0) || loops.size() < 2) return loops;
   const auto& P = mesh.normalized_positions();
-  auto mean_h = [&](const VertexPath& loop) {
-    double sum = 0.0;
-    for (size_t i = 0; i < loop.size(); ++i)
-      sum += H(tables.loop_edge(mesh, loop, i));
-    return sum / static_cast<double>(loop.size());
-  };
   auto radius = [&](const VertexPath& loop) {  // of the circle of the loop's length
     double length = 0.0;
     for (size_t i = 0; i < loop.size(); ++i)
       length += (P.row(loop[i]) - P.row(loop[(i + 1) % loop.size()])).norm();
     return length / (2.0 * M_PI);
   };
-  // Strongest loops first: a weaker loop running alongside a kept one is dropped.
-  std::stable_sort(loops.begin(), loops.end(), [&](const VertexPath& a, const VertexPath& b) {
-    return mean_h(a) > mean_h(b);
-  });
   std::vector<VertexPath> kept;
   for (auto& loop : loops) {
     const double reach = distance * radius(loop);
@@ -1297,12 +1307,33 @@ std::vector<VertexPath> drop_parallel_loops(const Mesh& mesh, const MeshTables& 
   return kept;
 }
 
+/// Strongest loops (highest mean H) first.
+void sort_by_mean_h(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                    std::vector<VertexPath>& loops) {
+  std::vector<std::pair<double, size_t>> key(loops.size());
+  for (size_t i = 0; i < loops.size(); ++i) key[i] = {mean_loop_h(mesh, tables, H, loops[i]), i};
+  std::stable_sort(key.begin(), key.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<VertexPath> sorted(loops.size());
+  for (size_t i = 0; i < key.size(); ++i) sorted[i] = std::move(loops[key[i].second]);
+  loops = std::move(sorted);
+}
+
+std::vector<VertexPath> drop_parallel_loops(const Mesh& mesh, const MeshTables& tables,
+                                            const VectorXd& H, std::vector<VertexPath> loops,
+                                            double distance) {
+  sort_by_mean_h(mesh, tables, H, loops);
+  return drop_parallel_loops_in_order(mesh, std::move(loops), distance);
+}
+
 }  // namespace
 
 std::vector<VertexPath> drop_parallel_loops(const Mesh& mesh, const VectorXd& H,
                                             std::vector<VertexPath> loops, double distance) {
   check_edge_function(mesh, H);
-  return drop_parallel_loops(mesh, MeshTables(mesh), H, std::move(loops), distance);
+  const MeshTables tables(mesh);
+  check_loops(mesh, tables, loops);
+  return drop_parallel_loops(mesh, tables, H, std::move(loops), distance);
 }
 
 Labels merge_small_segments(const Mesh& mesh, const Labels& labels, double min_area_fraction) {
@@ -1384,13 +1415,43 @@ double boundary_evidence(const Mesh& mesh, const MeshTables& tables, const Vecto
   return sum;
 }
 
+/// Labels from closed loops given in decreasing priority, with the clean-up that is not in the
+/// thesis: loops alongside an earlier one are dropped, small segments merged, and the loops kept
+/// that still separate two segments along most of their length. Sets labels, boundary_loops and
+/// boundary_evidence of `out`.
+void label_and_clean(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                     const SegmentationOptions& options, std::vector<VertexPath> loops,
+                     Segmentation& out) {
+  loops = drop_parallel_loops_in_order(mesh, std::move(loops), options.parallel_loop_distance);
+  out.labels =
+      merge_small_segments(mesh, label_faces(mesh, tables, loops), options.min_segment_area);
+  out.boundary_loops.clear();
+  for (auto& loop : loops) {
+    int cuts = 0;
+    for (size_t i = 0; i < loop.size(); ++i) {
+      const auto [f0, f1] = tables.edge_faces[tables.loop_edge(mesh, loop, i)];
+      cuts += f1 >= 0 && out.labels.face_labels(f0) != out.labels.face_labels(f1);
+    }
+    if (2 * cuts >= static_cast<int>(loop.size())) out.boundary_loops.push_back(std::move(loop));
+  }
+  out.boundary_evidence = boundary_evidence(mesh, tables, H, out.boundary_loops);
+}
+
+/// One level's segmentation and the closed loops it was made from (before the clean-up), which
+/// the other levels may borrow.
+struct LevelResult {
+  Segmentation segmentation;
+  std::vector<VertexPath> closed_loops;
+};
+
 // The pipeline at one threshold (options.regions.threshold). The tables are shared with the
 // other levels, read-only.
-Segmentation segment_at_level(const Mesh& mesh, const MeshTables& tables,
-                              const EdgeFunctionTables& h_tables, const VectorXd& H,
-                              const SegmentationOptions& options,
-                              const std::vector<EdgeSet>& user_regions) {
-  Segmentation out;
+LevelResult segment_at_level(const Mesh& mesh, const MeshTables& tables,
+                             const EdgeFunctionTables& h_tables, const VectorXd& H,
+                             const SegmentationOptions& options,
+                             const std::vector<EdgeSet>& user_regions) {
+  LevelResult result;
+  Segmentation& out = result.segmentation;
   auto start = Clock::now();
   const auto regions = interest_regions(mesh, H, options.regions, user_regions);
   out.num_regions = static_cast<int>(regions.size());
@@ -1440,31 +1501,47 @@ Segmentation segment_at_level(const Mesh& mesh, const MeshTables& tables,
   out.seconds.emplace_back("completion", completion);
   out.seconds.emplace_back("snake", snaking);
   start = Clock::now();
-  out.boundary_loops = drop_parallel_loops(mesh, tables, H, std::move(out.boundary_loops),
-                                           options.parallel_loop_distance);
-  out.labels = merge_small_segments(mesh, label_faces(mesh, tables, out.boundary_loops),
-                                    options.min_segment_area);
-  // Keep the loops that still separate two segments along most of their length.
-  std::vector<VertexPath> separating;
-  for (auto& loop : out.boundary_loops) {
-    int cuts = 0;
-    for (size_t i = 0; i < loop.size(); ++i) {
-      const auto [f0, f1] = tables.edge_faces[tables.loop_edge(mesh, loop, i)];
-      cuts += f1 >= 0 && out.labels.face_labels(f0) != out.labels.face_labels(f1);
-    }
-    if (2 * cuts >= static_cast<int>(loop.size())) separating.push_back(std::move(loop));
-  }
-  out.boundary_loops = std::move(separating);
+  result.closed_loops = out.boundary_loops;
+  sort_by_mean_h(mesh, tables, H, out.boundary_loops);
+  label_and_clean(mesh, tables, H, options, std::move(out.boundary_loops), out);
   out.seconds.emplace_back("labels", seconds_since(start));
   out.threshold = options.regions.threshold;
-  out.boundary_evidence = boundary_evidence(mesh, tables, H, out.boundary_loops);
-  return out;
+  return result;
+}
+
+std::vector<VertexPath> add_strong_loops(const Mesh& mesh, const MeshTables& tables,
+                                         const VectorXd& H, std::vector<VertexPath> kept,
+                                         const std::vector<VertexPath>& other_levels,
+                                         double min_mean_h, double distance) {
+  std::vector<std::pair<double, const VertexPath*>> strong;
+  for (const auto& loop : other_levels) {
+    const double mean_h = mean_loop_h(mesh, tables, H, loop);
+    if (mean_h >= min_mean_h) strong.emplace_back(mean_h, &loop);
+  }
+  std::stable_sort(strong.begin(), strong.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (const auto& [mean_h, loop] : strong) kept.push_back(*loop);
+  return drop_parallel_loops_in_order(mesh, std::move(kept), distance);
 }
 
 }  // namespace
 
 double boundary_evidence(const Mesh& mesh, const VectorXd& H, const std::vector<VertexPath>& loops) {
-  return boundary_evidence(mesh, MeshTables(mesh), H, loops);
+  check_edge_function(mesh, H);
+  const MeshTables tables(mesh);
+  check_loops(mesh, tables, loops);
+  return boundary_evidence(mesh, tables, H, loops);
+}
+
+std::vector<VertexPath> add_strong_loops(const Mesh& mesh, const VectorXd& H,
+                                         std::vector<VertexPath> kept,
+                                         const std::vector<VertexPath>& other_levels,
+                                         double min_mean_h, double distance) {
+  check_edge_function(mesh, H);
+  const MeshTables tables(mesh);
+  check_loops(mesh, tables, kept);
+  check_loops(mesh, tables, other_levels);
+  return add_strong_loops(mesh, tables, H, std::move(kept), other_levels, min_mean_h, distance);
 }
 
 Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOptions& options,
@@ -1478,7 +1555,7 @@ Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOpti
   check_interest_region_input(mesh, H, options.regions, user_regions);
   const MeshTables tables(mesh);
   const EdgeFunctionTables h_tables(mesh, H, options.completion.feature_weight);
-  std::vector<Segmentation> results(static_cast<size_t>(level.levels));
+  std::vector<LevelResult> results(static_cast<size_t>(level.levels));
   tbb::parallel_for(0, level.levels, [&](int k) {
     SegmentationOptions at = options;
     at.regions.threshold = options.regions.threshold + k * level.step;
@@ -1486,14 +1563,33 @@ Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOpti
   });
   size_t best = 0;
   for (size_t k = 1; k < results.size(); ++k)
-    if (results[k].boundary_evidence > results[best].boundary_evidence) best = k;
-  Segmentation out = std::move(results[best]);
+    if (results[k].segmentation.boundary_evidence > results[best].segmentation.boundary_evidence)
+      best = k;
+  Segmentation out = results[best].segmentation;
+  if (level.levels > 1 && level.added_loop_min_mean_h <= 1.0) {
+    const auto start = Clock::now();
+    std::vector<VertexPath> other_levels;
+    for (size_t k = 0; k < results.size(); ++k)
+      if (k != best)
+        other_levels.insert(other_levels.end(), results[k].closed_loops.begin(),
+                            results[k].closed_loops.end());
+    const std::vector<VertexPath> kept_loops = out.boundary_loops;
+    label_and_clean(mesh, tables, H, options,
+                    add_strong_loops(mesh, tables, H, kept_loops, other_levels,
+                                     level.added_loop_min_mean_h, options.parallel_loop_distance),
+                    out);
+    out.added_loops = static_cast<int>(std::count_if(
+        out.boundary_loops.begin(), out.boundary_loops.end(), [&](const VertexPath& loop) {
+          return std::find(kept_loops.begin(), kept_loops.end(), loop) == kept_loops.end();
+        }));
+    out.seconds.back().second += seconds_since(start);  // part of "labels"
+  }
   if (level.levels > 1) {
     // Stage times summed over the levels: the work done, whichever level was kept.
     for (size_t k = 0; k < results.size(); ++k)
       if (k != best)
-        for (size_t s = 0; s < out.seconds.size() && s < results[k].seconds.size(); ++s)
-          out.seconds[s].second += results[k].seconds[s].second;
+        for (size_t s = 0; s < out.seconds.size() && s < results[k].segmentation.seconds.size(); ++s)
+          out.seconds[s].second += results[k].segmentation.seconds[s].second;
   }
   return out;
 }

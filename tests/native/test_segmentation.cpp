@@ -2,6 +2,7 @@
 // true boundaries are known.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <random>
@@ -185,6 +186,99 @@ TEST(Segmentation, LevelSelectionKeepsTheBoundariesWithMostEvidence) {
   bad.level_selection.levels = 3;
   bad.level_selection.step = std::nan("");
   EXPECT_THROW(segment(mesh, half, bad), InvalidInput);
+}
+
+/// The tube's ring of vertices at height z, in angular order: a closed edge path.
+VertexPath ring_loop(const Mesh& mesh, double z) {
+  std::vector<std::pair<double, int>> ring;
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    const Eigen::Vector3d p = mesh.positions().row(v).transpose();
+    if (std::abs(p.z() - z) < 1e-6 && std::hypot(p.x(), p.y()) > 0.49)
+      ring.emplace_back(std::atan2(p.y(), p.x()), v);
+  }
+  std::sort(ring.begin(), ring.end());
+  VertexPath loop;
+  for (const auto& [angle, v] : ring) loop.push_back(v);
+  return loop;
+}
+
+TEST(Segmentation, StrongLoopsOfOtherLevelsJoinTheKeptOnes) {
+  const Mesh mesh = tube();
+  const double ring = 1.0 / 16.0;  // the tube's ring spacing
+  // H on the edges of five rings, -1 elsewhere.
+  const std::vector<std::pair<double, double>> ring_h = {
+      {-1.0, 0.5}, {-1.0 + ring, 0.9}, {0.0, 0.3}, {ring, 0.6}, {1.0, 0.05}};
+  VectorXd H = VectorXd::Constant(mesh.num_edges(), -1.0);
+  for (int e = 0; e < mesh.num_edges(); ++e) {
+    const double za = mesh.positions()(mesh.edges()(e, 0), 2);
+    const double zb = mesh.positions()(mesh.edges()(e, 1), 2);
+    for (const auto& [z, h] : ring_h)
+      if (std::abs(za - z) < 1e-6 && std::abs(zb - z) < 1e-6) H(e) = h;
+  }
+  const VertexPath kept = ring_loop(mesh, -1.0);
+  ASSERT_EQ(kept.size(), 32u);
+  // Loops other levels found: one alongside the kept loop (stronger, yet the kept level comes
+  // first), two alongside each other (the stronger wins), one too weak to be added.
+  const std::vector<VertexPath> others = {ring_loop(mesh, -1.0 + ring), ring_loop(mesh, 0.0),
+                                          ring_loop(mesh, ring), ring_loop(mesh, 1.0)};
+  const auto added = add_strong_loops(mesh, H, {kept}, others, 0.1, 0.6);
+  ASSERT_EQ(added.size(), 2u);
+  EXPECT_EQ(added[0], kept);
+  EXPECT_EQ(added[1], others[2]);
+  // A lower bar lets the weak ring in, after the strong one.
+  const auto lower = add_strong_loops(mesh, H, {kept}, others, 0.0, 0.6);
+  ASSERT_EQ(lower.size(), 3u);
+  EXPECT_EQ(lower[2], others[3]);
+  // Without the parallel test every loop above the bar stays.
+  EXPECT_EQ(add_strong_loops(mesh, H, {kept}, others, 0.1, 0.0).size(), 4u);
+
+  VertexPath broken = others[1];
+  std::swap(broken[3], broken[10]);
+  EXPECT_THROW(add_strong_loops(mesh, H, {kept}, {broken}, 0.1, 0.6), InvalidInput);
+  EXPECT_THROW(add_strong_loops(mesh, H, {{0, 1, mesh.num_vertices()}}, {}, 0.1, 0.6),
+               InvalidInput);
+  EXPECT_THROW(boundary_evidence(mesh, H, {broken}), InvalidInput);
+  EXPECT_THROW(drop_parallel_loops(mesh, H, {broken}, 0.6), InvalidInput);
+}
+
+TEST(Segmentation, AddedLoopsCutWhatTheKeptLevelMissed) {
+  const Mesh mesh = tube();
+  // Ring A (H 0.5, z = -1) is seen at every level, ring B (H 0.15, z = +1) only below 0.15, and
+  // ring D (H 0.6, z = 1.6) only from 0.2 up: below, the H 0.2 around it, up to the end of the
+  // tube, buries it in one region with no hole. The levels 0.2 and 0.25 (rings A and D) have the
+  // most evidence, so ring B must come from a lower level.
+  VectorXd H = VectorXd::Constant(mesh.num_edges(), -1.0);
+  for (int e = 0; e < mesh.num_edges(); ++e) {
+    const double z = 0.5 * (mesh.positions()(mesh.edges()(e, 0), 2) +
+                            mesh.positions()(mesh.edges()(e, 1), 2));
+    if (std::abs(z + 1.0) < 0.1) H(e) = 0.5;
+    if (std::abs(z - 1.0) < 0.1) H(e) = 0.15;
+    if (z > 1.4) H(e) = std::abs(z - 1.6) < 0.07 ? 0.6 : 0.2;
+  }
+  auto loops_near = [&](const Segmentation& s, double z) {
+    return std::count_if(s.boundary_loops.begin(), s.boundary_loops.end(), [&](const VertexPath& l) {
+      return std::all_of(l.begin(), l.end(),
+                         [&](int v) { return std::abs(mesh.positions()(v, 2) - z) < 0.15; });
+    });
+  };
+  SegmentationOptions none;
+  none.level_selection.added_loop_min_mean_h = 2.0;
+  const auto without = segment(mesh, H, none);
+  expect_valid_loops(mesh, without);
+  EXPECT_GE(without.threshold, 0.2);
+  EXPECT_EQ(without.added_loops, 0);
+  EXPECT_EQ(loops_near(without, -1.0), 1);
+  EXPECT_EQ(loops_near(without, 1.6), 1);
+  EXPECT_EQ(loops_near(without, 1.0), 0);
+  const auto with = segment(mesh, H);
+  expect_valid_loops(mesh, with);
+  EXPECT_DOUBLE_EQ(with.threshold, without.threshold);
+  EXPECT_EQ(with.added_loops, 1);
+  EXPECT_EQ(loops_near(with, -1.0), 1);
+  EXPECT_EQ(loops_near(with, 1.6), 1);
+  EXPECT_EQ(loops_near(with, 1.0), 1);
+  EXPECT_EQ(with.labels.num_segments, 4);
+  EXPECT_GT(with.boundary_evidence, without.boundary_evidence);
 }
 
 TEST(Segmentation, UserRegionActsLikeAPaintbrush) {

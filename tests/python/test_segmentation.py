@@ -51,11 +51,18 @@ def test_level_selection_keeps_the_level_of_most_boundary_evidence(tube):
     defaults = segmentation_option_defaults()
     levels = [segmenter.segment(threshold=k * defaults["level_step"], levels=1)
               for k in range(defaults["levels"])]
-    chosen = segmenter.segment()
+    chosen = segmenter.segment(added_loop_min_mean_h=2.0)  # no loops added from other levels
     best = max(range(len(levels)), key=lambda k: (levels[k].boundary_evidence, -k))
     assert chosen.threshold == pytest.approx(levels[best].threshold)
     assert chosen.boundary_evidence == pytest.approx(max(r.boundary_evidence for r in levels))
+    assert chosen.added_loops == 0
     np.testing.assert_array_equal(chosen.face_labels, levels[best].face_labels)
+    # With added loops the kept level is the same and its loops are all still there.
+    default = segmenter.segment()
+    assert default.threshold == pytest.approx(chosen.threshold)
+    kept = {tuple(l) for l in chosen.boundary_loops}
+    assert kept <= {tuple(l) for l in default.boundary_loops}
+    assert len(default.boundary_loops) == len(kept) + default.added_loops
     with pytest.raises(ValueError, match="levels"):
         segmenter.segment(levels=0)
 
@@ -139,3 +146,21 @@ def test_evaluate_command_line(shared_data, tmp_path):
     overall = next(line for line in lines if line.startswith("all "))
     ri_error = float(overall.split()[2])
     assert 0.0 < ri_error < 0.5
+
+
+def test_added_loops_segment_a_plier_that_no_single_level_does(shared_data):
+    # Princeton plier 205: at the kept level the loops round two of its four arms are missing
+    # (1 - RI 27% with the shipped model); the other levels close them (about 5%).
+    import meshseg.learning
+    directory = os.path.join(shared_data, "princeton-seg")
+    mesh = meshseg.load_mesh(os.path.join(directory, "off", "205.off"))
+    segdir = os.path.join(directory, "seg", "Benchmark", "205")
+    truths = [meshseg.learning.read_labels(os.path.join(segdir, name), mesh.num_faces)
+              for name in sorted(os.listdir(segdir))]
+    segmenter = Segmenter(mesh.V, mesh.F)
+    error = lambda r: dict(_native.evaluate_segmentation(mesh.V, mesh.F, r.face_labels, truths))["rand_index_error"]
+    single = segmenter.segment(added_loop_min_mean_h=2.0)
+    default = segmenter.segment()
+    assert default.added_loops >= 1
+    assert error(default) < 0.10
+    assert error(default) < error(single) - 0.05

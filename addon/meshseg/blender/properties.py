@@ -23,8 +23,9 @@ class SegmentOptions:
     )
     auto_level: BoolProperty(
         name="Auto Level",
-        description="Try thresholds from Threshold up and keep the segmentation whose boundaries "
-        "carry the most boundary evidence (off: segment at Threshold exactly)",
+        description="Try thresholds from Threshold up, keep the segmentation whose boundaries "
+        "carry the most boundary evidence and add the strong loops of the other thresholds "
+        "(off: segment at Threshold exactly)",
         default=_DEFAULTS["levels"] > 1,
     )
     model_path: StringProperty(

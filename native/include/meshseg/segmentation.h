@@ -6,6 +6,8 @@
 ///   interest_regions -> thin_region -> prune_branches -> complete_contour -> snake
 ///   -> drop_parallel_loops -> label_faces -> merge_small_segments
 ///
+/// and, across the levels of LevelSelectionOptions, add_strong_loops
+///
 /// plus `segment`, the one-shot pipeline. H is computed once (boundary_function) and reused when
 /// only the threshold or later-stage options change.
 
@@ -129,6 +131,17 @@ Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loo
 std::vector<VertexPath> drop_parallel_loops(const Mesh& mesh, const VectorXd& H,
                                             std::vector<VertexPath> loops, double distance);
 
+/// \brief The loops of other levels that join the kept level's boundaries
+/// (LevelSelectionOptions): `kept` first, as they are, then the loops of `other_levels` whose
+/// mean H (weighted by edge length) is at least min_mean_h, strongest first, each unless it runs
+/// alongside a loop before it (drop_parallel_loops's test at `distance`).
+/// \throw InvalidInput for H of the wrong size or with NaN, or a loop that is not a closed edge
+///   path of the mesh.
+std::vector<VertexPath> add_strong_loops(const Mesh& mesh, const VectorXd& H,
+                                         std::vector<VertexPath> kept,
+                                         const std::vector<VertexPath>& other_levels,
+                                         double min_mean_h, double distance);
+
 /// \brief Segments smaller than min_area_fraction of the surface join the neighbour they share
 /// the longest boundary with (smallest first). Not in the thesis: a noisy H leaves a few tiny
 /// segments that no human would make.
@@ -149,11 +162,23 @@ Labels merge_small_segments(const Mesh& mesh, const Labels& labels, double min_a
 /// scoring sum (H(e) - c) |e| for c from -0.05 to 0.05. Dropping, at every level, the loops whose
 /// own evidence is negative gave 11.35%, a gain within noise, and it would drop a half ring
 /// completed round the back through H < 0 and a paintbrush loop, so it is not done.
+///
+/// One level is rarely right for every part: a plier's arms are ringed at one threshold, its
+/// jaws at another. So the loops that the other levels closed are added to the kept level's
+/// boundaries when their mean H (weighted by length) is at least added_loop_min_mean_h,
+/// strongest first, each unless it runs alongside a loop already there (parallel_loop_distance).
+/// Cross-validation as above: mean 1 - Rand Index 11.40% without added loops, 10.59 / 10.16 /
+/// 10.47 / 11.00% with added_loop_min_mean_h 0.05 / 0.1 / 0.15 / 0.2 (every fold better at 0.1),
+/// 10.27% pooling the loops of all levels without the kept level first, 10.76% asking a loop
+/// for 0.05 above its own level; with added loops, 4 levels give 11.26% and 8 levels 10.14%.
 struct LevelSelectionOptions {
   /// Number of thresholds tried; 1 is the plain SPEC 4.1 pipeline at `threshold`.
   int levels = 6;
   /// Step between the thresholds tried (H is in [-1, 1]).
   double step = 0.05;
+  /// Loops of the other levels with at least this mean H are added to the kept level's; above 1
+  /// (H <= 1) adds none.
+  double added_loop_min_mean_h = 0.1;
 };
 
 struct SegmentationOptions {
@@ -191,6 +216,8 @@ struct Segmentation {
   /// over its boundary edges that chose it.
   double threshold = 0.0;
   double boundary_evidence = 0.0;
+  /// How many of boundary_loops were added from other levels (LevelSelectionOptions).
+  int added_loops = 0;
 };
 
 /// \brief Sum of H(e) |e| over the edges of the loops: the boundary evidence that
