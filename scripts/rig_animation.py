@@ -54,6 +54,28 @@ def parse_args():
     return parser.parse_args(argv)
 
 
+def segment_listing(copy, rig):
+    """(segment vertex group, vertices in it, the bone that moves most of them) per segment of
+    the rigged copy."""
+    from meshseg.blender.mesh_io import SEGMENT_GROUP_PREFIX
+
+    segments = {g.index: g.name for g in copy.vertex_groups if g.name.startswith(SEGMENT_GROUP_PREFIX)}
+    bones = {g.index: g.name for g in copy.vertex_groups if g.name in rig.data.bones}
+    members = {index: [] for index in segments}
+    for vertex in copy.data.vertices:
+        weights = {g.group: g.weight for g in vertex.groups}
+        for index in segments:
+            if weights.get(index, 0.0) > 0.0:
+                strongest = max(bones, key=lambda b: weights.get(b, 0.0), default=None)
+                members[index].append(bones.get(strongest, "-"))
+    listing = []
+    for index, name in sorted(segments.items(), key=lambda item: item[1]):
+        names = members[index]
+        bone = max(set(names), key=names.count) if names else "-"
+        listing.append((name, len(names), bone))
+    return listing
+
+
 def main():
     args = parse_args()
     ensure_addon("MESHSEG_OT_extract_skeleton", "rig_animation.py")
@@ -88,6 +110,8 @@ def main():
           f"{summary.error_percent:.3f}% of the diagonal (largest {summary.max_error_percent:.2f}%), "
           f"{'articulated' if summary.articulated else 'NOT articulated'}, "
           f"{summary.skeleton_seconds:.2f} s")
+    for name, count, bone in segment_listing(copy, rig):
+        print(f"rig_animation.py:   {name}: {count} vertices, bone {bone}")
     bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.out), compress=True, copy=True)
     print(f"rig_animation.py: saved {args.out}")
     if args.render:

@@ -195,10 +195,12 @@ struct SegmentationOptions {
   /// patch on a surface rather than a cut around a part, and is dropped; 0 keeps all. Not in
   /// the thesis. 6-fold cross-validation (bench/run_learning_cv.py, T = 50): mean 1 - Rand
   /// Index 15.28% with 0, 14.83% with 1.0, 14.70% with 1.1, 15.14% with 1.25, 16.85% (fold 1)
-  /// with 1.5.
+  /// with 1.5 at the fixed threshold 0; with the default level selection (added loops too)
+  /// 10.18% with 1.0, 10.16% with 1.1, 10.30% with 1.25.
   double min_part_compactness = 1.1;
   /// A loop within this many of its radii alongside a stronger one is dropped
-  /// (drop_parallel_loops); 0 keeps all. Not in the thesis.
+  /// (drop_parallel_loops); 0 keeps all. Not in the thesis. Cross-validation with the default
+  /// level selection: 10.12% with 0.5, 10.16% with 0.6, 10.52% with 0.8.
   double parallel_loop_distance = 0.6;
   /// Segments below this fraction of the area are merged into a neighbour
   /// (merge_small_segments); 0 keeps all. Not in the thesis.
