@@ -1,5 +1,7 @@
 #include "meshseg/rig.h"
 
+#include "edge_path_distance.h"
+
 #include "kabsch.h"
 #include "meshseg/errors.h"
 
@@ -31,8 +33,6 @@ void distance_to_border(const Mesh& mesh, const VectorXi& vlabel, double limit,
   const MatrixX3d& X = mesh.positions();
   dist.assign(nv, kInf);
   across.assign(nv, -1);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
   for (int v = 0; v < nv; ++v)
     for (int i = off[v]; i < off[v + 1]; ++i) {
       const int w = tgt[i];
@@ -40,23 +40,8 @@ void distance_to_border(const Mesh& mesh, const VectorXi& vlabel, double limit,
       const double d = 0.5 * (X.row(v) - X.row(w)).norm();
       if (d < dist[v]) dist[v] = d, across[v] = vlabel(w);
     }
-  for (int v = 0; v < nv; ++v)
-    if (across[v] >= 0) queue.emplace(dist[v], v);
-  while (!queue.empty()) {
-    const auto [d, v] = queue.top();
-    queue.pop();
-    if (d > dist[v] || d > limit) continue;
-    for (int i = off[v]; i < off[v + 1]; ++i) {
-      const int w = tgt[i];
-      if (vlabel(w) != vlabel(v)) continue;
-      const double nd = d + (X.row(v) - X.row(w)).norm();
-      if (nd < dist[w]) {
-        dist[w] = nd;
-        across[w] = across[v];
-        queue.emplace(nd, w);
-      }
-    }
-  }
+  edge_path_distances(
+      mesh, dist, [&](int v, int w) { return vlabel(w) == vlabel(v); }, &across, limit);
 }
 
 double smoothstep(double x) {
@@ -76,24 +61,51 @@ Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& d) {
   return d.cross(a).normalized();
 }
 
+/// The cycles of each segment's border: the half-edges a -> b of its faces whose other side is in
+/// another segment or is a hole, joined into closed vertex loops (every border vertex has as
+/// many border half-edges in as out). Loops run the way the segment's faces do.
+std::vector<std::vector<std::vector<int>>> border_cycles(const Mesh& mesh, const VectorXi& face_labels,
+                                                         int num_segments) {
+  const MatrixX3i& F = mesh.faces();
+  const auto& om = mesh.om();
+  std::vector<std::map<int, std::vector<int>>> border(num_segments);
+  for (int f = 0; f < F.rows(); ++f) {
+    const int s = face_labels(f);
+    for (int c = 0; c < 3; ++c) {
+      const int a = F(f, c), b = F(f, (c + 1) % 3);
+      const auto h = om.find_halfedge(om.vertex_handle(a), om.vertex_handle(b));
+      const auto g = h.is_valid() ? om.face_handle(om.opposite_halfedge_handle(h))
+                                  : OpenMesh::FaceHandle();
+      if (!g.is_valid() || face_labels(g.idx()) != s) border[s][a].push_back(b);
+    }
+  }
+  std::vector<std::vector<std::vector<int>>> cycles(num_segments);
+  for (int s = 0; s < num_segments; ++s) {
+    auto& out = border[s];
+    for (auto it = out.begin(); it != out.end(); ++it)
+      while (!it->second.empty()) {
+        std::vector<int> cycle{it->first};
+        int v = it->first;
+        for (;;) {
+          auto& next = out[v];
+          if (next.empty()) break;
+          const int w = next.back();
+          next.pop_back();
+          if (w == it->first) break;
+          cycle.push_back(w);
+          v = w;
+        }
+        cycles[s].push_back(std::move(cycle));
+      }
+  }
+  return cycles;
+}
+
 /// Enclosed volume of each frame: the divergence theorem over the faces, each hole of the mesh
 /// capped by a fan from its boundary's centroid (cap triangles follow the boundary half-edges,
 /// which run opposite to the faces', so the capped surface is consistently oriented).
 VectorXd enclosed_volumes(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames) {
-  const auto& om = mesh.om();
-  std::vector<std::vector<int>> holes;  // boundary loops as vertex sequences
-  std::vector<char> seen(om.n_halfedges(), 0);
-  for (const auto h : om.halfedges()) {
-    if (!om.is_boundary(h) || seen[h.idx()]) continue;
-    std::vector<int> loop;
-    auto g = h;
-    do {
-      seen[g.idx()] = 1;
-      loop.push_back(om.from_vertex_handle(g).idx());
-      g = om.next_halfedge_handle(g);
-    } while (g != h && !seen[g.idx()] && loop.size() <= om.n_halfedges());
-    holes.push_back(std::move(loop));
-  }
+  const auto holes = border_cycles(mesh, VectorXi::Zero(mesh.num_faces()), 1)[0];
   const MatrixX3i& F = mesh.faces();
   const int K = static_cast<int>(frames.rows()), nv = mesh.num_vertices();
   VectorXd volume(K);
@@ -111,8 +123,8 @@ VectorXd enclosed_volumes(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>&
       Eigen::Vector3d c = Eigen::Vector3d::Zero();
       for (const int v : loop) c += x(v);
       c = c / static_cast<double>(loop.size()) - centre;
-      for (std::size_t i = 0; i < loop.size(); ++i)
-        sum += c.dot((x(loop[i]) - centre).cross(x(loop[(i + 1) % loop.size()]) - centre));
+      for (std::size_t i = 0; i < loop.size(); ++i)  // against the faces' direction
+        sum += c.dot((x(loop[(i + 1) % loop.size()]) - centre).cross(x(loop[i]) - centre));
     }
     volume(k) = sum / 6.0;
   });
@@ -129,7 +141,6 @@ std::vector<Eigen::Vector3d> solid_principal_axes(const Mesh& mesh, const Vector
   const int S = static_cast<int>(nodes.rows());
   const MatrixX3i& F = mesh.faces();
   const MatrixX3d& X = mesh.positions();
-  const auto& om = mesh.om();
   std::vector<double> volume(S, 0.0);
   std::vector<Eigen::Vector3d> first(S, Eigen::Vector3d::Zero());
   std::vector<Eigen::Matrix3d> second(S, Eigen::Matrix3d::Zero());
@@ -143,44 +154,21 @@ std::vector<Eigen::Vector3d> solid_principal_axes(const Mesh& mesh, const Vector
     second[s] += v / 20.0 *
                  (p * p.transpose() + q * q.transpose() + r * r.transpose() + sum * sum.transpose());
   };
-  // Border half-edges (a -> b in a face of s whose other side is not in s), by segment.
-  std::vector<std::map<int, std::vector<int>>> border(S);
-  for (int f = 0; f < F.rows(); ++f) {
-    const int s = face_labels(f);
-    add_tet(s, X.row(F(f, 0)).transpose(), X.row(F(f, 1)).transpose(), X.row(F(f, 2)).transpose());
-    for (int c = 0; c < 3; ++c) {
-      const int a = F(f, c), b = F(f, (c + 1) % 3);
-      const auto h = om.find_halfedge(om.vertex_handle(a), om.vertex_handle(b));
-      const auto g = h.is_valid() ? om.face_handle(om.opposite_halfedge_handle(h))
-                                  : OpenMesh::FaceHandle();
-      if (!g.is_valid() || face_labels(g.idx()) != s) border[s][a].push_back(b);
-    }
-  }
+  for (int f = 0; f < F.rows(); ++f)
+    add_tet(face_labels(f), X.row(F(f, 0)).transpose(), X.row(F(f, 1)).transpose(),
+            X.row(F(f, 2)).transpose());
+  const auto borders = border_cycles(mesh, face_labels, S);
   std::vector<Eigen::Vector3d> axes(S, Eigen::Vector3d::Zero());
   for (int s = 0; s < S; ++s) {
-    // Cycles of the border (every vertex has as many border half-edges in as out).
-    auto& out = border[s];
-    for (auto it = out.begin(); it != out.end(); ++it)
-      while (!it->second.empty()) {
-        std::vector<int> cycle{it->first};
-        int v = it->first;
-        for (;;) {
-          auto& next = out[v];
-          if (next.empty()) break;
-          const int w = next.back();
-          next.pop_back();
-          if (w == it->first) break;
-          cycle.push_back(w);
-          v = w;
-        }
-        Eigen::Vector3d c = Eigen::Vector3d::Zero();
-        for (const int u : cycle) c += X.row(u).transpose();
-        c /= static_cast<double>(cycle.size());
-        for (std::size_t i = 0; i < cycle.size(); ++i) {
-          const int a = cycle[i], b = cycle[(i + 1) % cycle.size()];
-          add_tet(s, X.row(b).transpose(), X.row(a).transpose(), c);
-        }
+    for (const auto& cycle : borders[s]) {  // capped by a fan, against the faces' direction
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (const int u : cycle) c += X.row(u).transpose();
+      c /= static_cast<double>(cycle.size());
+      for (std::size_t i = 0; i < cycle.size(); ++i) {
+        const int a = cycle[i], b = cycle[(i + 1) % cycle.size()];
+        add_tet(s, X.row(b).transpose(), X.row(a).transpose(), c);
       }
+    }
     if (!(volume[s] > 1e-6 * diag * diag * diag)) continue;
     const Eigen::Vector3d mean = first[s] / volume[s];
     const Eigen::Matrix3d cov = second[s] / volume[s] - mean * mean.transpose();

@@ -1213,7 +1213,7 @@ namespace {
 
 Labels label_faces(const Mesh& mesh, const MeshTables& tables,
                    const std::vector<VertexPath>& boundary_loops) {
-  const int nf = mesh.num_faces(), nv = mesh.num_vertices();
+  const int nf = mesh.num_faces();
   check_loops(mesh, tables, boundary_loops);
   std::vector<char> cut(mesh.num_edges(), 0);
   for (const auto& loop : boundary_loops)
@@ -1231,13 +1231,26 @@ Labels label_faces(const Mesh& mesh, const MeshTables& tables,
   labels.num_segments = static_cast<int>(area.size());
   labels.face_labels.resize(nf);
   for (int f = 0; f < nf; ++f) labels.face_labels(f) = rank[component[f]];
-  labels.vertex_labels = VectorXi::Constant(nv, -1);
+  labels.vertex_labels = vertex_labels_of_faces(mesh, labels.face_labels);
+  return labels;
+}
+
+}  // namespace
+
+Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loops) {
+  return label_faces(mesh, MeshTables(mesh), boundary_loops);
+}
+
+VectorXi vertex_labels_of_faces(const Mesh& mesh, const VectorXi& face_labels) {
+  if (face_labels.size() != mesh.num_faces())
+    throw InvalidInput("face labels do not match the mesh");
+  const int nv = mesh.num_vertices();
+  VectorXi out = VectorXi::Constant(nv, -1);
   std::vector<double> best_area(nv, -1.0);
-  // A vertex takes the segment holding most of its faces' area (ties: the lower label).
   for (const auto vh : mesh.om().vertices()) {
-    std::vector<std::pair<int, double>> share;
+    std::vector<std::pair<int, double>> share;  // (label, area of the vertex's faces with it)
     for (const auto fh : mesh.om().vf_range(vh)) {
-      const int label = labels.face_labels(fh.idx());
+      const int label = face_labels(fh.idx());
       auto it =
           std::find_if(share.begin(), share.end(), [&](const auto& s) { return s.first == label; });
       if (it == share.end())
@@ -1246,19 +1259,12 @@ Labels label_faces(const Mesh& mesh, const MeshTables& tables,
         it->second += mesh.face_areas()(fh.idx());
     }
     for (const auto& [label, a] : share)
-      if (a > best_area[vh.idx()] ||
-          (a == best_area[vh.idx()] && label < labels.vertex_labels(vh.idx()))) {
+      if (a > best_area[vh.idx()] || (a == best_area[vh.idx()] && label < out(vh.idx()))) {
         best_area[vh.idx()] = a;
-        labels.vertex_labels(vh.idx()) = label;
+        out(vh.idx()) = label;
       }
   }
-  return labels;
-}
-
-}  // namespace
-
-Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loops) {
-  return label_faces(mesh, MeshTables(mesh), boundary_loops);
+  return out;
 }
 
 // ---- clean-up of the boundaries (not in the thesis) ----------------------------------------

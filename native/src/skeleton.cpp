@@ -1,5 +1,7 @@
 #include "meshseg/skeleton.h"
 
+#include "edge_path_distance.h"
+
 #include "kabsch.h"
 #include "meshseg/errors.h"
 
@@ -63,30 +65,11 @@ std::map<LabelPair, double> border_lengths(const Mesh& mesh, const std::vector<i
 }
 
 /// Vertex label: the label of the largest area among the vertex's faces (ties: smaller label).
+/// Vertex labels of face labels; a vertex that no face uses joins segment 0.
 VectorXi vertex_labels_of(const Mesh& mesh, const VectorXi& face_labels) {
-  const int nv = mesh.num_vertices(), nf = mesh.num_faces();
-  const VectorXd& A = mesh.face_areas();
-  const MatrixX3i& F = mesh.faces();
-  VectorXi out = VectorXi::Zero(nv);
-  std::vector<double> best(nv, -1.0);
-  // Sum per (vertex, label) through a small per-vertex map.
-  std::vector<std::vector<std::pair<int, double>>> share(nv);
-  for (int f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) {
-      auto& s = share[F(f, k)];
-      const int l = face_labels(f);
-      auto it = std::find_if(s.begin(), s.end(), [&](const auto& p) { return p.first == l; });
-      if (it == s.end())
-        s.emplace_back(l, A(f) + 1e-300);
-      else
-        it->second += A(f) + 1e-300;
-    }
-  for (int v = 0; v < nv; ++v)
-    for (const auto& [l, a] : share[v])
-      if (a > best[v] || (a == best[v] && l < out(v))) {
-        best[v] = a;
-        out(v) = l;
-      }
+  VectorXi out = vertex_labels_of_faces(mesh, face_labels);
+  for (Eigen::Index v = 0; v < out.size(); ++v)
+    if (out(v) < 0) out(v) = 0;
   return out;
 }
 
@@ -214,30 +197,9 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 /// Edge-path (Dijkstra) distance from `sources`, moving only between vertices with inside[v].
 std::vector<double> distance_within(const Mesh& mesh, const std::vector<char>& inside,
                                     const std::vector<int>& sources) {
-  const auto& off = mesh.adjacency_offsets();
-  const auto& tgt = mesh.adjacency_targets();
-  const MatrixX3d& X = mesh.positions();
   std::vector<double> dist(mesh.num_vertices(), kInfinity);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-  for (const int v : sources) {
-    dist[v] = 0.0;
-    queue.emplace(0.0, v);
-  }
-  while (!queue.empty()) {
-    const auto [d, v] = queue.top();
-    queue.pop();
-    if (d > dist[v]) continue;
-    for (int i = off[v]; i < off[v + 1]; ++i) {
-      const int w = tgt[i];
-      if (!inside[w]) continue;
-      const double nd = d + (X.row(v) - X.row(w)).norm();
-      if (nd < dist[w]) {
-        dist[w] = nd;
-        queue.emplace(nd, w);
-      }
-    }
-  }
+  for (const int v : sources) dist[v] = 0.0;
+  edge_path_distances(mesh, dist, [&](int, int w) { return inside[w] != 0; });
   return dist;
 }
 

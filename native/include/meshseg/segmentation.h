@@ -124,6 +124,11 @@ struct Labels {
 /// Segments are numbered by decreasing area.
 Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loops);
 
+/// \brief Per vertex, the label of the largest area among its faces (ties: the lower label);
+/// -1 for a vertex that no face uses.
+/// \throw InvalidInput if face_labels does not have one label per face.
+VectorXi vertex_labels_of_faces(const Mesh& mesh, const VectorXi& face_labels);
+
 /// \brief Of loops that run alongside each other (at least 80% of one's vertices within
 /// `distance` times its radius, length / 2 pi, of another), keep the one of higher mean H. Not
 /// in the thesis: two interest regions on either side of one crease would otherwise cut a
