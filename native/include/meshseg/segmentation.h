@@ -175,7 +175,9 @@ Labels merge_small_segments(const Mesh& mesh, const Labels& labels, double min_a
 /// Cross-validation as above: mean 1 - Rand Index 11.40% without added loops, 10.59 / 10.16 /
 /// 10.47 / 11.00% with added_loop_min_mean_h 0.05 / 0.1 / 0.15 / 0.2 (every fold better at 0.1),
 /// 10.27% pooling the loops of all levels without the kept level first, 10.76% asking a loop
-/// for 0.05 above its own level; with added loops, 4 levels give 11.26% and 8 levels 10.14%.
+/// for 0.05 above its own level; with added loops, 4 levels give 11.26% and 8 levels 10.14%,
+/// and a fixed kept level instead of the one of most evidence gives 11.81% (0), 10.69% (0.1),
+/// 10.69% (0.2) and 10.59% (0.25). Dropping the kept level's loops of mean H below 0: 10.13%.
 struct LevelSelectionOptions {
   /// Number of thresholds tried; 1 is the plain SPEC 4.1 pipeline at `threshold`.
   int levels = 6;
