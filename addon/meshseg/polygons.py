@@ -45,7 +45,8 @@ class PolygonMesh:
 class PolygonSegmentation:
     """polygon_labels (#P), vertex_labels (#V, every vertex labelled), boundary_edges (#E bool:
     an edge between polygons of two segments), num_segments, loose_vertices (their indices),
-    warnings, seconds per stage, and the interest threshold of the level kept."""
+    warnings, seconds per stage, the interest threshold of the level kept and how many boundary
+    loops were added from other levels."""
 
     polygon_labels: np.ndarray
     vertex_labels: np.ndarray
@@ -55,6 +56,7 @@ class PolygonSegmentation:
     warnings: list = field(default_factory=list)
     seconds: dict = field(default_factory=dict)
     threshold: float = 0.0
+    added_loops: int = 0
 
 
 def segment_polygon_mesh(mesh, model=None, user_edge_regions=(), on_stage=None, **options):
@@ -103,7 +105,7 @@ def segment_polygon_mesh(mesh, model=None, user_edge_regions=(), on_stage=None, 
     boundary = boundary_edge_mask(mesh, polygon_labels)
     seconds = dict(result.seconds, mapping=time.perf_counter() - start)
     return PolygonSegmentation(polygon_labels, vertex_labels, boundary, num_segments, loose,
-                               warnings, seconds, result.threshold)
+                               warnings, seconds, result.threshold, result.added_loops)
 
 
 def triangle_areas(V, F):

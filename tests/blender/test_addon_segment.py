@@ -129,6 +129,21 @@ def test_auto_level_reports_the_threshold_it_kept():
     check_segmentation(obj)
 
 
+
+def test_auto_level_reports_the_loops_added_from_other_levels():
+    from meshseg.polygons import segment_polygon_mesh
+    from meshseg.blender.mesh_io import read_polygon_mesh
+
+    obj = open_sample("walking_quadruped")
+    bpy.ops.meshseg.segment(threshold=0.0, auto_level=True)
+    direct = segment_polygon_mesh(read_polygon_mesh(bpy.context, obj), threshold=0.0)
+    assert direct.added_loops > 0  # its boundaries come from more than one level
+    assert obj.meshseg_result.added_loops == direct.added_loops
+    assert obj.meshseg_result.num_segments == direct.num_segments
+    bpy.ops.meshseg.segment(threshold=0.0, auto_level=False)
+    assert obj.meshseg_result.added_loops == 0
+
+
 def test_seams_on_boundaries_and_user_seams_kept():
     obj = open_sample("static_teddy")
     mesh = obj.data

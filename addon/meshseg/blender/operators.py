@@ -106,6 +106,7 @@ def apply_segment(context, obj, job, result):
     summary.seconds = result.seconds["total"]
     summary.frame = job.frame
     summary.threshold = result.threshold
+    summary.added_loops = result.added_loops
     summary.model = os.path.basename(job.model_path) if job.model_path else "shipped model"
     summary.num_loose_vertices = len(result.loose_vertices)
     summary.warnings = "; ".join(result.warnings)

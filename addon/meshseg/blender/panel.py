@@ -128,7 +128,8 @@ class MESHSEG_PT_result(_MeshsegPanel, bpy.types.Panel):
         column = layout.column(align=True)
         column.label(text=f"Segments: {summary.num_segments}")
         column.label(text=f"Time: {summary.seconds:.2f} s (frame {summary.frame})")
-        column.label(text=f"Threshold: {summary.threshold:.3f}")
+        added = f" (+{summary.added_loops} loops of other levels)" if summary.added_loops else ""
+        column.label(text=f"Threshold: {summary.threshold:.3f}{added}")
         column.label(text=f"Model: {summary.model}")
         if summary.num_loose_vertices:
             column.label(text=f"Loose vertices joined: {summary.num_loose_vertices}")

@@ -170,6 +170,8 @@ class MESHSEG_PG_result(bpy.types.PropertyGroup):
     frame: IntProperty(name="Frame", default=0)
     threshold: FloatProperty(name="Threshold", default=0.0, precision=3,
                              description="Interest threshold of the segmentation kept")
+    added_loops: IntProperty(name="Added Loops", default=0,
+                             description="Boundary loops added from the other thresholds tried")
     model: StringProperty(name="Model", default="")
     num_loose_vertices: IntProperty(name="Loose Vertices", default=0)
     warnings: StringProperty(name="Warnings", default="")
