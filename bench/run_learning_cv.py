@@ -6,9 +6,15 @@ recall of H > 0 against the human boundaries (soft: p(e) is the fraction of huma
 the balanced test error, and, for the T values of --segment-rounds, the segmentation's mean
 1 - Rand Index over the test models. Times: features (cached after the first run) and boosting.
 
+The pipeline turns small changes of H into different level choices, so the held-out mean moves
+by a few tenths from one set of fold models to another. --every-model also segments every shared
+model with every fold model and with the shipped default model, and prints those means: a
+steadier figure than the held-out one (a fold model sees most of them in training, which does
+not lower their error measurably here).
+
 Usage: bench/run_learning_cv.py [--rounds 10,25,50,100,200,300] [--segment-rounds 50,200]
     [--model-dir DIR] [--cache DIR] [--option NAME=VALUE] [--feature-option NAME=VALUE]
-    [--per-model OUT.tsv] [--oracle-h]
+    [--per-model OUT.tsv] [--oracle-h] [--every-model]
 """
 
 import argparse
@@ -64,6 +70,9 @@ def main():
                         help="keep the fold models here and reuse them when present")
     parser.add_argument("--per-model", default=None,
                         help="write id, category, 1 - RI, segments and humans' segment counts here (TSV)")
+    parser.add_argument("--every-model", action="store_true",
+                        help="also segment every shared model with every fold model and with the "
+                             "shipped default model, and print those means")
     args = parser.parse_args()
     rounds = [int(r) for r in args.rounds.split(",")]
     segment_rounds = [int(r) for r in args.segment_rounds.split(",") if r]
@@ -85,6 +94,7 @@ def main():
 
     edge_rows = {T: [] for T in rounds}
     seg_rows = {T: [] for T in segment_rounds}
+    every_rows = {T: [] for T in segment_rounds}  # fold models on their training models
     for k in folds:
         test_ids = {m.model_id for m in models if position[m.model_id] == k}
         test = np.isin(row_model, list(test_ids))
@@ -112,21 +122,13 @@ def main():
             edge_rows[T].append((precision, recall, err))
         for T in segment_rounds:
             m = full.truncated(min(T, full.rounds))
-            for model in (mm for mm in models if mm.model_id in test_ids):
+            for model in models:
+                if model.model_id not in test_ids and not args.every_model:
+                    continue
                 a, b = ranges[models.index(model)]
-                from meshseg.mesh import load_mesh
-                mesh = load_mesh(model.mesh_path)
-                start = time.perf_counter()
-                Hm = m.evaluate(np.ascontiguousarray(X[a:b]))
-                if args.oracle_h:
-                    Hm = 2 * p[a:b] - 1
-                result = Segmenter(mesh.V, mesh.F, H=Hm).segment(**seg_options)
-                seconds = time.perf_counter() - start
-                truths = [read_labels(s, mesh.num_faces) for s in model.seg_paths]
-                score = dict(_native.evaluate_segmentation(mesh.V, mesh.F, result.face_labels, truths))
-                seg_rows[T].append((model.model_id, categories.get(model.model_id, "?"),
-                                    score["rand_index_error"], result.num_segments, seconds,
-                                    [len(np.unique(t)) for t in truths]))
+                Hm = 2 * p[a:b] - 1 if args.oracle_h else None
+                row = segment_and_score(model, m, X[a:b], Hm, seg_options, categories)
+                (seg_rows[T] if model.model_id in test_ids else every_rows[T]).append(row)
 
     print("\nedge level, H > 0 vs human boundaries (mean over folds)")
     print(f"{'T':>5}{'precision':>11}{'recall':>9}{'balanced err':>14}")
@@ -142,12 +144,38 @@ def main():
         for r in rows:
             by_category.setdefault(r[1], []).append(r[2])
         print("  " + "  ".join(f"{c} {100 * np.mean(v):.1f}" for c, v in sorted(by_category.items())))
+        if args.every_model:
+            pairs = rows + every_rows[T]
+            print(f"  every fold model on every shared model ({len(pairs)} segmentations): "
+                  f"mean 1 - RI {100 * np.mean([r[2] for r in pairs]):.2f}%")
         if args.per_model:
             with open(args.per_model, "w") as out:
                 out.write("T\tid\tcategory\trand_index_error\tsegments\thuman_segments_median\n")
                 for r in sorted(rows):
                     out.write(f"{T}\t{r[0]}\t{r[1]}\t{r[2]:.5f}\t{r[3]}\t{np.median(r[5]):g}\n")
+    if args.every_model:
+        shipped = load_model(None)
+        rows = [segment_and_score(model, shipped, X[a:b], None, seg_options, categories)
+                for model, (a, b) in zip(models, ranges)]
+        print(f"\nshipped default model ({shipped.rounds} rounds, trained on all of them) on every "
+              f"shared model: mean 1 - RI {100 * np.mean([r[2] for r in rows]):.2f}%")
     return 0
+
+
+def segment_and_score(model, boundary_model, X, H, seg_options, categories):
+    """Segment one Princeton model (H from boundary_model on its features X unless H is given)
+    and score it against its humans: (id, category, 1 - RI, segments, seconds, humans' counts)."""
+    from meshseg.mesh import load_mesh
+    mesh = load_mesh(model.mesh_path)
+    start = time.perf_counter()
+    if H is None:
+        H = boundary_model.evaluate(np.ascontiguousarray(X))
+    result = Segmenter(mesh.V, mesh.F, H=H).segment(**seg_options)
+    seconds = time.perf_counter() - start
+    truths = [read_labels(s, mesh.num_faces) for s in model.seg_paths]
+    score = dict(_native.evaluate_segmentation(mesh.V, mesh.F, result.face_labels, truths))
+    return (model.model_id, categories.get(model.model_id, "?"), score["rand_index_error"],
+            result.num_segments, seconds, [len(np.unique(t)) for t in truths])
 
 
 if __name__ == "__main__":
