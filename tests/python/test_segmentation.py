@@ -149,12 +149,12 @@ def test_evaluate_command_line(shared_data, tmp_path):
 
 
 def test_added_loops_segment_a_plier_that_no_single_level_does(shared_data):
-    # Princeton plier 205: at the kept level the loops round two of its four arms are missing
-    # (1 - RI 27% with the shipped model); the other levels close them (about 5%).
+    # Princeton plier 201 with the shipped model: the kept level misses loops round its arms
+    # that other levels close (1 - RI 25.0% without the added loops, 12.9% with them).
     import meshseg.learning
     directory = os.path.join(shared_data, "princeton-seg")
-    mesh = meshseg.load_mesh(os.path.join(directory, "off", "205.off"))
-    segdir = os.path.join(directory, "seg", "Benchmark", "205")
+    mesh = meshseg.load_mesh(os.path.join(directory, "off", "201.off"))
+    segdir = os.path.join(directory, "seg", "Benchmark", "201")
     truths = [meshseg.learning.read_labels(os.path.join(segdir, name), mesh.num_faces)
               for name in sorted(os.listdir(segdir))]
     segmenter = Segmenter(mesh.V, mesh.F)
@@ -162,5 +162,5 @@ def test_added_loops_segment_a_plier_that_no_single_level_does(shared_data):
     single = segmenter.segment(added_loop_min_mean_h=2.0)
     default = segmenter.segment()
     assert default.added_loops >= 1
-    assert error(default) < 0.10
-    assert error(default) < error(single) - 0.05
+    assert error(default) < 0.16
+    assert error(default) < error(single) - 0.08

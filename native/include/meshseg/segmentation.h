@@ -175,12 +175,18 @@ Labels merge_small_segments(const Mesh& mesh, const Labels& labels, double min_a
 /// Cross-validation as above: mean 1 - Rand Index 11.40% without added loops, 10.59 / 10.16 /
 /// 10.47 / 11.00% with added_loop_min_mean_h 0.05 / 0.1 / 0.15 / 0.2 (every fold better at 0.1),
 /// 10.27% pooling the loops of all levels without the kept level first, 10.76% asking a loop
-/// for 0.05 above its own level; with added loops, 4 levels give 11.26% and 8 levels 10.14%,
-/// and a fixed kept level instead of the one of most evidence gives 11.81% (0), 10.69% (0.1),
-/// 10.69% (0.2) and 10.59% (0.25). Dropping the kept level's loops of mean H below 0: 10.13%.
+/// for 0.05 above its own level; with added loops and 6 levels, a fixed kept level instead of
+/// the one of most evidence gives 11.81% (0), 10.69% (0.1), 10.69% (0.2) and 10.59% (0.25), and
+/// dropping the kept level's loops of mean H below 0 10.13%.
+///
+/// The held-out mean moves by a few tenths with small changes of H (other fold models), so the
+/// number of levels was chosen on a steadier figure too, every fold model on every shared model
+/// (bench/run_learning_cv.py --every-model, 684 segmentations): 4 / 6 / 7 / 8 / 10 levels give
+/// 11.26 / 10.16 / 10.16 / 10.15 / 10.15% held out and - / 10.77 / 10.69 / 10.61 / 10.62% on
+/// every model (11.94% with 6 levels and no added loops). 8 levels: 0, 0.05, ..., 0.35.
 struct LevelSelectionOptions {
   /// Number of thresholds tried; 1 is the plain SPEC 4.1 pipeline at `threshold`.
-  int levels = 6;
+  int levels = 8;
   /// Step between the thresholds tried (H is in [-1, 1]).
   double step = 0.05;
   /// Loops of the other levels with at least this mean H are added to the kept level's; above 1
