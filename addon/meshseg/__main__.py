@@ -60,8 +60,9 @@ def _cmd_segment(args):
     if args.ply:
         write_colored_ply(args.ply, mesh.V, mesh.F, result.face_labels)
     sizes = np.bincount(result.face_labels, minlength=result.num_segments)
+    added = f" (+{result.added_loops} from other levels)" if result.added_loops else ""
     print(f"{args.mesh}: {result.num_segments} segments, {len(result.boundary_loops)} boundaries "
-          f"at threshold {result.threshold:g} in {elapsed:.2f} s; faces per segment: "
+          f"at threshold {result.threshold:g}{added} in {elapsed:.2f} s; faces per segment: "
           f"{' '.join(map(str, sizes))}")
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
