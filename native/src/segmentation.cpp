@@ -87,6 +87,29 @@ void check_loops(const Mesh& mesh, const MeshTables& tables, const std::vector<V
   }
 }
 
+/// Ring distance (edge hops) of every vertex from `sources`, up to `rings`; -1 farther away.
+std::vector<int> ring_depths(const Mesh& mesh, const std::vector<int>& sources, int rings) {
+  const auto& off = mesh.adjacency_offsets();
+  const auto& targets = mesh.adjacency_targets();
+  std::vector<int> depth(mesh.num_vertices(), -1);
+  std::deque<int> queue;
+  for (const int v : sources) {
+    depth[v] = 0;
+    queue.push_back(v);
+  }
+  while (!queue.empty()) {
+    const int v = queue.front();
+    queue.pop_front();
+    if (depth[v] >= rings) continue;
+    for (int i = off[v]; i < off[v + 1]; ++i)
+      if (depth[targets[i]] < 0) {
+        depth[targets[i]] = depth[v] + 1;
+        queue.push_back(targets[i]);
+      }
+  }
+  return depth;
+}
+
 /// Faces joined across edges that are not cut: the piece of every face and each piece's area.
 struct FacePieces {
   std::vector<int> piece;
@@ -634,21 +657,7 @@ EdgeSet thin_region(const Mesh& mesh, const MeshTables& tables, const VectorXd& 
     constexpr int kHoleRings = 2;
     // Mesh distance (in rings, up to kHoleRings) from the region: a component with a vertex
     // farther than that is no hole, since its own BFS below can only be longer.
-    std::vector<int> near_depth(nv, -1);
-    {
-      std::deque<int> queue(region_vertices.begin(), region_vertices.end());
-      for (const int v : region_vertices) near_depth[v] = 0;
-      while (!queue.empty()) {
-        const int v = queue.front();
-        queue.pop_front();
-        if (near_depth[v] >= kHoleRings) continue;
-        for (int i = off[v]; i < off[v + 1]; ++i)
-          if (near_depth[targets[i]] < 0) {
-            near_depth[targets[i]] = near_depth[v] + 1;
-            queue.push_back(targets[i]);
-          }
-      }
-    }
+    const std::vector<int> near_depth = ring_depths(mesh, region_vertices, kHoleRings);
     auto near_region = [&](int f) {
       return near_depth[mesh.faces()(f, 0)] >= 0 && near_depth[mesh.faces()(f, 1)] >= 0 &&
              near_depth[mesh.faces()(f, 2)] >= 0;
@@ -985,22 +994,7 @@ VertexPath complete_contour(const Mesh& mesh, const MeshTables& tables,
   const auto& targets = mesh.adjacency_targets();
   // Vertices within `rings` of `sources` (rings = 0: the sources themselves).
   auto within_rings = [&](const std::vector<int>& sources, int rings) {
-    std::vector<int> depth(nv, -1);
-    std::deque<int> queue;
-    for (const int v : sources) {
-      depth[v] = 0;
-      queue.push_back(v);
-    }
-    while (!queue.empty()) {
-      const int v = queue.front();
-      queue.pop_front();
-      if (depth[v] >= rings) continue;
-      for (int i = off[v]; i < off[v + 1]; ++i)
-        if (depth[targets[i]] < 0) {
-          depth[targets[i]] = depth[v] + 1;
-          queue.push_back(targets[i]);
-        }
-    }
+    const std::vector<int> depth = ring_depths(mesh, sources, rings);
     std::vector<char> inside(nv, 0);
     for (int v = 0; v < nv; ++v) inside[v] = depth[v] >= 0;
     return inside;
@@ -1099,24 +1093,7 @@ VertexPath snake(const Mesh& mesh, const MeshTables& tables, const VectorXd& ext
 
   // The snake refines a boundary locally: it may not drift more than max_drift_rings from the
   // loop it started as (otherwise a loop could slide off a part and contract to nothing).
-  std::vector<int> rings(nv, -1);
-  {
-    std::deque<int> queue;
-    for (const int v : loop) {
-      rings[v] = 0;
-      queue.push_back(v);
-    }
-    while (!queue.empty()) {
-      const int v = queue.front();
-      queue.pop_front();
-      if (rings[v] >= options.max_drift_rings) continue;
-      for (int k = off[v]; k < off[v + 1]; ++k)
-        if (rings[targets[k]] < 0) {
-          rings[targets[k]] = rings[v] + 1;
-          queue.push_back(targets[k]);
-        }
-    }
-  }
+  const std::vector<int> rings = ring_depths(mesh, loop, options.max_drift_rings);
 
   VertexPath current = loop;
   std::vector<char> on_loop(nv, 0);
@@ -1271,17 +1248,23 @@ VectorXi vertex_labels_of_faces(const Mesh& mesh, const VectorXi& face_labels) {
 
 namespace {
 
+/// Adds H(e) |e| over a closed loop's edges to `evidence` and |e| to `length` (normalised mesh).
+void add_loop_evidence(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                       const VertexPath& loop, double& evidence, double& length) {
+  const auto& P = mesh.normalized_positions();
+  for (size_t i = 0; i < loop.size(); ++i) {
+    const double edge_length = (P.row(loop[i]) - P.row(loop[(i + 1) % loop.size()])).norm();
+    evidence += H(tables.loop_edge(mesh, loop, i)) * edge_length;
+    length += edge_length;
+  }
+}
+
 /// Mean of H along a closed loop, weighted by edge length.
 double mean_loop_h(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
                    const VertexPath& loop) {
-  const auto& P = mesh.normalized_positions();
-  double sum = 0.0, length = 0.0;
-  for (size_t i = 0; i < loop.size(); ++i) {
-    const double edge_length = (P.row(loop[i]) - P.row(loop[(i + 1) % loop.size()])).norm();
-    sum += H(tables.loop_edge(mesh, loop, i)) * edge_length;
-    length += edge_length;
-  }
-  return length > 0.0 ? sum / length : 0.0;
+  double evidence = 0.0, length = 0.0;
+  add_loop_evidence(mesh, tables, H, loop, evidence, length);
+  return length > 0.0 ? evidence / length : 0.0;
 }
 
 /// Loops in decreasing order of priority; one running alongside a loop kept before it is dropped.
@@ -1411,14 +1394,9 @@ namespace {
 
 double boundary_evidence(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
                          const std::vector<VertexPath>& loops) {
-  double sum = 0;
-  for (const auto& loop : loops)
-    for (size_t i = 0; i < loop.size(); ++i) {
-      const int u = loop[i], v = loop[(i + 1) % loop.size()];
-      sum += H(tables.edge_between(mesh, u, v)) *
-             (mesh.normalized_positions().row(u) - mesh.normalized_positions().row(v)).norm();
-    }
-  return sum;
+  double evidence = 0.0, length = 0.0;
+  for (const auto& loop : loops) add_loop_evidence(mesh, tables, H, loop, evidence, length);
+  return evidence;
 }
 
 /// Labels from closed loops given in decreasing priority, with the clean-up that is not in the
@@ -1571,7 +1549,7 @@ Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOpti
   for (size_t k = 1; k < results.size(); ++k)
     if (results[k].segmentation.boundary_evidence > results[best].segmentation.boundary_evidence)
       best = k;
-  Segmentation out = results[best].segmentation;
+  Segmentation out = std::move(results[best].segmentation);
   if (level.levels > 1 && level.added_loop_min_mean_h <= 1.0) {
     const auto start = Clock::now();
     std::vector<VertexPath> other_levels;
