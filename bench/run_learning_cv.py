@@ -10,11 +10,13 @@ The pipeline turns small changes of H into different level choices, so the held-
 by a few tenths from one set of fold models to another. --every-model also segments every shared
 model with every fold model and with the shipped default model, and prints those means: a
 steadier figure than the held-out one (a fold model sees most of them in training, which does
-not lower their error measurably here).
+not lower their error measurably here). --partition-seed S > 0 deals each category's six models
+to the six folds in another order (a seeded shuffle), for repeated cross-validation: the mean
+over several seeds estimates the error on unseen models better than one partition does.
 
 Usage: bench/run_learning_cv.py [--rounds 10,25,50,100,200,300] [--segment-rounds 50,200]
     [--model-dir DIR] [--cache DIR] [--option NAME=VALUE] [--feature-option NAME=VALUE]
-    [--per-model OUT.tsv] [--oracle-h] [--every-model]
+    [--per-model OUT.tsv] [--oracle-h] [--every-model] [--partition-seed S]
 """
 
 import argparse
@@ -37,13 +39,19 @@ from meshseg.segmentation import Segmenter  # noqa: E402
 DATA = os.path.join(os.path.dirname(ROOT), "shared", "data", "princeton-seg")
 
 
-def index_in_category(data_dir):
+def fold_of_model(data_dir, seed=0):
+    """Model id -> fold 1..6: its index in its category (categories.tsv), or with seed > 0 that
+    index through a seeded permutation of 1..6 drawn per category."""
     import csv
-    out = {}
+    rows = []
     with open(os.path.join(data_dir, "categories.tsv")) as f:
         for row in csv.reader((l for l in f if not l.startswith("#")), delimiter="\t"):
-            out[int(row[0])] = int(row[2])
-    return out
+            rows.append((int(row[0]), row[1], int(row[2])))
+    rng = np.random.default_rng(seed)
+    permutation = {}
+    for category in sorted({c for _, c, _ in rows}):
+        permutation[category] = rng.permutation(6) + 1 if seed > 0 else np.arange(1, 7)
+    return {model_id: int(permutation[c][index - 1]) for model_id, c, index in rows}
 
 
 def parse_options(pairs):
@@ -73,6 +81,9 @@ def main():
     parser.add_argument("--every-model", action="store_true",
                         help="also segment every shared model with every fold model and with the "
                              "shipped default model, and print those means")
+    parser.add_argument("--partition-seed", type=int, default=0,
+                        help="deal the models to the folds in a seeded order (0: by index in "
+                             "category); fold models are saved per seed")
     args = parser.parse_args()
     rounds = [int(r) for r in args.rounds.split(",")]
     segment_rounds = [int(r) for r in args.segment_rounds.split(",") if r]
@@ -84,7 +95,7 @@ def main():
         os.makedirs(args.model_dir, exist_ok=True)
 
     models = princeton_models(DATA)
-    position = index_in_category(DATA)
+    position = fold_of_model(DATA, args.partition_seed)
     categories = read_categories(DATA)
     t = time.perf_counter()
     X, p, ranges, stats = training_set(models, args.cache, progress=True, **feature_options)
@@ -99,7 +110,9 @@ def main():
         test_ids = {m.model_id for m in models if position[m.model_id] == k}
         test = np.isin(row_model, list(test_ids))
         t = time.perf_counter()
-        saved = os.path.join(args.model_dir, f"fold{k}_T{T_max}.json") if args.model_dir else None
+        seed_tag = f"_seed{args.partition_seed}" if args.partition_seed else ""
+        saved = (os.path.join(args.model_dir, f"fold{k}_T{T_max}{seed_tag}.json")
+                 if args.model_dir else None)
         if saved and os.path.exists(saved):
             full = load_model(saved)
         else:
