@@ -43,6 +43,7 @@ identity) pose_bone.matrix = transforms[k, s] @ rest_matrices()[s].
 """
 
 import json
+import math
 import os
 import time
 from dataclasses import dataclass, field
@@ -329,6 +330,9 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
     # The merged function's threshold is chosen by interest_fraction (FrameBoundaryOptions), so
     # the static level selection stays off unless asked for.
     seg_options.setdefault("levels", 1)
+    # Motion boundaries are where the parts move apart, whatever the reference frame's shape
+    # there (a straight elbow is flat, a bent one convex outside), so convex loops stay.
+    seg_options.setdefault("max_loop_dihedral_angle", math.pi)
     report(0.9, "segmentation of the reference frame")
     t = time.perf_counter()
     segmentation = Segmenter(V, F, H=H_max).segment(**seg_options)

@@ -48,6 +48,10 @@ const std::vector<OptionField<SegmentationOptions>>& segmentation_option_fields(
       direct_field("min_part_compactness",
                    "drop loops whose smaller side is a patch smaller than this many discs",
                    &O::min_part_compactness),
+      direct_field("max_loop_dihedral_angle",
+                   "drop loops whose mean signed dihedral angle is above this (convex; "
+                   "pi or more: keep all)",
+                   &O::max_loop_dihedral_angle),
       direct_field("min_contour_fraction",
                    "drop open contours shorter than this fraction of their completed loop",
                    &O::min_contour_fraction),

@@ -13,6 +13,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include "meshseg/edge_features.h"
 #include "meshseg/errors.h"
 
 namespace meshseg {
@@ -1267,6 +1268,18 @@ double mean_loop_h(const Mesh& mesh, const MeshTables& tables, const VectorXd& H
   return length > 0.0 ? evidence / length : 0.0;
 }
 
+/// Mean signed dihedral angle along a closed loop, weighted by edge length (negative: concave).
+double mean_loop_dihedral_angle(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop) {
+  const auto& P = mesh.normalized_positions();
+  double angle = 0.0, length = 0.0;
+  for (size_t i = 0; i < loop.size(); ++i) {
+    const double edge_length = (P.row(loop[i]) - P.row(loop[(i + 1) % loop.size()])).norm();
+    angle += signed_dihedral_angle(mesh, tables.loop_edge(mesh, loop, i)) * edge_length;
+    length += edge_length;
+  }
+  return length > 0.0 ? angle / length : 0.0;
+}
+
 /// Loops in decreasing order of priority; one running alongside a loop kept before it is dropped.
 std::vector<VertexPath> drop_parallel_loops_in_order(const Mesh& mesh, std::vector<VertexPath> loops,
                                                      double distance) {
@@ -1441,6 +1454,11 @@ LevelResult segment_at_level(const Mesh& mesh, const MeshTables& tables,
   out.num_regions = static_cast<int>(regions.size());
   out.seconds.emplace_back("regions", seconds_since(start));
 
+  // interest_regions puts the non-empty user regions last.
+  const size_t first_user_region =
+      regions.size() - static_cast<size_t>(std::count_if(
+                           user_regions.begin(), user_regions.end(),
+                           [](const EdgeSet& region) { return !region.empty(); }));
   double thinning = 0, completion = 0, snaking = 0;
   for (size_t r = 0; r < regions.size(); ++r) {
     start = Clock::now();
@@ -1477,6 +1495,10 @@ LevelResult segment_at_level(const Mesh& mesh, const MeshTables& tables,
       }
       if (options.min_part_compactness > 0 &&
           part_compactness(mesh, tables, loop) < options.min_part_compactness)
+        continue;
+      // A boundary the user painted stays wherever it is.
+      if (r < first_user_region &&
+          mean_loop_dihedral_angle(mesh, tables, loop) > options.max_loop_dihedral_angle)
         continue;
       out.boundary_loops.push_back(std::move(loop));
     }
@@ -1534,6 +1556,8 @@ Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOpti
   if (level.levels < 1) throw InvalidInput("level_selection.levels must be at least 1");
   if (!(level.step > 0) || !std::isfinite(level.step))
     throw InvalidInput("level_selection.step must be positive and finite");
+  if (std::isnan(options.max_loop_dihedral_angle))
+    throw InvalidInput("max_loop_dihedral_angle must be a number (pi or more keeps every loop)");
   // Validate H, the threshold and the user regions once, before the levels run in parallel
   // (an exception inside a parallel task would still reach the caller, but later).
   check_interest_region_input(mesh, H, options.regions, user_regions);

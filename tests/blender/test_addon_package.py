@@ -131,15 +131,17 @@ def test_headless_python_expr_enabling_from_the_checkout():
 
 def test_segment_blend_script(tmp_path):
     out_blend, out_png = tmp_path / "out.blend", tmp_path / "out.png"
-    out = run_blender(["--factory-startup", os.path.join(SAMPLES, "bending_tube.blend"),
+    # The arm at frame 7, where the shipped model finds several segments.
+    out = run_blender(["--factory-startup", os.path.join(SAMPLES, "waving_arm.blend"),
                        "--python-exit-code", "1", "--python", os.path.join(ROOT, "scripts", "segment_blend.py"),
-                       "--", "--object", "tube", "--frame", "7", "--seams", "--threshold", "0",
+                       "--", "--object", "arm", "--frame", "7", "--seams", "--threshold", "0",
                        "--out", str(out_blend), "--render", str(out_png)])
-    line = next(l for l in out.splitlines() if l.startswith("segment_blend.py: 'tube'"))
+    line = next(l for l in out.splitlines() if l.startswith("segment_blend.py: 'arm'"))
     segments = int(line.split(": ")[2].split()[0])
+    assert segments >= 2
     assert "frame 7" in line and "threshold 0," in line and out_png.stat().st_size > 10000
     bpy.ops.wm.open_mainfile(filepath=str(out_blend))
-    obj = bpy.data.objects["tube"]
+    obj = bpy.data.objects["arm"]
     assert len([g for g in obj.vertex_groups if g.name.startswith("meshseg_segment_")]) == segments
     assert "meshseg_segments" in obj.data.attributes
     seams = np.zeros(len(obj.data.edges), dtype=bool)

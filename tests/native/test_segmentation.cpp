@@ -8,6 +8,7 @@
 #include <random>
 #include <set>
 
+#include "meshseg/edge_features.h"
 #include "meshseg/errors.h"
 #include "meshseg/segmentation.h"
 #include "procedural_meshes.h"
@@ -33,6 +34,15 @@ Mesh tube() {
   // Radius 0.5, height 4, 32 segments, 64 rings (ring spacing 1/16): capped.
   const auto m = test::cylinder(0.5, 4.0, 32, 64, true, 4);
   return Mesh::from_arrays(m.V, m.F);
+}
+
+/// The tube is straight: a loop round it is flat along a ring and convex where it steps between
+/// rings, so the minima rule (max_loop_dihedral_angle) would drop it. The tests of the other
+/// stages keep every loop; ConvexLoopsAreDroppedAndConcaveOnesKept tests the rule.
+SegmentationOptions keep_convex_loops() {
+  SegmentationOptions options;
+  options.max_loop_dihedral_angle = M_PI;
+  return options;
 }
 
 /// Every loop is a simple closed edge path on the mesh.
@@ -71,7 +81,7 @@ TEST(Segmentation, RingBandGivesOneLoopAndTwoSegments) {
   const Mesh mesh = tube();
   const VectorXd H =
       edge_function(mesh, [](const Eigen::Vector3d& p) { return std::abs(p.z()) < 0.1; });
-  const auto s = segment(mesh, H);
+  const auto s = segment(mesh, H, keep_convex_loops());
   expect_valid_loops(mesh, s);
   EXPECT_EQ(s.num_regions, 1);
   ASSERT_EQ(s.boundary_loops.size(), 1u);
@@ -113,7 +123,7 @@ TEST(Segmentation, HalfRingIsCompletedAroundTheBack) {
   const Mesh mesh = tube();
   const VectorXd H = edge_function(
       mesh, [](const Eigen::Vector3d& p) { return std::abs(p.z()) < 0.1 && p.x() > 0.05; });
-  const auto s = segment(mesh, H);
+  const auto s = segment(mesh, H, keep_convex_loops());
   expect_valid_loops(mesh, s);
   ASSERT_EQ(s.boundary_loops.size(), 1u);
   EXPECT_EQ(s.labels.num_segments, 2);
@@ -131,10 +141,10 @@ TEST(Segmentation, TwoBandsGiveThreeSegmentsAndThresholdControlsThem) {
   const VectorXd other =
       edge_function(mesh, [](const Eigen::Vector3d& p) { return std::abs(p.z() + 0.8) < 0.1; });
   H = H.cwiseMax(0.5 * other);  // the second band is weaker: 0.5 instead of 1
-  const auto both = segment(mesh, H);
+  const auto both = segment(mesh, H, keep_convex_loops());
   expect_valid_loops(mesh, both);
   EXPECT_EQ(both.labels.num_segments, 3);
-  SegmentationOptions strict;
+  SegmentationOptions strict = keep_convex_loops();
   strict.regions.threshold = 0.7;
   EXPECT_EQ(segment(mesh, H, strict).labels.num_segments, 2);
   strict.regions.threshold = 2.0;
@@ -161,14 +171,14 @@ TEST(Segmentation, LevelSelectionKeepsTheBoundariesWithMostEvidence) {
     }
     return H;
   };
-  SegmentationOptions single;
+  SegmentationOptions single = keep_convex_loops();
   single.level_selection.levels = 1;
 
   const VectorXd half = with_weak(weak_half);
   const auto at_zero = segment(mesh, half, single);
   EXPECT_EQ(at_zero.labels.num_segments, 3);  // the half ring is completed round the back
   EXPECT_DOUBLE_EQ(at_zero.threshold, 0.0);
-  const auto chosen = segment(mesh, half);
+  const auto chosen = segment(mesh, half, keep_convex_loops());
   expect_valid_loops(mesh, chosen);
   EXPECT_EQ(chosen.labels.num_segments, 2);
   EXPECT_DOUBLE_EQ(chosen.threshold, 0.05);
@@ -176,7 +186,7 @@ TEST(Segmentation, LevelSelectionKeepsTheBoundariesWithMostEvidence) {
   EXPECT_NEAR(chosen.boundary_evidence, boundary_evidence(mesh, half, chosen.boundary_loops), 1e-12);
   EXPECT_GT(side_agreement(mesh, chosen.labels, 0.8), 0.97);
 
-  const auto full = segment(mesh, with_weak(weak_full));
+  const auto full = segment(mesh, with_weak(weak_full), keep_convex_loops());
   EXPECT_EQ(full.labels.num_segments, 3);
   EXPECT_DOUBLE_EQ(full.threshold, 0.0);
 
@@ -261,7 +271,7 @@ TEST(Segmentation, AddedLoopsCutWhatTheKeptLevelMissed) {
                          [&](int v) { return std::abs(mesh.positions()(v, 2) - z) < 0.15; });
     });
   };
-  SegmentationOptions none;
+  SegmentationOptions none = keep_convex_loops();
   none.level_selection.added_loop_min_mean_h = 2.0;
   const auto without = segment(mesh, H, none);
   expect_valid_loops(mesh, without);
@@ -270,7 +280,7 @@ TEST(Segmentation, AddedLoopsCutWhatTheKeptLevelMissed) {
   EXPECT_EQ(loops_near(without, -1.0), 1);
   EXPECT_EQ(loops_near(without, 1.6), 1);
   EXPECT_EQ(loops_near(without, 1.0), 0);
-  const auto with = segment(mesh, H);
+  const auto with = segment(mesh, H, keep_convex_loops());
   expect_valid_loops(mesh, with);
   EXPECT_DOUBLE_EQ(with.threshold, without.threshold);
   EXPECT_EQ(with.added_loops, 1);
@@ -279,6 +289,57 @@ TEST(Segmentation, AddedLoopsCutWhatTheKeptLevelMissed) {
   EXPECT_EQ(loops_near(with, 1.0), 1);
   EXPECT_EQ(with.labels.num_segments, 4);
   EXPECT_GT(with.boundary_evidence, without.boundary_evidence);
+}
+
+/// Length-weighted mean signed dihedral angle along a closed loop.
+double mean_dihedral_angle(const Mesh& mesh, const VertexPath& loop) {
+  double angle = 0.0, length = 0.0;
+  for (size_t i = 0; i < loop.size(); ++i) {
+    const auto h = mesh.om().find_halfedge(mesh.om().vertex_handle(loop[i]),
+                                           mesh.om().vertex_handle(loop[(i + 1) % loop.size()]));
+    const double l =
+        (mesh.positions().row(loop[i]) - mesh.positions().row(loop[(i + 1) % loop.size()])).norm();
+    angle += l * signed_dihedral_angle(mesh, mesh.om().edge_handle(h).idx());
+    length += l;
+  }
+  return angle / length;
+}
+
+/// The tube with its radius scaled by 1 + bulge (1 - |z| / 0.5) near z = 0: a sharp ridge round
+/// it for bulge > 0 (convex, like the rim of a cup), a sharp waist for bulge < 0 (concave).
+Mesh creased_tube(double bulge) {
+  auto m = test::cylinder(0.5, 4.0, 32, 64, true, 4);
+  for (int v = 0; v < m.V.rows(); ++v)
+    m.V.row(v).head<2>() *= 1.0 + bulge * std::max(0.0, 1.0 - std::abs(m.V(v, 2)) / 0.5);
+  return Mesh::from_arrays(m.V, m.F);
+}
+
+bool near_crease(const Eigen::Vector3d& p) { return std::abs(p.z()) < 0.1; }
+
+TEST(Segmentation, ConvexLoopsAreDroppedAndConcaveOnesKept) {
+  const Mesh ridge = creased_tube(0.3);
+  const VectorXd on_ridge = edge_function(ridge, near_crease);
+  const auto kept = segment(ridge, on_ridge, keep_convex_loops());
+  expect_valid_loops(ridge, kept);
+  ASSERT_EQ(kept.boundary_loops.size(), 1u);
+  EXPECT_EQ(kept.labels.num_segments, 2);
+  EXPECT_GT(mean_dihedral_angle(ridge, kept.boundary_loops[0]), 0.2);
+  const auto dropped = segment(ridge, on_ridge);
+  EXPECT_TRUE(dropped.boundary_loops.empty());
+  EXPECT_EQ(dropped.labels.num_segments, 1);
+
+  const Mesh waist = creased_tube(-0.3);
+  const VectorXd on_waist = edge_function(waist, near_crease);
+  const auto s = segment(waist, on_waist);
+  expect_valid_loops(waist, s);
+  ASSERT_EQ(s.boundary_loops.size(), 1u);
+  EXPECT_EQ(s.labels.num_segments, 2);
+  EXPECT_LT(mean_dihedral_angle(waist, s.boundary_loops[0]), -0.2);
+  EXPECT_GT(side_agreement(waist, s.labels, 0.0), 0.97);
+
+  SegmentationOptions bad;
+  bad.max_loop_dihedral_angle = std::nan("");
+  EXPECT_THROW(segment(waist, on_waist, bad), InvalidInput);
 }
 
 TEST(Segmentation, UserRegionActsLikeAPaintbrush) {
@@ -293,6 +354,19 @@ TEST(Segmentation, UserRegionActsLikeAPaintbrush) {
   expect_valid_loops(mesh, s);
   EXPECT_EQ(s.labels.num_segments, 2);
   EXPECT_GT(side_agreement(mesh, s.labels, 1.0), 0.97);
+
+  // A painted boundary stays even where the surface is convex, where a loop of the learned
+  // function would be dropped (ConvexLoopsAreDroppedAndConcaveOnesKept).
+  const Mesh ridge = creased_tube(0.3);
+  EdgeSet painted_ridge;
+  const VectorXd on_ridge = edge_function(ridge, near_crease);
+  for (int e = 0; e < ridge.num_edges(); ++e)
+    if (on_ridge(e) > 0) painted_ridge.push_back(e);
+  const auto at_ridge =
+      segment(ridge, VectorXd::Constant(ridge.num_edges(), -1.0), {}, {painted_ridge});
+  expect_valid_loops(ridge, at_ridge);
+  EXPECT_EQ(at_ridge.boundary_loops.size(), 1u);
+  EXPECT_EQ(at_ridge.labels.num_segments, 2);
 }
 
 TEST(Segmentation, SnakeMovesTowardsHighH) {

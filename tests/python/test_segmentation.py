@@ -1,5 +1,6 @@
 """Segmentation through the Python package and the command line (thesis 4.3.2, SPEC 4, 5)."""
 
+import math
 import os
 import subprocess
 import sys
@@ -164,3 +165,23 @@ def test_added_loops_segment_a_plier_that_no_single_level_does(shared_data):
     assert default.added_loops >= 1
     assert error(default) < 0.16
     assert error(default) < error(single) - 0.08
+
+
+def test_the_convex_rim_of_a_cup_is_no_boundary(shared_data):
+    # Princeton cup 25 with the shipped model: a loop closes along the cup's convex rim and cuts
+    # the inside from the outside, which no human does (1 - RI 48.3% with it). The minima rule
+    # (max_loop_dihedral_angle) drops it, leaving the one segment most humans draw (16.6%).
+    import meshseg.learning
+    directory = os.path.join(shared_data, "princeton-seg")
+    mesh = meshseg.load_mesh(os.path.join(directory, "off", "25.off"))
+    segdir = os.path.join(directory, "seg", "Benchmark", "25")
+    truths = [meshseg.learning.read_labels(os.path.join(segdir, name), mesh.num_faces)
+              for name in sorted(os.listdir(segdir))]
+    segmenter = Segmenter(mesh.V, mesh.F)
+    error = lambda r: dict(_native.evaluate_segmentation(mesh.V, mesh.F, r.face_labels, truths))["rand_index_error"]
+    with_rim = segmenter.segment(max_loop_dihedral_angle=math.pi)
+    assert len(with_rim.boundary_loops) == 1 and error(with_rim) > 0.4
+    default = segmenter.segment()
+    assert default.boundary_loops == [] and error(default) < 0.2
+    with pytest.raises(ValueError, match="max_loop_dihedral_angle"):
+        segmenter.segment(max_loop_dihedral_angle=float("nan"))

@@ -211,6 +211,17 @@ struct SegmentationOptions {
   /// with 1.5 at the fixed threshold 0; with the default level selection (added loops too)
   /// 10.18% with 1.0, 10.16% with 1.1, 10.30% with 1.25.
   double min_part_compactness = 1.1;
+  /// A loop whose length-weighted mean signed dihedral angle (radians, negative where concave) is
+  /// above this runs along convex surface, such as the rim of a cup, and is dropped: by the
+  /// minima rule the thesis builds on (section 4.3, after Hoffman & Richards 1984), part
+  /// boundaries lie in concave regions. Loops of user regions are kept. Pi or more keeps all.
+  /// Not in the thesis' pipeline.
+  /// Repeated 6-fold cross-validation (bench/run_learning_cv.py, partition seeds 0 .. 5, 684
+  /// held-out segmentations): mean 1 - Rand Index 10.87% keeping all, 10.49% with -0.03,
+  /// 10.51% with 0, 10.58% with 0.03, 10.67% with -0.06, 11.83% with -0.1. Of the 1242 loops
+  /// of the held-out segmentations (seed 0) 15 had a mean above 0; the humans cut 2.9% of their
+  /// edges on average, against 16.1% of the other loops' edges.
+  double max_loop_dihedral_angle = 0.0;
   /// A loop within this many of its radii alongside a stronger one is dropped
   /// (drop_parallel_loops); 0 keeps all. Not in the thesis. Cross-validation with the default
   /// level selection: 10.12% with 0.5, 10.16% with 0.6, 10.52% with 0.8.
