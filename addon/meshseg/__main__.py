@@ -39,7 +39,7 @@ def _cmd_classify(args):
 
 def _level_options(args):
     """--threshold T alone segments at T; without it the level is chosen automatically from
-    threshold 0 up (SegmentationOptions::level_selection); --levels N overrides either."""
+    -0.1 up (SegmentationOptions::level_selection); --levels N overrides either."""
     options = {}
     if args.threshold is not None:
         options.update(threshold=args.threshold, levels=1)
@@ -145,8 +145,8 @@ def build_parser():
     p.add_argument("--threshold", type=float,
                    help="fixed H threshold (lower = more segments; default: chosen automatically)")
     p.add_argument("--levels", type=int,
-                   help="thresholds tried, 0.05 apart from --threshold up; the one whose boundaries "
-                        "carry the most H is kept (default: 5, or 1 with --threshold)")
+                   help="thresholds tried, 0.05 apart from two steps under --threshold up; the one "
+                        "whose boundaries carry the most H is kept (default: 10, or 1 with --threshold)")
     p.add_argument("-o", "--output", required=True, help="segmentation to write (.seg: a label per face)")
     p.add_argument("--ply", help="also write a PLY with segment colours")
     p.set_defaults(run=_cmd_segment)
@@ -157,8 +157,8 @@ def build_parser():
     p.add_argument("--model", help="model file (default: the shipped model)")
     p.add_argument("--threshold", type=float, help="fixed H threshold (default: chosen automatically)")
     p.add_argument("--levels", type=int,
-                   help="thresholds tried, 0.05 apart from --threshold up; the one whose boundaries "
-                        "carry the most H is kept (default: 5, or 1 with --threshold)")
+                   help="thresholds tried, 0.05 apart from two steps under --threshold up; the one "
+                        "whose boundaries carry the most H is kept (default: 10, or 1 with --threshold)")
     p.add_argument("--jobs", type=int, help="parallel processes (default: the number of cores)")
     p.add_argument("--cache", help="feature cache directory")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

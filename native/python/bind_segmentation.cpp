@@ -17,11 +17,13 @@ const std::vector<OptionField<SegmentationOptions>>& segmentation_option_fields(
                    &InterestRegionOptions::threshold),
       nested_field("min_region_edges", "smaller interest regions are dropped as noise", &O::regions,
                    &InterestRegionOptions::min_region_edges),
-      nested_field("levels", "thresholds tried from `threshold` up; the one whose boundaries "
+      nested_field("levels", "thresholds tried, from levels_below steps under `threshold` up; the one whose boundaries "
                    "carry the most H is kept (1: `threshold` only)",
                    &O::level_selection, &LevelSelectionOptions::levels),
       nested_field("level_step", "step between the thresholds tried", &O::level_selection,
                    &LevelSelectionOptions::step),
+      nested_field("levels_below", "how many of the levels lie below `threshold` (levels > 1)",
+                   &O::level_selection, &LevelSelectionOptions::levels_below),
       nested_field("added_loop_min_mean_h",
                    "loops of other levels with at least this mean H join the kept level's "
                    "(above 1: none)",

@@ -1556,6 +1556,7 @@ Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOpti
   if (level.levels < 1) throw InvalidInput("level_selection.levels must be at least 1");
   if (!(level.step > 0) || !std::isfinite(level.step))
     throw InvalidInput("level_selection.step must be positive and finite");
+  if (level.levels_below < 0) throw InvalidInput("level_selection.levels_below must be at least 0");
   if (std::isnan(options.max_loop_dihedral_angle))
     throw InvalidInput("max_loop_dihedral_angle must be a number (pi or more keeps every loop)");
   // Validate H, the threshold and the user regions once, before the levels run in parallel
@@ -1566,7 +1567,8 @@ Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOpti
   std::vector<LevelResult> results(static_cast<size_t>(level.levels));
   tbb::parallel_for(0, level.levels, [&](int k) {
     SegmentationOptions at = options;
-    at.regions.threshold = options.regions.threshold + k * level.step;
+    at.regions.threshold =
+        options.regions.threshold + (level.levels > 1 ? k - level.levels_below : 0) * level.step;
     results[static_cast<size_t>(k)] = segment_at_level(mesh, tables, h_tables, H, at, user_regions);
   });
   size_t best = 0;

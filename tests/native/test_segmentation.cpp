@@ -178,7 +178,9 @@ TEST(Segmentation, LevelSelectionKeepsTheBoundariesWithMostEvidence) {
   const auto at_zero = segment(mesh, half, single);
   EXPECT_EQ(at_zero.labels.num_segments, 3);  // the half ring is completed round the back
   EXPECT_DOUBLE_EQ(at_zero.threshold, 0.0);
-  const auto chosen = segment(mesh, half, keep_convex_loops());
+  SegmentationOptions from_zero = keep_convex_loops();  // levels 0, 0.05, ...
+  from_zero.level_selection.levels_below = 0;
+  const auto chosen = segment(mesh, half, from_zero);
   expect_valid_loops(mesh, chosen);
   EXPECT_EQ(chosen.labels.num_segments, 2);
   EXPECT_DOUBLE_EQ(chosen.threshold, 0.05);
@@ -186,15 +188,23 @@ TEST(Segmentation, LevelSelectionKeepsTheBoundariesWithMostEvidence) {
   EXPECT_NEAR(chosen.boundary_evidence, boundary_evidence(mesh, half, chosen.boundary_loops), 1e-12);
   EXPECT_GT(side_agreement(mesh, chosen.labels, 0.8), 0.97);
 
-  const auto full = segment(mesh, with_weak(weak_full), keep_convex_loops());
+  const auto full = segment(mesh, with_weak(weak_full), from_zero);
   EXPECT_EQ(full.labels.num_segments, 3);
   EXPECT_DOUBLE_EQ(full.threshold, 0.0);
+  // By default two levels lie below the threshold; they see the same regions as 0 here, and
+  // the lowest level wins a tie.
+  const auto below = segment(mesh, with_weak(weak_full), keep_convex_loops());
+  EXPECT_EQ(below.labels.num_segments, 3);
+  EXPECT_NEAR(below.threshold, -0.1, 1e-12);
 
   SegmentationOptions bad;
   bad.level_selection.levels = 0;
   EXPECT_THROW(segment(mesh, half, bad), InvalidInput);
   bad.level_selection.levels = 3;
   bad.level_selection.step = std::nan("");
+  EXPECT_THROW(segment(mesh, half, bad), InvalidInput);
+  bad.level_selection.step = 0.05;
+  bad.level_selection.levels_below = -1;
   EXPECT_THROW(segment(mesh, half, bad), InvalidInput);
 }
 

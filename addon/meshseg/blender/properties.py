@@ -18,12 +18,13 @@ class SegmentOptions:
     threshold: FloatProperty(
         name="Threshold",
         description="Edges whose learned boundary value H exceeds this form interest regions; "
-        "lower = more segments (H is in [-1, 1]). With Auto Level, the lowest threshold tried",
+        "lower = more segments (H is in [-1, 1]). With Auto Level, the thresholds tried start "
+        "two steps (0.1) below it",
         default=_DEFAULTS["threshold"], min=-1.0, max=1.0, step=5, precision=3,
     )
     auto_level: BoolProperty(
         name="Auto Level",
-        description="Try thresholds from Threshold up, keep the segmentation whose boundaries "
+        description="Try thresholds from 0.1 below Threshold up, keep the segmentation whose boundaries "
         "carry the most boundary evidence and add the strong loops of the other thresholds "
         "(off: segment at Threshold exactly)",
         default=_DEFAULTS["levels"] > 1,

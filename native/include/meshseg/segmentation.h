@@ -184,11 +184,19 @@ Labels merge_small_segments(const Mesh& mesh, const Labels& labels, double min_a
 /// (bench/run_learning_cv.py --every-model, 684 segmentations): 4 / 6 / 7 / 8 / 10 levels give
 /// 11.26 / 10.16 / 10.16 / 10.15 / 10.15% held out and - / 10.77 / 10.69 / 10.61 / 10.62% on
 /// every model (11.94% with 6 levels and no added loops). 8 levels: 0, 0.05, ..., 0.35.
+///
+/// Once convex loops were dropped (SegmentationOptions::max_loop_dihedral_angle), levels below
+/// the threshold paid: repeated 6-fold cross-validation (partition seeds 0 .. 5, 684 held-out
+/// segmentations) gives 10.51% from 0 to 0.35, 10.37% from -0.05 and 10.33% from -0.1 (every
+/// seed lower than from 0). Default: 10 levels, -0.1, -0.05, ..., 0.35.
 struct LevelSelectionOptions {
   /// Number of thresholds tried; 1 is the plain SPEC 4.1 pipeline at `threshold`.
-  int levels = 8;
+  int levels = 10;
   /// Step between the thresholds tried (H is in [-1, 1]).
   double step = 0.05;
+  /// With levels > 1, this many of them lie below `threshold`: the levels are threshold +
+  /// (k - levels_below) step for k = 0 .. levels - 1.
+  int levels_below = 2;
   /// Loops of the other levels with at least this mean H are added to the kept level's; above 1
   /// (H <= 1) adds none.
   double added_loop_min_mean_h = 0.1;
