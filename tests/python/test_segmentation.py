@@ -169,7 +169,7 @@ def test_added_loops_segment_a_plier_that_no_single_level_does(shared_data):
 
 def test_the_convex_rim_of_a_cup_is_no_boundary(shared_data):
     # Princeton cup 25 with the shipped model: a loop closes along the cup's convex rim and cuts
-    # the inside from the outside, which no human does (1 - RI 48.3% with it). The minima rule
+    # the inside from the outside, which no human does (1 - RI 48% with it). The minima rule
     # (max_loop_dihedral_angle) drops it, leaving the one segment most humans draw (16.6%).
     import meshseg.learning
     directory = os.path.join(shared_data, "princeton-seg")
