@@ -17,8 +17,8 @@ const std::vector<OptionField<SegmentationOptions>>& segmentation_option_fields(
                    &InterestRegionOptions::threshold),
       nested_field("min_region_edges", "smaller interest regions are dropped as noise", &O::regions,
                    &InterestRegionOptions::min_region_edges),
-      nested_field("levels", "thresholds tried, from levels_below steps under `threshold` up; the one whose boundaries "
-                   "carry the most H is kept (1: `threshold` only)",
+      nested_field("levels", "thresholds tried, from levels_below steps under `threshold` up; "
+                   "the one whose boundaries carry the most H is kept (1: `threshold` only)",
                    &O::level_selection, &LevelSelectionOptions::levels),
       nested_field("level_step", "step between the thresholds tried", &O::level_selection,
                    &LevelSelectionOptions::step),

@@ -1249,35 +1249,36 @@ VectorXi vertex_labels_of_faces(const Mesh& mesh, const VectorXi& face_labels) {
 
 namespace {
 
-/// Adds H(e) |e| over a closed loop's edges to `evidence` and |e| to `length` (normalised mesh).
-void add_loop_evidence(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
-                       const VertexPath& loop, double& evidence, double& length) {
+/// Adds value(e) |e| over a closed loop's edges e to `sum` and |e| to `length` (normalised mesh).
+template <class EdgeValue>
+void add_loop_sum(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop,
+                  const EdgeValue& value, double& sum, double& length) {
   const auto& P = mesh.normalized_positions();
   for (size_t i = 0; i < loop.size(); ++i) {
     const double edge_length = (P.row(loop[i]) - P.row(loop[(i + 1) % loop.size()])).norm();
-    evidence += H(tables.loop_edge(mesh, loop, i)) * edge_length;
+    sum += value(tables.loop_edge(mesh, loop, i)) * edge_length;
     length += edge_length;
   }
+}
+
+/// Mean of value(e) along a closed loop, weighted by edge length.
+template <class EdgeValue>
+double loop_mean(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop,
+                 const EdgeValue& value) {
+  double sum = 0.0, length = 0.0;
+  add_loop_sum(mesh, tables, loop, value, sum, length);
+  return length > 0.0 ? sum / length : 0.0;
 }
 
 /// Mean of H along a closed loop, weighted by edge length.
 double mean_loop_h(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
                    const VertexPath& loop) {
-  double evidence = 0.0, length = 0.0;
-  add_loop_evidence(mesh, tables, H, loop, evidence, length);
-  return length > 0.0 ? evidence / length : 0.0;
+  return loop_mean(mesh, tables, loop, [&](int e) { return H(e); });
 }
 
 /// Mean signed dihedral angle along a closed loop, weighted by edge length (negative: concave).
 double mean_loop_dihedral_angle(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop) {
-  const auto& P = mesh.normalized_positions();
-  double angle = 0.0, length = 0.0;
-  for (size_t i = 0; i < loop.size(); ++i) {
-    const double edge_length = (P.row(loop[i]) - P.row(loop[(i + 1) % loop.size()])).norm();
-    angle += signed_dihedral_angle(mesh, tables.loop_edge(mesh, loop, i)) * edge_length;
-    length += edge_length;
-  }
-  return length > 0.0 ? angle / length : 0.0;
+  return loop_mean(mesh, tables, loop, [&](int e) { return signed_dihedral_angle(mesh, e); });
 }
 
 /// Loops in decreasing order of priority; one running alongside a loop kept before it is dropped.
@@ -1408,7 +1409,8 @@ namespace {
 double boundary_evidence(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
                          const std::vector<VertexPath>& loops) {
   double evidence = 0.0, length = 0.0;
-  for (const auto& loop : loops) add_loop_evidence(mesh, tables, H, loop, evidence, length);
+  for (const auto& loop : loops)
+    add_loop_sum(mesh, tables, loop, [&](int e) { return H(e); }, evidence, length);
   return evidence;
 }
 
@@ -1493,12 +1495,13 @@ LevelResult segment_at_level(const Mesh& mesh, const MeshTables& tables,
         loop = snake(mesh, tables, h_tables.low_h, loop, options.snake);
         snaking += seconds_since(start);
       }
-      if (options.min_part_compactness > 0 &&
-          part_compactness(mesh, tables, loop) < options.min_part_compactness)
-        continue;
-      // A boundary the user painted stays wherever it is.
+      // A boundary the user painted stays wherever it is. (This one pass over the loop goes
+      // before the compactness test, which grows the loop's smaller side.)
       if (r < first_user_region &&
           mean_loop_dihedral_angle(mesh, tables, loop) > options.max_loop_dihedral_angle)
+        continue;
+      if (options.min_part_compactness > 0 &&
+          part_compactness(mesh, tables, loop) < options.min_part_compactness)
         continue;
       out.boundary_loops.push_back(std::move(loop));
     }
