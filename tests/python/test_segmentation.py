@@ -149,17 +149,24 @@ def test_evaluate_command_line(shared_data, tmp_path):
     assert 0.0 < ri_error < 0.5
 
 
+def princeton_segmenter(shared_data, model_id):
+    """The shipped model's Segmenter on a Princeton model of ../shared, and a function giving a
+    result's 1 - Rand Index against that model's humans."""
+    from meshseg.learning import princeton_models, read_labels
+    [model] = princeton_models(os.path.join(shared_data, "princeton-seg"), ids=[model_id])
+    mesh = meshseg.load_mesh(model.mesh_path)
+    truths = [read_labels(path, mesh.num_faces) for path in model.seg_paths]
+
+    def error(result):
+        scores = dict(_native.evaluate_segmentation(mesh.V, mesh.F, result.face_labels, truths))
+        return scores["rand_index_error"]
+    return Segmenter(mesh.V, mesh.F), error
+
+
 def test_added_loops_segment_a_plier_that_no_single_level_does(shared_data):
     # Princeton plier 201 with the shipped model: the kept level misses loops round its arms
     # that other levels close (1 - RI 25.0% without the added loops, 12.9% with them).
-    import meshseg.learning
-    directory = os.path.join(shared_data, "princeton-seg")
-    mesh = meshseg.load_mesh(os.path.join(directory, "off", "201.off"))
-    segdir = os.path.join(directory, "seg", "Benchmark", "201")
-    truths = [meshseg.learning.read_labels(os.path.join(segdir, name), mesh.num_faces)
-              for name in sorted(os.listdir(segdir))]
-    segmenter = Segmenter(mesh.V, mesh.F)
-    error = lambda r: dict(_native.evaluate_segmentation(mesh.V, mesh.F, r.face_labels, truths))["rand_index_error"]
+    segmenter, error = princeton_segmenter(shared_data, 201)
     single = segmenter.segment(added_loop_min_mean_h=2.0)
     default = segmenter.segment()
     assert default.added_loops >= 1
@@ -171,14 +178,7 @@ def test_the_convex_rim_of_a_cup_is_no_boundary(shared_data):
     # Princeton cup 25 with the shipped model: a loop closes along the cup's convex rim and cuts
     # the inside from the outside, which no human does (1 - RI 48% with it). The minima rule
     # (max_loop_dihedral_angle) drops it, leaving the one segment most humans draw (16.6%).
-    import meshseg.learning
-    directory = os.path.join(shared_data, "princeton-seg")
-    mesh = meshseg.load_mesh(os.path.join(directory, "off", "25.off"))
-    segdir = os.path.join(directory, "seg", "Benchmark", "25")
-    truths = [meshseg.learning.read_labels(os.path.join(segdir, name), mesh.num_faces)
-              for name in sorted(os.listdir(segdir))]
-    segmenter = Segmenter(mesh.V, mesh.F)
-    error = lambda r: dict(_native.evaluate_segmentation(mesh.V, mesh.F, r.face_labels, truths))["rand_index_error"]
+    segmenter, error = princeton_segmenter(shared_data, 25)
     with_rim = segmenter.segment(max_loop_dihedral_angle=math.pi)
     assert len(with_rim.boundary_loops) == 1 and error(with_rim) > 0.4
     default = segmenter.segment()
