@@ -1281,7 +1281,9 @@ double mean_loop_dihedral_angle(const Mesh& mesh, const MeshTables& tables, cons
   return loop_mean(mesh, tables, loop, [&](int e) { return signed_dihedral_angle(mesh, e); });
 }
 
-/// Loops in decreasing order of priority; one running alongside a loop kept before it is dropped.
+/// Loops in decreasing order of priority; one running alongside a loop kept before it (each
+/// along the other) is dropped. A small loop that touches a large one lies along it, but the
+/// large one does not lie along the small one: both stay.
 std::vector<VertexPath> drop_parallel_loops_in_order(const Mesh& mesh, std::vector<VertexPath> loops,
                                                      double distance) {
   if (!(distance > 0.0) || loops.size() < 2) return loops;
@@ -1292,19 +1294,22 @@ std::vector<VertexPath> drop_parallel_loops_in_order(const Mesh& mesh, std::vect
       length += (P.row(loop[i]) - P.row(loop[(i + 1) % loop.size()])).norm();
     return length / (2.0 * M_PI);
   };
+  // Whether 80% of a's vertices lie within distance * radius(a) of b.
+  auto runs_alongside = [&](const VertexPath& a, const VertexPath& b) {
+    const double reach = distance * radius(a);
+    int close = 0;
+    for (const int v : a) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const int w : b) nearest = std::min(nearest, (P.row(v) - P.row(w)).squaredNorm());
+      close += nearest <= reach * reach;
+    }
+    return close >= 0.8 * static_cast<double>(a.size());
+  };
   std::vector<VertexPath> kept;
   for (auto& loop : loops) {
-    const double reach = distance * radius(loop);
     bool parallel = false;
-    for (const auto& other : kept) {
-      int close = 0;
-      for (const int v : loop) {
-        double nearest = std::numeric_limits<double>::infinity();
-        for (const int w : other) nearest = std::min(nearest, (P.row(v) - P.row(w)).squaredNorm());
-        close += nearest <= reach * reach;
-      }
-      parallel |= close >= 0.8 * static_cast<double>(loop.size());
-    }
+    for (const auto& other : kept)
+      parallel |= runs_alongside(loop, other) && runs_alongside(other, loop);
     if (!parallel) kept.push_back(std::move(loop));
   }
   return kept;

@@ -261,6 +261,36 @@ TEST(Segmentation, StrongLoopsOfOtherLevelsJoinTheKeptOnes) {
   EXPECT_THROW(drop_parallel_loops(mesh, H, {broken}, 0.6), InvalidInput);
 }
 
+TEST(Segmentation, ParallelLoopsAreDroppedButASmallLoopBesideALargeOneStays) {
+  const Mesh mesh = tube();
+  const double ring = 1.0 / 16.0;
+  const VertexPath low = ring_loop(mesh, 0.0), high = ring_loop(mesh, ring);
+  ASSERT_EQ(low.size(), 32u);
+  ASSERT_EQ(high.size(), 32u);
+  // A quarter-turn strip between the two rings: along `low` for 8 edges, up, back along `high`.
+  VertexPath strip(low.begin(), low.begin() + 9);
+  strip.insert(strip.end(), high.rend() - 9, high.rend());
+  VectorXd H = VectorXd::Constant(mesh.num_edges(), -1.0);
+  const auto set_ring = [&](const VertexPath& loop, double h) {
+    for (size_t i = 0; i < loop.size(); ++i) {
+      const auto he = mesh.om().find_halfedge(mesh.om().vertex_handle(loop[i]),
+                                              mesh.om().vertex_handle(loop[(i + 1) % loop.size()]));
+      ASSERT_TRUE(he.is_valid());
+      H(mesh.om().edge_handle(he).idx()) = h;
+    }
+  };
+  set_ring(low, 0.9);
+  set_ring(high, 0.5);
+  // Order by mean H: low (0.9), the strip (about 0.6), high (0.5). The rings run along each
+  // other, so high goes. Every vertex of the strip lies near low, but only a quarter of low
+  // lies near the strip: the strip is no sliver of low and stays.
+  const auto kept = drop_parallel_loops(mesh, H, {high, strip, low}, 0.5);
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_EQ(kept[0], low);
+  EXPECT_EQ(kept[1], strip);
+  EXPECT_EQ(drop_parallel_loops(mesh, H, {high, strip, low}, 0.0).size(), 3u);
+}
+
 TEST(Segmentation, AddedLoopsCutWhatTheKeptLevelMissed) {
   const Mesh mesh = tube();
   // Ring A (H 0.5, z = -1) is seen at every level, ring B (H 0.15, z = +1) only below 0.15, and

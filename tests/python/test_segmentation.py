@@ -164,13 +164,13 @@ def princeton_segmenter(shared_data, model_id):
 
 
 def test_added_loops_segment_a_plier_that_no_single_level_does(shared_data):
-    # Princeton plier 201 with the shipped model: the kept level misses loops round its arms
-    # that other levels close (1 - RI 25.0% without the added loops, 12.9% with them).
-    segmenter, error = princeton_segmenter(shared_data, 201)
+    # Princeton plier 202 with the shipped model: the kept level misses loops that other levels
+    # close (1 - RI 15.7% without the added loops, 4.9% with them).
+    segmenter, error = princeton_segmenter(shared_data, 202)
     single = segmenter.segment(added_loop_min_mean_h=2.0)
     default = segmenter.segment()
     assert default.added_loops >= 1
-    assert error(default) < 0.16
+    assert error(default) < 0.08
     assert error(default) < error(single) - 0.08
 
 

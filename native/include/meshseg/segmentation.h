@@ -129,10 +129,11 @@ Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loo
 /// \throw InvalidInput if face_labels does not have one label per face.
 VectorXi vertex_labels_of_faces(const Mesh& mesh, const VectorXi& face_labels);
 
-/// \brief Of loops that run alongside each other (at least 80% of one's vertices within
-/// `distance` times its radius, length / 2 pi, of another), keep the one of higher mean H. Not
-/// in the thesis: two interest regions on either side of one crease would otherwise cut a
-/// sliver segment between them.
+/// \brief Of loops that run alongside each other (at least 80% of each one's vertices within
+/// `distance` times its own radius, length / 2 pi, of the other), keep the one of higher mean H.
+/// Not in the thesis: two interest regions on either side of one crease would otherwise cut a
+/// sliver segment between them. A small loop that touches a large one is no sliver: it lies
+/// along the large one, but not the large one along it, and both stay.
 std::vector<VertexPath> drop_parallel_loops(const Mesh& mesh, const VectorXd& H,
                                             std::vector<VertexPath> loops, double distance);
 
@@ -230,10 +231,17 @@ struct SegmentationOptions {
   /// of the held-out segmentations (seed 0) 15 had a mean above 0; the humans cut 2.9% of their
   /// edges on average, against 16.1% of the other loops' edges.
   double max_loop_dihedral_angle = 0.0;
-  /// A loop within this many of its radii alongside a stronger one is dropped
+  /// A loop within this many radii alongside a stronger one, each along the other, is dropped
   /// (drop_parallel_loops); 0 keeps all. Not in the thesis. Cross-validation with the default
-  /// level selection: 10.12% with 0.5, 10.16% with 0.6, 10.52% with 0.8.
-  double parallel_loop_distance = 0.6;
+  /// level selection (one partition, before the convex rule; one-way test, each loop's own
+  /// radius): 10.12% with 0.5, 10.16% with 0.6, 10.52% with 0.8. With the convex rule and the
+  /// levels from -0.1, repeated 6-fold cross-validation (partition seeds 0 .. 5, 684 held-out
+  /// segmentations), one-way: 10.27% keeping all (0), 10.17% with 0.2, 10.13% with 0.3 and 0.4,
+  /// 10.17% with 0.45, 10.27% with 0.5, 10.33% with 0.6; but at 0.4 the waisted tube of the
+  /// tests keeps three rings round its waist, with two slivers between them. Each along the
+  /// other: 10.21% with 0.6, 10.13% with 0.5 (every seed lower than one-way 0.6), and the
+  /// waisted tube gets one ring.
+  double parallel_loop_distance = 0.5;
   /// Segments below this fraction of the area are merged into a neighbour
   /// (merge_small_segments); 0 keeps all. Not in the thesis.
   double min_segment_area = 0.003;
