@@ -58,7 +58,7 @@ const std::vector<OptionField<SegmentationOptions>>& segmentation_option_fields(
                    "drop open contours shorter than this fraction of their completed loop",
                    &O::min_contour_fraction),
       direct_field("parallel_loop_distance",
-                   "drop loops this close (in loop radii) alongside a stronger one",
+                   "drop loops this close (radii) alongside a stronger one, each along the other",
                    &O::parallel_loop_distance),
       direct_field("min_segment_area", "merge segments below this fraction of the area",
                    &O::min_segment_area),
