@@ -123,9 +123,9 @@ def test_auto_level_reports_the_threshold_it_kept():
     obj = open_sample("static_teddy")
     bpy.ops.meshseg.segment(threshold=0.0, auto_level=True)
     kept = obj.meshseg_result.threshold
-    levels = segmentation_option_defaults()["levels"]
-    step = segmentation_option_defaults()["level_step"]
-    assert any(abs(kept - k * step) < 1e-6 for k in range(levels)), kept  # a 32-bit float property
+    defaults = segmentation_option_defaults()
+    tried = [(k - defaults["levels_below"]) * defaults["level_step"] for k in range(defaults["levels"])]
+    assert any(abs(kept - t) < 1e-6 for t in tried), kept  # a 32-bit float property
     check_segmentation(obj)
 
 

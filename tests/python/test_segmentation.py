@@ -50,7 +50,9 @@ def test_threshold_reuses_features_and_controls_segments(tube):
 def test_level_selection_keeps_the_level_of_most_boundary_evidence(tube):
     V, F, waist, segmenter = tube
     defaults = segmentation_option_defaults()
-    levels = [segmenter.segment(threshold=k * defaults["level_step"], levels=1)
+    # The thresholds segment() tries: levels_below steps under `threshold` (0) and up.
+    levels = [segmenter.segment(threshold=(k - defaults["levels_below"]) * defaults["level_step"],
+                                levels=1)
               for k in range(defaults["levels"])]
     chosen = segmenter.segment(added_loop_min_mean_h=2.0)  # no loops added from other levels
     best = max(range(len(levels)), key=lambda k: (levels[k].boundary_evidence, -k))
@@ -163,9 +165,9 @@ def princeton_segmenter(shared_data, model_id):
     return Segmenter(mesh.V, mesh.F), error
 
 
-def test_added_loops_segment_a_plier_that_no_single_level_does(shared_data):
-    # Princeton plier 202 with the shipped model: the kept level misses loops that other levels
-    # close (1 - RI 15.7% without the added loops, 4.9% with them).
+def test_added_loops_join_what_the_kept_level_misses_on_a_plier(shared_data):
+    # Princeton plier 202 with the shipped model: the kept level (0.15) misses loops that other
+    # levels close (1 - RI 15.7% without the added loops, 4.9% with them).
     segmenter, error = princeton_segmenter(shared_data, 202)
     single = segmenter.segment(added_loop_min_mean_h=2.0)
     default = segmenter.segment()
