@@ -15,6 +15,7 @@
 
 #include "meshseg/edge_features.h"
 #include "meshseg/errors.h"
+#include "union_find.h"
 
 namespace meshseg {
 namespace {
@@ -281,20 +282,6 @@ double part_compactness(const Mesh& mesh, const MeshTables& tables, const Vertex
   const double length = path_length(mesh, loop, true);
   return smaller / (length * length / (4.0 * M_PI));
 }
-
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 /// Neighbours in the graph formed by a set of mesh edges.
 struct EdgeGraph {
@@ -1191,32 +1178,47 @@ namespace {
 
 Labels label_faces(const Mesh& mesh, const MeshTables& tables,
                    const std::vector<VertexPath>& boundary_loops) {
-  const int nf = mesh.num_faces();
   check_loops(mesh, tables, boundary_loops);
   std::vector<char> cut(mesh.num_edges(), 0);
   for (const auto& loop : boundary_loops)
     for (size_t i = 0; i < loop.size(); ++i) cut[tables.loop_edge(mesh, loop, i)] = 1;
-  const FacePieces pieces = face_pieces(mesh, tables, cut);
-  const auto& component = pieces.piece;
-  const auto& area = pieces.area;
-  std::vector<int> order(area.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return area[a] > area[b]; });
-  std::vector<int> rank(area.size());
-  for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<int>(i);
-
-  Labels labels;
-  labels.num_segments = static_cast<int>(area.size());
-  labels.face_labels.resize(nf);
-  for (int f = 0; f < nf; ++f) labels.face_labels(f) = rank[component[f]];
-  labels.vertex_labels = vertex_labels_of_faces(mesh, labels.face_labels);
-  return labels;
+  return labels_by_area(mesh, face_pieces(mesh, tables, cut).piece);
 }
 
 }  // namespace
 
 Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loops) {
   return label_faces(mesh, MeshTables(mesh), boundary_loops);
+}
+
+Labels labels_by_area(const Mesh& mesh, const std::vector<int>& face_segment) {
+  const int nf = mesh.num_faces();
+  if (static_cast<int>(face_segment.size()) != nf)
+    throw InvalidInput("face segments: " + std::to_string(face_segment.size()) +
+                       " values for " + std::to_string(nf) + " faces");
+  int n = 0;
+  for (const int s : face_segment) {
+    if (s < 0) throw InvalidInput("face segments: negative id " + std::to_string(s));
+    n = std::max(n, s + 1);
+  }
+  std::vector<double> area(n, 0.0);
+  std::vector<char> used(n, 0);
+  for (int f = 0; f < nf; ++f) {
+    area[face_segment[f]] += mesh.face_areas()(f);
+    used[face_segment[f]] = 1;
+  }
+  std::vector<int> order;
+  for (int s = 0; s < n; ++s)
+    if (used[s]) order.push_back(s);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return area[a] > area[b]; });
+  std::vector<int> rank(n, -1);
+  for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<int>(i);
+  Labels labels;
+  labels.num_segments = static_cast<int>(order.size());
+  labels.face_labels.resize(nf);
+  for (int f = 0; f < nf; ++f) labels.face_labels(f) = rank[face_segment[f]];
+  labels.vertex_labels = vertex_labels_of_faces(mesh, labels.face_labels);
+  return labels;
 }
 
 VectorXi vertex_labels_of_faces(const Mesh& mesh, const VectorXi& face_labels) {

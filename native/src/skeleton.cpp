@@ -3,6 +3,7 @@
 #include "edge_path_distance.h"
 
 #include "kabsch.h"
+#include "union_find.h"
 #include "meshseg/errors.h"
 
 #include <tbb/parallel_for.h>
@@ -23,16 +24,6 @@ namespace {
 using LabelPair = std::pair<int, int>;
 
 LabelPair ordered(int a, int b) { return {std::min(a, b), std::max(a, b)}; }
-
-/// Union-find over segment labels.
-struct DisjointSets {
-  std::vector<int> parent;
-  explicit DisjointSets(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-};
 
 void check_face_labels(const Mesh& mesh, const VectorXi& face_labels) {
   if (face_labels.size() != mesh.num_faces())
@@ -73,26 +64,11 @@ VectorXi vertex_labels_of(const Mesh& mesh, const VectorXi& face_labels) {
   return out;
 }
 
-/// Labels renumbered 0.. by decreasing area (ties: smaller old label first), vertex labels the
-/// segment of the largest area of the vertex's faces.
+/// Labels renumbered 0.. by decreasing area, a vertex that no face uses in segment 0.
 Labels renumbered(const Mesh& mesh, const std::vector<int>& label) {
-  const int nf = mesh.num_faces();
-  const int n = label.empty() ? 0 : *std::max_element(label.begin(), label.end()) + 1;
-  std::vector<double> area(n, 0.0);
-  const VectorXd& A = mesh.face_areas();
-  for (int f = 0; f < nf; ++f) area[label[f]] += A(f);
-  std::vector<int> order;
-  for (int l = 0; l < n; ++l)
-    if (area[l] > 0.0 || std::find(label.begin(), label.end(), l) != label.end())
-      order.push_back(l);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return area[a] > area[b]; });
-  std::vector<int> new_label(n, -1);
-  for (std::size_t i = 0; i < order.size(); ++i) new_label[order[i]] = static_cast<int>(i);
-  Labels out;
-  out.num_segments = static_cast<int>(order.size());
-  out.face_labels.resize(nf);
-  for (int f = 0; f < nf; ++f) out.face_labels(f) = new_label[label[f]];
-  out.vertex_labels = vertex_labels_of(mesh, out.face_labels);
+  Labels out = labels_by_area(mesh, label);
+  for (Eigen::Index v = 0; v < out.vertex_labels.size(); ++v)
+    if (out.vertex_labels(v) < 0) out.vertex_labels(v) = 0;
   return out;
 }
 
@@ -510,7 +486,7 @@ KinematicSkeleton kinematic_skeleton(const Mesh& reference,
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return candidates[a].length > candidates[b].length; });
-  DisjointSets sets(S);
+  UnionFind sets(S);
   std::vector<std::vector<std::pair<int, int>>> adjacent(S);  // (other segment, candidate)
   for (const int c : order) {
     const auto [a, b] = candidates[c].segments;
@@ -521,7 +497,7 @@ KinematicSkeleton kinematic_skeleton(const Mesh& reference,
                              std::to_string(b) + " closes a cycle: no joint (loop broken)");
       continue;
     }
-    sets.parent[ra] = rb;
+    sets.unite(ra, rb);
     adjacent[a].emplace_back(b, c);
     adjacent[b].emplace_back(a, c);
   }

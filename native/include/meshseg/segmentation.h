@@ -124,6 +124,11 @@ struct Labels {
 /// Segments are numbered by decreasing area.
 Labels label_faces(const Mesh& mesh, const std::vector<VertexPath>& boundary_loops);
 
+/// \brief Face segments (any non-negative ids) renumbered 0 .. n-1 by decreasing area (ties: the
+/// smaller id first; ids that no face has are left out); vertex labels as vertex_labels_of_faces.
+/// \throw InvalidInput if face_segment does not have one non-negative id per face.
+Labels labels_by_area(const Mesh& mesh, const std::vector<int>& face_segment);
+
 /// \brief Per vertex, the label of the largest area among its faces (ties: the lower label);
 /// -1 for a vertex that no face uses.
 /// \throw InvalidInput if face_labels does not have one label per face.
