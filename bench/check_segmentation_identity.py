@@ -1,8 +1,9 @@
 #!/usr/bin/python3
-"""Identity check for pure speed-ups of the segmentation pipeline: dumps face labels, vertex
-labels, boundary loops, warnings and the level kept for every model of
-../shared/data/princeton-seg (shipped default model) under several option sets, and compares
-two dumps exactly.
+"""Whether a change leaves the segmentations of every shared Princeton model identical.
+
+Dumps face labels, vertex labels, boundary loops, warnings and the level kept for every model
+of ../shared/data/princeton-seg (shipped default model) under several option sets, and compares
+two dumps exactly (for pure speed-ups and refactorings of the segmentation pipeline).
 
 H is computed once per model and cached in the dump folder (the features are not what a
 segmentation speed-up changes), so a second dump runs the pipeline alone.

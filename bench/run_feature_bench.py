@@ -1,6 +1,8 @@
 #!/usr/bin/python3
-"""Feature benchmark (issue 2): time per criterion and in total of our 33 features, and in the
-same run CGAL's sdf_values on the same mesh, with the ratio. Medians over repeats.
+"""Speed of the 33 edge features, per criterion and in total, against CGAL's sdf_values.
+
+Time per criterion and in total of our 33 features, and in the same run CGAL's sdf_values on
+the same mesh, with the ratio. Medians over repeats.
 
 Usage: bench/run_feature_bench.py [--repeats N] [MESH ...]
 Without meshes: the largest armadillo (284.off, 25.5k vertices) and the median-size model of

@@ -1,10 +1,12 @@
 #!/usr/bin/python3
-"""Cross-validation of the boundary-edge function on ../shared/data/princeton-seg (issue 3 item 7,
-issue 4 item 5): 6 folds, fold k tests on the k-th model of every category and trains on the
-other five per category. For several numbers of rounds T it prints the edge-level precision and
-recall of H > 0 against the human boundaries (soft: p(e) is the fraction of humans cutting e),
-the balanced test error, and, for the T values of --segment-rounds, the segmentation's mean
-1 - Rand Index over the test models. Times: features (cached after the first run) and boosting.
+"""Quality by 6-fold cross-validation: edge precision/recall of H, segmentation 1 - Rand Index.
+
+Cross-validation of the boundary-edge function on ../shared/data/princeton-seg: 6 folds, fold
+k tests on the k-th model of every category and trains on the other five per category. For
+several numbers of rounds T it prints the edge-level precision and recall of H > 0 against the
+human boundaries (soft: p(e) is the fraction of humans cutting e), the balanced test error,
+and, for the T values of --segment-rounds, the segmentation's mean 1 - Rand Index over the
+test models. Times: features (cached after the first run) and boosting.
 
 The pipeline turns small changes of H into different level choices, so the held-out mean moves
 by a few tenths from one set of fold models to another. --every-model also segments every shared

@@ -1,7 +1,9 @@
 #!/usr/bin/python3
-"""Segmentation speed (issue 4 item 6): features, H and every pipeline stage per model of
-../shared/data/princeton-seg (features computed fresh, no cache), median over the models, and the
-25k-vertex armadillo 284 on its own (median of --repeats runs).
+"""Speed of segmentation: features, H and every pipeline stage, per Princeton model and 284.off.
+
+Features, H and every pipeline stage per model of ../shared/data/princeton-seg (features
+computed fresh, no cache), median over the models, and the 25k-vertex armadillo 284 on its own
+(median of --repeats runs).
 
 Usage: bench/run_segmentation_bench.py [--ids 1-6,21-26] [--repeats 3]"""
 

@@ -1,7 +1,9 @@
-#!/usr/bin/env python3
-"""Speed of extract_skeleton end to end (issue 5, item 7): median wall-clock seconds per stage
-over a few runs, on horse-collapse's first 48 frames (8431 vertices; goal <= 10 s) and pdance
-(7061 vertices, 201 frames; goal <= 30 s). Reading the cache is included in "total".
+#!/usr/bin/python3
+"""Speed of extract_skeleton end to end, per stage, on horse-collapse (48 frames) and pdance.
+
+Median wall-clock seconds per stage over a few runs, on horse-collapse's first 48 frames (8431
+vertices; goal <= 10 s) and pdance (7061 vertices, 201 frames; goal <= 30 s). Reading the
+cache is included in "total".
 
     /usr/bin/python3 bench/run_skeleton_bench.py [--runs 3] [--step 1]
 

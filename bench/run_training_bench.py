@@ -1,7 +1,9 @@
 #!/usr/bin/python3
-"""Training benchmark (issue 3 item 7): train on all shared Princeton models with an empty
-feature cache (features computed fresh), then again with the cache filled; print the time of
-features and of boosting, and the median classification time (features + H) per mesh.
+"""Speed of training on the shared Princeton models (fresh and cached features), of classifying.
+
+Train on all shared Princeton models with an empty feature cache (features computed fresh),
+then again with the cache filled; print the time of features and of boosting, and the median
+classification time (features + H) per mesh.
 
 Usage: bench/run_training_bench.py [--rounds T]"""
 

@@ -1,5 +1,7 @@
-"""Pictures of segmentations and skeletons for the quality bench, drawn with meshseg's preview
-renderer (meshseg/preview.py): segment colours, the skeleton on top, true joints as dots.
+"""Pictures for run_skeleton_quality.py --render (a helper module, it measures nothing).
+
+Segmentations and skeletons drawn with meshseg's preview renderer (meshseg/preview.py):
+segment colours, the skeleton on top, true joints as dots.
 
     render_png(path, V, F, face_labels, points=C, edges=BE, view="front")
 """
