@@ -4,7 +4,6 @@ per-criterion summary and the time taken. Usage: scripts/demo.py [MESH]"""
 
 import os
 import sys
-import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "addon"))
@@ -12,15 +11,16 @@ sys.path.insert(0, os.path.join(ROOT, "addon"))
 import numpy as np  # noqa: E402
 
 import meshseg  # noqa: E402
+from meshseg.progress import Stopwatch  # noqa: E402
 
 
 def main(argv):
     path = argv[1] if len(argv) > 1 else os.path.join(ROOT, "blend_samples", "arm.off")
-    start = time.perf_counter()
+    timer = Stopwatch()
     mesh = meshseg.load_mesh(path)
-    loaded = time.perf_counter()
+    load_seconds = timer.restart()
     result = meshseg.edge_features(mesh.V, mesh.F)
-    done = time.perf_counter()
+    feature_seconds = timer.seconds()
 
     print(f"mesh {os.path.relpath(path)}: {mesh.num_vertices} vertices, {mesh.num_faces} "
           f"triangles, {len(result.edges)} edges")
@@ -33,7 +33,7 @@ def main(argv):
     concave = np.count_nonzero(angle < -10.0)
     print(f"{concave} edges are concave by more than 10 degrees")
     stages = ", ".join(f"{stage} {seconds:.3f}" for stage, seconds in result.seconds.items())
-    print(f"time: load {loaded - start:.3f} s, features {done - loaded:.3f} s ({stages})")
+    print(f"time: load {load_seconds:.3f} s, features {feature_seconds:.3f} s ({stages})")
     return 0
 
 

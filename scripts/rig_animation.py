@@ -106,7 +106,7 @@ def main():
     summary = obj.meshseg_result
     rig, copy = bpy.data.objects[f"{obj.name}_rig"], bpy.data.objects[f"{obj.name}_rigged"]
     print(f"rig_animation.py: '{obj.name}' frames {summary.frame_start}-{summary.frame_end}: "
-          f"{summary.num_segments} segments, {summary.num_bones} bones, error "
+          f"{summary.skeleton_segments} segments, {summary.num_bones} bones, error "
           f"{summary.error_percent:.3f}% of the diagonal (largest {summary.max_error_percent:.2f}%), "
           f"{'articulated' if summary.articulated else 'NOT articulated'}, "
           f"{summary.skeleton_seconds:.2f} s")
@@ -124,11 +124,11 @@ def main():
         with open(args.json, "w") as out:
             json.dump({"object": obj.name, "rig": rig.name, "rigged_copy": copy.name,
                        "frames": [summary.frame_start, summary.frame_end],
-                       "segments": summary.num_segments, "bones": summary.num_bones,
+                       "segments": summary.skeleton_segments, "bones": summary.num_bones,
                        "error_percent": summary.error_percent,
                        "max_error_percent": summary.max_error_percent,
                        "articulated": summary.articulated, "seconds": summary.skeleton_seconds,
-                       "warnings": summary.warnings}, out, indent=1)
+                       "warnings": summary.skeleton_warnings}, out, indent=1)
 
 
 main()

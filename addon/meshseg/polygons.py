@@ -14,11 +14,11 @@ Choices, for what the core leaves open:
 No bpy here: the Blender layer reads and writes the arrays, this module is plain numpy.
 """
 
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from .progress import Stopwatch
 from .segmentation import Segmenter
 
 
@@ -68,11 +68,8 @@ def segment_polygon_mesh(mesh, model=None, user_edge_regions=(), on_stage=None, 
     warnings = []
     if mesh.num_polygons == 0 or len(mesh.triangles) == 0:
         raise ValueError("the mesh has no faces to segment")
-    used = np.unique(mesh.triangles)
-    compact = np.full(len(mesh.V), -1, dtype=np.int64)
-    compact[used] = np.arange(len(used))
-    V = mesh.V[used]
-    F = compact[mesh.triangles].astype(np.int32)
+    compact = compact_triangles(mesh)
+    V, F = compact.V, compact.F
 
     regions = []
     face_edges = _polygon_edge_mask(mesh)
@@ -82,7 +79,7 @@ def segment_polygon_mesh(mesh, model=None, user_edge_regions=(), on_stage=None, 
         if len(kept) < len(region):
             warnings.append(f"{len(region) - len(kept)} interest edge(s) in no face were ignored")
         if len(kept):
-            regions.append(compact[mesh.edges[kept]])
+            regions.append(compact.index[mesh.edges[kept]])
 
     stage("features")
     segmenter = Segmenter(V, F, model=model)
@@ -91,21 +88,45 @@ def segment_polygon_mesh(mesh, model=None, user_edge_regions=(), on_stage=None, 
     warnings += list(result.warnings)
 
     stage("mapping")
-    start = time.perf_counter()
+    timer = Stopwatch()
     areas = triangle_areas(V, F)
-    polygon_labels = _polygon_labels(result.face_labels, mesh.triangle_polygon, areas,
-                                     mesh.num_polygons)
+    polygon_labels = polygon_labels_by_area(mesh, result.face_labels, areas)
     polygon_labels, num_segments = _close_up_labels(polygon_labels)
     polygon_areas = np.bincount(mesh.triangle_polygon, weights=areas, minlength=mesh.num_polygons)
     vertex_labels = _vertex_labels(mesh, polygon_labels, polygon_areas, num_segments)
     loose = np.flatnonzero(vertex_labels < 0)
     if len(loose):
-        vertex_labels[loose] = vertex_labels[_nearest(mesh.V, loose, used)]
+        vertex_labels[loose] = vertex_labels[nearest_vertices(mesh.V, loose, compact.used)]
         warnings.append(f"{len(loose)} loose vertex(es) in no face joined the nearest segment")
     boundary = boundary_edge_mask(mesh, polygon_labels)
-    seconds = dict(result.seconds, mapping=time.perf_counter() - start)
+    seconds = dict(result.seconds, mapping=timer.seconds())
     return PolygonSegmentation(polygon_labels, vertex_labels, boundary, num_segments, loose,
                                warnings, seconds, result.threshold, result.added_loops)
+
+
+@dataclass
+class CompactTriangles:
+    """The triangles of a PolygonMesh on the vertices they use (what the core takes: it refuses
+    unused vertices). used: ascending indices into mesh.V; index (#V): a vertex's row in V, -1
+    for a loose one; V = mesh.V[used]; F: the triangles as int32 rows of V."""
+
+    used: np.ndarray
+    index: np.ndarray
+    V: np.ndarray
+    F: np.ndarray
+
+    @property
+    def loose(self):
+        """Indices into mesh.V of the vertices in no triangle."""
+        return np.flatnonzero(self.index < 0)
+
+
+def compact_triangles(mesh):
+    """The one vertex compaction of the add-on (Segment and Extract Skeleton both use it)."""
+    used = np.unique(mesh.triangles)
+    index = np.full(len(mesh.V), -1, dtype=np.int64)
+    index[used] = np.arange(len(used))
+    return CompactTriangles(used, index, mesh.V[used], index[mesh.triangles].astype(np.int32))
 
 
 def triangle_areas(V, F):
@@ -153,7 +174,11 @@ def _polygon_edge_mask(mesh):
     return np.isin(_edge_keys(mesh.edges, len(mesh.V)), keys)
 
 
-def _polygon_labels(triangle_labels, triangle_polygon, areas, num_polygons):
+def polygon_labels_by_area(mesh, triangle_labels, areas):
+    """(#P) int64: per polygon of `mesh`, the label of its triangles' largest area (ties: the
+    lower label); triangle_labels and areas are per row of mesh.triangles."""
+    triangle_labels = np.asarray(triangle_labels, dtype=np.int64)
+    triangle_polygon, num_polygons = mesh.triangle_polygon, mesh.num_polygons
     num_labels = int(triangle_labels.max()) + 1
     key = triangle_polygon.astype(np.int64) * num_labels + triangle_labels
     unique, inverse = np.unique(key, return_inverse=True)
@@ -189,7 +214,7 @@ def _vertex_labels(mesh, polygon_labels, polygon_areas, num_segments):
     return out
 
 
-def _nearest(V, queries, candidates):
+def nearest_vertices(V, queries, candidates):
     """Index (into V) of the nearest candidate vertex for each query vertex (brute force: loose
     vertices are few; chunks keep the distance matrix near 16 M entries)."""
     out = np.empty(len(queries), dtype=np.int64)

@@ -1,7 +1,36 @@
-"""A terminal progress bar for long command-line work (stderr; plain lines when not a tty)."""
+"""Timing and a terminal progress bar for long command-line work (stderr; plain lines when not
+a tty). Stopwatch is the one timer of the Python side: use it rather than time.perf_counter."""
 
 import sys
 import time
+from contextlib import contextmanager
+
+
+class Stopwatch:
+    """timer = Stopwatch(); ...; timer.seconds() -> wall seconds since it was made (or restarted)."""
+
+    def __init__(self):
+        self.start = time.perf_counter()
+
+    def seconds(self):
+        return time.perf_counter() - self.start
+
+    def restart(self):
+        """The seconds so far; the count starts again from now."""
+        now = time.perf_counter()
+        elapsed, self.start = now - self.start, now
+        return elapsed
+
+
+@contextmanager
+def timed(seconds, name):
+    """with timed(seconds, "features"): ... adds the block's wall seconds to seconds[name] (a
+    dict; the entry is created at 0), also when the block raises."""
+    timer = Stopwatch()
+    try:
+        yield timer
+    finally:
+        seconds[name] = seconds.get(name, 0.0) + timer.seconds()
 
 
 class ProgressBar:
@@ -13,7 +42,7 @@ class ProgressBar:
         self.stream = stream or sys.stderr
         self.width = width
         self.done = 0
-        self.start = time.perf_counter()
+        self.timer = Stopwatch()
         self.interactive = hasattr(self.stream, "isatty") and self.stream.isatty()
         self._last_line = 0.0
 
@@ -26,7 +55,7 @@ class ProgressBar:
         self._draw(label)
 
     def _draw(self, label):
-        elapsed = time.perf_counter() - self.start
+        elapsed = self.timer.seconds()
         fraction = self.done / self.total
         if self.interactive:
             filled = int(self.width * fraction)

@@ -177,7 +177,7 @@ def test_loose_parts_quads_and_ngons(tmp_path):
     assert sum(b.parent is None for b in rig.data.bones) >= 2  # a root per part
     member, _ = segment_membership(copy)
     assert np.all(member.sum(axis=1) == 1)
-    assert "loose vertex" in source.meshseg_result.warnings
+    assert "loose vertex" in source.meshseg_result.skeleton_warnings
     # The loose vertex at the top follows the top of its cylinder.
     top = np.flatnonzero((V[:-1, 2] > 0.9) & (V[:-1, 0] < 0.5))
     assert member[-1].argmax() in set(member[top].argmax(axis=1))
@@ -190,13 +190,13 @@ def test_mesh_cache_motion_gives_the_shape_key_rig(tmp_path):
     frames = shape_key_frames(obj)
     assert extract() == {'FINISHED'}
     by_keys = obj.meshseg_result
-    keys_summary = (by_keys.num_segments, by_keys.num_bones, by_keys.error_percent)
+    keys_summary = (by_keys.skeleton_segments, by_keys.num_bones, by_keys.error_percent)
     obj.hide_set(False)
     cached = cache_copy(obj, tmp_path / "tube.pc2", frames)
     assert np.allclose(evaluated_positions(cached, 7), frames[6], atol=1e-5)
     assert extract() == {'FINISHED'}
     summary = cached.meshseg_result
-    assert (summary.num_segments, summary.num_bones) == keys_summary[:2]
+    assert (summary.skeleton_segments, summary.num_bones) == keys_summary[:2]
     assert summary.error_percent == pytest.approx(keys_summary[2], rel=1e-3, abs=1e-4)
     rig, copy = rig_objects(cached.name)
     diagonal = np.linalg.norm(np.ptp(frames[0], axis=0))

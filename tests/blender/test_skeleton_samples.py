@@ -6,6 +6,7 @@ source object and the user's data are untouched, undo restores the scene."""
 import bpy
 import numpy as np
 import pytest
+from mathutils import Vector
 
 from addon_helpers import SAMPLE_OBJECTS, group_weights, open_sample, segment_membership, snapshot
 from skeleton_helpers import (FRAMES, evaluated_positions, extract, native_skeleton,
@@ -33,6 +34,36 @@ def bone_parent_indices(rig):
     return np.array([bone_index(b.parent) if b.parent else -1 for b in bones])
 
 
+def check_edit_bones(rig, native):
+    """Each edit bone's matrix is the result's rest matrix (head, direction, roll), and its roll
+    is what Blender's align_roll gives with the result's z axis (a scratch bone, removed)."""
+    rest = native.rest_matrices()
+    view_layer = bpy.context.view_layer
+    previous = view_layer.objects.active
+    view_layer.objects.active = rig
+    with bpy.context.temp_override(active_object=rig, object=rig, edit_object=rig,
+                                   selected_objects=[rig]):
+        bpy.ops.object.mode_set(mode='EDIT')
+        try:
+            scratch = rig.data.edit_bones.new("scratch")
+            for bone in list(rig.data.edit_bones):
+                if bone == scratch:
+                    continue
+                s = bone_index(bone)
+                assert np.allclose(np.array(bone.matrix), rest[s], atol=1e-5), bone.name
+                scratch.head, scratch.tail = bone.head, bone.tail
+                scratch.align_roll(Vector(native.bone_z_axes[s]))
+                turn = (scratch.roll - bone.roll + np.pi) % (2 * np.pi) - np.pi
+                assert abs(turn) < 1e-5, (bone.name, scratch.roll, bone.roll)
+            rig.data.edit_bones.remove(scratch)
+        finally:
+            bpy.ops.object.mode_set(mode='OBJECT')
+    view_layer.objects.active = previous
+    assert "scratch" not in rig.data.bones
+    for bone in rig.data.bones:
+        assert np.allclose(np.array(bone.matrix_local), rest[bone_index(bone)], atol=1e-5)
+
+
 @pytest.mark.parametrize("sample", ANIMATED)
 def test_extract_skeleton_on_sample(sample):
     source = open_sample(sample)
@@ -52,14 +83,16 @@ def test_extract_skeleton_on_sample(sample):
     native, positions = native_skeleton(source)
     summary = source.meshseg_result
     assert summary.has_skeleton and summary.num_bones == native.num_bones == len(rig.data.bones)
-    assert summary.num_segments == native.num_segments
+    assert summary.skeleton_segments == native.num_segments
     assert np.array_equal(bone_parent_indices(rig), native.bone_parents)
     assert sum(b.parent is None for b in rig.data.bones) == len(native.roots)
     assert sorted(b.name for b in rig.data.bones) == [f"meshseg_bone_{s:03d}" for s in range(native.num_bones)]
     for bone in rig.data.bones:
         s = bone_index(bone)
         assert np.allclose(bone.head_local, native.bone_heads[s], atol=1e-5)
+        assert np.allclose(bone.tail_local, native.bone_tails[s], atol=1e-5)
         assert bone.length > 0
+    check_edit_bones(rig, native)
     assert summary.error_percent == pytest.approx(native.error_percent, rel=1e-4)
 
     # The rigged copy: the user's group copied unchanged, every vertex in exactly one segment

@@ -1,8 +1,10 @@
 """The bpy layer of meshseg. Imported only from meshseg.register(), so that the rest of the
 package works without Blender.
 
-Modules: mesh_io (evaluated mesh <-> arrays, what the add-on writes on a mesh), operators,
-panel, preferences, properties (panel settings, last result), progress."""
+Modules, each importing only those before it: reporting (failures as reports), mesh_io
+(evaluated mesh <-> arrays, what the add-on writes on a mesh), interest_edges (the painted
+regions), preferences, properties (panel settings, last result, panel progress), progress,
+worker (the modal thread), rig (Extract Skeleton's stages), operators, panel."""
 
 import bpy
 

@@ -38,16 +38,18 @@ def segment_group_name(label):
     return f"{SEGMENT_GROUP_PREFIX}{label:03d}"
 
 
-def _get(collection, attribute, dtype, count, width=1):
+def foreach_array(collection, attribute, dtype, count, width=1):
+    """`attribute` of every item of a bpy collection as a numpy array (count, or count by
+    width), through foreach_get: one call, not a Python loop."""
     buffer = np.empty(count * width, dtype=dtype)
     collection.foreach_get(attribute, buffer)
     return buffer.reshape(-1, width) if width > 1 else buffer
 
 
 def _topology(mesh):
-    return (_get(mesh.edges, "vertices", np.int32, len(mesh.edges), 2),
-            _get(mesh.polygons, "loop_total", np.int32, len(mesh.polygons)),
-            _get(mesh.loops, "vertex_index", np.int32, len(mesh.loops)))
+    return (foreach_array(mesh.edges, "vertices", np.int32, len(mesh.edges), 2),
+            foreach_array(mesh.polygons, "loop_total", np.int32, len(mesh.polygons)),
+            foreach_array(mesh.loops, "vertex_index", np.int32, len(mesh.loops)))
 
 
 def read_polygon_mesh(context, obj, world_space=True):
@@ -71,12 +73,12 @@ def read_polygon_mesh(context, obj, world_space=True):
                 f"vertices. Apply or disable the topology-changing modifiers (Subdivision, "
                 f"Mirror, ...) first; deforming ones (Armature, Mesh Cache, shape keys) are fine")
         mesh.calc_loop_triangles()
-        V = _get(mesh.vertices, "co", np.float64, len(mesh.vertices), 3)
-        triangles = _get(mesh.loop_triangles, "vertices", np.int32, len(mesh.loop_triangles), 3)
-        triangle_polygon = _get(mesh.loop_triangles, "polygon_index", np.int32, len(mesh.loop_triangles))
-        loop_vertex = _get(mesh.loops, "vertex_index", np.int32, len(mesh.loops))
+        V = foreach_array(mesh.vertices, "co", np.float64, len(mesh.vertices), 3)
+        triangles = foreach_array(mesh.loop_triangles, "vertices", np.int32, len(mesh.loop_triangles), 3)
+        triangle_polygon = foreach_array(mesh.loop_triangles, "polygon_index", np.int32, len(mesh.loop_triangles))
+        loop_vertex = foreach_array(mesh.loops, "vertex_index", np.int32, len(mesh.loops))
         loop_polygon = loop_owners(mesh)
-        edges = _get(mesh.edges, "vertices", np.int32, len(mesh.edges), 2)
+        edges = foreach_array(mesh.edges, "vertices", np.int32, len(mesh.edges), 2)
     finally:
         evaluated_object.to_mesh_clear()
     if world_space:
@@ -123,8 +125,8 @@ def read_frames(context, obj, frame_numbers, on_frame=None):
 
 def loop_owners(mesh):
     """#loops: the polygon each loop (face corner) belongs to, from loop_start/loop_total."""
-    loop_start = _get(mesh.polygons, "loop_start", np.int32, len(mesh.polygons)).astype(np.int64)
-    loop_total = _get(mesh.polygons, "loop_total", np.int32, len(mesh.polygons)).astype(np.int64)
+    loop_start = foreach_array(mesh.polygons, "loop_start", np.int32, len(mesh.polygons)).astype(np.int64)
+    loop_total = foreach_array(mesh.polygons, "loop_total", np.int32, len(mesh.polygons)).astype(np.int64)
     owners = np.repeat(np.arange(len(loop_total), dtype=np.int32), loop_total)
     offset_in_polygon = np.arange(len(owners)) - np.repeat(np.cumsum(loop_total) - loop_total, loop_total)
     out = np.empty(len(mesh.loops), dtype=np.int32)
@@ -140,7 +142,7 @@ def read_interest_regions(mesh):
     attribute = mesh.attributes.get(INTEREST_ATTRIBUTE)
     if attribute is None or attribute.domain != 'EDGE' or attribute.data_type != 'INT':
         return []
-    region = _get(attribute.data, "value", np.int32, len(mesh.edges))
+    region = foreach_array(attribute.data, "value", np.int32, len(mesh.edges))
     return [np.flatnonzero(region == number) for number in np.unique(region[region > 0])]
 
 
@@ -152,7 +154,7 @@ def add_interest_region(mesh, edge_mask):
         attribute = mesh.attributes.new(INTEREST_ATTRIBUTE, 'INT', 'EDGE')
         region = np.zeros(len(mesh.edges), dtype=np.int32)
     else:
-        region = _get(attribute.data, "value", np.int32, len(mesh.edges))
+        region = foreach_array(attribute.data, "value", np.int32, len(mesh.edges))
     number = int(region.max(initial=0)) + 1
     region[edge_mask] = number
     attribute.data.foreach_set("value", region)
@@ -160,7 +162,7 @@ def add_interest_region(mesh, edge_mask):
 
 
 def selected_edges(mesh):
-    return _get(mesh.edges, "select", bool, len(mesh.edges))
+    return foreach_array(mesh.edges, "select", bool, len(mesh.edges))
 
 
 # ---- results ------------------------------------------------------------------------------
@@ -211,10 +213,10 @@ def write_segment_attributes(mesh, polygon_labels, colors_srgb):
 def write_seams(mesh, boundary_edges):
     """Seams on boundary_edges. Seams an earlier run added are removed first; the user's own
     seams are never touched; which ones are ours is kept in OUR_SEAMS_ATTRIBUTE."""
-    seams = _get(mesh.edges, "use_seam", bool, len(mesh.edges))
+    seams = foreach_array(mesh.edges, "use_seam", bool, len(mesh.edges))
     ours = mesh.attributes.get(OUR_SEAMS_ATTRIBUTE)
     if ours is not None:
-        seams &= ~_get(ours.data, "value", bool, len(mesh.edges))
+        seams &= ~foreach_array(ours.data, "value", bool, len(mesh.edges))
         mesh.attributes.remove(ours)
     added = boundary_edges & ~seams
     mesh.edges.foreach_set("use_seam", seams | boundary_edges)
@@ -225,6 +227,6 @@ def remove_our_seams(mesh):
     ours = mesh.attributes.get(OUR_SEAMS_ATTRIBUTE)
     if ours is None:
         return
-    seams = _get(mesh.edges, "use_seam", bool, len(mesh.edges))
-    mesh.edges.foreach_set("use_seam", seams & ~_get(ours.data, "value", bool, len(mesh.edges)))
+    seams = foreach_array(mesh.edges, "use_seam", bool, len(mesh.edges))
+    mesh.edges.foreach_set("use_seam", seams & ~foreach_array(ours.data, "value", bool, len(mesh.edges)))
     mesh.attributes.remove(ours)

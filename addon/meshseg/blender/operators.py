@@ -11,23 +11,20 @@ every exception becomes an ERROR report and {'CANCELLED'}.
 """
 
 import os
-import time
-import traceback
 from dataclasses import dataclass
 
-import bmesh
 import bpy
 from bpy.types import Operator
 
-from ..animation import SkeletonCancelled
-from ..errors import MeshsegError
-from ..polygons import Cancelled, PolygonMesh, segment_polygon_mesh
+from ..polygons import PolygonMesh, segment_polygon_mesh
+from ..progress import Stopwatch
 from ..segmentation import segment_colors
-from . import mesh_io
+from . import interest_edges, mesh_io
+from . import rig as rigging
 from .preferences import resolve_model_path
 from .progress import StageProgress
-from . import rig as rigging
 from .properties import SegmentOptions, SkeletonOptions
+from .reporting import report_failure
 from .worker import ModalWorkerMixin, interactive
 
 SEGMENT_STAGES = ("reading mesh", "features", "segmentation", "mapping", "writing")
@@ -78,11 +75,11 @@ def clear_caches():
 
 def compute_segment(job, on_stage):
     """No bpy here: runs in the worker thread of the interactive UI."""
-    start = time.perf_counter()
+    timer = Stopwatch()
     model = _load_model(job.model_path)
     result = segment_polygon_mesh(job.mesh, model=model, user_edge_regions=job.interest_regions,
                                   on_stage=on_stage, **job.options)
-    result.seconds["total"] = time.perf_counter() - start
+    result.seconds["total"] = timer.seconds()
     return result
 
 
@@ -110,22 +107,6 @@ def apply_segment(context, obj, job, result):
     summary.model = os.path.basename(job.model_path) if job.model_path else "shipped model"
     summary.num_loose_vertices = len(result.loose_vertices)
     summary.warnings = "; ".join(result.warnings)
-
-
-def report_failure(operator, error, what):
-    """Turn any exception into a report; unexpected ones also print their traceback."""
-    if isinstance(error, (Cancelled, SkeletonCancelled)):
-        operator.report({'WARNING'}, f"{what} cancelled; nothing was changed")
-        return {'CANCELLED'}
-    message = str(error) or type(error).__name__
-    if "non-manifold" in message:
-        message += (" (the faces are triangles of the mesh; Select > Select All by Trait > "
-                    "Non Manifold shows where)")
-    if not isinstance(error, (ValueError, MeshsegError, RuntimeError, OSError)):
-        traceback.print_exc()
-        message = f"{type(error).__name__}: {message}"
-    operator.report({'ERROR'}, f"{what} failed, nothing was changed: {message}")
-    return {'CANCELLED'}
 
 
 def _active_mesh_poll(cls, context, modes):
@@ -348,12 +329,8 @@ class MESHSEG_OT_add_interest_edges(Operator):
         return _active_mesh_poll(cls, context, {'EDIT_MESH', 'OBJECT'})
 
     def execute(self, context):
-        obj = context.active_object
         try:
-            if context.mode == 'EDIT_MESH':
-                count, number = self._add_in_edit_mode(obj.data)
-            else:
-                count, number = self._add_in_object_mode(obj.data)
+            count, number = interest_edges.add_selected(context, context.active_object.data)
         except Exception as error:
             return report_failure(self, error, "Adding interest edges")
         if count == 0:
@@ -361,29 +338,6 @@ class MESHSEG_OT_add_interest_edges(Operator):
             return {'CANCELLED'}
         self.report({'INFO'}, f"Interest region {number}: {count} edges (used by the next Segment)")
         return {'FINISHED'}
-
-    @staticmethod
-    def _add_in_edit_mode(mesh):
-        # In Edit Mode the BMesh is the truth; its int edge layer is the INT edge attribute.
-        bm = bmesh.from_edit_mesh(mesh)
-        if not any(e.select for e in bm.edges):
-            return 0, 0
-        layers = bm.edges.layers.int
-        # A new layer reallocates the edges: collect them only after it exists.
-        layer = layers.get(mesh_io.INTEREST_ATTRIBUTE) or layers.new(mesh_io.INTEREST_ATTRIBUTE)
-        selected = [e for e in bm.edges if e.select]
-        number = max((e[layer] for e in bm.edges), default=0) + 1
-        for edge in selected:
-            edge[layer] = number
-        bmesh.update_edit_mesh(mesh, loop_triangles=False, destructive=False)
-        return len(selected), number
-
-    @staticmethod
-    def _add_in_object_mode(mesh):
-        selected = mesh_io.selected_edges(mesh)
-        if not selected.any():
-            return 0, 0
-        return int(selected.sum()), mesh_io.add_interest_region(mesh, selected)
 
 
 class MESHSEG_OT_clear_interest_edges(Operator):
@@ -398,31 +352,12 @@ class MESHSEG_OT_clear_interest_edges(Operator):
         return _active_mesh_poll(cls, context, {'EDIT_MESH', 'OBJECT'})
 
     def execute(self, context):
-        mesh = context.active_object.data
-        if context.mode == 'EDIT_MESH':
-            bm = bmesh.from_edit_mesh(mesh)
-            layer = bm.edges.layers.int.get(mesh_io.INTEREST_ATTRIBUTE)
-            found = layer is not None
-            if found:
-                bm.edges.layers.int.remove(layer)
-                bmesh.update_edit_mesh(mesh, loop_triangles=False, destructive=False)
-        else:
-            found = mesh.attributes.get(mesh_io.INTEREST_ATTRIBUTE) is not None
-            mesh_io.remove_attribute(mesh, mesh_io.INTEREST_ATTRIBUTE)
+        found = interest_edges.clear(context, context.active_object.data)
         if not found:
             self.report({'INFO'}, "The mesh has no interest edges")
             return {'CANCELLED'}
         self.report({'INFO'}, "Interest edges cleared")
         return {'FINISHED'}
-
-
-def interest_region_count(context, mesh):
-    """For the panel: how many interest regions the mesh has (Edit Mode included)."""
-    if context.mode == 'EDIT_MESH':
-        bm = bmesh.from_edit_mesh(mesh)
-        layer = bm.edges.layers.int.get(mesh_io.INTEREST_ATTRIBUTE)
-        return 0 if layer is None else len({e[layer] for e in bm.edges} - {0})
-    return len(mesh_io.read_interest_regions(mesh))
 
 
 classes = (MESHSEG_OT_segment, MESHSEG_OT_extract_skeleton, MESHSEG_OT_clear_segmentation, MESHSEG_OT_add_interest_edges,

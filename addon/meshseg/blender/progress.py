@@ -4,9 +4,10 @@ The window manager's progress (the number on the cursor in the UI) is a no-op he
 background mode each stage is also printed as one console line."""
 
 import sys
-import time
 
 import bpy
+
+from ..progress import Stopwatch
 
 
 class StageProgress:
@@ -16,7 +17,7 @@ class StageProgress:
         self.window_manager = context.window_manager
         self.title = title
         self.stages = list(stages)
-        self.start = time.perf_counter()
+        self.timer = Stopwatch()
 
     def __enter__(self):
         self.window_manager.progress_begin(0, len(self.stages))
@@ -26,9 +27,8 @@ class StageProgress:
         index = self.stages.index(name) if name in self.stages else len(self.stages)
         self.window_manager.progress_update(index)
         if bpy.app.background:
-            elapsed = time.perf_counter() - self.start
-            print(f"meshseg {self.title}: {name} ({index + 1}/{len(self.stages)}, {elapsed:.1f} s)",
-                  file=sys.stdout, flush=True)
+            print(f"meshseg {self.title}: {name} ({index + 1}/{len(self.stages)}, "
+                  f"{self.timer.seconds():.1f} s)", file=sys.stdout, flush=True)
 
     def __exit__(self, *exc):
         self.window_manager.progress_end()

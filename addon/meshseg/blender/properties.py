@@ -7,53 +7,108 @@ Defaults come from the C++ options struct (SPEC: never typed twice)."""
 import bpy
 from bpy.props import BoolProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
 
-from ..animation import skeleton_option_defaults
-from ..segmentation import segmentation_option_defaults
+from .. import _native, animation, segmentation
 
-_DEFAULTS = segmentation_option_defaults()
-_SKELETON_DEFAULTS = skeleton_option_defaults()
+_DEFAULTS = segmentation.segmentation_option_defaults()
+_SKELETON_DEFAULTS = animation.skeleton_option_defaults()
+
+
+def _library_help():
+    """{option: one line of help} of the library's options, as the C++ option tables give them.
+    getattr: the Python functions are new; until every branch has them, the native table (or,
+    for segmentation, the panel's own text below) stands in."""
+    out = {}
+    for module, name in ((segmentation, "segmentation_option_help"),
+                         (animation, "skeleton_option_help")):
+        function = getattr(module, name, None) or getattr(_native, name, None)
+        if function is not None:
+            out.update(function())
+    return out
+
+
+_HELP = _library_help()
+
+
+def _describe(option, fallback, *more):
+    """A tooltip: the library's help of `option` (else `fallback`), then the unit and what
+    raising the value changes. Blender adds no full stop at the end, so none is given."""
+    first = _HELP.get(option) or fallback
+    sentences = [first[:1].upper() + first[1:]] + list(more)
+    return ". ".join(text.rstrip(". ") for text in sentences)
+
+
+def _levels_text(reference):
+    """Which thresholds Auto Level tries, from the defaults (when the library still exposes
+    them as options), around `reference` (how the text names Threshold)."""
+    levels, step, below = (_DEFAULTS.get(k) for k in ("levels", "level_step", "levels_below"))
+    if None in (levels, step, below):
+        return f"several thresholds around {reference}"
+    return (f"{levels} thresholds {step:g} apart, from {below * step:g} below {reference} to "
+            f"{(levels - 1 - below) * step:g} above it")
+
+
+def _fraction_text(value):
+    """'fraction of the bounding-box diagonal (0.03 = 3%)' for a default of 0.03."""
+    return f"fraction of the bounding-box diagonal ({value:g} = {100 * value:g}%)"
+
+
+_unit_edges = _DEFAULTS.get("snake_length_unit_edges")
+_SNAKE_UNIT = ("Unit: energy per " + (f"{_unit_edges:g} mean edge lengths" if _unit_edges else
+                                      "a few mean edge lengths") +
+               " of boundary, against the learned term in [0, 1] per vertex")
+_interest_fraction = _SKELETON_DEFAULTS.get("interest_fraction")
 
 
 class SegmentOptions:
     threshold: FloatProperty(
         name="Threshold",
-        description="Edges whose learned boundary value H exceeds this form interest regions; "
-        "lower = more segments (H is in [-1, 1]). With Auto Level, the thresholds tried start "
-        "two steps (0.1) below it",
+        description=_describe(
+            "threshold", "edges whose learned boundary value H exceeds this form interest regions",
+            "Unit: H, the learned boundary value in [-1, 1]",
+            "Raising it keeps fewer, stronger interest regions: fewer segments",
+            f"With Auto Level, Segment tries {_levels_text('it')}"),
         default=_DEFAULTS["threshold"], min=-1.0, max=1.0, step=5, precision=3,
     )
     auto_level: BoolProperty(
         name="Auto Level",
-        description="Try thresholds from 0.1 below Threshold up, keep the segmentation whose boundaries "
-        "carry the most boundary evidence and add the strong loops of the other thresholds "
-        "(off: segment at Threshold exactly)",
+        description=(f"Try {_levels_text('Threshold')}, keep the segmentation whose boundaries carry "
+                     "the most boundary evidence and add the strong loops of the others. On: "
+                     "slower, usually better boundaries; off: one segmentation at Threshold "
+                     "exactly"),
         default=_DEFAULTS["levels"] > 1,
     )
     model_path: StringProperty(
         name="Model",
-        description="Boundary model file (JSON); empty = the add-on preference, or the "
-        "shipped model",
+        description="Boundary model file (JSON, from `python -m meshseg train`); empty = the "
+        "add-on preference, or the shipped model",
         subtype='FILE_PATH', default="",
     )
     snake_alpha: FloatProperty(
         name="Snake Alpha",
-        description="Weight of the snake's elasticity (contour length) term",
+        description=_describe(
+            "snake_alpha", "weight of the snake's elasticity (boundary length) term", _SNAKE_UNIT,
+            "Raising it makes boundaries shorter and tighter, following the learned boundary "
+            "value less"),
         default=_DEFAULTS["snake_alpha"], min=0.0, soft_max=1.0,
     )
     snake_beta: FloatProperty(
         name="Snake Beta",
-        description="Weight of the snake's bending (smoothness) term",
+        description=_describe(
+            "snake_beta", "weight of the snake's bending (curvature) term", _SNAKE_UNIT,
+            "Raising it makes boundaries smoother and straighter, following the learned "
+            "boundary value less"),
         default=_DEFAULTS["snake_beta"], min=0.0, soft_max=1.0,
     )
     mark_seams: BoolProperty(
         name="Mark Seams",
-        description="Mark the segment boundaries as UV seams (user seams are kept; seams "
-        "from an earlier run are replaced)",
+        description="Mark the segment boundaries as UV seams. User seams are kept; seams from "
+        "an earlier run are replaced. Off: the seams of an earlier run are removed",
         default=False,
     )
     use_interest_edges: BoolProperty(
         name="Use Interest Edges",
-        description="Add the mesh's interest edges (Add Interest Edges) as extra regions",
+        description="Add the mesh's painted interest edges (Add Interest Edges) as extra "
+        "interest regions: a likely boundary where the learned value alone finds none",
         default=True,
     )
 
@@ -74,62 +129,82 @@ class SkeletonOptions:
 
     use_scene_range: BoolProperty(
         name="Scene Range",
-        description="Use the scene's frame range (else Start and End)",
+        description="Fit the scene's frame range (Output properties). Off: the Start and End "
+        "below",
         default=True,
     )
-    frame_start: IntProperty(name="Start", description="First frame; the rest pose", default=1)
-    frame_end: IntProperty(name="End", description="Last frame", default=250)
+    frame_start: IntProperty(
+        name="Start",
+        description="First frame fitted, in scene frames; the rest pose of the armature",
+        default=1)
+    frame_end: IntProperty(
+        name="End",
+        description="Last frame fitted, in scene frames. Raising it fits more motion: slower, "
+        "and frames past the end of a cache repeat its last one",
+        default=250)
     step: IntProperty(
         name="Step",
-        description="Compute the boundary function on every n-th frame (the rig is fitted to "
-        "every frame); larger = faster",
+        description="Compute the learned boundary value on every n-th frame, in frames (the rig "
+        "is fitted to every frame). Raising it is faster but may miss joints that bend only "
+        "between the frames looked at",
         default=1, min=1, soft_max=10,
     )
     auto_threshold: BoolProperty(
         name="Automatic Threshold",
-        description="Choose the threshold from the merged boundary function (else Threshold)",
+        description="Choose the threshold from the boundary value merged over the frames" +
+        (f": its top {_interest_fraction:.0%} of edges are interest edges" if _interest_fraction
+         else "") + ". Off: use Threshold",
         default=True,
     )
     skeleton_threshold: FloatProperty(
         name="Threshold",
-        description="Edges whose merged boundary value H exceeds this form interest regions; "
-        "lower = more segments",
+        description=_describe(
+            "threshold", "edges whose learned boundary value H exceeds this form interest regions",
+            "Here H is the maximum over the frames. Unit: H, in [-1, 1]",
+            "Raising it keeps fewer, stronger interest regions: fewer segments and bones"),
         default=_DEFAULTS["threshold"], min=-1.0, max=1.0, step=5, precision=3,
     )
     skeleton_model_path: StringProperty(
         name="Model",
-        description="Boundary model file (JSON); empty = the add-on preference, or the "
-        "shipped model",
+        description="Boundary model file (JSON, from `python -m meshseg train`); empty = the "
+        "add-on preference, or the shipped model",
         subtype='FILE_PATH', default="",
     )
     refine_weights: BoolProperty(
         name="Refine Weights",
-        description="Fit the weights near the joints to the frames by least squares (off: "
-        "quicker, geometric blend only)",
+        description=_describe(
+            "refine_weights", "fit the weights near the joints to the frames by least squares",
+            "On: the rig reproduces the animation more closely; off: quicker, geometric blend "
+            "only"),
         default=_SKELETON_DEFAULTS["refine_weights"],
     )
     blend_width: FloatProperty(
         name="Blend Width",
-        description="Width of the weight blend on each side of a joint, fraction of the "
-        "bounding-box diagonal",
+        description=_describe(
+            "blend_width", "width of the weight blend on each side of a joint",
+            "Unit: " + _fraction_text(_SKELETON_DEFAULTS["blend_width"]),
+            "Raising it gives softer, wider bends at the joints; 0 = rigid parts"),
         default=_SKELETON_DEFAULTS["blend_width"], min=0.0, soft_max=0.2, precision=3,
     )
     rigid_tolerance: FloatProperty(
         name="Rigid Merge",
-        description="Merge neighbouring segments that move as one within this fraction of the "
-        "diagonal (0 = keep every segment)",
+        description=_describe(
+            "rigid_tolerance", "merge neighbouring segments that move as one within this",
+            "Unit: RMS rigid-fit residual, " + _fraction_text(_SKELETON_DEFAULTS["rigid_tolerance"]),
+            "Raising it merges more segments: fewer bones; 0 = keep every segment"),
         default=_SKELETON_DEFAULTS["rigid_tolerance"], min=0.0, soft_max=0.05, precision=4,
     )
     bake_keys: BoolProperty(
         name="Bake Keys",
         description="Key the bones on every frame so that the armature alone reproduces the "
-        "animation",
+        "animation. Off: the rig stays at rest, for animating by hand",
         default=True,
     )
     connect_bones: BoolProperty(
         name="Connect Bones",
-        description="Connect a bone to its parent where its head is the parent's tail (a "
-        "connected bone cannot translate, so the baked motion is a little less exact)",
+        description="Connect a bone to its parent where its head is the parent's tail. On: "
+        "easier to pose by hand, but a connected bone cannot translate, so the baked motion "
+        "is a little less exact",
         default=False,
     )
     hide_source: BoolProperty(
@@ -162,39 +237,77 @@ class MESHSEG_PG_settings(SegmentOptions, SkeletonOptions, bpy.types.PropertyGro
 
 
 class MESHSEG_PG_result(bpy.types.PropertyGroup):
-    """Object.meshseg_result: summary of the last run on the object (Segment, Extract
-    Skeleton)."""
+    """Object.meshseg_result: summary of the last Segment and the last Extract Skeleton run on
+    the object (each has its own fields: the panel shows both)."""
 
-    has_segmentation: BoolProperty(default=False)
-    num_segments: IntProperty(name="Segments", default=0)
-    seconds: FloatProperty(name="Time", default=0.0, unit='TIME_ABSOLUTE', precision=2)
-    frame: IntProperty(name="Frame", default=0)
+    has_segmentation: BoolProperty(
+        default=False, description="Segment Mesh wrote a segmentation on this object")
+    num_segments: IntProperty(name="Segments", default=0,
+                              description="Segments of the last Segment Mesh")
+    seconds: FloatProperty(name="Time", default=0.0, unit='TIME_ABSOLUTE', precision=2,
+                           description="Wall time of the last Segment Mesh, in seconds")
+    frame: IntProperty(name="Frame", default=0,
+                       description="Scene frame the last Segment Mesh read the mesh at")
     threshold: FloatProperty(name="Threshold", default=0.0, precision=3,
-                             description="Interest threshold of the segmentation kept")
+                             description="Interest threshold of the segmentation kept (H, in "
+                             "[-1, 1])")
     added_loops: IntProperty(name="Added Loops", default=0,
                              description="Boundary loops added from the other thresholds tried")
-    model: StringProperty(name="Model", default="")
-    num_loose_vertices: IntProperty(name="Loose Vertices", default=0)
-    warnings: StringProperty(name="Warnings", default="")
-    has_skeleton: BoolProperty(default=False)
-    num_bones: IntProperty(name="Bones", default=0)
-    error_percent: FloatProperty(name="Error", default=0.0, precision=3)
-    max_error_percent: FloatProperty(name="Largest Error", default=0.0, precision=3)
-    articulated: BoolProperty(default=False)
-    skeleton_seconds: FloatProperty(name="Time", default=0.0, precision=2)
-    frame_start: IntProperty(default=0)
-    frame_end: IntProperty(default=0)
-    baked: BoolProperty(default=False)
+    model: StringProperty(name="Model", default="",
+                          description="Boundary model file the last Segment Mesh used")
+    num_loose_vertices: IntProperty(
+        name="Loose Vertices", default=0,
+        description="Vertices in no face that joined the nearest segment")
+    warnings: StringProperty(name="Warnings", default="",
+                             description="Warnings of the last Segment Mesh, '; ' between them")
+    has_skeleton: BoolProperty(
+        default=False, description="Extract Skeleton rigged this object (or this is its copy)")
+    skeleton_segments: IntProperty(name="Segments", default=0,
+                                   description="Segments of the last Extract Skeleton (one "
+                                   "bone each)")
+    num_bones: IntProperty(name="Bones", default=0,
+                           description="Bones of the rig Extract Skeleton made (one per segment)")
+    error_percent: FloatProperty(
+        name="Error", default=0.0, precision=3,
+        description="RMS distance between the rigged and the source animation over all "
+        "vertices and frames, % of the bounding-box diagonal")
+    max_error_percent: FloatProperty(
+        name="Largest Error", default=0.0, precision=3,
+        description="Largest distance of a vertex in a frame, % of the bounding-box diagonal")
+    articulated: BoolProperty(
+        default=False, description="The rig reproduces the motion (an articulated motion, not "
+        "cloth or a soft deformation)")
+    skeleton_seconds: FloatProperty(name="Time", default=0.0, precision=2,
+                                    description="Wall time of the last Extract Skeleton, in "
+                                    "seconds")
+    frame_start: IntProperty(default=0, description="First frame the rig was fitted to")
+    frame_end: IntProperty(default=0, description="Last frame the rig was fitted to")
+    baked: BoolProperty(default=False, description="The bones were keyed on every frame")
+    skeleton_warnings: StringProperty(name="Warnings", default="",
+                                      description="Warnings of the last Extract Skeleton, '; ' "
+                                      "between them")
 
 
-classes = (MESHSEG_PG_settings, MESHSEG_PG_result)
+class MESHSEG_PG_progress(bpy.types.PropertyGroup):
+    """WindowManager.meshseg_progress: the running modal operator's progress, for the panel
+    (set by worker.py on the main thread; not saved with the file)."""
+
+    running: BoolProperty(default=False, description="A meshseg operator is running")
+    fraction: FloatProperty(name="Progress", default=0.0, min=0.0, max=1.0, subtype='FACTOR',
+                            description="Share of the work done (Esc cancels)")
+    message: StringProperty(default="", description="What the running operator is doing")
+
+
+classes = (MESHSEG_PG_settings, MESHSEG_PG_result, MESHSEG_PG_progress)
 
 
 def register_properties():
     bpy.types.Scene.meshseg = PointerProperty(type=MESHSEG_PG_settings)
     bpy.types.Object.meshseg_result = PointerProperty(type=MESHSEG_PG_result)
+    bpy.types.WindowManager.meshseg_progress = PointerProperty(type=MESHSEG_PG_progress)
 
 
 def unregister_properties():
+    del bpy.types.WindowManager.meshseg_progress
     del bpy.types.Object.meshseg_result
     del bpy.types.Scene.meshseg

@@ -27,14 +27,15 @@ Design (documented in the README too):
 """
 
 import os
-import time
 from dataclasses import dataclass
 
 import bpy
 import numpy as np
 from mathutils import Matrix, Vector
 
-from ..polygons import PolygonMesh, _nearest, _polygon_labels
+from ..polygons import (PolygonMesh, compact_triangles, nearest_vertices, polygon_labels_by_area,
+                        triangle_areas)
+from ..progress import Stopwatch
 from ..segmentation import segment_colors
 from . import mesh_io
 
@@ -137,12 +138,10 @@ class RigComputation:
 def compute_rig(job, report, load_model):
     from ..animation import extract_skeleton
 
-    start = time.perf_counter()
+    timer = Stopwatch()
     mesh = job.mesh
-    used = np.unique(mesh.triangles)
-    compact = np.full(len(mesh.V), -1, dtype=np.int64)
-    compact[used] = np.arange(len(used))
-    F = compact[mesh.triangles].astype(np.int32)
+    compact = compact_triangles(mesh)
+    used = compact.used
     report(0.0, f"loading the model for '{job.object_name}'")
     model = load_model(job.model_path)
 
@@ -150,37 +149,38 @@ def compute_rig(job, report, load_model):
         report(fraction, f"{message} ('{job.object_name}')")
         return True
 
-    result = extract_skeleton(F, job.frames[:, used], step=job.step, model=model,
+    result = extract_skeleton(compact.F, job.frames[:, used], step=job.step, model=model,
                               progress=progress, **job.options)
     vertex_labels = np.empty(len(mesh.V), dtype=np.int32)
     weights = np.zeros((len(mesh.V), result.num_segments))
     vertex_labels[used] = result.vertex_labels
     weights[used] = result.weights
-    loose = np.flatnonzero(compact < 0)
+    loose = compact.loose
     if len(loose):
         # A vertex in no face follows its nearest vertex that is in one.
-        nearest = _nearest(mesh.V, loose, used)
+        nearest = nearest_vertices(mesh.V, loose, used)
         vertex_labels[loose] = vertex_labels[nearest]
         weights[loose] = weights[nearest]
         result.warnings.append(f"{len(loose)} loose vertex(es) in no face follow the nearest bone")
-    V = mesh.V[used]
-    areas = 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
-    polygon_labels = _polygon_labels(result.face_labels.astype(np.int64), mesh.triangle_polygon,
-                                     areas, mesh.num_polygons).astype(np.int32)
-    return RigComputation(result, vertex_labels, weights, polygon_labels, loose,
-                          time.perf_counter() - start)
+    polygon_labels = polygon_labels_by_area(mesh, result.face_labels,
+                                            triangle_areas(compact.V, compact.F)).astype(np.int32)
+    return RigComputation(result, vertex_labels, weights, polygon_labels, loose, timer.seconds())
 
 
 # ---- apply (main thread), stage by stage ------------------------------------------------------
 
 def safe_bones(heads, tails, diagonal):
     """Heads and tails with every bone at least a small length long: Blender silently drops
-    zero-length bones when leaving Edit Mode."""
+    zero-length bones when leaving Edit Mode. A short bone is lengthened along its own
+    direction (the rest matrix's y), so its rest matrix stays the result's."""
     heads, tails = np.array(heads, float), np.array(tails, float)
     minimum = 1e-3 * max(diagonal, 1e-9)
-    length = np.linalg.norm(tails - heads, axis=1)
+    along = tails - heads
+    length = np.linalg.norm(along, axis=1)
     short = length < minimum
-    tails[short] = heads[short] + np.array([0.0, 0.0, minimum])
+    direction = np.where(length[:, None] > 0, along / np.maximum(length, 1e-300)[:, None],
+                         np.array([0.0, 0.0, 1.0]))
+    tails[short] = heads[short] + minimum * direction[short]
     return heads, tails
 
 
@@ -213,8 +213,11 @@ def stage_create_armature_object(context, source):
 
 
 def stage_build_bones(context, rig, result, connect_bones):
-    """All bones in one Edit Mode pass: heads/tails, roll from the z axes, parents, connection."""
+    """All bones in one Edit Mode pass: each bone's rest matrix as the result gives it
+    (result.rest_matrices(): head, direction and roll, Bone.matrix_local's convention) at its
+    length, then parents and connection."""
     heads, tails = safe_bones(result.bone_heads, result.bone_tails, result.bbox_diagonal)
+    rest = result.rest_matrices()
     view_layer = context.view_layer
     previous_active = view_layer.objects.active
     view_layer.objects.active = rig
@@ -227,8 +230,9 @@ def stage_build_bones(context, rig, result, connect_bones):
                 created = []
                 for s in range(result.num_bones):
                     bone = edit_bones.new(bone_name(s))
+                    # head and tail give the length, which setting the matrix keeps.
                     bone.head, bone.tail = Vector(heads[s]), Vector(tails[s])
-                    bone.align_roll(Vector(result.bone_z_axes[s]))
+                    bone.matrix = Matrix(rest[s].tolist())
                     created.append(bone)
                 for s, parent in enumerate(result.bone_parents):
                     if parent >= 0:
@@ -249,6 +253,8 @@ def stage_create_rigged_copy(context, source, rig, job):
     copy.data = source.data.copy()
     copy.name = copy.data.name = f"{source.name}_rigged"
     copy[RIG_SOURCE_PROPERTY] = source.name
+    # The source's summary came along; the copy's segmentation is the skeleton's (stored later).
+    copy.meshseg_result.has_segmentation = False
     copy.animation_data_clear()
     for collection in source.users_collection:
         collection.objects.link(copy)
@@ -298,7 +304,9 @@ def stage_add_armature_modifier(copy, rig):
     return modifier
 
 
-def rest_matrices(rig, num_bones):
+def armature_rest_matrices(rig, num_bones):
+    """(S, 4, 4) Bone.matrix_local of the bones as Blender stores them (float32): the rest the
+    baked keys are relative to."""
     out = np.empty((num_bones, 4, 4))
     for s in range(num_bones):
         out[s] = np.array(rig.data.bones[bone_name(s)].matrix_local)
@@ -318,7 +326,7 @@ def local_pose_matrices(transforms, rest, parents):
 def stage_bake_keys(rig, result, frame_numbers, report=None):
     """Bone keyframes per frame (location, rotation_quaternion), so that the armature alone
     reproduces the animation. keyframe_insert, not Action.fcurves (gone in Blender 5.0)."""
-    rest = rest_matrices(rig, result.num_bones)
+    rest = armature_rest_matrices(rig, result.num_bones)
     parents = np.asarray(result.bone_parents)
     pose_bones = [rig.pose.bones[bone_name(s)] for s in range(result.num_bones)]
     for bone in pose_bones:
@@ -348,7 +356,7 @@ def stage_store_summary(objects, computation, job, bones, baked):
     for obj in objects:
         summary = obj.meshseg_result
         summary.has_skeleton = True
-        summary.num_segments = result.num_segments
+        summary.skeleton_segments = result.num_segments
         summary.num_bones = bones
         summary.error_percent = result.error_percent
         summary.max_error_percent = result.max_error_percent
@@ -356,7 +364,7 @@ def stage_store_summary(objects, computation, job, bones, baked):
         summary.skeleton_seconds = computation.seconds
         summary.frame_start, summary.frame_end = job.frame_numbers[0], job.frame_numbers[-1]
         summary.baked = baked
-        summary.warnings = "; ".join(result.warnings)
+        summary.skeleton_warnings = "; ".join(result.warnings)
 
 
 def apply_rig(context, source, job, computation):

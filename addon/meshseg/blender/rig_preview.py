@@ -14,9 +14,9 @@ def _evaluated_world_mesh(context, obj):
     mesh = evaluated.to_mesh()
     try:
         mesh.calc_loop_triangles()
-        V = mesh_io._get(mesh.vertices, "co", np.float64, len(mesh.vertices), 3)
-        triangles = mesh_io._get(mesh.loop_triangles, "vertices", np.int32, len(mesh.loop_triangles), 3)
-        polygon = mesh_io._get(mesh.loop_triangles, "polygon_index", np.int32, len(mesh.loop_triangles))
+        V = mesh_io.foreach_array(mesh.vertices, "co", np.float64, len(mesh.vertices), 3)
+        triangles = mesh_io.foreach_array(mesh.loop_triangles, "vertices", np.int32, len(mesh.loop_triangles), 3)
+        polygon = mesh_io.foreach_array(mesh.loop_triangles, "polygon_index", np.int32, len(mesh.loop_triangles))
     finally:
         evaluated.to_mesh_clear()
     matrix = np.array(obj.matrix_world)
@@ -38,7 +38,7 @@ def render_rig(context, mesh_obj, rig, frames, path, size=420, azimuth=35.0, ele
     at each scene frame of `frames`, left to right. Returns the path."""
     scene = context.scene
     current = scene.frame_current
-    labels = mesh_io._get(mesh_obj.data.attributes[mesh_io.SEGMENT_INDEX_ATTRIBUTE].data, "value",
+    labels = mesh_io.foreach_array(mesh_obj.data.attributes[mesh_io.SEGMENT_INDEX_ATTRIBUTE].data, "value",
                           np.int32, len(mesh_obj.data.polygons))
     colors = segment_colors(int(labels.max()) + 1)
     rotation = view_rotation(azimuth, elevation, up_axis=2)

@@ -4,8 +4,9 @@ Skeleton).
 Every long operator is split into prepare (main thread, reads bpy) -> compute (no bpy) ->
 apply (main thread, writes). execute() runs the three in a row (that is what `blender -b` and
 scripts get); invoke() in the interactive UI runs compute in a thread via ModalWorkerMixin,
-polls it from a timer, shows progress and cancels on Esc. Nothing is written before apply, so
-a cancel or a failure leaves the scene as it was.
+polls it from a timer, shows progress (status bar, cursor, and the panel through
+WindowManager.meshseg_progress) and cancels on Esc. Nothing is written before apply, so a
+cancel or a failure leaves the scene as it was.
 """
 
 import threading
@@ -13,6 +14,7 @@ import threading
 import bpy
 
 from ..polygons import Cancelled
+from .reporting import report_failure
 
 
 class Worker:
@@ -43,10 +45,9 @@ class Worker:
 
 
 class ModalWorkerMixin:
-    """For an Operator: self.start_worker(context, job, compute) from invoke(); subclasses
-    define what (a label for messages), object_name(job) and finish_worker(context, job,
-    result) -> set (the apply step; exceptions are reported by the caller's
-    report_failure)."""
+    """For an Operator: self.start_worker(context, job, compute, name) from invoke();
+    subclasses define `what` (a label for messages) and finish_worker(context, job, result) ->
+    set (the apply step, on the main thread; its exceptions become report_failure reports)."""
 
     what = "Work"
 
@@ -66,16 +67,16 @@ class ModalWorkerMixin:
         context.window_manager.progress_update(int(100 * worker.fraction))
         context.workspace.status_text_set(
             f"meshseg: {worker.message} ({100 * worker.fraction:.0f}%) ... Esc to cancel")
+        _set_panel_progress(context, True, worker.fraction, f"{self.what}: {worker.message}")
 
     def _end_modal(self, context):
         window_manager = context.window_manager
         window_manager.event_timer_remove(self._timer)
         window_manager.progress_end()
         context.workspace.status_text_set(None)
+        _set_panel_progress(context, False, 0.0, "")
 
     def modal(self, context, event):
-        from .operators import report_failure
-
         worker = self._worker
         if event.type == 'ESC' and event.value == 'PRESS':
             # The running native stage finishes in the background; its result is dropped.
@@ -94,6 +95,19 @@ class ModalWorkerMixin:
             return self.finish_worker(context, worker.job, worker.result)
         except Exception as error:
             return report_failure(self, error, self.what)
+
+
+def _set_panel_progress(context, running, fraction, message):
+    """What the panel's progress bar shows; the sidebars of the 3D views are redrawn (a timer
+    event alone does not redraw them)."""
+    progress = context.window_manager.meshseg_progress
+    progress.running, progress.fraction, progress.message = running, fraction, message
+    for window in context.window_manager.windows:
+        for area in window.screen.areas:
+            if area.type == 'VIEW_3D':
+                for region in area.regions:
+                    if region.type == 'UI':
+                        region.tag_redraw()
 
 
 def interactive(context):
