@@ -131,12 +131,12 @@ def test_worker_progress_reaches_the_panel():
     progress = bpy.context.window_manager.meshseg_progress
     assert not progress.running
     assert props(draw("MESHSEG_PT_main"), "fraction") == []
-    worker._set_panel_progress(bpy.context, True, 0.4, "Segmentation: features of 'tube'")
+    worker._set_panel_progress(bpy.context, True, 0.4, "features of 'tube'", "Segmentation")
     items = draw("MESHSEG_PT_main")
     (bar,) = props(items, "fraction")
     assert bar[1] == progress and not bar[4] and progress.fraction == pytest.approx(0.4)
-    assert "Segmentation: features of 'tube'" in labels(items)
-    worker._set_panel_progress(bpy.context, False, 0.0, "")
+    assert bar[3] == "features of 'tube'" and "Segmentation, Esc cancels" in labels(items)
+    worker._set_panel_progress(bpy.context, False, 0.0, "", "")
     assert props(draw("MESHSEG_PT_main"), "fraction") == []
 
 

@@ -20,10 +20,10 @@ class MESHSEG_PT_main(_MeshsegPanel, bpy.types.Panel):
         if progress.running:
             # The modal worker sets it (worker.py); the status bar shows the same.
             column = layout.column(align=True)
-            column.label(text=progress.message, icon='TIME')
+            column.label(text=f"{progress.title}, Esc cancels", icon='TIME')
             row = column.row()
             row.enabled = False  # a display, not a setting
-            row.prop(progress, "fraction", text="Esc cancels", slider=True)
+            row.prop(progress, "fraction", text=progress.message, slider=True)
         obj = context.active_object
         if obj is None or obj.type != 'MESH':
             layout.label(text="Select a mesh object", icon='INFO')
@@ -45,8 +45,9 @@ class MESHSEG_PT_segment(_MeshsegPanel, bpy.types.Panel):
         layout.prop(settings, "threshold")
         layout.prop(settings, "auto_level")
         layout.prop(settings, "model_path")
+        layout.label(text="Snake weights")
         column = layout.column(align=True)
-        column.prop(settings, "snake_alpha", text="Snake Alpha")
+        column.prop(settings, "snake_alpha", text="Alpha")
         column.prop(settings, "snake_beta", text="Beta")
         column = layout.column(heading="Use")
         column.prop(settings, "use_interest_edges", text="Interest Edges")

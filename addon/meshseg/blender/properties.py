@@ -295,7 +295,9 @@ class MESHSEG_PG_progress(bpy.types.PropertyGroup):
     running: BoolProperty(default=False, description="A meshseg operator is running")
     fraction: FloatProperty(name="Progress", default=0.0, min=0.0, max=1.0, subtype='FACTOR',
                             description="Share of the work done (Esc cancels)")
-    message: StringProperty(default="", description="What the running operator is doing")
+    title: StringProperty(default="", description="Which operator is running (e.g. Skeleton "
+                          "extraction)")
+    message: StringProperty(default="", description="What the running operator is doing now")
 
 
 classes = (MESHSEG_PG_settings, MESHSEG_PG_result, MESHSEG_PG_progress)

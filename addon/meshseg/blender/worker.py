@@ -67,14 +67,14 @@ class ModalWorkerMixin:
         context.window_manager.progress_update(int(100 * worker.fraction))
         context.workspace.status_text_set(
             f"meshseg: {worker.message} ({100 * worker.fraction:.0f}%) ... Esc to cancel")
-        _set_panel_progress(context, True, worker.fraction, f"{self.what}: {worker.message}")
+        _set_panel_progress(context, True, worker.fraction, worker.message, self.what)
 
     def _end_modal(self, context):
         window_manager = context.window_manager
         window_manager.event_timer_remove(self._timer)
         window_manager.progress_end()
         context.workspace.status_text_set(None)
-        _set_panel_progress(context, False, 0.0, "")
+        _set_panel_progress(context, False, 0.0, "", "")
 
     def modal(self, context, event):
         worker = self._worker
@@ -97,11 +97,12 @@ class ModalWorkerMixin:
             return report_failure(self, error, self.what)
 
 
-def _set_panel_progress(context, running, fraction, message):
+def _set_panel_progress(context, running, fraction, message, title):
     """What the panel's progress bar shows; the sidebars of the 3D views are redrawn (a timer
     event alone does not redraw them)."""
     progress = context.window_manager.meshseg_progress
-    progress.running, progress.fraction, progress.message = running, fraction, message
+    progress.running, progress.fraction = running, fraction
+    progress.message, progress.title = message, title
     for window in context.window_manager.windows:
         for area in window.screen.areas:
             if area.type == 'VIEW_3D':
