@@ -11,11 +11,9 @@ import numpy as np
 
 from . import _native
 
-METRICS = ("rand_index_error", "cut_discrepancy", "hamming_distance", "hamming_missing_rate",
-           "hamming_false_alarm_rate", "gce", "lce", "overlap_index", "pri", "npri")
-SHORT = {"rand_index_error": "1-RI", "cut_discrepancy": "CD", "hamming_distance": "HD",
-         "hamming_missing_rate": "Rm", "hamming_false_alarm_rate": "Rf", "gce": "GCE",
-         "lce": "LCE", "overlap_index": "OI", "pri": "PRI", "npri": "NPRI"}
+# (name, column heading) of every metric, in report order, from the C++ table.
+METRICS = tuple(name for name, _ in _native.segmentation_metrics())
+SHORT = dict(_native.segmentation_metrics())
 
 
 def read_categories(data_dir):

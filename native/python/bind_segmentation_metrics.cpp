@@ -6,8 +6,9 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
-#include <cmath>
-#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace py = pybind11;
 
@@ -18,57 +19,29 @@ void bind_segmentation_metrics(py::module_& m) {
       "evaluate_segmentation",
       [](const MatrixX3d& V, const MatrixX3i& F, const VectorXi& segmentation,
          const std::vector<VectorXi>& ground_truths, double expected_pri) {
-        if (ground_truths.empty()) throw InvalidInput("no ground-truth segmentation given");
-        py::dict out;
-        double ri = 0, cd = 0, hd = 0, rm = 0, rf = 0, gce = 0, lce = 0, overlap = 0, pri = 0,
-               npri = std::numeric_limits<double>::quiet_NaN();
-        int finite_cd = 0;
+        std::vector<NamedScore> scores;
         {
           py::gil_scoped_release release;
-          const Mesh mesh = Mesh::from_arrays(V, F);
-          // Each metric is averaged over the model's human segmentations (SPEC 5).
-          for (const auto& truth : ground_truths) {
-            ri += rand_index_error(mesh, segmentation, truth);
-            const double c = cut_discrepancy(mesh, segmentation, truth);
-            if (std::isfinite(c)) {
-              cd += c;
-              ++finite_cd;
-            }
-            const auto h = hamming_distance(mesh, segmentation, truth);
-            hd += h.distance;
-            rm += h.missing_rate;
-            rf += h.false_alarm_rate;
-            const auto ce = consistency_error(mesh, segmentation, truth);
-            gce += ce.gce;
-            lce += ce.lce;
-            overlap += overlap_index(mesh, segmentation, truth);
-          }
-          pri = probabilistic_rand_index(mesh, segmentation, ground_truths);
-          if (expected_pri >= 0)
-            npri = normalized_probabilistic_rand_index(mesh, segmentation, ground_truths,
-                                                       expected_pri);
+          scores = evaluate_segmentation(Mesh::from_arrays(V, F), segmentation, ground_truths,
+                                         expected_pri);
         }
-        const double k = static_cast<double>(ground_truths.size());
-        out["rand_index_error"] = ri / k;
-        // A segmentation with no cut against humans with cuts has an infinite CD: such pairs are
-        // left out of the mean and counted, as the benchmark cannot average infinities.
-        out["cut_discrepancy"] =
-            finite_cd ? cd / finite_cd : std::numeric_limits<double>::infinity();
-        out["cut_discrepancy_infinite_pairs"] = static_cast<int>(ground_truths.size()) - finite_cd;
-        out["hamming_distance"] = hd / k;
-        out["hamming_missing_rate"] = rm / k;
-        out["hamming_false_alarm_rate"] = rf / k;
-        out["gce"] = gce / k;
-        out["lce"] = lce / k;
-        out["overlap_index"] = overlap / k;
-        out["pri"] = pri;
-        out["npri"] = npri;
+        py::dict out;
+        for (const auto& [name, value] : scores) out[py::str(name)] = value;
         return out;
       },
       py::arg("V"), py::arg("F"), py::arg("segmentation"), py::arg("ground_truths"),
       py::arg("expected_pri") = -1.0,
       "All Princeton metrics of a face segmentation against a model's human segmentations, each "
       "averaged over the humans; NPRI only when expected_pri (the corpus baseline) is given.");
+
+  m.def(
+      "segmentation_metrics",
+      [] {
+        std::vector<std::pair<std::string, std::string>> out;
+        for (const auto& metric : segmentation_metrics()) out.emplace_back(metric.name, metric.heading);
+        return out;
+      },
+      "(name, column heading) of every metric evaluate_segmentation() reports, in order.");
 
   m.def(
       "random_region_growing_segmentation",

@@ -576,4 +576,75 @@ double expected_probabilistic_rand_index(const std::vector<BaselineModel>& corpu
   return sum / static_cast<double>(per_model.size());
 }
 
+const std::vector<SegmentationMetric>& segmentation_metrics() {
+  using Truths = std::vector<VectorXi>;
+  // Captureless lambdas where a metric is one field of a result or takes options.
+  static const std::vector<SegmentationMetric> table = {
+      {"rand_index_error", "1-RI",
+       [](const Mesh& m, const VectorXi& s, const VectorXi& t) {
+         return rand_index_error(m, s, t);
+       }},
+      {"cut_discrepancy", "CD", &cut_discrepancy, nullptr, true},
+      {"hamming_distance", "HD",
+       [](const Mesh& m, const VectorXi& s, const VectorXi& t) {
+         return hamming_distance(m, s, t).distance;
+       }},
+      {"hamming_missing_rate", "Rm",
+       [](const Mesh& m, const VectorXi& s, const VectorXi& t) {
+         return hamming_distance(m, s, t).missing_rate;
+       }},
+      {"hamming_false_alarm_rate", "Rf",
+       [](const Mesh& m, const VectorXi& s, const VectorXi& t) {
+         return hamming_distance(m, s, t).false_alarm_rate;
+       }},
+      {"gce", "GCE",
+       [](const Mesh& m, const VectorXi& s, const VectorXi& t) {
+         return consistency_error(m, s, t).gce;
+       }},
+      {"lce", "LCE",
+       [](const Mesh& m, const VectorXi& s, const VectorXi& t) {
+         return consistency_error(m, s, t).lce;
+       }},
+      {"overlap_index", "OI", &overlap_index},
+      {"pri", "PRI", nullptr,
+       [](const Mesh& m, const VectorXi& s, const Truths& t, double) {
+         return probabilistic_rand_index(m, s, t);
+       }},
+      {"npri", "NPRI", nullptr,
+       [](const Mesh& m, const VectorXi& s, const Truths& t, double expected_pri) {
+         return expected_pri < 0 ? std::numeric_limits<double>::quiet_NaN()
+                                 : normalized_probabilistic_rand_index(m, s, t, expected_pri);
+       }},
+  };
+  return table;
+}
+
+std::vector<NamedScore> evaluate_segmentation(const Mesh& mesh, const VectorXi& segmentation,
+                                              const std::vector<VectorXi>& ground_truths,
+                                              double expected_pri) {
+  check_labels(mesh, segmentation, "segmentation");
+  check_ground_truths(mesh, ground_truths, "ground_truths");
+  std::vector<NamedScore> out;
+  for (const SegmentationMetric& metric : segmentation_metrics()) {
+    if (metric.all_humans) {
+      out.push_back({metric.name, metric.all_humans(mesh, segmentation, ground_truths,
+                                                    expected_pri)});
+      continue;
+    }
+    double sum = 0.0;
+    int summed = 0;
+    for (const VectorXi& truth : ground_truths) {
+      const double score = metric.per_human(mesh, segmentation, truth);
+      if (metric.mean_of_finite && !std::isfinite(score)) continue;
+      sum += score;
+      ++summed;
+    }
+    out.push_back({metric.name, summed ? sum / summed : kInfinity});
+    if (metric.mean_of_finite)
+      out.push_back({std::string(metric.name) + "_infinite_pairs",
+                     static_cast<double>(ground_truths.size() - summed)});
+  }
+  return out;
+}
+
 }  // namespace meshseg

@@ -331,6 +331,79 @@ TEST(ExpectedProbabilisticRandIndex, HandComputedCorpus) {
 
 // --- invariances ---------------------------------------------------------------------------
 
+/// The score called `name` in evaluate_segmentation()'s output (NaN if there is none).
+double score(const std::vector<meshseg::NamedScore>& scores, const std::string& name) {
+  for (const auto& s : scores)
+    if (s.name == name) return s.value;
+  ADD_FAILURE() << "no score named " << name;
+  return std::nan("");
+}
+
+TEST(EvaluateSegmentation, AveragesEachMetricOverTheHumans) {
+  const Mesh m = strip4();
+  const VectorXi A = labels({0, 0, 1, 1}), B = labels({0, 1, 1, 1});
+  // S = A against the humans {A, B}: the mean of 0 (against A) and the hand-computed values
+  // against B above.
+  const auto scores = meshseg::evaluate_segmentation(m, A, {A, B}, 0.5);
+  EXPECT_NEAR(score(scores, "rand_index_error"), 0.25, kTol);
+  EXPECT_NEAR(score(scores, "cut_discrepancy"), meshseg::cut_discrepancy(m, A, B) / 2, kTol);
+  EXPECT_EQ(score(scores, "cut_discrepancy_infinite_pairs"), 0.0);
+  EXPECT_NEAR(score(scores, "hamming_distance"), 0.075, kTol);
+  EXPECT_NEAR(score(scores, "hamming_missing_rate"), 0.1, kTol);
+  EXPECT_NEAR(score(scores, "hamming_false_alarm_rate"), 0.05, kTol);
+  EXPECT_NEAR(score(scores, "gce"), 1.0 / 15.0, kTol);
+  EXPECT_NEAR(score(scores, "lce"), 1.0 / 30.0, kTol);
+  EXPECT_NEAR(score(scores, "overlap_index"), 11.0 / 12.0, kTol);
+  EXPECT_NEAR(score(scores, "pri"), 0.75, kTol);
+  EXPECT_NEAR(score(scores, "npri"), 0.5, kTol);  // (0.75 - 0.5) / (1 - 0.5)
+  // Without a corpus baseline there is no NPRI.
+  EXPECT_TRUE(std::isnan(score(meshseg::evaluate_segmentation(m, A, {A, B}), "npri")));
+}
+
+TEST(EvaluateSegmentation, ReportsEveryTableMetricInOrder) {
+  const Mesh m = strip4();
+  const VectorXi A = labels({0, 0, 1, 1}), B = labels({0, 1, 1, 1}), C = labels({0, 0, 1, 2});
+  const auto scores = meshseg::evaluate_segmentation(m, C, {A, B});
+  std::size_t i = 0;
+  for (const auto& metric : meshseg::segmentation_metrics()) {
+    ASSERT_LT(i, scores.size());
+    EXPECT_EQ(scores[i].name, metric.name);
+    ASSERT_NE(metric.per_human == nullptr, metric.all_humans == nullptr) << metric.name;
+    if (metric.per_human) {
+      const double mean = (metric.per_human(m, C, A) + metric.per_human(m, C, B)) / 2;
+      EXPECT_NEAR(scores[i].value, mean, kTol) << metric.name;
+    }
+    ++i;
+    if (metric.mean_of_finite) {
+      ASSERT_LT(i, scores.size());
+      EXPECT_EQ(scores[i++].name, std::string(metric.name) + "_infinite_pairs");
+    }
+  }
+  EXPECT_EQ(i, scores.size());
+}
+
+TEST(EvaluateSegmentation, InfiniteCutDiscrepanciesAreCountedNotAveraged) {
+  const Mesh m = strip4();
+  const VectorXi A = labels({0, 0, 1, 1}), one = labels({0, 0, 0, 0});
+  // A has cuts and `one` none: CD(A, one) is infinite and left out; CD(A, A) = 0 remains.
+  const auto some = meshseg::evaluate_segmentation(m, A, {A, one});
+  EXPECT_EQ(score(some, "cut_discrepancy"), 0.0);
+  EXPECT_EQ(score(some, "cut_discrepancy_infinite_pairs"), 1.0);
+  // Against humans that all have cuts, one segment is infinitely far from every one of them.
+  const auto all = meshseg::evaluate_segmentation(m, one, {A, A});
+  EXPECT_TRUE(std::isinf(score(all, "cut_discrepancy")));
+  EXPECT_EQ(score(all, "cut_discrepancy_infinite_pairs"), 2.0);
+}
+
+TEST(EvaluateSegmentation, RejectsMissingHumansAndWrongLengths) {
+  const Mesh m = strip4();
+  const VectorXi A = labels({0, 0, 1, 1});
+  EXPECT_THROW(meshseg::evaluate_segmentation(m, A, {}), InvalidInput);
+  EXPECT_THROW(meshseg::evaluate_segmentation(m, labels({0, 1}), {A}), InvalidInput);
+  EXPECT_THROW(meshseg::evaluate_segmentation(m, A, {labels({0, 1, 2})}), InvalidInput);
+  EXPECT_THROW(meshseg::evaluate_segmentation(m, A, {A}, 1.5), InvalidInput);
+}
+
 TEST(SegmentationMetrics, IdenticalSegmentationsScorePerfect) {
   const Mesh m = grid(8, 5);
   const VectorXi s = random_labels(m.num_faces(), 5, 3);

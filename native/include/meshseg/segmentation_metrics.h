@@ -27,6 +27,7 @@
 #include "meshseg/mesh.h"
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace meshseg {
@@ -265,5 +266,50 @@ struct BaselineModel {
 ///   the model's index).
 double expected_probabilistic_rand_index(const std::vector<BaselineModel>& corpus,
                                          const RandIndexOptions& options = {});
+
+// ---------------------------------------------------------------------------------------
+// Every metric of a segmentation against a model's humans (SPEC 5, "averaged over a model's
+// humans"). A new metric: its function above, one entry in segmentation_metrics(), one test.
+// ---------------------------------------------------------------------------------------
+
+/// One metric of the evaluation table.
+struct SegmentationMetric {
+  const char* name;     ///< key of its score, e.g. "rand_index_error"
+  const char* heading;  ///< column heading of evaluation tables, e.g. "1-RI"
+  /// Score of S against one human, averaged over the humans; nullptr for all_humans.
+  double (*per_human)(const Mesh& mesh, const VectorXi& segmentation,
+                      const VectorXi& ground_truth) = nullptr;
+  /// Score of S against all the humans at once (3D-PRI, 3D-NPRI); nullptr for per_human.
+  /// expected_pri is evaluate_segmentation()'s argument (negative = not given).
+  double (*all_humans)(const Mesh& mesh, const VectorXi& segmentation,
+                       const std::vector<VectorXi>& ground_truths,
+                       double expected_pri) = nullptr;
+  /// Non-finite per-human scores are left out of the mean and counted in "<name>_infinite_pairs"
+  /// (Cut Discrepancy against a human with cuts when S has none); +infinity if all are.
+  bool mean_of_finite = false;
+};
+
+/// The metrics of evaluate_segmentation(), in report order: 1-RI, CD, HD, Rm, Rf, GCE, LCE,
+/// OI, PRI, NPRI (NaN unless an expected_pri is given).
+const std::vector<SegmentationMetric>& segmentation_metrics();
+
+/// One named score of evaluate_segmentation().
+struct NamedScore {
+  std::string name;
+  double value = 0.0;
+};
+
+/// \brief Every metric of segmentation_metrics() for S against a model's humans: a per-human
+/// metric is the plain mean over the humans (each human weighs the same), in table order; a
+/// mean_of_finite metric is followed by its "<name>_infinite_pairs" count.
+/// \param mesh the model.
+/// \param segmentation #F face labels (S, the evaluated one).
+/// \param ground_truths the model's K >= 1 human segmentations.
+/// \param expected_pri E[3D-PRI] of the corpus for 3D-NPRI, in [0, 1); negative = NPRI is NaN.
+/// \throw InvalidInput if ground_truths is empty, a labelling does not have one entry per
+///   face, the mesh has zero area, or expected_pri is given and out of range.
+std::vector<NamedScore> evaluate_segmentation(const Mesh& mesh, const VectorXi& segmentation,
+                                              const std::vector<VectorXi>& ground_truths,
+                                              double expected_pri = -1.0);
 
 }  // namespace meshseg
