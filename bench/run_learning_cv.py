@@ -31,7 +31,7 @@ sys.path.insert(0, os.path.join(ROOT, "addon"))
 
 from meshseg import _native  # noqa: E402
 from meshseg.evaluation import read_categories  # noqa: E402
-from meshseg.features import edge_feature_names  # noqa: E402
+from meshseg.features import edge_feature_names, feature_option_defaults  # noqa: E402
 from meshseg.learning import princeton_models, read_labels, training_set  # noqa: E402
 from meshseg.model import BoundaryModel, load_model, save_model  # noqa: E402
 from meshseg.segmentation import Segmenter  # noqa: E402
@@ -114,11 +114,13 @@ def main():
         saved = (os.path.join(args.model_dir, f"fold{k}_T{T_max}{seed_tag}.json")
                  if args.model_dir else None)
         if saved and os.path.exists(saved):
-            full = load_model(saved)
+            full = load_model(saved, feature_options)
         else:
             trained = _native.train_adaboost(np.ascontiguousarray(X[~test]), p[~test], {"rounds": T_max})
             full = BoundaryModel(trained["feature"], trained["threshold"], trained["polarity"],
-                                 trained["alpha"], edge_feature_names())
+                                 trained["alpha"], edge_feature_names(),
+                                 {"feature_options": dict(feature_option_defaults(), **feature_options),
+                                  "feature_version": int(_native.FEATURE_VERSION)})
             if saved:
                 save_model(full, saved)
         boost = time.perf_counter() - t
@@ -167,7 +169,7 @@ def main():
                 for r in sorted(rows):
                     out.write(f"{T}\t{r[0]}\t{r[1]}\t{r[2]:.5f}\t{r[3]}\t{np.median(r[5]):g}\n")
     if args.every_model:
-        shipped = load_model(None)
+        shipped = load_model(None, feature_options)
         rows = [segment_and_score(model, shipped, X[a:b], None, seg_options, categories)
                 for model, (a, b) in zip(models, ranges)]
         print(f"\nshipped default model ({shipped.rounds} rounds, trained on all of them) on every "

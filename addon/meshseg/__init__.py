@@ -25,6 +25,7 @@ from .features import (  # noqa: E402
     edge_feature_names,
     edge_features,
     feature_option_defaults,
+    feature_option_help,
 )
 from .animation import SkeletonResult, SkeletonCancelled, extract_skeleton, save_skeleton  # noqa: E402
 from .animation_io import load_sequence, read_frames, read_mdd, read_pc2  # noqa: E402
@@ -40,6 +41,7 @@ __all__ = [
     "edge_feature_names",
     "edge_features",
     "feature_option_defaults",
+    "feature_option_help",
     "SkeletonResult",
     "SkeletonCancelled",
     "extract_skeleton",

@@ -19,8 +19,16 @@ def edge_feature_names():
 
 
 def feature_option_defaults():
-    """Default options of edge_features(), read from the C++ FeatureOptions struct."""
+    """The features' parameters (curvature smoothing, global-curvature radius, SDF rays), read
+    from the C++ FeatureOptions struct: the paper's values. They are a model parameter, not a
+    user setting: a model file records those it was trained with and is only applied to
+    features computed with them (model.load_model), so change them only to train a new model."""
     return dict(_native.feature_option_defaults())
+
+
+def feature_option_help():
+    """One line of help per feature parameter, with its default and unit."""
+    return dict(_native.feature_option_help())
 
 
 @dataclass
@@ -43,8 +51,8 @@ class EdgeFeatureResult:
 def edge_features(V, F, **options):
     """Per-edge features of the triangle mesh (V #V by 3, F #F by 3).
 
-    Options (defaults from feature_option_defaults(), i.e. the C++ struct): the curvature
-    smoothing, the global-curvature disc radius and the shape-diameter ray settings.
+    Options: the features' parameters (feature_option_defaults(), feature_option_help()); a
+    model only fits features computed with the parameters it was trained with.
     The computation runs in C++ on all cores with the GIL released.
     """
     E, X, C, seconds = _native.edge_features(as_vertices(V), as_faces(F), dict(options))

@@ -161,7 +161,9 @@ def training_set(models, cache_dir=None, progress=True, **options):
 
 
 def train(data_dir, ids=None, rounds=None, cache_dir=None, progress=True, **feature_options):
-    """Train the boundary-edge function on a Princeton-layout directory; returns BoundaryModel."""
+    """Train the boundary-edge function on a Princeton-layout directory; returns BoundaryModel.
+    feature_options: other feature parameters than the defaults (an experiment: the model
+    records them, and load_model refuses it to callers that compute the default features)."""
     models = princeton_models(data_dir, ids)
     X, p, _, stats = training_set(models, cache_dir, progress, **feature_options)
     options = dict(_native.adaboost_option_defaults())
@@ -187,11 +189,11 @@ def train(data_dir, ids=None, rounds=None, cache_dir=None, progress=True, **feat
                          trained["alpha"], edge_feature_names(), training)
 
 
-def classify(mesh_path, model=None, **feature_options):
+def classify(mesh_path, model=None):
     """(mesh, edges, H) for a mesh file with the given model (path, BoundaryModel or None for the
-    shipped default)."""
+    shipped default), on features computed with the model's feature parameters."""
     if not isinstance(model, BoundaryModel):
         model = load_model(model)
     mesh = load_mesh(mesh_path)
-    result = edge_features(mesh.V, mesh.F, **feature_options)
+    result = edge_features(mesh.V, mesh.F, **model.feature_options)
     return mesh, result.edges, model.evaluate(result.features)

@@ -8,12 +8,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _native
-from .features import edge_feature_names
+from .features import edge_feature_names, feature_option_defaults
 
 FORMAT = "meshseg-boundary-model"
 VERSION = 1
 DEFAULT_MODEL_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "models",
                                   "default_boundary_model.json")
+# Larger model files are refused before reading: the shipped one (300 stumps) is about 40 kB.
+MAX_MODEL_FILE_BYTES = 64 * 1024 * 1024
 
 
 class ModelFileError(ValueError):
@@ -35,6 +37,12 @@ class BoundaryModel:
     @property
     def rounds(self):
         return len(self.feature)
+
+    @property
+    def feature_options(self):
+        """The feature parameters the model was trained with (training.feature_options; the
+        defaults for a model that does not record them)."""
+        return dict(feature_option_defaults(), **self.training.get("feature_options", {}))
 
     def evaluate(self, X):
         """H for every row of X (#E by 33), in [-1, 1], positive = boundary."""
@@ -76,19 +84,31 @@ def save_model(model, path):
     os.replace(tmp, path)
 
 
-def load_model(path=None):
+def load_model(path=None, feature_options=None):
     """Read a model file (the shipped default when path is None).
 
-    Raises ModelFileError (a ValueError) for a file that is missing, not JSON, not a meshseg
-    model, of another version, of another feature set, or with malformed stumps."""
+    feature_options: the feature parameters the caller computes features with (default:
+    feature_option_defaults(), what every meshseg pipeline uses); a model trained with others,
+    or on features of another FEATURE_VERSION, is refused, since its H would be meaningless.
+    Raises ModelFileError (a ValueError) for a file that is missing, larger than
+    MAX_MODEL_FILE_BYTES, not JSON, not a meshseg model, of another version, of another
+    feature set or feature parameters, or with malformed stumps."""
     path = DEFAULT_MODEL_PATH if path is None else os.fspath(path)
     try:
+        size = os.path.getsize(path)
+        if size > MAX_MODEL_FILE_BYTES:
+            raise ModelFileError(f"{path}: model file of {size} bytes, more than the limit of "
+                                 f"{MAX_MODEL_FILE_BYTES} bytes (not a meshseg model)")
         with open(path) as f:
             data = json.load(f)
     except FileNotFoundError:
         raise ModelFileError(f"{path}: no such model file") from None
+    except IsADirectoryError:
+        raise ModelFileError(f"{path}: is a directory, not a model file") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
         raise ModelFileError(f"{path}: corrupt model file (not valid JSON: {e})") from None
+    except RecursionError:
+        raise ModelFileError(f"{path}: corrupt model file (JSON nested too deeply)") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise ModelFileError(f"{path}: not a meshseg boundary model (no \"format\": \"{FORMAT}\")")
     if data.get("version") != VERSION:
@@ -120,4 +140,32 @@ def load_model(path=None):
     if np.any((feature < 0) | (feature >= len(expected))) or np.any(np.abs(polarity) != 1) \
             or not np.all(np.isfinite(threshold)) or not np.all(np.isfinite(alpha)) or np.any(alpha <= 0):
         raise ModelFileError(f"{path}: malformed stump (feature index, polarity, threshold or alpha out of range)")
-    return BoundaryModel(feature, threshold, polarity, alpha, names, data.get("training", {}))
+    training = data.get("training", {})
+    if not isinstance(training, dict):
+        raise ModelFileError(f"{path}: \"training\" must be an object")
+    _check_features(path, training, feature_options)
+    return BoundaryModel(feature, threshold, polarity, alpha, names, training)
+
+
+def _check_features(path, training, feature_options):
+    """Refuse a model whose recorded feature version or parameters differ from the caller's."""
+    version = training.get("feature_version", _native.FEATURE_VERSION)
+    if version != _native.FEATURE_VERSION:
+        raise ModelFileError(f"{path}: model was trained on features of version {version!r}, this "
+                             f"meshseg computes version {_native.FEATURE_VERSION} (retrain with "
+                             f"`python3 -m meshseg train`)")
+    recorded = training.get("feature_options", {})
+    if not isinstance(recorded, dict):
+        raise ModelFileError(f"{path}: \"feature_options\" must be an object")
+    defaults = feature_option_defaults()
+    unknown = sorted(set(recorded) - set(defaults))
+    if unknown:
+        raise ModelFileError(f"{path}: unknown feature option(s) {', '.join(unknown)} (known: "
+                             f"{', '.join(defaults)})")
+    trained = dict(defaults, **recorded)
+    wanted = dict(defaults, **(feature_options or {}))
+    differ = [f"{k} {trained[k]!r} there, {wanted[k]!r} here" for k in defaults
+              if trained[k] != wanted.get(k)]
+    if differ:
+        raise ModelFileError(f"{path}: model was trained with other feature parameters ("
+                             f"{'; '.join(differ)})")

@@ -14,20 +14,27 @@ namespace meshseg::python {
 namespace {
 
 const std::vector<OptionField<FeatureOptions>>& feature_option_fields() {
+  // The features' parameters (FeatureOptions): a model parameter, recorded in model files.
   static const std::vector<OptionField<FeatureOptions>> fields = {
-      nested_field("curvature_smoothing_rings", "rings the curvature tensor is averaged over",
+      nested_field("curvature_smoothing_rings",
+                   "rings the vertex curvature tensors are area-averaged over (0 = none); "
+                   "default 1 ring (SPEC 2)",
                    &FeatureOptions::curvature, &CurvatureOptions::smoothing_rings),
       nested_field("global_radius_fraction",
-                   "geodesic disc radius of the global curvature, fraction of the bbox diagonal",
+                   "geodesic disc radius of the global curvature, fraction of the mesh size; "
+                   "default 0.10 (thesis 4.3.1, SPEC 2)",
                    &FeatureOptions::global_curvature, &GlobalCurvatureOptions::radius_fraction),
-      nested_field("sdf_num_rays", "rays per face of the shape diameter function",
+      nested_field("sdf_num_rays", "shape diameter rays per face; default 30 (thesis 4.3.1)",
                    &FeatureOptions::shape_diameter, &ShapeDiameterOptions::num_rays),
-      nested_field("sdf_cone_angle_degrees", "opening angle of the SDF ray cone",
+      nested_field("sdf_cone_angle_degrees",
+                   "full opening angle of the SDF ray cone, degrees; default 120 (thesis 4.3.1)",
                    &FeatureOptions::shape_diameter, &ShapeDiameterOptions::cone_angle_degrees),
-      nested_field("sdf_normalization_alpha", "alpha of the SDF log normalisation",
+      nested_field("sdf_normalization_alpha",
+                   "alpha of the SDF log normalisation, no unit; default 4 (thesis 4.3.1)",
                    &FeatureOptions::shape_diameter, &ShapeDiameterOptions::normalization_alpha),
       nested_field("sdf_outlier_deviations",
-                   "SDF rays kept within this many std devs of the median",
+                   "SDF rays kept within this many standard deviations of the median length; "
+                   "default 1 (Shapira et al. 2008)",
                    &FeatureOptions::shape_diameter, &ShapeDiameterOptions::outlier_deviations),
   };
   return fields;
@@ -43,10 +50,10 @@ void bind_edge_features(py::module_& m) {
 
   m.def(
       "feature_option_defaults", [] { return option_defaults(feature_option_fields()); },
-      "Default feature options, read from the C++ FeatureOptions struct.");
+      "The features' parameters (a model parameter), read from the C++ FeatureOptions struct.");
   m.def(
       "feature_option_help", [] { return option_help(feature_option_fields()); },
-      "One line of help per feature option.");
+      "One line of help per feature parameter, with its default and unit.");
 
   m.def(
       "edge_features",

@@ -30,6 +30,14 @@ def test_option_defaults_come_from_cpp():
     assert set(defaults) == set(_native.feature_option_help())
 
 
+def test_every_feature_parameter_has_one_line_of_help_with_its_default():
+    helps = meshseg.feature_option_help()
+    assert list(helps) == list(meshseg.feature_option_defaults())
+    for name, text in helps.items():
+        assert "\n" not in text and "default " in text, name
+    assert "default 30" in helps["sdf_num_rays"] and "degrees" in helps["sdf_cone_angle_degrees"]
+
+
 def test_unknown_or_bad_option():
     V, F = icosphere(1.0, 2)
     with pytest.raises(ValueError, match="unknown feature option 'rays'"):

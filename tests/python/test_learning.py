@@ -71,6 +71,29 @@ def test_bad_model_files(tmp_path, damage, message):
         load_model(tmp_path / "missing.json")
 
 
+def test_a_model_is_only_applied_to_the_features_it_was_trained_on(tmp_path):
+    model, X = small_model()
+    defaults = meshseg.feature_option_defaults()
+    assert load_model().feature_options == defaults  # the shipped model records the defaults
+    assert model.feature_options == defaults  # a model that records nothing: the defaults
+    other = dict(model.to_json())
+    other["training"] = {"feature_options": dict(defaults, sdf_num_rays=60),
+                         "feature_version": _native.FEATURE_VERSION}
+    path = write_json(tmp_path / "rays60.json", other)
+    with pytest.raises(ModelFileError, match="other feature parameters .sdf_num_rays 60 there, 30 here"):
+        load_model(path)
+    loaded = load_model(path, feature_options={"sdf_num_rays": 60})  # an experiment's own features
+    assert loaded.feature_options["sdf_num_rays"] == 60
+    with pytest.raises(ModelFileError, match="sdf_num_rays 60 there, 45 here"):
+        load_model(path, feature_options={"sdf_num_rays": 45})
+    other["training"] = {"feature_version": _native.FEATURE_VERSION + 1}
+    with pytest.raises(ModelFileError, match="features of version"):
+        load_model(write_json(tmp_path / "v.json", other))
+    other["training"] = {"feature_options": {"rays": 3}}
+    with pytest.raises(ModelFileError, match="unknown feature option.s. rays"):
+        load_model(write_json(tmp_path / "u.json", other))
+
+
 def test_label_files(tmp_path):
     good = tmp_path / "a.seg"
     good.write_text("0\n1\n1\n2\n")
@@ -146,4 +169,4 @@ def test_train_and_classify_command_line(shared_data, tmp_path):
     bad = subprocess.run([sys.executable, "-m", "meshseg", "classify", os.path.join(data, "off", "2.off"),
                           "--model", str(tmp_path / "nope.json"), "-o", str(H_path)], env=env,
                          capture_output=True, text=True)
-    assert bad.returncode == 2 and "no such model file" in bad.stderr
+    assert bad.returncode == 1 and "no such model file" in bad.stderr

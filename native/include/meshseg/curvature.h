@@ -13,11 +13,9 @@
 
 namespace meshseg {
 
+/// Curvature parameters of the features (a model parameter: see FeatureOptions).
 struct CurvatureOptions {
-  /// Rings of neighbours over which the per-vertex tensors are averaged (area-weighted) after
-  /// the per-face estimate; 0 keeps Rusinkiewicz's plain estimate. One ring removes most of
-  /// the noise of irregular sampling without blurring creases much (SPEC 2: "a small
-  /// neighbourhood").
+  /// Rings the vertex tensors are area-averaged over (0 = none); default 1 ring (SPEC 2).
   int smoothing_rings = 1;
 };
 

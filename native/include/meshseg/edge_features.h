@@ -36,6 +36,9 @@ const std::vector<std::string>& criterion_names();
 /// Names of the 33 edge features, in column order of EdgeFeatures::features.
 const std::vector<std::string>& edge_feature_names();
 
+/// The parameters of the 33 features: the paper's values, part of a trained model rather than a
+/// user setting. A model file records them (training.feature_options) and is applied only to
+/// features computed with the same values; changing one means training a new model.
 struct FeatureOptions {
   CurvatureOptions curvature;
   GlobalCurvatureOptions global_curvature;

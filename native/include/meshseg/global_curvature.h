@@ -16,9 +16,9 @@
 
 namespace meshseg {
 
+/// Global-curvature parameters of the features (a model parameter: see FeatureOptions).
 struct GlobalCurvatureOptions {
-  /// Disc radius as a fraction of Mesh::scale() (thesis 4.3.1: "10% of the
-  /// bounding box length").
+  /// Geodesic disc radius, fraction of Mesh::scale(); default 0.10 (thesis 4.3.1, SPEC 2).
   double radius_fraction = 0.10;
 };
 

@@ -9,14 +9,15 @@
 
 namespace meshseg {
 
+/// Shape-diameter parameters of the features (a model parameter: see FeatureOptions).
 struct ShapeDiameterOptions {
-  /// Rays per face (thesis 4.3.1: "30 rays").
+  /// Rays per face, default 30 (thesis 4.3.1, SPEC 2).
   int num_rays = 30;
-  /// Full opening angle of the cone around the inward normal (thesis 4.3.1: 120 degrees).
+  /// Full opening angle of the inward ray cone, degrees; default 120 (thesis 4.3.1, SPEC 2).
   double cone_angle_degrees = 120.0;
-  /// Normalisation log(alpha*(s-min)/(max-min)+1)/log(alpha+1) (thesis 4.3.1: alpha = 4).
+  /// alpha of log(alpha*(s-min)/(max-min)+1)/log(alpha+1), no unit; default 4 (SPEC 2).
   double normalization_alpha = 4.0;
-  /// Keep only rays within this many standard deviations of the median length (Shapira 2008).
+  /// Rays kept within this many std devs of the median length; default 1 (SPEC 2).
   double outlier_deviations = 1.0;
 };
 
