@@ -181,12 +181,21 @@ def build_parser():
 
 
 def main(argv=None):
+    """Run a command; a failure is one line on stderr and exit status 1 (2: bad arguments)."""
     args = build_parser().parse_args(argv)
     try:
         return args.run(args)
+    except MemoryError as e:  # also std::bad_alloc from the native code
+        detail = f" ({e})" if str(e) else ""
+        _print_error(args.command, f"out of memory{detail}")
     except (ValueError, RuntimeError, OSError) as e:
-        print(f"meshseg {args.command}: error: {e}", file=sys.stderr)
-        return 2
+        _print_error(args.command, e)
+    return 1
+
+
+def _print_error(command, error):
+    text = " ".join(str(error).splitlines())  # one line, whatever the message holds
+    print(f"meshseg {command}: error: {text}", file=sys.stderr)
 
 
 if __name__ == "__main__":

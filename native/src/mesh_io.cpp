@@ -4,8 +4,12 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -26,6 +30,30 @@ struct PolygonSoup {
   throw InvalidInput(path + ": " + what);
 }
 
+/// Most vertices, faces or elements a file may claim: indices are int32.
+constexpr long long kMaxCount = std::numeric_limits<std::int32_t>::max();
+
+/// The file's size in bytes; the largest value when it cannot be known (not a regular file),
+/// which leaves the count limit alone to bound what a header may claim.
+std::uintmax_t file_size_of(const std::string& path) {
+  std::error_code error;
+  const std::uintmax_t size = std::filesystem::file_size(path, error);
+  return error ? std::numeric_limits<std::uintmax_t>::max() : size;
+}
+
+/// Refuses a count from a header before anything is allocated for it: above kMaxCount, or
+/// more items than `room` bytes of the file can hold at `min_bytes` each.
+void check_claimed_count(const std::string& path, long long count, const std::string& what,
+                         long long min_bytes, std::uintmax_t room, std::uintmax_t file_size) {
+  const std::string claim = "the header claims " + std::to_string(count) + " " + what;
+  if (count > kMaxCount)
+    fail(path, claim + ", more than the limit of " + std::to_string(kMaxCount) +
+                   " (the file has " + std::to_string(file_size) + " bytes)");
+  if (min_bytes > 0 && static_cast<std::uintmax_t>(count) > room / static_cast<std::uintmax_t>(min_bytes))
+    fail(path, claim + ", more than a file of " + std::to_string(file_size) +
+                   " bytes can hold (at least " + std::to_string(min_bytes) + " bytes each)");
+}
+
 std::string lower_extension(const std::string& path) {
   const auto dot = path.find_last_of('.');
   if (dot == std::string::npos) return {};
@@ -36,7 +64,7 @@ std::string lower_extension(const std::string& path) {
 }
 
 /// OFF, read line by line so that per-face colours after the indices are ignored.
-PolygonSoup read_off_file(std::istream& in, const std::string& path) {
+PolygonSoup read_off_file(std::istream& in, const std::string& path, std::uintmax_t file_size) {
   std::string line;
   int line_number = 0;
   auto next_content_line = [&](std::string& out) {
@@ -63,6 +91,12 @@ PolygonSoup read_off_file(std::istream& in, const std::string& path) {
   }
   if (!(header >> nf) || nv < 0 || nf < 0) fail(path, where() + "bad vertex/face counts");
   header >> ne;
+  // A vertex line is at least "0 0 0\n" (6 bytes), a face line "3 0 1 2\n" (8); the last line
+  // may lack its newline, hence one byte of slack.
+  const std::uintmax_t room = file_size == std::numeric_limits<std::uintmax_t>::max() ? file_size
+                                                                                      : file_size + 1;
+  check_claimed_count(path, nv, "vertices", 6, room, file_size);
+  check_claimed_count(path, nf, "faces", 8, room, file_size);
   PolygonSoup soup;
   soup.xyz.resize(3 * nv);
   for (long long i = 0; i < nv; ++i) {
@@ -84,6 +118,11 @@ PolygonSoup read_off_file(std::istream& in, const std::string& path) {
     if (n < 3)
       fail(path, where() + "face " + std::to_string(f) + " has " + std::to_string(n) +
                      " vertices (at least 3 needed)");
+    // Each index takes at least 2 characters: a larger count cannot be on this line.
+    if (n > static_cast<long long>(line.size()) / 2)
+      fail(path, where() + "face " + std::to_string(f) + " claims " + std::to_string(n) +
+                     " vertices, more than its line of " + std::to_string(line.size()) +
+                     " characters can hold");
     auto& polygon = soup.polygons[f];
     polygon.resize(n);
     for (long long k = 0; k < n; ++k)
@@ -190,13 +229,51 @@ class PlyValueReader {
     return as(double{});
   }
 
+  /// A list's item count: a whole number in [0, 2^31) (the count type may be a float, and a
+  /// NaN or huge value must not reach an integer conversion).
+  long long read_count(const std::string& type) {
+    const double n = read(type);
+    if (!(n >= 0.0 && n <= static_cast<double>(kMaxCount)) || n != std::floor(n))
+      fail(path_, "PLY list count " + std::to_string(n) + " is not a count");
+    return static_cast<long long>(n);
+  }
+
+  /// A vertex index: a whole number small enough to convert (the range is checked later).
+  long long read_index(const std::string& type) {
+    const double index = read(type);
+    if (!(std::fabs(index) <= 9.0e15) || index != std::floor(index))
+      fail(path_, "PLY vertex index " + std::to_string(index) + " is not an integer");
+    return static_cast<long long>(index);
+  }
+
  private:
   std::istream& in_;
   PlyFormat format_;
   const std::string& path_;
 };
 
-PolygonSoup read_ply_file(std::istream& in, const std::string& path) {
+/// Fewest bytes one item of `element` takes in the body: the fixed sizes (binary) or 2 bytes
+/// per value (ASCII: a digit and a separator), a list counted with no item except a face's
+/// vertex list, which has at least 3.
+long long min_element_bytes(const PlyElement& element, PlyFormat format, const std::string& path) {
+  long long bytes = 0;
+  for (const auto& property : element.properties) {
+    const auto size = [&](const std::string& type) {
+      return format == PlyFormat::Ascii ? 2 : ply_type_size(type, path);
+    };
+    if (property.count_type.empty()) {
+      bytes += size(property.type);
+    } else {
+      bytes += size(property.count_type);
+      if (element.name == "face" &&
+          (property.name == "vertex_indices" || property.name == "vertex_index"))
+        bytes += 3 * size(property.type);
+    }
+  }
+  return bytes;
+}
+
+PolygonSoup read_ply_file(std::istream& in, const std::string& path, std::uintmax_t file_size) {
   std::string line;
   if (!std::getline(in, line) || line.rfind("ply", 0) != 0)
     fail(path, "not a PLY file (it does not start with 'ply')");
@@ -241,6 +318,21 @@ PolygonSoup read_ply_file(std::istream& in, const std::string& path) {
     // comment / obj_info lines are ignored
   }
   if (!have_format) fail(path, "PLY header has no format line");
+  // Every element's count against what the rest of the file can hold, before any allocation.
+  const std::streamoff header_bytes = in.tellg();
+  std::uintmax_t room = file_size;
+  if (file_size != std::numeric_limits<std::uintmax_t>::max()) {
+    room = header_bytes > 0 && static_cast<std::uintmax_t>(header_bytes) < file_size
+               ? file_size - static_cast<std::uintmax_t>(header_bytes)
+               : 0;
+    if (format == PlyFormat::Ascii) ++room;  // the last value may lack its separator
+  }
+  for (const auto& element : elements) {
+    const long long each = min_element_bytes(element, format, path);
+    check_claimed_count(path, element.count, element.name + " elements", each, room, file_size);
+    if (room != std::numeric_limits<std::uintmax_t>::max())
+      room -= static_cast<std::uintmax_t>(element.count) * static_cast<std::uintmax_t>(each);
+  }
 
   PolygonSoup soup;
   PlyValueReader values(in, format, path);
@@ -261,7 +353,7 @@ PolygonSoup read_ply_file(std::istream& in, const std::string& path) {
         for (size_t p = 0; p < element.properties.size(); ++p) {
           const auto& property = element.properties[p];
           if (!property.count_type.empty()) {
-            const auto n = static_cast<long long>(values.read(property.count_type));
+            const long long n = values.read_count(property.count_type);
             for (long long k = 0; k < n; ++k) values.read(property.type);
             row[p] = 0.0;
           } else {
@@ -290,25 +382,26 @@ PolygonSoup read_ply_file(std::istream& in, const std::string& path) {
             values.read(property.type);
             continue;
           }
-          const double n_value = values.read(property.count_type);
-          const auto n = static_cast<long long>(n_value);
+          const long long n = values.read_count(property.count_type);
           if (p == list && n < 3)
             fail(path, "PLY face " + std::to_string(f) + " has " + std::to_string(n) +
                            " vertices (at least 3 needed)");
           for (long long k = 0; k < n; ++k) {
-            const double index = values.read(property.type);
-            if (p == list) soup.polygons[f].push_back(static_cast<long long>(index));
+            if (p == list)
+              soup.polygons[f].push_back(values.read_index(property.type));
+            else
+              values.read(property.type);
           }
         }
       }
-    } else {
+    } else if (!element.properties.empty()) {
       // Skip elements we do not use (edges, materials ...).
       for (long long i = 0; i < element.count; ++i)
         for (const auto& property : element.properties) {
           if (property.count_type.empty()) {
             values.read(property.type);
           } else {
-            const auto n = static_cast<long long>(values.read(property.count_type));
+            const long long n = values.read_count(property.count_type);
             for (long long k = 0; k < n; ++k) values.read(property.type);
           }
         }
@@ -321,11 +414,14 @@ PolygonSoup read_ply_file(std::istream& in, const std::string& path) {
 LoadedMesh triangulate(const PolygonSoup& soup, const std::string& path) {
   LoadedMesh out;
   const long long nv = static_cast<long long>(soup.xyz.size() / 3);
+  long long num_triangles = 0;
+  for (const auto& polygon : soup.polygons) num_triangles += static_cast<long long>(polygon.size()) - 2;
+  if (nv > kMaxCount || num_triangles > kMaxCount)
+    fail(path, std::to_string(nv) + " vertices and " + std::to_string(num_triangles) +
+                   " triangles, more than the limit of " + std::to_string(kMaxCount));
   out.V.resize(nv, 3);
   for (long long i = 0; i < nv; ++i)
     for (int k = 0; k < 3; ++k) out.V(i, k) = soup.xyz[3 * i + k];
-  long long num_triangles = 0;
-  for (const auto& polygon : soup.polygons) num_triangles += static_cast<long long>(polygon.size()) - 2;
   out.F.resize(num_triangles, 3);
   out.face_source.resize(num_triangles);
   long long t = 0;
@@ -355,9 +451,10 @@ LoadedMesh load_mesh_file(const std::string& path) {
     fail(path, "unknown mesh format '." + ext + "' (OFF, OBJ and PLY are read)");
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, "cannot open the file (missing or unreadable)");
-  PolygonSoup soup = ext == "off" ? read_off_file(in, path)
+  const std::uintmax_t file_size = file_size_of(path);
+  PolygonSoup soup = ext == "off" ? read_off_file(in, path, file_size)
                      : ext == "obj" ? read_obj_file(in, path)
-                                    : read_ply_file(in, path);
+                                    : read_ply_file(in, path, file_size);
   return triangulate(soup, path);
 }
 

@@ -4,6 +4,8 @@
 #include "meshseg/mesh.h"
 #include "meshseg/mesh_io.h"
 
+#include "expect_invalid.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -229,6 +231,92 @@ TEST_F(MeshFiles, ClearErrors) {
   expect_load_error(write("bad.ply", "ply\nformat ascii 1.0\nelement vertex 1\n"),
                     "no end_header");
   expect_load_error(write("notoff.off", "PLY\n"), "not an OFF file");
+}
+
+// ---- headers that claim more than the file holds (refused before allocating) ----------
+
+/// A binary PLY of one triangle whose header claims `num_vertices` vertices.
+std::string binary_ply_claiming(long long num_vertices, bool big_endian) {
+  std::string out = std::string("ply\nformat binary_") + (big_endian ? "big" : "little") +
+                    "_endian 1.0\nelement vertex " + std::to_string(num_vertices) +
+                    "\nproperty float x\nproperty float y\nproperty float z\n"
+                    "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  out.append(3 * 12 + 1 + 12, '\0');
+  return out;
+}
+
+TEST_F(MeshFiles, OffClaimingAbsurdCountsIsRefusedNamingCountAndSize) {
+  const std::string text = "OFF\n999999999999 1 0\n0 0 0\n";
+  const std::string size = std::to_string(text.size()) + " bytes";
+  const auto message = meshseg::test::invalid_input_message(
+      [&] { meshseg::load_mesh_file(write("huge.off", text)); });
+  EXPECT_NE(message.find("999999999999 vertices"), std::string::npos) << message;
+  EXPECT_NE(message.find(size), std::string::npos) << message;
+  // Under the int32 limit but more than the file can hold.
+  const std::string many = "OFF\n1000 1 0\n0 0 0\n";
+  expect_load_error(write("many.off", many), "1000 vertices, more than a file of " +
+                                                 std::to_string(many.size()) + " bytes can hold");
+  const std::string faces = "OFF\n3 50 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  expect_load_error(write("faces.off", faces), "50 faces, more than a file of " +
+                                                   std::to_string(faces.size()) + " bytes can hold");
+  expect_load_error(write("polygon.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n1000000000 0 1 2\n"),
+                    "face 0 claims 1000000000 vertices, more than its line of");
+}
+
+TEST_F(MeshFiles, BinaryPlyClaimingFourBillionVerticesIsRefusedInBothEndians) {
+  for (const bool big_endian : {false, true}) {
+    const std::string text = binary_ply_claiming(4000000000LL, big_endian);
+    const auto message = meshseg::test::invalid_input_message(
+        [&] { meshseg::load_mesh_file(write("huge.ply", text)); });
+    EXPECT_NE(message.find("4000000000 vertex elements"), std::string::npos) << message;
+    EXPECT_NE(message.find("limit of 2147483647"), std::string::npos) << message;
+    EXPECT_NE(message.find(std::to_string(text.size()) + " bytes"), std::string::npos) << message;
+    // Under the limit, but 12 bytes each do not fit in the file.
+    const std::string under = binary_ply_claiming(100000000LL, big_endian);
+    expect_load_error(write("many.ply", under),
+                      "100000000 vertex elements, more than a file of " +
+                          std::to_string(under.size()) + " bytes can hold (at least 12 bytes each)");
+  }
+  // The honest header still loads.
+  const std::string honest = binary_ply_claiming(3, false);
+  std::string body = honest.substr(0, honest.size() - 49);
+  const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  body.append(reinterpret_cast<const char*>(xyz), sizeof xyz);
+  const unsigned char n = 3;
+  const int face[3] = {0, 1, 2};
+  body.append(reinterpret_cast<const char*>(&n), 1);
+  body.append(reinterpret_cast<const char*>(face), sizeof face);
+  EXPECT_EQ(meshseg::load_mesh_file(write("ok.ply", body)).F.rows(), 1);
+}
+
+TEST_F(MeshFiles, AsciiPlyCountsAndNonIntegerListCountsAreRefused) {
+  const std::string head =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\n";
+  expect_load_error(write("faces.ply", head + "element face 5000000\n"
+                                              "property list uchar int vertex_indices\n"
+                                              "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+                    "5000000 face elements, more than a file of");
+  // A float count type holding NaN or 1e30 must not reach an integer conversion.
+  std::string nan_count =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 1\n"
+      "property list float int vertex_indices\nend_header\n";
+  nan_count.append(36, '\0');
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  nan_count.append(reinterpret_cast<const char*>(&nan), sizeof nan);
+  nan_count.append(12, '\0');
+  expect_load_error(write("nan.ply", nan_count), "is not a count");
+  for (const std::string count : {"1e30", "2.5", "-1"})
+    expect_load_error(write("count.ply", head + "element face 1\n"
+                                                "property list float int vertex_indices\n"
+                                                "end_header\n0 0 0\n1 0 0\n0 1 0\n" +
+                                                count + " 0 1 2\n"),
+                      "is not a count");
+  expect_load_error(write("index.ply", head + "element face 1\n"
+                                              "property list uchar float vertex_indices\n"
+                                              "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 1e300\n"),
+                    "is not an integer");
 }
 
 TEST(SharedData, PrincetonMeshesLoad) {
