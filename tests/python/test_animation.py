@@ -320,10 +320,10 @@ def test_save_and_cli(tmp_path, capsys):
                  "--quiet", "-o", str(tmp_path / "out")]) == 0
     assert os.path.exists(tmp_path / "out.json") and os.path.exists(tmp_path / "out.npz")
     assert "segments" in capsys.readouterr().out
-    # A cache of another mesh is an error message and exit code 2, not a traceback.
+    # A cache of another mesh is an error message and exit code 1, not a traceback.
     write_pc2(tmp_path / "bad.pc2", frames[:, :10])
     assert main(["skeleton", str(tmp_path / "tube.obj"), "--frames", str(tmp_path / "bad.pc2"),
-                 "--quiet", "-o", str(tmp_path / "bad")]) == 2
+                 "--quiet", "-o", str(tmp_path / "bad")]) == 1
     assert "vertices" in capsys.readouterr().err
 
 
