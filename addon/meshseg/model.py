@@ -129,11 +129,11 @@ def load_model(path=None, feature_options=None):
     if not isinstance(stumps, list) or not stumps:
         raise ModelFileError(f"{path}: model has no stumps")
     try:
-        feature = np.array([s["feature"] for s in stumps], dtype=np.int32)
+        feature = _int32_array([s["feature"] for s in stumps])
         threshold = np.array([s["threshold"] for s in stumps], dtype=np.float64)
-        polarity = np.array([s["polarity"] for s in stumps], dtype=np.int32)
+        polarity = _int32_array([s["polarity"] for s in stumps])
         alpha = np.array([s["alpha"] for s in stumps], dtype=np.float64)
-    except (KeyError, TypeError, ValueError) as e:
+    except (KeyError, TypeError, ValueError, OverflowError) as e:
         raise ModelFileError(f"{path}: malformed stump ({e!r})") from None
     if data.get("rounds") != len(stumps):
         raise ModelFileError(f"{path}: says {data.get('rounds')} rounds but holds {len(stumps)} stumps")
@@ -145,6 +145,14 @@ def load_model(path=None, feature_options=None):
         raise ModelFileError(f"{path}: \"training\" must be an object")
     _check_features(path, training, feature_options)
     return BoundaryModel(feature, threshold, polarity, alpha, names, training)
+
+
+def _int32_array(values):
+    """The JSON integers as int32; a float, a bool or an integer beyond int32 is a ValueError
+    (numpy would truncate or wrap it into a valid-looking index)."""
+    if not all(type(v) is int and -2**31 <= v < 2**31 for v in values):
+        raise ValueError("a feature index or polarity is not a 32-bit integer")
+    return np.array(values, dtype=np.int32)
 
 
 def _check_features(path, training, feature_options):

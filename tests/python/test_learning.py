@@ -56,6 +56,11 @@ def write_json(path, data):
     (lambda d: {**d, "rounds": d["rounds"] + 1}, "rounds but holds"),
     (lambda d: {**d, "stumps": [dict(s, polarity=3) for s in d["stumps"]]}, "malformed stump"),
     (lambda d: {**d, "stumps": [dict(s, feature=40) for s in d["stumps"]]}, "malformed stump"),
+    (lambda d: {**d, "stumps": [dict(s, feature=2**32 + 4) for s in d["stumps"]]}, "not a 32-bit integer"),
+    (lambda d: {**d, "stumps": [dict(s, feature=4.5) for s in d["stumps"]]}, "not a 32-bit integer"),
+    (lambda d: {**d, "stumps": [dict(s, feature=float("inf")) for s in d["stumps"]]}, "malformed stump"),
+    (lambda d: {**d, "training": [1, 2]}, "training. must be an object"),
+    (lambda d: {**d, "training": {"feature_options": 3}}, "feature_options. must be an object"),
 ])
 def test_bad_model_files(tmp_path, damage, message):
     model, _ = small_model()
