@@ -1,6 +1,5 @@
 #include "bindings.h"
 
-#include "meshseg/errors.h"
 #include "meshseg/segmentation_metrics.h"
 
 #include <pybind11/eigen.h>
@@ -38,7 +37,8 @@ void bind_segmentation_metrics(py::module_& m) {
       "segmentation_metrics",
       [] {
         std::vector<std::pair<std::string, std::string>> out;
-        for (const auto& metric : segmentation_metrics()) out.emplace_back(metric.name, metric.heading);
+        for (const auto& metric : segmentation_metrics())
+          out.emplace_back(metric.name, metric.heading);
         return out;
       },
       "(name, column heading) of every metric evaluate_segmentation() reports, in order.");

@@ -49,7 +49,8 @@ void check_claimed_count(const std::string& path, long long count, const std::st
   if (count > kMaxCount)
     fail(path, claim + ", more than the limit of " + std::to_string(kMaxCount) +
                    " (the file has " + std::to_string(file_size) + " bytes)");
-  if (min_bytes > 0 && static_cast<std::uintmax_t>(count) > room / static_cast<std::uintmax_t>(min_bytes))
+  if (min_bytes > 0 &&
+      static_cast<std::uintmax_t>(count) > room / static_cast<std::uintmax_t>(min_bytes))
     fail(path, claim + ", more than a file of " + std::to_string(file_size) +
                    " bytes can hold (at least " + std::to_string(min_bytes) + " bytes each)");
 }
@@ -93,8 +94,8 @@ PolygonSoup read_off_file(std::istream& in, const std::string& path, std::uintma
   header >> ne;
   // A vertex line is at least "0 0 0\n" (6 bytes), a face line "3 0 1 2\n" (8); the last line
   // may lack its newline, hence one byte of slack.
-  const std::uintmax_t room = file_size == std::numeric_limits<std::uintmax_t>::max() ? file_size
-                                                                                      : file_size + 1;
+  const std::uintmax_t unknown = std::numeric_limits<std::uintmax_t>::max();
+  const std::uintmax_t room = file_size == unknown ? file_size : file_size + 1;
   check_claimed_count(path, nv, "vertices", 6, room, file_size);
   check_claimed_count(path, nf, "faces", 8, room, file_size);
   PolygonSoup soup;
@@ -415,7 +416,8 @@ LoadedMesh triangulate(const PolygonSoup& soup, const std::string& path) {
   LoadedMesh out;
   const long long nv = static_cast<long long>(soup.xyz.size() / 3);
   long long num_triangles = 0;
-  for (const auto& polygon : soup.polygons) num_triangles += static_cast<long long>(polygon.size()) - 2;
+  for (const auto& polygon : soup.polygons)
+    num_triangles += static_cast<long long>(polygon.size()) - 2;
   if (nv > kMaxCount || num_triangles > kMaxCount)
     fail(path, std::to_string(nv) + " vertices and " + std::to_string(num_triangles) +
                    " triangles, more than the limit of " + std::to_string(kMaxCount));

@@ -257,8 +257,9 @@ TEST_F(MeshFiles, OffClaimingAbsurdCountsIsRefusedNamingCountAndSize) {
   expect_load_error(write("many.off", many), "1000 vertices, more than a file of " +
                                                  std::to_string(many.size()) + " bytes can hold");
   const std::string faces = "OFF\n3 50 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
-  expect_load_error(write("faces.off", faces), "50 faces, more than a file of " +
-                                                   std::to_string(faces.size()) + " bytes can hold");
+  expect_load_error(write("faces.off", faces),
+                    "50 faces, more than a file of " + std::to_string(faces.size()) +
+                        " bytes can hold");
   expect_load_error(write("polygon.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n1000000000 0 1 2\n"),
                     "face 0 claims 1000000000 vertices, more than its line of");
 }
@@ -275,7 +276,8 @@ TEST_F(MeshFiles, BinaryPlyClaimingFourBillionVerticesIsRefusedInBothEndians) {
     const std::string under = binary_ply_claiming(100000000LL, big_endian);
     expect_load_error(write("many.ply", under),
                       "100000000 vertex elements, more than a file of " +
-                          std::to_string(under.size()) + " bytes can hold (at least 12 bytes each)");
+                          std::to_string(under.size()) +
+                          " bytes can hold (at least 12 bytes each)");
   }
   // The honest header still loads.
   const std::string honest = binary_ply_claiming(3, false);

@@ -284,8 +284,8 @@ struct SegmentationMetric {
   double (*all_humans)(const Mesh& mesh, const VectorXi& segmentation,
                        const std::vector<VectorXi>& ground_truths,
                        double expected_pri) = nullptr;
-  /// Non-finite per-human scores are left out of the mean and counted in "<name>_infinite_pairs"
-  /// (Cut Discrepancy against a human with cuts when S has none); +infinity if all are.
+  /// Non-finite per-human scores are left out of the mean and counted in
+  /// "<name>_infinite_pairs" (CD against a human with cuts when S has none); +inf if all are.
   bool mean_of_finite = false;
 };
 
