@@ -172,7 +172,7 @@ def build_parser():
     p.add_argument("--step", type=int, default=1, help="boundary function on every n-th frame")
     p.add_argument("--model", help="model file (default: the shipped model)")
     p.add_argument("--threshold", type=float,
-                   help="H threshold of the merged function (default: the top interest_fraction)")
+                   help="H threshold of the merged function (default: its top quarter of edges)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("-o", "--output", required=True,
                    help="output prefix: writes PREFIX.json and PREFIX.npz")

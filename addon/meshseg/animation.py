@@ -24,22 +24,27 @@ Choices (documented once here and in the C++ headers):
   pose there; H is the maximum over all frames anyway, so the choice only fixes the geometry
   the contours are completed on and the pose bones are defined in.
 * Threshold: unless `threshold` is given, the interest edges of the merged function are its
-  top `interest_fraction` (0.15) of edges (never below 0): the maximum over K frames grows with
-  K, so the literal union at H > 0 (interest_fraction=0) swallows most of a long sequence.
+  top quarter of edges (never below 0): the maximum over K frames grows with K, so the literal
+  union at H > 0 (threshold=0) swallows most of a long sequence.
 * Root: per connected part, the segment of largest area (usually the torso); loops in the
   segment graph are broken by keeping the longest boundaries (maximum spanning tree).
 * Weights: each vertex belongs to its segment, blended with the segment across the nearest
   boundary over a geodesic band, then refined by least squares against the frames.
-* Articulated flag: the motion counts as articulated when the rig reproduces it within
-  `articulated_max_error_percent` of the bounding-box diagonal (RMS) and the enclosed volume
-  stays within `articulated_min_volume_ratio` of the reference frame's (rig.h); cloth, which
-  no rigid parts explain and which does not keep its volume, does not.
+* Articulated flag: the motion counts as articulated when the rig reproduces it within 2.2%
+  of the bounding-box diagonal (RMS) and the enclosed volume stays within a factor 2 of the
+  reference frame's (rig.h); cloth, which no rigid parts explain and which does not keep its
+  volume, does not.
+
+Options (skeleton_option_defaults(), skeleton_option_help()): rigid_tolerance, blend_width and
+refine_weights, besides the segmentation options; every other choice is a named constant of
+its C++ stage.
 
 Bones, for building a Blender armature (see SkeletonResult): bone s deforms segment s (vertex
 group s = weights[:, s]); bone_heads / bone_tails / bone_z_axes are in the coordinates of the
 reference frame; bone_parents[s] is the parent bone (-1: root); transforms[k, s] is the 4x4
 rigid motion of segment s from the reference frame to frame k, so (armature object at the
-identity) pose_bone.matrix = transforms[k, s] @ rest_matrices()[s].
+identity) pose_bone.matrix = transforms[k, s] @ rest_matrices()[s]; the rest matrices (and so
+the roll) are computed once, in C++ (rig.h).
 """
 
 import json
@@ -63,11 +68,15 @@ class SkeletonCancelled(MeshsegError):
 
 
 def skeleton_option_defaults():
-    """Defaults of the skeleton, rig and per-frame options extract_skeleton accepts (read from the
-    C++ option structs), besides the segmentation options of segmentation_option_defaults()."""
-    out = dict(_native.frame_option_defaults())
-    out.update(_native.skeleton_option_defaults())
-    return out
+    """Defaults of the skeleton and rig options extract_skeleton accepts (read from the C++
+    option structs), besides the segmentation options of segmentation_option_defaults()."""
+    return dict(_native.skeleton_option_defaults())
+
+
+def skeleton_option_help():
+    """{option name: one line of help with its default and unit} for the skeleton and rig
+    options (from the C++ bindings)."""
+    return dict(_native.skeleton_option_help())
 
 
 @dataclass
@@ -90,16 +99,16 @@ class SkeletonResult:
       weights (#V, S): rows sum to 1, at most two non-zeros.
       bone_heads, bone_tails, bone_z_axes (S, 3): rest bones in the reference frame; z_axes
         give the roll (Blender: EditBone.align_roll(z)).
+      bone_rest_matrices (S, 4, 4): each bone's rest matrix (rest_matrices()).
       bone_parents (S): parent bone, -1 root; bone_connected (S): head == parent's tail.
       transforms (K, S, 4, 4): rigid motion of each bone from the reference frame to frame k
         (x_k = T @ [x, 1]).
       error_percent: RMS over vertices and frames of linear blend skinning with weights and
         transforms against the frames, % of the bounding-box diagonal; max_error_percent the
         largest vertex error; rigid_error_percent without blending; frame_error_percent (K).
-      articulated: False when the rig cannot reproduce the motion (error above
-        articulated_max_error_percent) or the enclosed volume changes beyond
-        articulated_min_volume_ratio (min_volume_ratio, max_volume_ratio over the frames): not a
-        skeletal motion (e.g. cloth).
+      articulated: False when the rig cannot reproduce the motion (error above 2.2%) or the
+        enclosed volume changes beyond a factor 2 (min_volume_ratio, max_volume_ratio over the
+        frames): not a skeletal motion (e.g. cloth).
     reference_frame, frames_used (the frames H was computed on), bbox_diagonal, warnings,
     seconds per stage, options (all options used).
     """
@@ -122,6 +131,7 @@ class SkeletonResult:
     bone_z_axes: np.ndarray
     bone_parents: np.ndarray
     bone_connected: np.ndarray
+    bone_rest_matrices: np.ndarray
     transforms: np.ndarray
     error_percent: float
     max_error_percent: float
@@ -156,16 +166,9 @@ class SkeletonResult:
         return self.C_frames[:, :self.num_joints]
 
     def rest_matrices(self):
-        """(S, 4, 4) rest matrix of each bone (Blender's Bone.matrix_local): columns x, y (along
-        the bone), z (roll axis), head."""
-        y = self.bone_tails - self.bone_heads
-        y /= np.linalg.norm(y, axis=1, keepdims=True)
-        z = self.bone_z_axes
-        x = np.cross(y, z)
-        M = np.zeros((self.num_bones, 4, 4))
-        M[:, :3, 0], M[:, :3, 1], M[:, :3, 2], M[:, :3, 3] = x, y, z, self.bone_heads
-        M[:, 3, 3] = 1.0
-        return M
+        """(S, 4, 4) rest matrix of each bone (Blender's Bone.matrix_local), as the C++ rig
+        computes it: columns x = y cross z, y (along the bone), z (roll axis), head."""
+        return self.bone_rest_matrices
 
     def pose_matrices(self, k):
         """(S, 4, 4) armature-space matrix of each bone in frame k (PoseBone.matrix)."""
@@ -178,11 +181,12 @@ class SkeletonResult:
         tails = np.einsum("sij,sj->si", T[:, :3, :3], self.bone_tails) + T[:, :3, 3]
         return heads, tails
 
-    def skin(self, V=None):
-        """(K, #V, 3) linear blend skinning of V (default: the reference frame's positions,
-        which reproduces the input frames within error_percent)."""
-        if V is None:
-            raise ValueError("skin() needs the reference positions V")
+    def skin(self, V):
+        """(K, #V, 3) linear blend skinning of the (#V, 3) positions V; with the reference
+        frame's positions it reproduces the input frames within error_percent."""
+        V = np.asarray(V, dtype=np.float64)
+        if V.shape != (len(self.weights), 3):
+            raise ValueError(f"skin() needs ({len(self.weights)}, 3) positions, got {V.shape}")
         Vh = np.concatenate([V, np.ones((len(V), 1))], axis=1)
         out = np.empty((len(self.transforms), len(V), 3))
         for k, T in enumerate(self.transforms):
@@ -218,20 +222,17 @@ class SkeletonResult:
 
 def _split_options(options):
     seg_defaults = segmentation_option_defaults()
-    frame_defaults = dict(_native.frame_option_defaults())
-    skel_defaults = dict(_native.skeleton_option_defaults())
-    seg, frame, skel = {}, {}, {}
+    skel_defaults = skeleton_option_defaults()
+    seg, skel = {}, {}
     for name, value in options.items():
         if name in seg_defaults:
             seg[name] = value
-        elif name in frame_defaults:
-            frame[name] = value
         elif name in skel_defaults:
             skel[name] = value
         else:
-            known = sorted(list(seg_defaults) + list(frame_defaults) + list(skel_defaults))
+            known = sorted(list(seg_defaults) + list(skel_defaults))
             raise ValueError(f"unknown extract_skeleton option {name!r} (known: {', '.join(known)})")
-    return seg, frame, skel
+    return seg, skel
 
 
 def _cancel_requested(cancel):
@@ -259,8 +260,8 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
     cancel: callable returning True, or a threading.Event, polled between frames; cancelling
       raises SkeletonCancelled.
     frames_per_call: frames per native call (default 4 per core); smaller = finer progress.
-    options: segmentation options (segmentation_option_defaults()), and skeleton, rig and
-      per-frame options (skeleton_option_defaults()).
+    options: segmentation options (segmentation_option_defaults()), and skeleton and rig
+      options (skeleton_option_defaults(), skeleton_option_help()).
 
     Raises ValueError for bad input (naming it): shapes, NaN positions, a vertex count that
     differs between frames, a reference frame out of range, an unknown option.
@@ -273,7 +274,7 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
     if not isinstance(reference_frame, (int, np.integer)) or not -K <= reference_frame < K:
         raise ValueError(f"reference_frame {reference_frame!r} out of range for {K} frames")
     reference_frame = int(reference_frame) % K
-    seg_options, frame_options, skel_options = _split_options(options)
+    seg_options, skel_options = _split_options(options)
     V = frames[reference_frame]
     if len(F) and F.max() >= nv:
         raise ValueError(f"F refers to vertex {int(F.max())} but the frames have {nv} vertices "
@@ -311,8 +312,7 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
             idx = others[start:start + chunk]
             _, h_max, _ = _native.frame_boundary_functions(
                 V, F, ref.vertex_criteria, np.ascontiguousarray(flat[idx]), model.feature,
-                model.threshold, model.polarity, model.alpha, len(model.feature_names),
-                frame_options)
+                model.threshold, model.polarity, model.alpha, len(model.feature_names))
             np.maximum(H_max, h_max, out=H_max)
         seconds["frame_features"] = time.perf_counter() - t
     else:
@@ -326,9 +326,9 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
             raise ValueError("H has a non-finite value")
         H_max = np.ascontiguousarray(H)
     if "threshold" not in seg_options:
-        seg_options["threshold"] = float(_native.merged_interest_threshold(H_max, frame_options))
-    # The merged function's threshold is chosen by interest_fraction (FrameBoundaryOptions), so
-    # the static level selection stays off unless asked for.
+        seg_options["threshold"] = float(_native.merged_interest_threshold(H_max))
+    # The merged function's threshold is its top quarter (merged_interest_threshold), so the
+    # static level selection stays off unless asked for.
     seg_options.setdefault("levels", 1)
     # Motion boundaries are where the parts move apart, whatever the reference frame's shape
     # there (a straight elbow is flat, a bent one convex outside), so convex loops stay.
@@ -362,7 +362,8 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
         segment_parent=out["segment_parent"], roots=list(out["roots"]), weights=out["weights"],
         bone_heads=out["bone_heads"], bone_tails=out["bone_tails"],
         bone_z_axes=out["bone_z_axes"], bone_parents=out["bone_parents"],
-        bone_connected=out["bone_connected"], transforms=transforms,
+        bone_connected=out["bone_connected"],
+        bone_rest_matrices=out["rest_matrices"].reshape(S, 4, 4), transforms=transforms,
         error_percent=out["error_percent"], max_error_percent=out["max_error_percent"],
         rigid_error_percent=out["rigid_error_percent"],
         core_error_percent=out["core_error_percent"],

@@ -17,6 +17,15 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// Take the global curvature and the SDF of every frame from the reference frame (not in the
+/// thesis): 6-8 times faster per frame; the sign of H differs from the full per-frame features
+/// on 1-15% of the edges (many are near 0). false = the thesis' full per-frame features.
+constexpr bool kReusePoseInvariantCriteria = true;
+/// The merged function's interest edges are its top this fraction of edges (never below H = 0):
+/// rig error 0.4-1.9% on the shared animations; 0.15 left the hind legs of cat, lion and cow
+/// without a boundary (flagged not articulated).
+constexpr double kInterestFraction = 0.25;
+
 }  // namespace
 
 MatrixX3d frame_positions(const Eigen::Ref<const FrameMatrix>& frames, int k) {
@@ -47,7 +56,7 @@ FrameBoundaryFunctions frame_boundary_functions(const Mesh& reference,
                                                 const BoostedStumps& model,
                                                 const FrameBoundaryOptions& options) {
   validate_frames(frames, reference.num_vertices());
-  if (options.reuse_pose_invariant_criteria &&
+  if (kReusePoseInvariantCriteria &&
       (reference_criteria.rows() != reference.num_vertices() ||
        reference_criteria.cols() != kNumCriteria))
     throw InvalidInput("reference_criteria must be #V by 8 (the reference frame's vertex "
@@ -73,7 +82,7 @@ FrameBoundaryFunctions frame_boundary_functions(const Mesh& reference,
       auto start = Clock::now();
       const Mesh mesh = Mesh::from_arrays(frame_positions(frames, k), reference.faces());
       const EdgeFeatures features =
-          options.reuse_pose_invariant_criteria
+          kReusePoseInvariantCriteria
               ? edge_features_posed(mesh, reference_criteria, options.features)
               : edge_features(mesh, options.features);
       auto mid = Clock::now();
@@ -103,15 +112,12 @@ FrameBoundaryFunctions frame_boundary_functions(const Mesh& reference,
   return out;
 }
 
-double merged_interest_threshold(const VectorXd& H_max, const FrameBoundaryOptions& options) {
-  if (!(options.interest_fraction >= 0.0 && options.interest_fraction <= 1.0))
-    throw InvalidInput("interest_fraction must be in [0, 1]");
+double merged_interest_threshold(const VectorXd& H_max) {
   if (H_max.size() == 0) throw InvalidInput("H_max is empty");
   if (!H_max.allFinite()) throw InvalidInput("H_max has a non-finite value");
-  if (options.interest_fraction == 0.0) return 0.0;
   std::vector<double> h(H_max.data(), H_max.data() + H_max.size());
   const auto n = static_cast<double>(h.size() - 1);
-  const auto at = static_cast<std::size_t>(std::floor((1.0 - options.interest_fraction) * n));
+  const auto at = static_cast<std::size_t>(std::floor((1.0 - kInterestFraction) * n));
   std::nth_element(h.begin(), h.begin() + at, h.end());
   return std::max(0.0, h[at]);
 }

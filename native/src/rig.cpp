@@ -19,6 +19,22 @@
 namespace meshseg {
 namespace {
 
+/// Weights are refined within this geodesic distance of a boundary (fraction of the diagonal):
+/// wider than the blend, so that a boundary placed a little off the true joint is corrected.
+constexpr double kRefineWidth = 0.08;
+/// Articulated only when the rig's RMS error is at most this % of the diagonal (default options:
+/// crane 1.1, pdance 1.0, gt-rig models 0.4-0.8, cat and lion poses 2.0, horse-collapse 2.3).
+constexpr double kArticulatedMaxErrorPercent = 2.2;
+/// ... and the enclosed volume stays within this ratio of the reference frame's and its inverse
+/// (lowest ratio: twisting cylinder 0.70, cheburashka 0.81, others 0.87-0.96, horse-collapse 0.27).
+constexpr double kArticulatedMinVolumeRatio = 0.5;
+/// Shortest bone, fraction of the diagonal (Blender drops zero-length bones).
+constexpr double kMinBoneLength = 0.01;
+/// Refined weights are pulled towards the geometric blend with the weight of a motion of 0.1% of
+/// the diagonal (this squared) in every frame: where two segments barely move apart, the data
+/// cannot decide.
+constexpr double kRefinePriorSquared = 1e-6;
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// Geodesic (edge-path) distance of each vertex to the border of its own segment, and the
@@ -178,13 +194,12 @@ std::vector<Eigen::Vector3d> solid_principal_axes(const Mesh& mesh, const Vector
   }
   return axes;
 }
-}  // namespace
 
-Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
-            const KinematicSkeleton& skeleton, const Labels& labels, const RigOptions& options) {
+void check_rig_input(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                     const KinematicSkeleton& skeleton, const Labels& labels,
+                     const RigOptions& options) {
   validate_frames(frames, reference.num_vertices());
   const int nv = reference.num_vertices(), S = skeleton.num_segments, J = skeleton.num_joints;
-  const int K = static_cast<int>(frames.rows());
   if (labels.vertex_labels.size() != nv || labels.face_labels.size() != reference.num_faces())
     throw InvalidInput("labels do not match the mesh (one vertex label per vertex and one face "
                        "label per face)");
@@ -193,73 +208,85 @@ Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
     throw InvalidInput("labels do not match the skeleton's " + std::to_string(S) + " segments");
   if (skeleton.C.rows() != J + S || skeleton.segment_parent.size() != S)
     throw InvalidInput("malformed skeleton (C must have #joints + #segments rows)");
-  if (!(options.blend_width > 0.0) || !(options.refine_width >= 0.0) ||
-      !(options.min_bone_length > 0.0) || !(options.articulated_max_error_percent > 0.0) ||
-      !(options.articulated_min_volume_ratio >= 0.0 && options.articulated_min_volume_ratio <= 1.0))
-    throw InvalidInput("rig options: blend_width, min_bone_length and "
-                       "articulated_max_error_percent must be > 0, refine_width >= 0, "
-                       "articulated_min_volume_ratio in [0, 1]");
-  const double diag = reference.bbox_diagonal();
-  const double blend = options.blend_width * diag;
-  const double refine = options.refine_weights ? options.refine_width * diag : 0.0;
-  const MatrixX3d& X = reference.positions();
-  const VectorXi& vl = labels.vertex_labels;
+  if (!(options.blend_width > 0.0) || !std::isfinite(options.blend_width))
+    throw InvalidInput("rig option blend_width must be > 0");
+}
 
+/// Geodesic distance of each vertex to its segment's border and the segment across it.
+struct BorderDistance {
   std::vector<double> dist;
   std::vector<int> across;
-  distance_to_border(reference, vl, std::max(blend, refine), dist, across);
+};
 
-  // Rigid transforms: vertices near a border bend with both sides, so they count less.
-  Rig rig;
-  rig.num_bones = S;
-  rig.transforms.resize(K, 12 * S);
+/// The weighted Kabsch motion of every segment in every frame: vertices near a border bend with
+/// both sides, so they count less (down to 5% at the border).
+FrameMatrix segment_transforms(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                               const VectorXi& vl, int S, const BorderDistance& border,
+                               double blend) {
+  const int K = static_cast<int>(frames.rows()), nv = reference.num_vertices();
+  const MatrixX3d& X = reference.positions();
   const VectorXd& area = reference.vertex_areas();
+  FrameMatrix transforms(K, 12 * S);
   tbb::parallel_for(0, K, [&](int k) {
     std::vector<detail::RigidStats> stats(S);
     for (int v = 0; v < nv; ++v) {
-      const double core = std::isinf(dist[v]) ? 1.0 : std::clamp(dist[v] / blend, 0.05, 1.0);
+      const double d = border.dist[v];
+      const double core = std::isinf(d) ? 1.0 : std::clamp(d / blend, 0.05, 1.0);
       stats[vl(v)].add(area(v) * core + 1e-300, X.row(v).transpose(),
                        Eigen::Vector3d(frames(k, 3 * v), frames(k, 3 * v + 1),
                                        frames(k, 3 * v + 2)));
     }
     for (int s = 0; s < S; ++s) {
       const detail::RigidFit fit = detail::fit_rigid(stats[s]);
-      double* m = rig.transforms.row(k).data() + 12 * s;
+      double* m = transforms.row(k).data() + 12 * s;
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) m[3 * r + c] = fit.R(r, c);
       for (int r = 0; r < 3; ++r) m[9 + r] = fit.t(r);
     }
   });
+  return transforms;
+}
 
-  // Weights: own segment, blended with the segment across the nearest border, then refined.
-  rig.weights.setZero(nv, S);
+/// Per vertex, the weight of the segment across the nearest border: the geometric blend (0.5 at
+/// the border to 0 at `blend`), refined within `refine` by least squares against the frames.
+std::vector<double> across_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                                   const VectorXi& vl, const FrameMatrix& transforms,
+                                   const BorderDistance& border, double blend, double refine) {
+  const int K = static_cast<int>(frames.rows()), nv = reference.num_vertices();
+  const MatrixX3d& X = reference.positions();
+  const double diag = reference.bbox_diagonal();
   std::vector<double> w_across(nv, 0.0);
   tbb::parallel_for(0, nv, [&](int v) {
-    if (across[v] < 0 || std::isinf(dist[v])) return;
-    double w0 = dist[v] < blend ? 0.5 * (1.0 - smoothstep(dist[v] / blend)) : 0.0;
-    if (dist[v] < refine && K > 1) {
-      const int a = vl(v), b = across[v];
+    const double d = border.dist[v];
+    if (border.across[v] < 0 || std::isinf(d)) return;
+    double w0 = d < blend ? 0.5 * (1.0 - smoothstep(d / blend)) : 0.0;
+    if (d < refine && K > 1) {
+      const int a = vl(v), b = border.across[v];
       const Eigen::Vector3d x = X.row(v).transpose();
       double num = 0.0, den = 0.0;
       for (int k = 0; k < K; ++k) {
-        const Eigen::Vector3d pa = apply(rig.transforms, k, a, x), pb = apply(rig.transforms, k, b, x);
+        const Eigen::Vector3d pa = apply(transforms, k, a, x), pb = apply(transforms, k, b, x);
         const Eigen::Vector3d y(frames(k, 3 * v), frames(k, 3 * v + 1), frames(k, 3 * v + 2));
         num += (pb - pa).dot(y - pa);
         den += (pb - pa).squaredNorm();
       }
-      // Pull towards the geometric blend with the weight of a motion of 0.1% of the diagonal
-      // in every frame: where the two segments barely move apart, the data cannot decide.
-      const double lambda = K * 1e-6 * diag * diag;
+      const double lambda = K * kRefinePriorSquared * diag * diag;
       w0 = std::clamp((num + lambda * w0) / (den + lambda), 0.0, 1.0);
     }
     w_across[v] = w0;
   });
-  for (int v = 0; v < nv; ++v) {
-    rig.weights(v, vl(v)) = 1.0 - w_across[v];
-    if (w_across[v] > 0.0) rig.weights(v, across[v]) += w_across[v];
-  }
+  return w_across;
+}
 
-  // Reconstruction error.
+/// The reconstruction errors of linear blend skinning with the rig's weights (frame, total,
+/// maximum, rigid and core errors, % of the diagonal).
+void reconstruction_errors(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                           const VectorXi& vl, const BorderDistance& border,
+                           const std::vector<double>& w_across, double blend, Rig& rig) {
+  const int K = static_cast<int>(frames.rows()), nv = reference.num_vertices();
+  const MatrixX3d& X = reference.positions();
+  const double diag = reference.bbox_diagonal();
+  const std::vector<double>& dist = border.dist;
   rig.frame_error_percent.setZero(K);
   std::vector<double> frame_sq(K, 0.0), frame_rigid_sq(K, 0.0), frame_max(K, 0.0),
       frame_core_sq(K, 0.0);
@@ -271,7 +298,7 @@ Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
       const Eigen::Vector3d y(frames(k, 3 * v), frames(k, 3 * v + 1), frames(k, 3 * v + 2));
       const Eigen::Vector3d own = apply(rig.transforms, k, vl(v), x);
       Eigen::Vector3d p = (1.0 - w_across[v]) * own;
-      if (w_across[v] > 0.0) p += w_across[v] * apply(rig.transforms, k, across[v], x);
+      if (w_across[v] > 0.0) p += w_across[v] * apply(rig.transforms, k, border.across[v], x);
       const double e2 = (p - y).squaredNorm();
       frame_sq[k] += e2;
       frame_rigid_sq[k] += (own - y).squaredNorm();
@@ -292,89 +319,95 @@ Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
   rig.max_error_percent = 100.0 * std::sqrt(worst) / diag;
   rig.core_error_percent =
       num_core ? 100.0 * std::sqrt(total_core / (static_cast<double>(num_core) * K)) / diag : 0.0;
-  rig.articulated = rig.error_percent <= options.articulated_max_error_percent;
-  if (K > 1) {
-    // The reference frame is the mesh's own positions: its volume from X, the others' from the
-    // frames (a frame equal to the reference gives exactly 1).
-    FrameMatrix reference_row(1, 3 * nv);
-    for (int v = 0; v < nv; ++v)
-      for (int d = 0; d < 3; ++d) reference_row(0, 3 * v + d) = X(v, d);
-    const double v0 = enclosed_volumes(reference, reference_row)(0);
-    // A surface enclosing less than a 1e-6 fraction of its bounding box's cube is a sheet.
-    if (std::abs(v0) > 1e-6 * diag * diag * diag) {
-      const VectorXd ratio = enclosed_volumes(reference, frames) / v0;
-      rig.min_volume_ratio = ratio.minCoeff();
-      rig.max_volume_ratio = ratio.maxCoeff();
-      if (options.articulated_min_volume_ratio > 0.0 &&
-          !(rig.min_volume_ratio >= options.articulated_min_volume_ratio &&
-            rig.max_volume_ratio * options.articulated_min_volume_ratio <= 1.0))
-        rig.articulated = false;
-    }
-  }
+}
 
-  // Bones.
+/// The volume ratios over the frames and the articulated flag (error and volume tests).
+void articulation_test(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                       Rig& rig) {
+  rig.articulated = rig.error_percent <= kArticulatedMaxErrorPercent;
+  const int K = static_cast<int>(frames.rows()), nv = reference.num_vertices();
+  if (K < 2) return;
+  const MatrixX3d& X = reference.positions();
+  const double diag = reference.bbox_diagonal();
+  // The reference frame is the mesh's own positions: its volume from X, the others' from the
+  // frames (a frame equal to the reference gives exactly 1).
+  FrameMatrix reference_row(1, 3 * nv);
+  for (int v = 0; v < nv; ++v)
+    for (int d = 0; d < 3; ++d) reference_row(0, 3 * v + d) = X(v, d);
+  const double v0 = enclosed_volumes(reference, reference_row)(0);
+  // A surface enclosing less than a 1e-6 fraction of its bounding box's cube is a sheet.
+  if (!(std::abs(v0) > 1e-6 * diag * diag * diag)) return;
+  const VectorXd ratio = enclosed_volumes(reference, frames) / v0;
+  rig.min_volume_ratio = ratio.minCoeff();
+  rig.max_volume_ratio = ratio.maxCoeff();
+  if (!(rig.min_volume_ratio >= kArticulatedMinVolumeRatio &&
+        rig.max_volume_ratio * kArticulatedMinVolumeRatio <= 1.0))
+    rig.articulated = false;
+}
+
+/// Extent of a vertex set along a direction from a point: the 95th percentile of projections.
+double extent(const MatrixX3d& X, const std::vector<int>& members, const Eigen::Vector3d& from,
+              const Eigen::Vector3d& dir) {
+  std::vector<double> proj;
+  for (const int v : members) proj.push_back((X.row(v).transpose() - from).dot(dir));
+  if (proj.empty()) return 0.0;
+  const std::size_t i = static_cast<std::size_t>(0.95 * (proj.size() - 1));
+  std::nth_element(proj.begin(), proj.begin() + i, proj.end());
+  return proj[i];
+}
+
+/// The principal axis of segment s's vertices (area-weighted) about its node.
+Eigen::Vector3d surface_principal_axis(const Mesh& reference, const std::vector<int>& members,
+                                       const Eigen::Vector3d& node) {
+  const MatrixX3d& X = reference.positions();
+  const VectorXd& area = reference.vertex_areas();
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  double wsum = 0.0;
+  for (const int v : members) {
+    const Eigen::Vector3d d = X.row(v).transpose() - node;
+    cov += (area(v) + 1e-300) * d * d.transpose();
+    wsum += area(v) + 1e-300;
+  }
+  if (wsum > 0.0) cov /= wsum;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  return eig.eigenvectors().col(2);
+}
+
+/// Bone heads and tails (rig.h), every bone at least min_length long.
+void place_bones(const Mesh& reference, const KinematicSkeleton& skeleton,
+                 const std::vector<std::vector<int>>& members,
+                 const std::vector<Eigen::Vector3d>& solid_axes, Rig& rig) {
+  const int S = skeleton.num_segments, J = skeleton.num_joints;
+  const MatrixX3d& X = reference.positions();
+  const double diag = reference.bbox_diagonal(), min_length = kMinBoneLength * diag;
   std::vector<std::vector<int>> child_joints(S);
   for (int j = 0; j < J; ++j) child_joints[skeleton.joint_segments(j, 0)].push_back(j);
-  std::vector<std::vector<int>> members(S);
-  for (int v = 0; v < nv; ++v) members[vl(v)].push_back(v);
   rig.bone_heads.resize(S, 3);
   rig.bone_tails.resize(S, 3);
-  rig.bone_z_axes.resize(S, 3);
-  rig.bone_parents = skeleton.segment_parent;
-  rig.bone_connected.setZero(S);
-  const double min_length = options.min_bone_length * diag;
-  const std::vector<Eigen::Vector3d> solid_axes =
-      solid_principal_axes(reference, labels.face_labels, skeleton.C.bottomRows(S), diag);
   for (int s = 0; s < S; ++s) {
     const Eigen::Vector3d node = skeleton.C.row(J + s).transpose();
-    // Principal axes of the segment's vertices (area-weighted).
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    double wsum = 0.0;
-    for (const int v : members[s]) {
-      const Eigen::Vector3d d = X.row(v).transpose() - node;
-      cov += (area(v) + 1e-300) * d * d.transpose();
-      wsum += area(v) + 1e-300;
-    }
-    if (wsum > 0.0) cov /= wsum;
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-    // The long axis of the solid the segment encloses where it has one: a stout part's surface
-    // (a torso with the holes of its limbs) has nearly equal surface moments.
-    const Eigen::Vector3d axis1 =
-        solid_axes[s].squaredNorm() > 0.0 ? solid_axes[s] : Eigen::Vector3d(eig.eigenvectors().col(2));
-    // Extent of the segment along a direction from a point: 95th percentile of projections.
-    const auto extent = [&](const Eigen::Vector3d& from, const Eigen::Vector3d& dir) {
-      std::vector<double> proj;
-      for (const int v : members[s]) proj.push_back((X.row(v).transpose() - from).dot(dir));
-      if (proj.empty()) return 0.0;
-      const std::size_t i = static_cast<std::size_t>(0.95 * (proj.size() - 1));
-      std::nth_element(proj.begin(), proj.begin() + i, proj.end());
-      return proj[i];
+    // The long axis of the solid the segment encloses where it has one.
+    const Eigen::Vector3d axis1 = solid_axes[s].squaredNorm() > 0.0
+                                      ? solid_axes[s]
+                                      : surface_principal_axis(reference, members[s], node);
+    // From `head` along dir (or -dir, towards the larger extent), at least min_length.
+    const auto far_end = [&](const Eigen::Vector3d& head, Eigen::Vector3d dir) {
+      if (extent(X, members[s], head, dir) < extent(X, members[s], head, -dir)) dir = -dir;
+      return Eigen::Vector3d(head + std::max(extent(X, members[s], head, dir), min_length) * dir);
     };
     const int j = skeleton.segment_joint(s);
-    Eigen::Vector3d head, tail;
-    if (j >= 0) {
-      head = skeleton.C.row(j).transpose();
-      if (child_joints[s].size() == 1) {
-        tail = skeleton.C.row(child_joints[s][0]).transpose();
-      } else if (child_joints[s].empty()) {
-        Eigen::Vector3d dir = node - head;
-        if (dir.norm() < 1e-9 * diag) dir = axis1;
-        dir.normalize();
-        if (extent(head, dir) < extent(head, -dir)) dir = -dir;
-        tail = head + std::max(extent(head, dir), min_length) * dir;
-      } else {
-        tail = node;
-      }
+    const Eigen::Vector3d head = j >= 0 ? Eigen::Vector3d(skeleton.C.row(j).transpose()) : node;
+    Eigen::Vector3d tail;
+    if (child_joints[s].size() == 1) {
+      tail = skeleton.C.row(child_joints[s][0]).transpose();
+    } else if (j >= 0 && child_joints[s].empty()) {
+      Eigen::Vector3d dir = node - head;
+      if (dir.norm() < 1e-9 * diag) dir = axis1;
+      tail = far_end(head, dir.normalized());
+    } else if (j >= 0) {
+      tail = node;
     } else {
-      head = node;
-      if (child_joints[s].size() == 1) {
-        tail = skeleton.C.row(child_joints[s][0]).transpose();
-      } else {
-        Eigen::Vector3d dir = axis1;
-        // Point "up" the principal axis deterministically: towards its larger extent.
-        if (extent(head, dir) < extent(head, -dir)) dir = -dir;
-        tail = head + std::max(extent(head, dir), min_length) * dir;
-      }
+      tail = far_end(head, axis1);  // a root: "up" its principal axis, deterministically
     }
     if ((tail - head).norm() < min_length) {
       Eigen::Vector3d dir = tail - head;
@@ -391,6 +424,19 @@ Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
              (rig.bone_tails.row(s) - rig.bone_tails.row(t)).norm() < 1e-9 * diag)
         rig.bone_tails.row(s) =
             rig.bone_heads.row(s) + 1.5 * (rig.bone_tails.row(s) - rig.bone_heads.row(s));
+}
+
+/// Each bone's roll (the segment's second principal axis orthogonal to the bone), rest matrix
+/// and connection to its parent.
+void orient_bones(const Mesh& reference, const KinematicSkeleton& skeleton,
+                  const std::vector<std::vector<int>>& members, Rig& rig) {
+  const int S = skeleton.num_segments, J = skeleton.num_joints;
+  const MatrixX3d& X = reference.positions();
+  const VectorXd& area = reference.vertex_areas();
+  const double diag = reference.bbox_diagonal();
+  rig.bone_z_axes.resize(S, 3);
+  rig.rest_matrices.setZero(S, 16);
+  rig.bone_connected.setZero(S);
   for (int s = 0; s < S; ++s) {
     const Eigen::Vector3d y = (rig.bone_tails.row(s) - rig.bone_heads.row(s)).normalized();
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
@@ -405,10 +451,52 @@ Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
     z -= z.dot(y) * y;
     z = z.norm() > 1e-6 ? Eigen::Vector3d(z.normalized()) : any_perpendicular(y);
     rig.bone_z_axes.row(s) = z.transpose();
+    Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> M(rig.rest_matrices.row(s).data());
+    M.block<3, 1>(0, 0) = y.cross(z);
+    M.block<3, 1>(0, 1) = y;
+    M.block<3, 1>(0, 2) = z;
+    M.block<3, 1>(0, 3) = rig.bone_heads.row(s).transpose();
+    M(3, 3) = 1.0;
     const int p = rig.bone_parents(s);
     if (p >= 0 && (rig.bone_heads.row(s) - rig.bone_tails.row(p)).norm() < 1e-9 * diag)
       rig.bone_connected(s) = 1;
   }
+}
+
+}  // namespace
+
+Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+            const KinematicSkeleton& skeleton, const Labels& labels, const RigOptions& options) {
+  check_rig_input(reference, frames, skeleton, labels, options);
+  const int nv = reference.num_vertices(), S = skeleton.num_segments;
+  const double diag = reference.bbox_diagonal();
+  const double blend = options.blend_width * diag;
+  const double refine = options.refine_weights ? kRefineWidth * diag : 0.0;
+  const VectorXi& vl = labels.vertex_labels;
+  BorderDistance border;
+  distance_to_border(reference, vl, std::max(blend, refine), border.dist, border.across);
+
+  Rig rig;
+  rig.num_bones = S;
+  rig.transforms = segment_transforms(reference, frames, vl, S, border, blend);
+  // Weights: own segment, blended with the segment across the nearest border, then refined.
+  const std::vector<double> w_across =
+      across_weights(reference, frames, vl, rig.transforms, border, blend, refine);
+  rig.weights.setZero(nv, S);
+  for (int v = 0; v < nv; ++v) {
+    rig.weights(v, vl(v)) = 1.0 - w_across[v];
+    if (w_across[v] > 0.0) rig.weights(v, border.across[v]) += w_across[v];
+  }
+  reconstruction_errors(reference, frames, vl, border, w_across, blend, rig);
+  articulation_test(reference, frames, rig);
+
+  std::vector<std::vector<int>> members(S);
+  for (int v = 0; v < nv; ++v) members[vl(v)].push_back(v);
+  rig.bone_parents = skeleton.segment_parent;
+  place_bones(reference, skeleton, members,
+              solid_principal_axes(reference, labels.face_labels, skeleton.C.bottomRows(S), diag),
+              rig);
+  orient_bones(reference, skeleton, members, rig);
   return rig;
 }
 

@@ -39,6 +39,17 @@ void expect_valid_bones(const Rig& rig, double diagonal) {
                    (rig.bone_tails.row(s) - rig.bone_tails.row(t)).norm() < 1e-9)
           << "bones " << s << " and " << t << " coincide";
     EXPECT_LT(rig.bone_parents(s), rig.num_bones);
+    // Rest matrix (Blender's Bone.matrix_local): a rotation with y along the bone, z the roll
+    // axis, x = y cross z, and the head as translation.
+    const Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> M(
+        rig.rest_matrices.row(s).data());
+    const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
+    EXPECT_LT((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_NEAR(R.determinant(), 1.0, 1e-9);
+    EXPECT_LT((R.col(1) - d.normalized()).norm(), 1e-12);
+    EXPECT_LT((R.col(2) - rig.bone_z_axes.row(s).transpose()).norm(), 1e-12);
+    EXPECT_LT((M.block<3, 1>(0, 3) - rig.bone_heads.row(s).transpose()).norm(), 1e-12);
+    EXPECT_EQ(M.row(3), Eigen::RowVector4d(0, 0, 0, 1));
   }
   for (int v = 0; v < rig.weights.rows(); ++v) {
     EXPECT_NEAR(rig.weights.row(v).sum(), 1.0, 1e-12);
@@ -124,15 +135,13 @@ TEST(Rig, VolumeLossIsNotArticulated) {
     const double scale = 1.0 - 0.6 * k / (a.frames.rows() - 1.0);
     for (int v = 0; v < a.mesh.V.rows(); ++v) a.frames(k, 3 * v + 1) = 0.5 + scale * (a.frames(k, 3 * v + 1) - 0.5);
   }
-  RigOptions lenient;
-  lenient.articulated_max_error_percent = 100;
-  const Fitted f = fit(a, lenient);
+  const Fitted f = fit(a);
   // (The limbs' turns alone change the volume by under 1%: the faces at the joints stretch.)
   EXPECT_NEAR(f.rig.min_volume_ratio, 0.4, 0.01);
   EXPECT_NEAR(f.rig.max_volume_ratio, 1.0, 0.01);
   EXPECT_FALSE(f.rig.articulated);
-  lenient.articulated_min_volume_ratio = 0;
-  EXPECT_TRUE(fit(a, lenient).rig.articulated);
+  // The error alone (under 2.2% of the diagonal) would call it articulated: the volume does not.
+  EXPECT_LT(f.rig.error_percent, 2.2);
   // Rigid parts keep the volume up to the joints' small stretch.
   const Fitted g = fit(test::articulated_figure(5));
   EXPECT_GT(g.rig.min_volume_ratio, 0.9);
@@ -154,9 +163,6 @@ TEST(Rig, OpenSurfaceVolumeHasItsHolesCapped) {
   const Fitted f = fit(a);
   EXPECT_NEAR(f.rig.min_volume_ratio, 0.5, 1e-9);
   EXPECT_FALSE(f.rig.articulated);
-  RigOptions bad;
-  bad.articulated_min_volume_ratio = 1.5;
-  EXPECT_THROW(fit(a, bad), InvalidInput);
 }
 
 TEST(Rig, StoutRootBoneFollowsTheLongAxisOfItsSolid) {

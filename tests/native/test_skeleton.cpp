@@ -127,10 +127,12 @@ TEST(MergeSegments, SplitOfARigidPartAndSliversAreMerged) {
   // Without motion (one frame) only the sliver goes.
   const Labels still = merge_segments(mesh, a.frames.topRows(1), labels);
   EXPECT_EQ(still.num_segments, 3);
+  // Without the rigid merge too: the static half stays in two.
   SegmentMergeOptions off;
   off.rigid_tolerance = 0;
-  off.min_area_fraction = 0;
-  EXPECT_EQ(merge_segments(mesh, a.frames, labels, off).num_segments, 4);
+  EXPECT_EQ(merge_segments(mesh, a.frames, labels, off).num_segments, 3);
+  off.rigid_tolerance = -1;
+  EXPECT_THROW(merge_segments(mesh, a.frames, labels, off), InvalidInput);
 }
 
 TEST(KinematicSkeleton, BadInputIsRefused) {
@@ -168,19 +170,21 @@ TEST(FrameBoundaryFunctions, MaximumOverFramesAndReuseOfInvariantCriteria) {
   // The straight tube has no concave edge; the bent one has, on the inside of the bend.
   EXPECT_EQ((H.H.row(0).array() > 0).count(), 0);
   EXPECT_GT((H.H.row(2).array() > 0).count(), 0);
-  // With the full per-frame features the dihedral-angle stump gives the same H.
-  FrameBoundaryOptions full;
-  full.reuse_pose_invariant_criteria = false;
-  const auto H_full = frame_boundary_functions(mesh, reference.vertex_criteria, a.frames, model, full);
-  EXPECT_EQ((H_full.H - H.H).cwiseAbs().maxCoeff(), 0.0);
-  // Threshold of the merged function: the top fraction of edges.
+  // The full per-frame features (the thesis' way) give the same H with the dihedral-angle stump:
+  // only the pose-invariant criteria are reused.
+  for (int k = 0; k < a.frames.rows(); ++k) {
+    const Mesh frame = Mesh::from_arrays(frame_positions(a.frames, k), a.mesh.F);
+    const VectorXd full = evaluate(model, edge_features(frame).features);
+    EXPECT_EQ((full.transpose() - H.H.row(k)).cwiseAbs().maxCoeff(), 0.0) << "frame " << k;
+  }
+  // Threshold of the merged function: its top quarter of edges, never below 0.
   VectorXd h(100);
   for (int i = 0; i < 100; ++i) h(i) = i / 100.0;
-  FrameBoundaryOptions fraction;
-  fraction.interest_fraction = 0.1;
-  EXPECT_NEAR(merged_interest_threshold(h, fraction), 0.89, 1e-12);
-  fraction.interest_fraction = 0;
-  EXPECT_EQ(merged_interest_threshold(h, fraction), 0.0);
+  EXPECT_NEAR(merged_interest_threshold(h), 0.74, 1e-12);
+  EXPECT_EQ(merged_interest_threshold(h.array() - 2.0), 0.0);
+  EXPECT_THROW(merged_interest_threshold(VectorXd()), InvalidInput);
+  h(3) = std::nan("");
+  EXPECT_THROW(merged_interest_threshold(h), InvalidInput);
   // Bad input.
   EXPECT_THROW(frame_boundary_functions(mesh, reference.vertex_criteria,
                                         a.frames.leftCols(a.frames.cols() - 3), model),
@@ -242,10 +246,6 @@ TEST(SplitNonrigidSegments, SmoothlyBendingAndTwistingTubeIsCutAtItsJoint) {
   const KinematicSkeleton s = kinematic_skeleton(mesh, a.frames, split.labels.face_labels, split.loops);
   ASSERT_EQ(s.num_joints, 1);
   EXPECT_LT((s.C.row(0).transpose() - a.joints[0]).norm(), 0.03 * diagonal);
-  // Off: one segment.
-  SegmentSplitOptions off;
-  off.split_tolerance = 0;
-  EXPECT_EQ(split_nonrigid_segments(mesh, a.frames, a.face_labels, off).labels.num_segments, 1);
   // One frame: no motion to judge.
   EXPECT_EQ(split_nonrigid_segments(mesh, a.frames.topRows(1), a.face_labels).num_splits, 0);
 }
@@ -271,25 +271,19 @@ TEST(SplitNonrigidSegments, SmoothTwoJointChainGetsBothJoints) {
 
 TEST(SplitNonrigidSegments, AJointThatBendsInOneFrameOfManyIsCut) {
   // The smooth tube bends at its joint in one frame of 16: over all frames the RMS residual is
-  // a quarter of that frame's, below split_tolerance; the worst frame is above
-  // split_frame_tolerance (a gt-rig pose set moves each joint in a few poses only).
+  // a quarter of that frame's, below the RMS tolerance; the worst frame is above the per-frame
+  // tolerance (a gt-rig pose set moves each joint in a few poses only).
   std::vector<std::vector<double>> bend(16, {0.0}), twist(16, {0.0});
   bend[9] = {0.6};
   const auto a = test::smooth_chain({0.0}, bend, twist);
   const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
-  SegmentSplitOptions rms_only;
-  rms_only.split_frame_tolerance = 0;
-  EXPECT_EQ(split_nonrigid_segments(mesh, a.frames, a.face_labels, rms_only).num_splits, 0);
   const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
   ASSERT_EQ(split.num_splits, 1);
   ASSERT_EQ(split.loops.size(), 1u);
   EXPECT_LT((centroid(mesh, split.loops[0]) - a.joints[0]).norm(), 0.03 * mesh.bbox_diagonal());
-  SegmentSplitOptions bad;
-  bad.split_frame_tolerance = -1;
-  EXPECT_THROW(split_nonrigid_segments(mesh, a.frames, a.face_labels, bad), InvalidInput);
 }
 
-TEST(SplitNonrigidSegments, RigidPartsAreNotCutAndBadOptionsAreRefused) {
+TEST(SplitNonrigidSegments, RigidPartsAreNotCutAndBadInputIsRefused) {
   // The bending tube's true halves are rigid: nothing to cut, labels only renumbered.
   const auto a = test::bending_tube({0.0, 0.4, 0.8, 1.2});
   const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
@@ -302,17 +296,8 @@ TEST(SplitNonrigidSegments, RigidPartsAreNotCutAndBadOptionsAreRefused) {
   const SegmentSplit cut = split_nonrigid_segments(mesh, a.frames, one);
   ASSERT_EQ(cut.num_splits, 1);
   EXPECT_LT(centroid(mesh, cut.loops[0]).norm(), 0.03 * mesh.bbox_diagonal());
-  SegmentSplitOptions bad;
-  bad.split_max_ratio = 1.0;
-  EXPECT_THROW(split_nonrigid_segments(mesh, a.frames, one, bad), InvalidInput);
-  bad = {};
-  bad.split_tolerance = -1;
-  EXPECT_THROW(split_nonrigid_segments(mesh, a.frames, one, bad), InvalidInput);
-  bad = {};
-  bad.cut_candidates = 1;
-  EXPECT_THROW(split_nonrigid_segments(mesh, a.frames, one, bad), InvalidInput);
-  bad = {};
-  bad.max_splits = -1;
+  SegmentMergeOptions bad;
+  bad.rigid_tolerance = std::nan("");
   EXPECT_THROW(split_nonrigid_segments(mesh, a.frames, one, bad), InvalidInput);
   EXPECT_THROW(split_nonrigid_segments(mesh, a.frames, one.head(5)), InvalidInput);
   EXPECT_THROW(split_nonrigid_segments(mesh, a.frames.leftCols(9), one), InvalidInput);

@@ -11,7 +11,8 @@ import pytest
 
 from meshseg import _native
 from meshseg.__main__ import main
-from meshseg.animation import SkeletonCancelled, extract_skeleton, save_skeleton
+from meshseg.animation import (SkeletonCancelled, extract_skeleton, save_skeleton,
+                               skeleton_option_defaults, skeleton_option_help)
 from meshseg.animation_io import (as_frames, load_sequence, read_frames, read_mdd, read_pc2,
                                   write_mdd, write_pc2)
 
@@ -215,9 +216,15 @@ def test_two_joint_arm_joints_and_error():
     skinned = r.skin(frames[0])
     rms = np.sqrt(np.mean(np.sum((skinned - frames) ** 2, axis=2))) / diagonal * 100
     assert abs(rms - r.error_percent) < 1e-6
+    with pytest.raises(ValueError, match="positions"):
+        r.skin(frames[0][:5])
     # Pose matrices: rest matrix moved by the frame's transform; y axis along the bone.
     M = r.rest_matrices()
+    assert M is r.bone_rest_matrices and M.shape == (3, 4, 4)  # from C++, as is
     assert np.allclose(M[:, :3, 1], (r.bone_tails - r.bone_heads) / lengths[:, None])
+    assert np.allclose(M[:, :3, 2], r.bone_z_axes) and np.allclose(M[:, :3, 3], r.bone_heads)
+    assert np.allclose(M[:, :3, 0], np.cross(M[:, :3, 1], M[:, :3, 2]))
+    assert np.allclose(M[:, 3], [0, 0, 0, 1])
     heads, tails = r.bone_positions(3)
     assert np.allclose(r.pose_matrices(3)[:, :3, 3], heads)
 
@@ -246,13 +253,29 @@ def test_joint_without_a_boundary_is_found_by_motion():
     assert len(r.motion_loops) == 1 and len(r.motion_loops[0]) >= 24
     assert r.articulated and r.error_percent < 1.0
     assert 0.9 < r.min_volume_ratio <= r.max_volume_ratio < 1.1
-    # Without motion cuts: one segment, which one rigid motion cannot reproduce.
-    r0 = extract_skeleton(F, frames, H=no_boundary, split_tolerance=0.0)
-    assert r0.num_segments == 1 and r0.num_motion_cuts == 0
-    assert not r0.articulated and r0.error_percent > 2 * r.error_percent
     assert r.summary()["num_motion_cuts"] == 1
-    with pytest.raises(ValueError, match="split_tolerance"):
-        extract_skeleton(F, frames, H=no_boundary, split_tolerance=0.001)
+    # Motion cuts are not an option (their tolerances are constants of the C++ stage).
+    with pytest.raises(ValueError, match="unknown extract_skeleton option 'split_tolerance'"):
+        extract_skeleton(F, frames, H=no_boundary, split_tolerance=0.0)
+
+
+def test_skeleton_options_and_their_help():
+    defaults = skeleton_option_defaults()
+    assert defaults == {"rigid_tolerance": 0.004, "blend_width": 0.03, "refine_weights": True}
+    help_lines = skeleton_option_help()
+    assert set(help_lines) == set(defaults)
+    for name, line in help_lines.items():
+        assert "default" in line and "\n" not in line, name
+    V, F, frames = bending_tube([0.0, 0.4, 0.8])
+    H = ring_H(V, F, [0.0])
+    r = extract_skeleton(F, frames, H=H)
+    geometric = extract_skeleton(F, frames, H=H, refine_weights=False, blend_width=0.05)
+    assert geometric.error_percent > r.error_percent
+    assert geometric.options["blend_width"] == 0.05 and r.options["refine_weights"] is True
+    with pytest.raises(ValueError, match="blend_width"):
+        extract_skeleton(F, frames, H=H, blend_width=0.0)
+    with pytest.raises(ValueError, match="rigid_tolerance"):
+        extract_skeleton(F, frames, H=H, rigid_tolerance=-1.0)
 
 
 def test_step_uses_every_nth_frame_and_the_reference():

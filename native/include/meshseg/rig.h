@@ -16,15 +16,17 @@
 ///     along the segment's principal axis, towards its larger extent (95th percentile). The
 ///     principal axis is that of the solid the segment encloses (its faces plus a fan over each
 ///     cycle of its border, where the neighbours attach), or of its surface when it encloses no
-///     volume (a sheet). Not in the thesis: a stout part's surface, open where its limbs attach,
-///     has nearly equal moments (the cow's torso: surface axes 25.8, 24.2, 21.2, the largest
-///     pointing down into the belly, the torso bone's tail 11.6% of the diagonal from the true
-///     hip; solid axes 21.1, 17.9, 16.4, the largest along the spine, tail 6.9% from the hip).
-///     Every bone is at least min_bone_length long and no
-///     two bones have the same head and tail.
-///   - z_axis: the bone's roll, the segment's second principal axis made orthogonal to the bone.
+///     volume (a sheet): a stout part's surface, open where its limbs attach, has nearly equal
+///     moments. Every bone is at least 1% of the diagonal long and no two bones have the same
+///     head and tail.
+///   - z_axis: the bone's roll, the segment's second principal axis made orthogonal to the bone;
+///   - rest matrix: Blender's Bone.matrix_local, columns x = y cross z, y along the bone, z the
+///     roll axis, and the head.
 /// Per frame, bone s moves rigidly: x_k = R_ks x + t_ks for a point x of the reference frame.
 /// In Blender (armature object at the identity), pose_bone.matrix = T_ks @ bone.matrix_local.
+/// The motion counts as articulated when the rig reproduces it within 2.2% of the diagonal (RMS)
+/// and the enclosed volume stays within a factor 2 of the reference frame's in every frame
+/// (rig.cpp): rigid parts turning about joints keep both, cloth or a collapse does not.
 
 #include "meshseg/animation.h"
 #include "meshseg/mesh.h"
@@ -35,37 +37,11 @@ namespace meshseg {
 
 struct RigOptions {
   /// Geodesic width, on each side of a boundary, over which the weights blend from 0.5 to the
-  /// segment's own 1, as a fraction of the bounding-box diagonal (not in the thesis; SPEC 6 asks
-  /// for weights "blended across boundaries": a few percent is a typical skinning falloff).
+  /// segment's own 1 (fraction of the bounding-box diagonal; default 0.03; must be > 0).
   double blend_width = 0.03;
-  /// Refine the weights by least squares against the frames (SPEC 6, optional): each vertex
-  /// within refine_width of a boundary gets the weight w in [0, 1] between its segment and the
-  /// one across that best reproduces its positions over all frames, pulled slightly towards the
-  /// geometric blend (not in the thesis).
+  /// Refine the weights near the boundaries by least squares against the frames (default true;
+  /// false: the geometric blend only).
   bool refine_weights = true;
-  /// Geodesic distance from a boundary within which weights are refined (fraction of the
-  /// diagonal); wider than blend_width so that a boundary placed a little off the true joint
-  /// is corrected (not in the thesis).
-  double refine_width = 0.08;
-  /// The motion counts as articulated when the rig's RMS error (error_percent) is at most this
-  /// percentage of the bounding-box diagonal (not in the thesis; SPEC 6 asks that cloth be told
-  /// apart by "a high error or a flag"). Measured with the default options
-  /// (bench/run_skeleton_quality.py): crane 1.1, pdance 1.0, gt-rig models 0.4-0.8, cat and
-  /// lion poses about 2.0, horse-collapse (cloth) 2.3. The margin to the pose sets is small:
-  /// their under-segmentation, not their motion, puts them near the line.
-  double articulated_max_error_percent = 2.2;
-  /// The motion counts as articulated only when the volume the surface encloses (holes capped by
-  /// a fan to each hole's centroid) stays, in every frame, between this fraction of the
-  /// reference frame's and its inverse (not in the thesis). Rigid parts turning about joints
-  /// keep the volume, up to the skinning losses at the joints; a collapse or cloth does not.
-  /// With motion-based cuts (SegmentSplitOptions) enough bones reproduce even cloth within
-  /// articulated_max_error_percent, so the error alone no longer tells it apart. Measured on the
-  /// shared animations: lowest ratio 0.70 on the twisting cylinder, 0.81 cheburashka, 0.87-0.96
-  /// on crane, pdance, cow, cat and lion poses, 0.27 on horse-collapse (cloth). A surface that
-  /// encloses no volume (a flat sheet) is not tested. 0 = off.
-  double articulated_min_volume_ratio = 0.5;
-  /// Shortest bone, fraction of the bounding-box diagonal (Blender drops zero-length bones).
-  double min_bone_length = 0.01;
 };
 
 struct Rig {
@@ -78,6 +54,9 @@ struct Rig {
   MatrixX3d bone_heads;   ///< #bones by 3, reference frame
   MatrixX3d bone_tails;   ///< #bones by 3, reference frame
   MatrixX3d bone_z_axes;  ///< #bones by 3 unit roll axis, orthogonal to tail - head
+  /// #bones by 16: row s is bone s's 4 by 4 rest matrix, row-major (Blender's
+  /// Bone.matrix_local): columns x = y cross z, y = unit (tail - head), z = bone_z_axes, head.
+  MatrixXdRow rest_matrices;
   VectorXi bone_parents;  ///< #bones parent bone, -1 for a root
   /// #bones 1 where the head is the parent's tail (Blender's use_connect).
   VectorXi bone_connected;
@@ -95,9 +74,9 @@ struct Rig {
   /// frame's (holes capped); both 1 when the surface encloses no volume.
   double min_volume_ratio = 1.0;
   double max_volume_ratio = 1.0;
-  /// error_percent <= articulated_max_error_percent and the volume kept within
-  /// articulated_min_volume_ratio: the rig reproduces a skeletal motion. When false the rig is
-  /// still returned, but it is not a faithful skeleton (e.g. cloth).
+  /// error_percent at most 2.2 and the volume ratios within [0.5, 2]: the rig reproduces a
+  /// skeletal motion. When false the rig is still returned, but it is not a faithful skeleton
+  /// (e.g. cloth).
   bool articulated = true;
 };
 

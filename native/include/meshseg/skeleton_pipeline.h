@@ -1,0 +1,55 @@
+#pragma once
+/// \file skeleton_pipeline.h
+/// \brief The skeleton and rig of a segmented animated mesh in one call (thesis 4.5, SPEC 6):
+///
+///   merge_segments -> split_nonrigid_segments -> merge_segments (only after a cut)
+///     -> kinematic_skeleton (the segmentation's loops and the cuts') -> fit_rig
+///
+/// The segmentation comes first (segmentation.h, on the merged edge function of animation.h);
+/// Python's meshseg.animation.extract_skeleton runs all of it.
+
+#include "meshseg/animation.h"
+#include "meshseg/mesh.h"
+#include "meshseg/rig.h"
+#include "meshseg/segmentation.h"
+#include "meshseg/skeleton.h"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace meshseg {
+
+/// The user options of the skeleton stages (every other choice is a named constant of its stage).
+struct SkeletonPipelineOptions {
+  SegmentMergeOptions merge;  ///< rigid_tolerance
+  RigOptions rig;             ///< blend_width, refine_weights
+};
+
+struct SkeletonPipelineResult {
+  /// The final segmentation: labels 0.. by decreasing area, one bone per segment.
+  Labels labels;
+  /// The vertex loops of the cuts made by motion (SegmentSplit::loops) and how many cuts.
+  std::vector<VertexPath> motion_loops;
+  int num_motion_cuts = 0;
+  KinematicSkeleton skeleton;
+  Rig rig;
+  /// Wall-clock seconds per stage: merge, split (with the second merge), skeleton, rig.
+  std::vector<std::pair<std::string, double>> seconds;
+};
+
+/// \brief Merge, cut by motion, merge again, build the kinematic skeleton and fit the rig.
+/// \param reference the mesh of the reference frame.
+/// \param frames K by 3#V positions (animation.h), the reference frame among them or not.
+/// \param face_labels #F segment per face (Segmentation::labels.face_labels).
+/// \param boundary_loops the segmentation's boundary loops (Segmentation::boundary_loops).
+/// \throw InvalidInput for labels of the wrong size or negative, a loop with a vertex out of
+///   range or a step that is not an edge, frames of the wrong width or with a non-finite
+///   position, options out of range.
+SkeletonPipelineResult skeleton_pipeline(const Mesh& reference,
+                                         const Eigen::Ref<const FrameMatrix>& frames,
+                                         const VectorXi& face_labels,
+                                         const std::vector<VertexPath>& boundary_loops,
+                                         const SkeletonPipelineOptions& options = {});
+
+}  // namespace meshseg

@@ -1,0 +1,345 @@
+// Motion cuts (skeleton.h split_nonrigid_segments): segments that one rigid motion does not
+// explain are cut along a level set of the geodesic distance from one of their borders, where
+// one rigid motion per part explains them best. Measurements: bench/RESULTS.md.
+#include "meshseg/skeleton.h"
+
+#include "edge_path_distance.h"
+#include "kabsch.h"
+#include "meshseg/errors.h"
+#include "segment_labels.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <utility>
+#include <vector>
+
+namespace meshseg {
+namespace {
+
+/// A segment is tested for a cut when its RMS rigid-fit residual over the frames is above this
+/// fraction of the diagonal (0.008-0.01 also cut the cow's hind leg and cut cat and lion more).
+constexpr double kSplitTolerance = 0.015;
+/// ... or when its worst frame's RMS residual is above this fraction of the diagonal (finds the
+/// cow's knee, bent in 2 poses of 10; 0.02 cuts cat and lion once more, 0.04 misses the knee).
+constexpr double kSplitFrameTolerance = 0.03;
+/// A cut is made only when it brings the RMS residual to at most this fraction of the segment's
+/// (0.5 leaves cheburashka's head on its torso; 0.65 cuts smoothly bending parts of cat, lion).
+constexpr double kSplitMaxRatio = 0.6;
+/// Neither part of a cut may have less than this fraction of the mesh's area.
+constexpr double kMinCutPartAreaFraction = 0.01;
+/// At most this many cuts in all (each adds one segment and one joint).
+constexpr int kMaxCuts = 16;
+/// Cut positions tried per segment and source: quantiles of the geodesic distance.
+constexpr int kCutCandidates = 48;
+/// Segments of fewer vertices are never cut.
+constexpr int kMinCutVertices = 8;
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+/// Edge-path (Dijkstra) distance from `sources`, moving only between vertices with inside[v].
+std::vector<double> distance_within(const Mesh& mesh, const std::vector<char>& inside,
+                                    const std::vector<int>& sources) {
+  std::vector<double> dist(mesh.num_vertices(), kInfinity);
+  for (const int v : sources) dist[v] = 0.0;
+  edge_path_distances(mesh, dist, [&](int, int w) { return inside[w] != 0; });
+  return dist;
+}
+
+/// The edges in `cut` (edge indices) as vertex trails that use every edge once: open paths
+/// between the vertices of odd degree first (a cut that ends on the segment's border with
+/// another segment, or on a hole), then closed loops.
+std::vector<VertexPath> cut_trails(const Mesh& mesh, const std::vector<int>& cut) {
+  std::map<int, std::vector<std::pair<int, int>>> at;  // vertex -> (edge slot, other vertex)
+  for (std::size_t i = 0; i < cut.size(); ++i) {
+    const int a = mesh.edges()(cut[i], 0), b = mesh.edges()(cut[i], 1);
+    at[a].emplace_back(static_cast<int>(i), b);
+    at[b].emplace_back(static_cast<int>(i), a);
+  }
+  std::vector<char> used(cut.size(), 0);
+  std::map<int, std::size_t> next_slot;
+  const auto step = [&](int v) {
+    auto& list = at[v];
+    for (std::size_t& i = next_slot[v]; i < list.size(); ++i)
+      if (!used[list[i].first]) {
+        used[list[i].first] = 1;
+        return list[i].second;
+      }
+    return -1;
+  };
+  const auto walk = [&](int start) {
+    VertexPath trail{start};
+    for (int cur = step(start); cur >= 0; cur = step(cur)) {
+      if (cur == start) break;  // closed: the start is not repeated
+      trail.push_back(cur);
+    }
+    return trail;
+  };
+  const auto unused_left = [&](const std::vector<std::pair<int, int>>& list) {
+    return std::any_of(list.begin(), list.end(), [&](const auto& p) { return !used[p.first]; });
+  };
+  std::vector<VertexPath> out;
+  for (const auto& [v, list] : at)
+    if (list.size() % 2)
+      while (next_slot[v] < list.size() && unused_left(list)) out.push_back(walk(v));
+  for (const auto& [v, list] : at)
+    while (unused_left(list)) out.push_back(walk(v));
+  return out;
+}
+
+/// The mesh and motion every cut attempt reads, and the labels it changes.
+struct Splitter {
+  const Mesh& mesh;
+  const Eigen::Ref<const FrameMatrix>& frames;
+  int K;
+  double diag, total_area;
+  double tolerance;  ///< RMS residual (input units) above which a segment is tested
+  std::vector<int> label;  ///< per face, changed by each cut
+  int next_label;
+  std::vector<int> todo;  ///< segments still to test, last first
+
+  Eigen::Vector3d y(int k, int v) const {
+    return Eigen::Vector3d(frames(k, 3 * v), frames(k, 3 * v + 1), frames(k, 3 * v + 2));
+  }
+  double w(int v) const { return mesh.vertex_areas()(v); }
+  Eigen::Vector3d x(int v) const { return mesh.positions().row(v).transpose(); }
+};
+
+/// The vertices of one segment.
+struct Members {
+  std::vector<int> vertices;
+  std::vector<char> inside;  ///< per mesh vertex
+  double weight = 0.0;       ///< sum of the vertex areas
+};
+
+Members members_of(const Splitter& sp, int s, const VectorXi& vlabel) {
+  Members m;
+  const int nv = sp.mesh.num_vertices();
+  m.inside.assign(nv, 0);
+  for (int v = 0; v < nv; ++v)
+    if (vlabel(v) == s) m.vertices.push_back(v), m.inside[v] = 1;
+  for (const int v : m.vertices) m.weight += sp.w(v);
+  return m;
+}
+
+/// The segment's RMS rigid residual over the frames when it is to be tested for a cut (above
+/// the tolerance over all frames or in its worst frame), else a negative value.
+double rms_if_nonrigid(const Splitter& sp, const Members& m) {
+  std::vector<double> whole(sp.K, 0.0);
+  tbb::parallel_for(0, sp.K, [&](int k) {
+    detail::RigidStats st;
+    for (const int v : m.vertices) st.add(sp.w(v), sp.x(v), sp.y(k, v));
+    whole[k] = detail::fit_rigid(st).residual;
+  });
+  const double whole_sum = std::accumulate(whole.begin(), whole.end(), 0.0);
+  const double rms = std::sqrt(whole_sum / (m.weight * sp.K));
+  double worst = 0.0;
+  for (const double r : whole) worst = std::max(worst, r);
+  worst = std::sqrt(worst / m.weight);
+  if (!(rms > sp.tolerance) && !(worst > kSplitFrameTolerance * sp.diag)) return -1.0;
+  return rms;
+}
+
+/// Where cuts are measured from: the segment's border with each neighbour, else (no neighbour)
+/// one end of its geodesic diameter.
+std::vector<std::vector<int>> cut_sources(const Splitter& sp, int s, const VectorXi& vlabel,
+                                          const Members& m) {
+  const auto& off = sp.mesh.adjacency_offsets();
+  const auto& tgt = sp.mesh.adjacency_targets();
+  std::map<int, std::vector<int>> border;
+  for (const int v : m.vertices)
+    for (int i = off[v]; i < off[v + 1]; ++i)
+      if (vlabel(tgt[i]) != s) {
+        auto& b = border[vlabel(tgt[i])];
+        if (b.empty() || b.back() != v) b.push_back(v);
+      }
+  std::vector<std::vector<int>> sources;
+  for (auto& [n, b] : border) sources.push_back(std::move(b));
+  if (sources.empty()) {
+    const std::vector<double> d0 = distance_within(sp.mesh, m.inside, {m.vertices[0]});
+    int far = m.vertices[0];
+    for (const int v : m.vertices)
+      if (std::isfinite(d0[v]) && d0[v] > d0[far]) far = v;
+    sources.push_back({far});
+  }
+  return sources;
+}
+
+/// The best cut found so far: near = dist < t; cost = sum over frames of both parts' residuals.
+struct Cut {
+  double cost = kInfinity;
+  double t = 0.0;
+  std::vector<double> dist;
+};
+
+/// Tries the kCutCandidates distance quantiles from one source; keeps the cheapest in `best`.
+void try_cuts_from(const Splitter& sp, const Members& m, const std::vector<int>& source,
+                   Cut& best) {
+  const std::vector<int>& members = m.vertices;
+  std::vector<double> dist = distance_within(sp.mesh, m.inside, source);
+  std::vector<double> sorted;
+  for (const int v : members)
+    if (std::isfinite(dist[v])) sorted.push_back(dist[v]);
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<double> cuts;  // candidate thresholds t: near = dist < t
+  for (int i = 1; i < kCutCandidates; ++i) {
+    const double t = sorted[static_cast<std::size_t>(i) * (sorted.size() - 1) / kCutCandidates];
+    if (t > 0.0 && (cuts.empty() || t > cuts.back())) cuts.push_back(t);
+  }
+  if (cuts.empty()) return;
+  const int nb = static_cast<int>(cuts.size()) + 1;  // bins: [0, t0), [t0, t1), ..., [t_last, inf]
+  std::vector<int> bin(members.size());
+  std::vector<double> bin_area(nb, 0.0);
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const double d = dist[members[i]];
+    bin[i] = static_cast<int>(std::upper_bound(cuts.begin(), cuts.end(), d) - cuts.begin());
+    bin_area[bin[i]] += sp.w(members[i]);
+  }
+  // cost[k][c]: residual of frame k with the cut at cuts[c].
+  std::vector<std::vector<double>> cost(sp.K, std::vector<double>(cuts.size(), 0.0));
+  tbb::parallel_for(0, sp.K, [&](int k) {
+    std::vector<detail::RigidStats> bins(nb);
+    for (std::size_t i = 0; i < members.size(); ++i)
+      bins[bin[i]].add(sp.w(members[i]), sp.x(members[i]), sp.y(k, members[i]));
+    std::vector<detail::RigidStats> suffix(nb + 1);
+    for (int b = nb - 1; b >= 0; --b) {
+      suffix[b] = suffix[b + 1];
+      suffix[b] += bins[b];
+    }
+    detail::RigidStats near;
+    for (std::size_t c = 0; c < cuts.size(); ++c) {
+      near += bins[c];
+      cost[k][c] = detail::fit_rigid(near).residual + detail::fit_rigid(suffix[c + 1]).residual;
+    }
+  });
+  const double min_area = kMinCutPartAreaFraction * sp.total_area;
+  double near_area = 0.0;
+  for (std::size_t c = 0; c < cuts.size(); ++c) {
+    near_area += bin_area[c];
+    if (near_area < min_area || m.weight - near_area < min_area) continue;
+    double sum = 0.0;
+    for (int k = 0; k < sp.K; ++k) sum += cost[k][c];
+    if (sum < best.cost) best.cost = sum, best.t = cuts[c], best.dist = dist;
+  }
+}
+
+/// Side of each face of segment s: 0 near (the mean distance of its vertices in s below the
+/// cut), 1 far, -1 not in s.
+std::vector<int> cut_sides(const Splitter& sp, int s, const Cut& cut) {
+  const MatrixX3i& F = sp.mesh.faces();
+  const int nf = sp.mesh.num_faces();
+  std::vector<int> side(nf, -1);
+  for (int f = 0; f < nf; ++f) {
+    if (sp.label[f] != s) continue;
+    double sum = 0.0;
+    int n = 0;
+    for (int c = 0; c < 3; ++c)
+      if (std::isfinite(cut.dist[F(f, c)])) sum += cut.dist[F(f, c)], ++n;
+    side[f] = n && sum / n < cut.t ? 0 : 1;
+  }
+  return side;
+}
+
+/// The edges between a near and a far face.
+std::vector<int> cut_edges(const Mesh& mesh, const std::vector<int>& side) {
+  std::vector<int> cut;
+  for (int e = 0; e < mesh.num_edges(); ++e) {
+    const auto [f0, f1] = mesh.edge_faces(e);
+    if (f1 >= 0 && side[f0] >= 0 && side[f1] >= 0 && side[f0] != side[f1]) cut.push_back(e);
+  }
+  return cut;
+}
+
+/// Each connected part of either side becomes a segment (the first near part keeps s), to be
+/// tested again.
+void relabel_parts(Splitter& sp, int s, const std::vector<int>& side) {
+  const int nf = sp.mesh.num_faces();
+  std::vector<int> component(nf, -1);
+  bool kept = false;
+  for (int f0 = 0; f0 < nf; ++f0) {
+    if (side[f0] < 0 || component[f0] >= 0) continue;
+    const int l = side[f0] == 0 && !kept ? s : sp.next_label++;
+    if (l == s) kept = true;
+    std::vector<int> stack{f0};
+    component[f0] = l;
+    while (!stack.empty()) {
+      const int f = stack.back();
+      stack.pop_back();
+      sp.label[f] = l;
+      for (const auto gh : sp.mesh.om().ff_range(sp.mesh.om().face_handle(f))) {
+        const int g = gh.idx();
+        if (component[g] < 0 && side[g] == side[f]) {
+          component[g] = l;
+          stack.push_back(g);
+        }
+      }
+    }
+    sp.todo.push_back(l);
+  }
+}
+
+/// One attempt on segment s; true when it was cut (its cut's trails appended to `loops`).
+bool try_split(Splitter& sp, int s, const VectorXi& vlabel, std::vector<VertexPath>& loops) {
+  const Members m = members_of(sp, s, vlabel);
+  if (m.vertices.size() < static_cast<std::size_t>(kMinCutVertices) || !(m.weight > 0.0))
+    return false;
+  const double rms = rms_if_nonrigid(sp, m);
+  if (rms < 0.0) return false;
+  Cut best;
+  for (const auto& source : cut_sources(sp, s, vlabel, m)) try_cuts_from(sp, m, source, best);
+  if (best.dist.empty() || !(std::sqrt(best.cost / (m.weight * sp.K)) <= kSplitMaxRatio * rms))
+    return false;
+  const std::vector<int> side = cut_sides(sp, s, best);
+  const std::vector<int> cut = cut_edges(sp.mesh, side);
+  if (cut.empty()) return false;
+  std::vector<VertexPath> trails = cut_trails(sp.mesh, cut);
+  relabel_parts(sp, s, side);
+  for (auto& t : trails) loops.push_back(std::move(t));
+  return true;
+}
+
+}  // namespace
+
+SegmentSplit split_nonrigid_segments(const Mesh& reference,
+                                     const Eigen::Ref<const FrameMatrix>& frames,
+                                     const VectorXi& face_labels,
+                                     const SegmentMergeOptions& merge) {
+  detail::check_face_labels(reference, face_labels);
+  validate_frames(frames, reference.num_vertices());
+  if (!(merge.rigid_tolerance >= 0.0) || !std::isfinite(merge.rigid_tolerance))
+    throw InvalidInput("rigid_tolerance must be >= 0");
+  const int nf = reference.num_faces();
+  const int K = static_cast<int>(frames.rows());
+  std::vector<int> label(face_labels.data(), face_labels.data() + nf);
+  SegmentSplit out;
+  if (K < 2 || nf == 0) {
+    out.labels = detail::renumbered(reference, label);
+    return out;
+  }
+  const double diag = reference.bbox_diagonal();
+  const int next_label = *std::max_element(label.begin(), label.end()) + 1;
+  Splitter sp{reference, frames, K, diag, reference.vertex_areas().sum(),
+              std::max(kSplitTolerance, merge.rigid_tolerance) * diag, std::move(label),
+              next_label, {}};
+  for (int l = next_label - 1; l >= 0; --l) sp.todo.push_back(l);
+  const auto vertex_labels = [&] {
+    return detail::vertex_labels_or_zero(reference, Eigen::Map<const VectorXi>(sp.label.data(), nf));
+  };
+  VectorXi vlabel = vertex_labels();
+  while (!sp.todo.empty() && out.num_splits < kMaxCuts) {
+    const int s = sp.todo.back();
+    sp.todo.pop_back();
+    if (try_split(sp, s, vlabel, out.loops)) {
+      ++out.num_splits;
+      vlabel = vertex_labels();
+    }
+  }
+  out.labels = detail::renumbered(reference, sp.label);
+  return out;
+}
+
+}  // namespace meshseg

@@ -1,0 +1,49 @@
+#include "meshseg/skeleton_pipeline.h"
+
+#include <chrono>
+
+namespace meshseg {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+}  // namespace
+
+SkeletonPipelineResult skeleton_pipeline(const Mesh& reference,
+                                         const Eigen::Ref<const FrameMatrix>& frames,
+                                         const VectorXi& face_labels,
+                                         const std::vector<VertexPath>& boundary_loops,
+                                         const SkeletonPipelineOptions& options) {
+  SkeletonPipelineResult out;
+  auto start = Clock::now();
+  out.labels = merge_segments(reference, frames, face_labels, options.merge);
+  out.seconds.emplace_back("merge", seconds_since(start));
+
+  start = Clock::now();
+  std::vector<VertexPath> loops = boundary_loops;
+  SegmentSplit split = split_nonrigid_segments(reference, frames, out.labels.face_labels,
+                                               options.merge);
+  if (split.num_splits > 0) {
+    // The new parts may move with a neighbour across an old boundary, or be slivers.
+    out.labels = merge_segments(reference, frames, split.labels.face_labels, options.merge);
+    loops.insert(loops.end(), split.loops.begin(), split.loops.end());
+  }
+  out.num_motion_cuts = split.num_splits;
+  out.motion_loops = std::move(split.loops);
+  out.seconds.emplace_back("split", seconds_since(start));
+
+  start = Clock::now();
+  out.skeleton = kinematic_skeleton(reference, frames, out.labels.face_labels, loops);
+  out.seconds.emplace_back("skeleton", seconds_since(start));
+
+  start = Clock::now();
+  out.rig = fit_rig(reference, frames, out.skeleton, out.labels, options.rig);
+  out.seconds.emplace_back("rig", seconds_since(start));
+  return out;
+}
+
+}  // namespace meshseg
