@@ -1,13 +1,14 @@
 #!/usr/bin/env python3
-"""Speed of extract_skeleton end to end (issue 5, item 7): median wall-clock seconds per stage
-over a few runs, on horse-collapse's first 48 frames (8431 vertices; goal <= 10 s) and pdance
+"""Speed of extract_skeleton end to end: median wall-clock seconds per stage.
+
+Over a few runs, on horse-collapse's first 48 frames (8431 vertices; goal <= 10 s) and pdance
 (7061 vertices, 201 frames; goal <= 30 s). Reading the cache is included in "total".
 
     /usr/bin/python3 bench/run_skeleton_bench.py [--runs 3] [--step 1]
 
 Stages: reference_features (full features and H of the reference frame), frame_features (H
 of the other frames, in parallel in C++), segmentation (the pipeline once, on the reference
-frame), merge, skeleton, rig.
+frame), merge, split (motion cuts and the second merge), skeleton, rig.
 """
 
 import argparse

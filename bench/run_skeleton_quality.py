@@ -1,5 +1,7 @@
 #!/usr/bin/env python3
-"""Skeleton quality on the shared animations (issue 5, item 6). Prints one table:
+"""Skeleton quality on the shared animations: joint distances, rig error, articulated flag.
+
+Prints one table:
 
 * <model>-gt-rig (cylinder, cheburashka, cow): the sequence is the rest mesh followed by every
   posed mesh of poses-*/ (natural order); for every true joint of the .tgf skeleton, the
