@@ -1,8 +1,7 @@
 #!/usr/bin/python3
-"""Identity check for pure speed-ups of the segmentation pipeline: dumps face labels, vertex
-labels, boundary loops, warnings and the level kept for every model of
-../shared/data/princeton-seg (shipped default model) under several option sets, and compares
-two dumps exactly.
+"""Identity check of the segmentation pipeline: dumps face labels, vertex labels, boundary
+loops, warnings and the level kept for every model of ../shared/data/princeton-seg (shipped
+default model) under several option sets, and compares two dumps exactly.
 
 H is computed once per model and cached in the dump folder (the features are not what a
 segmentation speed-up changes), so a second dump runs the pipeline alone.
@@ -27,12 +26,16 @@ from meshseg.segmentation import Segmenter, segmentation_option_defaults  # noqa
 
 DATA = os.path.join(os.path.dirname(ROOT), "shared", "data", "princeton-seg")
 
-# The default options, and each of the default levels on its own.
+# The default options; one level at each of 0, 0.05, ..., 0.45 (computed as the first dumps
+# computed them, threshold + k 0.05, so that their names and values stay comparable); the
+# thesis pipeline; and the convex loops kept (as the skeleton's segmentation does).
 _DEFAULTS = segmentation_option_defaults()
+_STEP = 0.05
 OPTION_SETS = {"default": {}}
 OPTION_SETS.update({f"levels1_t{t:.2f}": {"levels": 1, "threshold": t}
-                    for t in (_DEFAULTS["threshold"] + k * _DEFAULTS["level_step"]
-                              for k in range(_DEFAULTS["levels"]))})
+                    for t in (_DEFAULTS["threshold"] + k * _STEP for k in range(10))})
+OPTION_SETS["thesis"] = {"thesis_pipeline": True}
+OPTION_SETS["keep_convex"] = {"keep_convex_loops": True}
 
 
 def model_h(model_info, mesh, model, cache_dir):
@@ -70,6 +73,7 @@ def dump(args):
 def compare(args):
     names = sorted(f for f in os.listdir(args.before) if f.startswith("seg_"))
     differences = 0
+    compared = set()
     for name in names:
         after_path = os.path.join(args.after, name)
         if not os.path.exists(after_path):
@@ -81,6 +85,11 @@ def compare(args):
         with open(after_path, "rb") as f:
             after = pickle.load(f)
         for options, b in before.items():
+            if options not in after:
+                print(f"{name} {options}: missing after")
+                differences += 1
+                continue
+            compared.add(options)
             a = after[options]
             for key, value in b.items():
                 other = a[key]
@@ -89,8 +98,8 @@ def compare(args):
                 if not same:
                     differences += 1
                     print(f"{name} {options}: {key} differs")
-    print(f"{len(names)} models x {len(OPTION_SETS)} option sets compared: "
-          f"{differences} differences")
+    print(f"{len(names)} models x {len(compared)} option sets compared "
+          f"({', '.join(sorted(compared))}): {differences} differences")
     return 1 if differences else 0
 
 

@@ -332,7 +332,7 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
     seg_options.setdefault("levels", 1)
     # Motion boundaries are where the parts move apart, whatever the reference frame's shape
     # there (a straight elbow is flat, a bent one convex outside), so convex loops stay.
-    seg_options.setdefault("max_loop_dihedral_angle", math.pi)
+    seg_options.setdefault("keep_convex_loops", True)
     report(0.9, "segmentation of the reference frame")
     t = time.perf_counter()
     segmentation = Segmenter(V, F, H=H_max).segment(**seg_options)

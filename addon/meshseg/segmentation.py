@@ -1,6 +1,7 @@
 """Segmentation (thesis 4.3.2, SPEC 4): from the learned boundary-edge function H to closed
-boundaries and labels. `Segmenter` computes features and H once; `segment()` can then be called
-again with another threshold or other later-stage options at the cost of the pipeline alone."""
+boundaries and labels. `segment(V, F)` is the one-shot; `Segmenter` computes features and H
+once, and its `segment()` can then be called again with another threshold or other options at
+the cost of the pipeline alone. The options are those of segmentation_option_help()."""
 
 import time
 from dataclasses import dataclass, field
@@ -16,6 +17,17 @@ from .model import BoundaryModel, load_model
 def segmentation_option_defaults():
     """Default options of segment(), read from the C++ SegmentationOptions struct."""
     return dict(_native.segmentation_option_defaults())
+
+
+def segmentation_option_help():
+    """One line of help per option of segment() (the default included), from the C++ binding:
+    {option name: help}."""
+    return dict(_native.segmentation_option_help())
+
+
+def level_thresholds(**options):
+    """The thresholds segment() tries with these options (the level kept is one of them)."""
+    return list(_native.segmentation_level_thresholds(dict(options)))
 
 
 @dataclass
@@ -90,7 +102,8 @@ class Segmenter:
 
 def segment(V, F, model=None, H=None, user_edges=(), **options):
     """One-shot segmentation of the triangle mesh (V, F) with the model (path, BoundaryModel or
-    None for the shipped default), or with a given edge function H."""
+    None for the shipped default), or with a given edge function H; options as
+    segmentation_option_help(). To try several options on one mesh, use a Segmenter."""
     return Segmenter(V, F, model=model, H=H).segment(user_edges=user_edges, **options)
 
 

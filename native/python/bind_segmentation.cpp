@@ -13,55 +13,27 @@ namespace {
 const std::vector<OptionField<SegmentationOptions>>& segmentation_option_fields() {
   using O = SegmentationOptions;
   static const std::vector<OptionField<O>> fields = {
-      nested_field("threshold", "interest edges have H above this (thesis 4.4.5)", &O::regions,
-                   &InterestRegionOptions::threshold),
-      nested_field("min_region_edges", "smaller interest regions are dropped as noise", &O::regions,
-                   &InterestRegionOptions::min_region_edges),
-      nested_field("levels", "thresholds tried, from levels_below steps under `threshold` up; "
-                   "the one whose boundaries carry the most H is kept (1: `threshold` only)",
-                   &O::level_selection, &LevelSelectionOptions::levels),
-      nested_field("level_step", "step between the thresholds tried", &O::level_selection,
-                   &LevelSelectionOptions::step),
-      nested_field("levels_below", "how many of the levels lie below `threshold` (levels > 1)",
-                   &O::level_selection, &LevelSelectionOptions::levels_below),
-      nested_field("added_loop_min_mean_h",
-                   "loops of other levels with at least this mean H join the kept level's "
-                   "(above 1: none)",
-                   &O::level_selection, &LevelSelectionOptions::added_loop_min_mean_h),
-      nested_field("completion_distance_weight", "w_d of the completion cost", &O::completion,
-                   &ContourCompletionOptions::distance_weight),
-      nested_field("completion_normal_weight", "w_n of the completion cost", &O::completion,
-                   &ContourCompletionOptions::normal_weight),
-      nested_field("completion_feature_weight", "w_e of the completion cost", &O::completion,
-                   &ContourCompletionOptions::feature_weight),
-      nested_field("completion_avoid_rings", "rings the closing path keeps from the contour",
-                   &O::completion, &ContourCompletionOptions::avoid_rings),
-      nested_field("snake_alpha", "snake length weight", &O::snake, &SnakeOptions::alpha),
-      nested_field("snake_beta", "snake curvature weight", &O::snake, &SnakeOptions::beta),
-      nested_field("snake_external_weight", "snake weight of -H", &O::snake,
-                   &SnakeOptions::external_weight),
-      nested_field("snake_max_iterations", "snake iterations at most", &O::snake,
-                   &SnakeOptions::max_iterations),
-      nested_field("snake_max_drift_rings", "rings the snake may drift from its start",
-                   &O::snake, &SnakeOptions::max_drift_rings),
-      direct_field("use_snake", "run the snake", &O::use_snake),
-      nested_field("snake_length_unit_edges", "unit of snake lengths in mean edge lengths",
-                   &O::snake, &SnakeOptions::length_unit_edges),
-      direct_field("min_part_compactness",
-                   "drop loops whose smaller side is a patch smaller than this many discs",
-                   &O::min_part_compactness),
-      direct_field("max_loop_dihedral_angle",
-                   "drop loops whose mean signed dihedral angle is above this (convex; "
-                   "pi or more: keep all)",
-                   &O::max_loop_dihedral_angle),
-      direct_field("min_contour_fraction",
-                   "drop open contours shorter than this fraction of their completed loop",
-                   &O::min_contour_fraction),
-      direct_field("parallel_loop_distance",
-                   "drop loops this close (radii) alongside a stronger one, each along the other",
-                   &O::parallel_loop_distance),
-      direct_field("min_segment_area", "merge segments below this fraction of the area",
-                   &O::min_segment_area),
+      direct_field("threshold",
+                   "Interest edges have H above this (H in [-1, 1]; lower = more segments); "
+                   "default 0",
+                   &O::threshold),
+      direct_field("levels",
+                   "Thresholds tried, 0.05 apart from two steps under the threshold up; the one "
+                   "whose boundaries carry the most H is kept (1: the threshold alone); default 10",
+                   &O::levels),
+      nested_field("snake_alpha", "Weight of the snake's length term; default 0.2", &O::snake,
+                   &SnakeOptions::alpha),
+      nested_field("snake_beta", "Weight of the snake's bending term; default 0.8", &O::snake,
+                   &SnakeOptions::beta),
+      direct_field("use_snake", "Refine the boundaries with the snake; default on",
+                   &O::use_snake),
+      direct_field("keep_convex_loops",
+                   "Keep boundaries along convex surface (motion boundaries); default off",
+                   &O::keep_convex_loops),
+      direct_field("thesis_pipeline",
+                   "Run the thesis' pipeline alone: one level, no loop filters, no added loops, "
+                   "no merge of small segments; default off",
+                   &O::thesis_pipeline),
   };
   return fields;
 }
@@ -72,6 +44,16 @@ void bind_segmentation(py::module_& m) {
   m.def(
       "segmentation_option_defaults", [] { return option_defaults(segmentation_option_fields()); },
       "Default segmentation options, read from the C++ SegmentationOptions struct.");
+  m.def(
+      "segmentation_option_help", [] { return option_help(segmentation_option_fields()); },
+      "One line of help per segmentation option (default included).");
+  m.def(
+      "segmentation_level_thresholds",
+      [](const py::dict& options_dict) {
+        return level_thresholds(
+            options_from_dict(segmentation_option_fields(), options_dict, "segmentation"));
+      },
+      py::arg("options") = py::dict(), "The thresholds segment() tries with these options.");
   m.def(
       "segment",
       [](const MatrixX3d& V, const MatrixX3i& F, const VectorXd& H, const py::dict& options_dict,

@@ -37,11 +37,11 @@ Mesh tube() {
 }
 
 /// The tube is straight: a loop round it is flat along a ring and convex where it steps between
-/// rings, so the minima rule (max_loop_dihedral_angle) would drop it. The tests of the other
-/// stages keep every loop; ConvexLoopsAreDroppedAndConcaveOnesKept tests the rule.
+/// rings, so the minima rule (is_convex_loop) would drop it. The tests of the other stages
+/// keep every loop; ConvexLoopsAreDroppedAndConcaveOnesKept tests the rule.
 SegmentationOptions keep_convex_loops() {
   SegmentationOptions options;
-  options.max_loop_dihedral_angle = M_PI;
+  options.keep_convex_loops = true;
   return options;
 }
 
@@ -145,9 +145,9 @@ TEST(Segmentation, TwoBandsGiveThreeSegmentsAndThresholdControlsThem) {
   expect_valid_loops(mesh, both);
   EXPECT_EQ(both.labels.num_segments, 3);
   SegmentationOptions strict = keep_convex_loops();
-  strict.regions.threshold = 0.7;
+  strict.threshold = 0.7;
   EXPECT_EQ(segment(mesh, H, strict).labels.num_segments, 2);
-  strict.regions.threshold = 2.0;
+  strict.threshold = 2.0;
   const auto none = segment(mesh, H, strict);
   EXPECT_EQ(none.labels.num_segments, 1);
   EXPECT_TRUE(none.boundary_loops.empty());
@@ -172,14 +172,15 @@ TEST(Segmentation, LevelSelectionKeepsTheBoundariesWithMostEvidence) {
     return H;
   };
   SegmentationOptions single = keep_convex_loops();
-  single.level_selection.levels = 1;
+  single.levels = 1;
 
   const VectorXd half = with_weak(weak_half);
   const auto at_zero = segment(mesh, half, single);
   EXPECT_EQ(at_zero.labels.num_segments, 3);  // the half ring is completed round the back
   EXPECT_DOUBLE_EQ(at_zero.threshold, 0.0);
   SegmentationOptions from_zero = keep_convex_loops();  // levels 0, 0.05, ...
-  from_zero.level_selection.levels_below = 0;
+  from_zero.threshold = 0.1;
+  ASSERT_DOUBLE_EQ(level_thresholds(from_zero).front(), 0.0);
   const auto chosen = segment(mesh, half, from_zero);
   expect_valid_loops(mesh, chosen);
   EXPECT_EQ(chosen.labels.num_segments, 2);
@@ -198,13 +199,10 @@ TEST(Segmentation, LevelSelectionKeepsTheBoundariesWithMostEvidence) {
   EXPECT_NEAR(below.threshold, -0.1, 1e-12);
 
   SegmentationOptions bad;
-  bad.level_selection.levels = 0;
+  bad.levels = 0;
   EXPECT_THROW(segment(mesh, half, bad), InvalidInput);
-  bad.level_selection.levels = 3;
-  bad.level_selection.step = std::nan("");
-  EXPECT_THROW(segment(mesh, half, bad), InvalidInput);
-  bad.level_selection.step = 0.05;
-  bad.level_selection.levels_below = -1;
+  bad.levels = 3;
+  bad.threshold = std::nan("");
   EXPECT_THROW(segment(mesh, half, bad), InvalidInput);
 }
 
@@ -241,24 +239,24 @@ TEST(Segmentation, StrongLoopsOfOtherLevelsJoinTheKeptOnes) {
   // first), two alongside each other (the stronger wins), one too weak to be added.
   const std::vector<VertexPath> others = {ring_loop(mesh, -1.0 + ring), ring_loop(mesh, 0.0),
                                           ring_loop(mesh, ring), ring_loop(mesh, 1.0)};
-  const auto added = add_strong_loops(mesh, H, {kept}, others, 0.1, 0.6);
+  const auto added = add_strong_loops(mesh, H, {kept}, others);
   ASSERT_EQ(added.size(), 2u);
   EXPECT_EQ(added[0], kept);
   EXPECT_EQ(added[1], others[2]);
-  // A lower bar lets the weak ring in, after the strong one.
-  const auto lower = add_strong_loops(mesh, H, {kept}, others, 0.0, 0.6);
+  // A ring of mean H 0.1, the bar, gets in after the strong one.
+  VectorXd stronger = H;
+  for (int e = 0; e < mesh.num_edges(); ++e)
+    if (H(e) == 0.05) stronger(e) = 0.1;
+  const auto lower = add_strong_loops(mesh, stronger, {kept}, others);
   ASSERT_EQ(lower.size(), 3u);
   EXPECT_EQ(lower[2], others[3]);
-  // Without the parallel test every loop above the bar stays.
-  EXPECT_EQ(add_strong_loops(mesh, H, {kept}, others, 0.1, 0.0).size(), 4u);
 
   VertexPath broken = others[1];
   std::swap(broken[3], broken[10]);
-  EXPECT_THROW(add_strong_loops(mesh, H, {kept}, {broken}, 0.1, 0.6), InvalidInput);
-  EXPECT_THROW(add_strong_loops(mesh, H, {{0, 1, mesh.num_vertices()}}, {}, 0.1, 0.6),
-               InvalidInput);
+  EXPECT_THROW(add_strong_loops(mesh, H, {kept}, {broken}), InvalidInput);
+  EXPECT_THROW(add_strong_loops(mesh, H, {{0, 1, mesh.num_vertices()}}, {}), InvalidInput);
   EXPECT_THROW(boundary_evidence(mesh, H, {broken}), InvalidInput);
-  EXPECT_THROW(drop_parallel_loops(mesh, H, {broken}, 0.6), InvalidInput);
+  EXPECT_THROW(drop_parallel_loops(mesh, {broken}), InvalidInput);
 }
 
 TEST(Segmentation, ParallelLoopsAreDroppedButASmallLoopBesideALargeOneStays) {
@@ -284,11 +282,14 @@ TEST(Segmentation, ParallelLoopsAreDroppedButASmallLoopBesideALargeOneStays) {
   // Order by mean H: low (0.9), the strip (about 0.6), high (0.5). The rings run along each
   // other, so high goes. Every vertex of the strip lies near low, but only a quarter of low
   // lies near the strip: the strip is no sliver of low and stays.
-  const auto kept = drop_parallel_loops(mesh, H, {high, strip, low}, 0.5);
+  const auto sorted = sort_by_mean_h(mesh, H, {high, strip, low});
+  ASSERT_EQ(sorted, (std::vector<VertexPath>{low, strip, high}));
+  const auto kept = drop_parallel_loops(mesh, sorted);
   ASSERT_EQ(kept.size(), 2u);
   EXPECT_EQ(kept[0], low);
   EXPECT_EQ(kept[1], strip);
-  EXPECT_EQ(drop_parallel_loops(mesh, H, {high, strip, low}, 0.0).size(), 3u);
+  // In the order given: high first, and low goes.
+  EXPECT_EQ(drop_parallel_loops(mesh, {high, low}), (std::vector<VertexPath>{high}));
 }
 
 TEST(Segmentation, AddedLoopsCutWhatTheKeptLevelMissed) {
@@ -311,9 +312,16 @@ TEST(Segmentation, AddedLoopsCutWhatTheKeptLevelMissed) {
                          [&](int v) { return std::abs(mesh.positions()(v, 2) - z) < 0.15; });
     });
   };
-  SegmentationOptions none = keep_convex_loops();
-  none.level_selection.added_loop_min_mean_h = 2.0;
-  const auto without = segment(mesh, H, none);
+  // Without added loops: the level of most evidence, each level segmented alone.
+  Segmentation without;
+  without.boundary_evidence = -1e300;
+  for (const double t : level_thresholds(keep_convex_loops())) {
+    SegmentationOptions one = keep_convex_loops();
+    one.levels = 1;
+    one.threshold = t;
+    auto s = segment(mesh, H, one);
+    if (s.boundary_evidence > without.boundary_evidence) without = std::move(s);
+  }
   expect_valid_loops(mesh, without);
   EXPECT_GE(without.threshold, 0.2);
   EXPECT_EQ(without.added_loops, 0);
@@ -377,9 +385,6 @@ TEST(Segmentation, ConvexLoopsAreDroppedAndConcaveOnesKept) {
   EXPECT_LT(mean_dihedral_angle(waist, s.boundary_loops[0]), -0.2);
   EXPECT_GT(side_agreement(waist, s.labels, 0.0), 0.97);
 
-  SegmentationOptions bad;
-  bad.max_loop_dihedral_angle = std::nan("");
-  EXPECT_THROW(segment(waist, on_waist, bad), InvalidInput);
 }
 
 TEST(Segmentation, UserRegionActsLikeAPaintbrush) {
@@ -428,9 +433,17 @@ TEST(Segmentation, SnakeMovesTowardsHighH) {
     return std::atan2(mesh.positions()(a, 1), mesh.positions()(a, 0)) <
            std::atan2(mesh.positions()(b, 1), mesh.positions()(b, 0));
   });
-  // Lengths on the unit-scale mesh (the thesis' balance): E_ext leads.
+  // Weights as if the lengths were on the unit-scale mesh (the thesis' balance, not the default
+  // unit of 4 mean edge lengths): E_ext leads.
+  double mean_edge = 0;
+  for (int e = 0; e < mesh.num_edges(); ++e)
+    mean_edge += (mesh.normalized_positions().row(mesh.edges()(e, 0)) -
+                  mesh.normalized_positions().row(mesh.edges()(e, 1)))
+                     .norm() /
+                 mesh.num_edges();
   SnakeOptions follow_h;
-  follow_h.length_unit_edges = 0.0;
+  follow_h.alpha *= 4.0 * mean_edge;
+  follow_h.beta *= 4.0 * mean_edge;
   const auto moved = snake(mesh, H, start, follow_h);
   double mean_z = 0;
   for (const int v : moved) mean_z += std::abs(mesh.positions()(v, 2)) / moved.size();
@@ -536,7 +549,7 @@ TEST(Segmentation, RandomizedDamagedMeshes) {
       H(e) = std::sin(4.0 * z + smooth_phase) + 0.8 * (unit(random) - 0.5);
     }
     SegmentationOptions options;
-    options.regions.threshold = 0.5 * unit(random);
+    options.threshold = 0.5 * unit(random);
     Segmentation s;
     ASSERT_NO_THROW(s = segment(*mesh, H, options)) << "trial " << trial;
     expect_valid_loops(*mesh, s);

@@ -1,6 +1,5 @@
 """Segmentation through the Python package and the command line (thesis 4.3.2, SPEC 4, 5)."""
 
-import math
 import os
 import subprocess
 import sys
@@ -10,7 +9,8 @@ import pytest
 
 import meshseg
 from meshseg import _native
-from meshseg.segmentation import Segmenter, segment, segmentation_option_defaults, write_colored_ply, write_seg
+from meshseg.segmentation import (Segmenter, level_thresholds, segment, segmentation_option_defaults,
+                                  segmentation_option_help, write_colored_ply, write_seg)
 from shapes import waisted_tube
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -47,19 +47,21 @@ def test_threshold_reuses_features_and_controls_segments(tube):
     assert more.num_segments >= 2
 
 
+def best_single_level(segmenter, **options):
+    """The segmentation of most boundary evidence (the lowest level on a tie) among the levels
+    segment() tries, each segmented alone: what segment() keeps before adding loops."""
+    levels = [segmenter.segment(threshold=t, levels=1, **options) for t in level_thresholds(**options)]
+    return max(levels, key=lambda r: r.boundary_evidence)
+
+
 def test_level_selection_keeps_the_level_of_most_boundary_evidence(tube):
     V, F, waist, segmenter = tube
-    defaults = segmentation_option_defaults()
-    # The thresholds segment() tries: levels_below steps under `threshold` (0) and up.
-    levels = [segmenter.segment(threshold=(k - defaults["levels_below"]) * defaults["level_step"],
-                                levels=1)
-              for k in range(defaults["levels"])]
-    chosen = segmenter.segment(added_loop_min_mean_h=2.0)  # no loops added from other levels
-    best = max(range(len(levels)), key=lambda k: (levels[k].boundary_evidence, -k))
-    assert chosen.threshold == pytest.approx(levels[best].threshold)
-    assert chosen.boundary_evidence == pytest.approx(max(r.boundary_evidence for r in levels))
-    assert chosen.added_loops == 0
-    np.testing.assert_array_equal(chosen.face_labels, levels[best].face_labels)
+    tried = level_thresholds()
+    assert len(tried) == segmentation_option_defaults()["levels"]
+    assert tried[0] == pytest.approx(-0.1) and tried[1] - tried[0] == pytest.approx(0.05)
+    assert level_thresholds(threshold=0.3, levels=1) == [0.3]
+    assert level_thresholds(thesis_pipeline=True) == [0.0]
+    chosen = best_single_level(segmenter)
     # With added loops the kept level is the same and its loops are all still there.
     default = segmenter.segment()
     assert default.threshold == pytest.approx(chosen.threshold)
@@ -86,7 +88,11 @@ def test_options_and_bad_input(tube):
     V, F, waist, segmenter = tube
     defaults = segmentation_option_defaults()
     assert defaults["threshold"] == 0.0 and defaults["snake_alpha"] == 0.2 and defaults["snake_beta"] == 0.8
-    assert defaults["completion_feature_weight"] == 0.4
+    assert defaults["levels"] == 10 and defaults["use_snake"] and not defaults["thesis_pipeline"]
+    help_of = segmentation_option_help()
+    assert set(help_of) == set(defaults)
+    for name, text in help_of.items():  # one line each, with its default
+        assert "\n" not in text and "default" in text, name
     with pytest.raises(ValueError, match="unknown segmentation option 'treshold'"):
         segmenter.segment(treshold=0.1)
     with pytest.raises(ValueError, match="wrong type"):
@@ -97,6 +103,16 @@ def test_options_and_bad_input(tube):
     H[3] = np.nan
     with pytest.raises(ValueError, match="not finite"):
         segment(V, F, H=H)
+
+
+def test_thesis_pipeline_is_one_level_without_the_added_steps(tube):
+    V, F, waist, segmenter = tube
+    thesis = segmenter.segment(thesis_pipeline=True)
+    assert thesis.threshold == 0.0 and thesis.added_loops == 0
+    assert thesis.num_segments >= 2
+    assert thesis.num_segments == len(np.unique(thesis.face_labels))
+    shifted = segmenter.segment(thesis_pipeline=True, threshold=0.2)
+    assert shifted.threshold == 0.2
 
 
 def test_seg_and_ply_outputs(tube, tmp_path):
@@ -169,7 +185,7 @@ def test_added_loops_join_what_the_kept_level_misses_on_a_plier(shared_data):
     # Princeton plier 202 with the shipped model: the kept level (0.15) misses loops that other
     # levels close (1 - RI 15.7% without the added loops, 4.9% with them).
     segmenter, error = princeton_segmenter(shared_data, 202)
-    single = segmenter.segment(added_loop_min_mean_h=2.0)
+    single = best_single_level(segmenter)
     default = segmenter.segment()
     assert default.added_loops >= 1
     assert error(default) < 0.08
@@ -179,11 +195,9 @@ def test_added_loops_join_what_the_kept_level_misses_on_a_plier(shared_data):
 def test_the_convex_rim_of_a_cup_is_no_boundary(shared_data):
     # Princeton cup 25 with the shipped model: a loop closes along the cup's convex rim and cuts
     # the inside from the outside, which no human does (1 - RI 48% with it). The minima rule
-    # (max_loop_dihedral_angle) drops it, leaving the one segment most humans draw (16.6%).
+    # drops it (unless keep_convex_loops), leaving the one segment most humans draw (16.6%).
     segmenter, error = princeton_segmenter(shared_data, 25)
-    with_rim = segmenter.segment(max_loop_dihedral_angle=math.pi)
+    with_rim = segmenter.segment(keep_convex_loops=True)
     assert len(with_rim.boundary_loops) == 1 and error(with_rim) > 0.4
     default = segmenter.segment()
     assert default.boundary_loops == [] and error(default) < 0.2
-    with pytest.raises(ValueError, match="max_loop_dihedral_angle"):
-        segmenter.segment(max_loop_dihedral_angle=float("nan"))

@@ -1,0 +1,406 @@
+// Stage 3 of SPEC 4: branch pruning (thesis 4.3.2, figure 4.7), from a thinned region to
+// contours: a closed loop round every part the region's cycles cut off, or one open path.
+#include <algorithm>
+#include <deque>
+#include <limits>
+#include <numeric>
+
+#include "segmentation_internal.h"
+
+namespace meshseg {
+namespace {
+
+using detail::MeshTables;
+
+/// Far above the rounding of a sum of face areas: areas closer than this are not told apart.
+constexpr double kAreaMargin = 1e-9;
+/// Weight of every tree edge besides max(H, 0), so that among equal H the longer path wins.
+constexpr double kTreeEdgeWeight = 1e-3;
+
+using Adjacency = std::vector<std::vector<std::pair<int, int>>>;  // vertex -> (neighbour, edge)
+
+/// Neighbours in the graph formed by a set of mesh edges.
+struct EdgeGraph {
+  Adjacency adjacency;
+  std::vector<int> vertices;
+
+  EdgeGraph(const Mesh& mesh, const EdgeSet& edges) : adjacency(mesh.num_vertices()) {
+    for (const int e : edges) {
+      const int a = mesh.edges()(e, 0), b = mesh.edges()(e, 1);
+      if (adjacency[a].empty()) vertices.push_back(a);
+      if (adjacency[b].empty()) vertices.push_back(b);
+      adjacency[a].emplace_back(b, e);
+      adjacency[b].emplace_back(a, e);
+    }
+    std::sort(vertices.begin(), vertices.end());
+  }
+  int degree(int v) const { return static_cast<int>(adjacency[v].size()); }
+};
+
+/// Rims (cut edges in index order) of the pieces numbered by `piece` on the cut edges' faces,
+/// in `order`, leaving out `largest` and pieces without a rim.
+std::vector<std::vector<int>> rims_of(const MeshTables& tables, const std::vector<int>& cut_edges,
+                                      const std::vector<int>& piece, int num_pieces, int largest,
+                                      const std::vector<int>& order) {
+  std::vector<std::vector<int>> rim(num_pieces);
+  for (const int e : cut_edges) {
+    const auto [f0, f1] = tables.edge_faces[e];
+    if (f1 < 0 || piece[f0] == piece[f1]) continue;
+    rim[piece[f0]].push_back(e);
+    rim[piece[f1]].push_back(e);
+  }
+  std::vector<std::vector<int>> out;
+  for (const int c : order)
+    if (c != largest && !rim[c].empty()) out.push_back(std::move(rim[c]));
+  return out;
+}
+
+/// The pieces grown from the cut edges' faces, each stopped once it holds more than half of its
+/// connected component (then it is that component's largest piece).
+struct Growths {
+  struct Growth {
+    bool complete = true;  // false: stopped, part of its component's piece over half
+    int lowest_face = 0;
+    double area = 0.0;  // when complete, as face_pieces sums it (set by rims_from_growths)
+  };
+  std::vector<Growth> growths;
+  std::vector<int> growth;  // per face, the growth that reached it, or -1
+  int stopped_component = -1;
+  bool several_stopped = false;
+};
+
+Growths grow_from_cut_edges(const Mesh& mesh, const MeshTables& tables,
+                            const std::vector<char>& cut, const std::vector<int>& cut_edges) {
+  Growths out;
+  out.growth.assign(mesh.num_faces(), -1);
+  std::vector<int> stack;
+  for (const int e : cut_edges)
+    for (const int seed : {tables.edge_faces[e].first, tables.edge_faces[e].second}) {
+      if (seed < 0 || out.growth[seed] >= 0) continue;
+      const int c = static_cast<int>(out.growths.size());
+      const int component = tables.face_component[seed];
+      const double half = 0.5 * (1.0 + kAreaMargin) * tables.component_area[component];
+      Growths::Growth g;
+      g.lowest_face = seed;
+      double grown = 0.0;
+      stack.assign(1, seed);
+      out.growth[seed] = c;
+      while (!stack.empty() && g.complete) {
+        const int f = stack.back();
+        stack.pop_back();
+        g.lowest_face = std::min(g.lowest_face, f);
+        grown += mesh.face_areas()(f);
+        if (grown > half) g.complete = false;
+        for (int k = 0; k < 3 && g.complete; ++k) {
+          const int h = tables.face_neighbours[f][k];
+          if (cut[tables.face_edges[f][k]] || h < 0) continue;
+          // A complete piece has no neighbour outside it: this is a stopped growth's piece.
+          if (out.growth[h] >= 0 && out.growth[h] != c) g.complete = false;
+          if (out.growth[h] < 0) {
+            out.growth[h] = c;
+            stack.push_back(h);
+          }
+        }
+      }
+      if (!g.complete) {
+        out.several_stopped |= out.stopped_component >= 0 && out.stopped_component != component;
+        out.stopped_component = component;
+      }
+      out.growths.push_back(g);
+    }
+  return out;
+}
+
+/// The rims when the growths tell the largest piece for sure; false when they cannot (no piece
+/// over half, or a stopped piece within rounding of a complete one).
+bool rims_from_growths(const Mesh& mesh, const MeshTables& tables, const std::vector<char>& cut,
+                       const std::vector<int>& cut_edges, Growths& grown,
+                       std::vector<std::vector<int>>& rims) {
+  auto& growths = grown.growths;
+  std::vector<int> scratch(mesh.num_faces(), -1);
+  std::vector<double> cut_off_area(tables.component_area.size(), 0.0);
+  for (auto& g : growths)
+    if (g.complete) {
+      g.area = detail::grow_piece(mesh, tables, cut, g.lowest_face, 0, scratch);
+      cut_off_area[tables.face_component[g.lowest_face]] += g.area;
+    }
+  // Candidates for the largest piece: the complete pieces, the components not cut (whole
+  // pieces, measured as face_pieces measures them) and the stopped piece, as (area, lowest
+  // face); the largest area wins, the lowest face on a tie (face_pieces order).
+  std::vector<char> is_cut(tables.component_area.size(), 0);
+  for (const auto& g : growths) is_cut[tables.face_component[g.lowest_face]] = 1;
+  double best_area = -1.0;
+  int best_face = -1;  // the lowest face of the largest piece
+  for (size_t k = 0; k < is_cut.size(); ++k)
+    if (!is_cut[k] && tables.component_area[k] > best_area) {
+      best_area = tables.component_area[k];
+      best_face = tables.component_first_face[k];
+    }
+  for (const auto& g : growths)
+    if (g.complete && (g.area > best_area || (g.area == best_area && g.lowest_face < best_face))) {
+      best_area = g.area;
+      best_face = g.lowest_face;
+    }
+  const int stopped_component = grown.stopped_component;
+  const bool stopped = stopped_component >= 0;
+  const double stopped_area =  // within rounding
+      stopped ? tables.component_area[stopped_component] - cut_off_area[stopped_component] : 0.0;
+  if (stopped && !(stopped_area > (1.0 + kAreaMargin) * best_area)) return false;
+  // Number the complete pieces by lowest face, as face_pieces does; the stopped piece, the
+  // largest, last.
+  std::vector<int> order;
+  for (size_t c = 0; c < growths.size(); ++c)
+    if (growths[c].complete) order.push_back(static_cast<int>(c));
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return growths[a].lowest_face < growths[b].lowest_face;
+  });
+  const int stopped_piece = static_cast<int>(growths.size());
+  int largest = stopped_piece;
+  if (!stopped)
+    for (const int c : order)
+      if (growths[c].lowest_face == best_face) largest = c;
+  std::vector<int> piece(mesh.num_faces(), -1);
+  for (const int e : cut_edges)
+    for (const int f : {tables.edge_faces[e].first, tables.edge_faces[e].second})
+      if (f >= 0) piece[f] = growths[grown.growth[f]].complete ? grown.growth[f] : stopped_piece;
+  rims = rims_of(tables, cut_edges, piece, stopped_piece + 1, largest, order);
+  return true;
+}
+
+/// Rims of the pieces a cut makes of the surface (faces joined across edges not cut), every
+/// piece but the largest, in face_pieces order (by lowest face); each rim is its cut edges in
+/// index order. `cut_edges` lists the cut edges in index order.
+///
+/// Most cuts cut small parts off a large rest, so the pieces are grown from the cut edges and a
+/// growth stops once it holds more than half of its connected component: that is the largest
+/// piece there, and the work is the small pieces', not the mesh's. Where that cannot tell the
+/// largest piece for sure (no piece over half, several components cut, areas within rounding
+/// of each other), every piece is measured as face_pieces does.
+std::vector<std::vector<int>> rims_but_largest(const Mesh& mesh, const MeshTables& tables,
+                                               const std::vector<char>& cut,
+                                               const std::vector<int>& cut_edges) {
+  Growths grown = grow_from_cut_edges(mesh, tables, cut, cut_edges);
+  std::vector<std::vector<int>> rims;
+  if (!grown.several_stopped && rims_from_growths(mesh, tables, cut, cut_edges, grown, rims))
+    return rims;
+  const detail::FacePieces pieces = detail::face_pieces(mesh, tables, cut);
+  const auto& area = pieces.area;
+  const int largest = static_cast<int>(std::max_element(area.begin(), area.end()) - area.begin());
+  std::vector<int> order(area.size());
+  std::iota(order.begin(), order.end(), 0);
+  return rims_of(tables, cut_edges, pieces.piece, static_cast<int>(area.size()), largest, order);
+}
+
+/// Vertex path from `from` to `to` in a tree given by BFS parents rooted at `to`.
+VertexPath path_to_root(int from, const std::vector<int>& parent) {
+  VertexPath path{from};
+  while (parent[path.back()] != path.back()) path.push_back(parent[path.back()]);
+  return path;
+}
+
+/// Of the independent cycles of a graph (BFS tree plus one non-tree edge each), the one of
+/// largest H sum. `removed` marks vertices that are not part of the graph any more.
+VertexPath heaviest_cycle(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                          const Adjacency& adjacency, const std::vector<char>& removed,
+                          const std::vector<int>& vertices) {
+  const int nv = mesh.num_vertices();
+  std::vector<int> parent(nv, -1), level(nv, -1);
+  std::vector<char> seen_edge(mesh.num_edges(), 0);
+  std::vector<int> non_tree;
+  for (const int root : vertices) {
+    if (level[root] >= 0) continue;
+    level[root] = 0;
+    parent[root] = root;
+    std::deque<int> queue{root};
+    while (!queue.empty()) {
+      const int v = queue.front();
+      queue.pop_front();
+      for (const auto& [w, e] : adjacency[v]) {
+        if (removed[w] || seen_edge[e]) continue;
+        seen_edge[e] = 1;
+        if (level[w] < 0) {
+          level[w] = level[v] + 1;
+          parent[w] = v;
+          queue.push_back(w);
+        } else {
+          non_tree.push_back(e);
+        }
+      }
+    }
+  }
+  VertexPath best;
+  double best_weight = -std::numeric_limits<double>::infinity();
+  for (const int e : non_tree) {
+    int a = mesh.edges()(e, 0), b = mesh.edges()(e, 1);
+    VertexPath up_a{a}, up_b{b};
+    while (a != b) {
+      if (level[a] >= level[b]) up_a.push_back(a = parent[a]);
+      else up_b.push_back(b = parent[b]);
+    }
+    VertexPath cycle = up_a;  // e.a .. lowest common ancestor .. e.b
+    for (int i = static_cast<int>(up_b.size()) - 2; i >= 0; --i) cycle.push_back(up_b[i]);
+    if (cycle.size() < 3) continue;
+    double weight = 0.0;
+    for (size_t i = 0; i < cycle.size(); ++i) weight += H(tables.loop_edge(mesh, cycle, i));
+    if (weight > best_weight) {
+      best_weight = weight;
+      best = std::move(cycle);
+    }
+  }
+  return best;
+}
+
+/// Splits a set of edges in which every vertex has even degree (the rim of a piece of surface)
+/// into simple cycles: walk unused edges until the walk comes back to a vertex it has visited,
+/// cut that cycle off, go on.
+std::vector<VertexPath> simple_cycles(const Mesh& mesh, const std::vector<int>& edges) {
+  Adjacency adjacency(mesh.num_vertices());
+  for (const int e : edges) {
+    adjacency[mesh.edges()(e, 0)].emplace_back(mesh.edges()(e, 1), e);
+    adjacency[mesh.edges()(e, 1)].emplace_back(mesh.edges()(e, 0), e);
+  }
+  std::vector<char> used(mesh.num_edges(), 0);
+  std::vector<int> position(mesh.num_vertices(), -1);
+  std::vector<VertexPath> cycles;
+  for (const int start_edge : edges) {
+    if (used[start_edge]) continue;
+    VertexPath walk{mesh.edges()(start_edge, 0)};
+    position[walk[0]] = 0;
+    int v = walk[0];
+    while (true) {
+      int next = -1;
+      for (const auto& [w, e] : adjacency[v])
+        if (!used[e]) {
+          used[e] = 1;
+          next = w;
+          break;
+        }
+      if (next < 0) break;  // an open trail (odd degrees): nothing to close
+      if (position[next] >= 0) {
+        // Cut off the cycle next .. v .. next.
+        VertexPath cycle(walk.begin() + position[next], walk.end());
+        for (size_t i = 1; i < cycle.size(); ++i) position[cycle[i]] = -1;
+        walk.resize(position[next] + 1);
+        if (cycle.size() >= 3) cycles.push_back(std::move(cycle));
+        v = next;
+        continue;
+      }
+      position[next] = static_cast<int>(walk.size());
+      walk.push_back(next);
+      v = next;
+    }
+    for (const int w : walk) position[w] = -1;
+  }
+  return cycles;
+}
+
+/// 2-core by leaf stripping: marks the vertices stripped and returns what remains, the
+/// region's loops.
+std::vector<int> strip_spurs(const Mesh& mesh, const EdgeGraph& graph,
+                             std::vector<char>& stripped) {
+  std::vector<int> degree(mesh.num_vertices(), 0);
+  for (const int v : graph.vertices) degree[v] = graph.degree(v);
+  stripped.assign(mesh.num_vertices(), 0);
+  std::vector<int> leaves;
+  for (const int v : graph.vertices)
+    if (degree[v] <= 1) leaves.push_back(v);
+  while (!leaves.empty()) {
+    const int v = leaves.back();
+    leaves.pop_back();
+    if (stripped[v]) continue;
+    stripped[v] = 1;
+    for (const auto& [w, e] : graph.adjacency[v])
+      if (!stripped[w] && --degree[w] == 1) leaves.push_back(w);
+  }
+  std::vector<int> core;
+  for (const int v : graph.vertices)
+    if (!stripped[v]) core.push_back(v);
+  return core;
+}
+
+/// The core's cycles cut the surface into pieces. Every piece but the largest is a part the
+/// region surrounds (an arm it rings, each leg where a region covers the underside of an
+/// octopus), and its rim is one closed boundary. Holes of a few faces were filled before
+/// thinning; a piece still small becomes a tiny segment that merge_small_segments absorbs.
+std::vector<Contour> loops_of_core(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                                   const EdgeGraph& graph, const std::vector<char>& stripped,
+                                   const std::vector<int>& core) {
+  std::vector<Contour> out;
+  std::vector<char> cut(mesh.num_edges(), 0);
+  std::vector<int> cut_edges;
+  for (const int v : core)
+    for (const auto& [w, e] : graph.adjacency[v])
+      if (!stripped[w] && !cut[e]) {
+        cut[e] = 1;
+        cut_edges.push_back(e);
+      }
+  std::sort(cut_edges.begin(), cut_edges.end());
+  for (const auto& rim : rims_but_largest(mesh, tables, cut, cut_edges))
+    for (auto& cycle : simple_cycles(mesh, rim)) out.push_back({std::move(cycle), true});
+  // A ring around a handle (a chair's back support, joined to the seat at both ends) cuts
+  // nothing off on its own, yet it is a boundary: with the ring at the support's other end it
+  // separates the support. Keep the region's heaviest cycle then.
+  if (out.empty()) {
+    Contour loop{heaviest_cycle(mesh, tables, H, graph.adjacency, stripped, core), true};
+    if (loop.vertices.size() >= 3) out.push_back(std::move(loop));
+  }
+  return out;
+}
+
+/// A tree. The thesis keeps the two external branches with the largest sum of H and the
+/// internal branches joining them (figure 4.7). After thinning a wide region the tree is a
+/// spine with many short spurs, where "the branch to the first junction" is a spur even at the
+/// spine's ends; so we keep the leaf-to-leaf path of largest H sum (the tree's heaviest path,
+/// found by two farthest-point searches), which is the thesis' choice when spurs are short.
+std::vector<Contour> heaviest_path_of_tree(const Mesh& mesh, const VectorXd& H,
+                                           const EdgeGraph& graph) {
+  const int nv = mesh.num_vertices();
+  auto heaviest_from = [&](int start, std::vector<int>& parent) {
+    std::vector<double> weight(nv, -1.0);
+    parent.assign(nv, -1);
+    weight[start] = 0.0;
+    parent[start] = start;
+    std::vector<int> stack{start};
+    int best = start;
+    while (!stack.empty()) {
+      const int v = stack.back();
+      stack.pop_back();
+      if (weight[v] > weight[best]) best = v;
+      for (const auto& [w, e] : graph.adjacency[v])
+        if (parent[w] < 0) {
+          parent[w] = v;
+          weight[w] = weight[v] + std::max(H(e), 0.0) + kTreeEdgeWeight;
+          stack.push_back(w);
+        }
+    }
+    return best;
+  };
+  std::vector<int> parent;
+  const int first = heaviest_from(graph.vertices.front(), parent);
+  const int second = heaviest_from(first, parent);
+  if (first == second) return {};
+  return {Contour{path_to_root(second, parent), false}};
+}
+
+}  // namespace
+
+namespace detail {
+
+std::vector<Contour> prune_branches(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                                    const EdgeSet& thinned) {
+  if (thinned.empty()) return {};
+  const EdgeGraph graph(mesh, thinned);
+  std::vector<char> stripped;
+  const std::vector<int> core = strip_spurs(mesh, graph, stripped);
+  if (!core.empty()) return loops_of_core(mesh, tables, H, graph, stripped, core);
+  return heaviest_path_of_tree(mesh, H, graph);
+}
+
+}  // namespace detail
+
+std::vector<Contour> prune_branches(const Mesh& mesh, const VectorXd& H, const EdgeSet& thinned) {
+  detail::check_edge_function(mesh, H);
+  return detail::prune_branches(mesh, detail::MeshTables(mesh), H, thinned);
+}
+
+}  // namespace meshseg

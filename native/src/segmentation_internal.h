@@ -1,0 +1,156 @@
+#pragma once
+/// \file segmentation_internal.h
+/// \brief What the segmentation stage files share, internal to the library: flat connectivity
+/// tables built once per segment() call, the checks of H and loops, ring distances, face
+/// pieces, loop sums, and each stage's variant on prebuilt tables (the public stages build the
+/// tables themselves and call these).
+
+#include "meshseg/segmentation.h"
+
+#include <array>
+#include <chrono>
+#include <utility>
+#include <vector>
+
+namespace meshseg::detail {
+
+/// Throws InvalidInput unless H has one finite value per edge.
+void check_edge_function(const Mesh& mesh, const VectorXd& H);
+
+/// Connectivity that the stages look up in their inner loops, as flat arrays: OpenMesh's
+/// find_halfedge and circulators cost more than the work around them. Built once per segment()
+/// call and only read afterwards, so the levels that run in parallel share it.
+struct MeshTables {
+  std::vector<std::array<int, 3>> face_edges;       ///< in OpenMesh's halfedge order
+  std::vector<std::array<int, 3>> face_neighbours;  ///< the face across each of face_edges, or -1
+  std::vector<std::pair<int, int>> edge_faces;      ///< as Mesh::edge_faces
+  /// Edge to each neighbour, parallel to Mesh::adjacency_targets().
+  std::vector<int> adjacency_edges;
+  double mean_edge_length = 1.0;  ///< on the normalised mesh
+  /// x, y and z of the normalised positions, each contiguous (for vectorised loops).
+  std::array<Eigen::ArrayXd, 3> coordinates;
+  /// Connected components of the faces: each face's, and each one's area (as face_pieces sums
+  /// it) and lowest face.
+  std::vector<int> face_component;
+  std::vector<double> component_area;
+  std::vector<int> component_first_face;
+
+  explicit MeshTables(const Mesh& mesh);
+
+  /// Edge index of the mesh edge joining u and v, or -1.
+  int edge_between(const Mesh& mesh, int u, int v) const {
+    const auto& off = mesh.adjacency_offsets();
+    const auto& targets = mesh.adjacency_targets();
+    for (int i = off[u]; i < off[u + 1]; ++i)
+      if (targets[i] == v) return adjacency_edges[i];
+    return -1;
+  }
+  /// Edge from the i-th vertex of a closed loop to the next one (the last to the first).
+  int loop_edge(const Mesh& mesh, const VertexPath& loop, size_t i) const {
+    return edge_between(mesh, loop[i], loop[(i + 1) % loop.size()]);
+  }
+};
+
+/// What completion and the snake derive from H alone: computed once per segment() call, not
+/// once per contour, and only read afterwards (the levels share it).
+struct EdgeFunctionTables {
+  /// 1 - the vertex mean of H normalised to [0, 1]: eta_e of completion, E_ext of the snake.
+  VectorXd low_h;
+  /// Per edge, the eta_e factor of the completion cost: (mean low_h of its ends)^w_e.
+  std::vector<double> feature_factor;
+
+  EdgeFunctionTables(const Mesh& mesh, const VectorXd& H);  // in contour_completion.cpp
+};
+
+/// Throws InvalidInput unless every loop's vertices are in range and consecutive ones (the last
+/// and the first too) are joined by a mesh edge.
+void check_loops(const Mesh& mesh, const MeshTables& tables, const std::vector<VertexPath>& loops);
+
+/// Ring distance (edge hops) of every vertex from `sources`, up to `rings`; -1 farther away.
+std::vector<int> ring_depths(const Mesh& mesh, const std::vector<int>& sources, int rings);
+
+/// Faces joined across edges that are not cut: the piece of every face and each piece's area.
+struct FacePieces {
+  std::vector<int> piece;
+  std::vector<double> area;
+};
+
+/// Labels the piece of `start` (faces joined across edges not cut, and not labelled yet) `c`
+/// and returns its area. A piece's area is summed in this order from its lowest face, so a
+/// piece measured on its own from there has the very same area as in face_pieces.
+double grow_piece(const Mesh& mesh, const MeshTables& tables, const std::vector<char>& cut,
+                  int start, int c, std::vector<int>& piece);
+
+/// Every piece, numbered by lowest face.
+FacePieces face_pieces(const Mesh& mesh, const MeshTables& tables, const std::vector<char>& cut);
+
+/// Min-max normalisation into [0, 1] (a constant field becomes 0).
+VectorXd normalized01(const VectorXd& x);
+
+/// 1 - the vertex mean of H normalised to [0, 1]: low where the learned function is high.
+VectorXd low_edge_function(const Mesh& mesh, const VectorXd& H);
+
+/// Length of a vertex path on the normalised mesh (closed: with the last-to-first step).
+double path_length(const Mesh& mesh, const VertexPath& path, bool closed);
+
+/// Adds value(e) |e| over a closed loop's edges e to `sum` and |e| to `length` (normalised mesh).
+template <class EdgeValue>
+void add_loop_sum(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop,
+                  const EdgeValue& value, double& sum, double& length) {
+  const auto& P = mesh.normalized_positions();
+  for (size_t i = 0; i < loop.size(); ++i) {
+    const double edge_length = (P.row(loop[i]) - P.row(loop[(i + 1) % loop.size()])).norm();
+    sum += value(tables.loop_edge(mesh, loop, i)) * edge_length;
+    length += edge_length;
+  }
+}
+
+/// Mean of value(e) along a closed loop, weighted by edge length.
+template <class EdgeValue>
+double loop_mean(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop,
+                 const EdgeValue& value) {
+  double sum = 0.0, length = 0.0;
+  add_loop_sum(mesh, tables, loop, value, sum, length);
+  return length > 0.0 ? sum / length : 0.0;
+}
+
+/// Mean of H along a closed loop, weighted by edge length.
+double mean_loop_h(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                   const VertexPath& loop);
+
+using Clock = std::chrono::steady_clock;
+inline double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// ---- the stages on prebuilt tables (inputs checked by the caller) --------------------------
+
+void check_interest_region_input(const Mesh& mesh, const VectorXd& H, double threshold,
+                                 const std::vector<EdgeSet>& user_regions);
+EdgeSet thin_region(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                    const EdgeSet& region);
+std::vector<Contour> prune_branches(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                                    const EdgeSet& thinned);
+VertexPath complete_contour(const Mesh& mesh, const MeshTables& tables,
+                            const EdgeFunctionTables& h_tables, const VertexPath& open_contour);
+/// `external`: E_ext of each vertex, EdgeFunctionTables::low_h.
+VertexPath snake(const Mesh& mesh, const MeshTables& tables, const VectorXd& external,
+                 const VertexPath& loop, const SnakeOptions& options);
+bool is_convex_loop(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop);
+bool is_patch_loop(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop);
+std::vector<VertexPath> sort_by_mean_h(const Mesh& mesh, const MeshTables& tables,
+                                       const VectorXd& H, std::vector<VertexPath> loops);
+/// Loops in decreasing priority; needs no tables.
+std::vector<VertexPath> drop_parallel_loops_unchecked(const Mesh& mesh,
+                                                     std::vector<VertexPath> loops);
+Labels label_faces(const Mesh& mesh, const MeshTables& tables,
+                   const std::vector<VertexPath>& boundary_loops);
+std::vector<VertexPath> separating_loops(const Mesh& mesh, const MeshTables& tables,
+                                         const Labels& labels, std::vector<VertexPath> loops);
+double boundary_evidence(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                         const std::vector<VertexPath>& loops);
+std::vector<VertexPath> add_strong_loops(const Mesh& mesh, const MeshTables& tables,
+                                         const VectorXd& H, std::vector<VertexPath> kept,
+                                         const std::vector<VertexPath>& other_levels);
+
+}  // namespace meshseg::detail

@@ -1,0 +1,179 @@
+// segment() is its public stages called in order (segmentation.h): the pipeline rebuilt here
+// from the stages alone gives exactly segment()'s result, on a procedural mesh and on a
+// Princeton model of ../shared/data.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "meshseg/edge_features.h"
+#include "meshseg/mesh_io.h"
+#include "meshseg/segmentation.h"
+#include "procedural_meshes.h"
+
+namespace {
+
+using namespace meshseg;
+
+/// One level by the stages: level_loops's steps, then label_loops's; `closed` gets the loops
+/// before labelling (what other levels borrow).
+Segmentation level_by_stages(const Mesh& mesh, const VectorXd& H, double threshold,
+                             const SegmentationOptions& options,
+                             const std::vector<EdgeSet>& user_regions,
+                             std::vector<VertexPath>& closed) {
+  const bool filter = !options.thesis_pipeline;
+  Segmentation s;
+  s.threshold = threshold;
+  const auto regions = interest_regions(mesh, H, threshold, user_regions, filter);
+  s.num_regions = static_cast<int>(regions.size());
+  const size_t first_user = regions.size() - user_regions.size();  // none empty here
+  std::vector<VertexPath> loops;
+  for (size_t r = 0; r < regions.size(); ++r) {
+    const auto contours = prune_branches(mesh, H, thin_region(mesh, H, regions[r]));
+    if (contours.empty())
+      s.warnings.push_back("region " + std::to_string(r) + " (" +
+                           std::to_string(regions[r].size()) +
+                           " edges) thinned to no contour; dropped");
+    for (const auto& contour : contours) {
+      VertexPath loop = contour.vertices;
+      if (!contour.closed) {
+        loop = complete_contour(mesh, H, contour.vertices);
+        if (loop.empty()) {
+          s.warnings.push_back("region " + std::to_string(r) +
+                               ": the open contour could not be closed; dropped");
+          continue;
+        }
+        if (filter && completion_invents_most(mesh, contour.vertices, loop)) continue;
+      }
+      if (options.use_snake) loop = snake(mesh, H, loop, options.snake);
+      if (filter && r < first_user && !options.keep_convex_loops && is_convex_loop(mesh, loop))
+        continue;
+      if (filter && is_patch_loop(mesh, loop)) continue;
+      loops.push_back(std::move(loop));
+    }
+  }
+  closed = loops;
+  loops = sort_by_mean_h(mesh, H, std::move(loops));
+  if (filter) {
+    loops = drop_parallel_loops(mesh, std::move(loops));
+    s.labels = merge_small_segments(mesh, label_faces(mesh, loops));
+    s.boundary_loops = separating_loops(mesh, s.labels, std::move(loops));
+  } else {
+    s.labels = label_faces(mesh, loops);
+    s.boundary_loops = std::move(loops);
+  }
+  s.boundary_evidence = boundary_evidence(mesh, H, s.boundary_loops);
+  return s;
+}
+
+/// segment() by the stages: every level, the one of most evidence, the others' strong loops.
+Segmentation segment_by_stages(const Mesh& mesh, const VectorXd& H,
+                               const SegmentationOptions& options,
+                               const std::vector<EdgeSet>& user_regions = {}) {
+  const auto thresholds = level_thresholds(options);
+  std::vector<Segmentation> levels;
+  std::vector<std::vector<VertexPath>> closed(thresholds.size());
+  for (size_t k = 0; k < thresholds.size(); ++k)
+    levels.push_back(level_by_stages(mesh, H, thresholds[k], options, user_regions, closed[k]));
+  size_t best = 0;
+  for (size_t k = 1; k < levels.size(); ++k)
+    if (levels[k].boundary_evidence > levels[best].boundary_evidence) best = k;
+  Segmentation out = levels[best];
+  if (levels.size() > 1) {
+    std::vector<VertexPath> others;
+    for (size_t k = 0; k < levels.size(); ++k)
+      if (k != best) others.insert(others.end(), closed[k].begin(), closed[k].end());
+    const auto kept = out.boundary_loops;
+    out.boundary_loops = add_strong_loops(mesh, H, kept, others);
+    label_loops(mesh, H, options, out);
+    out.added_loops = static_cast<int>(
+        std::count_if(out.boundary_loops.begin(), out.boundary_loops.end(),
+                      [&](const VertexPath& l) {
+                        return std::find(kept.begin(), kept.end(), l) == kept.end();
+                      }));
+  }
+  return out;
+}
+
+void expect_same(const Segmentation& a, const Segmentation& b) {
+  EXPECT_EQ(a.labels.num_segments, b.labels.num_segments);
+  EXPECT_EQ(a.labels.face_labels, b.labels.face_labels);
+  EXPECT_EQ(a.labels.vertex_labels, b.labels.vertex_labels);
+  EXPECT_EQ(a.boundary_loops, b.boundary_loops);
+  EXPECT_EQ(a.warnings, b.warnings);
+  EXPECT_EQ(a.num_regions, b.num_regions);
+  EXPECT_EQ(a.threshold, b.threshold);
+  EXPECT_EQ(a.boundary_evidence, b.boundary_evidence);
+  EXPECT_EQ(a.added_loops, b.added_loops);
+}
+
+/// H high on concave edges, low on flat and convex ones: a stand-in for the learned function
+/// with its boundaries where the minima rule puts them.
+VectorXd concavity(const Mesh& mesh, double scale, double offset) {
+  VectorXd H(mesh.num_edges());
+  for (int e = 0; e < mesh.num_edges(); ++e)
+    H(e) = std::tanh(-scale * signed_dihedral_angle(mesh, e)) - offset;
+  return H;
+}
+
+std::vector<SegmentationOptions> option_sets() {
+  std::vector<SegmentationOptions> sets(5);
+  sets[1].levels = 1;
+  sets[2].thesis_pipeline = true;
+  sets[3].keep_convex_loops = true;
+  sets[3].levels = 3;
+  sets[4].use_snake = false;
+  sets[4].threshold = 0.1;
+  return sets;
+}
+
+TEST(SegmentationStages, InOrderTheyGiveWhatSegmentGivesOnAProceduralMesh) {
+  // A tube pinched at two heights: two concave waists, one sharper than the other.
+  auto m = test::cylinder(0.5, 4.0, 32, 64, true, 4);
+  for (int v = 0; v < m.V.rows(); ++v)
+    for (const auto& [z, depth] : {std::pair{-0.8, 0.3}, std::pair{0.9, 0.15}})
+      m.V.row(v).head<2>() *= 1.0 - depth * std::max(0.0, 1.0 - std::abs(m.V(v, 2) - z) / 0.4);
+  const Mesh mesh = Mesh::from_arrays(m.V, m.F);
+  const VectorXd H = concavity(mesh, 8.0, 0.2);
+  EdgeSet painted;  // a user region: the edges of one ring near the top
+  for (int e = 0; e < mesh.num_edges(); ++e)
+    if (std::abs(mesh.positions()(mesh.edges()(e, 0), 2) - 1.5) < 1e-6 &&
+        std::abs(mesh.positions()(mesh.edges()(e, 1), 2) - 1.5) < 1e-6)
+      painted.push_back(e);
+  ASSERT_FALSE(painted.empty());
+  for (const auto& options : option_sets()) {
+    SCOPED_TRACE(testing::Message() << "levels " << options.levels << " thesis "
+                                    << options.thesis_pipeline);
+    const auto s = segment(mesh, H, options);
+    EXPECT_GE(s.labels.num_segments, 2);
+    expect_same(segment_by_stages(mesh, H, options), s);
+    expect_same(segment_by_stages(mesh, H, options, {painted}),
+                segment(mesh, H, options, {painted}));
+  }
+  // The two composite stages are the same steps.
+  SegmentationOptions options;
+  Segmentation level = level_loops(mesh, H, 0.05, options);
+  label_loops(mesh, H, options, level);
+  std::vector<VertexPath> closed;
+  const auto by_stages = level_by_stages(mesh, H, 0.05, options, {}, closed);
+  EXPECT_EQ(level.boundary_loops, by_stages.boundary_loops);
+  EXPECT_EQ(level.labels.face_labels, by_stages.labels.face_labels);
+}
+
+TEST(SegmentationStages, InOrderTheyGiveWhatSegmentGivesOnAPrincetonModel) {
+  const auto off = std::filesystem::path(MESHSEG_SHARED_DATA) / "princeton-seg" / "off" / "1.off";
+  if (!std::filesystem::exists(off)) GTEST_SKIP() << "no shared data at " << off;
+  const auto loaded = load_mesh_file(off.string());
+  const Mesh mesh = Mesh::from_arrays(loaded.V, loaded.F);
+  const VectorXd H = concavity(mesh, 4.0, 0.3);
+  for (const auto& options : option_sets()) {
+    SCOPED_TRACE(testing::Message() << "levels " << options.levels << " thesis "
+                                    << options.thesis_pipeline);
+    const auto s = segment(mesh, H, options);
+    EXPECT_GE(s.boundary_loops.size(), 1u);
+    expect_same(segment_by_stages(mesh, H, options), s);
+  }
+}
+
+}  // namespace
