@@ -43,7 +43,6 @@ identity) pose_bone.matrix = transforms[k, s] @ rest_matrices()[s].
 """
 
 import json
-import math
 import os
 import time
 from dataclasses import dataclass, field

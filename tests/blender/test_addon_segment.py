@@ -5,7 +5,7 @@ the segment of each polygon, the user's data untouched, re-runs replacing only o
 import bpy
 import numpy as np
 import pytest
-from meshseg.segmentation import segmentation_option_defaults
+from meshseg.segmentation import level_thresholds, segmentation_option_defaults
 
 from addon_helpers import (SAMPLE_OBJECTS, array, corner_colors_srgb, group_weights, loop_polygons,
                            open_sample, polygon_segment_index, segment_membership, snapshot)
@@ -123,8 +123,7 @@ def test_auto_level_reports_the_threshold_it_kept():
     obj = open_sample("static_teddy")
     bpy.ops.meshseg.segment(threshold=0.0, auto_level=True)
     kept = obj.meshseg_result.threshold
-    defaults = segmentation_option_defaults()
-    tried = [(k - defaults["levels_below"]) * defaults["level_step"] for k in range(defaults["levels"])]
+    tried = level_thresholds(threshold=0.0)
     assert any(abs(kept - t) < 1e-6 for t in tried), kept  # a 32-bit float property
     check_segmentation(obj)
 

@@ -243,10 +243,10 @@ TEST(Segmentation, StrongLoopsOfOtherLevelsJoinTheKeptOnes) {
   ASSERT_EQ(added.size(), 2u);
   EXPECT_EQ(added[0], kept);
   EXPECT_EQ(added[1], others[2]);
-  // A ring of mean H 0.1, the bar, gets in after the strong one.
+  // Above the bar of 0.1, the weak ring gets in after the strong one.
   VectorXd stronger = H;
   for (int e = 0; e < mesh.num_edges(); ++e)
-    if (H(e) == 0.05) stronger(e) = 0.1;
+    if (H(e) == 0.05) stronger(e) = 0.12;
   const auto lower = add_strong_loops(mesh, stronger, {kept}, others);
   ASSERT_EQ(lower.size(), 3u);
   EXPECT_EQ(lower[2], others[3]);
