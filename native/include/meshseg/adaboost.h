@@ -32,7 +32,7 @@ struct AdaBoostOptions {
   /// 1 - Rand Index of the segmentations 15.95% at T = 10, 15.74% at 25, 15.28% at 50, 16.5% at
   /// 100, 17.0% at 200. The edge-level error keeps falling slowly past 50 (0.208 at 50, 0.203 at
   /// 200) but the segmentations get worse: more rounds sharpen H into patchier regions. With the
-  /// automatic level of segmentation.h (LevelSelectionOptions, 6 levels) T = 50 stays best:
+  /// automatic level of segmentation.h (level_thresholds, 6 levels) T = 50 stays best:
   /// 12.36% at 25, 11.40% at 50, 11.99% at 100; with the loops added from other levels too:
   /// 11.05% at 25, 10.16% at 50, 10.81% at 100.
   int rounds = 50;
