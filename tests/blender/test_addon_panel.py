@@ -162,7 +162,7 @@ def test_every_property_has_a_tooltip(type_name):
 
 
 def test_tooltips_give_units_and_the_library_help():
-    from meshseg import _native, animation, segmentation
+    from meshseg import animation, segmentation
 
     settings = _descriptions("MESHSEG_PG_settings")
     for name in ("snake_alpha", "snake_beta", "blend_width", "rigid_tolerance", "threshold",
@@ -176,14 +176,7 @@ def test_tooltips_give_units_and_the_library_help():
     mapped = {"threshold": "threshold", "snake_alpha": "snake_alpha", "snake_beta": "snake_beta",
               "refine_weights": "refine_weights", "blend_width": "blend_width",
               "rigid_tolerance": "rigid_tolerance", "skeleton_threshold": "threshold"}
-    library = {}
-    for module, function in ((segmentation, "segmentation_option_help"),
-                             (animation, "skeleton_option_help")):
-        # The native table until the Python function exists on every branch (properties.py).
-        source = getattr(module, function, None) or getattr(_native, function, None)
-        if source is not None:
-            library.update(source())
+    library = {**segmentation.segmentation_option_help(), **animation.skeleton_option_help()}
     for prop, option in mapped.items():
-        if option in library:
-            first = library[option].rstrip(". ")
-            assert settings[prop].lower().startswith(first.lower()), (prop, settings[prop], first)
+        first = library[option].rstrip(". ")
+        assert settings[prop].lower().startswith(first.lower()), (prop, settings[prop], first)

@@ -7,26 +7,14 @@ Defaults come from the C++ options struct (SPEC: never typed twice)."""
 import bpy
 from bpy.props import BoolProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
 
-from .. import _native, animation, segmentation
+from .. import animation, segmentation
 
 _DEFAULTS = segmentation.segmentation_option_defaults()
 _SKELETON_DEFAULTS = animation.skeleton_option_defaults()
 
 
-def _library_help():
-    """{option: one line of help} of the library's options, as the C++ option tables give them.
-    getattr: the Python functions are new; until every branch has them, the native table (or,
-    for segmentation, the panel's own text below) stands in."""
-    out = {}
-    for module, name in ((segmentation, "segmentation_option_help"),
-                         (animation, "skeleton_option_help")):
-        function = getattr(module, name, None) or getattr(_native, name, None)
-        if function is not None:
-            out.update(function())
-    return out
-
-
-_HELP = _library_help()
+# {option: one line of help} of the library's options, as the C++ option tables give them.
+_HELP = {**segmentation.segmentation_option_help(), **animation.skeleton_option_help()}
 
 
 def _describe(option, fallback, *more):
@@ -38,13 +26,12 @@ def _describe(option, fallback, *more):
 
 
 def _levels_text(reference):
-    """Which thresholds Auto Level tries, from the defaults (when the library still exposes
-    them as options), around `reference` (how the text names Threshold)."""
-    levels, step, below = (_DEFAULTS.get(k) for k in ("levels", "level_step", "levels_below"))
-    if None in (levels, step, below):
-        return f"several thresholds around {reference}"
-    return (f"{levels} thresholds {step:g} apart, from {below * step:g} below {reference} to "
-            f"{(levels - 1 - below) * step:g} above it")
+    """Which thresholds Auto Level tries (the library's default levels), around `reference`
+    (how the text names Threshold)."""
+    tried = segmentation.level_thresholds(threshold=0.0)
+    step = tried[1] - tried[0]
+    return (f"{len(tried)} thresholds {step:.2g} apart, from {-tried[0]:.2g} below {reference} to "
+            f"{tried[-1]:.2g} above it")
 
 
 def _fraction_text(value):
@@ -52,12 +39,8 @@ def _fraction_text(value):
     return f"fraction of the bounding-box diagonal ({value:g} = {100 * value:g}%)"
 
 
-_unit_edges = _DEFAULTS.get("snake_length_unit_edges")
-_SNAKE_UNIT = ("Unit: energy per " + (f"{_unit_edges:g} mean edge lengths" if _unit_edges else
-                                      "a few mean edge lengths") +
-               " of boundary, against the learned term in [0, 1] per vertex")
-_interest_fraction = _SKELETON_DEFAULTS.get("interest_fraction")
-
+_SNAKE_UNIT = ("Unit: energy per few mean edge lengths of boundary, against the learned term "
+               "in [0, 1] per vertex")
 
 class SegmentOptions:
     threshold: FloatProperty(
@@ -151,9 +134,8 @@ class SkeletonOptions:
     )
     auto_threshold: BoolProperty(
         name="Automatic Threshold",
-        description="Choose the threshold from the boundary value merged over the frames" +
-        (f": its top {_interest_fraction:.0%} of edges are interest edges" if _interest_fraction
-         else "") + ". Off: use Threshold",
+        description="Choose the threshold from the boundary value merged over the frames (a "
+        "fixed share of its strongest edges become interest edges). Off: use Threshold",
         default=True,
     )
     skeleton_threshold: FloatProperty(
