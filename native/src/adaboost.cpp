@@ -1,6 +1,7 @@
 #include "meshseg/adaboost.h"
 
 #include "meshseg/errors.h"
+#include "stopwatch.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -21,7 +22,7 @@ namespace meshseg {
 namespace {
 
 using Index = Eigen::Index;
-using Clock = std::chrono::steady_clock;
+using detail::Clock;
 
 // The sorted index of a feature column stores the example index in the low 31 bits and, in the
 // top bit, whether the next position holds a strictly larger value (a run of equal values ends
@@ -490,7 +491,7 @@ AdaBoostTraining train_adaboost(const Eigen::Ref<const MatrixXdRow>& X,
     result.rounds.push_back(AdaBoostRound{err, sums[1], exponential_loss});
     if (err <= options.min_error) break;  // perfect stump: every later round would repeat it
   }
-  result.boost_seconds = std::chrono::duration<double>(Clock::now() - t_boost).count();
+  result.boost_seconds = detail::seconds_since(t_boost);
   return result;
 }
 

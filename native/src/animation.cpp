@@ -1,6 +1,7 @@
 #include "meshseg/animation.h"
 
 #include "meshseg/errors.h"
+#include "stopwatch.h"
 
 #include <tbb/parallel_for.h>
 
@@ -15,7 +16,8 @@
 namespace meshseg {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using detail::Clock;
+using detail::seconds_since;
 
 /// Take the global curvature and the SDF of every frame from the reference frame (not in the
 /// thesis): 6-8 times faster per frame; the sign of H differs from the full per-frame features
@@ -88,7 +90,7 @@ FrameBoundaryFunctions frame_boundary_functions(const Mesh& reference,
       auto mid = Clock::now();
       out.H.row(k) = evaluate(model, features.features).transpose();
       add(feature_seconds, std::chrono::duration<double>(mid - start).count());
-      add(h_seconds, std::chrono::duration<double>(Clock::now() - mid).count());
+      add(h_seconds, seconds_since(mid));
     } catch (...) {
       std::lock_guard<std::mutex> lock(failure_mutex);
       if (k < failed_frame) {

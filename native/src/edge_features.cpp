@@ -1,6 +1,7 @@
 #include "meshseg/edge_features.h"
 
 #include "meshseg/errors.h"
+#include "stopwatch.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -11,15 +12,12 @@
 namespace meshseg {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using detail::Clock;
+using detail::seconds_since;
 
 /// Curvedness (unit-scale mesh) below which a vertex counts as flat for the shape index: real
 /// curvatures of a unit-size mesh are >= 1e-3, round-off on flat faces is ~1e-13.
 constexpr double kFlatCurvedness = 1e-8;
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 enum CriterionColumn {
   kK1, kK2, kGaussian, kMean, kShapeIndex, kCurvedness, kGlobalCurvature, kShapeDiameter

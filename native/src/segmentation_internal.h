@@ -6,6 +6,7 @@
 /// tables themselves and call these).
 
 #include "meshseg/segmentation.h"
+#include "stopwatch.h"
 
 #include <array>
 #include <chrono>
@@ -118,10 +119,6 @@ double loop_mean(const Mesh& mesh, const MeshTables& tables, const VertexPath& l
 double mean_loop_h(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
                    const VertexPath& loop);
 
-using Clock = std::chrono::steady_clock;
-inline double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // ---- the stages on prebuilt tables (inputs checked by the caller) --------------------------
 

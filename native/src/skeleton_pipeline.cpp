@@ -1,15 +1,13 @@
 #include "meshseg/skeleton_pipeline.h"
+#include "stopwatch.h"
 
 #include <chrono>
 
 namespace meshseg {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
+using detail::Clock;
+using detail::seconds_since;
 
 }  // namespace
 
