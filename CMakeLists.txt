@@ -1,6 +1,13 @@
 cmake_minimum_required(VERSION 3.18)
 project(meshseg VERSION 0.1.0 LANGUAGES CXX)
 
+# CMake 4.x: Debian 12's CGAL config (bench only) still calls the FindBoost module, which
+# policy CMP0167 removes; keep it, as CMake 3.25 (Debian's) does. The other Debian configs
+# (OpenMesh, embree, TBB, GTest, pybind11) configure unchanged under CMake 3.18 to 4.x.
+if(POLICY CMP0167)
+  cmake_policy(SET CMP0167 OLD)
+endif()
+
 # Release unless told otherwise: every figure this project quotes is a Release figure.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -10,9 +17,10 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# pip / scikit-build-core (pyproject.toml) sets SKBUILD and turns tests and benchmarks off.
 option(MESHSEG_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MESHSEG_BUILD_BENCH "Build the benchmarks (CGAL comparison when CGAL is found)" ON)
-option(MESHSEG_BUILD_PYTHON "Build the Python module into addon/meshseg" ON)
+option(MESHSEG_BUILD_PYTHON "Build the Python module (into addon/meshseg, or into the wheel)" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMesh REQUIRED)
@@ -34,7 +42,6 @@ target_link_libraries(meshseg_core PUBLIC Eigen3::Eigen OpenMeshCore embree TBB:
 
 if(MESHSEG_BUILD_PYTHON)
   set(PYBIND11_FINDPYTHON ON)
-  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python the module is built for")
   find_package(Python 3.11 COMPONENTS Interpreter Development.Module REQUIRED)
   find_package(pybind11 CONFIG REQUIRED)
   file(GLOB MESHSEG_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/native/python/*.cpp)
@@ -42,10 +49,21 @@ if(MESHSEG_BUILD_PYTHON)
   pybind11_add_module(_native NO_EXTRAS ${MESHSEG_PY_SOURCES})
   target_compile_options(_native PRIVATE ${MESHSEG_WARNINGS})
   target_link_libraries(_native PRIVATE meshseg_core)
-  # The module lives inside the package so that both python3 and Blender find it there.
-  set_target_properties(_native PROPERTIES
-    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_SOURCE_DIR}/addon/meshseg
-    LIBRARY_OUTPUT_DIRECTORY_RELEASE ${CMAKE_SOURCE_DIR}/addon/meshseg)
+  if(NOT SKBUILD)
+    # Developer build: the module lives inside the checkout's package, so that python3 with
+    # addon/ on its path and Blender (add-on from the checkout) both find it there.
+    set_target_properties(_native PROPERTIES
+      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_SOURCE_DIR}/addon/meshseg
+      LIBRARY_OUTPUT_DIRECTORY_RELEASE ${CMAKE_SOURCE_DIR}/addon/meshseg)
+  endif()
+  # Install (the wheel's layout, relative to site-packages): the package meshseg/ with its
+  # Python code, the shipped model and the module. OpenMesh, Embree and TBB stay shared
+  # libraries here (Debian ships no static ones); scripts/build_wheel.sh copies them into the
+  # wheel with auditwheel repair.
+  install(TARGETS _native LIBRARY DESTINATION meshseg COMPONENT python)
+  install(DIRECTORY ${CMAKE_SOURCE_DIR}/addon/meshseg/ DESTINATION meshseg COMPONENT python
+          FILES_MATCHING PATTERN "*.py" PATTERN "*.json"
+          PATTERN "__pycache__" EXCLUDE)
 endif()
 
 if(MESHSEG_BUILD_TESTS)
