@@ -1,6 +1,7 @@
-"""The installable add-on: versions agree, the zip has the package folder at its root with the
-compiled module and the model, it installs and enables from a temporary user directory, runs,
-and disabling leaves no trace. Headless command lines from the docs work."""
+"""The installable add-on: versions agree, the legacy zip (Blender 3.4 to 4.1 with Python 3.11)
+has the package folder at its root with the self-contained compiled module and the model, it
+installs and enables from a temporary user directory, runs, and disabling leaves no trace.
+Headless command lines from the docs work. (The 4.2+ extension zip: tests/packaging.)"""
 
 import ast
 import os
@@ -43,7 +44,8 @@ def temporary_user_env(tmp_path):
 
 def test_versions_and_manifest_agree():
     info = bl_info()
-    assert info["blender"] >= (3, 4, 0)
+    # The oldest Blender each is tested in: Debian 12's 3.4 (legacy zip), bpy 4.2 (extension).
+    assert info["blender"] == (3, 4, 0)
     import meshseg
 
     with open(os.path.join(PACKAGE, "blender_manifest.toml"), "rb") as f:
@@ -54,7 +56,9 @@ def test_versions_and_manifest_agree():
                 "blender_version_min", "license"):
         assert manifest[key], key
     assert manifest["id"] == "meshseg" and manifest["type"] == "add-on"
-    assert tuple(map(int, manifest["blender_version_min"].split("."))) >= (4, 2, 0)
+    assert manifest["blender_version_min"] == "4.2.0"
+    assert manifest["platforms"] == ["linux-x64"] and manifest["permissions"]["files"]
+    assert len(manifest["wheels"]) == 1 and manifest["wheels"][0].startswith(f"./wheels/meshseg-{version}-cp311-")
     # The extension platform refuses a tagline over 64 characters or ending in punctuation.
     assert not manifest["tagline"].endswith(".") and len(manifest["tagline"]) <= 64
 
@@ -65,18 +69,22 @@ def addon_zip(tmp_path_factory):
     run = subprocess.run([os.path.join(ROOT, "scripts", "package_addon.sh"), str(out)],
                          capture_output=True, text=True)
     assert run.returncode == 0, run.stdout + run.stderr
-    (path,) = out.glob("meshseg-*.zip")
+    (path,) = out.glob("meshseg-*-legacy.zip")
     return str(path)
 
 
 def test_zip_has_the_package_folder_at_its_root(addon_zip):
     names = zipfile.ZipFile(addon_zip).namelist()
-    assert os.path.basename(addon_zip) == f"meshseg-{'.'.join(map(str, bl_info()['version']))}.zip"
+    assert os.path.basename(addon_zip) == f"meshseg-{'.'.join(map(str, bl_info()['version']))}-legacy.zip"
     assert all(n.startswith("meshseg/") for n in names)
-    for required in ("meshseg/__init__.py", "meshseg/blender_manifest.toml",
-                     "meshseg/blender/operators.py", "meshseg/models/default_boundary_model.json"):
+    for required in ("meshseg/__init__.py", "meshseg/blender/operators.py",
+                     "meshseg/models/default_boundary_model.json"):
         assert required in names
+    # The wheel's module with OpenMesh, Embree and TBB beside it (RPATH $ORIGIN/libs); no
+    # manifest, so that Blender 4.2+ does not take it for the extension.
     assert any(n.startswith("meshseg/_native.") and n.endswith(".so") for n in names)
+    assert any(n.startswith("meshseg/libs/libembree3") for n in names)
+    assert "meshseg/blender_manifest.toml" not in names
     assert not any("__pycache__" in n or n.endswith(".pyc") for n in names)
 
 
