@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The self-contained Linux wheel: dist/meshseg-VERSION-cp311-cp311-manylinux_2_XX_x86_64.whl.
-# pip builds it with scikit-build-core (pyproject.toml, CMakeLists.txt; objects kept in
-# build/wheel-TAG/ between runs), then auditwheel repair copies the shared libraries the
+# pip builds it with scikit-build-core (pyproject.toml, CMakeLists.txt) in a venv of build
+# tools kept in build/wheel-tools (no build isolation, so the objects kept in build/wheel-dist
+# stay valid and a second run recompiles only what changed), then auditwheel repair copies the shared libraries the
 # module needs beyond the manylinux set (OpenMesh, Embree, TBB) into the wheel's meshseg.libs/,
 # sets the module's RPATH to them, and names the oldest glibc the wheel needs in its tag.
 # Usage: scripts/build_wheel.sh [OUT_DIR]      (default dist/; prints the wheel's path last)
@@ -22,28 +23,30 @@ if [[ -z "$python" ]]; then
 fi
 [[ -n "$python" ]] || { echo "build_wheel.sh: needs CPython 3.11 (Blender 4.2 to 4.5 embed 3.11); set WHEEL_PYTHON" >&2; exit 1; }
 
-# auditwheel and patchelf from PyPI, in a venv of their own (kept in build/).
+# The build requirements of pyproject.toml, CMake and Ninja, auditwheel and patchelf, from PyPI.
 tools=build/wheel-tools
-if ! "$tools/bin/auditwheel" --version >/dev/null 2>&1; then
-  echo "build_wheel.sh: installing auditwheel and patchelf into $tools"
+if ! "$tools/bin/python" -c 'import scikit_build_core, pybind11, auditwheel' 2>/dev/null ||
+   ! "$tools/bin/cmake" --version >/dev/null 2>&1; then
+  echo "build_wheel.sh: installing the build tools into $tools"
   "$python" -m venv "$tools"
-  "$tools/bin/pip" install -q auditwheel patchelf
+  "$tools/bin/pip" install -q "scikit-build-core>=0.10" "pybind11>=2.10" cmake ninja auditwheel patchelf
 fi
+export PATH="$PWD/$tools/bin:$PATH"
 
 raw=build/wheel-raw
 rm -rf "$raw"
-echo "build_wheel.sh: building with $python (first build: about 5 minutes on 2 cores)"
+echo "build_wheel.sh: building (the first build compiles the C++ core: minutes)"
 start=$SECONDS
 CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc)} \
-  "$python" -m pip wheel . --no-deps --no-cache-dir -q -w "$raw"
+  "$tools/bin/python" -m pip wheel . --no-deps --no-build-isolation -q -w "$raw" \
+  --config-settings=build-dir=build/wheel-dist
 wheel=$(ls "$raw"/meshseg-*.whl)
 echo "build_wheel.sh: built $(basename "$wheel") in $((SECONDS - start)) s; repairing"
 
 mkdir -p "$out_dir"
 rm -f "$out_dir"/meshseg-*-linux*.whl "$out_dir"/meshseg-*-manylinux*.whl
-# PATH: auditwheel runs the patchelf installed beside it.
-PATH="$PWD/$tools/bin:$PATH" "$tools/bin/auditwheel" repair --wheel-dir "$out_dir" "$wheel" >&2
+"$tools/bin/auditwheel" repair --wheel-dir "$out_dir" "$wheel" >&2
 repaired=$(ls "$out_dir"/meshseg-*manylinux*.whl)
-PATH="$PWD/$tools/bin:$PATH" "$tools/bin/auditwheel" show "$repaired" | sed 's/^/  /' >&2
+"$tools/bin/auditwheel" show "$repaired" | sed 's/^/  /' >&2
 echo "build_wheel.sh: wrote $repaired ($(du -h "$repaired" | cut -f1))"
 echo "$repaired"

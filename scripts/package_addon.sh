@@ -13,7 +13,7 @@
 #       $ORIGIN/libs), no manifest. Official 3.4 to 4.1 builds run Python 3.10: not supported.
 #   meshseg-VERSION-cp311-cp311-manylinux_*.whl   from scripts/build_wheel.sh
 # No caches, no tests, no developer build (addon/meshseg/_native*.so) in either zip.
-# Usage: scripts/package_addon.sh [OUT_DIR]
+# Usage: scripts/package_addon.sh [OUT_DIR]   (MESHSEG_WHEEL=PATH: package that wheel, no build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out_dir=$(realpath -m "${1:-dist}")
@@ -28,12 +28,20 @@ if [[ "$version" != "$manifest_version" ]]; then
   exit 1
 fi
 
-wheel=$(./scripts/build_wheel.sh "$out_dir" | tail -n 1)
+if [[ -n "${MESHSEG_WHEEL:-}" ]]; then
+  wheel=$(realpath "$MESHSEG_WHEEL")
+  mkdir -p "$out_dir"
+  [[ "$(dirname "$wheel")" == "$out_dir" ]] || cp "$wheel" "$out_dir/"
+else
+  wheel=$(./scripts/build_wheel.sh "$out_dir" | tail -n 1)
+fi
 [[ "$(basename "$wheel")" == meshseg-"$version"-* ]] ||
   { echo "package_addon.sh: wheel $wheel is not version $version (pyproject.toml)" >&2; exit 1; }
 
 rm -f "$out_dir"/meshseg-*.zip
-PATH="$PWD/build/wheel-tools/bin:$PATH" python3 - "$out_dir" "$version" "$wheel" <<'PY'
+command -v patchelf >/dev/null || PATH="$PWD/build/wheel-tools/bin:$PATH"
+command -v patchelf >/dev/null || { echo "package_addon.sh: needs patchelf (scripts/build_wheel.sh installs it)" >&2; exit 1; }
+python3 - "$out_dir" "$version" "$wheel" <<'PY'
 import os, re, shutil, subprocess, sys, tempfile, zipfile
 
 out_dir, version, wheel = sys.argv[1:]
@@ -81,6 +89,8 @@ with tempfile.TemporaryDirectory() as tmp, zipfile.ZipFile(wheel) as source, \
         if name != "meshseg/blender_manifest.toml":
             archive.write(path, name)
     for name in source.namelist():
+        if name.endswith("/"):
+            continue
         if name.startswith("meshseg.libs/"):
             archive.writestr("meshseg/libs/" + name.split("/", 1)[1], source.read(name))
         elif re.fullmatch(r"meshseg/_native\..*\.so", name):

@@ -43,12 +43,14 @@ def test_the_module_resolves_its_libraries_inside_the_wheel(installed):
     python, module = installed
     site_packages = os.path.dirname(os.path.dirname(module))
     ldd = run(["ldd", module])
-    for library in LIBRARIES:
-        lines = [l for l in ldd.splitlines() if library in l]
-        assert lines, ldd
-        for line in lines:
-            assert "=> " + os.path.join(site_packages, "meshseg.libs") + "/" in line, ldd
     assert "not found" not in ldd, ldd
+    resolved = {line.split()[0]: os.path.normpath(line.split("=> ")[1].split(" (")[0])
+                for line in ldd.splitlines() if "=> " in line}
+    for library in LIBRARIES:
+        names = [name for name in resolved if name.startswith(library)]
+        assert names, ldd
+        for name in names:
+            assert os.path.dirname(resolved[name]) == os.path.join(site_packages, "meshseg.libs"), ldd
 
 
 def test_console_command_has_the_cli_subcommands(installed):

@@ -30,9 +30,12 @@ site_packages = os.path.join(extensions, ".local", "lib",
                              f"python{sys.version_info[0]}.{sys.version_info[1]}", "site-packages")
 assert native.__file__.startswith(os.path.join(site_packages, "meshseg", "_native.")), native.__file__
 assert native is sys.modules["meshseg._native"]  # one module object, the wheel's
-# The libraries the module loaded: the wheel's copies, none from the system.
+# The libraries the module loaded: the wheel's copies, none from the system. (Blender carries
+# its own TBB 2020, libtbb.so.2, beside bpy: another soname, other symbols.)
+blender_libs = os.path.join(bpy.utils.resource_path('LOCAL'), os.pardir, "lib")  # bpy/lib
+blender_libs = os.path.normpath(blender_libs) + os.sep
 with open("/proc/self/maps") as maps:
-    loaded = {line.split()[-1] for line in maps if ".so" in line}
+    loaded = {line.split()[-1] for line in maps if ".so" in line and not line.split()[-1].startswith(blender_libs)}
 for library in ("libOpenMeshCore", "libembree3", "libtbb"):
     paths = {p for p in loaded if os.path.basename(p).startswith(library)}
     assert paths and all(p.startswith(os.path.join(site_packages, "meshseg.libs")) for p in paths), (library, paths)
