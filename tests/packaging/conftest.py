@@ -46,5 +46,6 @@ def make_venv(path, *install):
     """A fresh venv of CPython 3.11 with `install` (pip arguments) installed; its python."""
     run([python311(), "-m", "venv", str(path)])
     python = os.path.join(str(path), "bin", "python")
-    run([python, "-m", "pip", "install", "-q", *install], timeout=1800)
+    env = dict(os.environ, CMAKE_BUILD_PARALLEL_LEVEL=str(os.cpu_count() or 1))
+    run([python, "-m", "pip", "install", "-q", *install], timeout=1800, env=env)
     return python
