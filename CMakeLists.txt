@@ -1,12 +1,11 @@
 cmake_minimum_required(VERSION 3.18)
 project(meshseg VERSION 0.1.0 LANGUAGES CXX)
 
-# CMake 4.x: Debian 12's CGAL config (bench only) still calls the FindBoost module, which
-# policy CMP0167 removes; keep it, as CMake 3.25 (Debian's) does. The other Debian configs
-# (OpenMesh, embree, TBB, GTest, pybind11) configure unchanged under CMake 3.18 to 4.x.
-if(POLICY CMP0167)
-  cmake_policy(SET CMP0167 OLD)
-endif()
+# CMake >= 3.30 (4.x on PATH, or pip's): Debian 12's CGAL config (bench only) still calls the
+# FindBoost module, which policy CMP0167 removes, and resets policies itself; default it to the
+# old behaviour, as CMake 3.25 (Debian's) has it. The other Debian configs (OpenMesh, embree,
+# TBB, GTest, pybind11) configure unchanged under CMake 3.18 to 4.x.
+set(CMAKE_POLICY_DEFAULT_CMP0167 OLD)
 
 # Release unless told otherwise: every figure this project quotes is a Release figure.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
