@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PACKAGES=(cmake g++ make
-          libopenmesh-dev libeigen3-dev pybind11-dev python3-dev python3-numpy python3-pytest
+          libopenmesh-dev libeigen3-dev pybind11-dev python3-dev python3-venv python3-numpy python3-pytest
           libembree-dev libtbb-dev libgtest-dev libcgal-dev blender)
 
 missing=()
