@@ -12,15 +12,7 @@ NUMPY="numpy==1.26.*"
 wanted=("$@")
 ((${#wanted[@]})) || wanted=(42 45)
 
-python=${BPY_PYTHON:-}
-if [[ -z "$python" ]]; then
-  for candidate in python3.11 python3; do
-    if command -v "$candidate" >/dev/null &&
-       "$candidate" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' 2>/dev/null; then
-      python=$(command -v "$candidate"); break
-    fi
-  done
-fi
+source "$(dirname "${BASH_SOURCE[0]}")/lib/python311.sh" "${BPY_PYTHON:-}"
 [[ -n "$python" ]] || { echo "blender_envs.sh: bpy needs CPython 3.11; set BPY_PYTHON" >&2; exit 1; }
 
 for version in "${wanted[@]}"; do

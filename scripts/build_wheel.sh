@@ -12,15 +12,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 out_dir=$(realpath -m "${1:-dist}")
 
-python=${WHEEL_PYTHON:-}
-if [[ -z "$python" ]]; then
-  for candidate in python3.11 python3; do
-    if command -v "$candidate" >/dev/null &&
-       "$candidate" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' 2>/dev/null; then
-      python=$(command -v "$candidate"); break
-    fi
-  done
-fi
+source scripts/lib/python311.sh "${WHEEL_PYTHON:-}"
 [[ -n "$python" ]] || { echo "build_wheel.sh: needs CPython 3.11 (Blender 4.2 to 4.5 embed 3.11); set WHEEL_PYTHON" >&2; exit 1; }
 
 # The build requirements of pyproject.toml, CMake and Ninja, auditwheel and patchelf, from PyPI.
