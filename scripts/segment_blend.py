@@ -6,7 +6,8 @@
 
 Runs bpy.ops.meshseg.segment on the object as evaluated at frame F (default: the file's current
 frame), saves the result (vertex groups meshseg_segment_NNN, colour attribute meshseg_segments)
-to OUT.blend, optionally renders a PNG with the segment colours (Workbench), and prints
+to OUT.blend, optionally renders a PNG with the segment colours (Workbench; from the file's camera, else
+from a three-quarter view), and prints
 segments and time. Exit status 1 with the operator's message when it fails.
 
 The add-on is used as installed and enabled if it is; otherwise it is enabled from the checkout
@@ -14,6 +15,7 @@ this script lives in (its addon/ directory goes on sys.path, then addon_utils.en
 """
 
 import argparse
+import math
 import os
 import sys
 
@@ -23,8 +25,6 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
 
 from blender_batch import ensure_addon  # noqa: E402
-
-
 
 
 def parse_args():
@@ -51,22 +51,38 @@ def select_only(obj):
     bpy.context.view_layer.objects.active = obj
 
 
+# A three-quarter view from the front right, above (Blender's default camera): a camera at
+# rest looks straight down -Z, which makes a table a disc.
+THREE_QUARTER_VIEW = (math.radians(63.6), 0.0, math.radians(46.7))
+
+
 def render_segments(path, obj):
-    """Workbench, flat lighting off (studio), colour by the active colour attribute."""
+    """Workbench, studio light, colour by the active colour attribute. A file without a camera
+    gets one for the render only (not saved with --out): a three-quarter view framing obj."""
     scene = bpy.context.scene
     scene.render.engine = 'BLENDER_WORKBENCH'
     shading = scene.display.shading
     shading.light = 'STUDIO'
     shading.color_type = 'VERTEX'
     shading.show_object_outline = True
-    if scene.camera is None:
-        bpy.ops.object.camera_add()
-        scene.camera = bpy.context.active_object
-        select_only(obj)
-        bpy.ops.view3d.camera_to_view_selected()
     scene.render.image_settings.file_format = 'PNG'
     scene.render.filepath = os.path.abspath(path)
-    bpy.ops.render.render(write_still=True)
+    camera = None
+    if scene.camera is None:
+        camera = bpy.data.objects.new("segment_blend_camera", bpy.data.cameras.new("segment_blend_camera"))
+        scene.collection.objects.link(camera)
+        camera.rotation_euler = THREE_QUARTER_VIEW
+        scene.camera = camera
+        select_only(obj)
+        bpy.ops.view3d.camera_to_view_selected()  # moves the camera along its view to frame obj
+    try:
+        bpy.ops.render.render(write_still=True)
+    finally:
+        if camera is not None:
+            scene.camera = None
+            data = camera.data
+            bpy.data.objects.remove(camera)
+            bpy.data.cameras.remove(data)
     print(f"segment_blend.py: rendered {path}")
 
 

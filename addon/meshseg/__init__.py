@@ -2,7 +2,9 @@
 
 The package works in plain Python 3 (``import meshseg`` needs numpy and the compiled module
 ``meshseg._native``, nothing from Blender) and is also the Blender add-on: Blender calls
-``register()``, which is the only place the bpy code in ``meshseg.blender`` is imported.
+``register()``, which is the only place the bpy code in ``meshseg.blender`` is imported. In
+Blender a compiled module that cannot load is not an import error: NATIVE_IMPORT_ERROR says
+why, and the add-on registers only what tells the user.
 """
 
 bl_info = {
@@ -17,17 +19,29 @@ bl_info = {
 
 __version__ = "0.1.0"
 
-from .errors import MeshsegError  # noqa: E402
-from .mesh import load_mesh, validate_mesh, mesh_edges, Mesh  # noqa: E402
-from .features import (  # noqa: E402
-    EdgeFeatureResult,
-    criterion_names,
-    edge_feature_names,
-    edge_features,
-    feature_option_defaults,
-)
-from .animation import SkeletonResult, SkeletonCancelled, extract_skeleton, save_skeleton  # noqa: E402
-from .animation_io import load_sequence, read_frames, read_mdd, read_pc2  # noqa: E402
+import sys  # noqa: E402
+
+# In Blender the add-on must register even when the compiled module cannot load (another
+# platform or Python, a missing library): it then says what is wrong instead of failing with a
+# traceback. Outside Blender the ImportError is raised as before.
+NATIVE_IMPORT_ERROR = None  # str: why meshseg._native did not load (in Blender only)
+
+try:
+    from .errors import MeshsegError  # noqa: E402
+    from .mesh import load_mesh, validate_mesh, mesh_edges, Mesh  # noqa: E402
+    from .features import (  # noqa: E402
+        EdgeFeatureResult,
+        criterion_names,
+        edge_feature_names,
+        edge_features,
+        feature_option_defaults,
+    )
+    from .animation import SkeletonResult, SkeletonCancelled, extract_skeleton, save_skeleton  # noqa: E402
+    from .animation_io import load_sequence, read_frames, read_mdd, read_pc2  # noqa: E402
+except ImportError as _error:
+    if "bpy" not in sys.modules:
+        raise
+    NATIVE_IMPORT_ERROR = f"{type(_error).__name__}: {_error}"
 
 __all__ = [
     "MeshsegError",
@@ -52,7 +66,8 @@ __all__ = [
 
 
 def register():
-    """Blender entry point: import the bpy layer only now."""
+    """Blender entry point: import the bpy layer only now. Without the compiled module only
+    the preferences, the panel and operators that say why are registered (blender.unavailable)."""
     from . import blender
 
     blender.register()

@@ -3,6 +3,8 @@
 import bpy
 import numpy as np
 
+from addon_helpers import make_active
+
 # Few frames of the 24 and H on every 4th: the tests stay quick, the motion stays (each sample
 # bends through its whole range within frames 1-13).
 FRAMES = (1, 13)
@@ -42,6 +44,28 @@ def native_skeleton(source, frames=FRAMES, step=STEP, **options):
     mesh = mesh_io.read_polygon_mesh(bpy.context, source, world_space=False)
     positions = mesh_io.read_frames(bpy.context, source, list(range(frames[0], frames[1] + 1)))
     return extract_skeleton(mesh.triangles, positions, step=step, **options), positions
+
+
+def shape_key_frames(obj, frames=range(1, 25)):
+    return np.array([evaluated_positions(obj, f) for f in frames])
+
+
+def cache_copy(obj, path, frames):
+    """A copy of obj without shape keys whose motion comes from a Mesh Cache of `frames`."""
+    from meshseg.animation_io import write_pc2
+
+    write_pc2(str(path), frames.astype(np.float32))
+    copy = obj.copy()
+    copy.data = obj.data.copy()
+    copy.name = f"{obj.name}_cached"
+    bpy.context.scene.collection.objects.link(copy)
+    copy.shape_key_clear()
+    cache = copy.modifiers.new("cache", 'MESH_CACHE')
+    cache.cache_format = 'PC2'
+    cache.filepath = str(path)
+    cache.frame_start = bpy.context.scene.frame_start
+    make_active(copy)
+    return copy
 
 
 def rms_percent(a, b, diagonal):

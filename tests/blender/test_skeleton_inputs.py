@@ -8,9 +8,8 @@ import numpy as np
 import pytest
 
 from addon_helpers import empty_scene, make_active, new_mesh_object, open_sample, segment_membership, snapshot
-from skeleton_helpers import FRAMES, STEP, evaluated_positions, extract, rig_objects, rms_percent
-
-from meshseg.animation_io import write_pc2
+from skeleton_helpers import (FRAMES, STEP, cache_copy, evaluated_positions, extract, rig_objects,
+                              rms_percent, shape_key_frames)
 
 
 # Every test here runs with the add-on enabled (conftest.meshseg_addon).
@@ -22,26 +21,6 @@ def refused(message, **options):
     with pytest.raises(RuntimeError, match=message):
         extract(**options)
     assert snapshot() == before
-
-
-def shape_key_frames(obj, frames=range(1, 25)):
-    return np.array([evaluated_positions(obj, f) for f in frames])
-
-
-def cache_copy(obj, path, frames):
-    """A copy of obj without shape keys whose motion comes from a Mesh Cache of `frames`."""
-    write_pc2(str(path), frames.astype(np.float32))
-    copy = obj.copy()
-    copy.data = obj.data.copy()
-    copy.name = f"{obj.name}_cached"
-    bpy.context.scene.collection.objects.link(copy)
-    copy.shape_key_clear()
-    cache = copy.modifiers.new("cache", 'MESH_CACHE')
-    cache.cache_format = 'PC2'
-    cache.filepath = str(path)
-    cache.frame_start = bpy.context.scene.frame_start
-    make_active(copy)
-    return copy
 
 
 def bending_cylinder_frames(V, frames=24, axis_height=0.0):

@@ -3,25 +3,50 @@ package works without Blender.
 
 Modules, each importing only those before it: reporting (failures as reports), mesh_io
 (evaluated mesh <-> arrays, what the add-on writes on a mesh), interest_edges (the painted
-regions), preferences, properties (panel settings, last result, panel progress), progress,
-worker (the modal thread), rig (Extract Skeleton's stages), operators, panel."""
+regions), unavailable (the add-on without its compiled module), preferences, properties (panel
+settings, last result, panel progress), progress, worker (the modal thread), rig (Extract
+Skeleton's stages), operators, panel.
+
+Without the compiled module (meshseg.NATIVE_IMPORT_ERROR set) only the preferences and
+unavailable's panel and refusing operators are registered; nothing here that needs
+meshseg._native is imported then."""
 
 import bpy
 
-from . import operators, panel, preferences, properties
+from .. import NATIVE_IMPORT_ERROR
+from . import preferences
 
-# Order matters: property groups before the pointers to them, parent panels before children.
-_classes = (*preferences.classes, *properties.classes, *operators.classes, *panel.classes)
+_registered = []
+
+
+def _classes():
+    if NATIVE_IMPORT_ERROR is not None:
+        from . import unavailable
+
+        return (*preferences.classes, *unavailable.classes(NATIVE_IMPORT_ERROR))
+    from . import operators, panel, properties
+
+    # Order matters: property groups before the pointers to them, parent panels before children.
+    return (*preferences.classes, *properties.classes, *operators.classes, *panel.classes)
 
 
 def register():
-    for cls in _classes:
+    classes = _classes()
+    for cls in classes:
         bpy.utils.register_class(cls)
-    properties.register_properties()
+    _registered[:] = classes
+    if NATIVE_IMPORT_ERROR is None:
+        from . import properties
+
+        properties.register_properties()
 
 
 def unregister():
-    properties.unregister_properties()
-    for cls in reversed(_classes):
+    if NATIVE_IMPORT_ERROR is None:
+        from . import operators, properties
+
+        properties.unregister_properties()
+        operators.clear_caches()
+    for cls in reversed(_registered):
         bpy.utils.unregister_class(cls)
-    operators.clear_caches()
+    _registered.clear()

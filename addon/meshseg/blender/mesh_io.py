@@ -19,6 +19,10 @@ What the add-on owns on a mesh (and only this is ever replaced or removed):
   the user's, so that a later run removes those and never the user's own.
 """
 
+import os
+from dataclasses import dataclass
+
+import bpy
 import numpy as np
 
 from ..polygons import PolygonMesh
@@ -50,6 +54,54 @@ def _topology(mesh):
     return (foreach_array(mesh.edges, "vertices", np.int32, len(mesh.edges), 2),
             foreach_array(mesh.polygons, "loop_total", np.int32, len(mesh.polygons)),
             foreach_array(mesh.loops, "vertex_index", np.int32, len(mesh.loops)))
+
+
+@dataclass
+class MeshCacheFile:
+    modifier: str  # the modifier's name
+    path: str
+    points: int
+    frames: int  # frames stored in the file
+
+
+def _read_cache_header(path, cache_format):
+    """(points, frames) of a PC2 or MDD file's header, or None when it cannot be read."""
+    with open(path, "rb") as cache:
+        header = cache.read(32)
+    if cache_format == 'PC2' and len(header) >= 32 and header[:11] == b"POINTCACHE2":
+        # signature[12], version, points (int32), start, rate (float32), frames (int32)
+        points, frames = (int(np.frombuffer(header[o:o + 4], "<i4")[0]) for o in (16, 28))
+        return points, frames
+    if cache_format == 'MDD' and len(header) >= 8:
+        frames, points = (int(np.frombuffer(header[o:o + 4], ">i4")[0]) for o in (0, 4))
+        return points, frames
+    return None
+
+
+def check_mesh_caches(obj):
+    """The object's enabled Mesh Cache modifiers, checked. Blender silently ignores one whose
+    file is missing or has another point count than the mesh (the mesh stands still), so both
+    are refused here, naming the modifier and the counts. Returns [MeshCacheFile]."""
+    count = len(obj.data.vertices)
+    out = []
+    for modifier in obj.modifiers:
+        if modifier.type != 'MESH_CACHE' or not modifier.show_viewport:
+            continue
+        path = bpy.path.abspath(modifier.filepath)
+        what = f"Mesh Cache modifier '{modifier.name}' of '{obj.name}'"
+        if not os.path.isfile(path):
+            raise MeshInputError(f"{what}: its file is not found: {path or '(no file set)'}. "
+                                 f"Set the file, or disable the modifier")
+        header = _read_cache_header(path, modifier.cache_format)
+        if header is None:
+            raise MeshInputError(f"{what}: {path} is not a {modifier.cache_format} file")
+        points, frames = header
+        if points != count:
+            raise MeshInputError(
+                f"the vertex count of '{obj.name}' does not match its Mesh Cache "
+                f"'{modifier.name}': {count} vertices in the mesh, {points} points in {path}")
+        out.append(MeshCacheFile(modifier.name, path, points, frames))
+    return out
 
 
 def read_polygon_mesh(context, obj, world_space=True):

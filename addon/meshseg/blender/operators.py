@@ -46,6 +46,7 @@ class SegmentJob:
 
 
 def prepare_segment(context, obj, settings):
+    mesh_io.check_mesh_caches(obj)  # else a broken cache segments the unmoved mesh, silently
     mesh = mesh_io.read_polygon_mesh(context, obj)
     regions = mesh_io.read_interest_regions(obj.data) if settings.use_interest_edges else []
     model_path = resolve_model_path(context, settings.model_path)
@@ -178,19 +179,9 @@ class MESHSEG_OT_segment(ModalWorkerMixin, SegmentOptions, Operator):
         if obj is None or context.mode != 'OBJECT':
             raise mesh_io.MeshInputError(f"'{job.object_name}' is gone or in Edit Mode; run again")
         apply_segment(context, obj, job, result)
-        self._show_colors_in_viewport(context)
+        self.show_segment_colors(context)
         self._report_done(obj, result)
         return {'FINISHED'}
-
-    def _show_colors_in_viewport(self, context):
-        """Solid shading by attribute in the 3D view the button was pressed in (UI only: there
-        is no view in background mode, and other views are the user's business)."""
-        area = self._area
-        if area is None or area.type != 'VIEW_3D' or area not in context.screen.areas[:]:
-            return
-        shading = area.spaces.active.shading
-        if shading.type == 'SOLID':
-            shading.color_type = 'VERTEX'
 
 
 # ---- Extract Skeleton ----------------------------------------------------------------------
@@ -279,6 +270,7 @@ class MESHSEG_OT_extract_skeleton(ModalWorkerMixin, SkeletonOptions, Operator):
         if source is None or context.mode != 'OBJECT':
             raise mesh_io.MeshInputError(f"'{job.object_name}' is gone or not in Object Mode; run again")
         rig, copy = rigging.apply_rig(context, source, job, computation)
+        self.show_segment_colors(context)  # the rigged copy in its segment colours
         self._report_done(source, rig, computation, job)
         return {'FINISHED'}
 

@@ -1,7 +1,11 @@
-"""Add-on preferences: the default boundary model."""
+"""Add-on preferences: the default boundary model; why the add-on cannot run, when its
+compiled module did not load."""
 
 import bpy
 from bpy.props import StringProperty
+
+from .. import NATIVE_IMPORT_ERROR
+from . import unavailable
 
 # The add-on's own package: "meshseg" as a legacy add-on, "bl_ext.<repo>.meshseg" as a 4.2+
 # extension. Preferences are keyed by it, so it is never typed as a literal.
@@ -21,6 +25,8 @@ class MESHSEG_AddonPreferences(bpy.types.AddonPreferences):
 
     def draw(self, context):
         layout = self.layout
+        if NATIVE_IMPORT_ERROR is not None:
+            unavailable.draw_problem(layout.box(), NATIVE_IMPORT_ERROR, width=90)
         layout.prop(self, "default_model_path")
         if not self.default_model_path:
             layout.label(text="Using the shipped model", icon='INFO')

@@ -26,7 +26,6 @@ Design (documented in the README too):
   like a bone, so the segment groups do not deform.
 """
 
-import os
 from dataclasses import dataclass
 
 import bpy
@@ -62,6 +61,7 @@ class RigJob:
     bake_keys: bool
     connect_bones: bool
     hide_source: bool
+    notes: list  # said with the result's warnings (e.g. the frames dropped as held)
 
 
 def rig_source(obj):
@@ -71,31 +71,6 @@ def rig_source(obj):
     return source if source is not None and source.type == 'MESH' else obj
 
 
-def _check_mesh_caches(obj):
-    """A Mesh Cache whose file has another point count than the mesh is silently ignored by
-    Blender (the mesh stands still): refuse it instead, naming both counts."""
-    count = len(obj.data.vertices)
-    for modifier in obj.modifiers:
-        if modifier.type != 'MESH_CACHE' or not modifier.show_viewport:
-            continue
-        path = bpy.path.abspath(modifier.filepath)
-        if not os.path.isfile(path):
-            raise mesh_io.MeshInputError(f"Mesh Cache '{modifier.name}' of '{obj.name}': file "
-                                         f"not found: {path}")
-        with open(path, "rb") as cache:
-            header = cache.read(20)
-        if modifier.cache_format == 'PC2' and len(header) >= 20:
-            points = int(np.frombuffer(header[16:20], "<i4")[0])
-        elif modifier.cache_format == 'MDD' and len(header) >= 8:
-            points = int(np.frombuffer(header[4:8], ">i4")[0])
-        else:
-            raise mesh_io.MeshInputError(f"Mesh Cache '{modifier.name}': cannot read {path}")
-        if points != count:
-            raise mesh_io.MeshInputError(
-                f"the vertex count of '{obj.name}' does not match its Mesh Cache "
-                f"'{modifier.name}': {count} vertices in the mesh, {points} points in {path}")
-
-
 def prepare_rig(context, obj, settings, model_path):
     scene = context.scene
     start, end = settings.frame_range(scene)
@@ -103,7 +78,7 @@ def prepare_rig(context, obj, settings, model_path):
         raise mesh_io.MeshInputError(f"the frame range {start}-{end} is empty")
     if end - start + 1 < 2:
         raise mesh_io.MeshInputError("a skeleton needs at least two frames of motion")
-    _check_mesh_caches(obj)
+    caches = mesh_io.check_mesh_caches(obj)
     frame_numbers = list(range(start, end + 1))
     current = scene.frame_current, scene.frame_subframe
     scene.frame_set(start)
@@ -112,15 +87,40 @@ def prepare_rig(context, obj, settings, model_path):
     finally:
         scene.frame_set(current[0], subframe=current[1])
     frames = mesh_io.read_frames(context, obj, frame_numbers)
-    moving = np.abs(frames - frames[:1]).max() if len(frames) else 0.0
-    extent = np.ptp(frames[0], axis=0).max()
-    if moving <= 1e-6 * max(extent, 1e-12):
+    tolerance = 1e-6 * max(np.ptp(frames[0], axis=0).max(), 1e-12)
+    moved = moving_frames(frames, tolerance)
+    if moved < 2:
         raise mesh_io.MeshInputError(
             f"'{obj.name}' does not move over frames {start}-{end}: a skeleton needs an animated "
             f"mesh (shape keys, a Mesh Cache modifier or any deformer)")
+    notes = []
+    if moved < len(frame_numbers):
+        notes.append(held_frames_note(frame_numbers, moved, caches))
+        frames, frame_numbers = frames[:moved], frame_numbers[:moved]
     return RigJob(obj.name, mesh, frames, frame_numbers, model_path, settings.step,
                   settings.skeleton_options(), settings.bake_keys, settings.connect_bones,
-                  settings.hide_source)
+                  settings.hide_source, notes)
+
+
+def moving_frames(frames, tolerance):
+    """How many leading frames to fit: up to the last one that differs from the one before it
+    (by more than tolerance). The frames after it repeat it, as a scene range past the end of
+    a cache or of the shape-key keys does; fitted, they would weigh that pose many times over,
+    and the baked keys hold the last pose after their end anyway. 1: nothing moves."""
+    if len(frames) < 2:
+        return len(frames)
+    step = np.abs(np.diff(frames, axis=0)).max(axis=(1, 2))
+    changed = np.flatnonzero(step > tolerance)
+    return int(changed[-1]) + 2 if len(changed) else 1
+
+
+def held_frames_note(frame_numbers, moved, caches):
+    last = frame_numbers[moved - 1]
+    lengths = "".join(f"; Mesh Cache '{c.modifier}' holds {c.frames} frames" for c in caches)
+    return (f"frames {last + 1}-{frame_numbers[-1]} repeat frame {last}{lengths}: fitted "
+            f"frames {frame_numbers[0]}-{last}, the rig holds the last pose after them. To fit "
+            f"only the motion, set the range to {frame_numbers[0]}-{last} (the scene's End, or "
+            f"Scene Range off and End)")
 
 
 # ---- compute (no bpy) -----------------------------------------------------------------------
@@ -151,6 +151,7 @@ def compute_rig(job, report, load_model):
 
     result = extract_skeleton(compact.F, job.frames[:, used], step=job.step, model=model,
                               progress=progress, **job.options)
+    result.warnings[:0] = job.notes
     vertex_labels = np.empty(len(mesh.V), dtype=np.int32)
     weights = np.zeros((len(mesh.V), result.num_segments))
     vertex_labels[used] = result.vertex_labels

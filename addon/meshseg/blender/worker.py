@@ -62,6 +62,13 @@ class ModalWorkerMixin:
         self._show_status(context)
         return {'RUNNING_MODAL'}
 
+    def show_segment_colors(self, context):
+        """The segment colours in the 3D view the button was pressed in (UI only: there is no
+        view in background mode, and other views are the user's business)."""
+        area = self._area
+        if area is not None and context.screen is not None and area in context.screen.areas[:]:
+            show_segment_colors(area)
+
     def _show_status(self, context):
         worker = self._worker
         context.window_manager.progress_update(int(100 * worker.fraction))
@@ -109,6 +116,16 @@ def _set_panel_progress(context, running, fraction, message, title):
                 for region in area.regions:
                     if region.type == 'UI':
                         region.tag_redraw()
+
+
+def show_segment_colors(area):
+    """Solid shading of a 3D view by the active colour attribute: where Segment and the rigged
+    copy keep the segment colours (the default, Material, draws them grey)."""
+    if area.type != 'VIEW_3D':
+        return
+    shading = area.spaces.active.shading
+    if shading.type == 'SOLID':
+        shading.color_type = 'VERTEX'
 
 
 def interactive(context):
