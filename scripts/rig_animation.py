@@ -2,13 +2,15 @@
 
     blender -b FILE.blend --python scripts/rig_animation.py -- --object NAME --frames A-B
         --out OUT.blend [--step N] [--threshold T] [--model MODEL.json] [--rigid-tolerance R] [--no-bake]
-        [--no-refine] [--connect] [--render OUT.png] [--json OUT.json]
+        [--no-refine] [--connect] [--render OUT.png] [--json OUT.json] [--export OUT.fbx|OUT.glb ...]
 
 Runs bpy.ops.meshseg.extract_skeleton on the object over frames A-B (its evaluated mesh per
 frame: shape keys, Mesh Cache, any deformer), which adds an armature "<NAME>_rig" and a rigged
 copy "<NAME>_rigged" (the source object is hidden, never changed), bakes bone keys unless
 --no-bake, saves OUT.blend, optionally renders a PNG (segment colours and bones on the first,
-middle and last frame) and writes a JSON summary. Prints segments, bones, error and time.
+middle and last frame), writes a JSON summary and exports the armature and the rigged copy
+with their animation to FBX or glTF (--export, by the file name's extension; see
+meshseg.blender.rig_export). Prints segments, bones, error and time.
 Exit status 1 with the operator's message when it fails.
 """
 
@@ -23,8 +25,6 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
 
 from blender_batch import ensure_addon  # noqa: E402
-
-
 
 
 def frame_range(text):
@@ -51,6 +51,9 @@ def parse_args():
     parser.add_argument("--connect", action="store_true", help="connect bones to their parents")
     parser.add_argument("--render", help="render a PNG of the result")
     parser.add_argument("--json", help="write a JSON summary")
+    parser.add_argument("--export", action="append", default=[], metavar="OUT.fbx|OUT.glb|OUT.gltf",
+                        help="export the armature and the rigged copy with the baked animation "
+                             "(FBX or glTF, by the extension; may be given more than once)")
     return parser.parse_args(argv)
 
 
@@ -83,6 +86,9 @@ def main():
     if obj is None or obj.type != 'MESH':
         names = ", ".join(o.name for o in bpy.data.objects if o.type == 'MESH')
         raise SystemExit(f"rig_animation.py: no mesh object '{args.object}' (meshes here: {names})")
+    for path in args.export:
+        if os.path.splitext(path)[1].lower() not in (".fbx", ".glb", ".gltf"):
+            raise SystemExit(f"rig_animation.py: --export {path}: the name must end in .fbx, .glb or .gltf")
     if os.path.abspath(args.out) == os.path.abspath(bpy.data.filepath):
         raise SystemExit("rig_animation.py: --out must not be the input file")
     for other in bpy.context.view_layer.objects:
@@ -120,6 +126,11 @@ def main():
         start, end = summary.frame_start, summary.frame_end
         render_rig(bpy.context, copy, rig, [start, (start + end) // 2, end], args.render)
         print(f"rig_animation.py: rendered {args.render}")
+    for path in args.export:
+        from meshseg.blender.rig_export import export_rig
+
+        kind = export_rig(bpy.context, obj, path)
+        print(f"rig_animation.py: exported {kind} {path}")
     if args.json:
         with open(args.json, "w") as out:
             json.dump({"object": obj.name, "rig": rig.name, "rigged_copy": copy.name,

@@ -5,7 +5,8 @@ Modules, each importing only those before it: reporting (failures as reports), m
 (evaluated mesh <-> arrays, what the add-on writes on a mesh), interest_edges (the painted
 regions), unavailable (the add-on without its compiled module), preferences, properties (panel
 settings, last result, panel progress), progress, worker (the modal thread), rig (Extract
-Skeleton's stages), operators, panel.
+Skeleton's stages), operators, panel; rig_preview (a picture of a rig) and rig_export (FBX and
+glTF of a rig) are for scripts and register nothing.
 
 Without the compiled module (meshseg.NATIVE_IMPORT_ERROR set) only the preferences and
 unavailable's panel and refusing operators are registered; nothing here that needs
