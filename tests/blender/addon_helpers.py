@@ -127,3 +127,55 @@ def loop_polygons(mesh):
     for p, (start, total) in enumerate(zip(starts, totals)):
         owner[start:start + total] = p
     return owner
+
+
+def _rna_values(struct):
+    """The plain (non-pointer, non-collection) properties of an RNA struct, pointers to IDs by
+    name: enough to see any setting of a modifier or a property group change."""
+    out = {}
+    for prop in struct.bl_rna.properties:
+        if prop.identifier in ("rna_type",):
+            continue
+        value = getattr(struct, prop.identifier, None)
+        if prop.type == 'POINTER':
+            out[prop.identifier] = getattr(value, "name", None) if isinstance(value, bpy.types.ID) else None
+        elif prop.type != 'COLLECTION':
+            out[prop.identifier] = tuple(value) if hasattr(value, "__len__") and not isinstance(value, str) else value
+    return out
+
+
+def full_snapshot():
+    """snapshot() and the rest of the scene a cancelled operator must leave as it was: every
+    data-block by name, per object its data, parent, visibility, selection, modifiers (every
+    setting), custom properties, action, vertex group names, shape key values and the whole
+    last-result summary; the active object, the mode, the frame."""
+    context = bpy.context
+    state = {"objects": snapshot(), "data_blocks": {}}
+    for collection in ("objects", "meshes", "armatures", "actions", "materials", "cameras",
+                       "node_groups", "images", "collections", "shape_keys"):
+        state["data_blocks"][collection] = sorted(item.name for item in getattr(bpy.data, collection))
+    for obj in bpy.data.objects:
+        entry = state["objects"][obj.name]
+        entry["data"] = obj.data.name if obj.data is not None else None
+        entry["parent"] = obj.parent.name if obj.parent is not None else None
+        entry["hidden"] = (obj.hide_get(), obj.hide_viewport, obj.hide_render)
+        entry["selected"] = obj.select_get()
+        entry["modifiers"] = [_rna_values(m) for m in obj.modifiers]
+        entry["custom"] = sorted(obj.keys())
+        entry["action"] = (obj.animation_data.action.name if obj.animation_data is not None
+                           and obj.animation_data.action is not None else None)
+        entry["vertex_groups"] = [g.name for g in obj.vertex_groups]
+        entry["active_group"] = obj.vertex_groups.active_index
+        summary = getattr(obj, "meshseg_result", None)
+        if summary is not None:
+            entry["summary"] = _rna_values(summary)
+        if obj.type == 'MESH' and obj.data.shape_keys is not None:
+            entry["shape_key_values"] = [(k.name, k.value, k.mute) for k in obj.data.shape_keys.key_blocks]
+        if obj.type == 'ARMATURE':
+            entry["bones"] = [(b.name, np.array(b.matrix_local).round(6).tolist()) for b in obj.data.bones]
+    active = context.view_layer.objects.active
+    state["active"] = active.name if active is not None else None
+    state["mode"] = context.mode
+    state["frame"] = (context.scene.frame_current, context.scene.frame_subframe)
+    state["settings"] = _rna_values(context.scene.meshseg)
+    return state
