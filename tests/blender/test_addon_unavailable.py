@@ -57,10 +57,36 @@ def test_addon_without_its_module_says_why(tmp_path, content):
         assert ("invalid ELF header" if content else "no _native module") in message, message
     for shown in (out["panel"], out["preferences"]):
         assert "compiled module did not load" in shown and needs in shown, shown
-        assert out["error"].split(":")[0] in shown
+        assert ("invalid ELF header" if content else "no _native module") in shown, shown
+        assert f"Blender {bpy.app.version_string}," in shown
+    if content is not None:  # the whole error; the panel's has no directories
+        assert "ImportError" in out["preferences"]
     if content is None:
         assert "no compiled module" in out["panel"]
     assert out["left_after_disable"] == []
+
+
+def test_a_missing_library_is_named(tmp_path):
+    """A module that links to a library the system lacks (as without Debian's libopenmesh1):
+    built here against a stand-in library that is then removed."""
+    compiler = shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        pytest.skip("no C compiler to build the stand-in module")
+    build = tmp_path / "build"
+    build.mkdir()
+    (build / "gone.c").write_text("int meshseg_gone(void) { return 1; }\n")
+    (build / "module.c").write_text("int meshseg_gone(void);\nint PyInit__native(void) { return meshseg_gone(); }\n")
+    subprocess.run([compiler, "-shared", "-fPIC", "-o", str(build / "libmeshseg_gone.so.1"),
+                    "-Wl,-soname,libmeshseg_gone.so.1", str(build / "gone.c")], check=True)
+    module = build / "_native.so"
+    subprocess.run([compiler, "-shared", "-fPIC", "-o", str(module), str(build / "module.c"),
+                    str(build / "libmeshseg_gone.so.1")], check=True)
+    broken_copy(tmp_path, module.read_bytes())
+    shutil.rmtree(build)
+    out = run_check(tmp_path)
+    assert "libmeshseg_gone.so.1: cannot open shared object file" in out["error"]
+    assert "A library the module links to is missing: libmeshseg_gone.so.1" in out["panel"]
+    assert "libmeshseg_gone.so.1" in out["operators"]["segment"]
 
 
 def test_plain_python_still_raises_the_import_error(tmp_path):

@@ -26,7 +26,7 @@ class MESHSEG_AddonPreferences(bpy.types.AddonPreferences):
     def draw(self, context):
         layout = self.layout
         if NATIVE_IMPORT_ERROR is not None:
-            unavailable.draw_problem(layout.box(), NATIVE_IMPORT_ERROR, width=90)
+            unavailable.draw_problem(layout.box(), context, NATIVE_IMPORT_ERROR)
         layout.prop(self, "default_model_path")
         if not self.default_model_path:
             layout.label(text="Using the shipped model", icon='INFO')

@@ -69,9 +69,11 @@ def _hint(error):
     return "Install the meshseg package built for this Blender, or use a Blender that matches"
 
 
-def problem_lines(error):
-    """What the preferences and the panel show, as sentences."""
-    return [f"meshseg cannot run: its compiled module did not load ({error})",
+def problem_lines(error, full=True):
+    """What the preferences (the full error) and the panel (without directories) show, as
+    sentences."""
+    shown = error if full and _has_module() else short_error(error, limit=200)
+    return [f"meshseg cannot run: its compiled module did not load ({shown})",
             f"It needs {_built_for()}; {_this_blender()}",
             _hint(error)]
 
@@ -84,11 +86,14 @@ def poll_message(error):
             f"compiled module did not load: {short_error(error)}")
 
 
-def draw_problem(layout, error, width=48):
-    """The problem as labels (a label does not wrap: the lines are cut here)."""
+def draw_problem(layout, context, error, full=True):
+    """The problem as labels, cut into lines that fit the region (a label does not wrap)."""
+    region = getattr(context, "region", None)
+    scale = context.preferences.view.ui_scale
+    width = max(20, int(((region.width if region else 400) - 50) / (7.5 * scale)))
     column = layout.column(align=True)
-    for k, sentence in enumerate(problem_lines(error)):
-        for n, line in enumerate(textwrap.wrap(sentence, width)):
+    for k, sentence in enumerate(problem_lines(error, full)):
+        for n, line in enumerate(textwrap.wrap(sentence, width, break_long_words=True)):
             column.label(text=line, icon='ERROR' if k == 0 and n == 0 else 'BLANK1')
 
 
@@ -120,6 +125,6 @@ def classes(error):
         bl_label = "meshseg"
 
         def draw(self, context):
-            draw_problem(self.layout, error)
+            draw_problem(self.layout, context, error, full=False)
 
     return (*operators, MESHSEG_PT_main)

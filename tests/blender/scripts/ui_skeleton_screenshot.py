@@ -26,6 +26,7 @@ def invoke():
 
 
 def start_and_cancel():
+    view3d()[1].spaces.active.shading.color_type = 'MATERIAL'  # the factory default: grey
     result = invoke()
     check("invoke starts a modal run", result == {'RUNNING_MODAL'}, str(result))
     window, _, _ = view3d()
@@ -46,7 +47,9 @@ def after_finish():
           f"({len(rig.data.bones) if rig else 0} bones)")
     window, area, region = view3d()
     area.spaces.active.show_region_ui = True
-    area.spaces.active.shading.color_type = 'VERTEX'
+    # Not set here: the run itself shows the rigged copy in its segment colours.
+    check("the 3D view shows the segment colours", area.spaces.active.shading.color_type == 'VERTEX',
+          area.spaces.active.shading.color_type)
     bpy.context.scene.frame_set(8)
     with bpy.context.temp_override(window=window, area=area, region=region):
         bpy.ops.view3d.view_selected()
