@@ -28,8 +28,12 @@ def world_positions(obj, frames):
 def rigged_arm(tmp_path_factory):
     """The waving arm rigged over its 24 frames, exported to FBX and glTF: (reported RMS %,
     source world positions per frame, bbox diagonal, {format: path})."""
+    import addon_utils
     from meshseg.blender.rig_export import export_rig
 
+    for operator, module in (("IMPORT_SCENE_OT_fbx", "io_scene_fbx"), ("IMPORT_SCENE_OT_gltf", "io_scene_gltf2")):
+        if not hasattr(bpy.types, operator):  # bundled and on by default; a bare set-up may lack it
+            addon_utils.enable(module, default_set=False)
     out = tmp_path_factory.mktemp("export")
     source = open_sample("waving_arm")
     assert extract(frame_start=FRAMES[0], frame_end=FRAMES[-1]) == {'FINISHED'}

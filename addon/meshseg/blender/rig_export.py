@@ -21,6 +21,22 @@ FBX_OPTIONS = dict(use_selection=True, add_leaf_bones=False, bake_anim=True,
                    bake_anim_simplify_factor=0.0)
 GLTF_OPTIONS = dict(use_selection=True)
 FORMATS = {".fbx": "FBX", ".glb": "glTF", ".gltf": "glTF"}
+# The operator and the bundled add-on that provides it, per format.
+EXPORTERS = {"FBX": ("EXPORT_SCENE_OT_fbx", "io_scene_fbx"),
+             "glTF": ("EXPORT_SCENE_OT_gltf", "io_scene_gltf2")}
+
+
+def _ensure_exporter(kind):
+    """Blender's exporter add-on for `kind`, enabled for this session if it is not (it ships
+    with Blender and is on by default; a script's factory settings may lack it)."""
+    operator, module = EXPORTERS[kind]
+    if not hasattr(bpy.types, operator):
+        import addon_utils
+
+        addon_utils.enable(module, default_set=False)
+    if not hasattr(bpy.types, operator):
+        raise RuntimeError(f"Blender's {kind} exporter ({module}) is not available: enable it "
+                           f"in Preferences > Add-ons")
 
 
 def rig_objects(source):
@@ -43,6 +59,7 @@ def export_rig(context, source, path):
         raise ValueError(f"cannot export to '{path}': the file name must end in "
                          f"{', '.join(FORMATS)}")
     rig, copy = rig_objects(source)
+    _ensure_exporter(FORMATS[extension])
     view_layer = context.view_layer
     selected = [o for o in view_layer.objects if o.select_get()]
     active = view_layer.objects.active

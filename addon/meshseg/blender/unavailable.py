@@ -15,6 +15,7 @@ import bpy
 # What the release is built for, when the package holds no compiled module to read it from.
 NEEDED_PYTHON = "CPython 3.11"
 NEEDED_PLATFORM = "Linux x86-64 (glibc)"
+PYTHON_311_BLENDERS = "Official Blender 4.1 to 4.5 and Debian 12's Blender 3.4 run CPython 3.11"
 PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # (bl_idname, bl_label) of every operator of operators.py; a test checks they agree.
@@ -74,7 +75,7 @@ def problem_lines(error, full=True):
     sentences."""
     shown = error if full and _has_module() else short_error(error, limit=200)
     return [f"meshseg cannot run: its compiled module did not load ({shown})",
-            f"It needs {_built_for()}; {_this_blender()}",
+            f"It needs {_built_for()}; {_this_blender()}. ({PYTHON_311_BLENDERS})",
             _hint(error)]
 
 
