@@ -65,6 +65,14 @@ __all__ = [
 ]
 
 
+def __getattr__(name):
+    """Without the compiled module (in Blender), its names say why instead of AttributeError."""
+    if NATIVE_IMPORT_ERROR is not None and name in __all__:
+        raise ImportError(f"meshseg.{name} needs the compiled module, which did not load: "
+                          f"{NATIVE_IMPORT_ERROR}")
+    raise AttributeError(f"module 'meshseg' has no attribute '{name}'")
+
+
 def register():
     """Blender entry point: import the bpy layer only now. Without the compiled module only
     the preferences, the panel and operators that say why are registered (blender.unavailable)."""

@@ -64,6 +64,7 @@ def test_addon_without_its_module_says_why(tmp_path, content):
     if content is None:
         assert "no compiled module" in out["panel"]
     assert out["left_after_disable"] == []
+    assert out["api"].startswith("meshseg.load_mesh needs the compiled module, which did not load")
 
 
 def test_a_missing_library_is_named(tmp_path):

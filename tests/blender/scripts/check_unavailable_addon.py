@@ -38,6 +38,11 @@ class Drawn:
 module = addon_utils.enable("meshseg", default_set=True)
 assert module is not None, "enable failed"
 out = {"error": module.NATIVE_IMPORT_ERROR, "operators": {}}
+try:
+    module.load_mesh
+    out["api"] = "present"
+except ImportError as error:
+    out["api"] = str(error)
 for name in ("segment", "extract_skeleton", "clear_segmentation", "add_interest_edges",
              "clear_interest_edges"):
     operator = getattr(bpy.ops.meshseg, name)
