@@ -5,11 +5,11 @@ Rand Index, Cut Discrepancy, Hamming (Rm, Rf), GCE, LCE, Overlap, 3D-PRI and 3D-
 import csv
 import multiprocessing
 import os
-import time
 
 import numpy as np
 
 from . import _native
+from .progress import Stopwatch
 
 # (name, column heading) of every metric, in report order, from the C++ table.
 METRICS = tuple(name for name, _ in _native.segmentation_metrics())
@@ -37,16 +37,15 @@ def _evaluate_one(task):
     model_id, mesh_path, seg_paths, model_path, out_dir, cache_dir, threads, options = task
     if threads:
         _native.set_max_threads(threads)
-    start = time.perf_counter()
+    timer = Stopwatch()
     mesh, edges, X, _ = cached_mesh_features(mesh_path, cache_dir)
-    features_seconds = time.perf_counter() - start
+    features_seconds = timer.restart()
     model = load_model(model_path)
-    t = time.perf_counter()
+    timer.restart()
     H = model.evaluate(X)
-    h_seconds = time.perf_counter() - t
-    t = time.perf_counter()
+    h_seconds = timer.restart()
     result = Segmenter(mesh.V, mesh.F, H=H).segment(**options)
-    pipeline_seconds = time.perf_counter() - t
+    pipeline_seconds = timer.restart()
     write_seg(os.path.join(out_dir, f"{model_id}.seg"), result.face_labels)
     truths = [read_labels(p, mesh.num_faces) for p in seg_paths]
     scores = dict(_native.evaluate_segmentation(mesh.V, mesh.F, result.face_labels, truths))

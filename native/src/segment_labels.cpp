@@ -38,6 +38,14 @@ std::vector<std::vector<std::pair<int, double>>> shared_boundaries(const Mesh& m
   return shared;
 }
 
+/// Rank of each of `ids` (ascending) by decreasing area, ties in id order; -1 for other ids.
+std::vector<int> ranks_by_decreasing_area(std::vector<int> ids, const std::vector<double>& area) {
+  std::stable_sort(ids.begin(), ids.end(), [&](int a, int b) { return area[a] > area[b]; });
+  std::vector<int> rank(area.size(), -1);
+  for (size_t i = 0; i < ids.size(); ++i) rank[ids[i]] = static_cast<int>(i);
+  return rank;
+}
+
 /// Labels after the merges of `merged`, renumbered by decreasing area (ties: the lower root).
 Labels renumbered(const Labels& labels, const std::vector<double>& area, UnionFind& merged) {
   const int n = labels.num_segments;
@@ -46,10 +54,7 @@ Labels renumbered(const Labels& labels, const std::vector<double>& area, UnionFi
   std::vector<int> roots;
   for (int s = 0; s < n; ++s)
     if (merged.find(s) == s) roots.push_back(s);
-  std::stable_sort(roots.begin(), roots.end(),
-                   [&](int a, int b) { return final_area[a] > final_area[b]; });
-  std::vector<int> rank(n, -1);
-  for (size_t i = 0; i < roots.size(); ++i) rank[roots[i]] = static_cast<int>(i);
+  const std::vector<int> rank = ranks_by_decreasing_area(roots, final_area);
   Labels out;
   out.num_segments = static_cast<int>(roots.size());
   out.face_labels.resize(labels.face_labels.size());
@@ -171,9 +176,7 @@ Labels labels_by_area(const Mesh& mesh, const std::vector<int>& face_segment) {
   std::vector<int> order;
   for (int s = 0; s < n; ++s)
     if (used[s]) order.push_back(s);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return area[a] > area[b]; });
-  std::vector<int> rank(n, -1);
-  for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<int>(i);
+  const std::vector<int> rank = ranks_by_decreasing_area(order, area);
   Labels labels;
   labels.num_segments = static_cast<int>(order.size());
   labels.face_labels.resize(nf);
