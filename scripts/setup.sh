@@ -26,11 +26,17 @@ fi
 
 BUILD_DIR=${MESHSEG_BUILD_DIR:-build}
 if [[ ! -f "$BUILD_DIR/CMakeCache.txt" ]]; then
+  echo "setup: configuring the build in $BUILD_DIR/ (Release)"
   cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=/usr/bin/python3 >/dev/null
+  echo "setup: building the library, the Python module and the tests (a few minutes the first time)"
 fi
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
-if ! cmake --build "$BUILD_DIR" -j"$(nproc)" >"$log" 2>&1; then
+# The build's lines go to the log; its progress is shown one line per percentage step, so a
+# long first build is seen to move (pipefail: the pipeline fails when the build does).
+if ! cmake --build "$BUILD_DIR" -j"$(nproc)" 2>&1 | tee "$log" |
+     { grep --line-buffered -oE '^\[ *[0-9]+%\]' || true; } |
+     awk '$0 != last { print "setup: build " $0; last = $0; fflush() }'; then
   cat "$log" >&2
   echo "setup: the build failed (full log above)" >&2
   exit 1
