@@ -30,13 +30,17 @@ Choices (documented once here and in the C++ headers):
   segment graph are broken by keeping the longest boundaries (maximum spanning tree).
 * Weights: each vertex belongs to its segment, blended with the segment across the nearest
   boundary over a geodesic band, then refined by least squares against the frames.
+* Refinement (refine_rig, on by default): weights and transforms are then fitted to the frames
+  in turn (as SSDR does, Le and Deng 2014) with the joints kept: each child bone rotates about
+  its head, which goes where its parent's transform takes it, and each vertex takes up to 4
+  non-negative weights summing to 1 from bones near it in the skeleton (rig_refinement.h).
 * Articulated flag: the motion counts as articulated when the rig reproduces it within 2.2%
   of the bounding-box diagonal (RMS) and the enclosed volume stays within a factor 2 of the
   reference frame's (rig.h); cloth, which no rigid parts explain and which does not keep its
   volume, does not.
 
-Options (skeleton_option_defaults(), skeleton_option_help()): rigid_tolerance, blend_width and
-refine_weights, besides the segmentation options; every other choice is a named constant of
+Options (skeleton_option_defaults(), skeleton_option_help()): rigid_tolerance, blend_width,
+refine_weights and refine_rig, besides the segmentation options; every other choice is a named constant of
 its C++ stage.
 
 Bones, for building a Blender armature (see SkeletonResult): bone s deforms segment s (vertex
@@ -96,13 +100,15 @@ class SkeletonResult:
       joint_segments (J, 2): (parent segment, child segment) of each joint.
       segment_parent (S): parent segment, -1 for a root; roots: the root segments.
     Rig (one bone per segment, bone s deforms segment s):
-      weights (#V, S): rows sum to 1, at most two non-zeros.
+      weights (#V, S): rows non-negative, summing to 1, at most 4 non-zeros (2 with
+        refine_rig=False).
       bone_heads, bone_tails, bone_z_axes (S, 3): rest bones in the reference frame; z_axes
         give the roll (Blender: EditBone.align_roll(z)).
       bone_rest_matrices (S, 4, 4): each bone's rest matrix (rest_matrices()).
       bone_parents (S): parent bone, -1 root; bone_connected (S): head == parent's tail.
       transforms (K, S, 4, 4): rigid motion of each bone from the reference frame to frame k
-        (x_k = T @ [x, 1]).
+        (x_k = T @ [x, 1]); with refine_rig a child's head moves with its parent
+        (T[k, child] @ head == T[k, parent] @ head): bones rotate about their joints.
       error_percent: RMS over vertices and frames of linear blend skinning with weights and
         transforms against the frames, % of the bounding-box diagonal; max_error_percent the
         largest vertex error; rigid_error_percent without blending; frame_error_percent (K).

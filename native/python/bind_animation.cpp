@@ -31,6 +31,11 @@ const std::vector<OptionField<SkeletonPipelineOptions>>& skeleton_option_fields(
                    "fit the weights near the joints to the frames by least squares (default "
                    "true; false: geometric blend only)",
                    &O::rig, &RigOptions::refine_weights),
+      direct_field("refine_rig",
+                   "refine the rig's weights (up to 4 per vertex) and transforms against the "
+                   "frames with the bones rotating about their joints (default true; false: "
+                   "one rigid fit per segment, blended across its boundaries)",
+                   &O::refine_rig),
   };
   return fields;
 }

@@ -281,12 +281,19 @@ std::vector<double> across_weights(const Mesh& reference, const Eigen::Ref<const
 /// The reconstruction errors of linear blend skinning with the rig's weights (frame, total,
 /// maximum, rigid and core errors, % of the diagonal).
 void reconstruction_errors(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
-                           const VectorXi& vl, const BorderDistance& border,
-                           const std::vector<double>& w_across, double blend, Rig& rig) {
+                           const VectorXi& vl, const std::vector<double>& dist, double blend,
+                           Rig& rig) {
   const int K = static_cast<int>(frames.rows()), nv = reference.num_vertices();
   const MatrixX3d& X = reference.positions();
   const double diag = reference.bbox_diagonal();
-  const std::vector<double>& dist = border.dist;
+  // The non-zero weights of each vertex (any number of them).
+  std::vector<int> first(nv + 1, 0);
+  std::vector<std::pair<int, double>> influences;
+  for (int v = 0; v < nv; ++v) {
+    for (int s = 0; s < rig.weights.cols(); ++s)
+      if (rig.weights(v, s) != 0.0) influences.emplace_back(s, rig.weights(v, s));
+    first[v + 1] = static_cast<int>(influences.size());
+  }
   rig.frame_error_percent.setZero(K);
   std::vector<double> frame_sq(K, 0.0), frame_rigid_sq(K, 0.0), frame_max(K, 0.0),
       frame_core_sq(K, 0.0);
@@ -297,8 +304,9 @@ void reconstruction_errors(const Mesh& reference, const Eigen::Ref<const FrameMa
       const Eigen::Vector3d x = X.row(v).transpose();
       const Eigen::Vector3d y(frames(k, 3 * v), frames(k, 3 * v + 1), frames(k, 3 * v + 2));
       const Eigen::Vector3d own = apply(rig.transforms, k, vl(v), x);
-      Eigen::Vector3d p = (1.0 - w_across[v]) * own;
-      if (w_across[v] > 0.0) p += w_across[v] * apply(rig.transforms, k, border.across[v], x);
+      Eigen::Vector3d p = Eigen::Vector3d::Zero();
+      for (int i = first[v]; i < first[v + 1]; ++i)
+        p += influences[i].second * apply(rig.transforms, k, influences[i].first, x);
       const double e2 = (p - y).squaredNorm();
       frame_sq[k] += e2;
       frame_rigid_sq[k] += (own - y).squaredNorm();
@@ -487,7 +495,7 @@ Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
     rig.weights(v, vl(v)) = 1.0 - w_across[v];
     if (w_across[v] > 0.0) rig.weights(v, border.across[v]) += w_across[v];
   }
-  reconstruction_errors(reference, frames, vl, border, w_across, blend, rig);
+  reconstruction_errors(reference, frames, vl, border.dist, blend, rig);
   articulation_test(reference, frames, rig);
 
   std::vector<std::vector<int>> members(S);
@@ -498,6 +506,27 @@ Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
               rig);
   orient_bones(reference, skeleton, members, rig);
   return rig;
+}
+
+void measure_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                 const Labels& labels, const RigOptions& options, Rig& rig) {
+  validate_frames(frames, reference.num_vertices());
+  const int nv = reference.num_vertices(), S = rig.num_bones;
+  if (labels.vertex_labels.size() != nv || labels.num_segments != S ||
+      (nv && (labels.vertex_labels.minCoeff() < 0 || labels.vertex_labels.maxCoeff() >= S)))
+    throw InvalidInput("labels do not match the mesh and the rig's " + std::to_string(S) +
+                       " bones");
+  if (rig.weights.rows() != nv || rig.weights.cols() != S ||
+      rig.transforms.rows() != frames.rows() || rig.transforms.cols() != 12 * S)
+    throw InvalidInput("the rig does not match the mesh, the frames or its bone count");
+  if (!(options.blend_width > 0.0) || !std::isfinite(options.blend_width))
+    throw InvalidInput("rig option blend_width must be > 0");
+  const double blend = options.blend_width * reference.bbox_diagonal();
+  std::vector<double> dist;
+  std::vector<int> across;
+  distance_to_border(reference, labels.vertex_labels, blend, dist, across);
+  reconstruction_errors(reference, frames, labels.vertex_labels, dist, blend, rig);
+  articulation_test(reference, frames, rig);
 }
 
 }  // namespace meshseg

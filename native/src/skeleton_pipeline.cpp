@@ -42,6 +42,10 @@ SkeletonPipelineResult skeleton_pipeline(const Mesh& reference,
 
   start = Clock::now();
   out.rig = fit_rig(reference, frames, out.skeleton, out.labels, options.rig);
+  if (options.refine_rig) {
+    refine_rig(reference, frames, out.labels, out.rig, options.refinement);
+    measure_rig(reference, frames, out.labels, options.rig, out.rig);
+  }
   out.seconds.emplace_back("rig", seconds_since(start));
   return out;
 }

@@ -113,14 +113,24 @@ TEST(SkeletonPipeline, IsTheStagesCalledInOrder) {
   ASSERT_EQ(split.num_splits, 1);
   labels = merge_segments(mesh, a.frames, split.labels.face_labels, options.merge);
   const KinematicSkeleton s = kinematic_skeleton(mesh, a.frames, labels.face_labels, split.loops);
-  const Rig rig = fit_rig(mesh, a.frames, s, labels, options.rig);
+  Rig rig = fit_rig(mesh, a.frames, s, labels, options.rig);
+  refine_rig(mesh, a.frames, labels, rig, options.refinement);
+  measure_rig(mesh, a.frames, labels, options.rig, rig);
   EXPECT_EQ(r.labels.face_labels, labels.face_labels);
   EXPECT_EQ(r.motion_loops, split.loops);
   EXPECT_EQ(r.skeleton.C, s.C);
   EXPECT_EQ(r.rig.weights, rig.weights);
+  EXPECT_EQ(r.rig.transforms, rig.transforms);
   EXPECT_EQ(r.rig.rest_matrices, rig.rest_matrices);
   EXPECT_EQ(r.rig.error_percent, rig.error_percent);
   EXPECT_LT(r.rig.error_percent, 1.0);
+  // Without the refinement, fit_rig's rig as it is.
+  options.refine_rig = false;
+  const Rig plain = fit_rig(mesh, a.frames, s, labels, options.rig);
+  const SkeletonPipelineResult unrefined = skeleton_pipeline(mesh, a.frames, a.face_labels, {}, options);
+  EXPECT_EQ(unrefined.rig.weights, plain.weights);
+  EXPECT_EQ(unrefined.rig.transforms, plain.transforms);
+  EXPECT_EQ(unrefined.rig.error_percent, plain.error_percent);
 }
 
 TEST(SkeletonPipeline, BadInputIsRefused) {

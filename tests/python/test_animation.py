@@ -259,9 +259,40 @@ def test_joint_without_a_boundary_is_found_by_motion():
         extract_skeleton(F, frames, H=no_boundary, split_tolerance=0.0)
 
 
+def test_refined_rig_weights_keep_their_shapes_and_the_joints():
+    """The refined rig (default): weights (#V, S) float64, up to 4 per vertex, non-negative,
+    summing to 1; transforms (K, S, 4, 4) rigid; each child's head goes where its parent's
+    transform takes it (within 0.6% of the diagonal in every frame). refine_rig=False gives the segmentation's rig (at most 2 weights)."""
+    V, F, frames, _ = two_joint_arm([0, 0.4, 0.8, 0.4, -0.3], [0, 0.3, -0.5, 0.9, 0.2])
+    H = ring_H(V, F, [-0.5, 0.5])
+    r = extract_skeleton(F, frames, H=H)
+    plain = extract_skeleton(F, frames, H=H, refine_rig=False)
+    K, S = len(frames), r.num_segments
+    for result in (r, plain):
+        assert result.weights.shape == (len(V), S) and result.weights.dtype == np.float64
+        assert result.transforms.shape == (K, S, 4, 4)
+        assert np.all(result.weights >= 0) and np.allclose(result.weights.sum(axis=1), 1.0)
+        R = result.transforms[:, :, :3, :3]
+        assert np.allclose(R @ np.swapaxes(R, 2, 3), np.eye(3), atol=1e-9)
+    assert np.count_nonzero(r.weights, axis=1).max() <= 4
+    assert np.count_nonzero(plain.weights, axis=1).max() <= 2
+    assert r.error_percent <= plain.error_percent
+    diagonal = np.linalg.norm(V.max(0) - V.min(0))
+    for child, parent in enumerate(r.bone_parents):
+        if parent < 0:
+            continue
+        head = np.append(r.bone_heads[child], 1.0)
+        gap = (r.transforms[:, child] - r.transforms[:, parent]) @ head
+        assert np.linalg.norm(gap[:, :3], axis=1).max() <= 0.006 * diagonal + 1e-12
+    # The skinning the result reports is the one of its arrays.
+    rms = np.sqrt(np.mean(np.sum((r.skin(frames[0]) - frames) ** 2, axis=2))) / diagonal * 100
+    assert abs(rms - r.error_percent) < 1e-6
+
+
 def test_skeleton_options_and_their_help():
     defaults = skeleton_option_defaults()
-    assert defaults == {"rigid_tolerance": 0.004, "blend_width": 0.03, "refine_weights": True}
+    assert defaults == {"rigid_tolerance": 0.004, "blend_width": 0.03, "refine_weights": True,
+                        "refine_rig": True}
     help_lines = skeleton_option_help()
     assert set(help_lines) == set(defaults)
     for name, line in help_lines.items():
@@ -269,7 +300,8 @@ def test_skeleton_options_and_their_help():
     V, F, frames = bending_tube([0.0, 0.4, 0.8])
     H = ring_H(V, F, [0.0])
     r = extract_skeleton(F, frames, H=H)
-    geometric = extract_skeleton(F, frames, H=H, refine_weights=False, blend_width=0.05)
+    geometric = extract_skeleton(F, frames, H=H, refine_weights=False, blend_width=0.05,
+                                 refine_rig=False)
     assert geometric.error_percent > r.error_percent
     assert geometric.options["blend_width"] == 0.05 and r.options["refine_weights"] is True
     with pytest.raises(ValueError, match="blend_width"):

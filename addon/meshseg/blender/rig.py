@@ -20,7 +20,7 @@ Design (documented in the README too):
   and render) when hide_source is on; unhide it to compare. Running again on the source (or
   on its rigged copy) replaces the rig and the copy made before.
 * Vertex groups on the copy: the deforming groups are named after the bones,
-  "meshseg_bone_NNN" (skin weights, at most two per vertex); the segmentation is written as
+  "meshseg_bone_NNN" (skin weights, up to four per vertex); the segmentation is written as
   Segment writes it (groups "meshseg_segment_NNN" with weight 1, every vertex in exactly one;
   face colours), so bone NNN deforms segment NNN. The Armature modifier only uses groups named
   like a bone, so the segment groups do not deform.

@@ -19,6 +19,8 @@
 ///     volume (a sheet): a stout part's surface, open where its limbs attach, has nearly equal
 ///     moments. Every bone is at least 1% of the diagonal long and no two bones have the same
 ///     head and tail.
+///   - refine_rig (rig_refinement.h, on in the pipeline by default) then moves each child's
+///     head to the point its motion and its parent's agree on (near the boundary centroid);
 ///   - z_axis: the bone's roll, the segment's second principal axis made orthogonal to the bone;
 ///   - rest matrix: Blender's Bone.matrix_local, columns x = y cross z, y along the bone, z the
 ///     roll axis, and the head.
@@ -46,7 +48,8 @@ struct RigOptions {
 
 struct Rig {
   int num_bones = 0;  ///< = number of segments
-  /// #V by #bones skin weights, rows summing to 1, at most two non-zero per row.
+  /// #V by #bones skin weights, rows non-negative and summing to 1: at most two non-zero per
+  /// row from fit_rig, at most four after refine_rig (rig_refinement.h).
   MatrixXdRow weights;
   /// K by 12 #bones: for frame k and bone s, columns 12 s .. 12 s + 11 hold R_ks (3 by 3,
   /// row-major) then t_ks, the rigid motion from the reference frame to frame k.
@@ -90,5 +93,13 @@ struct Rig {
 Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
             const KinematicSkeleton& skeleton, const Labels& labels,
             const RigOptions& options = {});
+
+/// \brief Recompute a rig's errors and articulated flag (frame_error_percent to articulated)
+/// from its weights (any number per vertex) and transforms, as fit_rig computes them: after
+/// the weights or transforms changed (refine_rig).
+/// \throw InvalidInput for frames, labels or a rig that do not match the mesh, a blend_width
+///   out of range.
+void measure_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                 const Labels& labels, const RigOptions& options, Rig& rig);
 
 }  // namespace meshseg

@@ -4,6 +4,8 @@
 ///
 ///   merge_segments -> split_nonrigid_segments -> merge_segments (only after a cut)
 ///     -> kinematic_skeleton (the segmentation's loops and the cuts') -> fit_rig
+///     -> refine_rig (weights and transforms with joint constraints, rig_refinement.h)
+///     -> measure_rig
 ///
 /// The segmentation comes first (segmentation.h, on the merged edge function of animation.h);
 /// Python's meshseg.animation.extract_skeleton runs all of it.
@@ -11,6 +13,7 @@
 #include "meshseg/animation.h"
 #include "meshseg/mesh.h"
 #include "meshseg/rig.h"
+#include "meshseg/rig_refinement.h"
 #include "meshseg/segmentation.h"
 #include "meshseg/skeleton.h"
 
@@ -24,6 +27,11 @@ namespace meshseg {
 struct SkeletonPipelineOptions {
   SegmentMergeOptions merge;  ///< rigid_tolerance
   RigOptions rig;             ///< blend_width, refine_weights
+  /// Refine fit_rig's weights and transforms against the frames with the joints kept
+  /// (refine_rig; default true; false: fit_rig's rig, one rigid fit per segment blended across
+  /// its boundaries, whose bones come apart at the joints).
+  bool refine_rig = true;
+  RigRefinementOptions refinement;  ///< iterations, max_influences (named constants for users)
 };
 
 struct SkeletonPipelineResult {
@@ -34,7 +42,8 @@ struct SkeletonPipelineResult {
   int num_motion_cuts = 0;
   KinematicSkeleton skeleton;
   Rig rig;
-  /// Wall-clock seconds per stage: merge, split (with the second merge), skeleton, rig.
+  /// Wall-clock seconds per stage: merge, split (with the second merge), skeleton, rig (fit,
+  /// refinement and errors).
   std::vector<std::pair<std::string, double>> seconds;
 };
 

@@ -1,0 +1,53 @@
+#pragma once
+/// \file rig_refinement.h
+/// \brief A fitted rig (rig.h) refined against the frames with its hierarchy kept: weight and
+/// transform updates alternate as in SSDR (Le and Deng 2012, "Smooth skinning decomposition
+/// with rigid bones"; 2014, "Robust and accurate skeletal rigging from mesh sequences"), with
+/// joint constraints, seeded by the segmentation's rig (fit_rig's weights and transforms):
+///
+///   - first free_iterations rounds with free transforms: per frame and bone, the rigid motion
+///     that best fits what the other bones leave of the frame at the bone's vertices (weighted
+///     Kabsch); then each child's head (its joint) moves to the point its motion and its
+///     parent's agree on best over the frames, held near the boundary centroid;
+///   - then `iterations` rounds with the joints kept: per frame and bone, parents first, the
+///     same fit with the head as one more point pulled to where the parent's transform takes
+///     it, stiffened until it is within 0.6% of the diagonal of it in every frame: bones
+///     rotate about their joints and the armature stays a kinematic chain. A root moves freely.
+///   - weights, per vertex: non-negative least squares over the frames with the weights summing
+///     to 1, on at most 4 bones chosen among candidates near the vertex in the skeleton (its
+///     segment's bone, the bones it was blended with, their parents and children), pulled
+///     towards the mean of the neighbouring vertices' weights (smooth weights).
+///
+/// The parents do not change; heads move to the joints found (a connected parent's tail with
+/// them) and the rest matrices follow (same roll axis, made orthogonal to the bone); measure_rig
+/// (rig.h) recomputes the errors afterwards.
+
+#include "meshseg/animation.h"
+#include "meshseg/mesh.h"
+#include "meshseg/rig.h"
+#include "meshseg/segmentation.h"
+
+namespace meshseg {
+
+struct RigRefinementOptions {
+  /// Alternations of a free transform update (every bone its best rigid motion) and a weight
+  /// update, after which each joint moves to the point its two bones turn about (default 2).
+  int free_iterations = 2;
+  /// Then alternations of a joint-constrained transform update and a weight update (default 3;
+  /// 0 = no refinement at all).
+  int iterations = 3;
+  /// Most bones that deform one vertex (default 4, what game engines take; 1 to 4).
+  int max_influences = 4;
+};
+
+/// \brief Refine the rig's weights and transforms in place (rig.weights, rig.transforms).
+/// \param reference the reference frame's mesh (the rig's rest pose).
+/// \param frames K by 3#V positions, the motion the rig reproduces.
+/// \param labels the segmentation the rig was fitted to (vertex labels = bones).
+/// \param rig a rig from fit_rig on the same mesh, frames and labels.
+/// \throw InvalidInput for frames, labels or a rig that do not match the mesh, options out of
+///   range.
+void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                const Labels& labels, Rig& rig, const RigRefinementOptions& options = {});
+
+}  // namespace meshseg

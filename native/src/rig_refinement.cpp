@@ -1,0 +1,442 @@
+#include "meshseg/rig_refinement.h"
+
+#include "kabsch.h"
+#include "meshseg/errors.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/SVD>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace meshseg {
+namespace {
+
+/// Most influences RigRefinementOptions::max_influences allows (the arrays' size).
+constexpr int kMaxInfluences = 4;
+/// Candidate bones per vertex, the closest fits among its skeleton neighbours (the weight
+/// update tries every subset of at most max_influences of them).
+constexpr int kMaxCandidates = 6;
+/// Weights are pulled towards the mean of the neighbouring vertices' weights with the weight
+/// of a motion of 0.3% of the diagonal (this squared) in every frame: where the bones barely
+/// move apart the data cannot decide, and neighbours should not jump.
+constexpr double kSmoothSquared = 1e-5;
+/// Rotations are pulled towards the previous ones with the weight of one vertex at 0.01% of
+/// the diagonal: only decides for a bone whose vertices lie (nearly) on a line.
+constexpr double kRotationPriorSquared = 1e-8;
+/// Joints are held near the boundary centroid with the weight of a turn of 0.1 radian between
+/// the two bones (this squared) in every frame: a joint that barely bends stays put.
+constexpr double kJointPrior = 1e-2;
+/// A joint moves at most this fraction of the diagonal from the boundary centroid.
+constexpr double kMaxJointShift = 0.1;
+/// A child's head counts, in its bone's transform update, as this fraction of the bone's
+/// vertices (their squared weights), pulled to where the parent's transform takes it: a
+/// spring at the joint, stiff enough to keep the chain, soft enough to let a part that is not
+/// rigid about its joint follow its vertices (bench/RESULTS_rig_notes.md).
+constexpr double kJointWeight = 0.1;
+/// ... and the spring is made 4 times stiffer, up to kJointAttempts times (then the
+/// translation projected), until in every frame the head is within this fraction of the
+/// diagonal of where the parent takes it.
+constexpr double kMaxJointGap = 0.006;
+constexpr int kJointAttempts = 6;
+/// Shortest bone, fraction of the diagonal (as fit_rig's).
+constexpr double kMinBoneLength = 0.01;
+/// Weights below this are dropped and the others rescaled to sum 1.
+constexpr double kMinWeight = 1e-3;
+
+struct VertexWeights {
+  int n = 0;
+  std::array<int, kMaxInfluences> bone{};
+  std::array<double, kMaxInfluences> w{};
+};
+
+struct Candidates {
+  int n = 0;
+  std::array<int, kMaxCandidates> bone{};
+};
+
+using Matrix34 = Eigen::Matrix<double, 3, 4>;
+
+Matrix34 get_transform(const FrameMatrix& T, int k, int b) {
+  const double* m = T.row(k).data() + 12 * b;
+  Matrix34 A;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) A(r, c) = m[3 * r + c];
+    A(r, 3) = m[9 + r];
+  }
+  return A;
+}
+
+void set_transform(FrameMatrix& T, int k, int b, const Eigen::Matrix3d& R,
+                   const Eigen::Vector3d& t) {
+  double* m = T.row(k).data() + 12 * b;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) m[3 * r + c] = R(r, c);
+    m[9 + r] = t(r);
+  }
+}
+
+Eigen::Vector3d apply(const Matrix34& A, const Eigen::Vector3d& x) {
+  return A.leftCols<3>() * x + A.col(3);
+}
+
+Eigen::Vector3d frame_point(const Eigen::Ref<const FrameMatrix>& frames, int k, int v) {
+  return Eigen::Vector3d(frames(k, 3 * v), frames(k, 3 * v + 1), frames(k, 3 * v + 2));
+}
+
+/// The rotation R maximising tr(R^T C) (no reflection): the polar factor of C.
+Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& C) {
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const double d = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
+  return svd.matrixU() * Eigen::Vector3d(1.0, 1.0, d).asDiagonal() * svd.matrixV().transpose();
+}
+
+/// Bones parents first (breadth first from the roots); throws for a parent out of range or a
+/// cycle.
+std::vector<int> parents_first(const VectorXi& parents) {
+  const int S = static_cast<int>(parents.size());
+  std::vector<std::vector<int>> children(S);
+  std::vector<int> order;
+  for (int b = 0; b < S; ++b) {
+    if (parents(b) < -1 || parents(b) >= S)
+      throw InvalidInput("rig bone " + std::to_string(b) + " has a parent out of range");
+    if (parents(b) < 0) order.push_back(b);
+    else children[parents(b)].push_back(b);
+  }
+  for (std::size_t i = 0; i < order.size(); ++i)
+    for (const int c : children[order[i]]) order.push_back(c);
+  if (static_cast<int>(order.size()) != S)
+    throw InvalidInput("rig bone parents form a cycle");
+  return order;
+}
+
+void check_refinement_input(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                            const Labels& labels, const Rig& rig,
+                            const RigRefinementOptions& options) {
+  validate_frames(frames, reference.num_vertices());
+  const int nv = reference.num_vertices(), S = rig.num_bones, K = static_cast<int>(frames.rows());
+  if (labels.vertex_labels.size() != nv || labels.num_segments != S ||
+      (nv && (labels.vertex_labels.minCoeff() < 0 || labels.vertex_labels.maxCoeff() >= S)))
+    throw InvalidInput("labels do not match the mesh and the rig's " + std::to_string(S) +
+                       " bones");
+  if (rig.weights.rows() != nv || rig.weights.cols() != S || rig.transforms.rows() != K ||
+      rig.transforms.cols() != 12 * S || rig.bone_heads.rows() != S ||
+      rig.bone_parents.size() != S)
+    throw InvalidInput("the rig does not match the mesh, the frames or its bone count");
+  if (options.iterations < 0 || options.free_iterations < 0)
+    throw InvalidInput("rig refinement iterations must be >= 0");
+  if (options.max_influences < 1 || options.max_influences > kMaxInfluences)
+    throw InvalidInput("rig refinement max_influences must be 1 to " +
+                       std::to_string(kMaxInfluences));
+}
+
+/// Per vertex, the candidate bones: its segment's bone and the bones its initial weights use,
+/// with their parents and children, the kMaxCandidates closest single-bone fits (own bone
+/// first).
+std::vector<Candidates> candidate_bones(const MatrixX3d& X,
+                                        const Eigen::Ref<const FrameMatrix>& frames,
+                                        const VectorXi& vl, const Rig& rig) {
+  const int nv = static_cast<int>(X.rows()), S = rig.num_bones;
+  const int K = static_cast<int>(frames.rows());
+  std::vector<std::vector<int>> children(S);
+  for (int b = 0; b < S; ++b)
+    if (rig.bone_parents(b) >= 0) children[rig.bone_parents(b)].push_back(b);
+  std::vector<Candidates> out(nv);
+  tbb::parallel_for(0, nv, [&](int v) {
+    std::vector<int> seeds{vl(v)};
+    for (int b = 0; b < S; ++b)
+      if (rig.weights(v, b) > 0.0 && b != vl(v)) seeds.push_back(b);
+    std::vector<int> pool = seeds;
+    for (const int b : seeds) {
+      if (rig.bone_parents(b) >= 0) pool.push_back(rig.bone_parents(b));
+      pool.insert(pool.end(), children[b].begin(), children[b].end());
+    }
+    std::sort(pool.begin() + 1, pool.end());
+    pool.erase(std::unique(pool.begin() + 1, pool.end()), pool.end());
+    pool.erase(std::remove(pool.begin() + 1, pool.end(), vl(v)), pool.end());
+    const Eigen::Vector3d x = X.row(v).transpose();
+    std::vector<std::pair<double, int>> ranked;
+    for (std::size_t i = 1; i < pool.size(); ++i) {
+      double e = 0.0;
+      for (int k = 0; k < K; ++k)
+        e += (apply(get_transform(rig.transforms, k, pool[i]), x) - frame_point(frames, k, v))
+                 .squaredNorm();
+      ranked.emplace_back(e, pool[i]);
+    }
+    std::sort(ranked.begin(), ranked.end());
+    Candidates& c = out[v];
+    c.bone[c.n++] = vl(v);
+    for (const auto& [e, b] : ranked) {
+      if (c.n == kMaxCandidates) break;
+      c.bone[c.n++] = b;
+    }
+  });
+  return out;
+}
+
+std::vector<VertexWeights> sparse_weights(const MatrixXdRow& W) {
+  std::vector<VertexWeights> out(W.rows());
+  for (int v = 0; v < W.rows(); ++v) {
+    std::vector<std::pair<double, int>> nz;
+    for (int b = 0; b < W.cols(); ++b)
+      if (W(v, b) > 0.0) nz.emplace_back(-W(v, b), b);
+    std::sort(nz.begin(), nz.end());
+    double sum = 0.0;
+    for (int i = 0; i < std::min<int>(kMaxInfluences, nz.size()); ++i) {
+      out[v].bone[i] = nz[i].second;
+      out[v].w[i] = -nz[i].first;
+      sum += out[v].w[i];
+      ++out[v].n;
+    }
+    for (int i = 0; i < out[v].n; ++i) out[v].w[i] /= sum;
+  }
+  return out;
+}
+
+/// One transform update: per frame (in parallel), bone by bone parents first, the best
+/// rotation about the joint given the other bones (the rig.h layout of T); with `free`, the
+/// best rigid motion of every bone (the joints ignored).
+void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& frames,
+                       const std::vector<VertexWeights>& weights, const std::vector<int>& order,
+                       const VectorXi& parents, const MatrixX3d& heads, double diag,
+                       bool free, double max_gap, FrameMatrix& T) {
+  const int nv = static_cast<int>(X.rows()), S = static_cast<int>(parents.size());
+  const int K = static_cast<int>(frames.rows());
+  std::vector<std::vector<std::pair<int, double>>> members(S);
+  for (int v = 0; v < nv; ++v)
+    for (int i = 0; i < weights[v].n; ++i) members[weights[v].bone[i]].emplace_back(v, weights[v].w[i]);
+  const double prior = kRotationPriorSquared * diag * diag;
+  tbb::parallel_for(0, K, [&](int k) {
+    std::vector<Matrix34> A(S);
+    for (int b = 0; b < S; ++b) A[b] = get_transform(T, k, b);
+    std::vector<Eigen::Vector3d> P(nv, Eigen::Vector3d::Zero());  // current skinning
+    for (int v = 0; v < nv; ++v)
+      for (int i = 0; i < weights[v].n; ++i)
+        P[v] += weights[v].w[i] * apply(A[weights[v].bone[i]], X.row(v).transpose());
+    for (const int b : order) {
+      const Matrix34 old = A[b];
+      // Weighted Kabsch of x to q / w with weights w^2 (sums written without dividing); a
+      // child's head is one more point, taken where its parent's transform takes it, with the
+      // weight of kJointWeight times all its vertices: a stiff spring at the joint.
+      detail::RigidStats st;
+      for (const auto& [v, w] : members[b]) {
+        const Eigen::Vector3d x = X.row(v).transpose();
+        const Eigen::Vector3d q = frame_point(frames, k, v) - P[v] + w * apply(old, x);
+        st.w += w * w;
+        st.sx += w * w * x;
+        st.sy += w * q;
+        st.sxx += w * w * x.squaredNorm();
+        st.syy += q.squaredNorm();
+        st.sxy += w * x * q.transpose();
+      }
+      if (!(st.w > 0.0)) continue;
+      detail::RigidFit fit = detail::fit_rigid(st);
+      if (parents(b) >= 0 && !free) {
+        // The head is one more point, taken where the parent's transform takes it, with the
+        // weight of kJointWeight times the bone's vertices, raised until the head is within
+        // max_gap of it (a stiffer spring at the joint where the bones pull apart).
+        const Eigen::Vector3d j = heads.row(b).transpose(), a = apply(A[parents(b)], j);
+        double beta = kJointWeight * st.w + prior;
+        for (int attempt = 0; attempt < kJointAttempts; ++attempt, beta *= 4.0) {
+          detail::RigidStats with_joint = st;
+          with_joint.add(beta, j, a);
+          fit = detail::fit_rigid(with_joint);
+          if ((fit.R * j + fit.t - a).norm() <= max_gap) break;
+        }
+        // Still too far: for this R the objective is isotropic in t, so the best t with the
+        // head within max_gap is the projection of the fitted one.
+        const Eigen::Vector3d gap = fit.R * j + fit.t - a;
+        if (gap.norm() > max_gap) fit.t -= (gap.norm() - max_gap) * gap.normalized();
+      }
+      const Eigen::Matrix3d R = fit.R;
+      const Eigen::Vector3d t = fit.t;
+      A[b].leftCols<3>() = R;
+      A[b].col(3) = t;
+      for (const auto& [v, w] : members[b]) {
+        const Eigen::Vector3d x = X.row(v).transpose();
+        P[v] += w * (apply(A[b], x) - apply(old, x));
+      }
+    }
+    for (int b = 0; b < S; ++b) set_transform(T, k, b, A[b].leftCols<3>(), A[b].col(3));
+  });
+}
+
+/// The weights minimising w^T A w - 2 b^T w with w >= 0, sum w = 1 and at most `most`
+/// non-zeros: every support is tried (the optimum is the equality-constrained optimum of its
+/// own support, all positive there).
+void best_weights(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, int most,
+                  VertexWeights& out, const Candidates& c) {
+  const int n = static_cast<int>(b.size());
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd best_w;
+  int best_mask = 0;
+  for (int mask = 1; mask < (1 << n); ++mask) {
+    const int m = __builtin_popcount(static_cast<unsigned>(mask));
+    if (m > most) continue;
+    std::array<int, kMaxCandidates> idx{};
+    for (int i = 0, r = 0; i < n; ++i)
+      if (mask & (1 << i)) idx[r++] = i;
+    Eigen::MatrixXd As(m, m);
+    Eigen::VectorXd bs(m);
+    for (int r = 0; r < m; ++r) {
+      bs(r) = b(idx[r]);
+      for (int s = 0; s < m; ++s) As(r, s) = A(idx[r], idx[s]);
+    }
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(As);
+    const Eigen::VectorXd y1 = ldlt.solve(bs), y2 = ldlt.solve(Eigen::VectorXd::Ones(m));
+    const double den = y2.sum();
+    if (!(std::abs(den) > 0.0)) continue;
+    const Eigen::VectorXd w = y1 - (y1.sum() - 1.0) / den * y2;
+    if (!w.allFinite() || w.minCoeff() < 0.0) continue;
+    const double f = w.dot(As * w) - 2.0 * bs.dot(w);
+    if (f < best) best = f, best_w = w, best_mask = mask;
+  }
+  out.n = 0;
+  if (best_mask == 0) {  // cannot happen for a positive definite A; keep the own bone
+    out.n = 1, out.bone[0] = c.bone[0], out.w[0] = 1.0;
+    return;
+  }
+  double sum = 0.0;
+  for (int i = 0, r = 0; i < n; ++i)
+    if (best_mask & (1 << i)) {
+      if (best_w(r) >= kMinWeight) {
+        out.bone[out.n] = c.bone[i];
+        out.w[out.n] = best_w(r);
+        sum += best_w(r);
+        ++out.n;
+      }
+      ++r;
+    }
+  if (out.n == 0) {
+    out.n = 1, out.bone[0] = c.bone[0], out.w[0] = 1.0;
+    return;
+  }
+  for (int i = 0; i < out.n; ++i) out.w[i] /= sum;
+}
+
+/// One weight update: per vertex (in parallel), the best weights over its candidates against
+/// every frame, pulled towards the neighbours' mean of the previous weights.
+void update_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                    const FrameMatrix& T, const std::vector<Candidates>& candidates, int most,
+                    std::vector<VertexWeights>& weights) {
+  const int nv = reference.num_vertices(), K = static_cast<int>(frames.rows());
+  const MatrixX3d& X = reference.positions();
+  const auto& off = reference.adjacency_offsets();
+  const auto& tgt = reference.adjacency_targets();
+  const double diag = reference.bbox_diagonal();
+  const double lambda = K * kSmoothSquared * diag * diag;
+  const std::vector<VertexWeights> previous = weights;
+  tbb::parallel_for(0, nv, [&](int v) {
+    const Candidates& c = candidates[v];
+    const int n = c.n;
+    const Eigen::Vector3d x = X.row(v).transpose();
+    // With sum w = 1, sum_b w_b T_b x - y = sum_b w_b (T_b x - y): the Gram matrix of the
+    // residuals is translation invariant and well conditioned.
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n, n);
+    Eigen::Matrix<double, 3, Eigen::Dynamic> D(3, n);
+    for (int k = 0; k < K; ++k) {
+      const Eigen::Vector3d y = frame_point(frames, k, v);
+      for (int i = 0; i < n; ++i) D.col(i) = apply(get_transform(T, k, c.bone[i]), x) - y;
+      G.noalias() += D.transpose() * D;
+    }
+    Eigen::VectorXd mean = Eigen::VectorXd::Zero(n);
+    const int degree = off[v + 1] - off[v];
+    for (int e = off[v]; e < off[v + 1]; ++e) {
+      const VertexWeights& u = previous[tgt[e]];
+      for (int a = 0; a < u.n; ++a)
+        for (int i = 0; i < n; ++i)
+          if (c.bone[i] == u.bone[a]) mean(i) += u.w[a] / degree;
+    }
+    G.diagonal().array() += lambda;
+    best_weights(G, lambda * mean, most, weights[v], c);
+  });
+}
+
+/// Moves each child bone's head to the point its motion and its parent's agree on best over
+/// the frames, min sum_k |(R_kc - R_kp) j + t_kc - t_kp|^2 + mu |j - head|^2 (where the two
+/// barely turn apart, the head stays), at most kMaxJointShift from the head; the parent's
+/// tail follows where it was the head (a connected bone), and the rest matrices with them.
+void place_joints(const FrameMatrix& T, double diag, Rig& rig) {
+  const int S = rig.num_bones, K = static_cast<int>(T.rows());
+  const MatrixX3d old_heads = rig.bone_heads;
+  for (int c = 0; c < S; ++c) {
+    const int p = rig.bone_parents(c);
+    if (p < 0) continue;
+    const Eigen::Vector3d j0 = old_heads.row(c).transpose();
+    Eigen::Matrix3d A = kJointPrior * K * Eigen::Matrix3d::Identity();
+    Eigen::Vector3d rhs = kJointPrior * K * j0;
+    for (int k = 0; k < K; ++k) {
+      const Matrix34 Tc = get_transform(T, k, c), Tp = get_transform(T, k, p);
+      const Eigen::Matrix3d D = Tc.leftCols<3>() - Tp.leftCols<3>();
+      A += D.transpose() * D;
+      rhs -= D.transpose() * (Tc.col(3) - Tp.col(3));
+    }
+    Eigen::Vector3d j = A.ldlt().solve(rhs);
+    if (!j.allFinite()) continue;
+    if ((j - j0).norm() > kMaxJointShift * diag) j = j0 + kMaxJointShift * diag * (j - j0).normalized();
+    rig.bone_heads.row(c) = j.transpose();
+    if ((rig.bone_tails.row(p) - old_heads.row(c)).norm() < 1e-9 * diag) rig.bone_tails.row(p) = j.transpose();
+  }
+  for (int s = 0; s < S; ++s) {
+    Eigen::Vector3d y = (rig.bone_tails.row(s) - rig.bone_heads.row(s)).transpose();
+    const Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> M0(rig.rest_matrices.row(s).data());
+    if (y.norm() < kMinBoneLength * diag) {  // too short now: along the old direction
+      rig.bone_tails.row(s) = rig.bone_heads.row(s) + kMinBoneLength * diag * M0.block<3, 1>(0, 1).transpose();
+      y = (rig.bone_tails.row(s) - rig.bone_heads.row(s)).transpose();
+    }
+    y.normalize();
+    Eigen::Vector3d z = rig.bone_z_axes.row(s).transpose();
+    z -= z.dot(y) * y;
+    if (z.norm() < 1e-6) z = M0.block<3, 1>(0, 0).cross(y);
+    z.normalize();
+    rig.bone_z_axes.row(s) = z.transpose();
+    Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> M(rig.rest_matrices.row(s).data());
+    M.block<3, 1>(0, 0) = y.cross(z);
+    M.block<3, 1>(0, 1) = y;
+    M.block<3, 1>(0, 2) = z;
+    M.block<3, 1>(0, 3) = rig.bone_heads.row(s).transpose();
+  }
+  for (int s = 0; s < S; ++s) {
+    const int p = rig.bone_parents(s);
+    rig.bone_connected(s) = p >= 0 && (rig.bone_heads.row(s) - rig.bone_tails.row(p)).norm() < 1e-9 * diag;
+  }
+}
+
+}  // namespace
+
+void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                const Labels& labels, Rig& rig, const RigRefinementOptions& options) {
+  check_refinement_input(reference, frames, labels, rig, options);
+  if (options.iterations == 0 || rig.num_bones == 0) return;
+  const MatrixX3d& X = reference.positions();
+  const double diag = reference.bbox_diagonal();
+  const std::vector<int> order = parents_first(rig.bone_parents);
+  const std::vector<Candidates> candidates =
+      candidate_bones(X, frames, labels.vertex_labels, rig);
+  std::vector<VertexWeights> weights = sparse_weights(rig.weights);
+  const int iters = options.iterations, free_iters = options.free_iterations;
+  for (int it = 0; it < free_iters; ++it) {
+    update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, true, 0.0,
+                      rig.transforms);
+    update_weights(reference, frames, rig.transforms, candidates, options.max_influences,
+                   weights);
+  }
+  if (free_iters > 0) place_joints(rig.transforms, diag, rig);
+  for (int it = 0; it < iters; ++it) {
+    update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, false,
+                      kMaxJointGap * diag, rig.transforms);
+    update_weights(reference, frames, rig.transforms, candidates, options.max_influences,
+                   weights);
+  }
+  rig.weights.setZero(reference.num_vertices(), rig.num_bones);
+  for (int v = 0; v < reference.num_vertices(); ++v)
+    for (int i = 0; i < weights[v].n; ++i) rig.weights(v, weights[v].bone[i]) = weights[v].w[i];
+}
+
+}  // namespace meshseg

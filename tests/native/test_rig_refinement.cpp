@@ -1,0 +1,144 @@
+// The rig refinement (rig_refinement.h) on procedural animations skinned to known joints:
+// weights a game engine takes, bones that rotate about their joints, a smaller error than the
+// segmentation's rig, and bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "meshseg/errors.h"
+#include "meshseg/rig_refinement.h"
+#include "meshseg/skeleton_pipeline.h"
+#include "procedural_animations.h"
+
+namespace {
+
+using namespace meshseg;
+
+/// Mean over frames and child bones of |T_parent(head) - T_child(head)|.
+double mean_joint_gap(const Rig& rig) {
+  double sum = 0.0;
+  int count = 0;
+  for (int k = 0; k < rig.transforms.rows(); ++k)
+    for (int b = 0; b < rig.num_bones; ++b) {
+      const int p = rig.bone_parents(b);
+      if (p < 0) continue;
+      const Eigen::Vector3d h = rig.bone_heads.row(b).transpose();
+      const auto moved = [&](int s) {
+        const double* m = rig.transforms.row(k).data() + 12 * s;
+        const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(m);
+        return Eigen::Vector3d(R * h + Eigen::Vector3d(m[9], m[10], m[11]));
+      };
+      sum += (moved(p) - moved(b)).norm();
+      ++count;
+    }
+  return count ? sum / count : 0.0;
+}
+
+/// A two-joint smooth chain cut at its joints (z = -0.7 and 0.7): the true parts, blended by
+/// linear blend skinning over 0.3 on each side of a joint, bending and twisting.
+test::Animation cut_chain() {
+  test::Animation a = test::smooth_chain(
+      {-0.7, 0.7}, {{0, 0}, {0.5, 0.3}, {-0.4, 0.8}, {0.7, -0.5}, {0.2, 0.6}, {0.9, 0.9}},
+      {{0, 0}, {0.3, -0.4}, {0.6, 0.2}, {-0.2, 0.7}, {0, 0}, {0.4, 0.4}}, 0.3);
+  a.face_labels = test::labels_by_centroid(
+      a.mesh, [](const Eigen::Vector3d& c) { return c.z() < -0.7 ? 0 : c.z() < 0.7 ? 1 : 2; });
+  a.loops = test::label_boundary_loops(a.mesh, a.face_labels);
+  return a;
+}
+
+TEST(RigRefinement, KeepsTheJointsAndUsesAtMostFourWeightsWhileLoweringTheError) {
+  const test::Animation a = cut_chain();
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const double diagonal = mesh.bbox_diagonal();
+  SkeletonPipelineOptions plain;
+  plain.refine_rig = false;
+  const SkeletonPipelineResult before = skeleton_pipeline(mesh, a.frames, a.face_labels, a.loops, plain);
+  const SkeletonPipelineResult after = skeleton_pipeline(mesh, a.frames, a.face_labels, a.loops);
+  ASSERT_EQ(after.rig.num_bones, 3);
+  ASSERT_EQ(before.rig.num_bones, 3);
+  // Refined: the heads stay where the parents take them (within 0.5% of the diagonal), and the
+  // blend is reproduced better.
+  EXPECT_LT(mean_joint_gap(after.rig), 0.005 * diagonal);
+  EXPECT_LT(after.rig.error_percent, 0.5 * before.rig.error_percent);
+  EXPECT_LT(after.rig.max_error_percent, before.rig.max_error_percent);
+  EXPECT_LT(after.rig.error_percent, 0.3);
+  EXPECT_TRUE(after.rig.articulated);
+  const MatrixXdRow& W = after.rig.weights;
+  int blended = 0;
+  for (int v = 0; v < W.rows(); ++v) {
+    EXPECT_GE(W.row(v).minCoeff(), 0.0) << "vertex " << v;
+    EXPECT_NEAR(W.row(v).sum(), 1.0, 1e-12) << "vertex " << v;
+    EXPECT_LE((W.row(v).array() > 0).count(), 4) << "vertex " << v;
+    blended += (W.row(v).array() > 0).count() > 1;
+  }
+  EXPECT_GT(blended, 0);
+  // The hierarchy is fit_rig's; the heads moved to the true joints (z = -0.7, 0.7 on the
+  // axis), at least as close as the boundary centroids were, and the rest matrices with them.
+  EXPECT_EQ(after.rig.bone_parents, before.rig.bone_parents);
+  for (int b = 0; b < 3; ++b) {
+    if (after.rig.bone_parents(b) < 0) continue;
+    const Eigen::Vector3d head = after.rig.bone_heads.row(b).transpose();
+    const double truth = head.z() < 0 ? -0.7 : 0.7;
+    EXPECT_LT((head - Eigen::Vector3d(0, 0, truth)).norm(), 0.02 * diagonal) << "bone " << b;
+    const Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> M(
+        after.rig.rest_matrices.row(b).data());
+    EXPECT_LT((M.block<3, 1>(0, 3) - head).norm(), 1e-12);
+    const Eigen::Vector3d y = (after.rig.bone_tails.row(b) - after.rig.bone_heads.row(b)).transpose();
+    EXPECT_LT((M.block<3, 1>(0, 1) - y.normalized()).norm(), 1e-12);
+    EXPECT_NEAR((M.topLeftCorner<3, 3>().determinant()), 1.0, 1e-9);
+  }
+}
+
+TEST(RigRefinement, WeightsAreSmoothAlongTheTube) {
+  // Neighbouring vertices' weights differ little: no vertex jumps to another bone.
+  const test::Animation a = cut_chain();
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const MatrixXdRow& W = skeleton_pipeline(mesh, a.frames, a.face_labels, a.loops).rig.weights;
+  const auto& off = mesh.adjacency_offsets();
+  const auto& tgt = mesh.adjacency_targets();
+  double worst = 0.0;
+  for (int v = 0; v < W.rows(); ++v)
+    for (int e = off[v]; e < off[v + 1]; ++e)
+      worst = std::max(worst, (W.row(v) - W.row(tgt[e])).cwiseAbs().maxCoeff());
+  EXPECT_LT(worst, 0.5);
+}
+
+TEST(RigRefinement, OneInfluenceGivesRigidParts) {
+  const test::Animation a = cut_chain();
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  SkeletonPipelineOptions options;
+  options.refinement.max_influences = 1;
+  const Rig rig = skeleton_pipeline(mesh, a.frames, a.face_labels, a.loops, options).rig;
+  for (int v = 0; v < rig.weights.rows(); ++v)
+    EXPECT_EQ((rig.weights.row(v).array() > 0).count(), 1) << "vertex " << v;
+  EXPECT_LT(mean_joint_gap(rig), 0.005 * mesh.bbox_diagonal());
+}
+
+TEST(RigRefinement, RejectsBadOptionsAndAMismatchedRig) {
+  const test::Animation a = cut_chain();
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  SkeletonPipelineOptions plain;
+  plain.refine_rig = false;
+  const SkeletonPipelineResult r = skeleton_pipeline(mesh, a.frames, a.face_labels, a.loops, plain);
+  Rig rig = r.rig;
+  RigRefinementOptions bad;
+  bad.max_influences = 5;
+  EXPECT_THROW(refine_rig(mesh, a.frames, r.labels, rig, bad), InvalidInput);
+  bad.max_influences = 0;
+  EXPECT_THROW(refine_rig(mesh, a.frames, r.labels, rig, bad), InvalidInput);
+  bad = {};
+  bad.iterations = -1;
+  EXPECT_THROW(refine_rig(mesh, a.frames, r.labels, rig, bad), InvalidInput);
+  EXPECT_THROW(refine_rig(mesh, a.frames.topRows(2), r.labels, rig), InvalidInput);
+  Rig cyclic = r.rig;
+  for (int b = 0; b < 3; ++b) cyclic.bone_parents(b) = (b + 1) % 3;
+  EXPECT_THROW(refine_rig(mesh, a.frames, r.labels, cyclic), InvalidInput);
+  // No iteration: the rig as it was.
+  bad = {};
+  bad.iterations = 0;
+  refine_rig(mesh, a.frames, r.labels, rig, bad);
+  EXPECT_EQ(rig.weights, r.rig.weights);
+  EXPECT_EQ(rig.transforms, r.rig.transforms);
+}
+
+}  // namespace
