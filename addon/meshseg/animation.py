@@ -34,6 +34,7 @@ Choices (documented once here and in the C++ headers):
   in turn (as SSDR does, Le and Deng 2014) with the joints kept: each child bone rotates about
   its head, which goes where its parent's transform takes it, and each vertex takes up to 4
   non-negative weights summing to 1 from bones near it in the skeleton (rig_refinement.h).
+  The refined rig is kept only when its RMS error is lower (rig_refined says which).
 * Articulated flag: the motion counts as articulated when the rig reproduces it within 2.2%
   of the bounding-box diagonal (RMS) and the enclosed volume stays within a factor 2 of the
   reference frame's (rig.h); cloth, which no rigid parts explain and which does not keep its
@@ -112,6 +113,8 @@ class SkeletonResult:
       error_percent: RMS over vertices and frames of linear blend skinning with weights and
         transforms against the frames, % of the bounding-box diagonal; max_error_percent the
         largest vertex error; rigid_error_percent without blending; frame_error_percent (K).
+      rig_refined: the weights and transforms are refine_rig's (False: the segmentation's rig,
+        refine_rig off or no better).
       articulated: False when the rig cannot reproduce the motion (error above 2.2%) or the
         enclosed volume changes beyond a factor 2 (min_volume_ratio, max_volume_ratio over the
         frames): not a skeletal motion (e.g. cloth).
@@ -151,6 +154,7 @@ class SkeletonResult:
     H_max: np.ndarray = None
     motion_loops: list = field(default_factory=list)
     num_motion_cuts: int = 0
+    rig_refined: bool = False
     min_volume_ratio: float = 1.0
     max_volume_ratio: float = 1.0
     warnings: list = field(default_factory=list)
@@ -217,6 +221,7 @@ class SkeletonResult:
             "core_error_percent": float(self.core_error_percent),
             "articulated": bool(self.articulated),
             "num_motion_cuts": int(self.num_motion_cuts),
+            "rig_refined": bool(self.rig_refined),
             "min_volume_ratio": float(self.min_volume_ratio),
             "max_volume_ratio": float(self.max_volume_ratio),
             "roots": [int(r) for r in self.roots],
@@ -377,7 +382,8 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
         reference_frame=reference_frame, frames_used=used,
         bbox_diagonal=float(np.linalg.norm(V.max(0) - V.min(0))), H_max=H_max,
         motion_loops=[list(map(int, l)) for l in out["split_loops"]],
-        num_motion_cuts=int(out["num_splits"]), min_volume_ratio=float(out["min_volume_ratio"]),
+        num_motion_cuts=int(out["num_splits"]), rig_refined=bool(out["rig_refined"]),
+        min_volume_ratio=float(out["min_volume_ratio"]),
         max_volume_ratio=float(out["max_volume_ratio"]),
         warnings=list(segmentation.warnings) + list(out["warnings"]), seconds=seconds,
         options=all_options)

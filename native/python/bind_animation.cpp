@@ -33,8 +33,8 @@ const std::vector<OptionField<SkeletonPipelineOptions>>& skeleton_option_fields(
                    &O::rig, &RigOptions::refine_weights),
       direct_field("refine_rig",
                    "refine the rig's weights (up to 4 per vertex) and transforms against the "
-                   "frames with the bones rotating about their joints (default true; false: "
-                   "one rigid fit per segment, blended across its boundaries)",
+                   "frames with the bones rotating about their joints, kept when it lowers the "
+                   "error (default true; false: one rigid fit per segment, blended)",
                    &O::refine_rig),
   };
   return fields;
@@ -75,6 +75,7 @@ py::dict result_dict(SkeletonPipelineResult& r) {
   out["articulated"] = rig.articulated;
   out["min_volume_ratio"] = rig.min_volume_ratio;
   out["max_volume_ratio"] = rig.max_volume_ratio;
+  out["rig_refined"] = r.rig_refined;
   out["num_splits"] = r.num_motion_cuts;
   out["split_loops"] = r.motion_loops;
   out["seconds"] = seconds;

@@ -43,8 +43,15 @@ SkeletonPipelineResult skeleton_pipeline(const Mesh& reference,
   start = Clock::now();
   out.rig = fit_rig(reference, frames, out.skeleton, out.labels, options.rig);
   if (options.refine_rig) {
-    refine_rig(reference, frames, out.labels, out.rig, options.refinement);
-    measure_rig(reference, frames, out.labels, options.rig, out.rig);
+    // Kept only when it reproduces the frames better: with joints far from where the parts
+    // turn (a poor segmentation), keeping the chain can cost more than blending gains.
+    Rig refined = out.rig;
+    refine_rig(reference, frames, out.labels, refined, options.refinement);
+    measure_rig(reference, frames, out.labels, options.rig, refined);
+    if (refined.error_percent <= out.rig.error_percent) {
+      out.rig = std::move(refined);
+      out.rig_refined = true;
+    }
   }
   out.seconds.emplace_back("rig", seconds_since(start));
   return out;

@@ -56,6 +56,8 @@ TEST(RigRefinement, KeepsTheJointsAndUsesAtMostFourWeightsWhileLoweringTheError)
   const SkeletonPipelineResult after = skeleton_pipeline(mesh, a.frames, a.face_labels, a.loops);
   ASSERT_EQ(after.rig.num_bones, 3);
   ASSERT_EQ(before.rig.num_bones, 3);
+  EXPECT_TRUE(after.rig_refined);
+  EXPECT_FALSE(before.rig_refined);
   // Refined: the heads stay where the parents take them (within 0.5% of the diagonal), and the
   // blend is reproduced better.
   EXPECT_LT(mean_joint_gap(after.rig), 0.005 * diagonal);
@@ -106,9 +108,13 @@ TEST(RigRefinement, WeightsAreSmoothAlongTheTube) {
 TEST(RigRefinement, OneInfluenceGivesRigidParts) {
   const test::Animation a = cut_chain();
   const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
-  SkeletonPipelineOptions options;
-  options.refinement.max_influences = 1;
-  const Rig rig = skeleton_pipeline(mesh, a.frames, a.face_labels, a.loops, options).rig;
+  SkeletonPipelineOptions plain;
+  plain.refine_rig = false;
+  const SkeletonPipelineResult r = skeleton_pipeline(mesh, a.frames, a.face_labels, a.loops, plain);
+  Rig rig = r.rig;
+  RigRefinementOptions one;
+  one.max_influences = 1;
+  refine_rig(mesh, a.frames, r.labels, rig, one);
   for (int v = 0; v < rig.weights.rows(); ++v)
     EXPECT_EQ((rig.weights.row(v).array() > 0).count(), 1) << "vertex " << v;
   EXPECT_LT(mean_joint_gap(rig), 0.005 * mesh.bbox_diagonal());

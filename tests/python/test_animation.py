@@ -277,6 +277,7 @@ def test_refined_rig_weights_keep_their_shapes_and_the_joints():
     assert np.count_nonzero(r.weights, axis=1).max() <= 4
     assert np.count_nonzero(plain.weights, axis=1).max() <= 2
     assert r.error_percent <= plain.error_percent
+    assert r.rig_refined and not plain.rig_refined and r.summary()["rig_refined"] is True
     diagonal = np.linalg.norm(V.max(0) - V.min(0))
     for child, parent in enumerate(r.bone_parents):
         if parent < 0:

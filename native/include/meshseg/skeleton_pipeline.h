@@ -28,8 +28,8 @@ struct SkeletonPipelineOptions {
   SegmentMergeOptions merge;  ///< rigid_tolerance
   RigOptions rig;             ///< blend_width, refine_weights
   /// Refine fit_rig's weights and transforms against the frames with the joints kept
-  /// (refine_rig; default true; false: fit_rig's rig, one rigid fit per segment blended across
-  /// its boundaries, whose bones come apart at the joints).
+  /// (refine_rig, kept when its RMS error is lower; default true; false: fit_rig's rig, one
+  /// rigid fit per segment blended across its boundaries, whose bones come apart at the joints).
   bool refine_rig = true;
   RigRefinementOptions refinement;  ///< iterations, max_influences (named constants for users)
 };
@@ -42,6 +42,8 @@ struct SkeletonPipelineResult {
   int num_motion_cuts = 0;
   KinematicSkeleton skeleton;
   Rig rig;
+  /// The rig is refine_rig's (false: fit_rig's, refine_rig off or no better).
+  bool rig_refined = false;
   /// Wall-clock seconds per stage: merge, split (with the second merge), skeleton, rig (fit,
   /// refinement and errors).
   std::vector<std::pair<std::string, double>> seconds;
