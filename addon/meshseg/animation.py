@@ -117,8 +117,9 @@ class SkeletonResult:
       articulated: False when the rig cannot reproduce the motion (error above 2.2%) or the
         enclosed volume changes beyond a factor 2 (min_volume_ratio, max_volume_ratio over the
         frames): not a skeletal motion (e.g. cloth).
-    reference_frame, frames_used (the frames H was computed on), bbox_diagonal, warnings,
-    seconds per stage, options (all options used).
+    reference_frame, frames_used (the frames H was computed on), bbox_diagonal, warnings (what the
+    user may want to act on: contours that could not be closed), unjointed_loops (boundaries that
+    got no joint, and why: normal), seconds per stage, options (all options used).
     """
 
     face_labels: np.ndarray
@@ -157,6 +158,7 @@ class SkeletonResult:
     min_volume_ratio: float = 1.0
     max_volume_ratio: float = 1.0
     warnings: list = field(default_factory=list)
+    unjointed_loops: list = field(default_factory=list)
     seconds: dict = field(default_factory=dict)
     options: dict = field(default_factory=dict)
 
@@ -384,7 +386,8 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
         num_motion_cuts=int(out["num_splits"]), rig_refined=bool(out["rig_refined"]),
         min_volume_ratio=float(out["min_volume_ratio"]),
         max_volume_ratio=float(out["max_volume_ratio"]),
-        warnings=list(segmentation.warnings) + list(out["warnings"]), seconds=seconds,
+        warnings=list(segmentation.warnings), unjointed_loops=list(out["unjointed_loops"]),
+        seconds=seconds,
         options=all_options)
     report(1.0, "done")
     return result

@@ -58,7 +58,7 @@ py::dict result_dict(SkeletonPipelineResult& r) {
   out["joint_segments"] = skeleton.joint_segments;
   out["segment_parent"] = skeleton.segment_parent;
   out["roots"] = skeleton.roots;
-  out["warnings"] = skeleton.warnings;
+  out["unjointed_loops"] = skeleton.unjointed_loops;
   out["weights"] = rig.weights;
   out["transforms"] = rig.transforms;
   out["bone_heads"] = rig.bone_heads;

@@ -90,13 +90,6 @@ Eigen::Vector3d frame_point(const Eigen::Ref<const FrameMatrix>& frames, int k, 
   return Eigen::Vector3d(frames(k, 3 * v), frames(k, 3 * v + 1), frames(k, 3 * v + 2));
 }
 
-/// The rotation R maximising tr(R^T C) (no reflection): the polar factor of C.
-Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& C) {
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const double d = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
-  return svd.matrixU() * Eigen::Vector3d(1.0, 1.0, d).asDiagonal() * svd.matrixV().transpose();
-}
-
 /// Bones parents first (breadth first from the roots); throws for a parent out of range or a
 /// cycle.
 std::vector<int> parents_first(const VectorXi& parents) {

@@ -143,10 +143,10 @@ struct JointCandidate {
   std::vector<std::pair<int, double>> weights;  // vertex, weight
 };
 
-/// The joint of loop i, or none (with a warning) when the loop separates no two segments.
+/// The joint of loop i, or none (noted in unjointed_loops) when the loop separates no two segments.
 std::optional<JointCandidate> joint_of_loop(const Mesh& mesh, const VectorXi& face_labels,
                                             const VertexPath& loop, int i,
-                                            std::vector<std::string>& warnings) {
+                                            std::vector<std::string>& unjointed_loops) {
   const auto& om = mesh.om();
   const int n = static_cast<int>(loop.size()), nv = mesh.num_vertices();
   std::map<LabelPair, double> share;
@@ -173,7 +173,7 @@ std::optional<JointCandidate> joint_of_loop(const Mesh& mesh, const VectorXi& fa
     vertex_weight[pair][v] += 0.5 * len;
   }
   if (share.empty()) {
-    warnings.push_back("boundary loop " + std::to_string(i) +
+    unjointed_loops.push_back("boundary loop " + std::to_string(i) +
                        " separates no two segments: no joint");
     return std::nullopt;
   }
@@ -189,7 +189,7 @@ std::optional<JointCandidate> joint_of_loop(const Mesh& mesh, const VectorXi& fa
 /// The maximum spanning forest of the segment graph under shared length (Kruskal): per segment,
 /// (other segment, candidate) of its tree edges. A candidate closing a cycle is dropped.
 std::vector<std::vector<std::pair<int, int>>> spanning_forest(
-    const std::vector<JointCandidate>& candidates, int S, std::vector<std::string>& warnings) {
+    const std::vector<JointCandidate>& candidates, int S, std::vector<std::string>& unjointed_loops) {
   std::vector<int> order(candidates.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
@@ -199,7 +199,7 @@ std::vector<std::vector<std::pair<int, int>>> spanning_forest(
   for (const int c : order) {
     const auto [a, b] = candidates[c].segments;
     if (!sets.unite(a, b)) {
-      warnings.push_back("boundary loop " + std::to_string(candidates[c].loop) +
+      unjointed_loops.push_back("boundary loop " + std::to_string(candidates[c].loop) +
                          " between segments " + std::to_string(a) + " and " +
                          std::to_string(b) + " closes a cycle: no joint (loop broken)");
       continue;
@@ -357,9 +357,9 @@ KinematicSkeleton kinematic_skeleton(const Mesh& reference,
   std::vector<JointCandidate> candidates;
   for (std::size_t i = 0; i < boundary_loops.size(); ++i)
     if (auto c = joint_of_loop(reference, face_labels, boundary_loops[i], static_cast<int>(i),
-                               out.warnings))
+                               out.unjointed_loops))
       candidates.push_back(std::move(*c));
-  const auto adjacent = spanning_forest(candidates, S, out.warnings);
+  const auto adjacent = spanning_forest(candidates, S, out.unjointed_loops);
   const auto [joint_candidate, segment_order] = root_forest(adjacent, out);
   const int J = out.num_joints;
 

@@ -26,7 +26,7 @@ TEST(KinematicSkeleton, BendingTubeHasOneJointAtTheBendInEveryFrame) {
   const KinematicSkeleton s = kinematic_skeleton(mesh, a.frames, a.face_labels, a.loops);
   EXPECT_EQ(s.num_segments, 2);
   ASSERT_EQ(s.num_joints, 1);
-  EXPECT_TRUE(s.warnings.empty());
+  EXPECT_TRUE(s.unjointed_loops.empty());
   // The joint ring does not move: its centroid stays at the origin.
   for (int k = 0; k < a.frames.rows(); ++k) EXPECT_LT(frame_point(s, k, 0).norm(), 1e-9);
   // Nodes: the centroid of each half, on the axis; the moving half's node turns with it.
@@ -103,8 +103,8 @@ TEST(KinematicSkeleton, ACycleOfBoundariesIsBroken) {
   for (int f = 0; f < two.size(); ++f) two(f) = two(f) == 1 ? 1 : 0;  // ends share label 0
   const KinematicSkeleton s = kinematic_skeleton(mesh, a.frames, two, a.loops);
   EXPECT_EQ(s.num_joints, 1);
-  ASSERT_EQ(s.warnings.size(), 1u);
-  EXPECT_NE(s.warnings[0].find("cycle"), std::string::npos);
+  ASSERT_EQ(s.unjointed_loops.size(), 1u);
+  EXPECT_NE(s.unjointed_loops[0].find("cycle"), std::string::npos);
 }
 
 TEST(MergeSegments, SplitOfARigidPartAndSliversAreMerged) {

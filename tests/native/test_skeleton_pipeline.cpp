@@ -69,7 +69,7 @@ TEST(SkeletonPipeline, OverSegmentedFigureIsMergedToItsParts) {
   EXPECT_TRUE(r.rig.articulated);
   // The loops that no longer separate two segments are reported, not turned into joints.
   int dropped = 0;
-  for (const auto& w : r.skeleton.warnings) dropped += w.find("separates no two") != std::string::npos;
+  for (const auto& w : r.skeleton.unjointed_loops) dropped += w.find("separates no two") != std::string::npos;
   EXPECT_EQ(dropped, static_cast<int>(loops.size()) - 5);
   // Without the rigid merge the torso stays in two (the sliver still goes).
   SkeletonPipelineOptions keep;

@@ -101,8 +101,9 @@ struct KinematicSkeleton {
   VectorXd segment_area;
   /// Root segments, one per connected part of the segment graph.
   std::vector<int> roots;
-  /// Boundaries not in the tree (closing a cycle, or separating nothing) and why.
-  std::vector<std::string> warnings;
+  /// Boundaries that got no joint, and why: one closing a cycle of segments (the skeleton is a
+  /// tree), or one whose two sides were merged into one segment. Normal; nothing to fix.
+  std::vector<std::string> unjointed_loops;
 };
 
 /// \brief The kinematic skeleton of a segmented animated mesh (thesis 4.5).
