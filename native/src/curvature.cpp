@@ -243,10 +243,14 @@ PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOption
   const int nv = mesh.num_vertices(), nf = mesh.num_faces();
   const MatrixX3d N = max_vertex_normals(P, F, mesh.vertex_normals());
 
-  // 1. Face tensors.
+  // 1. Face tensors, faces in spatial order.
+  const std::vector<int>& face_order = mesh.spatial_face_order();
   std::vector<FaceCurvature> face(nf);
   tbb::parallel_for(tbb::blocked_range<int>(0, nf, 1024), [&](const tbb::blocked_range<int>& r) {
-    for (int f = r.begin(); f != r.end(); ++f) face[f] = face_curvature(P, N, F, f);
+    for (int i = r.begin(); i != r.end(); ++i) {
+      const int f = face_order[i];
+      face[f] = face_curvature(P, N, F, f);
+    }
   });
 
   // 2. Vertex tensors: corner-area-weighted mean of the face tensors in the vertex frame.
@@ -254,8 +258,11 @@ PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOption
   std::vector<TangentFrame> frame(nv);
   std::vector<Tensor2> tensor(nv);
   std::vector<double> voronoi_area(nv, 0.0);
+  // Vertices in spatial order (Mesh::spatial_vertex_order): neighbours' data stay in cache.
+  const std::vector<int>& vertex_order = mesh.spatial_vertex_order();
   tbb::parallel_for(tbb::blocked_range<int>(0, nv, 1024), [&](const tbb::blocked_range<int>& r) {
-    for (int v = r.begin(); v != r.end(); ++v) {
+    for (int i = r.begin(); i != r.end(); ++i) {
+      const int v = vertex_order[i];
       const Vec3 normal = N.row(v).transpose();
       double area = 0.0;
       for (int s = vf.offsets[v]; s < vf.offsets[v + 1]; ++s)
@@ -296,7 +303,8 @@ PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOption
   });
   tbb::parallel_for(tbb::blocked_range<int>(0, nv, 512), [&](const tbb::blocked_range<int>& r) {
     RingScratch& scratch = scratch_per_thread.local();
-    for (int v = r.begin(); v != r.end(); ++v) {
+    for (int i = r.begin(); i != r.end(); ++i) {
+      const int v = vertex_order[i];
       if (!(voronoi_area[v] > 0.0)) continue;
       Tensor2 averaged = tensor[v];
       if (rings > 0) {

@@ -8,7 +8,11 @@
 #include "meshseg/errors.h"
 
 #include <OpenMesh/Core/System/omstream.hh>
+#include <tbb/parallel_sort.h>
 
+#include <algorithm>
+#include <cstdint>
+#include <utility>
 
 #include <cmath>
 #include <sstream>
@@ -78,6 +82,17 @@ double rotation_invariant_scale(const MatrixX3d& V, const MatrixX3i& F) {
   const double mean_square =
       area > 0.0 ? second_moment / area : (V.rowwise() - centre).rowwise().squaredNorm().mean();
   return 2.0 * std::sqrt(3.0) * std::sqrt(mean_square);
+}
+
+/// The 21 low bits of x spread to every third bit (Morton code interleaving).
+std::uint64_t spread_bits(std::uint64_t x) {
+  x &= 0x1fffff;
+  x = (x | x << 32) & 0x1f00000000ffffULL;
+  x = (x | x << 16) & 0x1f0000ff0000ffULL;
+  x = (x | x << 8) & 0x100f00f00f00f00fULL;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+  x = (x | x << 2) & 0x1249249249249249ULL;
+  return x;
 }
 
 /// OpenMesh reports refused faces on its error stream; we report them as exceptions instead.
@@ -181,7 +196,34 @@ Mesh Mesh::from_arrays(const MatrixX3d& V, const MatrixX3i& F) {
     m.adj_targets_[fill[m.E_(e, 0)]++] = m.E_(e, 1);
     m.adj_targets_[fill[m.E_(e, 1)]++] = m.E_(e, 0);
   }
+
+  m.vertex_order_ = spatial_order(m.Vn_);
+  MatrixX3d centroids(nf, 3);
+  for (int f = 0; f < nf; ++f)
+    centroids.row(f) = (m.Vn_.row(F(f, 0)) + m.Vn_.row(F(f, 1)) + m.Vn_.row(F(f, 2))) / 3.0;
+  m.face_order_ = spatial_order(centroids);
   return m;
+}
+
+std::vector<int> spatial_order(const MatrixX3d& points) {
+  const auto n = static_cast<int>(points.rows());
+  std::vector<int> order(n);
+  if (n == 0) return order;
+  const Eigen::RowVector3d lo = points.colwise().minCoeff();
+  const double extent = (points.colwise().maxCoeff() - lo).maxCoeff();
+  const double to_grid = extent > 0.0 ? ((1 << 21) - 1) / extent : 0.0;
+  std::vector<std::pair<std::uint64_t, int>> keyed(n);
+  for (int i = 0; i < n; ++i) {
+    std::uint64_t code = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double q = std::clamp((points(i, k) - lo(k)) * to_grid, 0.0, double((1 << 21) - 1));
+      code |= spread_bits(static_cast<std::uint64_t>(q)) << k;
+    }
+    keyed[i] = {code, i};
+  }
+  tbb::parallel_sort(keyed.begin(), keyed.end());
+  for (int i = 0; i < n; ++i) order[i] = keyed[i].second;
+  return order;
 }
 
 std::pair<int, int> Mesh::edge_faces(int e) const {

@@ -91,6 +91,15 @@ class Mesh {
   const std::vector<int>& adjacency_offsets() const { return adj_offsets_; }
   const std::vector<int>& adjacency_targets() const { return adj_targets_; }
 
+  /// Vertex indices in a spatially coherent order (along a Morton curve of the normalised
+  /// positions), and face indices by their centroids. Stages that loop over every vertex or
+  /// face visit them in this order, so that consecutive items touch neighbouring data whatever
+  /// the input's order (a subdivided or concatenated mesh numbers neighbours far apart, and on
+  /// 100k+ vertices the cache misses cost more than the arithmetic). Iteration order only:
+  /// results are indexed as the input.
+  const std::vector<int>& spatial_vertex_order() const { return vertex_order_; }
+  const std::vector<int>& spatial_face_order() const { return face_order_; }
+
  private:
   Mesh() = default;
   OpenMeshTriMesh mesh_;
@@ -103,6 +112,12 @@ class Mesh {
   double scale_ = 0.0;
   double total_area_ = 0.0;
   std::vector<int> adj_offsets_, adj_targets_;
+  std::vector<int> vertex_order_, face_order_;
 };
+
+/// Indices of the rows of `points` sorted along a Morton (Z-order) curve of their bounding box
+/// (21 bits per axis; ties keep index order): neighbours in space are mostly neighbours in the
+/// order.
+std::vector<int> spatial_order(const MatrixX3d& points);
 
 }  // namespace meshseg
