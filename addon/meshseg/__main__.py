@@ -1,4 +1,4 @@
-"""Command line: python3 -m meshseg {train,classify,segment,evaluate,skeleton} ... (plain python3, outside Blender)."""
+"""Command line: python3 -m meshseg {train,classify,segment,evaluate,skeleton,batch} ... (plain python3, outside Blender)."""
 
 import argparse
 import os
@@ -177,6 +177,9 @@ def build_parser():
     p.add_argument("-o", "--output", required=True,
                    help="output prefix: writes PREFIX.json and PREFIX.npz")
     p.set_defaults(run=_cmd_skeleton)
+
+    from .batch import add_batch_parser
+    add_batch_parser(sub)
     return parser
 
 

@@ -80,7 +80,8 @@ FrameBoundaryFunctions frame_boundary_functions(const Mesh& reference,
   tbb::parallel_for(0, n, [&](int k) {
     try {
       auto start = Clock::now();
-      const Mesh mesh = Mesh::from_arrays(frame_positions(frames, k), reference.faces());
+      // The reference's topology tables and spatial orders, this frame's geometry.
+      const Mesh mesh = reference.with_positions(frame_positions(frames, k));
       const EdgeFeatures features =
           kReusePoseInvariantCriteria
               ? edge_features_posed(mesh, reference_criteria, options.features)

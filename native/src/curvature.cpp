@@ -57,31 +57,6 @@ struct FaceCurvature {
   bool valid = false;                  // false for zero-area faces and singular fits
 };
 
-/// Faces around each vertex as compressed rows, with the corner (0, 1, 2) the vertex has in
-/// each face, so the vertex stage can gather instead of scatter (no atomics, deterministic).
-struct VertexFaces {
-  std::vector<int> offsets, faces;
-  std::vector<signed char> corners;
-};
-
-VertexFaces vertex_faces(const MatrixX3i& F, int num_vertices) {
-  VertexFaces vf;
-  vf.offsets.assign(num_vertices + 1, 0);
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) ++vf.offsets[F(f, k) + 1];
-  for (int v = 0; v < num_vertices; ++v) vf.offsets[v + 1] += vf.offsets[v];
-  vf.faces.resize(vf.offsets[num_vertices]);
-  vf.corners.resize(vf.offsets[num_vertices]);
-  std::vector<int> fill(vf.offsets.begin(), vf.offsets.end() - 1);
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int slot = fill[F(f, k)]++;
-      vf.faces[slot] = static_cast<int>(f);
-      vf.corners[slot] = static_cast<signed char>(k);
-    }
-  return vf;
-}
-
 /// Rigidly rotates the frame (u, v) about the axis u x v and new_normal so that its normal
 /// becomes new_normal (trimesh2 rot_coord_sys; Rusinkiewicz 2004 section 4.1).
 TangentFrame rotate_frame_to_normal(const TangentFrame& frame, const Vec3& new_normal) {
@@ -254,7 +229,9 @@ PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOption
   });
 
   // 2. Vertex tensors: corner-area-weighted mean of the face tensors in the vertex frame.
-  const VertexFaces vf = vertex_faces(F, nv);
+  const std::vector<int>& vf_offsets = mesh.vertex_face_offsets();
+  const std::vector<int>& vf_faces = mesh.vertex_faces();
+  const std::vector<signed char>& vf_corners = mesh.vertex_face_corners();
   std::vector<TangentFrame> frame(nv);
   std::vector<Tensor2> tensor(nv);
   std::vector<double> voronoi_area(nv, 0.0);
@@ -265,8 +242,8 @@ PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOption
       const int v = vertex_order[i];
       const Vec3 normal = N.row(v).transpose();
       double area = 0.0;
-      for (int s = vf.offsets[v]; s < vf.offsets[v + 1]; ++s)
-        if (face[vf.faces[s]].valid) area += face[vf.faces[s]].corner_area[vf.corners[s]];
+      for (int s = vf_offsets[v]; s < vf_offsets[v + 1]; ++s)
+        if (face[vf_faces[s]].valid) area += face[vf_faces[s]].corner_area[vf_corners[s]];
       // Isolated vertices and vertices whose faces are all degenerate keep zero area, which
       // marks them as having no estimate (curvature 0, zero directions).
       if (!(area > 0.0) || !(normal.squaredNorm() > 0.5)) continue;
@@ -274,10 +251,10 @@ PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOption
       frame[v] = {u, normal.cross(u)};
       voronoi_area[v] = area;
       Tensor2 sum;
-      for (int s = vf.offsets[v]; s < vf.offsets[v + 1]; ++s) {
-        const FaceCurvature& fc = face[vf.faces[s]];
+      for (int s = vf_offsets[v]; s < vf_offsets[v + 1]; ++s) {
+        const FaceCurvature& fc = face[vf_faces[s]];
         if (!fc.valid) continue;
-        const double weight = fc.corner_area[vf.corners[s]] / area;
+        const double weight = fc.corner_area[vf_corners[s]] / area;
         const Tensor2 t = reexpress(fc.frame, fc.tensor, frame[v]);
         sum.ku += weight * t.ku;
         sum.kuv += weight * t.kuv;

@@ -103,24 +103,29 @@ struct SilenceOpenMeshErrors {
 
 }  // namespace
 
+void Mesh::set_positions_and_scale(const MatrixX3d& V) {
+  const MatrixX3i& F = F_;
+  V_ = V;
+  const Eigen::RowVector3d lo = V.colwise().minCoeff(), hi = V.colwise().maxCoeff();
+  diagonal_ = (hi - lo).norm();
+  if (!(diagonal_ > 0.0) || !std::isfinite(diagonal_))
+    throw InvalidInput("degenerate mesh: all vertices coincide (bounding-box diagonal is 0)");
+  scale_ = rotation_invariant_scale(V, F);
+  if (!(scale_ > 0.0) || !std::isfinite(scale_)) {
+    std::ostringstream s;
+    s << "degenerate mesh: its size (RMS distance from the centroid) is " << scale_
+      << (std::isfinite(scale_) ? ", it has no extent" : ": coordinates too large for double precision");
+    throw InvalidInput(s.str());
+  }
+  Vn_ = (V.rowwise() - area_centroid(V, F)) / scale_;
+}
+
 Mesh Mesh::from_arrays(const MatrixX3d& V, const MatrixX3i& F) {
   validate_arrays(V, F);
   Mesh m;
-  m.V_ = V;
   m.F_ = F;
 
-  const Eigen::RowVector3d lo = V.colwise().minCoeff(), hi = V.colwise().maxCoeff();
-  m.diagonal_ = (hi - lo).norm();
-  if (!(m.diagonal_ > 0.0) || !std::isfinite(m.diagonal_))
-    throw InvalidInput("degenerate mesh: all vertices coincide (bounding-box diagonal is 0)");
-  m.scale_ = rotation_invariant_scale(V, F);
-  if (!(m.scale_ > 0.0) || !std::isfinite(m.scale_)) {
-    std::ostringstream s;
-    s << "degenerate mesh: its size (RMS distance from the centroid) is " << m.scale_
-      << (std::isfinite(m.scale_) ? ", it has no extent" : ": coordinates too large for double precision");
-    throw InvalidInput(s.str());
-  }
-  m.Vn_ = (V.rowwise() - area_centroid(V, F)) / m.scale_;
+  m.set_positions_and_scale(V);
 
   OpenMeshTriMesh& om = m.mesh_;
   om.reserve(V.rows(), 3 * F.rows() / 2 + 3, F.rows());
@@ -146,42 +151,8 @@ Mesh Mesh::from_arrays(const MatrixX3d& V, const MatrixX3i& F) {
     m.E_(eh.idx(), 1) = std::max(a, b);
   }
 
-  // Face normals and areas (of the normalised mesh). A zero-area face gets a zero normal and
-  // zero area, so it carries no weight anywhere.
+  m.compute_normals_and_areas();
   const int nf = m.num_faces(), nv = m.num_vertices();
-  m.face_normals_.setZero(nf, 3);
-  m.face_areas_.setZero(nf);
-  for (int f = 0; f < nf; ++f) {
-    const Eigen::Vector3d p0 = m.Vn_.row(F(f, 0)), p1 = m.Vn_.row(F(f, 1)),
-                          p2 = m.Vn_.row(F(f, 2));
-    const Eigen::Vector3d c = (p1 - p0).cross(p2 - p0);
-    const double len = c.norm();
-    m.face_areas_(f) = 0.5 * len;
-    if (len > 0.0) m.face_normals_.row(f) = c / len;
-  }
-  m.total_area_ = m.face_areas_.sum();
-
-  m.vertex_normals_.setZero(nv, 3);
-  m.vertex_areas_.setZero(nv);
-  for (int f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) {
-      m.vertex_normals_.row(F(f, k)) += m.face_areas_(f) * m.face_normals_.row(f);
-      m.vertex_areas_(F(f, k)) += m.face_areas_(f) / 3.0;
-    }
-  for (int v = 0; v < nv; ++v) {
-    const double len = m.vertex_normals_.row(v).norm();
-    if (len > 0.0) m.vertex_normals_.row(v) /= len;
-  }
-  for (const auto fh : om.faces()) {
-    const int f = fh.idx();
-    m.mesh_.set_normal(fh, OpenMesh::Vec3d(m.face_normals_(f, 0), m.face_normals_(f, 1),
-                                           m.face_normals_(f, 2)));
-  }
-  for (const auto vh : om.vertices()) {
-    const int v = vh.idx();
-    m.mesh_.set_normal(vh, OpenMesh::Vec3d(m.vertex_normals_(v, 0), m.vertex_normals_(v, 1),
-                                           m.vertex_normals_(v, 2)));
-  }
 
   // Vertex adjacency (compressed rows) for graph algorithms that should not walk halfedges.
   m.adj_offsets_.assign(nv + 1, 0);
@@ -197,12 +168,67 @@ Mesh Mesh::from_arrays(const MatrixX3d& V, const MatrixX3i& F) {
     m.adj_targets_[fill[m.E_(e, 1)]++] = m.E_(e, 0);
   }
 
+  // Faces around each vertex (compressed rows) with the vertex's corner in each.
+  m.vf_offsets_.assign(nv + 1, 0);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) ++m.vf_offsets_[F(f, k) + 1];
+  for (int v = 0; v < nv; ++v) m.vf_offsets_[v + 1] += m.vf_offsets_[v];
+  m.vf_faces_.resize(m.vf_offsets_[nv]);
+  m.vf_corners_.resize(m.vf_offsets_[nv]);
+  fill.assign(m.vf_offsets_.begin(), m.vf_offsets_.end() - 1);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int slot = fill[F(f, k)]++;
+      m.vf_faces_[slot] = f;
+      m.vf_corners_[slot] = static_cast<signed char>(k);
+    }
+
   m.vertex_order_ = spatial_order(m.Vn_);
   MatrixX3d centroids(nf, 3);
   for (int f = 0; f < nf; ++f)
     centroids.row(f) = (m.Vn_.row(F(f, 0)) + m.Vn_.row(F(f, 1)) + m.Vn_.row(F(f, 2))) / 3.0;
   m.face_order_ = spatial_order(centroids);
   return m;
+}
+
+void Mesh::compute_normals_and_areas() {
+  // Face normals and areas (of the normalised mesh). A zero-area face gets a zero normal and
+  // zero area, so it carries no weight anywhere.
+  const int nf = num_faces(), nv = num_vertices();
+  const MatrixX3i& F = F_;
+  face_normals_.setZero(nf, 3);
+  face_areas_.setZero(nf);
+  for (int f = 0; f < nf; ++f) {
+    const Eigen::Vector3d p0 = Vn_.row(F(f, 0)), p1 = Vn_.row(F(f, 1)),
+                          p2 = Vn_.row(F(f, 2));
+    const Eigen::Vector3d c = (p1 - p0).cross(p2 - p0);
+    const double len = c.norm();
+    face_areas_(f) = 0.5 * len;
+    if (len > 0.0) face_normals_.row(f) = c / len;
+  }
+  total_area_ = face_areas_.sum();
+
+  vertex_normals_.setZero(nv, 3);
+  vertex_areas_.setZero(nv);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      vertex_normals_.row(F(f, k)) += face_areas_(f) * face_normals_.row(f);
+      vertex_areas_(F(f, k)) += face_areas_(f) / 3.0;
+    }
+  for (int v = 0; v < nv; ++v) {
+    const double len = vertex_normals_.row(v).norm();
+    if (len > 0.0) vertex_normals_.row(v) /= len;
+  }
+  for (const auto fh : mesh_.faces()) {
+    const int f = fh.idx();
+    mesh_.set_normal(fh, OpenMesh::Vec3d(face_normals_(f, 0), face_normals_(f, 1),
+                                           face_normals_(f, 2)));
+  }
+  for (const auto vh : mesh_.vertices()) {
+    const int v = vh.idx();
+    mesh_.set_normal(vh, OpenMesh::Vec3d(vertex_normals_(v, 0), vertex_normals_(v, 1),
+                                           vertex_normals_(v, 2)));
+  }
 }
 
 std::vector<int> spatial_order(const MatrixX3d& points) {
@@ -224,6 +250,24 @@ std::vector<int> spatial_order(const MatrixX3d& points) {
   tbb::parallel_sort(keyed.begin(), keyed.end());
   for (int i = 0; i < n; ++i) order[i] = keyed[i].second;
   return order;
+}
+
+Mesh Mesh::with_positions(const MatrixX3d& V) const {
+  if (V.rows() != V_.rows()) {
+    std::ostringstream s;
+    s << "with_positions: " << V.rows() << " positions for a mesh of " << V_.rows()
+      << " vertices";
+    throw InvalidInput(s.str());
+  }
+  if (!V.allFinite()) validate_arrays(V, F_);  // names the vertex at fault
+  Mesh m = *this;  // topology tables, OpenMesh connectivity, spatial orders
+  m.set_positions_and_scale(V);
+  for (const auto vh : m.mesh_.vertices()) {
+    const int v = vh.idx();
+    m.mesh_.set_point(vh, OpenMesh::Vec3d(m.Vn_(v, 0), m.Vn_(v, 1), m.Vn_(v, 2)));
+  }
+  m.compute_normals_and_areas();
+  return m;
 }
 
 std::pair<int, int> Mesh::edge_faces(int e) const {

@@ -46,6 +46,13 @@ class Mesh {
   ///   components are valid.
   static Mesh from_arrays(const MatrixX3d& V, const MatrixX3i& F);
 
+  /// \brief The same connectivity with other positions (another frame of an animation): equal
+  /// to from_arrays(V, faces()) but reuses the topology (OpenMesh connectivity, edges, adjacency,
+  /// vertex-face table) and the spatial orders instead of rebuilding them.
+  /// \throw InvalidInput for a row count other than num_vertices(), a non-finite coordinate or
+  ///   a degenerate (zero-size) mesh.
+  Mesh with_positions(const MatrixX3d& V) const;
+
   const OpenMeshTriMesh& om() const { return mesh_; }
   int num_vertices() const { return static_cast<int>(mesh_.n_vertices()); }
   int num_faces() const { return static_cast<int>(mesh_.n_faces()); }
@@ -91,6 +98,13 @@ class Mesh {
   const std::vector<int>& adjacency_offsets() const { return adj_offsets_; }
   const std::vector<int>& adjacency_targets() const { return adj_targets_; }
 
+  /// Faces around each vertex as compressed rows: vertex v is corner
+  /// vertex_face_corners()[i] (0, 1 or 2) of face vertex_faces()[i] for i in
+  /// [vertex_face_offsets()[v], vertex_face_offsets()[v+1]), faces in increasing order.
+  const std::vector<int>& vertex_face_offsets() const { return vf_offsets_; }
+  const std::vector<int>& vertex_faces() const { return vf_faces_; }
+  const std::vector<signed char>& vertex_face_corners() const { return vf_corners_; }
+
   /// Vertex indices in a spatially coherent order (along a Morton curve of the normalised
   /// positions), and face indices by their centroids. Stages that loop over every vertex or
   /// face visit them in this order, so that consecutive items touch neighbouring data whatever
@@ -102,6 +116,11 @@ class Mesh {
 
  private:
   Mesh() = default;
+  /// V_ = V, diagonal, scale and normalised positions (F_ must be set). Throws for a
+  /// degenerate mesh.
+  void set_positions_and_scale(const MatrixX3d& V);
+  /// Face and vertex normals and areas of the normalised positions (into OpenMesh as well).
+  void compute_normals_and_areas();
   OpenMeshTriMesh mesh_;
   MatrixX3d V_, Vn_;
   MatrixX3i F_;
@@ -112,6 +131,8 @@ class Mesh {
   double scale_ = 0.0;
   double total_area_ = 0.0;
   std::vector<int> adj_offsets_, adj_targets_;
+  std::vector<int> vf_offsets_, vf_faces_;
+  std::vector<signed char> vf_corners_;
   std::vector<int> vertex_order_, face_order_;
 };
 
