@@ -25,6 +25,8 @@ constexpr bool kReusePoseInvariantCriteria = true;
 /// rig error 0.4-1.9% on the shared animations; 0.15 left the hind legs of cat, lion and cow
 /// without a boundary (flagged not articulated).
 constexpr double kInterestFraction = 0.25;
+/// Edges per block of the per-frame feature assembly and evaluation (1 MB of features).
+constexpr int kFeatureBlock = 4096;
 
 }  // namespace
 
@@ -82,14 +84,25 @@ FrameBoundaryFunctions frame_boundary_functions(const Mesh& reference,
       auto start = Clock::now();
       // The reference's topology tables and spatial orders, this frame's geometry.
       const Mesh mesh = reference.with_positions(frame_positions(frames, k));
-      const EdgeFeatures features =
+      const MatrixXdRow criteria =
           kReusePoseInvariantCriteria
-              ? edge_features_posed(mesh, reference_criteria, options.features)
-              : edge_features(mesh, options.features);
-      auto mid = Clock::now();
-      out.H.row(k) = evaluate(model, features.features).transpose();
-      add(feature_seconds, std::chrono::duration<double>(mid - start).count());
-      add(h_seconds, std::chrono::duration<double>(Clock::now() - mid).count());
+              ? vertex_criteria_posed(mesh, reference_criteria, options.features)
+              : edge_features(mesh, options.features).vertex_criteria;
+      // Features and H block by block: a block's features stay in cache between assembly and
+      // evaluation, and the #E by 33 matrix of the frame is never held.
+      double h_block_seconds = 0.0;
+      MatrixXdRow block(kFeatureBlock, kNumEdgeFeatures);
+      for (int begin = 0; begin < ne; begin += kFeatureBlock) {
+        const int end = std::min(ne, begin + kFeatureBlock);
+        assemble_edge_features(mesh, criteria, begin, end, block.topRows(end - begin));
+        const auto h_start = Clock::now();
+        out.H.row(k).segment(begin, end - begin) =
+            evaluate(model, block.topRows(end - begin)).transpose();
+        h_block_seconds += std::chrono::duration<double>(Clock::now() - h_start).count();
+      }
+      const double total = std::chrono::duration<double>(Clock::now() - start).count();
+      add(feature_seconds, total - h_block_seconds);
+      add(h_seconds, h_block_seconds);
     } catch (...) {
       std::lock_guard<std::mutex> lock(failure_mutex);
       if (k < failed_frame) {

@@ -88,18 +88,16 @@ double signed_dihedral_angle(const Mesh& mesh, int edge) {
 
 namespace {
 
-/// edge_features(), with the pose-invariant columns copied from `reference` when it is given.
-EdgeFeatures compute_edge_features(const Mesh& mesh, const FeatureOptions& options,
-                                   const MatrixXdRow* reference) {
-  EdgeFeatures out;
-  const int nv = mesh.num_vertices(), ne = mesh.num_edges();
-
+/// The 8 criteria per vertex, the pose-invariant columns copied from `reference` when given.
+MatrixXdRow compute_vertex_criteria(const Mesh& mesh, const FeatureOptions& options,
+                                    const MatrixXdRow* reference,
+                                    std::vector<std::pair<std::string, double>>& seconds) {
+  const int nv = mesh.num_vertices();
   auto start = Clock::now();
   const PrincipalCurvatures curvature = principal_curvatures(mesh, options.curvature);
-  out.seconds.emplace_back("curvature", seconds_since(start));
+  seconds.emplace_back("curvature", seconds_since(start));
 
-  out.vertex_criteria.resize(nv, kNumCriteria);
-  auto& C = out.vertex_criteria;
+  MatrixXdRow C(nv, kNumCriteria);
   for (int v = 0; v < nv; ++v) {
     const double k1 = curvature.k1(v), k2 = curvature.k2(v);
     C(v, kK1) = k1;
@@ -121,41 +119,73 @@ EdgeFeatures compute_edge_features(const Mesh& mesh, const FeatureOptions& optio
     start = Clock::now();
     const VectorXd mean = C.col(kMean);
     C.col(kGlobalCurvature) = global_curvature(mesh, mean, options.global_curvature);
-    out.seconds.emplace_back("global_curvature", seconds_since(start));
+    seconds.emplace_back("global_curvature", seconds_since(start));
 
     start = Clock::now();
     C.col(kShapeDiameter) = shape_diameter(mesh, options.shape_diameter).vertex_normalized;
-    out.seconds.emplace_back("shape_diameter", seconds_since(start));
+    seconds.emplace_back("shape_diameter", seconds_since(start));
   }
+  return C;
+}
 
-  start = Clock::now();
+void validate_reference(const Mesh& mesh, const MatrixXdRow& reference_criteria) {
+  if (reference_criteria.rows() != mesh.num_vertices() || reference_criteria.cols() != kNumCriteria)
+    throw InvalidInput("reference_criteria must be #V by " + std::to_string(kNumCriteria) + " (" +
+                       std::to_string(mesh.num_vertices()) + " by " +
+                       std::to_string(kNumCriteria) + "), got " +
+                       std::to_string(reference_criteria.rows()) + " by " +
+                       std::to_string(reference_criteria.cols()));
+}
+
+/// edge_features(), with the pose-invariant columns copied from `reference` when it is given.
+EdgeFeatures compute_edge_features(const Mesh& mesh, const FeatureOptions& options,
+                                   const MatrixXdRow* reference) {
+  EdgeFeatures out;
+  out.vertex_criteria = compute_vertex_criteria(mesh, options, reference, out.seconds);
+  const auto start = Clock::now();
   out.edges = mesh.edges();
-  out.features.resize(ne, kNumEdgeFeatures);
-  const MatrixX3i& F = mesh.faces();
-  tbb::parallel_for(tbb::blocked_range<int>(0, ne, 4096), [&](const tbb::blocked_range<int>& r) {
-    for (int e = r.begin(); e != r.end(); ++e) {
-      const int a = out.edges(e, 0), b = out.edges(e, 1);
-      const auto [f0, f1] = mesh.edge_faces(e);
-      const int c = third_vertex(F, f0, a, b);
-      const int d = f1 >= 0 ? third_vertex(F, f1, a, b) : c;
-      const Eigen::Matrix<double, kNumCriteria, 1> side_c = C.row(c).transpose(),
-                                                   side_d = C.row(d).transpose();
-      const auto ring_c = ring_mean(mesh, C, c, a, b);
-      const auto ring_d = f1 >= 0 ? ring_mean(mesh, C, d, a, b) : ring_c;
-      for (int k = 0; k < kNumCriteria; ++k) {
-        out.features(e, 2 * k) = side_c(k) + side_d(k);
-        out.features(e, 2 * k + 1) = std::abs(side_c(k) - side_d(k));
-        out.features(e, 2 * kNumCriteria + 2 * k) = ring_c(k) + ring_d(k);
-        out.features(e, 2 * kNumCriteria + 2 * k + 1) = std::abs(ring_c(k) - ring_d(k));
-      }
-      out.features(e, kNumEdgeFeatures - 1) = signed_dihedral_angle(mesh, e);
-    }
-  });
+  out.features.resize(mesh.num_edges(), kNumEdgeFeatures);
+  tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_edges(), 4096),
+                    [&](const tbb::blocked_range<int>& r) {
+                      assemble_edge_features(mesh, out.vertex_criteria, r.begin(), r.end(),
+                                             out.features.middleRows(r.begin(), r.size()));
+                    });
   out.seconds.emplace_back("edge_assembly", seconds_since(start));
   return out;
 }
 
 }  // namespace
+
+void assemble_edge_features(const Mesh& mesh, const MatrixXdRow& C, int begin, int end,
+                            Eigen::Ref<MatrixXdRow> features) {
+  const MatrixX3i& F = mesh.faces();
+  const MatrixX2i& E = mesh.edges();
+  for (int e = begin; e != end; ++e) {
+    const int row = e - begin;
+    const int a = E(e, 0), b = E(e, 1);
+    const auto [f0, f1] = mesh.edge_faces(e);
+    const int c = third_vertex(F, f0, a, b);
+    const int d = f1 >= 0 ? third_vertex(F, f1, a, b) : c;
+    const Eigen::Matrix<double, kNumCriteria, 1> side_c = C.row(c).transpose(),
+                                                 side_d = C.row(d).transpose();
+    const auto ring_c = ring_mean(mesh, C, c, a, b);
+    const auto ring_d = f1 >= 0 ? ring_mean(mesh, C, d, a, b) : ring_c;
+    for (int k = 0; k < kNumCriteria; ++k) {
+      features(row, 2 * k) = side_c(k) + side_d(k);
+      features(row, 2 * k + 1) = std::abs(side_c(k) - side_d(k));
+      features(row, 2 * kNumCriteria + 2 * k) = ring_c(k) + ring_d(k);
+      features(row, 2 * kNumCriteria + 2 * k + 1) = std::abs(ring_c(k) - ring_d(k));
+    }
+    features(row, kNumEdgeFeatures - 1) = signed_dihedral_angle(mesh, e);
+  }
+}
+
+MatrixXdRow vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
+                                  const FeatureOptions& options) {
+  validate_reference(mesh, reference_criteria);
+  std::vector<std::pair<std::string, double>> seconds;
+  return compute_vertex_criteria(mesh, options, &reference_criteria, seconds);
+}
 
 EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options) {
   return compute_edge_features(mesh, options, nullptr);
@@ -163,12 +193,7 @@ EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options) {
 
 EdgeFeatures edge_features_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
                                  const FeatureOptions& options) {
-  if (reference_criteria.rows() != mesh.num_vertices() || reference_criteria.cols() != kNumCriteria)
-    throw InvalidInput("reference_criteria must be #V by " + std::to_string(kNumCriteria) + " (" +
-                       std::to_string(mesh.num_vertices()) + " by " +
-                       std::to_string(kNumCriteria) + "), got " +
-                       std::to_string(reference_criteria.rows()) + " by " +
-                       std::to_string(reference_criteria.cols()));
+  validate_reference(mesh, reference_criteria);
   return compute_edge_features(mesh, options, &reference_criteria);
 }
 

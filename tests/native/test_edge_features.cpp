@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 namespace {
 
@@ -95,3 +96,33 @@ TEST(EdgeFeatures, BoundaryEdgesAreDefined) {
 }
 
 }  // namespace
+
+// The stages visit vertices and faces in Mesh::spatial_vertex_order / spatial_face_order; the
+// values must not depend on the input's numbering: renumbering the vertices and faces of a mesh
+// renumbers its criteria and nothing else (round-off aside). The global curvature is left out:
+// its centre net is chosen in input vertex order by design (global_curvature.cpp), so another
+// numbering gives other centres and values within its interpolation error.
+TEST(EdgeFeatures, CriteriaDoNotDependOnTheNumbering) {
+  const test::TriangleMesh m = test::bumpy_sphere(1.0, 3, 0.15, 3.0);
+  const int nv = static_cast<int>(m.V.rows()), nf = static_cast<int>(m.F.rows());
+  std::vector<int> vperm(nv), fperm(nf);  // new index -> old index
+  for (int i = 0; i < nv; ++i) vperm[i] = static_cast<int>((37LL * i + 11) % nv);
+  for (int i = 0; i < nf; ++i) fperm[i] = nf - 1 - i;
+  std::vector<int> vrank(nv);
+  for (int i = 0; i < nv; ++i) vrank[vperm[i]] = i;
+  ASSERT_EQ(std::set<int>(vperm.begin(), vperm.end()).size(), static_cast<size_t>(nv));
+  MatrixX3d V2(nv, 3);
+  MatrixX3i F2(nf, 3);
+  for (int i = 0; i < nv; ++i) V2.row(i) = m.V.row(vperm[i]);
+  for (int i = 0; i < nf; ++i)
+    for (int k = 0; k < 3; ++k) F2(i, k) = vrank[m.F(fperm[i], k)];
+  const EdgeFeatures a = edge_features(Mesh::from_arrays(m.V, m.F));
+  const EdgeFeatures b = edge_features(Mesh::from_arrays(V2, F2));
+  for (int v = 0; v < nv; ++v)
+    for (int c = 0; c < kNumCriteria; ++c)
+      if (criterion_names()[c] != "global_curvature") {
+        EXPECT_NEAR(b.vertex_criteria(vrank[v], c), a.vertex_criteria(v, c),
+                    1e-9 * (1.0 + std::abs(a.vertex_criteria(v, c))))
+            << "vertex " << v << " criterion " << criterion_names()[c];
+      }
+}

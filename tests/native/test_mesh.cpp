@@ -333,3 +333,50 @@ TEST(SharedData, PrincetonMeshesLoad) {
 }
 
 }  // namespace
+
+namespace {
+
+// Another pose of the same connectivity: with_positions equals a fresh from_arrays.
+TEST(Mesh, WithPositionsEqualsFromArrays) {
+  MatrixX3d V(5, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1;
+  MatrixX3i F(6, 3);
+  F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 4, 1, 4, 3, 2, 3, 4;
+  const Mesh reference = Mesh::from_arrays(V, F);
+  MatrixX3d W = V * 2.5;
+  W.col(0).array() += 3.0;
+  W(4, 2) = 1.7;
+  const Mesh posed = reference.with_positions(W);
+  const Mesh fresh = Mesh::from_arrays(W, F);
+  EXPECT_EQ(posed.positions(), fresh.positions());
+  EXPECT_EQ(posed.normalized_positions(), fresh.normalized_positions());
+  EXPECT_EQ(posed.face_normals(), fresh.face_normals());
+  EXPECT_EQ(posed.vertex_normals(), fresh.vertex_normals());
+  EXPECT_EQ(posed.vertex_areas(), fresh.vertex_areas());
+  EXPECT_EQ(posed.edges(), fresh.edges());
+  EXPECT_DOUBLE_EQ(posed.scale(), fresh.scale());
+  EXPECT_EQ(posed.vertex_faces(), fresh.vertex_faces());
+  for (int v = 0; v < 5; ++v)
+    EXPECT_EQ(posed.om().point(posed.om().vertex_handle(v))[2], fresh.normalized_positions()(v, 2));
+  EXPECT_THROW(reference.with_positions(V.topRows(4)), InvalidInput);
+  MatrixX3d bad = V;
+  bad(3, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(reference.with_positions(bad), InvalidInput);
+  EXPECT_THROW(reference.with_positions(MatrixX3d::Zero(5, 3)), InvalidInput);
+}
+
+TEST(Mesh, SpatialOrderIsAPermutationAlongTheZCurve) {
+  MatrixX3d P(8, 3);
+  // The corners of a cube in a scrambled order: the Morton curve visits x fastest, then y, z.
+  P << 1, 1, 1, 0, 0, 0, 1, 0, 1, 0, 1, 0, 1, 1, 0, 0, 0, 1, 1, 0, 0, 0, 1, 1;
+  const std::vector<int> order = meshseg::spatial_order(P);
+  ASSERT_EQ(order.size(), 8u);
+  for (int i = 0; i < 8; ++i) {
+    const int corner = static_cast<int>(P(order[i], 0) + 2 * P(order[i], 1) + 4 * P(order[i], 2));
+    EXPECT_EQ(corner, i);
+  }
+  EXPECT_TRUE(meshseg::spatial_order(MatrixX3d(0, 3)).empty());
+  EXPECT_EQ(meshseg::spatial_order(MatrixX3d::Ones(3, 3)), (std::vector<int>{0, 1, 2}));
+}
+
+}  // namespace

@@ -73,4 +73,16 @@ EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options = {})
 EdgeFeatures edge_features_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
                                  const FeatureOptions& options = {});
 
+/// \brief The vertex_criteria of edge_features_posed() alone (no edge features).
+/// \throw InvalidInput if reference_criteria is not #V by 8.
+MatrixXdRow vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
+                                  const FeatureOptions& options = {});
+
+/// \brief Rows [begin, end) of the 33 edge features from vertex criteria C (#V by 8) into
+/// `features` (end - begin by 33): the assembly step of edge_features(), for callers that
+/// consume the features block by block (animation.cpp evaluates H per block, so the #E by 33
+/// matrix of a 100k-vertex frame, 80 MB, is never written).
+void assemble_edge_features(const Mesh& mesh, const MatrixXdRow& C, int begin, int end,
+                            Eigen::Ref<MatrixXdRow> features);
+
 }  // namespace meshseg
