@@ -193,8 +193,10 @@ def _reporter(quiet):
 
 
 def _where(args):
-    return f"on {args.scheduler}" if args.scheduler else \
-        f"in {max(1, args.jobs or os.cpu_count() or 1)} processes"
+    if args.scheduler:
+        return f"on {args.scheduler}"
+    jobs = max(1, args.jobs or os.cpu_count() or 1)
+    return "in 1 process" if jobs == 1 else f"in {jobs} processes"
 
 
 def _cmd_segment(args):
@@ -214,7 +216,7 @@ def _cmd_segment(args):
     rows = run_jobs(segment_job, [(os.path.abspath(p), out, model, options) for p in paths],
                     args.jobs, args.scheduler, _reporter(args.quiet))
     for r in rows:
-        print(f"{os.path.relpath(r['input'])}: {r['segments']} segments, {r['seconds']:.2f} s")
+        print(f"{r['input']}: {r['segments']} segments, {r['seconds']:.2f} s")
     print(f"{len(rows)} meshes {_where(args)} in {time.perf_counter() - start:.1f} s; "
           f"segmentations in {out}")
     return 0
@@ -234,7 +236,7 @@ def _cmd_skeleton(args):
                     _reporter(args.quiet))
     for r in rows:
         flag = "" if r["articulated"] else " (NOT articulated)"
-        print(f"{os.path.relpath(r['input'])}: {r['frames']} frames, {r['segments']} segments, "
+        print(f"{r['input']}: {r['frames']} frames, {r['segments']} segments, "
               f"rig error {r['error_percent']:.2f}%{flag}, {r['seconds']:.2f} s")
     print(f"{len(rows)} sequences {_where(args)} in {time.perf_counter() - start:.1f} s; "
           f"skeletons in {out}")
