@@ -1,0 +1,7 @@
+// libFuzzer target: the OBJ reader (load_mesh_file on a .obj file), then Mesh::from_arrays.
+#include "fuzz_inputs.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  meshseg_fuzz::run_mesh_file(data, size, "obj");
+  return 0;
+}
