@@ -18,6 +18,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -114,8 +115,8 @@ class Bytes {
     std::memcpy(&value, &bits, sizeof value);
     return value;
   }
-  /// In [-1, 1].
-  double unit() { return (static_cast<int>(byte()) - 128) / 127.0; }
+  /// In [-1, 1]; 0 for the byte 128.
+  double unit() { return std::max(-1.0, (static_cast<int>(byte()) - 128) / 127.0); }
 
  private:
   const uint8_t* p_;
@@ -191,7 +192,8 @@ inline Arrays arrays_from_bytes(Bytes& in) {
   for (auto& v : V) {
     const uint8_t kind = in.byte();
     if (kind < 160) {
-      v += 0.2 * Eigen::RowVector3d(in.unit(), in.unit(), in.unit()) * (kind % 4) / 3.0;
+      if (kind % 4)  // 0: unchanged, reads nothing more
+        v += 0.2 * Eigen::RowVector3d(in.unit(), in.unit(), in.unit()) * (kind % 4) / 3.0;
     } else if (kind < 200) {
       v = V[in.byte() % nv];  // duplicate position: zero-area faces
     } else if (kind < 230) {
@@ -248,19 +250,17 @@ inline void run_mesh(const uint8_t* data, size_t size) {
   }
 }
 
-/// H per edge: from the bytes while they last, then a smooth function of the height so that
-/// there are interest regions to thin and close.
+/// H per edge: a smooth function of the height, so that there are bands of interest edges to
+/// thin and close, plus noise from the bytes on the first `noisy` edges, clamped to [-1, 1].
 inline VectorXd edge_function(const Mesh& mesh, Bytes& in) {
   VectorXd H(mesh.num_edges());
   const auto& Vn = mesh.normalized_positions();
-  const double frequency = 1 + in.byte() % 8;
+  const double frequency = 2.0 * (1 + in.byte() % 8), phase = M_PI * in.unit();
+  const int noisy = in.byte();
   for (int e = 0; e < mesh.num_edges(); ++e) {
-    if (!in.empty()) {
-      H(e) = in.unit();
-    } else {
-      const double z = 0.5 * (Vn(mesh.edges()(e, 0), 2) + Vn(mesh.edges()(e, 1), 2));
-      H(e) = std::cos(frequency * z);
-    }
+    const double z = 0.5 * (Vn(mesh.edges()(e, 0), 2) + Vn(mesh.edges()(e, 1), 2));
+    const double noise = e < noisy ? in.unit() : 0.0;
+    H(e) = std::clamp(std::cos(frequency * z + phase) + noise, -1.0, 1.0);
   }
   return H;
 }
@@ -294,6 +294,13 @@ inline bool segment_from_bytes(Bytes& in, std::optional<Mesh>& mesh_out, Segment
   options.regions.min_region_edges = 1 + (flags >> 4) % 4;
   options.regions.threshold = 0.5 * in.unit();
   options.snake.max_iterations = 1 + in.byte() % 40;
+  const uint8_t keep = in.byte();  // the loop filters off, one bit each
+  if (keep & 1) options.max_loop_dihedral_angle = M_PI;
+  if (keep & 2) options.min_part_compactness = 0.0;
+  if (keep & 4) options.min_contour_fraction = 0.0;
+  if (keep & 8) options.min_segment_area = 0.0;
+  if (keep & 16) options.parallel_loop_distance = 0.0;
+  if (keep & 32) options.level_selection.added_loop_min_mean_h = -1.0;
   std::vector<EdgeSet> user_regions;
   if (flags & 0x40) {
     EdgeSet region;
@@ -308,6 +315,10 @@ inline bool segment_from_bytes(Bytes& in, std::optional<Mesh>& mesh_out, Segment
     return false;
   }
   check_labels(mesh, out.labels);
+  if (std::getenv("MESHSEG_FUZZ_VERBOSE"))  // to see what the seeds reach
+    std::fprintf(stderr, "segment: %d vertices, %d faces, %d regions, %zu loops, %d segments\n",
+                 mesh.num_vertices(), mesh.num_faces(), out.num_regions,
+                 out.boundary_loops.size(), out.labels.num_segments);
   for (const auto& loop : out.boundary_loops)
     for (const int v : loop) require(v >= 0 && v < mesh.num_vertices(), "loop vertex in range");
   return true;

@@ -94,17 +94,52 @@ def model_seeds():
             "nested.json": b"[" * 200 + b"]" * 200}
 
 
-def mesh_bytes():
-    """Inputs of fuzz_inputs.h arrays_from_bytes: shape, scale, a, b, then sizes or
-    perturbations; zeros when the bytes run out."""
+def mesh_bytes(extra=b""):
+    """Inputs of fuzz_inputs.h arrays_from_bytes: shape, scale, a, b, then (soup only) sizes and
+    positions, one byte per vertex and per face (0: unchanged), then segment()'s flags,
+    threshold, snake iterations, H frequency and phase (fuzz_inputs.h segment_from_bytes), then
+    `extra` (H noise, frame motion)."""
     rng = random.Random(18)
     seeds = {}
-    for shape, name in enumerate(["soup", "strip", "grid", "tube", "triangle"]):
-        for scale in (0, 1, 2):
-            seeds[f"{name}_scale{scale}"] = bytes([shape, scale, 5, 4, 9, 12])
-    seeds["tube_noisy"] = bytes([3, 0, 6, 5]) + bytes(rng.randrange(256) for _ in range(200))
-    seeds["grid_degenerate"] = bytes([2, 5, 4, 3] + [170, 0] * 10 + [210] * 10)
-    seeds["tube_segment_flags"] = bytes([3, 0, 7, 5] + [0] * 80 + [0x41, 3, 2, 5, 7])
+
+    def counts(shape, a, b):
+        a, b = 1 + a % 8, 1 + b % 6
+        if shape == 1:
+            return 2 * (a + 1), 2 * a
+        if shape == 2:
+            return (a + 1) * (b + 1), 2 * a * b
+        if shape == 3:
+            around = a + 2
+            return around * (b + 1) + 2, 2 * around * b + 2 * around
+        return 3, 1
+
+    def seed(shape, scale, a, b, vertex_kinds=None, face_kinds=None, flags=0, threshold=192,
+             frequency=5, keep=0x0f):
+        nv, nf = counts(shape, a, b)
+        body = bytes([shape, scale, a, b])
+        body += bytes(vertex_kinds or [0] * nv) + bytes(face_kinds or [0] * nf)
+        return body + bytes([flags, threshold, 20, keep, frequency, 128, 0]) + extra
+
+    for shape, name in [(1, "strip"), (2, "grid"), (3, "tube"), (4, "triangle")]:
+        for scale in (0, 1, 2):  # 1, 1e-30, 1e15
+            seeds[f"{name}_scale{scale}"] = seed(shape, scale, 5, 4)
+    seeds["tube_snake_levels"] = seed(3, 0, 6, 5, flags=0x01 | 0x04 | 0x08, keep=0x3f)
+    seeds["tube_default_filters"] = seed(3, 0, 6, 5, flags=0x01, keep=0)
+    nv, nf = counts(3, 6, 5)
+    # kind 1 (+ 3 noise bytes), 170 (+ the vertex to copy), 210 (flattened), 235 (shrunk)
+    noisy = [b for _ in range(nv) for b in [1] + [rng.randrange(256) for _ in range(3)]]
+    seeds["tube_noisy"] = seed(3, 0, 6, 5, vertex_kinds=noisy)
+    odd = [b for _ in range(nv) for b in rng.choice([[0], [0], [0], [170, rng.randrange(nv)],
+                                                     [210], [235]])]
+    seeds["tube_duplicates_slivers"] = seed(3, 5, 6, 5, vertex_kinds=odd)
+    seeds["tube_user_region"] = seed(3, 0, 6, 5, flags=0x41)
+    nv, nf = counts(2, 5, 4)
+    seeds["grid_flipped_dropped"] = seed(2, 0, 5, 4,
+                                         face_kinds=[rng.choice([0, 0, 241, 251]) for _ in range(nf)])
+    # a soup: 6 vertices on the grid, 4 faces
+    soup = bytes([0, 0, 0, 0, 6, 4]) + bytes(rng.randrange(5) for _ in range(18))
+    soup += bytes([0, 1, 2, 0, 2, 3, 0, 3, 4, 1, 4, 5]) + bytes(10)
+    seeds["soup"] = soup
     seeds["random"] = bytes(rng.randrange(256) for _ in range(64))
     return seeds
 
@@ -152,9 +187,8 @@ def main():
         },
         "mesh": mesh_bytes(),
         "segment": mesh_bytes(),
-        "skeleton": {**mesh_bytes(),
-                     "tube_three_frames": bytes([3, 0, 7, 5] + [0] * 80 + [0x01, 3, 2, 0, 2, 200,
-                                                                          60, 0, 90, 30, 1])},
+        # + frame count, per frame angle, shift, mode, then merge and split options
+        "skeleton": mesh_bytes(extra=bytes([2, 200, 60, 0, 90, 30, 1, 1, 1, 2, 4])),
         "pc2": {
             "two_frames.pc2": pc2([TETRA_V, moved(TETRA_V, 0.5)]),
             "wrong_magic.pc2": pc2([TETRA_V], magic=b"POINTCACHE3\0"),

@@ -34,15 +34,18 @@ for t in "${TARGETS[@]}"; do
   fi
 done
 
-# ---- what is missing: clang and its fuzzer runtime (Debian), atheris (PyPI) ------------------
-if ((need_cpp)) && ! { command -v clang++ >/dev/null &&
-                       ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a \
+# ---- what is missing: clang 16 and its fuzzer runtime (Debian), atheris (PyPI) ---------------
+# clang 16, not bookworm's default 14: the library captures structured bindings in lambdas
+# (C++20, accepted by GCC 12 in C++17 mode), which clang supports from 16 on.
+CLANG_VERSION=16
+if ((need_cpp)) && ! { command -v clang++-$CLANG_VERSION >/dev/null &&
+                       ls /usr/lib/llvm-$CLANG_VERSION/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a \
                           >/dev/null 2>&1; }; then
-  echo "fuzz.sh: installing clang and libclang-rt-14-dev"
+  echo "fuzz.sh: installing clang-$CLANG_VERSION and libclang-rt-$CLANG_VERSION-dev"
   SUDO=""; [[ $(id -u) -ne 0 ]] && SUDO=sudo
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends \
-    clang libclang-rt-14-dev >/dev/null || exit 1
+    clang-$CLANG_VERSION libclang-rt-$CLANG_VERSION-dev >/dev/null || exit 1
 fi
 if ((need_py)); then
   if ! /usr/bin/python3 -c "import atheris" 2>/dev/null; then
@@ -55,7 +58,7 @@ fi
 # ---- build -------------------------------------------------------------------------------------
 if ((need_cpp)); then
   if [[ ! -f $OUT/CMakeCache.txt ]]; then
-    CC=clang CXX=clang++ cmake -S fuzz -B $OUT >/dev/null || exit 1
+    CC=clang-$CLANG_VERSION CXX=clang++-$CLANG_VERSION cmake -S fuzz -B $OUT >/dev/null || exit 1
   fi
   build_targets=()
   for t in "${TARGETS[@]}"; do is_cpp "$t" && build_targets+=("fuzz_$t"); done
