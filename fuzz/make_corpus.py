@@ -176,6 +176,10 @@ def main():
             "absurd_be.ply": ply_header("binary_big_endian", 4000000000, 1) + bytes(49),
             "truncated_le.ply": ply_binary(TETRA_V, TETRA_F, "little")[:-7],
             "no_end_header.ply": b"ply\nformat ascii 1.0\nelement vertex 1\n",
+            # regression (test_fuzz_regressions.cpp): a second face element
+            "two_face_elements.ply": ply_header("ascii", 4, 1, extra="element face 1\nproperty "
+                                                "list uchar int vertex_indices\n")
+                                     + b"0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 1 3\n",
         },
         "labels": {
             "faces.seg": b"0\n0\n1\n1\n",

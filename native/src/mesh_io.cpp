@@ -300,6 +300,12 @@ PolygonSoup read_ply_file(std::istream& in, const std::string& path, std::uintma
       PlyElement element;
       if (!(s >> element.name >> element.count) || element.count < 0)
         fail(path, "bad PLY element line '" + line + "'");
+      // A second vertex or face element would overwrite the first's vertices or extend its
+      // polygons: refused rather than read as some other mesh.
+      if ((element.name == "vertex" || element.name == "face") &&
+          std::any_of(elements.begin(), elements.end(),
+                      [&](const PlyElement& e) { return e.name == element.name; }))
+        fail(path, "PLY header declares a second '" + element.name + "' element");
       elements.push_back(element);
     } else if (keyword == "property") {
       if (elements.empty()) fail(path, "PLY property before any element");
