@@ -88,7 +88,10 @@ def model_seeds():
     wrong_rounds = json.dumps(dict(small, rounds=3)).encode()
     bad_stump = json.dumps(dict(small, stumps=[{"feature": 1.5, "threshold": 0, "polarity": 1,
                                                 "alpha": 1}], rounds=1)).encode()
-    return {"small.json": text, "truncated.json": text[: len(text) // 2],
+    list_threshold = json.loads(text)  # regression (tests/python/test_fuzz_regressions.py)
+    for stump in list_threshold["stumps"]:
+        stump["threshold"] = [0.5, 0.7]
+    return {"small.json": text, "list_threshold.json": json.dumps(list_threshold).encode(), "truncated.json": text[: len(text) // 2],
             "wrong_rounds.json": wrong_rounds, "bad_stump.json": bad_stump,
             "not_model.json": b'{"format": "other"}', "list.json": b"[1, 2, 3]",
             "nested.json": b"[" * 200 + b"]" * 200}

@@ -130,9 +130,9 @@ def load_model(path=None, feature_options=None):
         raise ModelFileError(f"{path}: model has no stumps")
     try:
         feature = _int32_array([s["feature"] for s in stumps])
-        threshold = np.array([s["threshold"] for s in stumps], dtype=np.float64)
+        threshold = _float_array([s["threshold"] for s in stumps])
         polarity = _int32_array([s["polarity"] for s in stumps])
-        alpha = np.array([s["alpha"] for s in stumps], dtype=np.float64)
+        alpha = _float_array([s["alpha"] for s in stumps])
     except (KeyError, TypeError, ValueError, OverflowError) as e:
         raise ModelFileError(f"{path}: malformed stump ({e!r})") from None
     if data.get("rounds") != len(stumps):
@@ -153,6 +153,14 @@ def _int32_array(values):
     if not all(type(v) is int and -2**31 <= v < 2**31 for v in values):
         raise ValueError("a feature index or polarity is not a 32-bit integer")
     return np.array(values, dtype=np.int32)
+
+
+def _float_array(values):
+    """The JSON numbers as float64; a list, a string or a bool is a ValueError (numpy would read
+    [0.5, 0.7] as a row, which then fails in evaluate, and "0.5" or true as numbers)."""
+    if not all(type(v) in (int, float) for v in values):
+        raise ValueError("a threshold or alpha is not a JSON number")
+    return np.array(values, dtype=np.float64)
 
 
 def _check_features(path, training, feature_options):
