@@ -98,7 +98,7 @@ for t in "${TARGETS[@]}"; do
   last=$(grep -E '^#[0-9]+' "$log" | tail -1)
   cov=$(grep -o 'cov: [0-9]*' <<<"$last" | grep -o '[0-9]*')
   ft=$(grep -o 'ft: [0-9]*' <<<"$last" | grep -o '[0-9]*')
-  corp=$(ls "$corpus" | wc -l)
+  corp=$(grep -o 'corp: [0-9]*' <<<"$last" | grep -o '[0-9]*')  # libFuzzer's, after reduction
   crashes=$(ls "$artifacts" | wc -l)
   if ((rc != 0 || crashes > 0)); then
     findings=$((findings + 1))
@@ -106,7 +106,7 @@ for t in "${TARGETS[@]}"; do
     grep -E 'ERROR: |runtime error|SUMMARY|Uncaught|invariant broken|Traceback' "$log" | head -5 | sed 's/^/   /'
   fi
   summary+=("$(printf '%-14s %6s %12s %8s %7s %7s %7s %7s' "$t" "$elapsed" "${runs:-?}" \
-               "${speed:-?}" "${cov:-?}" "${ft:-?}" "$corp" "$crashes")")
+               "${speed:-?}" "${cov:-?}" "${ft:-?}" "${corp:-?}" "$crashes")")
 done
 
 echo
