@@ -15,6 +15,7 @@
 #include "meshseg/rig.h"
 #include "meshseg/segmentation.h"
 #include "meshseg/skeleton.h"
+#include "meshseg/skeleton_pipeline.h"
 
 #include <unistd.h>
 
@@ -289,18 +290,11 @@ inline bool segment_from_bytes(Bytes& in, std::optional<Mesh>& mesh_out, Segment
   SegmentationOptions options;
   const uint8_t flags = in.byte();
   options.use_snake = flags & 1;
-  options.level_selection.levels = 1 + (flags >> 1) % 3;
-  options.level_selection.levels_below = (flags >> 3) % 2;
-  options.regions.min_region_edges = 1 + (flags >> 4) % 4;
-  options.regions.threshold = 0.5 * in.unit();
-  options.snake.max_iterations = 1 + in.byte() % 40;
-  const uint8_t keep = in.byte();  // the loop filters off, one bit each
-  if (keep & 1) options.max_loop_dihedral_angle = M_PI;
-  if (keep & 2) options.min_part_compactness = 0.0;
-  if (keep & 4) options.min_contour_fraction = 0.0;
-  if (keep & 8) options.min_segment_area = 0.0;
-  if (keep & 16) options.parallel_loop_distance = 0.0;
-  if (keep & 32) options.level_selection.added_loop_min_mean_h = -1.0;
+  options.levels = 1 + (flags >> 1) % 3;
+  options.threshold = 0.5 * in.unit();
+  const uint8_t rules = in.byte();  // the switches of the pipeline, one bit each
+  options.keep_convex_loops = rules & 1;
+  options.thesis_pipeline = rules & 2;
   std::vector<EdgeSet> user_regions;
   if (flags & 0x40) {
     EdgeSet region;
@@ -360,30 +354,19 @@ inline void run_skeleton(const uint8_t* data, size_t size) {
       for (int c = 0; c < 3; ++c) frames(k, 3 * v + c) = p(c);
     }
   }
-  SegmentMergeOptions merge;
-  merge.min_area_fraction = (in.byte() % 4) * 0.01;
-  merge.rigid_tolerance = (in.byte() % 3) * 0.004;
-  SegmentSplitOptions split;
-  split.max_splits = in.byte() % 4;
-  split.cut_candidates = 1 + in.byte() % 8;
-  RigOptions rig_options;
+  SkeletonPipelineOptions options;
+  options.merge.rigid_tolerance = (in.byte() % 3) * 0.004;
+  options.refine_rig = in.byte() & 1;
   try {
-    Labels labels = merge_segments(mesh, frames, segmentation.labels.face_labels, merge);
-    check_labels(mesh, labels);
-    std::vector<VertexPath> loops = segmentation.boundary_loops;
-    const SegmentSplit cut = split_nonrigid_segments(mesh, frames, labels.face_labels, split);
-    if (cut.num_splits > 0) {
-      check_labels(mesh, cut.labels);
-      labels = merge_segments(mesh, frames, cut.labels.face_labels, merge);
-      loops.insert(loops.end(), cut.loops.begin(), cut.loops.end());
-    }
-    const KinematicSkeleton skeleton = kinematic_skeleton(mesh, frames, labels.face_labels, loops);
+    const SkeletonPipelineResult r = skeleton_pipeline(
+        mesh, frames, segmentation.labels.face_labels, segmentation.boundary_loops, options);
+    check_labels(mesh, r.labels);
+    const KinematicSkeleton& skeleton = r.skeleton;
     require(skeleton.C.rows() == skeleton.num_joints + skeleton.num_segments, "C rows");
     require(skeleton.P.size() == skeleton.BE.rows(), "one parent per bone");
     for (Eigen::Index i = 0; i < skeleton.BE.size(); ++i)
       require(skeleton.BE.data()[i] >= 0 && skeleton.BE.data()[i] < skeleton.C.rows(),
               "bone ends in range");
-    fit_rig(mesh, frames, skeleton, labels, rig_options);
   } catch (const InvalidInput&) {
   }
 }
