@@ -458,13 +458,7 @@ void orient_bones(const Mesh& reference, const KinematicSkeleton& skeleton,
     Eigen::Vector3d z = eig.eigenvectors().col(2);
     z -= z.dot(y) * y;
     z = z.norm() > 1e-6 ? Eigen::Vector3d(z.normalized()) : any_perpendicular(y);
-    rig.bone_z_axes.row(s) = z.transpose();
-    Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> M(rig.rest_matrices.row(s).data());
-    M.block<3, 1>(0, 0) = y.cross(z);
-    M.block<3, 1>(0, 1) = y;
-    M.block<3, 1>(0, 2) = z;
-    M.block<3, 1>(0, 3) = rig.bone_heads.row(s).transpose();
-    M(3, 3) = 1.0;
+    set_bone_rest_frame(rig, s, y, z);
     const int p = rig.bone_parents(s);
     if (p >= 0 && (rig.bone_heads.row(s) - rig.bone_tails.row(p)).norm() < 1e-9 * diag)
       rig.bone_connected(s) = 1;
@@ -527,6 +521,17 @@ void measure_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& fra
   distance_to_border(reference, labels.vertex_labels, blend, dist, across);
   reconstruction_errors(reference, frames, labels.vertex_labels, dist, blend, rig);
   articulation_test(reference, frames, rig);
+}
+
+void set_bone_rest_frame(Rig& rig, int s, const Eigen::Vector3d& y, const Eigen::Vector3d& z) {
+  rig.bone_z_axes.row(s) = z.transpose();
+  Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> M(rig.rest_matrices.row(s).data());
+  M.setZero();
+  M.block<3, 1>(0, 0) = y.cross(z);
+  M.block<3, 1>(0, 1) = y;
+  M.block<3, 1>(0, 2) = z;
+  M.block<3, 1>(0, 3) = rig.bone_heads.row(s).transpose();
+  M(3, 3) = 1.0;
 }
 
 }  // namespace meshseg

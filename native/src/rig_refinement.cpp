@@ -388,12 +388,7 @@ void place_joints(const FrameMatrix& T, double diag, Rig& rig) {
     z -= z.dot(y) * y;
     if (z.norm() < 1e-6) z = M0.block<3, 1>(0, 0).cross(y);
     z.normalize();
-    rig.bone_z_axes.row(s) = z.transpose();
-    Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> M(rig.rest_matrices.row(s).data());
-    M.block<3, 1>(0, 0) = y.cross(z);
-    M.block<3, 1>(0, 1) = y;
-    M.block<3, 1>(0, 2) = z;
-    M.block<3, 1>(0, 3) = rig.bone_heads.row(s).transpose();
+    set_bone_rest_frame(rig, s, y, z);
   }
   for (int s = 0; s < S; ++s) {
     const int p = rig.bone_parents(s);

@@ -94,6 +94,11 @@ Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
             const KinematicSkeleton& skeleton, const Labels& labels,
             const RigOptions& options = {});
 
+/// \brief Bone s's rest frame, the one place it is computed: bone_z_axes row s = z and
+/// rest_matrices row s = [y cross z, y, z, head] (Blender's Bone.matrix_local).
+/// \pre y is unit (tail - head), z unit and orthogonal to y.
+void set_bone_rest_frame(Rig& rig, int s, const Eigen::Vector3d& y, const Eigen::Vector3d& z);
+
 /// \brief Recompute a rig's errors and articulated flag (frame_error_percent to articulated)
 /// from its weights (any number per vertex) and transforms, as fit_rig computes them: after
 /// the weights or transforms changed (refine_rig).
