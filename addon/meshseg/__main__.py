@@ -7,6 +7,8 @@ import time
 
 import numpy as np
 
+from .cli_options import add_level_arguments, level_options
+
 
 def _cmd_train(args):
     from .learning import parse_ids, train
@@ -37,39 +39,13 @@ def _cmd_classify(args):
     return 0
 
 
-def _level_options(args):
-    """--threshold T alone segments at T; without it the level is chosen automatically
-    (segmentation level_thresholds); --levels N overrides either; --thesis runs SPEC 4.1 alone."""
-    options = {}
-    if args.threshold is not None:
-        options.update(threshold=args.threshold, levels=1)
-    if args.levels is not None:
-        options["levels"] = args.levels
-    if args.thesis:
-        options["thesis_pipeline"] = True
-    return options
-
-
-def _add_level_arguments(p):
-    """--threshold, --levels and --thesis, their help from the C++ options."""
-    from .segmentation import segmentation_option_defaults, segmentation_option_help
-
-    defaults, help_of = segmentation_option_defaults(), segmentation_option_help()
-    p.add_argument("--threshold", type=float,
-                   help="fixed H threshold (lower = more segments; default: chosen automatically)")
-    p.add_argument("--levels", type=int,
-                   help=help_of["levels"].split("; default")[0] +
-                   f" (default: {defaults['levels']}, or 1 with --threshold)")
-    p.add_argument("--thesis", action="store_true", help=help_of["thesis_pipeline"])
-
-
 def _cmd_segment(args):
     from .mesh import load_mesh
     from .segmentation import segment, write_colored_ply, write_seg
 
     start = time.perf_counter()
     mesh = load_mesh(args.mesh)
-    result = segment(mesh.V, mesh.F, model=args.model, **_level_options(args))
+    result = segment(mesh.V, mesh.F, model=args.model, **level_options(args))
     elapsed = time.perf_counter() - start
     write_seg(args.output, result.face_labels)
     if args.ply:
@@ -92,7 +68,7 @@ def _cmd_evaluate(args):
     ids = parse_ids(args.ids) if args.ids else None
     start = time.perf_counter()
     rows, summary = evaluate(args.data, args.out, ids=ids, model=args.model, jobs=args.jobs,
-                             cache_dir=args.cache, progress=not args.quiet, **_level_options(args))
+                             cache_dir=args.cache, progress=not args.quiet, **level_options(args))
     print(format_table(rows, summary))
     print(f"{len(rows)} models in {time.perf_counter() - start:.1f} s; segmentations in {args.out}")
     return 0
@@ -157,7 +133,7 @@ def build_parser():
     p = sub.add_parser("segment", help="segment a mesh into parts")
     p.add_argument("mesh", help="OFF, OBJ or PLY file")
     p.add_argument("--model", help="model file (default: the shipped model)")
-    _add_level_arguments(p)
+    add_level_arguments(p)
     p.add_argument("-o", "--output", required=True, help="segmentation to write (.seg: a label per face)")
     p.add_argument("--ply", help="also write a PLY with segment colours")
     p.set_defaults(run=_cmd_segment)
@@ -166,7 +142,7 @@ def build_parser():
     p.add_argument("--data", required=True, help="Princeton-layout directory (off/, seg/Benchmark/)")
     p.add_argument("--ids", help="model ids, e.g. 1-6,21-26 (default: all)")
     p.add_argument("--model", help="model file (default: the shipped model)")
-    _add_level_arguments(p)
+    add_level_arguments(p)
     p.add_argument("--jobs", type=int, help="parallel processes (default: the number of cores)")
     p.add_argument("--cache", help="feature cache directory")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

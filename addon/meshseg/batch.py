@@ -18,6 +18,7 @@ import sys
 import time
 
 from .animation_io import MESH_EXTENSIONS, natural_key
+from .cli_options import add_level_arguments, level_options
 
 CACHE_EXTENSIONS = (".pc2", ".mdd")
 
@@ -204,11 +205,7 @@ def _cmd_segment(args):
 
     model = os.path.abspath(args.model) if args.model else DEFAULT_MODEL_PATH
     load_model(model)  # a bad model file fails here, once, not in every job
-    options = {}
-    if args.threshold is not None:
-        options.update(threshold=args.threshold, levels=1)
-    if args.levels is not None:
-        options["levels"] = args.levels
+    options = level_options(args)
     paths = mesh_files(args.folder)
     out = os.path.abspath(args.output)
     os.makedirs(out, exist_ok=True)
@@ -255,11 +252,7 @@ def _cmd_evaluate(args):
     models = princeton_models(args.data, parse_ids(args.ids) if args.ids else None)
     out = os.path.abspath(args.out)
     os.makedirs(out, exist_ok=True)
-    options = {}
-    if args.threshold is not None:
-        options.update(threshold=args.threshold, levels=1)
-    if args.levels is not None:
-        options["levels"] = args.levels
+    options = level_options(args)
     cache = os.path.abspath(args.cache) if args.cache else None
     start = time.perf_counter()
     tasks = [((m.model_id, os.path.abspath(m.mesh_path), [os.path.abspath(p) for p in m.seg_paths],
@@ -315,14 +308,10 @@ def add_batch_parser(subparsers):
                                            "tcp://host:8786 (default: local processes)")
         p.add_argument("--quiet", action="store_true", help="no line per finished job")
 
-    def levels(p):
-        p.add_argument("--threshold", type=float, help="fixed H threshold (default: automatic)")
-        p.add_argument("--levels", type=int, help="thresholds tried (as in `segment`)")
-
     p = kinds.add_parser("segment", help="segment every mesh file of a folder")
     p.add_argument("folder", help="folder of OFF, OBJ or PLY files")
     p.add_argument("--model", help="model file (default: the shipped model)")
-    levels(p)
+    add_level_arguments(p)
     p.add_argument("-o", "--output", required=True, help="folder for the NAME.seg files")
     common(p)
     p.set_defaults(run=_cmd_segment)
@@ -340,7 +329,7 @@ def add_batch_parser(subparsers):
     p.add_argument("--data", required=True, help="Princeton-layout folder (off/, seg/Benchmark/)")
     p.add_argument("--ids", help="model ids, e.g. 1-6,21-26 (default: all)")
     p.add_argument("--model", help="model file (default: the shipped model)")
-    levels(p)
+    add_level_arguments(p)
     p.add_argument("--cache", help="feature cache folder (default: ~/.cache/meshseg/features)")
     p.add_argument("--out", required=True, help="folder for the predicted N.seg files")
     p.add_argument("--json", help="also write the per-model rows to this JSON file")
