@@ -15,10 +15,10 @@ inputs and write the outputs themselves, only small summaries travel back.
 import json
 import os
 import sys
-import time
 
 from .animation_io import MESH_EXTENSIONS, natural_key
 from .cli_options import add_level_arguments, level_options
+from .progress import Stopwatch
 
 CACHE_EXTENSIONS = (".pc2", ".mdd")
 
@@ -38,14 +38,14 @@ def segment_job(mesh_path, out_dir, model_path, options, threads=None):
     from .segmentation import Segmenter, write_seg
 
     _set_threads(threads)
-    start = time.perf_counter()
+    timer = Stopwatch()
     mesh = load_mesh(mesh_path)
     result = Segmenter(mesh.V, mesh.F, model=model_path).segment(**options)
     out = os.path.join(out_dir, os.path.splitext(os.path.basename(mesh_path))[0] + ".seg")
     write_seg(out, result.face_labels)
     return {"input": mesh_path, "output": out, "segments": int(result.num_segments),
             "faces": int(len(mesh.F)), "warnings": list(result.warnings),
-            "seconds": time.perf_counter() - start}
+            "seconds": timer.seconds()}
 
 
 def skeleton_job(mesh_path, frames_path, out_dir, model_path, step, threads=None):
@@ -54,7 +54,7 @@ def skeleton_job(mesh_path, frames_path, out_dir, model_path, step, threads=None
     from .animation_io import load_sequence
 
     _set_threads(threads)
-    start = time.perf_counter()
+    timer = Stopwatch()
     F, frames = load_sequence(mesh_path, frames_path)
     result = extract_skeleton(F, frames, step=step, model=model_path)
     prefix = os.path.join(out_dir, os.path.splitext(os.path.basename(mesh_path))[0])
@@ -62,15 +62,15 @@ def skeleton_job(mesh_path, frames_path, out_dir, model_path, step, threads=None
     return {"input": mesh_path, "output": json_path, "segments": int(result.num_segments),
             "frames": int(len(frames)), "error_percent": float(result.error_percent),
             "articulated": bool(result.articulated), "warnings": list(result.warnings),
-            "seconds": time.perf_counter() - start}
+            "seconds": timer.seconds()}
 
 
 def evaluate_job(task, threads=None):
-    """One model of `evaluate`: segment, write OUT/N.seg, score (evaluation._evaluate_one)."""
-    from .evaluation import _evaluate_one
+    """One model of `evaluate`: segment, write OUT/N.seg, score (evaluation.evaluate_one)."""
+    from .evaluation import evaluate_one
 
     task = tuple(task)
-    return _evaluate_one(task[:6] + (threads,) + task[7:])
+    return evaluate_one(task[:6] + (threads,) + task[7:])
 
 
 def features_job(mesh_path, cache_dir, options, threads=None):
@@ -78,10 +78,10 @@ def features_job(mesh_path, cache_dir, options, threads=None):
     from .learning import cached_mesh_features
 
     _set_threads(threads)
-    start = time.perf_counter()
+    timer = Stopwatch()
     mesh, edges, _, from_cache = cached_mesh_features(mesh_path, cache_dir, **options)
     return {"input": mesh_path, "edges": int(len(edges)), "from_cache": bool(from_cache),
-            "seconds": time.perf_counter() - start}
+            "seconds": timer.seconds()}
 
 
 # ---- running jobs ---------------------------------------------------------------------------
@@ -200,34 +200,38 @@ def _where(args):
     return "in 1 process" if jobs == 1 else f"in {jobs} processes"
 
 
-def _cmd_segment(args):
+def _checked_model(args):
+    """The absolute path of the model the jobs use; a bad model file fails here, once, not in
+    every job."""
     from .model import DEFAULT_MODEL_PATH, load_model
 
     model = os.path.abspath(args.model) if args.model else DEFAULT_MODEL_PATH
-    load_model(model)  # a bad model file fails here, once, not in every job
+    load_model(model)
+    return model
+
+
+def _cmd_segment(args):
+    model = _checked_model(args)
     options = level_options(args)
     paths = mesh_files(args.folder)
     out = os.path.abspath(args.output)
     os.makedirs(out, exist_ok=True)
-    start = time.perf_counter()
+    timer = Stopwatch()
     rows = run_jobs(segment_job, [(os.path.abspath(p), out, model, options) for p in paths],
                     args.jobs, args.scheduler, _reporter(args.quiet))
     for r in rows:
         print(f"{r['input']}: {r['segments']} segments, {r['seconds']:.2f} s")
-    print(f"{len(rows)} meshes {_where(args)} in {time.perf_counter() - start:.1f} s; "
+    print(f"{len(rows)} meshes {_where(args)} in {timer.seconds():.1f} s; "
           f"segmentations in {out}")
     return 0
 
 
 def _cmd_skeleton(args):
-    from .model import DEFAULT_MODEL_PATH, load_model
-
-    model = os.path.abspath(args.model) if args.model else DEFAULT_MODEL_PATH
-    load_model(model)
+    model = _checked_model(args)
     pairs = sequences(args.folder)
     out = os.path.abspath(args.output)
     os.makedirs(out, exist_ok=True)
-    start = time.perf_counter()
+    timer = Stopwatch()
     rows = run_jobs(skeleton_job, [(os.path.abspath(m), os.path.abspath(c), out, model, args.step)
                                    for m, c in pairs], args.jobs, args.scheduler,
                     _reporter(args.quiet))
@@ -235,7 +239,7 @@ def _cmd_skeleton(args):
         flag = "" if r["articulated"] else " (NOT articulated)"
         print(f"{r['input']}: {r['frames']} frames, {r['segments']} segments, "
               f"rig error {r['error_percent']:.2f}%{flag}, {r['seconds']:.2f} s")
-    print(f"{len(rows)} sequences {_where(args)} in {time.perf_counter() - start:.1f} s; "
+    print(f"{len(rows)} sequences {_where(args)} in {timer.seconds():.1f} s; "
           f"skeletons in {out}")
     return 0
 
@@ -245,16 +249,14 @@ def _cmd_evaluate(args):
 
     from .evaluation import format_table, read_categories
     from .learning import parse_ids, princeton_models
-    from .model import DEFAULT_MODEL_PATH, load_model
 
-    model = os.path.abspath(args.model) if args.model else DEFAULT_MODEL_PATH
-    load_model(model)
+    model = _checked_model(args)
     models = princeton_models(args.data, parse_ids(args.ids) if args.ids else None)
     out = os.path.abspath(args.out)
     os.makedirs(out, exist_ok=True)
     options = level_options(args)
     cache = os.path.abspath(args.cache) if args.cache else None
-    start = time.perf_counter()
+    timer = Stopwatch()
     tasks = [((m.model_id, os.path.abspath(m.mesh_path), [os.path.abspath(p) for p in m.seg_paths],
                model, out, cache, None, options),) for m in models]
     rows = run_jobs(evaluate_job, tasks, args.jobs, args.scheduler, _reporter(args.quiet))
@@ -268,7 +270,7 @@ def _cmd_evaluate(args):
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=1, default=float)
-    print(f"{len(rows)} models {_where(args)} in {time.perf_counter() - start:.1f} s; "
+    print(f"{len(rows)} models {_where(args)} in {timer.seconds():.1f} s; "
           f"segmentations in {out}")
     return 0
 
@@ -279,12 +281,12 @@ def _cmd_train(args):
 
     models = princeton_models(args.data, parse_ids(args.ids) if args.ids else None)
     cache = os.path.abspath(args.cache) if args.cache else None
-    start = time.perf_counter()
+    timer = Stopwatch()
     rows = run_jobs(features_job, [(os.path.abspath(m.mesh_path), cache, {}) for m in models],
                     args.jobs, args.scheduler, _reporter(args.quiet))
     fresh = sum(not r["from_cache"] for r in rows)
     print(f"features of {len(rows)} meshes ({fresh} computed, {len(rows) - fresh} from the cache) "
-          f"{_where(args)} in {time.perf_counter() - start:.1f} s")
+          f"{_where(args)} in {timer.seconds():.1f} s")
     if args.output:
         # Boosting reads the features from the cache just filled; it is one process.
         model = train(args.data, ids=[m.model_id for m in models], rounds=args.rounds,

@@ -28,8 +28,9 @@ def read_categories(data_dir):
     return out
 
 
-def _evaluate_one(task):
-    """Worker: segment one model, write its .seg, score it. Runs in a child process."""
+def evaluate_one(task):
+    """Segment one model, write its .seg, score it (a worker of evaluate() and of `batch evaluate`).
+    task = (model_id, mesh_path, seg_paths, model_path, out_dir, cache_dir, threads, options)."""
     from .learning import cached_mesh_features, read_labels
     from .model import load_model
     from .segmentation import Segmenter, write_seg
@@ -84,11 +85,11 @@ def evaluate(data_dir, out_dir, ids=None, model=None, jobs=None, cache_dir=None,
     with ProgressBar(len(tasks), "evaluate", stream=None) if progress else _Null() as bar:
         if jobs == 1:
             for task in tasks:
-                rows.append(_evaluate_one(task))
+                rows.append(evaluate_one(task))
                 bar.advance(f"model {task[0]}")
         else:
             with multiprocessing.get_context("spawn").Pool(jobs) as pool:
-                for row in pool.imap_unordered(_evaluate_one, tasks):
+                for row in pool.imap_unordered(evaluate_one, tasks):
                     rows.append(row)
                     bar.advance(f"model {row['id']}")
     rows.sort(key=lambda r: r["id"])
