@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 
-from .cli_options import add_level_arguments, level_options
+from .cli_options import add_evaluate_arguments, add_level_arguments, level_options
 
 
 def _cmd_train(args):
@@ -139,14 +139,9 @@ def build_parser():
     p.set_defaults(run=_cmd_segment)
 
     p = sub.add_parser("evaluate", help="segment a Princeton-layout directory and score it")
-    p.add_argument("--data", required=True, help="Princeton-layout directory (off/, seg/Benchmark/)")
-    p.add_argument("--ids", help="model ids, e.g. 1-6,21-26 (default: all)")
-    p.add_argument("--model", help="model file (default: the shipped model)")
-    add_level_arguments(p)
+    add_evaluate_arguments(p)
     p.add_argument("--jobs", type=int, help="parallel processes (default: the number of cores)")
-    p.add_argument("--cache", help="feature cache directory")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--out", required=True, help="directory for the predicted N.seg files")
     p.set_defaults(run=_cmd_evaluate)
 
     p = sub.add_parser("skeleton", help="kinematic skeleton and rig of an animated mesh")

@@ -17,7 +17,7 @@ import os
 import sys
 
 from .animation_io import MESH_EXTENSIONS, natural_key
-from .cli_options import add_level_arguments, level_options
+from .cli_options import add_evaluate_arguments, add_level_arguments, level_options
 from .progress import Stopwatch
 
 CACHE_EXTENSIONS = (".pc2", ".mdd")
@@ -328,12 +328,7 @@ def add_batch_parser(subparsers):
     p.set_defaults(run=_cmd_skeleton)
 
     p = kinds.add_parser("evaluate", help="segment and score a Princeton-layout folder")
-    p.add_argument("--data", required=True, help="Princeton-layout folder (off/, seg/Benchmark/)")
-    p.add_argument("--ids", help="model ids, e.g. 1-6,21-26 (default: all)")
-    p.add_argument("--model", help="model file (default: the shipped model)")
-    add_level_arguments(p)
-    p.add_argument("--cache", help="feature cache folder (default: ~/.cache/meshseg/features)")
-    p.add_argument("--out", required=True, help="folder for the predicted N.seg files")
+    add_evaluate_arguments(p)
     p.add_argument("--json", help="also write the per-model rows to this JSON file")
     common(p)
     p.set_defaults(run=_cmd_evaluate)

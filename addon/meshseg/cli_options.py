@@ -1,4 +1,5 @@
-"""The segmentation level flags shared by `meshseg segment`, `evaluate` and `batch`."""
+"""The flags shared by `meshseg segment`, `evaluate` and `batch`: the segmentation level and the
+Princeton-layout evaluation."""
 
 
 def level_options(args):
@@ -25,3 +26,13 @@ def add_level_arguments(p):
                    help=help_of["levels"].split("; default")[0] +
                    f" (default: {defaults['levels']}, or 1 with --threshold)")
     p.add_argument("--thesis", action="store_true", help=help_of["thesis_pipeline"])
+
+
+def add_evaluate_arguments(p):
+    """The flags of `evaluate` and `batch evaluate`: data, ids, model, levels, cache and output."""
+    p.add_argument("--data", required=True, help="Princeton-layout folder (off/, seg/Benchmark/)")
+    p.add_argument("--ids", help="model ids, e.g. 1-6,21-26 (default: all)")
+    p.add_argument("--model", help="model file (default: the shipped model)")
+    add_level_arguments(p)
+    p.add_argument("--cache", help="feature cache folder (default: ~/.cache/meshseg/features)")
+    p.add_argument("--out", required=True, help="folder for the predicted N.seg files")
