@@ -354,23 +354,33 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
                                    [list(map(int, l)) for l in segmentation.boundary_loops],
                                    skel_options)
     seconds.update(out["seconds"])
+    all_options = dict(segmentation_option_defaults())
+    all_options.update(skeleton_option_defaults())
+    all_options.update(options)
+    all_options.update(step=int(step), reference_frame=reference_frame,
+                       threshold=seg_options["threshold"])
+    result = _skeleton_result(out, V, reference_frame, boundary_loops=segmentation.boundary_loops,
+                              frames_used=used, H_max=H_max,
+                              warnings=list(segmentation.warnings), seconds=seconds,
+                              options=all_options)
+    report(1.0, "done")
+    return result
+
+
+def _skeleton_result(out, V, reference_frame, **fields):
+    """A SkeletonResult from the native skeleton_and_rig / skeleton_from_labels dict."""
     S = out["num_segments"]
+    K = len(out["transforms"])
     transforms = np.zeros((K, S, 4, 4))
     T = out["transforms"].reshape(K, S, 12)
     transforms[:, :, :3, :3] = T[:, :, :9].reshape(K, S, 3, 3)
     transforms[:, :, :3, 3] = T[:, :, 9:]
     transforms[:, :, 3, 3] = 1.0
     J = out["num_joints"]
-    all_options = dict(segmentation_option_defaults())
-    all_options.update(skeleton_option_defaults())
-    all_options.update(options)
-    all_options.update(step=int(step), reference_frame=reference_frame,
-                       threshold=seg_options["threshold"])
-    result = SkeletonResult(
+    return SkeletonResult(
         face_labels=out["face_labels"], vertex_labels=out["vertex_labels"], num_segments=S,
-        boundary_loops=segmentation.boundary_loops, C=out["C"],
-        C_frames=out["C_frames"].reshape(K, out["C"].shape[0], 3), BE=out["BE"], P=out["P"],
-        num_joints=J, joint_segments=out["joint_segments"].reshape(J, 2),
+        C=out["C"], C_frames=out["C_frames"].reshape(K, out["C"].shape[0], 3), BE=out["BE"],
+        P=out["P"], num_joints=J, joint_segments=out["joint_segments"].reshape(J, 2),
         segment_parent=out["segment_parent"], roots=list(out["roots"]), weights=out["weights"],
         bone_heads=out["bone_heads"], bone_tails=out["bone_tails"],
         bone_z_axes=out["bone_z_axes"], bone_parents=out["bone_parents"],
@@ -380,17 +390,74 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
         rigid_error_percent=out["rigid_error_percent"],
         core_error_percent=out["core_error_percent"],
         frame_error_percent=out["frame_error_percent"], articulated=bool(out["articulated"]),
-        reference_frame=reference_frame, frames_used=used,
-        bbox_diagonal=float(np.linalg.norm(V.max(0) - V.min(0))), H_max=H_max,
+        reference_frame=reference_frame,
+        bbox_diagonal=float(np.linalg.norm(V.max(0) - V.min(0))),
         motion_loops=[list(map(int, l)) for l in out["split_loops"]],
         num_motion_cuts=int(out["num_splits"]), rig_refined=bool(out["rig_refined"]),
         min_volume_ratio=float(out["min_volume_ratio"]),
         max_volume_ratio=float(out["max_volume_ratio"]),
-        warnings=list(segmentation.warnings), unjointed_loops=list(out["unjointed_loops"]),
-        seconds=seconds,
-        options=all_options)
-    report(1.0, "done")
-    return result
+        unjointed_loops=list(out["unjointed_loops"]), **fields)
+
+
+def skeleton_from_labels(F, frames, face_labels, reference_frame=0, **options):
+    """The kinematic skeleton and rig of a given segmentation, as it is: for a result fixed by
+    hand (segments merged, or one split at a painted loop). No boundary function, no merge of
+    segments and no cut by motion (extract_skeleton runs those); a joint between every two
+    touching segments where the tree allows it (the borders between labels are the boundary
+    loops), and the rig fitted and refined as extract_skeleton's (skeleton_from_labels.h).
+
+    F: (#F, 3) triangles. frames: (K, #V, 3) positions (as extract_skeleton takes them).
+    face_labels: (#F,) non-negative segment ids; renumbered 0.. by decreasing area in the
+      result (result.face_labels), ids that no face has dropped.
+    reference_frame: the rest pose's frame.
+    options: the skeleton and rig options of skeleton_option_defaults() (rigid_tolerance is
+      accepted and not used: nothing is merged).
+
+    Returns a SkeletonResult: boundary_loops are the label borders (one vertex path per run of
+    edges between two segments), frames_used all frames, H_max None, num_motion_cuts 0.
+    Raises ValueError for bad input (shapes, NaN positions, labels of the wrong length or
+    negative, an unknown option).
+    """
+    F = as_faces(F)
+    frames = as_frames(frames)
+    K, nv = frames.shape[0], frames.shape[1]
+    if not isinstance(reference_frame, (int, np.integer)) or not -K <= reference_frame < K:
+        raise ValueError(f"reference_frame {reference_frame!r} out of range for {K} frames")
+    reference_frame = int(reference_frame) % K
+    skel_defaults = skeleton_option_defaults()
+    unknown = sorted(set(options) - set(skel_defaults))
+    if unknown:
+        raise ValueError(f"unknown skeleton_from_labels option {unknown[0]!r} (known: "
+                         f"{', '.join(sorted(skel_defaults))})")
+    labels = np.asarray(face_labels)
+    if labels.shape != (len(F),):
+        raise ValueError(f"face_labels must have one label per face ({len(F)}), got shape "
+                         f"{labels.shape}")
+    if labels.size and not np.issubdtype(labels.dtype, np.integer):
+        if not np.all(np.isfinite(labels)) or np.any(labels != np.round(labels)):
+            raise ValueError("face_labels must be integers")
+    if labels.size and labels.min() < 0:
+        raise ValueError("face_labels has a negative label")
+    if labels.size and labels.max() > np.iinfo(np.int32).max:
+        raise ValueError("face_labels has a label too large for 32 bits")
+    V = frames[reference_frame]
+    if len(F) and F.max() >= nv:
+        raise ValueError(f"F refers to vertex {int(F.max())} but the frames have {nv} vertices "
+                         "per frame (frames of another mesh?)")
+    num_vertices, _, _ = _native.validate_mesh(V, F)
+    if num_vertices != nv:
+        raise ValueError(f"frames have {nv} vertices, F's mesh has {num_vertices}")
+    t = time.perf_counter()
+    out = _native.skeleton_from_labels(V, F, frames.reshape(K, 3 * nv),
+                                       labels.astype(np.int32), dict(options))
+    seconds = dict(out["seconds"])
+    seconds["total"] = time.perf_counter() - t
+    all_options = dict(skel_defaults)
+    all_options.update(options)
+    all_options.update(reference_frame=reference_frame)
+    return _skeleton_result(out, V, reference_frame,
+                            boundary_loops=[list(map(int, l)) for l in out["boundary_loops"]],
+                            frames_used=np.arange(K), seconds=seconds, options=all_options)
 
 
 def save_skeleton(result, path_prefix):

@@ -7,6 +7,7 @@
 
 #include "bindings.h"
 #include "meshseg/animation.h"
+#include "meshseg/skeleton_from_labels.h"
 #include "meshseg/skeleton_pipeline.h"
 #include "option_fields.h"
 #include "stump_arrays.h"
@@ -135,6 +136,25 @@ void bind_animation(py::module_& m) {
       py::arg("boundary_loops"), py::arg("options") = py::dict(),
       "Merge segments, cut them by motion, build the kinematic skeleton and fit the rig "
       "(skeleton_pipeline.h).");
+  m.def(
+      "skeleton_from_labels",
+      [](const MatrixX3d& V, const MatrixX3i& F, const Eigen::Ref<const MatrixXdRow>& frames,
+         const VectorXi& face_labels, const py::dict& options_dict) {
+        const auto options = options_from_dict(skeleton_option_fields(), options_dict, "skeleton");
+        LabelSkeletonResult result;
+        {
+          py::gil_scoped_release release;
+          const Mesh mesh = Mesh::from_arrays(V, F);
+          result = skeleton_from_labels(mesh, frames, face_labels, options);
+        }
+        py::dict out = result_dict(result);
+        out["boundary_loops"] = result.boundary_paths;
+        return out;
+      },
+      py::arg("V"), py::arg("F"), py::arg("frames"), py::arg("face_labels"),
+      py::arg("options") = py::dict(),
+      "Kinematic skeleton and rig of the given face labels as they are: no boundary function, "
+      "merge or cut (skeleton_from_labels.h).");
 }
 
 }  // namespace meshseg::python

@@ -1,4 +1,5 @@
 #include "meshseg/skeleton_pipeline.h"
+#include "meshseg/skeleton_from_labels.h"
 #include "stopwatch.h"
 
 #include <chrono>
@@ -39,18 +40,7 @@ SkeletonPipelineResult skeleton_pipeline(const Mesh& reference,
   out.seconds.emplace_back("skeleton", seconds_since(start));
 
   start = Clock::now();
-  out.rig = fit_rig(reference, frames, out.skeleton, out.labels, options.rig);
-  if (options.refine_rig) {
-    // Kept only when it reproduces the frames better: with joints far from where the parts
-    // turn (a poor segmentation), keeping the chain can cost more than blending gains.
-    Rig refined = out.rig;
-    refine_rig(reference, frames, out.labels, refined, options.refinement);
-    measure_rig(reference, frames, out.labels, options.rig, refined);
-    if (refined.error_percent <= out.rig.error_percent) {
-      out.rig = std::move(refined);
-      out.rig_refined = true;
-    }
-  }
+  out.rig = fit_pipeline_rig(reference, frames, out.skeleton, out.labels, options, out.rig_refined);
   out.seconds.emplace_back("rig", seconds_since(start));
   return out;
 }

@@ -1,0 +1,133 @@
+#include "meshseg/skeleton_from_labels.h"
+
+#include "meshseg/errors.h"
+#include "segment_labels.h"
+#include "stopwatch.h"
+
+#include <algorithm>
+#include <map>
+#include <utility>
+
+namespace meshseg {
+namespace {
+
+using detail::Clock;
+using detail::seconds_since;
+
+/// Vertex paths of one connected run of edges (vertex adjacency `adjacent`, from `start`).
+VertexPath walk_run(const std::map<int, std::vector<int>>& adjacent, int start,
+                    std::map<int, bool>& seen) {
+  std::vector<int> run;  // the run's vertices, depth first
+  std::vector<int> stack{start};
+  seen[start] = true;
+  bool branches = false;
+  while (!stack.empty()) {
+    const int v = stack.back();
+    stack.pop_back();
+    run.push_back(v);
+    const auto& next = adjacent.at(v);
+    branches |= next.size() > 2;
+    for (const int w : next)
+      if (!seen[w]) seen[w] = true, stack.push_back(w);
+  }
+  if (!branches) {
+    // A simple cycle or path: follow it from an end (any vertex of a cycle).
+    int first = start;
+    for (const int v : run)
+      if (adjacent.at(v).size() == 1) { first = v; break; }
+    VertexPath path{first};
+    int prev = -1, cur = first;
+    while (true) {
+      int step = -1;
+      for (const int w : adjacent.at(cur))
+        if (w != prev && w != first) { step = w; break; }
+      if (step < 0 || std::find(path.begin(), path.end(), step) != path.end()) break;
+      path.push_back(step);
+      prev = cur, cur = step;
+    }
+    return path;
+  }
+  // Branching: an Euler tour of the doubled edges (every edge out and back), closed.
+  VertexPath tour;
+  std::map<int, std::size_t> next_index;
+  std::vector<int> path{start};
+  std::map<std::pair<int, int>, bool> used;  // undirected edge walked (out and back)
+  while (!path.empty()) {
+    const int v = path.back();
+    tour.push_back(v);
+    const auto& next = adjacent.at(v);
+    std::size_t& i = next_index[v];
+    while (i < next.size() && used[{std::min(v, next[i]), std::max(v, next[i])}]) ++i;
+    if (i < next.size()) {
+      const int w = next[i];
+      used[{std::min(v, w), std::max(v, w)}] = true;
+      path.push_back(w);
+    } else {
+      path.pop_back();
+    }
+  }
+  tour.pop_back();  // back at start: the loop closes on its own
+  return tour;
+}
+
+}  // namespace
+
+std::vector<VertexPath> label_boundary_paths(const Mesh& mesh, const VectorXi& face_labels) {
+  detail::check_face_labels(mesh, face_labels);
+  std::map<std::pair<int, int>, std::map<int, std::vector<int>>> pair_adjacent;
+  const MatrixX2i& E = mesh.edges();
+  for (int e = 0; e < mesh.num_edges(); ++e) {
+    const auto [f0, f1] = mesh.edge_faces(e);
+    if (f0 < 0 || f1 < 0 || face_labels(f0) == face_labels(f1)) continue;
+    const auto key = std::minmax(face_labels(f0), face_labels(f1));
+    auto& adjacent = pair_adjacent[{key.first, key.second}];
+    adjacent[E(e, 0)].push_back(E(e, 1));
+    adjacent[E(e, 1)].push_back(E(e, 0));
+  }
+  std::vector<VertexPath> out;
+  for (const auto& [pair, adjacent] : pair_adjacent) {
+    std::map<int, bool> seen;
+    for (const auto& [v, next] : adjacent)
+      if (!seen[v]) out.push_back(walk_run(adjacent, v, seen));
+  }
+  return out;
+}
+
+Rig fit_pipeline_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                     const KinematicSkeleton& skeleton, const Labels& labels,
+                     const SkeletonPipelineOptions& options, bool& refined) {
+  refined = false;
+  Rig rig = fit_rig(reference, frames, skeleton, labels, options.rig);
+  if (!options.refine_rig) return rig;
+  // Kept only when it reproduces the frames better: with joints far from where the parts turn
+  // (a poor segmentation), keeping the chain can cost more than blending gains.
+  Rig candidate = rig;
+  refine_rig(reference, frames, labels, candidate, options.refinement);
+  measure_rig(reference, frames, labels, options.rig, candidate);
+  if (candidate.error_percent <= rig.error_percent) {
+    refined = true;
+    return candidate;
+  }
+  return rig;
+}
+
+LabelSkeletonResult skeleton_from_labels(const Mesh& reference,
+                                         const Eigen::Ref<const FrameMatrix>& frames,
+                                         const VectorXi& face_labels,
+                                         const SkeletonPipelineOptions& options) {
+  detail::check_face_labels(reference, face_labels);
+  validate_frames(frames, reference.num_vertices());
+  LabelSkeletonResult out;
+  auto start = Clock::now();
+  out.labels = detail::renumbered(
+      reference, std::vector<int>(face_labels.data(), face_labels.data() + face_labels.size()));
+  out.boundary_paths = label_boundary_paths(reference, out.labels.face_labels);
+  out.skeleton = kinematic_skeleton(reference, frames, out.labels.face_labels, out.boundary_paths);
+  out.seconds.emplace_back("skeleton", seconds_since(start));
+  start = Clock::now();
+  out.rig = fit_pipeline_rig(reference, frames, out.skeleton, out.labels, options, out.rig_refined);
+  out.seconds.emplace_back("rig", seconds_since(start));
+  return out;
+}
+
+}  // namespace meshseg
