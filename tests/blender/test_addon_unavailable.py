@@ -98,6 +98,7 @@ def test_plain_python_still_raises_the_import_error(tmp_path):
 
 
 def test_the_stand_in_operators_are_the_add_on_s():
-    from meshseg.blender import operators, unavailable
+    from meshseg.blender import fix_result, operators, unavailable
 
-    assert list(unavailable.OPERATORS) == [(c.bl_idname, c.bl_label) for c in operators.classes]
+    assert list(unavailable.OPERATORS) == [(c.bl_idname, c.bl_label) for c in
+                                           (*operators.classes, *fix_result.operator_classes)]

@@ -5,8 +5,9 @@ Modules, each importing only those before it: reporting (failures as reports), m
 (evaluated mesh <-> arrays, what the add-on writes on a mesh), interest_edges (the painted
 regions), unavailable (the add-on without its compiled module), preferences, properties (panel
 settings, last result, panel progress), progress, worker (the modal thread), rig (Extract
-Skeleton's stages), operators, panel; rig_preview (a picture of a rig) and rig_export (FBX and
-glTF of a rig) are for scripts and register nothing.
+Skeleton's stages), operators, panel, fix_result (Merge, Split, Refit Rig and their panel);
+rig_preview (a picture of a rig) and rig_export (FBX and glTF of a rig) are for scripts and
+register nothing.
 
 Without the compiled module (meshseg.NATIVE_IMPORT_ERROR set) only the preferences and
 unavailable's panel and refusing operators are registered; nothing here that needs
@@ -25,10 +26,11 @@ def _classes():
         from . import unavailable
 
         return (*preferences.classes, *unavailable.classes(NATIVE_IMPORT_ERROR))
-    from . import operators, panel, properties
+    from . import fix_result, operators, panel, properties
 
     # Order matters: property groups before the pointers to them, parent panels before children.
-    return (*preferences.classes, *properties.classes, *operators.classes, *panel.classes)
+    return (*preferences.classes, *properties.classes, *operators.classes,
+            *fix_result.operator_classes, *panel.classes, *fix_result.panel_classes)
 
 
 def register():

@@ -151,6 +151,14 @@ def compute_rig(job, report, load_model):
 
     result = extract_skeleton(compact.F, job.frames[:, used], step=job.step, model=model,
                               progress=progress, **job.options)
+    return rig_computation(job, compact, result, timer)
+
+
+def rig_computation(job, compact, result, timer):
+    """The RigComputation of a SkeletonResult on compact's vertices (Extract Skeleton's, or
+    Refit Rig's, fix_result.py): every vertex of the mesh gets its labels and weights."""
+    mesh = job.mesh
+    used = compact.used
     result.warnings[:0] = job.notes
     vertex_labels = np.empty(len(mesh.V), dtype=np.int32)
     weights = np.zeros((len(mesh.V), result.num_segments))

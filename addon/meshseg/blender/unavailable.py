@@ -25,6 +25,9 @@ OPERATORS = (
     ("meshseg.clear_segmentation", "Remove Segmentation"),
     ("meshseg.add_interest_edges", "Add Interest Edges"),
     ("meshseg.clear_interest_edges", "Clear Interest Edges"),
+    ("meshseg.merge_segments", "Merge Segments"),
+    ("meshseg.split_segment", "Split Segment"),
+    ("meshseg.refit_rig", "Refit Rig"),
 )
 
 
