@@ -62,6 +62,11 @@ struct Candidates {
 };
 
 using Matrix34 = Eigen::Matrix<double, 3, 4>;
+// Per-vertex systems on the stack (at most kMaxCandidates bones): the weight update solves
+// dozens of them per vertex, and heap allocations would dominate.
+using CandidateMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxCandidates,
+                                      kMaxCandidates>;
+using CandidateVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxCandidates, 1>;
 
 Matrix34 get_transform(const FrameMatrix& T, int k, int b) {
   const double* m = T.row(k).data() + 12 * b;
@@ -263,11 +268,11 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
 /// The weights minimising w^T A w - 2 b^T w with w >= 0, sum w = 1 and at most `most`
 /// non-zeros: every support is tried (the optimum is the equality-constrained optimum of its
 /// own support, all positive there).
-void best_weights(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, int most,
+void best_weights(const CandidateMatrix& A, const CandidateVector& b, int most,
                   VertexWeights& out, const Candidates& c) {
   const int n = static_cast<int>(b.size());
   double best = std::numeric_limits<double>::infinity();
-  Eigen::VectorXd best_w;
+  CandidateVector best_w;
   int best_mask = 0;
   for (int mask = 1; mask < (1 << n); ++mask) {
     const int m = __builtin_popcount(static_cast<unsigned>(mask));
@@ -275,17 +280,17 @@ void best_weights(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, int most,
     std::array<int, kMaxCandidates> idx{};
     for (int i = 0, r = 0; i < n; ++i)
       if (mask & (1 << i)) idx[r++] = i;
-    Eigen::MatrixXd As(m, m);
-    Eigen::VectorXd bs(m);
+    CandidateMatrix As(m, m);
+    CandidateVector bs(m);
     for (int r = 0; r < m; ++r) {
       bs(r) = b(idx[r]);
       for (int s = 0; s < m; ++s) As(r, s) = A(idx[r], idx[s]);
     }
-    const Eigen::LDLT<Eigen::MatrixXd> ldlt(As);
-    const Eigen::VectorXd y1 = ldlt.solve(bs), y2 = ldlt.solve(Eigen::VectorXd::Ones(m));
+    const Eigen::LDLT<CandidateMatrix> ldlt(As);
+    const CandidateVector y1 = ldlt.solve(bs), y2 = ldlt.solve(CandidateVector::Ones(m));
     const double den = y2.sum();
     if (!(std::abs(den) > 0.0)) continue;
-    const Eigen::VectorXd w = y1 - (y1.sum() - 1.0) / den * y2;
+    const CandidateVector w = y1 - (y1.sum() - 1.0) / den * y2;
     if (!w.allFinite() || w.minCoeff() < 0.0) continue;
     const double f = w.dot(As * w) - 2.0 * bs.dot(w);
     if (f < best) best = f, best_w = w, best_mask = mask;
@@ -331,14 +336,14 @@ void update_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& 
     const Eigen::Vector3d x = X.row(v).transpose();
     // With sum w = 1, sum_b w_b T_b x - y = sum_b w_b (T_b x - y): the Gram matrix of the
     // residuals is translation invariant and well conditioned.
-    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n, n);
-    Eigen::Matrix<double, 3, Eigen::Dynamic> D(3, n);
+    CandidateMatrix G = CandidateMatrix::Zero(n, n);
+    Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxCandidates> D(3, n);
     for (int k = 0; k < K; ++k) {
       const Eigen::Vector3d y = frame_point(frames, k, v);
       for (int i = 0; i < n; ++i) D.col(i) = apply(get_transform(T, k, c.bone[i]), x) - y;
       G.noalias() += D.transpose() * D;
     }
-    Eigen::VectorXd mean = Eigen::VectorXd::Zero(n);
+    CandidateVector mean = CandidateVector::Zero(n);
     const int degree = off[v + 1] - off[v];
     for (int e = off[v]; e < off[v + 1]; ++e) {
       const VertexWeights& u = previous[tgt[e]];
@@ -396,6 +401,30 @@ void place_joints(const FrameMatrix& T, double diag, Rig& rig) {
   }
 }
 
+/// Sum over frames and vertices of the squared linear-blend-skinning error (frames in
+/// parallel): how the refinement keeps its best state.
+double squared_error(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& frames,
+                     const std::vector<VertexWeights>& weights, const FrameMatrix& T) {
+  const int nv = static_cast<int>(X.rows()), K = static_cast<int>(frames.rows());
+  const int S = static_cast<int>(T.cols() / 12);
+  std::vector<double> per_frame(K, 0.0);
+  tbb::parallel_for(0, K, [&](int k) {
+    std::vector<Matrix34> A(S);
+    for (int b = 0; b < S; ++b) A[b] = get_transform(T, k, b);
+    double e = 0.0;
+    for (int v = 0; v < nv; ++v) {
+      Eigen::Vector3d p = Eigen::Vector3d::Zero();
+      const Eigen::Vector3d x = X.row(v).transpose();
+      for (int i = 0; i < weights[v].n; ++i) p += weights[v].w[i] * apply(A[weights[v].bone[i]], x);
+      e += (p - frame_point(frames, k, v)).squaredNorm();
+    }
+    per_frame[k] = e;
+  });
+  double total = 0.0;
+  for (const double e : per_frame) total += e;
+  return total;
+}
+
 }  // namespace
 
 void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
@@ -416,12 +445,26 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& fram
                    weights);
   }
   if (free_iters > 0) place_joints(rig.transforms, diag, rig);
+  // Every state from the first joint-constrained transform update on keeps the joints (the
+  // weight updates leave the transforms as they are); a transform update can raise the error
+  // (each bone follows its parent's new motion), so the best of them is kept.
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<VertexWeights> best_weights_found;
+  FrameMatrix best_transforms;
+  const auto keep_if_best = [&] {
+    const double e = squared_error(X, frames, weights, rig.transforms);
+    if (e < best) best = e, best_weights_found = weights, best_transforms = rig.transforms;
+  };
   for (int it = 0; it < iters; ++it) {
     update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, false,
                       kMaxJointGap * diag, rig.transforms);
+    keep_if_best();
     update_weights(reference, frames, rig.transforms, candidates, options.max_influences,
                    weights);
+    keep_if_best();
   }
+  weights = std::move(best_weights_found);
+  rig.transforms = std::move(best_transforms);
   rig.weights.setZero(reference.num_vertices(), rig.num_bones);
   for (int v = 0; v < reference.num_vertices(); ++v)
     for (int i = 0; i < weights[v].n; ++i) rig.weights(v, weights[v].bone[i]) = weights[v].w[i];

@@ -283,3 +283,16 @@ def test_refit_after_extract_skeleton_is_quicker_and_reproduces_the_rig():
     print(f"\nwaving arm, frames {FRAMES}: Extract Skeleton {extract_seconds:.2f} s, "
           f"Refit Rig {refit_seconds:.2f} s")
     assert refit_seconds < extract_seconds
+
+
+def test_panel_shows_the_three_operators(tmp_path):
+    from test_addon_panel import draw, labels
+
+    source = segmented_tube(tmp_path, list(JOINTS))
+    items = draw("MESHSEG_PT_fix_result")
+    assert [item[2] for item in items if item[0] == "operator"] == [
+        "meshseg.merge_segments", "meshseg.split_segment", "meshseg.refit_rig"]
+    assert "3 segment(s)" in labels(items)
+    assert "Paint a loop in Interest Edges to split" in labels(items)
+    paint_ring(source, 1.0)
+    assert "Paint a loop in Interest Edges to split" not in labels(draw("MESHSEG_PT_fix_result"))

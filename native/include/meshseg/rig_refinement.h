@@ -13,6 +13,8 @@
 ///     same fit with the head as one more point pulled to where the parent's transform takes
 ///     it, stiffened until it is within 0.6% of the diagonal of it in every frame: bones
 ///     rotate about their joints and the armature stays a kinematic chain. A root moves freely.
+///     Of the states these rounds pass through, the one of least error is kept (a transform
+///     update can raise it: each bone follows its parent's new motion);
 ///   - weights, per vertex: non-negative least squares over the frames with the weights summing
 ///     to 1, on at most 4 bones chosen among candidates near the vertex in the skeleton (its
 ///     segment's bone, the bones it was blended with, their parents and children), pulled
