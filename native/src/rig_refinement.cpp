@@ -129,6 +129,8 @@ void check_refinement_input(const Mesh& reference, const Eigen::Ref<const FrameM
     throw InvalidInput("the rig does not match the mesh, the frames or its bone count");
   if (options.iterations < 0 || options.free_iterations < 0)
     throw InvalidInput("rig refinement iterations must be >= 0");
+  if (!(options.release_gap >= 0.0))
+    throw InvalidInput("rig refinement release_gap must be >= 0");
   if (options.max_influences < 1 || options.max_influences > kMaxInfluences)
     throw InvalidInput("rig refinement max_influences must be 1 to " +
                        std::to_string(kMaxInfluences));
@@ -203,7 +205,8 @@ std::vector<VertexWeights> sparse_weights(const MatrixXdRow& W) {
 void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& frames,
                        const std::vector<VertexWeights>& weights, const std::vector<int>& order,
                        const VectorXi& parents, const MatrixX3d& heads, double diag,
-                       bool free, double max_gap, FrameMatrix& T) {
+                       bool free, double max_gap, const std::vector<char>& released,
+                       FrameMatrix& T) {
   const int nv = static_cast<int>(X.rows()), S = static_cast<int>(parents.size());
   const int K = static_cast<int>(frames.rows());
   std::vector<std::vector<std::pair<int, double>>> members(S);
@@ -235,7 +238,7 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
       }
       if (!(st.w > 0.0)) continue;
       detail::RigidFit fit = detail::fit_rigid(st);
-      if (parents(b) >= 0 && !free) {
+      if (parents(b) >= 0 && !free && !released[b]) {
         // The head is one more point, taken where the parent's transform takes it, with the
         // weight of kJointWeight times the bone's vertices, raised until the head is within
         // max_gap of it (a stiffer spring at the joint where the bones pull apart).
@@ -360,8 +363,11 @@ void update_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& 
 /// the frames, min sum_k |(R_kc - R_kp) j + t_kc - t_kp|^2 + mu |j - head|^2 (where the two
 /// barely turn apart, the head stays), at most kMaxJointShift from the head; the parent's
 /// tail follows where it was the head (a connected bone), and the rest matrices with them.
-void place_joints(const FrameMatrix& T, double diag, Rig& rig) {
+/// Returns, per bone, whether its joint is released (RigRefinementOptions::release_gap).
+std::vector<char> place_joints(const FrameMatrix& T, double diag, double release_gap,
+                               Rig& rig) {
   const int S = rig.num_bones, K = static_cast<int>(T.rows());
+  std::vector<char> released(S, 0);
   const MatrixX3d old_heads = rig.bone_heads;
   for (int c = 0; c < S; ++c) {
     const int p = rig.bone_parents(c);
@@ -378,6 +384,10 @@ void place_joints(const FrameMatrix& T, double diag, Rig& rig) {
     Eigen::Vector3d j = A.ldlt().solve(rhs);
     if (!j.allFinite()) continue;
     if ((j - j0).norm() > kMaxJointShift * diag) j = j0 + kMaxJointShift * diag * (j - j0).normalized();
+    double gap = 0.0;
+    for (int k = 0; k < K; ++k)
+      gap += (apply(get_transform(T, k, c), j) - apply(get_transform(T, k, p), j)).norm() / K;
+    released[c] = release_gap > 0.0 && gap > release_gap * diag;
     rig.bone_heads.row(c) = j.transpose();
     if ((rig.bone_tails.row(p) - old_heads.row(c)).norm() < 1e-9 * diag) rig.bone_tails.row(p) = j.transpose();
   }
@@ -399,6 +409,7 @@ void place_joints(const FrameMatrix& T, double diag, Rig& rig) {
     const int p = rig.bone_parents(s);
     rig.bone_connected(s) = p >= 0 && (rig.bone_heads.row(s) - rig.bone_tails.row(p)).norm() < 1e-9 * diag;
   }
+  return released;
 }
 
 /// Sum over frames and vertices of the squared linear-blend-skinning error (frames in
@@ -438,13 +449,14 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& fram
       candidate_bones(X, frames, labels.vertex_labels, rig);
   std::vector<VertexWeights> weights = sparse_weights(rig.weights);
   const int iters = options.iterations, free_iters = options.free_iterations;
+  std::vector<char> released(rig.num_bones, 0);  // joints held until place_joints says
   for (int it = 0; it < free_iters; ++it) {
     update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, true, 0.0,
-                      rig.transforms);
+                      released, rig.transforms);
     update_weights(reference, frames, rig.transforms, candidates, options.max_influences,
                    weights);
   }
-  if (free_iters > 0) place_joints(rig.transforms, diag, rig);
+  if (free_iters > 0) released = place_joints(rig.transforms, diag, options.release_gap, rig);
   // Every state from the first joint-constrained transform update on keeps the joints (the
   // weight updates leave the transforms as they are); a transform update can raise the error
   // (each bone follows its parent's new motion), so the best of them is kept.
@@ -457,7 +469,7 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& fram
   };
   for (int it = 0; it < iters; ++it) {
     update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, false,
-                      kMaxJointGap * diag, rig.transforms);
+                      kMaxJointGap * diag, released, rig.transforms);
     keep_if_best();
     update_weights(reference, frames, rig.transforms, candidates, options.max_influences,
                    weights);

@@ -14,6 +14,11 @@ namespace {
 using detail::Clock;
 using detail::seconds_since;
 
+/// RigRefinementOptions::release_gap of the second refinement, when holding every joint was
+/// worse than fit_rig's rig (fraction of the diagonal; cat-poses 1.196 -> 0.712% RMS, 1% would
+/// release joints of sequences whose refinement is kept too, bench/RESULTS_fix_notes.md).
+constexpr double kFallbackReleaseGap = 0.015;
+
 /// Vertex paths of one connected run of edges (vertex adjacency `adjacent`, from `start`).
 VertexPath walk_run(const std::map<int, std::vector<int>>& adjacent, int start,
                     std::map<int, bool>& seen) {
@@ -103,6 +108,20 @@ Rig fit_pipeline_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>&
   // (a poor segmentation), keeping the chain can cost more than blending gains.
   Rig candidate = rig;
   refine_rig(reference, frames, labels, candidate, options.refinement);
+  measure_rig(reference, frames, labels, options.rig, candidate);
+  if (candidate.error_percent <= rig.error_percent) {
+    refined = true;
+    return candidate;
+  }
+  if (options.refinement.release_gap > 0.0) return rig;
+  // Holding every joint cost more than it gained: some joints are not where the parts turn
+  // (cat-poses, lion-poses: the best common point of a parent's and a child's motion is 1.4 to
+  // 6.5% of the diagonal off). Released there, the other joints still hold; fit_rig's rig
+  // holds none.
+  RigRefinementOptions release = options.refinement;
+  release.release_gap = kFallbackReleaseGap;
+  candidate = rig;
+  refine_rig(reference, frames, labels, candidate, release);
   measure_rig(reference, frames, labels, options.rig, candidate);
   if (candidate.error_percent <= rig.error_percent) {
     refined = true;

@@ -7,6 +7,7 @@
 
 #include "meshseg/errors.h"
 #include "meshseg/rig_refinement.h"
+#include "meshseg/skeleton_from_labels.h"
 #include "meshseg/skeleton_pipeline.h"
 #include "procedural_animations.h"
 
@@ -145,6 +146,37 @@ TEST(RigRefinement, RejectsBadOptionsAndAMismatchedRig) {
   refine_rig(mesh, a.frames, r.labels, rig, bad);
   EXPECT_EQ(rig.weights, r.rig.weights);
   EXPECT_EQ(rig.transforms, r.rig.transforms);
+}
+
+TEST(RigRefinement, ReleasesAJointTheMotionDoesNotSupport) {
+  // The chain cut once, at z = 0 between its joints: each segment bends inside, and the two
+  // segments' motions agree on no point. Held, the joint costs accuracy; released it does not.
+  const test::Animation a = cut_chain();
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const VectorXi halves = test::labels_by_centroid(
+      a.mesh, [](const Eigen::Vector3d& c) { return c.z() < 0 ? 0 : 1; });
+  SkeletonPipelineOptions plain;
+  plain.refine_rig = false;
+  const LabelSkeletonResult r = skeleton_from_labels(mesh, a.frames, halves, plain);
+  ASSERT_EQ(r.rig.num_bones, 2);
+  RigRefinementOptions hold, release;
+  release.release_gap = 0.015;
+  Rig held = r.rig, released = r.rig;
+  refine_rig(mesh, a.frames, r.labels, held, hold);
+  refine_rig(mesh, a.frames, r.labels, released, release);
+  measure_rig(mesh, a.frames, r.labels, plain.rig, held);
+  measure_rig(mesh, a.frames, r.labels, plain.rig, released);
+  EXPECT_LT(mean_joint_gap(held), 0.006 * mesh.bbox_diagonal());
+  EXPECT_GT(mean_joint_gap(released), 0.015 * mesh.bbox_diagonal());
+  EXPECT_LT(released.error_percent, held.error_percent);
+  // On the true parts every joint holds: release_gap changes nothing there.
+  const LabelSkeletonResult parts = skeleton_from_labels(mesh, a.frames, a.face_labels, plain);
+  Rig true_held = parts.rig, true_released = parts.rig;
+  refine_rig(mesh, a.frames, parts.labels, true_held, hold);
+  refine_rig(mesh, a.frames, parts.labels, true_released, release);
+  EXPECT_EQ(true_held.transforms, true_released.transforms);
+  release.release_gap = -1;
+  EXPECT_THROW(refine_rig(mesh, a.frames, parts.labels, true_released, release), InvalidInput);
 }
 
 }  // namespace

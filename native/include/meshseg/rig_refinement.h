@@ -40,6 +40,11 @@ struct RigRefinementOptions {
   int iterations = 3;
   /// Most bones that deform one vertex (default 4, what game engines take; 1 to 4).
   int max_influences = 4;
+  /// Release a joint whose two bones' free motions agree on no point within this mean distance
+  /// over the frames (fraction of the diagonal; default 0 = hold every joint): its bone then
+  /// moves freely, as a root does, and the chain is broken there. For a segmentation whose
+  /// boundaries are not where the parts turn (fit_pipeline_rig's second try).
+  double release_gap = 0.0;
 };
 
 /// \brief Refine the rig's weights and transforms in place (rig.weights, rig.transforms).

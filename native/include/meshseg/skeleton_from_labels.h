@@ -28,7 +28,9 @@ namespace meshseg {
 std::vector<VertexPath> label_boundary_paths(const Mesh& mesh, const VectorXi& face_labels);
 
 /// \brief fit_rig, then refine_rig kept when its RMS error is lower (options.refine_rig): the
-/// rig stage of skeleton_pipeline and skeleton_from_labels.
+/// rig stage of skeleton_pipeline and skeleton_from_labels. When holding every joint is worse,
+/// refine_rig again with the joints the motion does not support released (release_gap 1.5% of
+/// the diagonal), kept when that is lower.
 /// \param refined set to true when the rig returned is refine_rig's.
 /// \throw InvalidInput as fit_rig and refine_rig.
 Rig fit_pipeline_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
