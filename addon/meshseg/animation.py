@@ -2,7 +2,8 @@
 
     result = extract_skeleton(F, frames)          # frames: (K, #V, 3), one connectivity F
 
-runs, in order:
+(and skeleton_from_labels(F, frames, face_labels): steps 4 and 5 alone, on a segmentation
+fixed by hand) runs, in order:
 
 1. the boundary-edge function H on the reference frame (full features) and on every `step`-th
    frame (features reusing the reference's pose-invariant SDF and global curvature, frames in
@@ -34,7 +35,9 @@ Choices (documented once here and in the C++ headers):
   in turn (as SSDR does, Le and Deng 2014) with the joints kept: each child bone rotates about
   its head, which goes where its parent's transform takes it, and each vertex takes up to 4
   non-negative weights summing to 1 from bones near it in the skeleton (rig_refinement.h).
-  The refined rig is kept only when its RMS error is lower (rig_refined says which).
+  The refined rig is kept only when its RMS error is lower (rig_refined says which); when
+  holding every joint is worse, the joints whose two bones' motions agree on no point (within
+  1.5% of the diagonal) are released and the others held.
 * Articulated flag: the motion counts as articulated when the rig reproduces it within 2.2%
   of the bounding-box diagonal (RMS) and the enclosed volume stays within a factor 2 of the
   reference frame's (rig.h); cloth, which no rigid parts explain and which does not keep its
