@@ -13,11 +13,14 @@ Prints one table:
   of the diagonal; goal <= 1.5% on crane and pdance) and the articulated flag (horse-collapse,
   cloth, must be flagged as not articulated).
 
-Every row also gives the cuts made by motion (split_nonrigid_segments) and the smallest ratio of
-the enclosed volume to the reference frame's (the articulated flag's volume test).
+Every row also gives the cuts made by motion (split_nonrigid_segments), the smallest ratio of
+the enclosed volume to the reference frame's (the articulated flag's volume test), the bone
+samples (9 per bone) outside the rest mesh before / after place_bones_inside ("out", the
+winding number computed here in numpy, independently of the C++ one, after; the C++ count
+before) and how many bones got a ".L" / ".R" name ("LR"). --names prints every bone's name.
 
     /usr/bin/python3 bench/run_skeleton_quality.py [--render DIR] [--only NAME ...]
-        [--option name=value ...]
+        [--option name=value ...] [--names]
 
 --render writes DIR/<name>.png: three frames with segment colours, bones (heads red, tails
 blue) and, for the gt-rig models, the true joints as small black dots.
@@ -104,6 +107,25 @@ def joint_errors(result, true_joints, diagonal):
     return nearest, extra
 
 
+def winding_numbers(V, F, points):
+    """Generalised winding number of the triangle mesh (V, F) at each point (numpy)."""
+    out = np.empty(len(points))
+    for i, p in enumerate(points):
+        a, b, c = (V[F[:, j]] - p for j in range(3))
+        la, lb, lc = (np.linalg.norm(x, axis=1) for x in (a, b, c))
+        det = np.einsum("ij,ij->i", a, np.cross(b, c))
+        den = (la * lb * lc + np.einsum("ij,ij->i", a, b) * lc + np.einsum("ij,ij->i", b, c) * la
+               + np.einsum("ij,ij->i", c, a) * lb)
+        out[i] = np.sum(2 * np.arctan2(det, den)) / (4 * np.pi)
+    return out
+
+
+def bone_samples_outside(V, F, result, per_bone=9):
+    t = np.linspace(0, 1, per_bone)[None, :, None]
+    points = (result.bone_heads[:, None] * (1 - t) + result.bone_tails[:, None] * t).reshape(-1, 3)
+    return int(np.sum(np.abs(winding_numbers(V, F, points)) < 0.5)), len(points)
+
+
 def render(path, name, F, frames, result, true_joints=None):
     import skeleton_render as R
 
@@ -139,6 +161,7 @@ def main(argv=None):
     parser.add_argument("--render", help="directory for PNG pictures")
     parser.add_argument("--only", nargs="*", help="names to run (default: all)")
     parser.add_argument("--option", action="append", help="extract_skeleton option name=value")
+    parser.add_argument("--names", action="store_true", help="print the bone names")
     args = parser.parse_args(argv)
     if not os.path.isdir(DATA):
         print(f"no shared data at {DATA}")
@@ -148,7 +171,8 @@ def main(argv=None):
         os.makedirs(args.render, exist_ok=True)
     names = args.only or GT_MODELS + SEQUENCES
     print(f"{'sequence':16} {'V':>6} {'K':>4} {'seg':>4} {'jnt':>4} {'err%':>6} {'core%':>6} {'art':>5} "
-          f"{'cuts':>4} {'vol':>5} {'gtJ':>4} {'mean%':>6} {'max%':>6} {'extra':>5} {'time s':>7}")
+          f"{'cuts':>4} {'vol':>5} {'gtJ':>4} {'mean%':>6} {'max%':>6} {'extra':>5} {'time s':>7} "
+          f"{'out b/a':>9} {'LR':>3}")
     for name in names:
         true_joints = None
         if name in GT_MODELS:
@@ -167,7 +191,13 @@ def main(argv=None):
             row += f"{len(true_joints):4d} {nearest.mean():6.2f} {nearest.max():6.2f} {extra:5d} "
         else:
             row += f"{'':4} {'':6} {'':6} {'':5} "
-        print(row + f"{elapsed:7.2f}", flush=True)
+        outside, samples = bone_samples_outside(frames[0], F, result)
+        paired = sum(name.endswith((".L", ".R")) for name in result.bone_names)
+        print(row + f"{elapsed:7.2f} {result.bone_samples_outside_before:4d}/{outside:<4d} {paired:3d}",
+              flush=True)
+        if args.names:
+            print("    " + " ".join(f"{s}:{n}<{p}" for s, (n, p) in
+                                    enumerate(zip(result.bone_names, result.bone_parents))))
         if args.render:
             render(os.path.join(args.render, f"{name}.png"), name, F, frames, result, true_joints)
     return 0

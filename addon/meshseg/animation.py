@@ -114,6 +114,12 @@ class SkeletonResult:
         largest vertex error; rigid_error_percent without blending; frame_error_percent (K).
       rig_refined: the weights and transforms are refine_rig's (False: the segmentation's rig,
         refine_rig off or no better).
+      bone_names (S): Blender-convention names (bone_names.h): by place (root, spine, neck,
+        head, tail, arm, leg, bone) and position in their chain, ".L" / ".R" for bones that
+        mirror each other across the rest pose's symmetry plane, so pose mirroring works.
+      bone_samples_outside: of 9 points per bone, how many lie outside the rest mesh (winding
+        number below 0.5) after bone points outside were moved in (bone_samples_outside_before:
+        before).
       articulated: False when the rig cannot reproduce the motion (error above 2.2%) or the
         enclosed volume changes beyond a factor 2 (min_volume_ratio, max_volume_ratio over the
         frames): not a skeletal motion (e.g. cloth).
@@ -155,6 +161,9 @@ class SkeletonResult:
     motion_loops: list = field(default_factory=list)
     num_motion_cuts: int = 0
     rig_refined: bool = False
+    bone_names: list = field(default_factory=list)
+    bone_samples_outside: int = 0
+    bone_samples_outside_before: int = 0
     min_volume_ratio: float = 1.0
     max_volume_ratio: float = 1.0
     warnings: list = field(default_factory=list)
@@ -384,6 +393,9 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
         bbox_diagonal=float(np.linalg.norm(V.max(0) - V.min(0))), H_max=H_max,
         motion_loops=[list(map(int, l)) for l in out["split_loops"]],
         num_motion_cuts=int(out["num_splits"]), rig_refined=bool(out["rig_refined"]),
+        bone_names=list(out["bone_names"]),
+        bone_samples_outside=int(out["bone_samples_outside"]),
+        bone_samples_outside_before=int(out["bone_samples_outside_before"]),
         min_volume_ratio=float(out["min_volume_ratio"]),
         max_volume_ratio=float(out["max_volume_ratio"]),
         warnings=list(segmentation.warnings), unjointed_loops=list(out["unjointed_loops"]),

@@ -36,6 +36,10 @@ const std::vector<OptionField<SkeletonPipelineOptions>>& skeleton_option_fields(
                    "frames with the bones rotating about their joints, kept when it lowers the "
                    "error (default true; false: one rigid fit per segment, blended)",
                    &O::refine_rig),
+      nested_field("up_axis",
+                   "the rest mesh's up axis for naming bones (0 x, 1 y, 2 z; default 2, "
+                   "Blender's)",
+                   &O::names, &BoneNameOptions::up_axis),
   };
   return fields;
 }
@@ -76,6 +80,10 @@ py::dict result_dict(SkeletonPipelineResult& r) {
   out["min_volume_ratio"] = rig.min_volume_ratio;
   out["max_volume_ratio"] = rig.max_volume_ratio;
   out["rig_refined"] = r.rig_refined;
+  out["bone_samples"] = r.bone_placement.samples;
+  out["bone_names"] = r.bone_names;
+  out["bone_samples_outside_before"] = r.bone_placement.outside_before;
+  out["bone_samples_outside"] = r.bone_placement.outside_after;
   out["num_splits"] = r.num_motion_cuts;
   out["split_loops"] = r.motion_loops;
   out["seconds"] = seconds;

@@ -6,6 +6,7 @@
 #include "edge_path_distance.h"
 #include "kabsch.h"
 #include "meshseg/errors.h"
+#include "relative_rotation.h"
 #include "segment_labels.h"
 
 #include <tbb/parallel_for.h>
@@ -27,6 +28,10 @@ constexpr double kSplitTolerance = 0.015;
 /// ... or when its worst frame's RMS residual is above this fraction of the diagonal (finds the
 /// cow's knee, bent in 2 poses of 10; 0.02 cuts cat and lion once more, 0.04 misses the knee).
 constexpr double kSplitFrameTolerance = 0.03;
+/// ... or, for the bend test, when its worst frame's RMS residual is above this fraction of the
+/// diagonal: a short part turning by 20 degrees at the end of a longer one (a tail tip, a hoof)
+/// leaves a small residual, and a rigid part leaves none.
+constexpr double kBendFrameTolerance = 0.002;
 /// A cut is made only when it brings the RMS residual to at most this fraction of the segment's
 /// (0.5 leaves cheburashka's head on its torso; 0.65 cuts smoothly bending parts of cat, lion).
 constexpr double kSplitMaxRatio = 0.6;
@@ -126,22 +131,33 @@ Members members_of(const Splitter& sp, int s, const VectorXi& vlabel) {
   return m;
 }
 
-/// The segment's RMS rigid residual over the frames when it is to be tested for a cut (above
-/// the tolerance over all frames or in its worst frame), else a negative value.
-double rms_if_nonrigid(const Splitter& sp, const Members& m) {
-  std::vector<double> whole(sp.K, 0.0);
+/// The segment's rigid residuals: per frame (sums), RMS over the frames, and which tests apply.
+struct Residuals {
+  std::vector<double> frame;  ///< sum over the vertices of w |R x + t - y|^2, per frame
+  double rms = 0.0;           ///< over all frames (input units)
+  bool residual_test = false;  ///< above the RMS or the worst-frame tolerance
+  bool bend_test = false;      ///< not the residual test, worst frame above kBendFrameTolerance
+};
+
+Residuals residuals_of(const Splitter& sp, const Members& m) {
+  Residuals r;
+  r.frame.assign(sp.K, 0.0);
   tbb::parallel_for(0, sp.K, [&](int k) {
     detail::RigidStats st;
     for (const int v : m.vertices) st.add(sp.w(v), sp.x(v), sp.y(k, v));
-    whole[k] = detail::fit_rigid(st).residual;
+    r.frame[k] = detail::fit_rigid(st).residual;
   });
-  const double whole_sum = std::accumulate(whole.begin(), whole.end(), 0.0);
-  const double rms = std::sqrt(whole_sum / (m.weight * sp.K));
+  const double sum = std::accumulate(r.frame.begin(), r.frame.end(), 0.0);
+  r.rms = std::sqrt(sum / (m.weight * sp.K));
   double worst = 0.0;
-  for (const double r : whole) worst = std::max(worst, r);
+  for (const double x : r.frame) worst = std::max(worst, x);
   worst = std::sqrt(worst / m.weight);
-  if (!(rms > sp.tolerance) && !(worst > kSplitFrameTolerance * sp.diag)) return -1.0;
-  return rms;
+  r.residual_test = r.rms > sp.tolerance || worst > kSplitFrameTolerance * sp.diag;
+  // Bends are looked for where the residual tests do not apply: a segment above them is cut
+  // by them only, since their greedy first cut may fall between two joints, and a bend cut on
+  // either side would then add a third.
+  r.bend_test = !r.residual_test && worst > kBendFrameTolerance * sp.diag;
+  return r;
 }
 
 /// Where cuts are measured from: the segment's border with each neighbour, else (no neighbour)
@@ -174,6 +190,8 @@ struct Cut {
   double cost = kInfinity;
   double t = 0.0;
   std::vector<double> dist;
+  std::vector<double> frame_cost;   ///< both parts' residuals per frame
+  std::vector<double> frame_angle;  ///< the parts' relative rotation per frame (radians)
 };
 
 /// Tries the kCutCandidates distance quantiles from one source; keeps the cheapest in `best`.
@@ -201,6 +219,7 @@ void try_cuts_from(const Splitter& sp, const Members& m, const std::vector<int>&
   }
   // cost[k][c]: residual of frame k with the cut at cuts[c].
   std::vector<std::vector<double>> cost(sp.K, std::vector<double>(cuts.size(), 0.0));
+  std::vector<std::vector<double>> angle(sp.K, std::vector<double>(cuts.size(), 0.0));
   tbb::parallel_for(0, sp.K, [&](int k) {
     std::vector<detail::RigidStats> bins(nb);
     for (std::size_t i = 0; i < members.size(); ++i)
@@ -210,10 +229,17 @@ void try_cuts_from(const Splitter& sp, const Members& m, const std::vector<int>&
       suffix[b] = suffix[b + 1];
       suffix[b] += bins[b];
     }
-    detail::RigidStats near;
+    std::vector<detail::RigidStats> prefix(nb + 1);  // prefix[b]: bins 0..b-1
+    for (int b = 0; b < nb; ++b) {
+      prefix[b + 1] = prefix[b];
+      prefix[b + 1] += bins[b];
+    }
     for (std::size_t c = 0; c < cuts.size(); ++c) {
-      near += bins[c];
-      cost[k][c] = detail::fit_rigid(near).residual + detail::fit_rigid(suffix[c + 1]).residual;
+      const int ci = static_cast<int>(c);
+      const detail::RigidFit a = detail::fit_rigid(prefix[ci + 1]);
+      const detail::RigidFit b = detail::fit_rigid(suffix[ci + 1]);
+      cost[k][c] = a.residual + b.residual;
+      angle[k][c] = detail::relative_angle(a.R, b.R);
     }
   });
   const double min_area = kMinCutPartAreaFraction * sp.total_area;
@@ -223,7 +249,11 @@ void try_cuts_from(const Splitter& sp, const Members& m, const std::vector<int>&
     if (near_area < min_area || m.weight - near_area < min_area) continue;
     double sum = 0.0;
     for (int k = 0; k < sp.K; ++k) sum += cost[k][c];
-    if (sum < best.cost) best.cost = sum, best.t = cuts[c], best.dist = dist;
+    if (sum < best.cost) {
+      best.cost = sum, best.t = cuts[c], best.dist = dist;
+      best.frame_cost.resize(sp.K), best.frame_angle.resize(sp.K);
+      for (int k = 0; k < sp.K; ++k) best.frame_cost[k] = cost[k][c], best.frame_angle[k] = angle[k][c];
+    }
   }
 }
 
@@ -287,16 +317,36 @@ bool try_split(Splitter& sp, int s, const VectorXi& vlabel, std::vector<VertexPa
   const Members m = members_of(sp, s, vlabel);
   if (m.vertices.size() < static_cast<std::size_t>(kMinCutVertices) || !(m.weight > 0.0))
     return false;
-  const double rms = rms_if_nonrigid(sp, m);
-  if (rms < 0.0) return false;
+  const Residuals r = residuals_of(sp, m);
+  if (!r.residual_test && !r.bend_test) return false;
   Cut best;
   for (const auto& source : cut_sources(sp, s, vlabel, m)) try_cuts_from(sp, m, source, best);
-  if (best.dist.empty() || !(std::sqrt(best.cost / (m.weight * sp.K)) <= kSplitMaxRatio * rms))
-    return false;
+  if (best.dist.empty()) return false;
+  // Kept when it removes most of the residual over all frames, or when the parts turn against
+  // each other by kBendAngle in a frame whose residual the cut mostly removes (a bend: a knee
+  // bent in one pose of a long sequence, a short tip turning on a longer part).
+  const bool removes_residual =
+      r.residual_test && std::sqrt(best.cost / (m.weight * sp.K)) <= kSplitMaxRatio * r.rms;
+  // The frame where the parts turn most must be one whose residual the cut mostly removes:
+  // within a smoothly skinned bend, a piece of the blend turns against the rest too, but
+  // bends itself, so cutting it off removes less.
+  const int most = static_cast<int>(
+      std::max_element(best.frame_angle.begin(), best.frame_angle.end()) - best.frame_angle.begin());
+  const bool bends = r.bend_test && best.frame_angle[most] >= detail::kBendAngle &&
+                     best.frame_cost[most] <= kSplitMaxRatio * kSplitMaxRatio * r.frame[most];
+  if (!removes_residual && !bends) return false;
   const std::vector<int> side = cut_sides(sp, s, best);
   const std::vector<int> cut = cut_edges(sp.mesh, side);
   if (cut.empty()) return false;
   std::vector<VertexPath> trails = cut_trails(sp.mesh, cut);
+  // A bend's cut goes round the part: one ending on another boundary runs along the part.
+  if (!removes_residual)
+    for (const auto& t : trails)
+      if (t.size() < 3 || !sp.mesh.om()
+                               .find_halfedge(sp.mesh.om().vertex_handle(t.back()),
+                                              sp.mesh.om().vertex_handle(t.front()))
+                               .is_valid())
+        return false;
   relabel_parts(sp, s, side);
   for (auto& t : trails) loops.push_back(std::move(t));
   return true;

@@ -4,6 +4,7 @@
 
 #include "kabsch.h"
 #include "meshseg/errors.h"
+#include "relative_rotation.h"
 #include "segment_labels.h"
 #include "union_find.h"
 
@@ -84,9 +85,19 @@ void merge_slivers(const Mesh& mesh, std::vector<int>& label) {
   }
 }
 
+/// Whether two segments turn against each other by kBendAngle in some frame (a joint that bends
+/// in few frames of many leaves a small RMS residual; its motion cut must not be merged back).
+bool bend_between(const std::vector<detail::RigidStats>& a, const std::vector<detail::RigidStats>& b) {
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (detail::relative_angle(detail::fit_rigid(a[k]).R, detail::fit_rigid(b[k]).R) >=
+        detail::kBendAngle)
+      return true;
+  return false;
+}
+
 /// Segments that move as one, greedily, least residual first. Rigid-fit statistics per segment
 /// and frame are additive, so a merge costs a sum; the union is merged when one rigid motion
-/// fits it within `tolerance` (input units, RMS).
+/// fits it within `tolerance` (input units, RMS) and the two do not bend against each other.
 void merge_rigid_neighbours(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames,
                             double tolerance, std::vector<int>& label) {
   const int K = static_cast<int>(frames.rows()), nf = mesh.num_faces();
@@ -123,7 +134,8 @@ void merge_rigid_neighbours(const Mesh& mesh, const Eigen::Ref<const FrameMatrix
       // The union's own RMS residual, not its increase over the parts': increases are
       // small at every step of a chain of merges and would add up until one segment is left.
       const double cost = std::sqrt(residual(u) / wsum);
-      if (cost < best_cost) best_cost = cost, best = pair, best_stats = std::move(u);
+      if (cost < best_cost && !bend_between(stats[a], stats[b]))
+        best_cost = cost, best = pair, best_stats = std::move(u);
     }
     if (best.first < 0) break;
     const auto [a, b] = best;

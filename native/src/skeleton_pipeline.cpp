@@ -1,4 +1,5 @@
 #include "meshseg/skeleton_pipeline.h"
+#include "meshseg/errors.h"
 #include "stopwatch.h"
 
 #include <chrono>
@@ -16,6 +17,8 @@ SkeletonPipelineResult skeleton_pipeline(const Mesh& reference,
                                          const VectorXi& face_labels,
                                          const std::vector<VertexPath>& boundary_loops,
                                          const SkeletonPipelineOptions& options) {
+  if (options.names.up_axis < 0 || options.names.up_axis > 2)
+    throw InvalidInput("up_axis must be 0, 1 or 2");
   SkeletonPipelineResult out;
   auto start = Clock::now();
   out.labels = merge_segments(reference, frames, face_labels, options.merge);
@@ -51,6 +54,9 @@ SkeletonPipelineResult skeleton_pipeline(const Mesh& reference,
       out.rig_refined = true;
     }
   }
+  // Bone points outside the rest mesh moved in (rest frames only: the error does not change).
+  out.bone_placement = place_bones_inside(reference, out.rig);
+  out.bone_names = bone_names(reference, out.rig, options.names);
   out.seconds.emplace_back("rig", seconds_since(start));
   return out;
 }

@@ -283,6 +283,42 @@ TEST(SplitNonrigidSegments, AJointThatBendsInOneFrameOfManyIsCut) {
   EXPECT_LT((centroid(mesh, split.loops[0]) - a.joints[0]).norm(), 0.03 * mesh.bbox_diagonal());
 }
 
+TEST(SplitNonrigidSegments, TwentyDegreeBendsWithSmallResidualsGetJoints) {
+  // No crease, small residuals: the smooth tube (length 4) bends by 25 degrees at z = -0.6 in
+  // frame 3 and at z = 1.3 (a short tip, like a tail's) in frame 6 of 12, nothing else. Both
+  // residuals are below the residual tests' tolerances (RMS 1.5%, worst frame 3% of the
+  // diagonal); the parts turning against each other by 20 degrees or more are the joints (the
+  // parts' fits take in some of the smooth blend, which turns part of the way: 25 degrees at
+  // the joint measure 21-23 between the parts).
+  const double a = 25.0 * 3.14159265358979 / 180.0;
+  std::vector<std::vector<double>> bend(12, {0.0, 0.0}), twist(12, {0.0, 0.0});
+  bend[3] = {a, 0.0};
+  bend[6] = {0.0, -a};
+  const auto anim = test::smooth_chain({-0.6, 1.3}, bend, twist, 0.1);
+  const Mesh mesh = Mesh::from_arrays(anim.mesh.V, anim.mesh.F);
+  const double diagonal = mesh.bbox_diagonal();
+  const SegmentSplit split = split_nonrigid_segments(mesh, anim.frames, anim.face_labels);
+  ASSERT_EQ(split.num_splits, 2);
+  ASSERT_EQ(split.loops.size(), 2u);
+  for (const auto& joint : anim.joints) {
+    double best = 1e9;
+    for (const auto& loop : split.loops) best = std::min(best, (centroid(mesh, loop) - joint).norm());
+    // The cut minimises the residual over all frames: the other bend's frame pulls the first
+    // cut towards it (measured 3.3% for the joint at -0.6, 0.6% for the tip's).
+    EXPECT_LT(best, 0.04 * diagonal);
+  }
+  // The merge that follows keeps both joints (each bends in one frame only, so the union of
+  // two neighbours fits one rigid motion within rigid_tolerance over all frames).
+  const Labels merged = merge_segments(mesh, anim.frames, split.labels.face_labels);
+  EXPECT_EQ(merged.num_segments, 3);
+  // Bends under 20 degrees (12 here) are not joints.
+  const double small = 12.0 * 3.14159265358979 / 180.0;
+  bend[3] = {small, 0.0};
+  bend[6] = {0.0, -small};
+  const auto slight = test::smooth_chain({-0.6, 1.3}, bend, twist, 0.1);
+  EXPECT_EQ(split_nonrigid_segments(mesh, slight.frames, slight.face_labels).num_splits, 0);
+}
+
 TEST(SplitNonrigidSegments, RigidPartsAreNotCutAndBadInputIsRefused) {
   // The bending tube's true halves are rigid: nothing to cut, labels only renumbered.
   const auto a = test::bending_tube({0.0, 0.4, 0.8, 1.2});

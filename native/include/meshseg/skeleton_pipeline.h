@@ -5,12 +5,14 @@
 ///   merge_segments -> split_nonrigid_segments -> merge_segments (only after a cut)
 ///     -> kinematic_skeleton (the segmentation's loops and the cuts') -> fit_rig
 ///     -> refine_rig (weights and transforms with joint constraints, rig_refinement.h)
-///     -> measure_rig
+///     -> measure_rig -> place_bones_inside (bone_placement.h) -> bone_names (bone_names.h)
 ///
 /// The segmentation comes first (segmentation.h, on the merged edge function of animation.h);
 /// Python's meshseg.animation.extract_skeleton runs all of it.
 
 #include "meshseg/animation.h"
+#include "meshseg/bone_names.h"
+#include "meshseg/bone_placement.h"
 #include "meshseg/mesh.h"
 #include "meshseg/rig.h"
 #include "meshseg/rig_refinement.h"
@@ -32,6 +34,7 @@ struct SkeletonPipelineOptions {
   /// rigid fit per segment blended across its boundaries, whose bones come apart at the joints).
   bool refine_rig = true;
   RigRefinementOptions refinement;  ///< iterations, max_influences (named constants for users)
+  BoneNameOptions names;            ///< up_axis (default z, Blender's)
 };
 
 struct SkeletonPipelineResult {
@@ -44,6 +47,10 @@ struct SkeletonPipelineResult {
   Rig rig;
   /// The rig is refine_rig's (false: fit_rig's, refine_rig off or no better).
   bool rig_refined = false;
+  /// Bone samples outside the rest mesh before and after place_bones_inside.
+  BonePlacement bone_placement;
+  /// One name per bone in Blender's convention (bone_names.h; mirror pairs .L / .R).
+  std::vector<std::string> bone_names;
   /// Wall-clock seconds per stage: merge, split (with the second merge), skeleton, rig (fit,
   /// refinement and errors).
   std::vector<std::pair<std::string, double>> seconds;

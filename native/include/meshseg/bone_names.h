@@ -1,0 +1,44 @@
+#pragma once
+/// \file bone_names.h
+/// \brief Bone names in Blender's convention (issue 17 item 5), from the rig's tree and the rest
+/// mesh's mirror symmetry:
+///   - symmetry: the plane through the area centroid, normal to a coordinate axis or to a
+///     principal axis of the vertices, that maps the rest mesh onto itself best (a vertex sample
+///     reflected, mean distance to the nearest vertex), when within 1.5% of the diagonal. Two
+///     bones pair when each one's reflected head and tail are nearest the other's (within 5% of
+///     the diagonal) and they lie on opposite sides; the pair gets ".L" (the side the plane's
+///     normal points to, the normal's largest component positive: +x is Blender's left) and
+///     ".R", and the same name otherwise, so Blender's pose mirroring (X-Axis Mirror, Paste
+///     Flipped) finds them;
+///   - place, per chain leaving the root (a child of a root bone and its descendants): a chain
+///     whose descendants include a pair is the spine ("spine_1", ... for the bones up to the
+///     first branch); a paired chain ending below its root bone's head along `up` is a leg,
+///     otherwise an arm; an unpaired chain ending above is the neck with its last bone the head,
+///     otherwise the tail. Bones after a branch inside a chain are numbered ("bone_7"), the root
+///     bone is "root". Chains of the same place get a number from the second on ("leg2_1.L").
+/// Bone i of a chain is "<place>_<i>" counted from the root (a one-bone chain: "<place>").
+/// Names that would repeat get "-<bone index>" before the suffix (a pair: its lower index).
+
+#include "meshseg/mesh.h"
+#include "meshseg/rig.h"
+
+#include <string>
+#include <vector>
+
+namespace meshseg {
+
+struct BoneNameOptions {
+  /// The up axis of the rest mesh's coordinates (0 x, 1 y, 2 z; default 2, Blender's).
+  int up_axis = 2;
+};
+
+/// \brief One name per bone (rig.num_bones), unique.
+/// \throw InvalidInput for an up_axis outside 0..2.
+std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
+                                    const BoneNameOptions& options = {});
+
+/// \brief The rest mesh's mirror plane (see bone_names): returns false when none is found;
+/// else the unit normal (largest component positive) and the offset d (plane: n . x = d).
+bool mirror_plane(const Mesh& reference, Eigen::Vector3d& normal, double& offset);
+
+}  // namespace meshseg

@@ -1,0 +1,38 @@
+#pragma once
+/// \file bone_placement.h
+/// \brief Keeping a rig's bones inside the rest mesh (issue 17 item 4), after fit_rig and
+/// refine_rig: a bone point outside (generalised winding number below 0.5, winding_number.h)
+/// is moved inside (|w| < 0.5 is outside, for either orientation of the faces). Bone points are the heads and the tails that are no child's head:
+///   - a head outside (a root's centroid on a curved part, a cut's centroid on the surface)
+///     moves to the middle of the first inside stretch along the inward normal of the nearest
+///     vertex (up to 20% of the diagonal deep), and a connected parent's tail with it;
+///   - a free tail outside (a leaf's far end, a root's axis end) moves the same way from its
+///     nearest vertex, but at most 2% of the diagonal deep (a leaf's end is the part's end, a
+///     hoof, a finger tip, just inside its surface), keeping the bone at least 1% long; when
+///     only the tail's end is out (the last eighth of the bone), it moves back along the bone
+///     to where it leaves the mesh, then 0.4 of the part's radius in (the radius: from the
+///     bone's middle to the nearest vertex).
+/// Only bone_heads, bone_tails, bone_z_axes and rest_matrices change (the transforms and weights
+/// do not, so neither does the rig's error).
+
+#include "meshseg/mesh.h"
+#include "meshseg/rig.h"
+
+namespace meshseg {
+
+struct BonePlacement {
+  int samples = 0;         ///< points sampled along the bones (9 per bone, head to tail)
+  int outside_before = 0;  ///< of them outside the rest mesh before
+  int outside_after = 0;   ///< ... and after
+  int moved_points = 0;    ///< heads and tails moved
+};
+
+/// \brief Bone samples outside the rest mesh: 9 per bone, evenly from head to tail.
+int bone_samples_outside(const Mesh& reference, const Rig& rig);
+
+/// \brief Move bone points that are outside the rest mesh inside (see the file comment).
+/// \param reference the rest (reference frame's) mesh.
+/// \param rig a rig of that mesh (fit_rig); changed in place.
+BonePlacement place_bones_inside(const Mesh& reference, Rig& rig);
+
+}  // namespace meshseg

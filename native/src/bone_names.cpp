@@ -1,0 +1,193 @@
+// Bone names in Blender's convention (bone_names.h): mirror pairs and places in the tree.
+#include "meshseg/bone_names.h"
+
+#include "meshseg/errors.h"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <functional>
+#include <map>
+
+namespace meshseg {
+namespace {
+
+/// The rest mesh counts as mirror-symmetric when its reflected vertices lie within this mean
+/// distance of the mesh's vertices (fraction of the diagonal).
+constexpr double kMirrorTolerance = 0.015;
+/// Vertices reflected to score a plane (evenly spread over the vertex order).
+constexpr int kMirrorSamples = 400;
+/// Two bones pair when their reflected heads and tails are within this distance (fraction of
+/// the diagonal): bones are placed from the segmentation, which is only roughly symmetric.
+constexpr double kPairTolerance = 0.05;
+/// A bone lies on the plane (no side) when its midpoint is within this distance of it.
+constexpr double kOnPlane = 0.01;
+
+Eigen::Vector3d reflect(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double d) {
+  return p - 2.0 * (n.dot(p) - d) * n;
+}
+
+/// The unit normal with its largest component positive.
+Eigen::Vector3d canonical(Eigen::Vector3d n) {
+  n.normalize();
+  Eigen::Index i = 0;
+  n.cwiseAbs().maxCoeff(&i);
+  return n(i) < 0 ? Eigen::Vector3d(-n) : n;
+}
+
+double mean_mirror_distance(const MatrixX3d& V, const Eigen::Vector3d& n, double d) {
+  const Eigen::Index nv = V.rows();
+  const Eigen::Index step = std::max<Eigen::Index>(1, nv / kMirrorSamples);
+  double sum = 0.0;
+  int count = 0;
+  for (Eigen::Index i = 0; i < nv; i += step) {
+    const Eigen::Vector3d r = reflect(V.row(i).transpose(), n, d);
+    sum += std::sqrt((V.rowwise() - r.transpose()).rowwise().squaredNorm().minCoeff());
+    ++count;
+  }
+  return count ? sum / count : 0.0;
+}
+
+}  // namespace
+
+bool mirror_plane(const Mesh& reference, Eigen::Vector3d& normal, double& offset) {
+  const MatrixX3d& V = reference.positions();
+  if (V.rows() < 3) return false;
+  const VectorXd& w = reference.vertex_areas();
+  const double wsum = w.sum();
+  if (!(wsum > 0.0)) return false;
+  const Eigen::Vector3d c = (V.transpose() * w) / wsum;
+  const MatrixX3d X = V.rowwise() - c.transpose();
+  const Eigen::Matrix3d cov = X.transpose() * w.asDiagonal() * X / wsum;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  std::vector<Eigen::Vector3d> candidates = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                             Eigen::Vector3d::UnitZ()};
+  for (int i = 0; i < 3; ++i) candidates.push_back(eig.eigenvectors().col(i));
+  const double diag = reference.bbox_diagonal();
+  double best = kMirrorTolerance * diag;
+  bool found = false;
+  for (const auto& raw : candidates) {
+    const Eigen::Vector3d n = canonical(raw);
+    const double score = mean_mirror_distance(V, n, n.dot(c));
+    if (score < best) best = score, normal = n, offset = n.dot(c), found = true;
+  }
+  return found;
+}
+
+std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
+                                    const BoneNameOptions& options) {
+  if (options.up_axis < 0 || options.up_axis > 2)
+    throw InvalidInput("up_axis must be 0, 1 or 2");
+  const int S = rig.num_bones;
+  const int up = options.up_axis;
+  const double diag = reference.bbox_diagonal();
+  std::vector<std::vector<int>> children(S);
+  for (int s = 0; s < S; ++s)
+    if (rig.bone_parents(s) >= 0 && rig.bone_parents(s) < S) children[rig.bone_parents(s)].push_back(s);
+  const auto head = [&](int s) -> Eigen::Vector3d { return rig.bone_heads.row(s).transpose(); };
+  const auto tail = [&](int s) -> Eigen::Vector3d { return rig.bone_tails.row(s).transpose(); };
+
+  // Mirror pairs: partner[s] and side[s] (+1 .L, -1 .R, 0 none).
+  std::vector<int> partner(S, -1), side(S, 0);
+  Eigen::Vector3d n;
+  double d = 0.0;
+  if (S > 1 && mirror_plane(reference, n, d)) {
+    std::vector<int> nearest(S, -1);
+    std::vector<double> distance(S, kPairTolerance * diag);
+    for (int s = 0; s < S; ++s) {
+      const Eigen::Vector3d h = reflect(head(s), n, d), t = reflect(tail(s), n, d);
+      for (int o = 0; o < S; ++o) {
+        if (o == s) continue;
+        const double e = std::max((h - head(o)).norm(), (t - tail(o)).norm());
+        if (e < distance[s]) distance[s] = e, nearest[s] = o;
+      }
+    }
+    for (int s = 0; s < S; ++s) {
+      const int o = nearest[s];
+      if (o < 0 || nearest[o] != s) continue;
+      const double a = n.dot(0.5 * (head(s) + tail(s))) - d;
+      const double b = n.dot(0.5 * (head(o) + tail(o))) - d;
+      if (a * b < 0.0 && std::abs(a) > kOnPlane * diag && std::abs(b) > kOnPlane * diag) {
+        partner[s] = o;
+        side[s] = a > 0 ? 1 : -1;
+      }
+    }
+  }
+
+  std::vector<std::string> base(S);
+  std::map<std::string, int> chains_of_place;  // place -> chains named so far
+  const auto subtree_has_pair = [&](int s) {
+    std::vector<int> stack{s};
+    while (!stack.empty()) {
+      const int b = stack.back();
+      stack.pop_back();
+      if (partner[b] >= 0) return true;
+      for (const int c : children[b]) stack.push_back(c);
+    }
+    return false;
+  };
+  std::function<void(int)> name_chains;  // names the chains leaving bone p
+  name_chains = [&](int p) {
+    for (const int first : children[p]) {
+      if (side[first] < 0 && partner[first] >= 0) continue;  // named from its .L partner
+      std::vector<int> chain{first};
+      while (children[chain.back()].size() == 1) chain.push_back(children[chain.back()][0]);
+      const double end_up = tail(chain.back())(up), from_up = head(p)(up);
+      std::string place;
+      if (partner[first] < 0 && subtree_has_pair(first))
+        place = "spine";
+      else if (partner[first] >= 0)
+        place = end_up < from_up ? "leg" : "arm";
+      else
+        place = end_up > from_up ? "neck" : "tail";
+      const int group = chains_of_place[place]++;
+      const std::string stem = group ? place + std::to_string(group + 1) : place;
+      const int L = static_cast<int>(chain.size());
+      for (int i = 0; i < L; ++i) {
+        std::string name = L == 1 ? stem : stem + "_" + std::to_string(i + 1);
+        if (place == "neck" && i == L - 1) name = group ? "head" + std::to_string(group + 1) : "head";
+        base[chain[i]] = name;
+      }
+      // The partner chain (same shape, other side) takes the same names.
+      std::vector<int> other = chain;
+      bool mirrored = true;
+      for (int& b : other) {
+        b = partner[b];
+        if (b < 0) mirrored = false;
+      }
+      if (partner[first] >= 0)
+        for (std::size_t i = 0; i < chain.size(); ++i)
+          if (mirrored || i == 0) base[partner[chain[i]] >= 0 ? partner[chain[i]] : chain[i]] = base[chain[i]];
+      if (place == "spine") name_chains(chain.back());
+    }
+  };
+  int roots = 0;
+  for (int s = 0; s < S; ++s)
+    if (rig.bone_parents(s) < 0) {
+      base[s] = roots++ ? "root" + std::to_string(roots) : "root";
+      name_chains(s);
+    }
+  // Everything else (after a branch inside a limb, neck or tail): numbered.
+  for (int s = 0; s < S; ++s)
+    if (base[s].empty()) base[s] = "bone_" + std::to_string(s);
+  // A pair shares its name (the .L bone's); .R takes it whatever it got above.
+  for (int s = 0; s < S; ++s)
+    if (side[s] > 0) base[partner[s]] = base[s];
+  const auto full = [&](int s) {
+    return base[s] + (side[s] > 0 ? ".L" : side[s] < 0 ? ".R" : "");
+  };
+  std::map<std::string, int> count;
+  for (int s = 0; s < S; ++s) ++count[full(s)];
+  // Duplicates get the bone's index (a pair: its lower index, so the two still match).
+  std::vector<std::string> out(S);
+  for (int s = 0; s < S; ++s) {
+    const int key = partner[s] >= 0 ? std::min(s, partner[s]) : s;
+    const std::string suffix = side[s] > 0 ? ".L" : side[s] < 0 ? ".R" : "";
+    out[s] = count[full(s)] > 1 ? base[s] + "-" + std::to_string(key) + suffix : full(s);
+  }
+  return out;
+}
+
+}  // namespace meshseg
