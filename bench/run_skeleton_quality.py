@@ -167,6 +167,7 @@ def main(argv=None):
         print(f"no shared data at {DATA}")
         return 0
     options = parse_options(args.option)
+    options.setdefault("up_axis", 1)  # the shared OBJ files are y-up (bone names: legs, neck)
     if args.render:
         os.makedirs(args.render, exist_ok=True)
     names = args.only or GT_MODELS + SEQUENCES

@@ -52,12 +52,22 @@ double mean_mirror_distance(const MatrixX3d& V, const Eigen::Vector3d& n, double
 
 }  // namespace
 
-bool mirror_plane(const Mesh& reference, Eigen::Vector3d& normal, double& offset) {
+namespace {
+
+struct Plane {
+  Eigen::Vector3d n;
+  double d;
+  double score;  ///< mean distance of the reflected sample to the mesh (input units)
+};
+
+/// The candidate planes within kMirrorTolerance, best first.
+std::vector<Plane> mirror_planes(const Mesh& reference) {
+  std::vector<Plane> out;
   const MatrixX3d& V = reference.positions();
-  if (V.rows() < 3) return false;
+  if (V.rows() < 3) return out;
   const VectorXd& w = reference.vertex_areas();
   const double wsum = w.sum();
-  if (!(wsum > 0.0)) return false;
+  if (!(wsum > 0.0)) return out;
   const Eigen::Vector3d c = (V.transpose() * w) / wsum;
   const MatrixX3d X = V.rowwise() - c.transpose();
   const Eigen::Matrix3d cov = X.transpose() * w.asDiagonal() * X / wsum;
@@ -66,14 +76,60 @@ bool mirror_plane(const Mesh& reference, Eigen::Vector3d& normal, double& offset
                                              Eigen::Vector3d::UnitZ()};
   for (int i = 0; i < 3; ++i) candidates.push_back(eig.eigenvectors().col(i));
   const double diag = reference.bbox_diagonal();
-  double best = kMirrorTolerance * diag;
-  bool found = false;
   for (const auto& raw : candidates) {
     const Eigen::Vector3d n = canonical(raw);
+    bool seen = false;  // a principal axis along a coordinate axis
+    for (const auto& p : out) seen = seen || std::abs(p.n.dot(n)) > 1.0 - 1e-9;
+    if (seen) continue;
     const double score = mean_mirror_distance(V, n, n.dot(c));
-    if (score < best) best = score, normal = n, offset = n.dot(c), found = true;
+    if (score < kMirrorTolerance * diag) out.push_back({n, n.dot(c), score});
   }
-  return found;
+  std::sort(out.begin(), out.end(), [](const Plane& a, const Plane& b) { return a.score < b.score; });
+  return out;
+}
+
+/// Mirror pairs across one plane: partner[s] and side[s] (+1 .L, -1 .R, 0 none).
+int pair_bones(const Rig& rig, const Plane& plane, double diag, std::vector<int>& partner,
+               std::vector<int>& side) {
+  const int S = rig.num_bones;
+  partner.assign(S, -1);
+  side.assign(S, 0);
+  const auto head = [&](int s) -> Eigen::Vector3d { return rig.bone_heads.row(s).transpose(); };
+  const auto tail = [&](int s) -> Eigen::Vector3d { return rig.bone_tails.row(s).transpose(); };
+  std::vector<int> nearest(S, -1);
+  std::vector<double> distance(S, kPairTolerance * diag);
+  for (int s = 0; s < S; ++s) {
+    const Eigen::Vector3d h = reflect(head(s), plane.n, plane.d);
+    const Eigen::Vector3d t = reflect(tail(s), plane.n, plane.d);
+    for (int o = 0; o < S; ++o) {
+      if (o == s) continue;
+      const double e = std::max((h - head(o)).norm(), (t - tail(o)).norm());
+      if (e < distance[s]) distance[s] = e, nearest[s] = o;
+    }
+  }
+  int pairs = 0;
+  for (int s = 0; s < S; ++s) {
+    const int o = nearest[s];
+    if (o < 0 || nearest[o] != s) continue;
+    const double a = plane.n.dot(0.5 * (head(s) + tail(s))) - plane.d;
+    const double b = plane.n.dot(0.5 * (head(o) + tail(o))) - plane.d;
+    if (a * b < 0.0 && std::abs(a) > kOnPlane * diag && std::abs(b) > kOnPlane * diag) {
+      partner[s] = o;
+      side[s] = a > 0 ? 1 : -1;
+      pairs += a > 0;
+    }
+  }
+  return pairs;
+}
+
+}  // namespace
+
+bool mirror_plane(const Mesh& reference, Eigen::Vector3d& normal, double& offset) {
+  const std::vector<Plane> planes = mirror_planes(reference);
+  if (planes.empty()) return false;
+  normal = planes[0].n;
+  offset = planes[0].d;
+  return true;
 }
 
 std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
@@ -89,33 +145,16 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
   const auto head = [&](int s) -> Eigen::Vector3d { return rig.bone_heads.row(s).transpose(); };
   const auto tail = [&](int s) -> Eigen::Vector3d { return rig.bone_tails.row(s).transpose(); };
 
-  // Mirror pairs: partner[s] and side[s] (+1 .L, -1 .R, 0 none).
+  // Mirror pairs across the symmetry plane that pairs the most bones (a slab is symmetric
+  // about its middle too, which pairs none).
   std::vector<int> partner(S, -1), side(S, 0);
-  Eigen::Vector3d n;
-  double d = 0.0;
-  if (S > 1 && mirror_plane(reference, n, d)) {
-    std::vector<int> nearest(S, -1);
-    std::vector<double> distance(S, kPairTolerance * diag);
-    for (int s = 0; s < S; ++s) {
-      const Eigen::Vector3d h = reflect(head(s), n, d), t = reflect(tail(s), n, d);
-      for (int o = 0; o < S; ++o) {
-        if (o == s) continue;
-        const double e = std::max((h - head(o)).norm(), (t - tail(o)).norm());
-        if (e < distance[s]) distance[s] = e, nearest[s] = o;
-      }
+  int most = 0;
+  if (S > 1)
+    for (const Plane& plane : mirror_planes(reference)) {
+      std::vector<int> p, sd;
+      const int pairs = pair_bones(rig, plane, diag, p, sd);
+      if (pairs > most) most = pairs, partner = std::move(p), side = std::move(sd);
     }
-    for (int s = 0; s < S; ++s) {
-      const int o = nearest[s];
-      if (o < 0 || nearest[o] != s) continue;
-      const double a = n.dot(0.5 * (head(s) + tail(s))) - d;
-      const double b = n.dot(0.5 * (head(o) + tail(o))) - d;
-      if (a * b < 0.0 && std::abs(a) > kOnPlane * diag && std::abs(b) > kOnPlane * diag) {
-        partner[s] = o;
-        side[s] = a > 0 ? 1 : -1;
-      }
-    }
-  }
-
   std::vector<std::string> base(S);
   std::map<std::string, int> chains_of_place;  // place -> chains named so far
   const auto subtree_has_pair = [&](int s) {

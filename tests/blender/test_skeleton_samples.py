@@ -24,8 +24,11 @@ def add_user_group(obj):
     group.add(list(range(0, len(obj.data.vertices), 3)), 0.25, 'REPLACE')
 
 
+BONE_NAMES = []  # the native result's bone names, set by the test before use
+
+
 def bone_index(bone):
-    return int(bone.name.rsplit("_", 1)[1])
+    return BONE_NAMES.index(bone.name)
 
 
 def bone_parent_indices(rig):
@@ -81,12 +84,15 @@ def test_extract_skeleton_on_sample(sample):
 
     # Bones and hierarchy are the native skeleton's (same input, same options).
     native, positions = native_skeleton(source)
+    BONE_NAMES[:] = native.bone_names
     summary = source.meshseg_result
     assert summary.has_skeleton and summary.num_bones == native.num_bones == len(rig.data.bones)
     assert summary.skeleton_segments == native.num_segments
     assert np.array_equal(bone_parent_indices(rig), native.bone_parents)
     assert sum(b.parent is None for b in rig.data.bones) == len(native.roots)
-    assert sorted(b.name for b in rig.data.bones) == [f"meshseg_bone_{s:03d}" for s in range(native.num_bones)]
+    # Blender-convention names (bone_names.h), mirrored pairs .L / .R.
+    assert sorted(b.name for b in rig.data.bones) == sorted(native.bone_names)
+    assert len(set(native.bone_names)) == native.num_bones
     for bone in rig.data.bones:
         s = bone_index(bone)
         assert np.allclose(bone.head_local, native.bone_heads[s], atol=1e-5)
@@ -105,7 +111,7 @@ def test_extract_skeleton_on_sample(sample):
     weights = group_weights(copy)
     for s in range(native.num_bones):
         column = np.zeros(len(copy.data.vertices))
-        for vertex, weight in weights[f"meshseg_bone_{s:03d}"].items():
+        for vertex, weight in weights[native.bone_names[s]].items():
             column[vertex] = weight
         assert np.allclose(column, native.weights[:, s], atol=2e-5)
     modifiers = [m for m in copy.modifiers]

@@ -19,10 +19,13 @@ Design (documented in the README too):
   armature "<mesh>_rig" and deformed by an Armature modifier. The source is hidden (viewport
   and render) when hide_source is on; unhide it to compare. Running again on the source (or
   on its rigged copy) replaces the rig and the copy made before.
-* Vertex groups on the copy: the deforming groups are named after the bones,
-  "meshseg_bone_NNN" (skin weights, up to four per vertex); the segmentation is written as
-  Segment writes it (groups "meshseg_segment_NNN" with weight 1, every vertex in exactly one;
-  face colours), so bone NNN deforms segment NNN. The Armature modifier only uses groups named
+* Bone names: the result's bone_names (Blender's convention: "leg_1.L", "spine_2", "head";
+  mirrored bones ".L" / ".R", so pose mirroring works); "meshseg_bone_NNN" for a result
+  without them. Bone s deforms segment s.
+* Vertex groups on the copy: the deforming groups are named after the bones (skin weights, up
+  to four per vertex; a user's group of the same name on the copy is replaced); the
+  segmentation is written as Segment writes it (groups "meshseg_segment_NNN" with weight 1,
+  every vertex in exactly one; face colours). The Armature modifier only uses groups named
   like a bone, so the segment groups do not deform.
 """
 
@@ -45,6 +48,14 @@ MODIFIER_NAME = "meshseg_rig"
 
 def bone_name(segment):
     return f"{BONE_PREFIX}{segment:03d}"
+
+
+def bone_names(result):
+    """The name of each bone: the result's (bone_names.h), else bone_name(s)."""
+    names = list(getattr(result, "bone_names", None) or [])
+    if len(names) == result.num_bones and len(set(names)) == len(names) and all(names):
+        return names
+    return [bone_name(s) for s in range(result.num_bones)]
 
 
 # ---- prepare (main thread) ------------------------------------------------------------------
@@ -229,8 +240,9 @@ def stage_build_bones(context, rig, result, connect_bones):
             try:
                 edit_bones = rig.data.edit_bones
                 created = []
+                names = bone_names(result)
                 for s in range(result.num_bones):
-                    bone = edit_bones.new(bone_name(s))
+                    bone = edit_bones.new(names[s])
                     # head and tail give the length, which setting the matrix keeps.
                     bone.head, bone.tail = Vector(heads[s]), Vector(tails[s])
                     bone.matrix = Matrix(rest[s].tolist())
@@ -278,8 +290,11 @@ def stage_write_weights(copy, computation):
     group takes a handful of add() calls, not one per vertex."""
     groups = copy.vertex_groups
     weights = computation.weights
+    names = bone_names(computation.result)
     for s in range(weights.shape[1]):
-        group = groups.new(name=bone_name(s))
+        if names[s] in groups:  # a user's group of a bone's name would deform instead
+            groups.remove(groups[names[s]])
+        group = groups.new(name=names[s])
         column = np.round(weights[:, s], 5)
         nonzero = np.flatnonzero(column > 0)
         values, inverse = np.unique(column[nonzero], return_inverse=True)
@@ -305,12 +320,12 @@ def stage_add_armature_modifier(copy, rig):
     return modifier
 
 
-def armature_rest_matrices(rig, num_bones):
-    """(S, 4, 4) Bone.matrix_local of the bones as Blender stores them (float32): the rest the
-    baked keys are relative to."""
-    out = np.empty((num_bones, 4, 4))
-    for s in range(num_bones):
-        out[s] = np.array(rig.data.bones[bone_name(s)].matrix_local)
+def armature_rest_matrices(rig, names):
+    """(S, 4, 4) Bone.matrix_local of the bones (names: bone_names) as Blender stores them
+    (float32): the rest the baked keys are relative to."""
+    out = np.empty((len(names), 4, 4))
+    for s, name in enumerate(names):
+        out[s] = np.array(rig.data.bones[name].matrix_local)
     return out
 
 
@@ -327,9 +342,10 @@ def local_pose_matrices(transforms, rest, parents):
 def stage_bake_keys(rig, result, frame_numbers, report=None):
     """Bone keyframes per frame (location, rotation_quaternion), so that the armature alone
     reproduces the animation. keyframe_insert, not Action.fcurves (gone in Blender 5.0)."""
-    rest = armature_rest_matrices(rig, result.num_bones)
+    names = bone_names(result)
+    rest = armature_rest_matrices(rig, names)
     parents = np.asarray(result.bone_parents)
-    pose_bones = [rig.pose.bones[bone_name(s)] for s in range(result.num_bones)]
+    pose_bones = [rig.pose.bones[name] for name in names]
     for bone in pose_bones:
         bone.rotation_mode = 'QUATERNION'
     previous = [None] * len(pose_bones)

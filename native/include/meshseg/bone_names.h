@@ -2,9 +2,10 @@
 /// \file bone_names.h
 /// \brief Bone names in Blender's convention (issue 17 item 5), from the rig's tree and the rest
 /// mesh's mirror symmetry:
-///   - symmetry: the plane through the area centroid, normal to a coordinate axis or to a
-///     principal axis of the vertices, that maps the rest mesh onto itself best (a vertex sample
-///     reflected, mean distance to the nearest vertex), when within 1.5% of the diagonal. Two
+///   - symmetry: planes through the area centroid, normal to a coordinate axis or to a
+///     principal axis of the vertices, that map the rest mesh onto itself (a vertex sample
+///     reflected, mean distance to the nearest vertex within 1.5% of the diagonal); of these,
+///     the one across which the most bones pair (a slab is symmetric about its middle too). Two
 ///     bones pair when each one's reflected head and tail are nearest the other's (within 5% of
 ///     the diagonal) and they lie on opposite sides; the pair gets ".L" (the side the plane's
 ///     normal points to, the normal's largest component positive: +x is Blender's left) and
@@ -37,7 +38,8 @@ struct BoneNameOptions {
 std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
                                     const BoneNameOptions& options = {});
 
-/// \brief The rest mesh's mirror plane (see bone_names): returns false when none is found;
+/// \brief The rest mesh's best mirror plane (see bone_names; the one of least distance, not the
+/// one pairing the most bones): returns false when none is found;
 /// else the unit normal (largest component positive) and the offset d (plane: n . x = d).
 bool mirror_plane(const Mesh& reference, Eigen::Vector3d& normal, double& offset);
 

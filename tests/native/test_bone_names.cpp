@@ -1,0 +1,164 @@
+// Where the bones are and what they are called (issue 17 items 4 and 5): the winding number,
+// bones kept inside the rest mesh, and Blender-convention names on symmetric figures.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+#include <string>
+
+#include "meshseg/bone_names.h"
+#include "meshseg/bone_placement.h"
+#include "meshseg/errors.h"
+#include "meshseg/skeleton_pipeline.h"
+#include "meshseg/winding_number.h"
+#include "procedural_animations.h"
+#include "procedural_meshes.h"
+
+namespace {
+
+using namespace meshseg;
+
+TEST(WindingNumber, OneInsideZeroOutsideEitherOrientation) {
+  const auto tube = test::cylinder(0.5, 4.0, 24, 8, true, 2);
+  const Mesh mesh = Mesh::from_arrays(tube.V, tube.F);
+  MatrixX3d points(4, 3);
+  points << 0, 0, 0, 0.3, 0, 1.5, 0, 0, 2.5, 0.7, 0, 0;
+  const VectorXd w = winding_numbers(mesh, points);
+  EXPECT_NEAR(w(0), 1.0, 1e-6);
+  EXPECT_NEAR(w(1), 1.0, 1e-6);
+  EXPECT_NEAR(w(2), 0.0, 1e-6);
+  EXPECT_NEAR(w(3), 0.0, 1e-6);
+  // Faces turned inwards: -1 inside, still inside for inside_mesh.
+  MatrixX3i flipped = tube.F;
+  flipped.col(1).swap(flipped.col(2));
+  const Mesh inverted = Mesh::from_arrays(tube.V, flipped);
+  EXPECT_NEAR(winding_numbers(inverted, points)(0), -1.0, 1e-6);
+  EXPECT_TRUE(inside_mesh(inverted, points.row(0).transpose()));
+  EXPECT_FALSE(inside_mesh(inverted, points.row(2).transpose()));
+  // An open tube: about one half at the middle of an open end, near 1 deep inside.
+  const auto open = test::cylinder(0.5, 4.0, 24, 8, false);
+  const Mesh open_mesh = Mesh::from_arrays(open.V, open.F);
+  MatrixX3d ends(2, 3);
+  ends << 0, 0, 2.0, 0, 0, 0;
+  const VectorXd wo = winding_numbers(open_mesh, ends);
+  EXPECT_NEAR(std::abs(wo(0)), 0.5, 0.05);
+  EXPECT_GT(std::abs(wo(1)), 0.8);
+}
+
+TEST(BonePlacement, EveryBoneOfAFigureIsInsideAndPointsOutsideAreMovedIn) {
+  const auto a = test::articulated_figure(6);
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const SkeletonPipelineResult r = skeleton_pipeline(mesh, a.frames, a.face_labels, a.loops);
+  ASSERT_EQ(r.rig.num_bones, 6);
+  EXPECT_EQ(r.bone_placement.samples, 6 * 9);
+  EXPECT_EQ(r.bone_placement.outside_after, 0);
+  EXPECT_EQ(bone_samples_outside(mesh, r.rig), 0);
+  // The root bone (the torso, x 1..4, z 2..5) starts inside near the body's centre.
+  const int root = static_cast<int>(std::find(r.rig.bone_parents.data(),
+                                              r.rig.bone_parents.data() + 6, -1) -
+                                    r.rig.bone_parents.data());
+  EXPECT_LT((r.rig.bone_heads.row(root) - Eigen::RowVector3d(2.5, 0.5, 3.5)).norm(), 0.6);
+  // Push a leaf's tail out below its foot and a root's head out in front of the torso: both
+  // are moved back inside, the rest frames follow (y along the bone), nothing else changes.
+  Rig rig = r.rig;
+  int leaf = -1;
+  for (int s = 0; s < 6 && leaf < 0; ++s)
+    if (rig.bone_heads(s, 2) < 2.5 && rig.bone_parents(s) >= 0) leaf = s;
+  ASSERT_GE(leaf, 0);
+  rig.bone_tails.row(leaf) = Eigen::RowVector3d(rig.bone_heads(leaf, 0), 0.5, -0.3);
+  rig.bone_heads.row(root) = Eigen::RowVector3d(2.5, -0.4, 3.5);
+  const MatrixX3d heads_before = rig.bone_heads;
+  EXPECT_GT(bone_samples_outside(mesh, rig), 0);
+  const BonePlacement placed = place_bones_inside(mesh, rig);
+  EXPECT_GT(placed.outside_before, 0);
+  EXPECT_EQ(placed.outside_after, 0);
+  EXPECT_EQ(placed.moved_points, 2);
+  EXPECT_TRUE(inside_mesh(mesh, rig.bone_tails.row(leaf).transpose()));
+  EXPECT_TRUE(inside_mesh(mesh, rig.bone_heads.row(root).transpose()));
+  // The foot's tail stays near the foot (within the 2% depth of the sole or the pull back).
+  EXPECT_LT(rig.bone_tails(leaf, 2), 0.3);
+  EXPECT_GT(rig.bone_tails(leaf, 2), 0.0);
+  for (int s = 0; s < 6; ++s) {
+    if (s != root) EXPECT_EQ(rig.bone_heads.row(s), heads_before.row(s));
+    const Eigen::RowVector3d y = (rig.bone_tails.row(s) - rig.bone_heads.row(s)).normalized();
+    EXPECT_NEAR(rig.rest_matrices(s, 1) * y(0) + rig.rest_matrices(s, 5) * y(1) +
+                    rig.rest_matrices(s, 9) * y(2), 1.0, 1e-9);
+    EXPECT_NEAR(rig.rest_matrices(s, 3), rig.bone_heads(s, 0), 1e-12);
+  }
+  EXPECT_EQ(rig.weights, r.rig.weights);
+}
+
+TEST(BoneNames, SymmetricFigureGetsMirroredLimbsAndAHead) {
+  const auto a = test::articulated_figure(6);
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  // Symmetric about x = 2.5 and, as a slab one cell deep, about y = 0.5 (which pairs no bone).
+  Eigen::Vector3d n;
+  double d = 0;
+  ASSERT_TRUE(mirror_plane(mesh, n, d));
+  EXPECT_TRUE(std::abs(n.x()) > 1 - 1e-9 || std::abs(n.y()) > 1 - 1e-9);
+  const SkeletonPipelineResult r = skeleton_pipeline(mesh, a.frames, a.face_labels, a.loops);
+  ASSERT_EQ(r.bone_names.size(), 6u);
+  std::map<std::string, int> bone;
+  for (int s = 0; s < 6; ++s) bone[r.bone_names[s]] = s;
+  ASSERT_EQ(bone.size(), 6u) << "names must be unique";
+  for (const char* name : {"root", "head", "leg.L", "leg.R", "arm.L", "arm.R"})
+    ASSERT_TRUE(bone.count(name)) << name;
+  // .L is the +x side (Blender's left), each name's partner is its mirror image.
+  const auto mid_x = [&](const std::string& name) {
+    const int s = bone.at(name);
+    return 0.5 * (r.rig.bone_heads(s, 0) + r.rig.bone_tails(s, 0));
+  };
+  EXPECT_GT(mid_x("leg.L"), 2.5);
+  EXPECT_LT(mid_x("leg.R"), 2.5);
+  EXPECT_GT(mid_x("arm.L"), 2.5);
+  EXPECT_LT(mid_x("arm.R"), 2.5);
+  EXPECT_LT(r.rig.bone_tails(bone.at("leg.L"), 2), 2.0);
+  EXPECT_GT(r.rig.bone_tails(bone.at("head"), 2), 5.0);
+  EXPECT_EQ(r.rig.bone_parents(bone.at("root")), -1);
+}
+
+TEST(BoneNames, UpAxisDecidesLegsFromArmsAndChainsAreNumbered) {
+  const auto a = test::articulated_figure(6);
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const SkeletonPipelineResult r = skeleton_pipeline(mesh, a.frames, a.face_labels, a.loops);
+  // Upside down (up = -z is not an option; up = x turns the figure on its side): no legs
+  // below, the figure's limbs on the +x side are "above" its torso's head.
+  BoneNameOptions sideways;
+  sideways.up_axis = 0;
+  const auto names = bone_names(mesh, r.rig, sideways);
+  EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(), 6u);
+  EXPECT_TRUE(std::count(names.begin(), names.end(), std::string("root")) == 1);
+  BoneNameOptions bad;
+  bad.up_axis = 3;
+  EXPECT_THROW(bone_names(mesh, r.rig, bad), InvalidInput);
+  SkeletonPipelineOptions bad_pipeline;
+  bad_pipeline.names.up_axis = -1;
+  EXPECT_THROW(skeleton_pipeline(mesh, a.frames, a.face_labels, a.loops, bad_pipeline),
+               InvalidInput);
+  // A chain of three parts (the smooth tube, cut at its two joints) from an end root: one
+  // unpaired chain, numbered from the root; a straight tube along z with up z is a neck.
+  const auto chain = test::smooth_chain({-0.7, 0.7}, {{0, 0}, {0.5, 0.3}, {-0.4, 0.8}, {0.7, -0.5}},
+                                        {{0, 0}, {0, 0}, {0, 0}, {0, 0}});
+  const Mesh tube = Mesh::from_arrays(chain.mesh.V, chain.mesh.F);
+  const SkeletonPipelineResult t = skeleton_pipeline(tube, chain.frames, chain.face_labels, {});
+  ASSERT_GE(t.rig.num_bones, 3);
+  std::set<std::string> got(t.bone_names.begin(), t.bone_names.end());
+  EXPECT_EQ(got.size(), t.bone_names.size());
+  EXPECT_TRUE(got.count("root"));
+  // The round tube is symmetric about planes through its axis, but its bones lie on them:
+  // nothing pairs, no suffix.
+  for (const auto& name : t.bone_names) EXPECT_EQ(name.find('.'), std::string::npos) << name;
+}
+
+TEST(BoneNames, NoMirrorPlaneNoSuffixes) {
+  // A wall with a bar along one edge has no mirror plane: no .L / .R.
+  const auto solid = test::cell_solid(
+      3, 2, 3, [](int i, int j, int k) { return i == 0 || (j == 0 && k == 0); }, {1, 1, 1}, 2);
+  const Mesh mesh = Mesh::from_arrays(solid.V, solid.F);
+  Eigen::Vector3d n;
+  double d;
+  EXPECT_FALSE(mirror_plane(mesh, n, d));
+}
+
+}  // namespace
