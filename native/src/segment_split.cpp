@@ -32,6 +32,9 @@ constexpr double kSplitFrameTolerance = 0.03;
 /// diagonal: a short part turning by 20 degrees at the end of a longer one (a tail tip, a hoof)
 /// leaves a small residual, and a rigid part leaves none.
 constexpr double kBendFrameTolerance = 0.002;
+/// Neither part of a bend's cut may be shorter than this along the distance from the source
+/// (fraction of the diagonal).
+constexpr double kMinBendPartLength = 0.04;
 /// A cut is made only when it brings the RMS residual to at most this fraction of the segment's
 /// (0.5 leaves cheburashka's head on its torso; 0.65 cuts smoothly bending parts of cat, lion).
 constexpr double kSplitMaxRatio = 0.6;
@@ -192,6 +195,7 @@ struct Cut {
   std::vector<double> dist;
   std::vector<double> frame_cost;   ///< both parts' residuals per frame
   std::vector<double> frame_angle;  ///< the parts' relative rotation per frame (radians)
+  double shorter = 0.0;  ///< the shorter part's extent along the distance (t or max - t)
 };
 
 /// Tries the kCutCandidates distance quantiles from one source; keeps the cheapest in `best`.
@@ -251,6 +255,7 @@ void try_cuts_from(const Splitter& sp, const Members& m, const std::vector<int>&
     for (int k = 0; k < sp.K; ++k) sum += cost[k][c];
     if (sum < best.cost) {
       best.cost = sum, best.t = cuts[c], best.dist = dist;
+      best.shorter = std::min(cuts[c], sorted.back() - cuts[c]);
       best.frame_cost.resize(sp.K), best.frame_angle.resize(sp.K);
       for (int k = 0; k < sp.K; ++k) best.frame_cost[k] = cost[k][c], best.frame_angle[k] = angle[k][c];
     }
@@ -332,7 +337,10 @@ bool try_split(Splitter& sp, int s, const VectorXi& vlabel, std::vector<VertexPa
   // bends itself, so cutting it off removes less.
   const int most = static_cast<int>(
       std::max_element(best.frame_angle.begin(), best.frame_angle.end()) - best.frame_angle.begin());
-  const bool bends = r.bend_test && best.frame_angle[most] >= detail::kBendAngle &&
+  // A thin band is no part: next to a joint whose ring of vertices moves with the other side,
+  // the band between two rings turns half-way and would be cut off.
+  const bool bends = r.bend_test && best.shorter >= kMinBendPartLength * sp.diag &&
+                     best.frame_angle[most] >= detail::kBendAngle &&
                      best.frame_cost[most] <= kSplitMaxRatio * kSplitMaxRatio * r.frame[most];
   if (!removes_residual && !bends) return false;
   const std::vector<int> side = cut_sides(sp, s, best);

@@ -116,6 +116,9 @@ TEST(SkeletonPipeline, IsTheStagesCalledInOrder) {
   Rig rig = fit_rig(mesh, a.frames, s, labels, options.rig);
   refine_rig(mesh, a.frames, labels, rig, options.refinement);
   measure_rig(mesh, a.frames, labels, options.rig, rig);
+  const BonePlacement placed = place_bones_inside(mesh, rig);
+  EXPECT_EQ(r.bone_placement.outside_after, placed.outside_after);
+  EXPECT_EQ(r.bone_names, bone_names(mesh, rig, options.names));
   EXPECT_EQ(r.labels.face_labels, labels.face_labels);
   EXPECT_EQ(r.motion_loops, split.loops);
   EXPECT_EQ(r.skeleton.C, s.C);
