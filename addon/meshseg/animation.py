@@ -411,6 +411,7 @@ def save_skeleton(result, path_prefix):
     summary = result.summary()
     summary.update(
         bones=[{"index": s, "segment": s, "parent": int(result.bone_parents[s]),
+                "name": result.bone_names[s] if s < len(result.bone_names) else f"bone_{s}",
                 "head": result.bone_heads[s].tolist(), "tail": result.bone_tails[s].tolist(),
                 "z_axis": result.bone_z_axes[s].tolist(),
                 "connected": bool(result.bone_connected[s])}
