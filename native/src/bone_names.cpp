@@ -22,6 +22,8 @@ constexpr int kMirrorSamples = 400;
 /// Two bones pair when their reflected heads and tails are within this distance (fraction of
 /// the diagonal): bones are placed from the segmentation, which is only roughly symmetric.
 constexpr double kPairTolerance = 0.05;
+/// A mirror plane whose normal is this close to the up axis (|cosine|) pairs nothing.
+constexpr double kMaxUpComponent = 0.9;
 /// A bone lies on the plane (no side) when its midpoint is within this distance of it.
 constexpr double kOnPlane = 0.01;
 
@@ -149,11 +151,13 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
   // about its middle too, which pairs none).
   std::vector<int> partner(S, -1), side(S, 0);
   int most = 0;
+  Plane mirror{Eigen::Vector3d::UnitX(), 0.0, 0.0};
   if (S > 1)
     for (const Plane& plane : mirror_planes(reference)) {
+      if (std::abs(plane.n(up)) > kMaxUpComponent) continue;  // no body mirrors top to bottom
       std::vector<int> p, sd;
       const int pairs = pair_bones(rig, plane, diag, p, sd);
-      if (pairs > most) most = pairs, partner = std::move(p), side = std::move(sd);
+      if (pairs > most) most = pairs, partner = std::move(p), side = std::move(sd), mirror = plane;
     }
   std::vector<std::string> base(S);
   std::map<std::string, int> chains_of_place;  // place -> chains named so far
@@ -179,8 +183,11 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
         place = "spine";
       else if (partner[first] >= 0)
         place = end_up < from_up ? "leg" : "arm";
+      else if (most > 0 && std::abs(mirror.n.dot(tail(chain.back())) - mirror.d) <
+                               kPairTolerance * diag)
+        place = end_up > from_up ? "neck" : "tail";  // on the plane of a symmetric body
       else
-        place = end_up > from_up ? "neck" : "tail";
+        place = "limb";  // no symmetry to tell a leg from a tail, or off the plane unpaired
       const int group = chains_of_place[place]++;
       const std::string stem = group ? place + std::to_string(group + 1) : place;
       const int L = static_cast<int>(chain.size());

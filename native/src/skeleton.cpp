@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <optional>
@@ -26,6 +27,8 @@ namespace {
 /// share the longest border with: where contours cross, the segmentation leaves slivers of a
 /// few faces, each of which would become a joint.
 constexpr double kSliverAreaFraction = 0.01;
+
+constexpr double kInfinityArea = std::numeric_limits<double>::infinity();
 
 using LabelPair = std::pair<int, int>;
 
@@ -222,7 +225,48 @@ std::vector<std::vector<std::pair<int, int>>> spanning_forest(
   return adjacent;
 }
 
-/// The forest rooted at each part's largest segment, breadth first: fills the skeleton's
+/// The segment at the area centre of the tree holding `start` (marked in `placed`): the one
+/// whose removal leaves the least area in any one remaining piece (a weighted tree centroid),
+/// the larger on a tie. A torso among its limbs, the middle of a chain: the root bone sits
+/// near the body's centre, not at one end of it.
+int central_segment(const std::vector<std::vector<std::pair<int, int>>>& adjacent,
+                    const VectorXd& area, int start, std::vector<bool>& placed) {
+  std::vector<int> order{start}, parent{-1};
+  placed[start] = true;
+  for (std::size_t i = 0; i < order.size(); ++i)
+    for (const auto& [t, c] : adjacent[order[i]])
+      if (!placed[t]) {
+        placed[t] = true;
+        order.push_back(t);
+        parent.push_back(static_cast<int>(i));
+      }
+  const int n = static_cast<int>(order.size());
+  std::vector<double> below(n, 0.0), largest_child(n, 0.0);
+  double total = 0.0;
+  for (int i = n - 1; i >= 0; --i) {
+    below[i] += area(order[i]);
+    total += area(order[i]);
+    if (parent[i] >= 0) {
+      below[parent[i]] += below[i];
+      largest_child[parent[i]] = std::max(largest_child[parent[i]], below[i]);
+    }
+  }
+  int best = 0;
+  double best_piece = kInfinityArea;
+  for (int i = 0; i < n; ++i) {
+    const double piece = std::max(largest_child[i], total - below[i]);
+    // Ties within a millionth of the area go to the larger segment (then the earlier one).
+    const double tie = 1e-6 * total;
+    if (piece < best_piece - tie ||
+        (std::abs(piece - best_piece) <= tie && area(order[i]) > area(order[best]))) {
+      best_piece = piece;
+      best = i;
+    }
+  }
+  return order[best];
+}
+
+/// The forest rooted at each part's central segment, breadth first: fills the skeleton's
 /// segment_parent, segment_joint, roots, num_joints and joint_segments. Returns the candidate of
 /// each joint and the segments in BFS order.
 std::pair<std::vector<int>, std::vector<int>> root_forest(
@@ -236,8 +280,10 @@ std::pair<std::vector<int>, std::vector<int>> root_forest(
   std::iota(by_area.begin(), by_area.end(), 0);
   std::stable_sort(by_area.begin(), by_area.end(),
                    [&](int a, int b) { return out.segment_area(a) > out.segment_area(b); });
-  for (const int root : by_area) {
-    if (seen[root]) continue;
+  std::vector<bool> placed(S, false);
+  for (const int largest : by_area) {
+    if (placed[largest]) continue;
+    const int root = central_segment(adjacent, out.segment_area, largest, placed);
     out.roots.push_back(root);
     std::queue<int> queue;
     queue.push(root);

@@ -146,9 +146,23 @@ TEST(BoneNames, UpAxisDecidesLegsFromArmsAndChainsAreNumbered) {
   std::set<std::string> got(t.bone_names.begin(), t.bone_names.end());
   EXPECT_EQ(got.size(), t.bone_names.size());
   EXPECT_TRUE(got.count("root"));
-  // The round tube is symmetric about planes through its axis, but its bones lie on them:
-  // nothing pairs, no suffix.
+  // No pair: the chains are limbs (nothing tells a leg from a tail or a neck).
+  for (const auto& name : t.bone_names)
+    EXPECT_TRUE(name == "root" || name.rfind("limb", 0) == 0) << name;
+  // The round tube is symmetric about planes through its axis, but its bones lie on them, and
+  // about z = 0, whose normal is the up axis: nothing pairs, no suffix. The root is the middle
+  // part (the tree's area centre), not an end.
   for (const auto& name : t.bone_names) EXPECT_EQ(name.find('.'), std::string::npos) << name;
+  const int root = t.skeleton.roots.at(0);
+  const double root_z = t.skeleton.C(t.skeleton.num_joints + root, 2);
+  EXPECT_LT(std::abs(root_z), 0.6);
+  // With up = x the plane z = 0 counts: the two ends pair.
+  BoneNameOptions along_x;
+  along_x.up_axis = 0;
+  const auto paired = bone_names(tube, t.rig, along_x);
+  EXPECT_EQ(std::count_if(paired.begin(), paired.end(),
+                          [](const std::string& n) { return n.size() > 2 && n[n.size() - 2] == '.'; }),
+            2);
 }
 
 TEST(BoneNames, NoMirrorPlaneNoSuffixes) {

@@ -5,7 +5,8 @@
 ///   - symmetry: planes through the area centroid, normal to a coordinate axis or to a
 ///     principal axis of the vertices, that map the rest mesh onto itself (a vertex sample
 ///     reflected, mean distance to the nearest vertex within 1.5% of the diagonal); of these,
-///     the one across which the most bones pair (a slab is symmetric about its middle too). Two
+///     the one across which the most bones pair (a slab is symmetric about its middle too),
+///     never one whose normal is within 25 degrees of `up` (no body mirrors top to bottom). Two
 ///     bones pair when each one's reflected head and tail are nearest the other's (within 5% of
 ///     the diagonal) and they lie on opposite sides; the pair gets ".L" (the side the plane's
 ///     normal points to, the normal's largest component positive: +x is Blender's left) and
@@ -14,8 +15,10 @@
 ///   - place, per chain leaving the root (a child of a root bone and its descendants): a chain
 ///     whose descendants include a pair is the spine ("spine_1", ... for the bones up to the
 ///     first branch); a paired chain ending below its root bone's head along `up` is a leg,
-///     otherwise an arm; an unpaired chain ending above is the neck with its last bone the head,
-///     otherwise the tail. Bones after a branch inside a chain are numbered ("bone_7"), the root
+///     otherwise an arm; an unpaired chain ending on the mirror plane (within 5% of the
+///     diagonal) of a body with pairs is the neck with its last bone the head when it ends
+///     above, otherwise the tail; any other chain is a limb (no symmetry to tell a leg from a
+///     tail, or a limb whose mirror image did not match). Bones after a branch inside a chain are numbered ("bone_7"), the root
 ///     bone is "root". Chains of the same place get a number from the second on ("leg2_1.L").
 /// Bone i of a chain is "<place>_<i>" counted from the root (a one-bone chain: "<place>").
 /// Names that would repeat get "-<bone index>" before the suffix (a pair: its lower index).

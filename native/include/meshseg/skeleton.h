@@ -11,10 +11,11 @@
 /// A joint sits at the centroid of each boundary loop (the part of it shared by the two
 /// segments that share most of it, thesis figure 4.21), a node at the centroid of each
 /// segment; positions are recomputed per frame from the same weighted vertex sets, so the
-/// skeleton moves with the mesh. The graph (segments joined by joints) becomes a tree: per
-/// connected part of the mesh, the root is the segment of largest area and the tree is the
+/// skeleton moves with the mesh. The graph (segments joined by joints) becomes a tree: the
 /// maximum spanning tree under shared boundary length, so where boundaries make a cycle the
-/// shortest boundary is dropped. Arrays follow libigl (forward_kinematics.h): points C, bone
+/// shortest boundary is dropped; per connected part of the mesh, the root is the tree's area
+/// centre, the segment whose removal leaves the least area in any one piece (a torso among its
+/// limbs, the middle of a chain; the larger segment on a tie). Arrays follow libigl (forward_kinematics.h): points C, bone
 /// edges BE into C, parents P per bone (-1 for a root bone).
 
 #include "meshseg/animation.h"
