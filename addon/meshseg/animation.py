@@ -117,6 +117,12 @@ class SkeletonResult:
         largest vertex error; rigid_error_percent without blending; frame_error_percent (K).
       rig_refined: the weights and transforms are refine_rig's (False: the segmentation's rig,
         refine_rig off or no better).
+      bone_names (S): Blender-convention names (bone_names.h): by place (root, spine, neck,
+        head, tail, arm, leg, bone) and position in their chain, ".L" / ".R" for bones that
+        mirror each other across the rest pose's symmetry plane, so pose mirroring works.
+      bone_samples_outside: of 9 points per bone, how many lie outside the rest mesh (winding
+        number below 0.5) after bone points outside were moved in (bone_samples_outside_before:
+        before).
       articulated: False when the rig cannot reproduce the motion (error above 2.2%) or the
         enclosed volume changes beyond a factor 2 (min_volume_ratio, max_volume_ratio over the
         frames): not a skeletal motion (e.g. cloth).
@@ -158,6 +164,9 @@ class SkeletonResult:
     motion_loops: list = field(default_factory=list)
     num_motion_cuts: int = 0
     rig_refined: bool = False
+    bone_names: list = field(default_factory=list)
+    bone_samples_outside: int = 0
+    bone_samples_outside_before: int = 0
     min_volume_ratio: float = 1.0
     max_volume_ratio: float = 1.0
     warnings: list = field(default_factory=list)
@@ -397,6 +406,9 @@ def _skeleton_result(out, V, reference_frame, **fields):
         bbox_diagonal=float(np.linalg.norm(V.max(0) - V.min(0))),
         motion_loops=[list(map(int, l)) for l in out["split_loops"]],
         num_motion_cuts=int(out["num_splits"]), rig_refined=bool(out["rig_refined"]),
+        bone_names=list(out["bone_names"]),
+        bone_samples_outside=int(out["bone_samples_outside"]),
+        bone_samples_outside_before=int(out["bone_samples_outside_before"]),
         min_volume_ratio=float(out["min_volume_ratio"]),
         max_volume_ratio=float(out["max_volume_ratio"]),
         unjointed_loops=list(out["unjointed_loops"]), **fields)
@@ -469,6 +481,7 @@ def save_skeleton(result, path_prefix):
     summary = result.summary()
     summary.update(
         bones=[{"index": s, "segment": s, "parent": int(result.bone_parents[s]),
+                "name": result.bone_names[s] if s < len(result.bone_names) else f"bone_{s}",
                 "head": result.bone_heads[s].tolist(), "tail": result.bone_tails[s].tolist(),
                 "z_axis": result.bone_z_axes[s].tolist(),
                 "connected": bool(result.bone_connected[s])}

@@ -145,6 +145,8 @@ LabelSkeletonResult skeleton_from_labels(const Mesh& reference,
   out.seconds.emplace_back("skeleton", seconds_since(start));
   start = Clock::now();
   out.rig = fit_pipeline_rig(reference, frames, out.skeleton, out.labels, options, out.rig_refined);
+  out.bone_placement = place_bones_inside(reference, out.rig);
+  out.bone_names = bone_names(reference, out.rig, options.names);
   out.seconds.emplace_back("rig", seconds_since(start));
   return out;
 }

@@ -1,4 +1,5 @@
 #include "meshseg/skeleton_pipeline.h"
+#include "meshseg/errors.h"
 #include "meshseg/skeleton_from_labels.h"
 #include "stopwatch.h"
 
@@ -17,6 +18,8 @@ SkeletonPipelineResult skeleton_pipeline(const Mesh& reference,
                                          const VectorXi& face_labels,
                                          const std::vector<VertexPath>& boundary_loops,
                                          const SkeletonPipelineOptions& options) {
+  if (options.names.up_axis < 0 || options.names.up_axis > 2)
+    throw InvalidInput("up_axis must be 0, 1 or 2");
   SkeletonPipelineResult out;
   auto start = Clock::now();
   out.labels = merge_segments(reference, frames, face_labels, options.merge);
@@ -41,6 +44,9 @@ SkeletonPipelineResult skeleton_pipeline(const Mesh& reference,
 
   start = Clock::now();
   out.rig = fit_pipeline_rig(reference, frames, out.skeleton, out.labels, options, out.rig_refined);
+  // Bone points outside the rest mesh moved in (rest frames only: the error does not change).
+  out.bone_placement = place_bones_inside(reference, out.rig);
+  out.bone_names = bone_names(reference, out.rig, options.names);
   out.seconds.emplace_back("rig", seconds_since(start));
   return out;
 }
