@@ -1,6 +1,9 @@
-"""Helpers for the add-on tests: samples, scene snapshots, reading what Segment wrote."""
+"""Helpers for the add-on tests: the add-on's modules, samples, scene snapshots, reading what
+Segment wrote, another Blender's command line."""
 
+import importlib
 import os
+import sys
 
 import bpy
 import numpy as np
@@ -11,6 +14,33 @@ SAMPLES = os.path.join(ROOT, "blend_samples")
 SAMPLE_OBJECTS = {"bending_tube": "tube", "waving_arm": "arm", "walking_quadruped": "quadruped",
                   "static_teddy": "teddy"}
 GROUP_PREFIX = "meshseg_segment_"
+# The add-on's package as Blender imports it (tests/blender/conftest.py).
+ADDON_MODULE = os.environ.get("MESHSEG_ADDON_MODULE", "meshseg")
+# Blender as a Python module (bpy from PyPI) has no executable: another Blender is
+# tests/blender/scripts/bpy_blender.py, Blender's command line run by this Python.
+BPY_BLENDER = os.path.join(os.path.dirname(os.path.abspath(__file__)), "scripts", "bpy_blender.py")
+
+
+def addon_names(module, *names):
+    """`from module import names` from the add-on's own copy of the package (in an extension
+    `meshseg` is the wheel's package, bl_ext.user_default.meshseg the registered add-on):
+    addon_names("meshseg.blender", "operators") is that operators module. One name: the object;
+    several: a tuple."""
+    assert module == "meshseg" or module.startswith("meshseg."), module
+    package = importlib.import_module(ADDON_MODULE + module[len("meshseg"):])
+    out = []
+    for name in names:
+        if not hasattr(package, name):  # a submodule not imported yet
+            importlib.import_module(f"{package.__name__}.{name}")
+        out.append(getattr(package, name))
+    return out[0] if len(out) == 1 else tuple(out)
+
+
+def blender_command(*args):
+    """The command line of another headless Blender running `args` (after -b)."""
+    if bpy.app.binary_path:
+        return [bpy.app.binary_path, "-b", *args]
+    return [sys.executable, BPY_BLENDER, "-b", *args]
 
 
 def open_sample(name, frame=1):

@@ -1,14 +1,22 @@
 """Run the Blender suite in Blender as a Python module (bpy from PyPI, scripts/blender_envs.sh):
 VENV/bin/python tests/blender/run_in_bpy.py [pytest args]   (default: tests/blender).
-Exits with pytest's status."""
+With MESHSEG_ADDON_ZIP (see run_in_blender.py) and no BLENDER_USER_RESOURCES, the user profile
+is a new temporary directory, removed at the end. Exits with pytest's status."""
 
 import os
-import runpy
+import shutil
 import sys
+import tempfile
+
+profile = None
+if os.environ.get("MESHSEG_ADDON_ZIP") and not os.environ.get("BLENDER_USER_RESOURCES"):
+    profile = tempfile.mkdtemp(prefix="meshseg-bpy-profile-")
+    os.environ["BLENDER_USER_RESOURCES"] = profile  # read when bpy is imported
 
 # bpy first: importing it puts Blender's own modules (bmesh, addon_utils, ...) on sys.path,
 # as the Blender application has them before any script runs.
 import bpy  # noqa: E402,F401
+import runpy  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.argv = [os.path.join(HERE, "run_in_blender.py"), "--", *(sys.argv[1:] or [HERE])]
@@ -17,6 +25,10 @@ try:
     status = 0
 except SystemExit as done:
     status = done.code if isinstance(done.code, int) else 1
+    if isinstance(done.code, str):
+        print(done.code, file=sys.stderr)
+if profile:
+    shutil.rmtree(profile, ignore_errors=True)
 # os._exit: bpy 4.2 as a module segfaults at interpreter exit once the add-on's property group
 # was registered (bpy_class_free after Python is finalized), which would turn a pass into 139.
 sys.stdout.flush()

@@ -3,7 +3,7 @@
 import bpy
 import numpy as np
 
-from addon_helpers import make_active
+from addon_helpers import addon_names, make_active
 
 # Few frames of the 24 and H on every 4th: the tests stay quick, the motion stays (each sample
 # bends through its whole range within frames 1-13).
@@ -37,8 +37,8 @@ def rig_objects(source_name):
 def native_skeleton(source, frames=FRAMES, step=STEP, **options):
     """extract_skeleton called directly on what the operator reads: the evaluated mesh, object
     space, triangulated by Blender."""
-    from meshseg.animation import extract_skeleton
-    from meshseg.blender import mesh_io
+    extract_skeleton = addon_names("meshseg.animation", "extract_skeleton")
+    mesh_io = addon_names("meshseg.blender", "mesh_io")
 
     bpy.context.scene.frame_set(frames[0])
     mesh = mesh_io.read_polygon_mesh(bpy.context, source, world_space=False)
@@ -52,7 +52,7 @@ def shape_key_frames(obj, frames=range(1, 25)):
 
 def cache_copy(obj, path, frames):
     """A copy of obj without shape keys whose motion comes from a Mesh Cache of `frames`."""
-    from meshseg.animation_io import write_pc2
+    write_pc2 = addon_names("meshseg.animation_io", "write_pc2")
 
     write_pc2(str(path), frames.astype(np.float32))
     copy = obj.copy()

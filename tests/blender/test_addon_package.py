@@ -9,12 +9,13 @@ import subprocess
 import sys
 import tomllib
 import zipfile
+from pathlib import Path
 
 import bpy
 import numpy as np
 import pytest
 
-from addon_helpers import ROOT, SAMPLES
+from addon_helpers import ADDON_MODULE, ROOT, SAMPLES, blender_command
 
 PACKAGE = os.path.join(ROOT, "addon", "meshseg")
 CHECK_INSTALLED = os.path.join(os.path.dirname(os.path.abspath(__file__)), "scripts",
@@ -29,7 +30,7 @@ def bl_info():
 
 def run_blender(args, env=None, timeout=300):
     """Another Blender, headless; returns its stdout, failing the test with its output."""
-    run = subprocess.run([bpy.app.binary_path, "-b", *args], capture_output=True, text=True,
+    run = subprocess.run(blender_command(*args), capture_output=True, text=True,
                          env=env, timeout=timeout)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     return run.stdout
@@ -37,6 +38,7 @@ def run_blender(args, env=None, timeout=300):
 
 def temporary_user_env(tmp_path):
     env = dict(os.environ)
+    env["BLENDER_USER_RESOURCES"] = str(tmp_path / "resources")  # 4.2+: extensions go there
     env["BLENDER_USER_SCRIPTS"] = str(tmp_path / "scripts")
     env["BLENDER_USER_CONFIG"] = str(tmp_path / "config")
     return env
@@ -64,16 +66,29 @@ def test_versions_and_manifest_agree():
 
 
 @pytest.fixture(scope="module")
-def addon_zip(tmp_path_factory):
-    out = tmp_path_factory.mktemp("dist")
-    run = subprocess.run([os.path.join(ROOT, "scripts", "package_addon.sh"), str(out)],
-                         capture_output=True, text=True)
-    assert run.returncode == 0, run.stdout + run.stderr
-    (path,) = out.glob("meshseg-*-legacy.zip")
-    return str(path)
+def dist(tmp_path_factory):
+    """{"legacy": zip, "extension": zip}: beside the zip the suite installed (MESHSEG_ADDON_ZIP),
+    else built now by scripts/package_addon.sh."""
+    if os.environ.get("MESHSEG_ADDON_ZIP"):
+        out = Path(os.environ["MESHSEG_ADDON_ZIP"]).resolve().parent
+    else:
+        out = tmp_path_factory.mktemp("dist")
+        run = subprocess.run([os.path.join(ROOT, "scripts", "package_addon.sh"), str(out)],
+                             capture_output=True, text=True)
+        assert run.returncode == 0, run.stdout + run.stderr
+    (legacy,) = out.glob("meshseg-*-legacy.zip")
+    (extension,) = out.glob("meshseg-*-linux_x64.zip")
+    return {"legacy": str(legacy), "extension": str(extension)}
 
 
-def test_zip_has_the_package_folder_at_its_root(addon_zip):
+@pytest.fixture(scope="module")
+def addon_zip(dist):
+    """The zip a user of this Blender installs: the extension in 4.2+, else the legacy add-on."""
+    return dist["extension" if bpy.app.version >= (4, 2, 0) else "legacy"]
+
+
+def test_zip_has_the_package_folder_at_its_root(dist):
+    addon_zip = dist["legacy"]
     names = zipfile.ZipFile(addon_zip).namelist()
     assert os.path.basename(addon_zip) == f"meshseg-{'.'.join(map(str, bl_info()['version']))}-legacy.zip"
     assert all(n.startswith("meshseg/") for n in names)
@@ -95,8 +110,8 @@ def test_install_enable_run_disable_leaves_no_trace(addon_zip, tmp_path):
     assert "INSTALLED_OK" in out
 
 
-def test_enable_disable_from_the_checkout_leaves_no_trace():
-    """In this Blender: addon_utils with the checkout's addon/ on sys.path (conftest)."""
+def test_enable_disable_leaves_no_trace():
+    """In this Blender, the add-on under test (conftest)."""
     import addon_utils
 
     def state():
@@ -107,15 +122,18 @@ def test_enable_disable_from_the_checkout_leaves_no_trace():
 
     before = state()
     for _ in range(2):  # enabling again after a disable works as the first time
-        assert addon_utils.enable("meshseg", default_set=True) is not None
-        assert hasattr(bpy.types, "MESHSEG_PT_segment") and "meshseg" in bpy.context.preferences.addons
-        addon_utils.disable("meshseg", default_set=True)
+        assert addon_utils.enable(ADDON_MODULE, default_set=True) is not None
+        assert hasattr(bpy.types, "MESHSEG_PT_segment") and ADDON_MODULE in bpy.context.preferences.addons
+        addon_utils.disable(ADDON_MODULE, default_set=True)
         assert state() == before
 
 
 def test_headless_python_expr_with_the_addon_enabled_in_preferences(addon_zip, tmp_path):
     """A user who installed and enabled the add-on (preferences saved) runs
     `blender -b FILE.blend --python-expr "import bpy; bpy.ops.meshseg.segment()"`."""
+    if not bpy.app.binary_path:
+        pytest.skip("bpy as a Python module never loads saved preferences (it always starts from "
+                    "factory settings; bpy.ops.wm.read_userpref crashes bpy 4.2): Blender only")
     env = temporary_user_env(tmp_path)
     run_blender(["--factory-startup", "--python-exit-code", "1", "--python", CHECK_INSTALLED, "--",
                  addon_zip, os.path.join(SAMPLES, "static_teddy.blend"), "teddy", "--save-userpref"],
@@ -158,9 +176,9 @@ def test_segment_blend_script(tmp_path):
 
 
 def test_segment_blend_script_reports_a_bad_object():
-    run = subprocess.run([bpy.app.binary_path, "-b", "--factory-startup",
+    run = subprocess.run(blender_command("--factory-startup",
                           os.path.join(SAMPLES, "bending_tube.blend"), "--python-exit-code", "1",
                           "--python", os.path.join(ROOT, "scripts", "segment_blend.py"), "--",
-                          "--object", "nothing"], capture_output=True, text=True, timeout=120)
+                          "--object", "nothing"), capture_output=True, text=True, timeout=120)
     assert run.returncode != 0
     assert "no object 'nothing' (meshes here: tube)" in run.stdout + run.stderr

@@ -6,7 +6,7 @@ progress reaches the panel, every property has a tooltip with its unit and the l
 import bpy
 import pytest
 
-from addon_helpers import open_sample
+from addon_helpers import addon_names, open_sample
 
 pytestmark = pytest.mark.usefixtures("meshseg_addon")
 
@@ -125,7 +125,7 @@ def test_skeleton_run_fills_the_skeleton_fields_only():
 
 
 def test_worker_progress_reaches_the_panel():
-    from meshseg.blender import worker
+    worker = addon_names("meshseg.blender", "worker")
 
     open_sample("bending_tube")
     progress = bpy.context.window_manager.meshseg_progress
@@ -142,7 +142,7 @@ def test_worker_progress_reaches_the_panel():
 
 def _descriptions(type_name):
     """{property: tooltip} of one of our property groups or operators."""
-    from meshseg.blender import properties
+    properties = addon_names("meshseg.blender", "properties")
 
     if type_name.startswith("MESHSEG_OT_"):
         operator = getattr(bpy.ops.meshseg, type_name[len("MESHSEG_OT_"):])
@@ -162,7 +162,7 @@ def test_every_property_has_a_tooltip(type_name):
 
 
 def test_tooltips_give_units_and_the_library_help():
-    from meshseg import animation, segmentation
+    animation, segmentation = addon_names("meshseg", "animation", "segmentation")
 
     settings = _descriptions("MESHSEG_PG_settings")
     for name in ("snake_alpha", "snake_beta", "blend_width", "rigid_tolerance", "threshold",

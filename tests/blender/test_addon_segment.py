@@ -5,10 +5,12 @@ the segment of each polygon, the user's data untouched, re-runs replacing only o
 import bpy
 import numpy as np
 import pytest
-from meshseg.segmentation import level_thresholds, segmentation_option_defaults
 
-from addon_helpers import (SAMPLE_OBJECTS, array, corner_colors_srgb, group_weights, loop_polygons,
-                           open_sample, polygon_segment_index, segment_membership, snapshot)
+from addon_helpers import (ADDON_MODULE, SAMPLE_OBJECTS, addon_names, array, corner_colors_srgb, group_weights,
+                           loop_polygons, open_sample, polygon_segment_index, segment_membership, snapshot)
+
+level_thresholds, segmentation_option_defaults = addon_names("meshseg.segmentation", "level_thresholds",
+                                                             "segmentation_option_defaults")
 
 
 # Every test here runs with the add-on enabled (conftest.meshseg_addon).
@@ -42,7 +44,7 @@ def check_segmentation(obj):
     empty = member.sum(axis=0) == 0
     assert np.all(polygons_per_segment[empty] <= max(8, 0.002 * len(labels)))
     assert member.sum(axis=0).max() > 0.2 * len(mesh.vertices)
-    from meshseg.segmentation import segment_colors
+    segment_colors = addon_names("meshseg.segmentation", "segment_colors")
 
     colors = corner_colors_srgb(mesh)
     owner = loop_polygons(mesh)
@@ -79,8 +81,8 @@ def test_segment_sample(sample):
 
 def test_segments_the_mesh_as_evaluated_at_the_current_frame():
     """Frame 1 of the waving arm is a pose, not the basis: the result is that of the pose."""
-    from meshseg.polygons import segment_polygon_mesh
-    from meshseg.blender import mesh_io
+    segment_polygon_mesh = addon_names("meshseg.polygons", "segment_polygon_mesh")
+    mesh_io = addon_names("meshseg.blender", "mesh_io")
 
     obj = open_sample("waving_arm", frame=1)
     posed = mesh_io.read_polygon_mesh(bpy.context, obj)
@@ -130,8 +132,8 @@ def test_auto_level_reports_the_threshold_it_kept():
 
 
 def test_auto_level_reports_the_loops_added_from_other_levels():
-    from meshseg.polygons import segment_polygon_mesh
-    from meshseg.blender.mesh_io import read_polygon_mesh
+    segment_polygon_mesh = addon_names("meshseg.polygons", "segment_polygon_mesh")
+    read_polygon_mesh = addon_names("meshseg.blender.mesh_io", "read_polygon_mesh")
 
     obj = open_sample("walking_quadruped")
     bpy.ops.meshseg.segment(threshold=0.0, auto_level=True)
@@ -202,12 +204,12 @@ def test_undo_restores_the_scene_and_redo_the_result():
 
 def test_user_model_path_and_preference():
     """An explicit model file, and the preference used when the operator names none."""
-    from meshseg.model import DEFAULT_MODEL_PATH
+    DEFAULT_MODEL_PATH = addon_names("meshseg.model", "DEFAULT_MODEL_PATH")
 
     obj = open_sample("static_teddy")
     bpy.ops.meshseg.segment(model_path=DEFAULT_MODEL_PATH)
     assert obj.meshseg_result.model == "default_boundary_model.json"
-    preferences = bpy.context.preferences.addons["meshseg"].preferences
+    preferences = bpy.context.preferences.addons[ADDON_MODULE].preferences
     preferences.default_model_path = DEFAULT_MODEL_PATH
     try:
         bpy.ops.meshseg.segment()

@@ -11,7 +11,7 @@ import subprocess
 import bpy
 import pytest
 
-from addon_helpers import ROOT
+from addon_helpers import ROOT, addon_names, blender_command
 
 PACKAGE = os.path.join(ROOT, "addon", "meshseg")
 CHECK = os.path.join(os.path.dirname(os.path.abspath(__file__)), "scripts", "check_unavailable_addon.py")
@@ -35,8 +35,10 @@ def run_check(tmp_path):
     env = dict(os.environ)
     env["BLENDER_USER_SCRIPTS"] = str(tmp_path / "scripts")
     env["BLENDER_USER_CONFIG"] = str(tmp_path / "config")
-    run = subprocess.run([bpy.app.binary_path, "-b", "--factory-startup", "--python-exit-code", "1",
-                          "--python", CHECK], capture_output=True, text=True, env=env, timeout=120)
+    # 4.2+: no extension (nor its wheel's meshseg on sys.path) from the suite's own profile.
+    env["BLENDER_USER_RESOURCES"] = str(tmp_path / "resources")
+    run = subprocess.run(blender_command("--factory-startup", "--python-exit-code", "1",
+                          "--python", CHECK), capture_output=True, text=True, env=env, timeout=120)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     line = next(l for l in run.stdout.splitlines() if l.startswith("UNAVAILABLE_RESULT "))
     return json.loads(line.split(" ", 1)[1])
@@ -98,6 +100,18 @@ def test_plain_python_still_raises_the_import_error(tmp_path):
 
 
 def test_the_stand_in_operators_are_the_add_on_s():
-    from meshseg.blender import operators, unavailable
+    operators, unavailable = addon_names("meshseg.blender", "operators", "unavailable")
 
     assert list(unavailable.OPERATORS) == [(c.bl_idname, c.bl_label) for c in operators.classes]
+
+
+def test_the_installed_add_on_names_what_it_is_built_for():
+    """From its compiled module's name, or in the 4.2+ extension (whose _native.py imports the
+    wheel's module) from the wheel it carries: not the release's constants."""
+    unavailable = addon_names("meshseg.blender", "unavailable")
+    built_for = unavailable._built_for()
+    assert built_for.startswith("CPython 3.11 on Linux x86-64"), built_for
+    if os.path.isfile(os.path.join(unavailable.PACKAGE_DIR, "_native.py")):
+        assert "(glibc 2." in built_for, built_for
+    else:
+        assert "glibc" not in built_for, built_for

@@ -10,10 +10,10 @@ import bpy
 import numpy as np
 import pytest
 
-from addon_helpers import ROOT, SAMPLES, open_sample, snapshot
+from addon_helpers import ROOT, SAMPLES, addon_names, blender_command, open_sample, snapshot
 from skeleton_helpers import cache_copy, evaluated_positions, extract, rig_objects, shape_key_frames
 
-from meshseg.segmentation import segment_colors
+segment_colors = addon_names("meshseg.segmentation", "segment_colors")
 
 pytestmark = pytest.mark.usefixtures("meshseg_addon")
 
@@ -96,7 +96,7 @@ def test_mesh_cache_shorter_than_the_scene_range(tmp_path):
 # ---- the rigged copy in its segment colours ---------------------------------------------------
 
 def test_rigged_copy_shows_its_segment_colours():
-    from meshseg.blender.worker import show_segment_colors
+    show_segment_colors = addon_names("meshseg.blender.worker", "show_segment_colors")
 
     obj = open_sample("waving_arm")
     assert extract() == {'FINISHED'}
@@ -135,10 +135,10 @@ def test_render_without_a_camera_is_a_three_quarter_view(tmp_path):
     bpy.context.scene.render.resolution_x = bpy.context.scene.render.resolution_y = 400
     blend, png, out = tmp_path / "no_camera.blend", tmp_path / "tube.png", tmp_path / "out.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
-    run = subprocess.run([bpy.app.binary_path, "-b", "--factory-startup", str(blend),
+    run = subprocess.run(blender_command("--factory-startup", str(blend),
                           "--python-exit-code", "1", "--python",
                           os.path.join(ROOT, "scripts", "segment_blend.py"), "--", "--object",
-                          obj.name, "--threshold", "0.3", "--render", str(png), "--out", str(out)],
+                          obj.name, "--threshold", "0.3", "--render", str(png), "--out", str(out)),
                          capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
     image = bpy.data.images.load(str(png))

@@ -11,7 +11,7 @@ import types
 import bpy
 import pytest
 
-from addon_helpers import full_snapshot, make_active, open_sample
+from addon_helpers import addon_names, full_snapshot, make_active, open_sample
 
 pytestmark = pytest.mark.usefixtures("meshseg_addon")
 
@@ -22,7 +22,7 @@ class ModalRun:
     called on it as they are on the operator."""
 
     def __init__(self, context, job, compute, what):
-        from meshseg.blender.worker import ModalWorkerMixin, Worker
+        ModalWorkerMixin, Worker = addon_names("meshseg.blender.worker", "ModalWorkerMixin", "Worker")
 
         self.mixin = ModalWorkerMixin
         self.what = what
@@ -57,7 +57,7 @@ def count_reports(job, compute):
 def cancel_at(context, job, compute, what, k, stages):
     """Run compute in the worker; hold it at its k-th report of `stages` (k past the last: let
     it finish), press Esc, let it go. Returns the ModalRun."""
-    from meshseg.polygons import Cancelled
+    Cancelled = addon_names("meshseg.polygons", "Cancelled")
 
     run = ModalRun(context, job, compute, what)
     worker = run._worker
@@ -115,7 +115,7 @@ def user_state(obj):
 
 
 def test_esc_at_every_step_of_segment():
-    from meshseg.blender import operators
+    operators = addon_names("meshseg.blender", "operators")
 
     context = bpy.context
     obj = open_sample("waving_arm", frame=7)
@@ -129,7 +129,7 @@ def test_esc_at_every_step_of_segment():
 
 
 def test_esc_at_every_step_of_extract_skeleton():
-    from meshseg.blender import operators, rig
+    operators, rig = addon_names("meshseg.blender", "operators", "rig")
 
     context = bpy.context
     obj = open_sample("waving_arm")

@@ -1,11 +1,14 @@
 """meshseg inside Blender: the package imports without pulling in bpy code, and computes the
 edge features of a Blender mesh."""
 
+import importlib
 import sys
 
 import bpy
 import numpy as np
 import pytest
+
+from addon_helpers import ADDON_MODULE
 
 
 def triangles_of(mesh):
@@ -19,16 +22,16 @@ def triangles_of(mesh):
 
 
 def test_import_does_not_load_bpy_layer():
-    for name in [m for m in sys.modules if m == "meshseg" or m.startswith("meshseg.")]:
+    for name in [m for m in sys.modules if m == ADDON_MODULE or m.startswith(ADDON_MODULE + ".")]:
         del sys.modules[name]
-    import meshseg
+    meshseg = importlib.import_module(ADDON_MODULE)
 
-    assert "meshseg.blender" not in sys.modules
+    assert ADDON_MODULE + ".blender" not in sys.modules
     assert meshseg._native.NUM_EDGE_FEATURES == 33
 
 
 def test_features_of_a_blender_sphere():
-    import meshseg
+    meshseg = importlib.import_module(ADDON_MODULE)
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     radius = 2.0
@@ -47,7 +50,7 @@ def test_features_of_a_blender_sphere():
 
 
 def test_bad_blender_mesh_gives_value_error():
-    import meshseg
+    meshseg = importlib.import_module(ADDON_MODULE)
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     bpy.ops.mesh.primitive_plane_add()

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from mathutils.kdtree import KDTree
 
-from addon_helpers import ROOT, SAMPLES, empty_scene, open_sample, snapshot
+from addon_helpers import ROOT, SAMPLES, addon_names, blender_command, empty_scene, open_sample, snapshot
 from skeleton_helpers import evaluated_positions, extract
 
 pytestmark = pytest.mark.usefixtures("meshseg_addon")
@@ -29,7 +29,7 @@ def rigged_arm(tmp_path_factory):
     """The waving arm rigged over its 24 frames, exported to FBX and glTF: (reported RMS %,
     source world positions per frame, bbox diagonal, {format: path})."""
     import addon_utils
-    from meshseg.blender.rig_export import export_rig
+    export_rig = addon_names("meshseg.blender.rig_export", "export_rig")
 
     for operator, module in (("IMPORT_SCENE_OT_fbx", "io_scene_fbx"), ("IMPORT_SCENE_OT_gltf", "io_scene_gltf2")):
         if not hasattr(bpy.types, operator):  # bundled and on by default; a bare set-up may lack it
@@ -56,10 +56,12 @@ def rigged_arm(tmp_path_factory):
 def replay_error(positions, diagonal):
     """RMS % of the imported mesh's animation against the source's, vertices matched by their
     rest (first frame) position: an exporter may reorder or split vertices."""
-    from meshseg.blender.rig_export import disconnect_bones
+    disconnect_bones = addon_names("meshseg.blender.rig_export", "disconnect_bones")
 
-    meshes = [o for o in bpy.data.objects if o.type == 'MESH']
     armatures = [o for o in bpy.data.objects if o.type == 'ARMATURE']
+    # The glTF importer of Blender 4.x draws bones with a mesh of its own (a custom shape).
+    shapes = {bone.custom_shape for a in armatures for bone in a.pose.bones if bone.custom_shape}
+    meshes = [o for o in bpy.data.objects if o.type == 'MESH' and o not in shapes]
     assert len(meshes) == 1 and len(armatures) == 1, [o.name for o in bpy.data.objects]
     disconnect_bones(bpy.context, armatures[0])
     imported = world_positions(meshes[0], FRAMES)
@@ -103,9 +105,9 @@ def test_rig_animation_script_exports(tmp_path):
     """scripts/rig_animation.py --export writes each file; a wrong extension is refused first."""
     script = os.path.join(ROOT, "scripts", "rig_animation.py")
     blend = os.path.join(SAMPLES, "bending_tube.blend")
-    command = [bpy.app.binary_path, "-b", "--factory-startup", blend, "--python-exit-code", "1",
+    command = blender_command("--factory-startup", blend, "--python-exit-code", "1",
                "--python", script, "--", "--object", "tube", "--frames", "1-13", "--step", "4",
-               "--out", str(tmp_path / "out.blend")]
+               "--out", str(tmp_path / "out.blend"))
     run = subprocess.run(command + ["--export", str(tmp_path / "tube.fbx"), "--export",
                                     str(tmp_path / "tube.glb")],
                          capture_output=True, text=True, timeout=300)

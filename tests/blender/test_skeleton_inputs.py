@@ -81,8 +81,12 @@ def test_vertex_count_changing_over_the_frames():
     obj.modifiers.remove(build)
     # A geometry-nodes modifier that deletes geometry on later frames only.
     tree = bpy.data.node_groups.new("drop_half", 'GeometryNodeTree')
-    tree.inputs.new('NodeSocketGeometry', "Geometry")
-    tree.outputs.new('NodeSocketGeometry', "Geometry")
+    if hasattr(tree, "interface"):  # Blender 4.0+: the group's sockets are its interface
+        tree.interface.new_socket("Geometry", in_out='INPUT', socket_type='NodeSocketGeometry')
+        tree.interface.new_socket("Geometry", in_out='OUTPUT', socket_type='NodeSocketGeometry')
+    else:
+        tree.inputs.new('NodeSocketGeometry', "Geometry")
+        tree.outputs.new('NodeSocketGeometry', "Geometry")
     group_in, group_out = tree.nodes.new('NodeGroupInput'), tree.nodes.new('NodeGroupOutput')
     delete = tree.nodes.new('GeometryNodeDeleteGeometry')
     position = tree.nodes.new('GeometryNodeInputPosition')

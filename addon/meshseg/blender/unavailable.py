@@ -28,15 +28,28 @@ OPERATORS = (
 )
 
 
+def _describe(python, machine, system, glibc=None):
+    machine = {"x86_64": "x86-64", "aarch64": "ARM64"}.get(machine, machine)
+    return (f"CPython {python[0]}.{python[1:]} on {system.capitalize()} {machine}"
+            + (f" (glibc {glibc}+)" if glibc else ""))
+
+
 def _built_for():
     """'CPython 3.11 on Linux x86-64' from the compiled module's file name
-    (_native.cpython-311-x86_64-linux-gnu.so), or the release's target when there is none."""
+    (_native.cpython-311-x86_64-linux-gnu.so), in the 4.2+ extension (whose _native.py imports
+    the module of the wheel it carries) from the wheel's tags
+    (meshseg-0.1.0-cp311-cp311-manylinux_2_35_x86_64.whl); the release's target when there is
+    neither."""
     for path in glob.glob(os.path.join(PACKAGE_DIR, "_native*")):
         match = re.match(r"_native\.cpython-(\d)(\d+)-([a-z0-9_]+)-([a-z]+)", os.path.basename(path))
         if match:
-            major, minor, machine, system = match.groups()
-            machine = {"x86_64": "x86-64", "aarch64": "ARM64"}.get(machine, machine)
-            return f"CPython {major}.{minor} on {system.capitalize()} {machine}"
+            return _describe(match.group(1) + match.group(2), *match.groups()[2:])
+    for path in sorted(glob.glob(os.path.join(PACKAGE_DIR, "wheels", "meshseg-*.whl"))):
+        match = re.search(r"-cp(\d+)-[^-]+-(many)?(linux)_(?:(\d+)_(\d+)_)?([a-z0-9_]+)\.whl$",
+                          os.path.basename(path))
+        if match:
+            python, _, system, major, minor, machine = match.groups()
+            return _describe(python, machine, system, f"{major}.{minor}" if major else None)
     return f"{NEEDED_PYTHON} on {NEEDED_PLATFORM}"
 
 

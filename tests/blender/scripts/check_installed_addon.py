@@ -1,6 +1,7 @@
 """Run in a Blender whose user scripts and config dirs are temporary (BLENDER_USER_SCRIPTS,
-BLENDER_USER_CONFIG): install the zip as Preferences > Add-ons > Install does, enable, segment a
-sample, disable, and check that no class or property of the add-on remains registered.
+BLENDER_USER_CONFIG; in 4.2+ BLENDER_USER_RESOURCES): install the zip as Preferences > Add-ons >
+Install does (in 4.2+ the extension, as Get Extensions > Install from Disk does), enable, segment
+a sample, disable, and check that no class or property of the add-on remains registered.
 
     blender -b --factory-startup --python-exit-code 1 --python check_installed_addon.py -- ZIP BLEND OBJECT [--save-userpref]
 """
@@ -29,16 +30,24 @@ def registered_state():
 
 before = registered_state()
 assert not before["types"], before["types"]
-assert bpy.ops.preferences.addon_install(filepath=zip_path) == {'FINISHED'}
-installed = os.path.join(bpy.utils.user_resource('SCRIPTS'), "addons", "meshseg")
+if bpy.app.version >= (4, 2, 0):
+    assert os.environ.get("BLENDER_USER_RESOURCES"), "needs a temporary BLENDER_USER_RESOURCES"
+    name = "bl_ext.user_default.meshseg"
+    assert bpy.ops.extensions.package_install_files(filepath=zip_path, repo='user_default',
+                                                    enable_on_install=False) == {'FINISHED'}
+    installed = os.path.join(bpy.utils.user_resource('EXTENSIONS'), "user_default", "meshseg")
+else:
+    name = "meshseg"
+    assert bpy.ops.preferences.addon_install(filepath=zip_path) == {'FINISHED'}
+    installed = os.path.join(bpy.utils.user_resource('SCRIPTS'), "addons", "meshseg")
 assert os.path.isfile(os.path.join(installed, "__init__.py")), installed
 assert any(n.startswith("_native") for n in os.listdir(installed)), os.listdir(installed)
 
-module = addon_utils.enable("meshseg", default_set=True)
+module = addon_utils.enable(name, default_set=True)
 assert module is not None, "enable failed"
 assert os.path.dirname(module.__file__) == installed, module.__file__  # the zip's, not a checkout
 assert hasattr(bpy.types, "MESHSEG_OT_segment") and hasattr(bpy.types.Scene, "meshseg")
-assert "meshseg" in bpy.context.preferences.addons
+assert name in bpy.context.preferences.addons
 
 bpy.ops.wm.open_mainfile(filepath=blend_path)
 obj = bpy.data.objects[object_name]
@@ -53,7 +62,7 @@ if save_userpref:
     print(f"INSTALLED_OK segments={segments}")
     sys.exit(0)
 
-addon_utils.disable("meshseg", default_set=True)
+addon_utils.disable(name, default_set=True)
 after = registered_state()
 for key in before:
     assert after[key] == before[key], (key, before[key] ^ after[key] if isinstance(before[key], set) else (before[key], after[key]))
