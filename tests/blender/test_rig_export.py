@@ -91,7 +91,7 @@ def test_fbx_round_trip_replays_the_animation(rigged_arm):
 def test_gltf_round_trip_replays_the_animation(rigged_arm, monkeypatch):
     reported, positions, diagonal, paths = rigged_arm
     empty_scene()
-    if not hasattr(np, "bool"):
+    if bpy.app.version < (4, 0, 0) and "bool" not in vars(np):  # (hasattr warns in NumPy 1.24+)
         # Blender 3.4's glTF importer uses np.bool, which NumPy 1.24 removed (Debian 12 pairs
         # them); the alias is what that code meant. Later importers do not need it.
         monkeypatch.setattr(np, "bool", bool, raising=False)
