@@ -29,8 +29,12 @@ except SystemExit as done:
         print(done.code, file=sys.stderr)
 if profile:
     shutil.rmtree(profile, ignore_errors=True)
-# os._exit: bpy 4.2 as a module segfaults at interpreter exit once the add-on's property group
-# was registered (bpy_class_free after Python is finalized), which would turn a pass into 139.
+# os._exit: bpy 4.2 as a Python module (not 4.5, not the Blender application) can segfault
+# after Python is finalized: a static destructor (~SpaceType) calls bpy_class_free, which takes
+# the GIL of the finalized interpreter. Seen after Blender's own glTF exporter ran (with no
+# meshseg code loaded), after uninstalling the extension, and after a test deleted the add-on's
+# modules from sys.modules; never after enabling, using and disabling the add-on (each test file
+# run alone with a normal exit: 0). It would turn a pass into 139.
 sys.stdout.flush()
 sys.stderr.flush()
 os._exit(status)

@@ -58,8 +58,9 @@ assert bpy.ops.extensions.package_uninstall(repo_index=repo_index, pkg_id="meshs
 assert MODULE not in bpy.context.preferences.addons
 assert not any("MESHSEG" in name.upper() for name in dir(bpy.types))
 print(f"EXTENSION_OK blender={bpy.app.version_string} segments={segments}")
-# bpy 4.2 as a Python module segfaults at interpreter exit once MESHSEG_PG_settings has been
-# registered, even after unregistering it (bpy_class_free from SpaceType::~SpaceType after
-# Python is finalized; bpy 4.5 does not). Everything above has been checked: leave now.
+# bpy 4.2 as a Python module segfaults at exit after package_uninstall of this extension
+# (bpy_class_free from the static ~SpaceType after Python is finalized; bpy 4.5 does not, nor
+# does enable, segment, disable without the uninstall; see tests/blender/run_in_bpy.py).
+# Everything above has been checked: leave now.
 sys.stdout.flush()
 os._exit(0)
