@@ -1,7 +1,8 @@
 """The installable add-on: versions agree, the legacy zip (Blender 3.4 to 4.1 with Python 3.11)
-has the package folder at its root with the self-contained compiled module and the model, it
-installs and enables from a temporary user directory, runs, and disabling leaves no trace.
-Headless command lines from the docs work. (The 4.2+ extension zip: tests/packaging.)"""
+has the package folder at its root with the self-contained compiled module and the model; the
+zip of this Blender (4.2+: the extension, installed from disk; older: the legacy zip) installs
+and enables from a temporary user directory, runs, and disabling leaves no trace. Headless
+command lines from the docs work. (The extension's layout and uninstall: tests/packaging.)"""
 
 import ast
 import os
