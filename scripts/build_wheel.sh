@@ -5,7 +5,7 @@
 # stay valid and a second run recompiles only what changed), then auditwheel repair copies the shared libraries the
 # module needs beyond the manylinux set (OpenMesh, Embree, TBB) into the wheel's meshseg.libs/,
 # sets the module's RPATH to them, and names the oldest glibc the wheel needs in its tag.
-# Usage: scripts/build_wheel.sh [OUT_DIR]      (default dist/; prints the wheel's path last)
+# Usage: scripts/build_wheel.sh [OUT_DIR]      (default dist/; progress on stderr, the wheel's path alone on stdout)
 # Needs: the Debian build packages (./scripts/setup.sh installs them) and a CPython 3.11
 # (WHEEL_PYTHON, else python3.11, else python3) that can reach PyPI for the build tools.
 set -euo pipefail
@@ -19,26 +19,26 @@ source scripts/lib/python311.sh "${WHEEL_PYTHON:-}"
 tools=build/wheel-tools
 if ! "$tools/bin/python" -c 'import scikit_build_core, pybind11, auditwheel' 2>/dev/null ||
    ! "$tools/bin/cmake" --version >/dev/null 2>&1; then
-  echo "build_wheel.sh: installing the build tools into $tools"
+  echo "build_wheel.sh: installing the build tools into $tools" >&2
   "$python" -m venv "$tools"
-  "$tools/bin/pip" install -q "scikit-build-core>=0.10" "pybind11>=2.10" cmake ninja auditwheel patchelf
+  "$tools/bin/pip" install -q "scikit-build-core>=0.10" "pybind11>=2.10" cmake ninja auditwheel patchelf >&2
 fi
 export PATH="$PWD/$tools/bin:$PATH"
 
 raw=build/wheel-raw
 rm -rf "$raw"
-echo "build_wheel.sh: building (the first build compiles the C++ core: minutes)"
+echo "build_wheel.sh: building (the first build compiles the C++ core: minutes)" >&2
 start=$SECONDS
 CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc)} \
   "$tools/bin/python" -m pip wheel . --no-deps --no-build-isolation -q -w "$raw" \
-  --config-settings=build-dir=build/wheel-dist
+  --config-settings=build-dir=build/wheel-dist >&2
 wheel=$(ls "$raw"/meshseg-*.whl)
-echo "build_wheel.sh: built $(basename "$wheel") in $((SECONDS - start)) s; repairing"
+echo "build_wheel.sh: built $(basename "$wheel") in $((SECONDS - start)) s; repairing" >&2
 
 mkdir -p "$out_dir"
 rm -f "$out_dir"/meshseg-*-linux*.whl "$out_dir"/meshseg-*-manylinux*.whl
 "$tools/bin/auditwheel" repair --wheel-dir "$out_dir" "$wheel" >&2
 repaired=$(ls "$out_dir"/meshseg-*manylinux*.whl)
 "$tools/bin/auditwheel" show "$repaired" | sed 's/^/  /' >&2
-echo "build_wheel.sh: wrote $repaired ($(du -h "$repaired" | cut -f1))"
+echo "build_wheel.sh: wrote $repaired ($(du -h "$repaired" | cut -f1))" >&2
 echo "$repaired"

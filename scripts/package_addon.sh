@@ -33,8 +33,8 @@ if [[ -n "${MESHSEG_WHEEL:-}" ]]; then
   mkdir -p "$out_dir"
   [[ "$(dirname "$wheel")" == "$out_dir" ]] || cp "$wheel" "$out_dir/"
 else
-  # Its progress to stderr as it comes (the first build compiles for minutes); its path last.
-  wheel=$(./scripts/build_wheel.sh "$out_dir" | tee /dev/stderr | tail -n 1)
+  # Its progress goes to stderr as it comes (the first build compiles for minutes).
+  wheel=$(./scripts/build_wheel.sh "$out_dir")
 fi
 [[ "$(basename "$wheel")" == meshseg-"$version"-* ]] ||
   { echo "package_addon.sh: wheel $wheel is not version $version (pyproject.toml)" >&2; exit 1; }
