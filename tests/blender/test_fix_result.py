@@ -9,7 +9,7 @@ import bpy
 import numpy as np
 import pytest
 
-from addon_helpers import empty_scene, make_active, new_mesh_object, open_sample, polygon_segment_index, \
+from addon_helpers import addon_names, empty_scene, make_active, new_mesh_object, open_sample, polygon_segment_index, \
     segment_membership, snapshot
 from skeleton_helpers import FRAMES, STEP, cache_copy, extract, rig_objects
 
@@ -62,7 +62,7 @@ def segmented_tube(tmp_path, cuts):
 
 
 def write_cuts(obj, cuts):
-    from meshseg.blender import fix_result
+    fix_result = addon_names("meshseg.blender", "fix_result")
 
     mesh = obj.data
     centre = np.array([p.center[2] for p in mesh.polygons])
@@ -74,7 +74,7 @@ def write_cuts(obj, cuts):
 
 def paint_ring(obj, z, around=AROUND):
     """An interest region on the first `around` edges of the ring at height z."""
-    from meshseg.blender import mesh_io
+    mesh_io = addon_names("meshseg.blender", "mesh_io")
 
     mesh = obj.data
     V = np.array([v.co for v in mesh.vertices])
@@ -107,8 +107,7 @@ def refused(operator, message, **options):
 # ---- merge and split ------------------------------------------------------------------------
 
 def test_split_at_the_painted_loop_then_refit_finds_the_missing_joint(tmp_path, monkeypatch):
-    import meshseg.features
-    from meshseg import _native
+    features, native = addon_names("meshseg", "features", "_native")
 
     source = segmented_tube(tmp_path, [JOINTS[0]])  # the upper joint missed: two segments
     assert bpy.ops.meshseg.refit_rig(use_scene_range=True) == {'FINISHED'}
@@ -133,8 +132,8 @@ def test_split_at_the_painted_loop_then_refit_finds_the_missing_joint(tmp_path, 
     def refuse(*args, **kwargs):
         raise AssertionError("Refit Rig computed features or the boundary function")
 
-    monkeypatch.setattr(meshseg.features, "edge_features", refuse)
-    monkeypatch.setattr(_native, "frame_boundary_functions", refuse)
+    monkeypatch.setattr(features, "edge_features", refuse)
+    monkeypatch.setattr(native, "frame_boundary_functions", refuse)
     assert bpy.ops.meshseg.refit_rig(use_scene_range=True) == {'FINISHED'}
     rig, copy = rig_objects("tube")
     assert bpy.context.active_object == copy
@@ -202,7 +201,7 @@ def test_merge_refusals(tmp_path):
 
 
 def test_split_refusals(tmp_path):
-    from meshseg.blender import interest_edges
+    interest_edges = addon_names("meshseg.blender", "interest_edges")
 
     source = segmented_tube(tmp_path, [JOINTS[0]])
     split = bpy.ops.meshseg.split_segment
@@ -221,14 +220,14 @@ def test_split_refusals(tmp_path):
     for z in (-1.0, 1.0):
         on = np.abs(V[:, 2] - z) < 1e-5
         mask |= on[edges[:, 0]] & on[edges[:, 1]]
-    from meshseg.blender import mesh_io
+    mesh_io = addon_names("meshseg.blender", "mesh_io")
 
     mesh_io.add_interest_region(mesh, mask)
     refused(split, "runs inside segments 0, 1")
 
 
 def test_refit_refusals(tmp_path):
-    from meshseg.blender import mesh_io
+    mesh_io = addon_names("meshseg.blender", "mesh_io")
 
     empty_scene()
     plain = new_mesh_object("plain", [(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1, 2)])
@@ -251,7 +250,7 @@ def test_refit_refusals(tmp_path):
 
 
 def test_tooltips_and_undo():
-    from meshseg.blender import fix_result
+    fix_result = addon_names("meshseg.blender", "fix_result")
 
     for cls in fix_result.operator_classes:
         assert 'UNDO' in cls.bl_options and 'REGISTER' in cls.bl_options
