@@ -16,9 +16,18 @@ not lower their error measurably here). --partition-seed S > 0 deals each catego
 to the six folds in another order (a seeded shuffle), for repeated cross-validation: the mean
 over several seeds estimates the error on unseen models better than one partition does.
 
+--internal-test keeps the 19 models of bench/internal_test_models.txt (the last shared model of
+each category, fixed before any choice was made) out of everything that chooses: the
+cross-validation runs on the other 95 models (5 folds of one model per category: the
+"chosen-on" figure), then a model trained on all 95 segments the 19 (the "untouched" figure).
+Every report then prints both, and each one's mean segment count per category against the
+humans' mean (mean over a model's human segmentations, then over the category's models).
+--partition-seed takes a comma list (the repeated figure: the mean over those seeds).
+
 Usage: bench/run_learning_cv.py [--rounds 10,25,50,100,200,300] [--segment-rounds 50,200]
     [--model-dir DIR] [--cache DIR] [--option NAME=VALUE] [--feature-option NAME=VALUE]
-    [--per-model OUT.tsv] [--oracle-h] [--every-model] [--partition-seed S]
+    [--per-model OUT.tsv] [--oracle-h] [--every-model] [--partition-seed S[,S...]]
+    [--internal-test]
 """
 
 import argparse
@@ -41,19 +50,34 @@ from meshseg.segmentation import Segmenter  # noqa: E402
 DATA = os.path.join(os.path.dirname(ROOT), "shared", "data", "princeton-seg")
 
 
-def fold_of_model(data_dir, seed=0):
-    """Model id -> fold 1..6: its index in its category (categories.tsv), or with seed > 0 that
-    index through a seeded permutation of 1..6 drawn per category."""
+INTERNAL_TEST = os.path.join(ROOT, "bench", "internal_test_models.txt")
+
+
+def internal_test_ids():
+    """The model ids of bench/internal_test_models.txt (first column; # starts a comment)."""
+    with open(INTERNAL_TEST) as f:
+        return {int(line.split()[0]) for line in f if line.strip() and not line.startswith("#")}
+
+
+def fold_of_model(data_dir, seed=0, excluded=()):
+    """Model id -> fold 1..n: its rank in its category (by index_in_category of categories.tsv,
+    the `excluded` ids left out, so n = 6 - excluded per category), or with seed > 0 that rank
+    through a seeded permutation of 1..n drawn per category."""
     import csv
     rows = []
     with open(os.path.join(data_dir, "categories.tsv")) as f:
         for row in csv.reader((l for l in f if not l.startswith("#")), delimiter="\t"):
-            rows.append((int(row[0]), row[1], int(row[2])))
+            if int(row[0]) not in excluded:
+                rows.append((int(row[0]), row[1], int(row[2])))
     rng = np.random.default_rng(seed)
-    permutation = {}
+    out = {}
     for category in sorted({c for _, c, _ in rows}):
-        permutation[category] = rng.permutation(6) + 1 if seed > 0 else np.arange(1, 7)
-    return {model_id: int(permutation[c][index - 1]) for model_id, c, index in rows}
+        members = sorted((index, model_id) for model_id, c, index in rows if c == category)
+        n = len(members)
+        permutation = rng.permutation(n) + 1 if seed > 0 else np.arange(1, n + 1)
+        for rank, (_, model_id) in enumerate(members):
+            out[model_id] = int(permutation[rank])
+    return out
 
 
 def parse_options(pairs):
@@ -63,11 +87,48 @@ def parse_options(pairs):
             for k, v in (o.split("=", 1) for o in pairs)}
 
 
+def train_model(X, p, rows, T, feature_options, saved):
+    """A T-round model on the rows `rows` of X, loaded from `saved` when that file exists."""
+    if saved and os.path.exists(saved):
+        return load_model(saved, feature_options)
+    trained = _native.train_adaboost(np.ascontiguousarray(X[rows]), p[rows], {"rounds": T})
+    model = BoundaryModel(trained["feature"], trained["threshold"], trained["polarity"],
+                          trained["alpha"], edge_feature_names(),
+                          {"feature_options": dict(feature_option_defaults(), **feature_options),
+                           "feature_version": int(_native.FEATURE_VERSION)})
+    if saved:
+        save_model(model, saved)
+    return model
+
+
+def report(rows, title):
+    """Print the mean 1 - RI of score rows, per category, and the segment counts against the
+    humans' (per category: our mean over its models / the humans' mean)."""
+    print(f"{title}: mean 1 - Rand Index over {len(rows)} segmentations "
+          f"= {100 * np.mean([r[2] for r in rows]):.2f}%  (median pipeline "
+          f"{np.median([r[4] for r in rows]):.2f} s)")
+    by_category = {}
+    for r in rows:
+        by_category.setdefault(r[1], []).append(r)
+    print("  1 - RI: " + "  ".join(f"{c} {100 * np.mean([r[2] for r in v]):.1f}"
+                                   for c, v in sorted(by_category.items())))
+    ours = np.mean([r[3] for r in rows])
+    humans = np.mean([np.mean(r[5]) for r in rows])
+    ratios = {c: np.mean([r[3] for r in v]) / np.mean([np.mean(r[5]) for r in v])
+              for c, v in by_category.items()}
+    outside = sorted(c for c, q in ratios.items() if not 1 / 1.3 <= q <= 1.3)
+    print(f"  segments: ours {ours:.1f}, humans {humans:.1f} per model; categories outside "
+          f"1.3x the humans' mean: {len(outside)} of {len(ratios)}")
+    print("  ours/humans: " + "  ".join(
+        f"{c} {np.mean([r[3] for r in v]):.1f}/{np.mean([np.mean(r[5]) for r in v]):.1f}"
+        for c, v in sorted(by_category.items())))
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--rounds", default="10,25,50,100,200,300")
     parser.add_argument("--segment-rounds", default="50,100,200")
-    parser.add_argument("--folds", default="1,2,3,4,5,6")
+    parser.add_argument("--folds", default=None, help="folds to run (default: all)")
     parser.add_argument("--cache", default=None)
     parser.add_argument("--option", action="append", default=[],
                         help="segmentation option NAME=VALUE (repeatable)")
@@ -83,13 +144,19 @@ def main():
     parser.add_argument("--every-model", action="store_true",
                         help="also segment every shared model with every fold model and with the "
                              "shipped default model, and print those means")
-    parser.add_argument("--partition-seed", type=int, default=0,
-                        help="deal the models to the folds in a seeded order (0: by index in "
-                             "category); fold models are saved per seed")
+    parser.add_argument("--partition-seed", default="0",
+                        help="comma list: deal the models to the folds in a seeded order (0: by "
+                             "index in category); fold models are saved per seed")
+    parser.add_argument("--internal-test", action="store_true",
+                        help="cross-validate on the 95 models outside bench/internal_test_models.txt "
+                             "(chosen-on figure), and score those 19 with a model trained on the 95 "
+                             "(untouched figure)")
+    parser.add_argument("--no-untouched", action="store_true",
+                        help="with --internal-test, skip the untouched figure")
     args = parser.parse_args()
     rounds = [int(r) for r in args.rounds.split(",")]
     segment_rounds = [int(r) for r in args.segment_rounds.split(",") if r]
-    folds = [int(k) for k in args.folds.split(",")]
+    seeds = [int(s) for s in args.partition_seed.split(",")]
     T_max = max(rounds + segment_rounds)
     seg_options = parse_options(args.option)
     feature_options = parse_options(args.feature_option)
@@ -97,85 +164,102 @@ def main():
         os.makedirs(args.model_dir, exist_ok=True)
 
     models = princeton_models(DATA)
-    position = fold_of_model(DATA, args.partition_seed)
+    untouched_ids = internal_test_ids() if args.internal_test else set()
     categories = read_categories(DATA)
     t = time.perf_counter()
     X, p, ranges, stats = training_set(models, args.cache, progress=True, **feature_options)
     print(f"features of {len(models)} models: {time.perf_counter() - t:.1f} s "
           f"({stats['meshes_from_cache']} from cache, {stats['feature_seconds_fresh']:.1f} s fresh)")
     row_model = np.concatenate([np.full(b - a, m.model_id) for m, (a, b) in zip(models, ranges)])
+    untouched_rows = np.isin(row_model, list(untouched_ids))
+    mode_tag = "_internal" if args.internal_test else ""
+
+    def score(model, boundary_model):
+        a, b = ranges[models.index(model)]
+        Hm = 2 * p[a:b] - 1 if args.oracle_h else None
+        return segment_and_score(model, boundary_model, X[a:b], Hm, seg_options, categories)
 
     edge_rows = {T: [] for T in rounds}
     seg_rows = {T: [] for T in segment_rounds}
+    per_seed = {T: [] for T in segment_rounds}
     every_rows = {T: [] for T in segment_rounds}  # fold models on their training models
-    for k in folds:
-        test_ids = {m.model_id for m in models if position[m.model_id] == k}
-        test = np.isin(row_model, list(test_ids))
-        t = time.perf_counter()
-        seed_tag = f"_seed{args.partition_seed}" if args.partition_seed else ""
-        saved = (os.path.join(args.model_dir, f"fold{k}_T{T_max}{seed_tag}.json")
-                 if args.model_dir else None)
-        if saved and os.path.exists(saved):
-            full = load_model(saved, feature_options)
-        else:
-            trained = _native.train_adaboost(np.ascontiguousarray(X[~test]), p[~test], {"rounds": T_max})
-            full = BoundaryModel(trained["feature"], trained["threshold"], trained["polarity"],
-                                 trained["alpha"], edge_feature_names(),
-                                 {"feature_options": dict(feature_option_defaults(), **feature_options),
-                                  "feature_version": int(_native.FEATURE_VERSION)})
-            if saved:
-                save_model(full, saved)
-        boost = time.perf_counter() - t
-        print(f"fold {k}: {full.rounds} rounds on {int((~test).sum())} edges in {boost:.1f} s")
-        Xt, pt = np.ascontiguousarray(X[test]), p[test]
-        for T in rounds:
-            m = full.truncated(min(T, full.rounds))
-            H = m.evaluate(Xt)
-            chosen = H > 0
-            precision = pt[chosen].sum() / max(chosen.sum(), 1)
-            recall = pt[chosen].sum() / pt.sum()
-            err = _native.weighted_training_error(m.feature, m.threshold, m.polarity, m.alpha,
-                                                  33, Xt, pt, True)
-            edge_rows[T].append((precision, recall, err))
+    for seed in seeds:
+        position = fold_of_model(DATA, seed, untouched_ids)
+        all_folds = sorted(set(position.values()))
+        folds = [int(k) for k in args.folds.split(",")] if args.folds else all_folds
+        seed_rows = {T: [] for T in segment_rounds}
+        for k in folds:
+            test_ids = {i for i, f in position.items() if f == k}
+            test = np.isin(row_model, list(test_ids))
+            t = time.perf_counter()
+            seed_tag = f"_seed{seed}" if seed else ""
+            saved = (os.path.join(args.model_dir, f"fold{k}_T{T_max}{seed_tag}{mode_tag}.json")
+                     if args.model_dir else None)
+            full = train_model(X, p, ~test & ~untouched_rows, T_max, feature_options, saved)
+            print(f"seed {seed} fold {k}: {full.rounds} rounds on {int((~test & ~untouched_rows).sum())} "
+                  f"edges in {time.perf_counter() - t:.1f} s")
+            Xt, pt = np.ascontiguousarray(X[test]), p[test]
+            for T in rounds:
+                m = full.truncated(min(T, full.rounds))
+                H = m.evaluate(Xt)
+                chosen = H > 0
+                precision = pt[chosen].sum() / max(chosen.sum(), 1)
+                recall = pt[chosen].sum() / pt.sum()
+                err = _native.weighted_training_error(m.feature, m.threshold, m.polarity, m.alpha,
+                                                      X.shape[1], Xt, pt, True)
+                edge_rows[T].append((precision, recall, err))
+            for T in segment_rounds:
+                m = full.truncated(min(T, full.rounds))
+                for model in models:
+                    if model.model_id in untouched_ids:
+                        continue
+                    if model.model_id not in test_ids and not args.every_model:
+                        continue
+                    row = score(model, m)
+                    (seed_rows[T] if model.model_id in test_ids else every_rows[T]).append(row)
         for T in segment_rounds:
-            m = full.truncated(min(T, full.rounds))
-            for model in models:
-                if model.model_id not in test_ids and not args.every_model:
-                    continue
-                a, b = ranges[models.index(model)]
-                Hm = 2 * p[a:b] - 1 if args.oracle_h else None
-                row = segment_and_score(model, m, X[a:b], Hm, seg_options, categories)
-                (seg_rows[T] if model.model_id in test_ids else every_rows[T]).append(row)
+            seg_rows[T] += seed_rows[T]
+            per_seed[T].append(100 * np.mean([r[2] for r in seed_rows[T]]))
 
     print("\nedge level, H > 0 vs human boundaries (mean over folds)")
     print(f"{'T':>5}{'precision':>11}{'recall':>9}{'balanced err':>14}")
     for T in rounds:
         P, R, E = np.mean(edge_rows[T], axis=0)
         print(f"{T:>5}{P:>11.3f}{R:>9.3f}{E:>14.4f}")
+    untouched = {}
+    if args.internal_test and not args.no_untouched:
+        saved = (os.path.join(args.model_dir, f"internal95_T{T_max}.json") if args.model_dir else None)
+        full = train_model(X, p, ~untouched_rows, T_max, feature_options, saved)
+        for T in segment_rounds:
+            m = full.truncated(min(T, full.rounds))
+            untouched[T] = [score(model, m) for model in models if model.model_id in untouched_ids]
     for T in segment_rounds:
         rows = seg_rows[T]
-        print(f"\nsegmentation with T = {T}: mean 1 - Rand Index over {len(rows)} held-out models "
-              f"= {100 * np.mean([r[2] for r in rows]):.2f}%  (median pipeline "
-              f"{np.median([r[4] for r in rows]):.2f} s, mean segments {np.mean([r[3] for r in rows]):.1f})")
-        by_category = {}
-        for r in rows:
-            by_category.setdefault(r[1], []).append(r[2])
-        print("  " + "  ".join(f"{c} {100 * np.mean(v):.1f}" for c, v in sorted(by_category.items())))
+        name = "chosen-on (CV on the 95)" if args.internal_test else "held out"
+        print(f"\nsegmentation with T = {T}")
+        report(rows, f"{name}, seeds {args.partition_seed}")
+        if len(seeds) > 1:
+            print("  per seed: " + " / ".join(f"{v:.2f}" for v in per_seed[T]))
+        if T in untouched:
+            report(untouched[T], "untouched (19 internal test models, model trained on the 95)")
         if args.every_model:
             pairs = rows + every_rows[T]
-            print(f"  every fold model on every shared model ({len(pairs)} segmentations): "
+            print(f"  every fold model on every model it could see ({len(pairs)} segmentations): "
                   f"mean 1 - RI {100 * np.mean([r[2] for r in pairs]):.2f}%")
         if args.per_model:
             with open(args.per_model, "w") as out:
-                out.write("T\tid\tcategory\trand_index_error\tsegments\thuman_segments_median\n")
-                for r in sorted(rows):
-                    out.write(f"{T}\t{r[0]}\t{r[1]}\t{r[2]:.5f}\t{r[3]}\t{np.median(r[5]):g}\n")
+                out.write("T\tset\tid\tcategory\trand_index_error\tsegments\thuman_segments_median\n")
+                for tag, rs in (("cv", rows), ("untouched", untouched.get(T, []))):
+                    for r in sorted(rs):
+                        out.write(f"{T}\t{tag}\t{r[0]}\t{r[1]}\t{r[2]:.5f}\t{r[3]}\t{np.median(r[5]):g}\n")
     if args.every_model:
         shipped = load_model(None, feature_options)
-        rows = [segment_and_score(model, shipped, X[a:b], None, seg_options, categories)
-                for model, (a, b) in zip(models, ranges)]
+        rows = [score(model, shipped) for model in models]
         print(f"\nshipped default model ({shipped.rounds} rounds, trained on all of them) on every "
               f"shared model: mean 1 - RI {100 * np.mean([r[2] for r in rows]):.2f}%")
+        if args.internal_test:
+            report([r for r in rows if r[0] in untouched_ids],
+                   "shipped default model on the 19 internal test models (its training set)")
     return 0
 
 
