@@ -318,13 +318,19 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
         chunk = frames_per_call or 4 * (os.cpu_count() or 1)
         seconds["frame_features"] = 0.0
         t = time.perf_counter()
+        # The reference's topology and the pose-invariant votes, prepared once for all chunks.
+        evaluator = _native.FrameBoundaryEvaluator(
+            V, F, ref.vertex_criteria, model.feature, model.threshold, model.polarity,
+            model.alpha, len(model.feature_names)) if len(others) else None
         for start in range(0, len(others), chunk):
             report(0.05 + 0.85 * start / max(1, len(others)),
                    f"boundary function, frame {others[start]} of {K}")
             idx = others[start:start + chunk]
-            _, h_max, _ = _native.frame_boundary_functions(
-                V, F, ref.vertex_criteria, np.ascontiguousarray(flat[idx]), model.feature,
-                model.threshold, model.polarity, model.alpha, len(model.feature_names))
+            if idx[-1] - idx[0] == len(idx) - 1:
+                rows = flat[idx[0]:idx[-1] + 1]  # consecutive frames: a view, no copy
+            else:
+                rows = np.ascontiguousarray(flat[idx])
+            _, h_max, _ = evaluator.evaluate(rows)
             np.maximum(H_max, h_max, out=H_max)
         seconds["frame_features"] = time.perf_counter() - t
     else:

@@ -64,43 +64,70 @@ def as_frames(frames, num_vertices=None, name="frames"):
     return frames
 
 
-def _read_bytes(path, what):
+def _open_cache(path, what):
     try:
-        with open(path, "rb") as f:
-            return f.read()
+        return open(path, "rb")
     except FileNotFoundError:
         raise ValueError(f"{path}: no such {what} file") from None
     except IsADirectoryError:
         raise ValueError(f"{path}: is a directory, not a {what} file") from None
 
 
+# Frames converted to float64 per read: the float32 file is never held whole next to the
+# float64 frames (a 100k-vertex, 250-frame cache is 0.3 GB as float32, 0.6 GB as float64).
+_FRAMES_PER_READ = 16
+
+
+def _read_frames_streamed(f, path, count, points, dtype):
+    """count frames of points * 3 values of dtype (a float32 numpy dtype) from the open file f,
+    straight into a (count, points, 3) float64 array, a few frames at a time; each block is
+    checked for non-finite positions as it is read (ValueError naming frame and vertex)."""
+    frames = np.empty((count, points, 3), dtype=np.float64)
+    for k0 in range(0, count, _FRAMES_PER_READ):
+        k1 = min(count, k0 + _FRAMES_PER_READ)
+        block = np.fromfile(f, dtype=dtype, count=3 * points * (k1 - k0))
+        if block.size != 3 * points * (k1 - k0):
+            raise ValueError(f"{path}: truncated cache while reading frame {k0}")
+        frames[k0:k1] = block.reshape(k1 - k0, points, 3)
+        finite = np.isfinite(frames[k0:k1]).all(axis=2)
+        if not finite.all():
+            k, v = np.argwhere(~finite)[0]
+            raise ValueError(f"{path}: frame {k0 + k} vertex {v} has a non-finite position "
+                             f"{tuple(frames[k0 + k, v])}")
+    return frames
+
+
 def read_pc2(path):
     """Frames of a PC2 point cache (little-endian: "POINTCACHE2\\0", int32 version,
     int32 numPoints, float32 startFrame, float32 sampleRate, int32 numSamples, then
     numSamples * numPoints * 3 float32). Returns (frames (K, #V, 3) float64, info dict with
-    start_frame and sample_rate)."""
-    data = _read_bytes(path, "PC2")
-    if len(data) < PC2_HEADER.size:
-        raise ValueError(f"{path}: truncated PC2 cache ({len(data)} bytes, the header alone is "
-                         f"{PC2_HEADER.size})")
-    magic, version, points, start, rate, samples = PC2_HEADER.unpack_from(data)
-    if magic != PC2_MAGIC:
-        raise ValueError(f"{path}: not a PC2 cache (header starts {magic!r}, expected "
-                         f"{PC2_MAGIC!r})")
-    if version != 1:
-        raise ValueError(f"{path}: PC2 version {version}, only version 1 exists")
-    if points <= 0 or samples <= 0:
-        raise ValueError(f"{path}: malformed PC2 header ({points} points, {samples} samples)")
-    expected = PC2_HEADER.size + 12 * points * samples
-    if len(data) < expected:
-        raise ValueError(f"{path}: truncated PC2 cache: the header promises {samples} samples of "
-                         f"{points} points ({expected} bytes), the file has {len(data)} bytes")
-    if len(data) > expected:
-        raise ValueError(f"{path}: malformed PC2 cache: {len(data) - expected} bytes after the "
-                         f"{samples} samples of {points} points the header promises")
-    frames = np.frombuffer(data, dtype="<f4", count=3 * points * samples,
-                           offset=PC2_HEADER.size).reshape(samples, points, 3)
-    return as_frames(frames, name=path), {"start_frame": start, "sample_rate": rate}
+    start_frame and sample_rate). The frames are read as a stream: the file is not held in
+    memory besides them."""
+    with _open_cache(path, "PC2") as f:
+        size = os.fstat(f.fileno()).st_size
+        data = f.read(PC2_HEADER.size)
+        if len(data) < PC2_HEADER.size:
+            raise ValueError(f"{path}: truncated PC2 cache ({len(data)} bytes, the header alone "
+                             f"is {PC2_HEADER.size})")
+        magic, version, points, start, rate, samples = PC2_HEADER.unpack_from(data)
+        if magic != PC2_MAGIC:
+            raise ValueError(f"{path}: not a PC2 cache (header starts {magic!r}, expected "
+                             f"{PC2_MAGIC!r})")
+        if version != 1:
+            raise ValueError(f"{path}: PC2 version {version}, only version 1 exists")
+        if points <= 0 or samples <= 0:
+            raise ValueError(f"{path}: malformed PC2 header ({points} points, {samples} "
+                             "samples)")
+        expected = PC2_HEADER.size + 12 * points * samples
+        if size < expected:
+            raise ValueError(f"{path}: truncated PC2 cache: the header promises {samples} "
+                             f"samples of {points} points ({expected} bytes), the file has "
+                             f"{size} bytes")
+        if size > expected:
+            raise ValueError(f"{path}: malformed PC2 cache: {size - expected} bytes after the "
+                             f"{samples} samples of {points} points the header promises")
+        frames = _read_frames_streamed(f, path, samples, points, np.dtype("<f4"))
+    return frames, {"start_frame": start, "sample_rate": rate}
 
 
 def write_pc2(path, frames, start_frame=0.0, sample_rate=1.0):
@@ -116,23 +143,25 @@ def read_mdd(path):
     """Frames of an MDD point cache (big-endian: int32 numFrames, int32 numPoints, numFrames
     float32 times, then per frame numPoints * 3 float32). Returns (frames, info dict with
     times)."""
-    data = _read_bytes(path, "MDD")
-    if len(data) < MDD_HEADER.size:
-        raise ValueError(f"{path}: truncated MDD cache ({len(data)} bytes, the header alone is 8)")
-    count, points = MDD_HEADER.unpack_from(data)
-    if count <= 0 or points <= 0:
-        raise ValueError(f"{path}: malformed MDD header ({count} frames, {points} points)")
-    expected = MDD_HEADER.size + 4 * count + 12 * count * points
-    if len(data) < expected:
-        raise ValueError(f"{path}: truncated MDD cache: the header promises {count} frames of "
-                         f"{points} points ({expected} bytes), the file has {len(data)} bytes")
-    if len(data) > expected:
-        raise ValueError(f"{path}: malformed MDD cache: {len(data) - expected} bytes after the "
-                         f"{count} frames of {points} points the header promises")
-    times = np.frombuffer(data, dtype=">f4", count=count, offset=MDD_HEADER.size)
-    frames = np.frombuffer(data, dtype=">f4", count=3 * count * points,
-                           offset=MDD_HEADER.size + 4 * count).reshape(count, points, 3)
-    return as_frames(frames, name=path), {"times": times.astype(np.float64)}
+    with _open_cache(path, "MDD") as f:
+        size = os.fstat(f.fileno()).st_size
+        data = f.read(MDD_HEADER.size)
+        if len(data) < MDD_HEADER.size:
+            raise ValueError(f"{path}: truncated MDD cache ({len(data)} bytes, the header alone "
+                             "is 8)")
+        count, points = MDD_HEADER.unpack_from(data)
+        if count <= 0 or points <= 0:
+            raise ValueError(f"{path}: malformed MDD header ({count} frames, {points} points)")
+        expected = MDD_HEADER.size + 4 * count + 12 * count * points
+        if size < expected:
+            raise ValueError(f"{path}: truncated MDD cache: the header promises {count} frames "
+                             f"of {points} points ({expected} bytes), the file has {size} bytes")
+        if size > expected:
+            raise ValueError(f"{path}: malformed MDD cache: {size - expected} bytes after the "
+                             f"{count} frames of {points} points the header promises")
+        times = np.fromfile(f, dtype=">f4", count=count)
+        frames = _read_frames_streamed(f, path, count, points, np.dtype(">f4"))
+    return frames, {"times": times.astype(np.float64)}
 
 
 def write_mdd(path, frames, times=None):
@@ -169,18 +198,20 @@ def read_mesh_frames(paths, F=None):
     paths = list(paths)
     if not paths:
         raise ValueError("no frame files")
-    frames = []
+    frames = None  # filled frame by frame: the frames are held once, not as a list and a copy
     for k, path in enumerate(paths):
         mesh = load_mesh(path)
         if F is None:
             F = mesh.F
-        if frames and len(mesh.V) != len(frames[0]):
+        if frames is None:
+            frames = np.empty((len(paths), len(mesh.V), 3), dtype=np.float64)
+        elif len(mesh.V) != frames.shape[1]:
             raise ValueError(f"{path}: frame {k} has {len(mesh.V)} vertices, frame 0 has "
-                             f"{len(frames[0])} (the vertex count must not change)")
+                             f"{frames.shape[1]} (the vertex count must not change)")
         if mesh.F.shape != F.shape or not np.array_equal(mesh.F, F):
             raise ValueError(f"{path}: frame {k} has other faces than the mesh ({len(mesh.F)} "
                              f"faces against {len(F)}): the connectivity must not change")
-        frames.append(mesh.V)
+        frames[k] = mesh.V
     return as_faces(F), as_frames(frames, name="frames")
 
 

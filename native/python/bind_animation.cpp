@@ -114,6 +114,37 @@ void bind_animation(py::module_& m) {
       py::arg("num_features"),
       "H of every frame (frames: n by 3#V) in parallel; returns (H n by #E, H_max #E, seconds).");
 
+  py::class_<FrameBoundaryEvaluator>(
+      m, "FrameBoundaryEvaluator",
+      "H of the frames of one sequence, the pose-independent parts prepared once "
+      "(animation.h).")
+      .def(py::init([](const MatrixX3d& V, const MatrixX3i& F,
+                       const MatrixXdRow& reference_criteria, const VectorXi& feature,
+                       const VectorXd& threshold, const VectorXi& polarity,
+                       const VectorXd& alpha, int num_features) {
+             const BoostedStumps model =
+                 stumps_from_arrays(feature, threshold, polarity, alpha, num_features);
+             py::gil_scoped_release release;
+             return new FrameBoundaryEvaluator(Mesh::from_arrays(V, F), reference_criteria,
+                                               model);
+           }),
+           py::arg("V"), py::arg("F"), py::arg("reference_criteria"), py::arg("feature"),
+           py::arg("threshold"), py::arg("polarity"), py::arg("alpha"), py::arg("num_features"))
+      .def(
+          "evaluate",
+          [](const FrameBoundaryEvaluator& self, const Eigen::Ref<const MatrixXdRow>& frames) {
+            FrameBoundaryFunctions result;
+            {
+              py::gil_scoped_release release;
+              result = self.evaluate(frames);
+            }
+            py::dict seconds;
+            for (const auto& [stage, s] : result.seconds) seconds[py::str(stage)] = s;
+            return py::make_tuple(std::move(result.H), std::move(result.H_max), seconds);
+          },
+          py::arg("frames"),
+          "H of these frames (n by 3#V) in parallel; returns (H n by #E, H_max #E, seconds).");
+
   m.def("merged_interest_threshold", &merged_interest_threshold, py::arg("H_max"),
         "Threshold of the merged edge function: its top quarter of edges are interest edges.");
 

@@ -3,6 +3,7 @@
 #include "meshseg/errors.h"
 #include "stopwatch.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -27,7 +28,7 @@ constexpr bool kReusePoseInvariantCriteria = true;
 /// rig error 0.4-1.9% on the shared animations; 0.15 left the hind legs of cat, lion and cow
 /// without a boundary (flagged not articulated).
 constexpr double kInterestFraction = 0.25;
-/// Edges per block of the per-frame feature assembly and evaluation (1 MB of features).
+/// Edges per block of the pose-invariant feature assembly (1 MB of features).
 constexpr int kFeatureBlock = 4096;
 
 }  // namespace
@@ -54,12 +55,35 @@ void validate_frames(const Eigen::Ref<const FrameMatrix>& frames, int num_vertic
       }
 }
 
-FrameBoundaryFunctions frame_boundary_functions(const Mesh& reference,
-                                                const MatrixXdRow& reference_criteria,
-                                                const Eigen::Ref<const FrameMatrix>& frames,
-                                                const BoostedStumps& model,
-                                                const FrameBoundaryOptions& options) {
-  validate_frames(frames, reference.num_vertices());
+namespace {
+
+/// The vertex of face f that is neither a nor b (as edge_features.cpp).
+int third_vertex(const MatrixX3i& F, int f, int a, int b) {
+  for (int k = 0; k < 3; ++k)
+    if (F(f, k) != a && F(f, k) != b) return F(f, k);
+  return F(f, 0);
+}
+
+/// The criterion column an edge feature is made of (-1: the dihedral angle).
+int feature_criterion(int feature) {
+  if (feature == kNumEdgeFeatures - 1) return -1;
+  return (feature % (2 * kNumCriteria)) / 2;
+}
+
+constexpr int kGlobalCurvatureColumn = 6, kShapeDiameterColumn = 7;
+constexpr int kRingBegin = 2 * kNumCriteria;
+constexpr int kDihedral = kNumEdgeFeatures - 1;
+
+}  // namespace
+
+FrameBoundaryEvaluator::FrameBoundaryEvaluator(const Mesh& reference,
+                                               const MatrixXdRow& reference_criteria,
+                                               const BoostedStumps& model,
+                                               const FrameBoundaryOptions& options)
+    : reference_(reference),
+      reference_criteria_(reference_criteria),
+      model_(model),
+      options_(options) {
   if (kReusePoseInvariantCriteria &&
       (reference_criteria.rows() != reference.num_vertices() ||
        reference_criteria.cols() != kNumCriteria))
@@ -68,8 +92,164 @@ FrameBoundaryFunctions frame_boundary_functions(const Mesh& reference,
   if (model.num_features != kNumEdgeFeatures)
     throw InvalidInput("the model expects " + std::to_string(model.num_features) +
                        " features, edge features have " + std::to_string(kNumEdgeFeatures));
+  // Throws for a malformed model (no stumps, a feature out of range, a bad polarity or alpha).
+  ::meshseg::evaluate(model_, MatrixXdRow::Zero(1, kNumEdgeFeatures));
+  for (const Stump& st : model_.stumps) alpha_sum_ += st.alpha;
 
-  const int n = static_cast<int>(frames.rows()), ne = reference.num_edges();
+  const int ns = static_cast<int>(model_.stumps.size());
+  invariant_stump_.assign(ns, 0);
+  needs_feature_.assign(kNumEdgeFeatures, 0);
+  for (int t = 0; t < ns; ++t) {
+    const int criterion = feature_criterion(model_.stumps[t].feature);
+    invariant_stump_[t] = kReusePoseInvariantCriteria && (criterion == kGlobalCurvatureColumn ||
+                                                          criterion == kShapeDiameterColumn);
+    if (!invariant_stump_[t]) needs_feature_[model_.stumps[t].feature] = 1;
+  }
+
+  // Edges with their side vertices, ordered along the vertices' spatial order so that a block
+  // of edges reads nearby criteria rows.
+  const int ne = reference.num_edges(), nv = reference.num_vertices();
+  const MatrixX3i& F = reference.faces();
+  const MatrixX2i& E = reference.edges();
+  std::vector<int> rank(nv);
+  const std::vector<int>& vertex_order = reference.spatial_vertex_order();
+  for (int i = 0; i < nv; ++i) rank[vertex_order[i]] = i;
+  std::vector<std::pair<int, int>> keyed(ne);
+  for (int e = 0; e < ne; ++e) keyed[e] = {std::min(rank[E(e, 0)], rank[E(e, 1)]), e};
+  std::sort(keyed.begin(), keyed.end());
+  edges_.resize(ne);
+  std::vector<int> position(ne);
+  for (int i = 0; i < ne; ++i) {
+    const int e = keyed[i].second, a = E(e, 0), b = E(e, 1);
+    const auto [f0, f1] = reference.edge_faces(e);
+    const int c = third_vertex(F, f0, a, b);
+    edges_[i] = {e, a, b, c, f1 >= 0 ? third_vertex(F, f1, a, b) : c, f0, f1};
+    position[e] = i;
+  }
+
+  // The votes of the stumps on pose-invariant features, once: those features are the same in
+  // every frame (assembled from the reference's criteria as edge_features_posed does).
+  words_per_edge_ = (ns + 63) / 64;
+  invariant_above_.assign(static_cast<std::size_t>(ne) * words_per_edge_, 0);
+  if (std::find(invariant_stump_.begin(), invariant_stump_.end(), 1) == invariant_stump_.end())
+    return;
+  tbb::parallel_for(tbb::blocked_range<int>(0, ne, kFeatureBlock),
+                    [&](const tbb::blocked_range<int>& r) {
+                      MatrixXdRow block(r.size(), kNumEdgeFeatures);
+                      assemble_edge_features(reference_, reference_criteria_, r.begin(), r.end(),
+                                             block);
+                      for (int e = r.begin(); e != r.end(); ++e) {
+                        std::uint64_t* bits =
+                            &invariant_above_[static_cast<std::size_t>(position[e]) *
+                                              words_per_edge_];
+                        for (int t = 0; t < ns; ++t) {
+                          const Stump& st = model_.stumps[t];
+                          if (!invariant_stump_[t]) continue;
+                          const double x = block(e - r.begin(), st.feature);
+                          if (!std::isfinite(x))
+                            throw InvalidInput("reference_criteria: edge " + std::to_string(e) +
+                                               ": feature " + edge_feature_names()[st.feature] +
+                                               " is not finite");
+                          if (x > st.threshold) bits[t >> 6] |= std::uint64_t{1} << (t & 63);
+                        }
+                      }
+                    });
+}
+
+void FrameBoundaryEvaluator::evaluate_frame(const Mesh& mesh, const MatrixXdRow& C,
+                                            double* H) const {
+  const MatrixX3d& normals = mesh.face_normals();
+  const MatrixX3d& P = mesh.normalized_positions();
+  const std::vector<int>& offsets = mesh.adjacency_offsets();
+  const std::vector<int>& targets = mesh.adjacency_targets();
+  const int ns = static_cast<int>(model_.stumps.size());
+  std::vector<int> needed;  // pose-dependent features the stumps read
+  for (int j = 0; j < kNumEdgeFeatures; ++j)
+    if (needs_feature_[j]) needed.push_back(j);
+  const bool ring = std::any_of(needed.begin(), needed.end(),
+                                [](int j) { return j >= kRingBegin && j < kDihedral; });
+  const bool dihedral = needs_feature_[kDihedral];
+  const auto& names = edge_feature_names();
+  // Each stump's vote below and above its threshold, as combined_votes() forms them.
+  std::vector<double> votes(2 * ns);
+  for (int t = 0; t < ns; ++t) {
+    const Stump& st = model_.stumps[t];
+    votes[2 * t] = -st.polarity * st.alpha;
+    votes[2 * t + 1] = st.polarity * st.alpha;
+  }
+  // ring_mean() of edge_features.cpp: the mean of each criterion over the neighbours of v
+  // other than a and b, summed in adjacency order (v's own values without such a neighbour).
+  const auto ring_mean = [&](int v, int a, int b, double* out) {
+    double sum[kNumCriteria] = {};
+    int count = 0;
+    for (int i = offsets[v]; i < offsets[v + 1]; ++i) {
+      const int w = targets[i];
+      if (w == a || w == b) continue;
+      const double* row = C.row(w).data();
+      for (int k = 0; k < kNumCriteria; ++k) sum[k] += row[k];
+      ++count;
+    }
+    const double* own = C.row(v).data();
+    for (int k = 0; k < kNumCriteria; ++k)
+      out[k] = count == 0 ? own[k] : sum[k] / static_cast<double>(count);
+  };
+  tbb::parallel_for(tbb::blocked_range<int>(0, static_cast<int>(edges_.size()), 2048),
+                    [&](const tbb::blocked_range<int>& r) {
+    double x[kNumEdgeFeatures];
+    double ring_c[kNumCriteria], ring_d[kNumCriteria];
+    for (int i = r.begin(); i != r.end(); ++i) {
+      const EdgeCorners& g = edges_[i];
+      // The features exactly as assemble_edge_features() and signed_dihedral_angle() form them.
+      const double* side_c = C.row(g.c).data();
+      const double* side_d = C.row(g.d).data();
+      for (int k = 0; k < kNumCriteria; ++k) {
+        x[2 * k] = side_c[k] + side_d[k];
+        x[2 * k + 1] = std::abs(side_c[k] - side_d[k]);
+      }
+      if (ring) {
+        ring_mean(g.c, g.a, g.b, ring_c);
+        if (g.f1 >= 0)
+          ring_mean(g.d, g.a, g.b, ring_d);
+        else
+          std::copy(ring_c, ring_c + kNumCriteria, ring_d);
+        for (int k = 0; k < kNumCriteria; ++k) {
+          x[kRingBegin + 2 * k] = ring_c[k] + ring_d[k];
+          x[kRingBegin + 2 * k + 1] = std::abs(ring_c[k] - ring_d[k]);
+        }
+      }
+      if (dihedral) {
+        if (g.f1 < 0) {
+          x[kDihedral] = 0.0;
+        } else {
+          const Eigen::Vector3d n0 = normals.row(g.f0), n1 = normals.row(g.f1);
+          const double angle = std::atan2(n0.cross(n1).norm(), n0.dot(n1));
+          const Eigen::Vector3d pa = P.row(g.a), pd = P.row(g.d);
+          x[kDihedral] = n0.dot(pd - pa) <= 0.0 ? angle : -angle;
+        }
+      }
+      for (const int j : needed)
+        if (!std::isfinite(x[j]))
+          throw InvalidInput("edge " + std::to_string(g.e) + ": feature " + names[j] +
+                             " is not finite");
+      // evaluate(): votes added in model order, divided by the sum of the alphas.
+      const std::uint64_t* bits =
+          &invariant_above_[static_cast<std::size_t>(i) * words_per_edge_];
+      double f = 0.0;
+      for (int t = 0; t < ns; ++t) {
+        const Stump& st = model_.stumps[t];
+        const bool above = invariant_stump_[t] ? ((bits[t >> 6] >> (t & 63)) & 1) != 0
+                                               : x[st.feature] > st.threshold;
+        f += votes[2 * t + above];  // indexed, not branched: the outcomes are unpredictable
+      }
+      H[g.e] = f / alpha_sum_;
+    }
+  });
+}
+
+FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
+    const Eigen::Ref<const FrameMatrix>& frames) const {
+  validate_frames(frames, reference_.num_vertices());
+  const int n = static_cast<int>(frames.rows()), ne = reference_.num_edges();
   FrameBoundaryFunctions out;
   out.H.resize(n, ne);
   std::atomic<double> feature_seconds{0.0}, h_seconds{0.0};
@@ -85,26 +265,16 @@ FrameBoundaryFunctions frame_boundary_functions(const Mesh& reference,
     try {
       auto start = Clock::now();
       // The reference's topology tables and spatial orders, this frame's geometry.
-      const Mesh mesh = reference.with_positions(frame_positions(frames, k));
+      const Mesh mesh = reference_.with_positions(frame_positions(frames, k));
       const MatrixXdRow criteria =
           kReusePoseInvariantCriteria
-              ? vertex_criteria_posed(mesh, reference_criteria, options.features)
-              : edge_features(mesh, options.features).vertex_criteria;
-      // Features and H block by block: a block's features stay in cache between assembly and
-      // evaluation, and the #E by 33 matrix of the frame is never held.
-      double h_block_seconds = 0.0;
-      MatrixXdRow block(kFeatureBlock, kNumEdgeFeatures);
-      for (int begin = 0; begin < ne; begin += kFeatureBlock) {
-        const int end = std::min(ne, begin + kFeatureBlock);
-        assemble_edge_features(mesh, criteria, begin, end, block.topRows(end - begin));
-        const auto h_start = Clock::now();
-        out.H.row(k).segment(begin, end - begin) =
-            evaluate(model, block.topRows(end - begin)).transpose();
-        h_block_seconds += seconds_since(h_start);
-      }
-      const double total = seconds_since(start);
-      add(feature_seconds, total - h_block_seconds);
-      add(h_seconds, h_block_seconds);
+              ? vertex_criteria_posed(mesh, reference_criteria_, options_.features)
+              : edge_features(mesh, options_.features).vertex_criteria;
+      add(feature_seconds, seconds_since(start));
+      // Features and H edge by edge: the frame's #E by 33 matrix is never formed.
+      start = Clock::now();
+      evaluate_frame(mesh, criteria, out.H.row(k).data());
+      add(h_seconds, seconds_since(start));
     } catch (...) {
       std::lock_guard<std::mutex> lock(failure_mutex);
       if (k < failed_frame) {
@@ -122,10 +292,20 @@ FrameBoundaryFunctions frame_boundary_functions(const Mesh& reference,
     }
   }
   out.H_max = out.H.colwise().maxCoeff().transpose();
-  // Per-frame times summed over frames (CPU-like), as the stage tables report them.
+  // Per-frame times summed over frames (CPU-like), as the stage tables report them: the
+  // pose's mesh and curvature criteria, then features and stumps together.
   out.seconds.emplace_back("features", feature_seconds.load());
   out.seconds.emplace_back("boundary_function", h_seconds.load());
   return out;
+}
+
+FrameBoundaryFunctions frame_boundary_functions(const Mesh& reference,
+                                                const MatrixXdRow& reference_criteria,
+                                                const Eigen::Ref<const FrameMatrix>& frames,
+                                                const BoostedStumps& model,
+                                                const FrameBoundaryOptions& options) {
+  validate_frames(frames, reference.num_vertices());
+  return FrameBoundaryEvaluator(reference, reference_criteria, model, options).evaluate(frames);
 }
 
 double merged_interest_threshold(const VectorXd& H_max) {

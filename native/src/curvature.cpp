@@ -207,9 +207,9 @@ void diagonalize(const Tensor2& t, const TangentFrame& frame, const Vec3& normal
   dir2 = normal.cross(dir1).normalized();
 }
 
-}  // namespace
-
-PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOptions& options) {
+/// principal_curvatures(); the directions only when `directions` (k1, k2 are the same).
+PrincipalCurvatures compute_curvatures(const Mesh& mesh, const CurvatureOptions& options,
+                                       bool directions) {
   if (options.smoothing_rings < 0)
     throw InvalidInput("principal_curvatures: smoothing_rings must be >= 0, got " +
                        std::to_string(options.smoothing_rings));
@@ -271,8 +271,10 @@ PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOption
   PrincipalCurvatures out;
   out.k1.setZero(nv);
   out.k2.setZero(nv);
-  out.dir1.setZero(nv, 3);
-  out.dir2.setZero(nv, 3);
+  if (directions) {
+    out.dir1.setZero(nv, 3);
+    out.dir2.setZero(nv, 3);
+  }
   tbb::enumerable_thread_specific<RingScratch> scratch_per_thread([nv] {
     RingScratch s;
     s.stamp.assign(nv, -1);
@@ -317,6 +319,14 @@ PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOption
         }
         averaged = {sum.ku / weight_sum, sum.kuv / weight_sum, sum.kv / weight_sum};
       }
+      if (!directions) {
+        // diagonalize()'s eigenvalues, the same expressions.
+        const double mean = 0.5 * (averaged.ku + averaged.kv);
+        const double half_gap = std::hypot(0.5 * (averaged.ku - averaged.kv), averaged.kuv);
+        out.k1(v) = mean + half_gap;
+        out.k2(v) = mean - half_gap;
+        continue;
+      }
       double k1, k2;
       Vec3 dir1, dir2;
       diagonalize(averaged, frame[v], N.row(v).transpose(), k1, k2, dir1, dir2);
@@ -335,6 +345,16 @@ PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOption
     }
   });
   return out;
+}
+
+}  // namespace
+
+PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOptions& options) {
+  return compute_curvatures(mesh, options, true);
+}
+
+PrincipalCurvatures principal_curvature_values(const Mesh& mesh, const CurvatureOptions& options) {
+  return compute_curvatures(mesh, options, false);
 }
 
 }  // namespace meshseg

@@ -6,6 +6,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -92,7 +93,8 @@ MatrixXdRow compute_vertex_criteria(const Mesh& mesh, const FeatureOptions& opti
                                     std::vector<std::pair<std::string, double>>& seconds) {
   const int nv = mesh.num_vertices();
   auto start = Clock::now();
-  const PrincipalCurvatures curvature = principal_curvatures(mesh, options.curvature);
+  // k1 and k2 only: the criteria do not use the directions.
+  const PrincipalCurvatures curvature = principal_curvature_values(mesh, options.curvature);
   seconds.emplace_back("curvature", seconds_since(start));
 
   MatrixXdRow C(nv, kNumCriteria);
@@ -126,6 +128,22 @@ MatrixXdRow compute_vertex_criteria(const Mesh& mesh, const FeatureOptions& opti
   return C;
 }
 
+/// The edges sorted by the spatial rank (Mesh::spatial_vertex_order) of their lower-ranked
+/// end, ties by edge index: a counting sort, linear in #E.
+std::vector<int> spatial_edge_order(const Mesh& mesh) {
+  const int nv = mesh.num_vertices(), ne = mesh.num_edges();
+  const MatrixX2i& E = mesh.edges();
+  std::vector<int> rank(nv);
+  const std::vector<int>& vertex_order = mesh.spatial_vertex_order();
+  for (int i = 0; i < nv; ++i) rank[vertex_order[i]] = i;
+  std::vector<int> start(nv + 1, 0);
+  for (int e = 0; e < ne; ++e) ++start[std::min(rank[E(e, 0)], rank[E(e, 1)]) + 1];
+  for (int i = 0; i < nv; ++i) start[i + 1] += start[i];
+  std::vector<int> order(ne);
+  for (int e = 0; e < ne; ++e) order[start[std::min(rank[E(e, 0)], rank[E(e, 1)])]++] = e;
+  return order;
+}
+
 void validate_reference(const Mesh& mesh, const MatrixXdRow& reference_criteria) {
   if (reference_criteria.rows() != mesh.num_vertices() || reference_criteria.cols() != kNumCriteria)
     throw InvalidInput("reference_criteria must be #V by " + std::to_string(kNumCriteria) + " (" +
@@ -143,10 +161,16 @@ EdgeFeatures compute_edge_features(const Mesh& mesh, const FeatureOptions& optio
   const auto start = Clock::now();
   out.edges = mesh.edges();
   out.features.resize(mesh.num_edges(), kNumEdgeFeatures);
+  // Edges visited along the vertices' spatial order (a block reads nearby criteria rows and
+  // OpenMesh records); each edge's row is written where it belongs.
+  const std::vector<int> order = spatial_edge_order(mesh);
   tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_edges(), 4096),
                     [&](const tbb::blocked_range<int>& r) {
-                      assemble_edge_features(mesh, out.vertex_criteria, r.begin(), r.end(),
-                                             out.features.middleRows(r.begin(), r.size()));
+                      for (int i = r.begin(); i != r.end(); ++i) {
+                        const int e = order[i];
+                        assemble_edge_features(mesh, out.vertex_criteria, e, e + 1,
+                                               out.features.middleRows(e, 1));
+                      }
                     });
   out.seconds.emplace_back("edge_assembly", seconds_since(start));
   return out;

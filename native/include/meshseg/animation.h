@@ -19,6 +19,7 @@
 #include "meshseg/edge_features.h"
 #include "meshseg/mesh.h"
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -50,8 +51,43 @@ struct FrameBoundaryFunctions {
   std::vector<std::pair<std::string, double>> seconds;
 };
 
+/// \brief H of the frames of one sequence, with everything that does not depend on the pose
+/// prepared once (construct once, call evaluate() on any number of batches of frames):
+/// the reference's topology, the edges' side vertices and faces in a spatial order, and the
+/// votes of the stumps on pose-invariant features (global curvature and SDF, taken from the
+/// reference frame). Per frame only the curvature, the features the model's stumps read and
+/// the stumps are computed, edge by edge without a feature matrix. H equals
+/// evaluate(model, edge_features_posed(frame, reference_criteria).features) exactly.
+class FrameBoundaryEvaluator {
+ public:
+  /// \throw InvalidInput as frame_boundary_functions() for its arguments other than frames.
+  FrameBoundaryEvaluator(const Mesh& reference, const MatrixXdRow& reference_criteria,
+                         const BoostedStumps& model, const FrameBoundaryOptions& options = {});
+  /// frame_boundary_functions() of these frames.
+  FrameBoundaryFunctions evaluate(const Eigen::Ref<const FrameMatrix>& frames) const;
+  const Mesh& reference() const { return reference_; }
+
+ private:
+  /// Edge e = (a, b) with side vertices c, d (d = c and f1 = -1 on a boundary edge).
+  struct EdgeCorners {
+    int e, a, b, c, d, f0, f1;
+  };
+  void evaluate_frame(const Mesh& mesh, const MatrixXdRow& criteria, double* H) const;
+
+  Mesh reference_;
+  MatrixXdRow reference_criteria_;
+  BoostedStumps model_;
+  FrameBoundaryOptions options_;
+  double alpha_sum_ = 0.0;
+  std::vector<EdgeCorners> edges_;            ///< in spatial order
+  std::vector<char> invariant_stump_;         ///< per stump: reads a pose-invariant feature
+  std::vector<char> needs_feature_;           ///< per feature: read by a pose-dependent stump
+  std::vector<std::uint64_t> invariant_above_;  ///< per edge (edges_ order), bit per stump
+  int words_per_edge_ = 0;
+};
+
 /// \brief H of every frame of `frames`, frames in parallel (TBB), each frame's features
-/// multi-threaded as well.
+/// multi-threaded as well (FrameBoundaryEvaluator(...).evaluate(frames)).
 /// \param reference the mesh of the reference frame (connectivity and the source of the
 ///   pose-invariant criteria).
 /// \param reference_criteria #V by 8 vertex criteria of the reference frame

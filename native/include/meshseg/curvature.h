@@ -30,4 +30,9 @@ struct PrincipalCurvatures {
 /// A vertex with no faces gets 0 curvature and zero directions.
 PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOptions& options = {});
 
+/// \brief k1 and k2 of principal_curvatures() (the same values) without the directions (dir1
+/// and dir2 are left empty): the per-frame features of an animation need only these.
+PrincipalCurvatures principal_curvature_values(const Mesh& mesh,
+                                               const CurvatureOptions& options = {});
+
 }  // namespace meshseg

@@ -1,0 +1,67 @@
+// The per-frame boundary function (animation.h): FrameBoundaryEvaluator against the plain
+// per-frame features and evaluate().
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "meshseg/adaboost.h"
+#include "meshseg/animation.h"
+#include "meshseg/edge_features.h"
+#include "meshseg/errors.h"
+#include "meshseg/skeleton.h"
+#include "procedural_animations.h"
+
+namespace meshseg {
+namespace {
+
+/// A model with stumps on every feature (pose-dependent and pose-invariant, side, ring and the
+/// dihedral angle), thresholds at the medians of the reference's features so that they split.
+BoostedStumps every_feature_model(const MatrixXdRow& X) {
+  BoostedStumps model;
+  model.num_features = kNumEdgeFeatures;
+  for (int j = 0; j < kNumEdgeFeatures; ++j) {
+    std::vector<double> column(X.col(j).data(), X.col(j).data() + X.rows());
+    std::nth_element(column.begin(), column.begin() + column.size() / 2, column.end());
+    // 66 stumps: more than one 64-bit word of pose-invariant votes per edge.
+    model.stumps.push_back({j, column[column.size() / 2], j % 2 ? 1 : -1, 0.1 + 0.01 * j});
+    model.stumps.push_back({j, column[column.size() / 3], 1, 0.05});
+  }
+  return model;
+}
+
+TEST(FrameBoundaryEvaluator, EqualsEvaluateOfThePosedFeatures) {
+  const auto a = test::bending_tube({0.0, 0.4, 0.9, 1.3});
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const EdgeFeatures reference = edge_features(mesh);
+  const BoostedStumps model = every_feature_model(reference.features);
+  ASSERT_GT(model.stumps.size(), 64u);
+  const FrameBoundaryEvaluator evaluator(mesh, reference.vertex_criteria, model);
+  // Two batches through one evaluator, as meshseg.animation calls it.
+  const auto first = evaluator.evaluate(a.frames.topRows(2));
+  const auto second = evaluator.evaluate(a.frames.bottomRows(2));
+  const auto all = frame_boundary_functions(mesh, reference.vertex_criteria, a.frames, model);
+  for (int k = 0; k < a.frames.rows(); ++k) {
+    const Mesh frame = Mesh::from_arrays(frame_positions(a.frames, k), a.mesh.F);
+    const VectorXd expected =
+        evaluate(model, edge_features_posed(frame, reference.vertex_criteria).features);
+    const auto& batch = k < 2 ? first : second;
+    EXPECT_EQ((expected.transpose() - batch.H.row(k % 2)).cwiseAbs().maxCoeff(), 0.0)
+        << "frame " << k;
+    EXPECT_EQ((expected.transpose() - all.H.row(k)).cwiseAbs().maxCoeff(), 0.0) << "frame " << k;
+  }
+  // Bad input.
+  EXPECT_THROW(evaluator.evaluate(a.frames.leftCols(a.frames.cols() - 3)), InvalidInput);
+  EXPECT_THROW(FrameBoundaryEvaluator(mesh, reference.vertex_criteria.leftCols(7), model),
+               InvalidInput);
+  BoostedStumps bad = model;
+  bad.stumps[3].feature = kNumEdgeFeatures;
+  EXPECT_THROW(FrameBoundaryEvaluator(mesh, reference.vertex_criteria, bad), InvalidInput);
+  MatrixXdRow nan_criteria = reference.vertex_criteria;
+  nan_criteria(5, 7) = std::nan("");
+  EXPECT_THROW(FrameBoundaryEvaluator(mesh, nan_criteria, model), InvalidInput);
+}
+
+}  // namespace
+}  // namespace meshseg
