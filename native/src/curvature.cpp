@@ -52,6 +52,7 @@ struct TangentFrame {
 /// Rusinkiewicz's face estimate with what the vertices need to use it.
 struct FaceCurvature {
   TangentFrame frame;                  // t along edge 0, b in the face plane
+  Vec3 normal = Vec3::Zero();          // frame_normal(frame)
   Tensor2 tensor;                      // II in `frame`
   std::array<double, 3> corner_area{};  // mixed Voronoi area of each corner
   bool valid = false;                  // false for zero-area faces and singular fits
@@ -59,8 +60,8 @@ struct FaceCurvature {
 
 /// Rigidly rotates the frame (u, v) about the axis u x v and new_normal so that its normal
 /// becomes new_normal (trimesh2 rot_coord_sys; Rusinkiewicz 2004 section 4.1).
-TangentFrame rotate_frame_to_normal(const TangentFrame& frame, const Vec3& new_normal) {
-  const Vec3 old_normal = frame.u.cross(frame.v);
+TangentFrame rotate_frame_to_normal(const TangentFrame& frame, const Vec3& old_normal,
+                                    const Vec3& new_normal) {
   const double ndot = old_normal.dot(new_normal);
   if (ndot <= -1.0) return {-frame.u, -frame.v};  // opposite normals: flip the frame
   const Vec3 perp_old = new_normal - ndot * old_normal;
@@ -68,10 +69,19 @@ TangentFrame rotate_frame_to_normal(const TangentFrame& frame, const Vec3& new_n
   return {frame.u - dperp * frame.u.dot(perp_old), frame.v - dperp * frame.v.dot(perp_old)};
 }
 
+TangentFrame rotate_frame_to_normal(const TangentFrame& frame, const Vec3& new_normal) {
+  return rotate_frame_to_normal(frame, frame.u.cross(frame.v), new_normal);
+}
+
+/// The normal u x v of a frame (computed once per frame and passed to reexpress, which would
+/// otherwise recompute it for every neighbour).
+Vec3 frame_normal(const TangentFrame& frame) { return frame.u.cross(frame.v); }
+
 /// The tensor `t` given in frame `from`, expressed in frame `to` (trimesh2 proj_curv): `to` is
 /// first rotated into the plane of `from` so that tilt between the planes does not shrink it.
-Tensor2 reexpress(const TangentFrame& from, const Tensor2& t, const TangentFrame& to) {
-  const TangentFrame r = rotate_frame_to_normal(to, from.u.cross(from.v));
+Tensor2 reexpress(const TangentFrame& from, const Vec3& from_normal, const Tensor2& t,
+                  const TangentFrame& to, const Vec3& to_normal) {
+  const TangentFrame r = rotate_frame_to_normal(to, to_normal, from_normal);
   const double u1 = r.u.dot(from.u), v1 = r.u.dot(from.v);
   const double u2 = r.v.dot(from.u), v2 = r.v.dot(from.v);
   Tensor2 out;
@@ -152,6 +162,7 @@ FaceCurvature face_curvature(const MatrixX3d& P, const MatrixX3d& N, const Matri
   if (!m.allFinite()) return out;
 
   out.frame = {t, b};
+  out.normal = frame_normal(out.frame);
   out.tensor = {m(0), m(1), m(2)};
   out.corner_area = corner_areas(e, 0.5 * twice_area);
   out.valid = true;
@@ -233,6 +244,7 @@ PrincipalCurvatures compute_curvatures(const Mesh& mesh, const CurvatureOptions&
   const std::vector<int>& vf_faces = mesh.vertex_faces();
   const std::vector<signed char>& vf_corners = mesh.vertex_face_corners();
   std::vector<TangentFrame> frame(nv);
+  std::vector<Vec3> normal_of_frame(nv, Vec3::Zero());
   std::vector<Tensor2> tensor(nv);
   std::vector<double> voronoi_area(nv, 0.0);
   // Vertices in spatial order (Mesh::spatial_vertex_order): neighbours' data stay in cache.
@@ -249,13 +261,15 @@ PrincipalCurvatures compute_curvatures(const Mesh& mesh, const CurvatureOptions&
       if (!(area > 0.0) || !(normal.squaredNorm() > 0.5)) continue;
       const Vec3 u = normal.unitOrthogonal();
       frame[v] = {u, normal.cross(u)};
+      normal_of_frame[v] = frame_normal(frame[v]);
       voronoi_area[v] = area;
       Tensor2 sum;
       for (int s = vf_offsets[v]; s < vf_offsets[v + 1]; ++s) {
         const FaceCurvature& fc = face[vf_faces[s]];
         if (!fc.valid) continue;
         const double weight = fc.corner_area[vf_corners[s]] / area;
-        const Tensor2 t = reexpress(fc.frame, fc.tensor, frame[v]);
+        const Tensor2 t =
+            reexpress(fc.frame, fc.normal, fc.tensor, frame[v], normal_of_frame[v]);
         sum.ku += weight * t.ku;
         sum.kuv += weight * t.kuv;
         sum.kv += weight * t.kv;
@@ -311,7 +325,9 @@ PrincipalCurvatures compute_curvatures(const Mesh& mesh, const CurvatureOptions&
         for (const int w : scratch.queue) {
           const double weight = voronoi_area[w];
           if (!(weight > 0.0)) continue;
-          const Tensor2 t = w == v ? tensor[v] : reexpress(frame[w], tensor[w], frame[v]);
+          const Tensor2 t = w == v ? tensor[v]
+                                   : reexpress(frame[w], normal_of_frame[w], tensor[w], frame[v],
+                                               normal_of_frame[v]);
           sum.ku += weight * t.ku;
           sum.kuv += weight * t.kuv;
           sum.kv += weight * t.kv;
