@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <memory>
 #include <mutex>
 #include <sstream>
 
@@ -261,11 +262,25 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
     while (!total.compare_exchange_weak(old, old + s)) {
     }
   };
+  // Posed copies of the reference, reused frame after frame (a pool rather than one per
+  // thread: a thread waiting in a frame's inner parallel loop may start another frame).
+  std::mutex pool_mutex;
+  std::vector<std::unique_ptr<Mesh>> pool;
   tbb::parallel_for(0, n, [&](int k) {
+    std::unique_ptr<Mesh> posed;
+    {
+      std::lock_guard<std::mutex> lock(pool_mutex);
+      if (!pool.empty()) {
+        posed = std::move(pool.back());
+        pool.pop_back();
+      }
+    }
     try {
       auto start = Clock::now();
+      if (!posed) posed = std::make_unique<Mesh>(reference_);
       // The reference's topology tables and spatial orders, this frame's geometry.
-      const Mesh mesh = reference_.with_positions(frame_positions(frames, k));
+      posed->update_positions(frame_positions(frames, k));
+      const Mesh& mesh = *posed;
       const MatrixXdRow criteria =
           kReusePoseInvariantCriteria
               ? vertex_criteria_posed(mesh, reference_criteria_, options_.features)
@@ -281,6 +296,10 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
         failed_frame = k;
         failure = std::current_exception();
       }
+    }
+    if (posed) {
+      std::lock_guard<std::mutex> lock(pool_mutex);
+      pool.push_back(std::move(posed));
     }
   });
   if (failure) {

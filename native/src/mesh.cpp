@@ -259,15 +259,25 @@ Mesh Mesh::with_positions(const MatrixX3d& V) const {
       << " vertices";
     throw InvalidInput(s.str());
   }
-  if (!V.allFinite()) validate_arrays(V, F_);  // names the vertex at fault
   Mesh m = *this;  // topology tables, OpenMesh connectivity, spatial orders
-  m.set_positions_and_scale(V);
-  for (const auto vh : m.mesh_.vertices()) {
-    const int v = vh.idx();
-    m.mesh_.set_point(vh, OpenMesh::Vec3d(m.Vn_(v, 0), m.Vn_(v, 1), m.Vn_(v, 2)));
-  }
-  m.compute_normals_and_areas();
+  m.update_positions(V);
   return m;
+}
+
+void Mesh::update_positions(const MatrixX3d& V) {
+  if (V.rows() != V_.rows()) {
+    std::ostringstream s;
+    s << "update_positions: " << V.rows() << " positions for a mesh of " << V_.rows()
+      << " vertices";
+    throw InvalidInput(s.str());
+  }
+  if (!V.allFinite()) validate_arrays(V, F_);  // names the vertex at fault
+  set_positions_and_scale(V);
+  for (const auto vh : mesh_.vertices()) {
+    const int v = vh.idx();
+    mesh_.set_point(vh, OpenMesh::Vec3d(Vn_(v, 0), Vn_(v, 1), Vn_(v, 2)));
+  }
+  compute_normals_and_areas();
 }
 
 std::pair<int, int> Mesh::edge_faces(int e) const {

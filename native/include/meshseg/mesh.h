@@ -52,6 +52,10 @@ class Mesh {
   /// \throw InvalidInput for a row count other than num_vertices(), a non-finite coordinate or
   ///   a degenerate (zero-size) mesh.
   Mesh with_positions(const MatrixX3d& V) const;
+  /// \brief with_positions() in place: this mesh takes the positions V (same checks and
+  /// throws; on a throw the mesh is left unusable). Reuses every buffer, so a caller that
+  /// poses one mesh frame after frame allocates nothing per frame.
+  void update_positions(const MatrixX3d& V);
 
   const OpenMeshTriMesh& om() const { return mesh_; }
   int num_vertices() const { return static_cast<int>(mesh_.n_vertices()); }
