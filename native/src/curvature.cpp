@@ -52,6 +52,7 @@ struct TangentFrame {
 /// Rusinkiewicz's face estimate with what the vertices need to use it.
 struct FaceCurvature {
   TangentFrame frame;                  // t along edge 0, b in the face plane
+  Vec3 normal = Vec3::Zero();          // frame_normal(frame)
   Tensor2 tensor;                      // II in `frame`
   std::array<double, 3> corner_area{};  // mixed Voronoi area of each corner
   bool valid = false;                  // false for zero-area faces and singular fits
@@ -59,8 +60,8 @@ struct FaceCurvature {
 
 /// Rigidly rotates the frame (u, v) about the axis u x v and new_normal so that its normal
 /// becomes new_normal (trimesh2 rot_coord_sys; Rusinkiewicz 2004 section 4.1).
-TangentFrame rotate_frame_to_normal(const TangentFrame& frame, const Vec3& new_normal) {
-  const Vec3 old_normal = frame.u.cross(frame.v);
+TangentFrame rotate_frame_to_normal(const TangentFrame& frame, const Vec3& old_normal,
+                                    const Vec3& new_normal) {
   const double ndot = old_normal.dot(new_normal);
   if (ndot <= -1.0) return {-frame.u, -frame.v};  // opposite normals: flip the frame
   const Vec3 perp_old = new_normal - ndot * old_normal;
@@ -68,10 +69,19 @@ TangentFrame rotate_frame_to_normal(const TangentFrame& frame, const Vec3& new_n
   return {frame.u - dperp * frame.u.dot(perp_old), frame.v - dperp * frame.v.dot(perp_old)};
 }
 
+TangentFrame rotate_frame_to_normal(const TangentFrame& frame, const Vec3& new_normal) {
+  return rotate_frame_to_normal(frame, frame.u.cross(frame.v), new_normal);
+}
+
+/// The normal u x v of a frame (computed once per frame and passed to reexpress, which would
+/// otherwise recompute it for every neighbour).
+Vec3 frame_normal(const TangentFrame& frame) { return frame.u.cross(frame.v); }
+
 /// The tensor `t` given in frame `from`, expressed in frame `to` (trimesh2 proj_curv): `to` is
 /// first rotated into the plane of `from` so that tilt between the planes does not shrink it.
-Tensor2 reexpress(const TangentFrame& from, const Tensor2& t, const TangentFrame& to) {
-  const TangentFrame r = rotate_frame_to_normal(to, from.u.cross(from.v));
+Tensor2 reexpress(const TangentFrame& from, const Vec3& from_normal, const Tensor2& t,
+                  const TangentFrame& to, const Vec3& to_normal) {
+  const TangentFrame r = rotate_frame_to_normal(to, to_normal, from_normal);
   const double u1 = r.u.dot(from.u), v1 = r.u.dot(from.v);
   const double u2 = r.v.dot(from.u), v2 = r.v.dot(from.v);
   Tensor2 out;
@@ -152,6 +162,7 @@ FaceCurvature face_curvature(const MatrixX3d& P, const MatrixX3d& N, const Matri
   if (!m.allFinite()) return out;
 
   out.frame = {t, b};
+  out.normal = frame_normal(out.frame);
   out.tensor = {m(0), m(1), m(2)};
   out.corner_area = corner_areas(e, 0.5 * twice_area);
   out.valid = true;
@@ -207,9 +218,9 @@ void diagonalize(const Tensor2& t, const TangentFrame& frame, const Vec3& normal
   dir2 = normal.cross(dir1).normalized();
 }
 
-}  // namespace
-
-PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOptions& options) {
+/// principal_curvatures(); the directions only when `directions` (k1, k2 are the same).
+PrincipalCurvatures compute_curvatures(const Mesh& mesh, const CurvatureOptions& options,
+                                       bool directions) {
   if (options.smoothing_rings < 0)
     throw InvalidInput("principal_curvatures: smoothing_rings must be >= 0, got " +
                        std::to_string(options.smoothing_rings));
@@ -233,6 +244,7 @@ PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOption
   const std::vector<int>& vf_faces = mesh.vertex_faces();
   const std::vector<signed char>& vf_corners = mesh.vertex_face_corners();
   std::vector<TangentFrame> frame(nv);
+  std::vector<Vec3> normal_of_frame(nv, Vec3::Zero());
   std::vector<Tensor2> tensor(nv);
   std::vector<double> voronoi_area(nv, 0.0);
   // Vertices in spatial order (Mesh::spatial_vertex_order): neighbours' data stay in cache.
@@ -249,13 +261,15 @@ PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOption
       if (!(area > 0.0) || !(normal.squaredNorm() > 0.5)) continue;
       const Vec3 u = normal.unitOrthogonal();
       frame[v] = {u, normal.cross(u)};
+      normal_of_frame[v] = frame_normal(frame[v]);
       voronoi_area[v] = area;
       Tensor2 sum;
       for (int s = vf_offsets[v]; s < vf_offsets[v + 1]; ++s) {
         const FaceCurvature& fc = face[vf_faces[s]];
         if (!fc.valid) continue;
         const double weight = fc.corner_area[vf_corners[s]] / area;
-        const Tensor2 t = reexpress(fc.frame, fc.tensor, frame[v]);
+        const Tensor2 t =
+            reexpress(fc.frame, fc.normal, fc.tensor, frame[v], normal_of_frame[v]);
         sum.ku += weight * t.ku;
         sum.kuv += weight * t.kuv;
         sum.kv += weight * t.kv;
@@ -271,8 +285,10 @@ PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOption
   PrincipalCurvatures out;
   out.k1.setZero(nv);
   out.k2.setZero(nv);
-  out.dir1.setZero(nv, 3);
-  out.dir2.setZero(nv, 3);
+  if (directions) {
+    out.dir1.setZero(nv, 3);
+    out.dir2.setZero(nv, 3);
+  }
   tbb::enumerable_thread_specific<RingScratch> scratch_per_thread([nv] {
     RingScratch s;
     s.stamp.assign(nv, -1);
@@ -309,13 +325,23 @@ PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOption
         for (const int w : scratch.queue) {
           const double weight = voronoi_area[w];
           if (!(weight > 0.0)) continue;
-          const Tensor2 t = w == v ? tensor[v] : reexpress(frame[w], tensor[w], frame[v]);
+          const Tensor2 t = w == v ? tensor[v]
+                                   : reexpress(frame[w], normal_of_frame[w], tensor[w], frame[v],
+                                               normal_of_frame[v]);
           sum.ku += weight * t.ku;
           sum.kuv += weight * t.kuv;
           sum.kv += weight * t.kv;
           weight_sum += weight;
         }
         averaged = {sum.ku / weight_sum, sum.kuv / weight_sum, sum.kv / weight_sum};
+      }
+      if (!directions) {
+        // diagonalize()'s eigenvalues, the same expressions.
+        const double mean = 0.5 * (averaged.ku + averaged.kv);
+        const double half_gap = std::hypot(0.5 * (averaged.ku - averaged.kv), averaged.kuv);
+        out.k1(v) = mean + half_gap;
+        out.k2(v) = mean - half_gap;
+        continue;
       }
       double k1, k2;
       Vec3 dir1, dir2;
@@ -335,6 +361,16 @@ PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOption
     }
   });
   return out;
+}
+
+}  // namespace
+
+PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOptions& options) {
+  return compute_curvatures(mesh, options, true);
+}
+
+PrincipalCurvatures principal_curvature_values(const Mesh& mesh, const CurvatureOptions& options) {
+  return compute_curvatures(mesh, options, false);
 }
 
 }  // namespace meshseg
