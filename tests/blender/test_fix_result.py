@@ -9,8 +9,8 @@ import bpy
 import numpy as np
 import pytest
 
-from addon_helpers import addon_names, empty_scene, make_active, new_mesh_object, open_sample, polygon_segment_index, \
-    segment_membership, snapshot
+from addon_helpers import addon_names, empty_scene, make_active, new_mesh_object, open_sample, \
+    polygon_segment_index, segment_membership, snapshot
 from skeleton_helpers import FRAMES, STEP, cache_copy, extract, rig_objects
 
 pytestmark = pytest.mark.usefixtures("meshseg_addon")
@@ -134,6 +134,7 @@ def test_split_at_the_painted_loop_then_refit_finds_the_missing_joint(tmp_path, 
 
     monkeypatch.setattr(features, "edge_features", refuse)
     monkeypatch.setattr(native, "frame_boundary_functions", refuse)
+    monkeypatch.setattr(native, "FrameBoundaryEvaluator", refuse)
     assert bpy.ops.meshseg.refit_rig(use_scene_range=True) == {'FINISHED'}
     rig, copy = rig_objects("tube")
     assert bpy.context.active_object == copy
