@@ -80,7 +80,9 @@ TEST(BonePlacement, EveryBoneOfAFigureIsInsideAndPointsOutsideAreMovedIn) {
   EXPECT_LT(rig.bone_tails(leaf, 2), 0.3);
   EXPECT_GT(rig.bone_tails(leaf, 2), 0.0);
   for (int s = 0; s < 6; ++s) {
-    if (s != root) EXPECT_EQ(rig.bone_heads.row(s), heads_before.row(s));
+    if (s != root) {
+      EXPECT_EQ(rig.bone_heads.row(s), heads_before.row(s));
+    }
     const Eigen::RowVector3d y = (rig.bone_tails.row(s) - rig.bone_heads.row(s)).normalized();
     EXPECT_NEAR(rig.rest_matrices(s, 1) * y(0) + rig.rest_matrices(s, 5) * y(1) +
                     rig.rest_matrices(s, 9) * y(2), 1.0, 1e-9);
