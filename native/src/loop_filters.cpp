@@ -152,6 +152,14 @@ std::vector<VertexPath> drop_parallel_loops_unchecked(const Mesh& mesh,
 
 }  // namespace detail
 
+namespace detail {
+
+double max_kept_completion_length(double contour_length) {
+  return contour_length * (1.0 / kMinContourFraction - 1.0);
+}
+
+}  // namespace detail
+
 bool completion_invents_most(const Mesh& mesh, const VertexPath& open_contour,
                              const VertexPath& completed_loop) {
   for (const auto* path : {&open_contour, &completed_loop})

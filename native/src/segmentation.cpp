@@ -3,6 +3,7 @@
 #include "meshseg/segmentation.h"
 
 #include <algorithm>
+#include <limits>
 #include <string>
 
 #include <tbb/parallel_for.h>
@@ -34,13 +35,21 @@ struct StageSeconds {
 /// region's loop, the convex filter; then the compactness filter.
 VertexPath loop_of_contour(const Mesh& mesh, const Tables& tables, const Contour& contour,
                            const SegmentationOptions& options, bool user_region, size_t r,
-                           StageSeconds& seconds, Segmentation& out) {
+                           detail::CompletionScratch& scratch, StageSeconds& seconds,
+                           Segmentation& out) {
   const bool filter = !options.thesis_pipeline;
   VertexPath loop = contour.vertices;
   if (!contour.closed) {
     const auto start = Clock::now();
-    loop = detail::complete_contour(mesh, tables.mesh, tables.h, contour.vertices);
+    // With the filter, no closing path is looked for beyond the length it keeps.
+    const double bound = filter ? detail::max_kept_completion_length(
+                                      detail::path_length(mesh, contour.vertices, false))
+                                : std::numeric_limits<double>::infinity();
+    bool too_long = false;
+    loop = detail::complete_contour(mesh, tables.mesh, tables.h, contour.vertices, scratch, bound,
+                                    &too_long);
     seconds.completion += seconds_since(start);
+    if (too_long) return {};  // as completion_invents_most would
     if (loop.empty()) {
       out.warnings.push_back("region " + std::to_string(r) +
                              ": the open contour could not be closed; dropped");
@@ -78,6 +87,7 @@ Segmentation level_loops(const Mesh& mesh, const Tables& tables, const VectorXd&
                            user_regions.begin(), user_regions.end(),
                            [](const EdgeSet& region) { return !region.empty(); }));
   StageSeconds seconds;
+  detail::CompletionScratch scratch(mesh);
   for (size_t r = 0; r < regions.size(); ++r) {
     start = Clock::now();
     const auto contours = detail::prune_branches(
@@ -89,7 +99,7 @@ Segmentation level_loops(const Mesh& mesh, const Tables& tables, const VectorXd&
                              " edges) thinned to no contour; dropped");
     for (const auto& contour : contours) {
       VertexPath loop = loop_of_contour(mesh, tables, contour, options, r >= first_user_region,
-                                        r, seconds, out);
+                                        r, scratch, seconds, out);
       if (!loop.empty()) out.boundary_loops.push_back(std::move(loop));
     }
   }

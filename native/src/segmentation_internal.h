@@ -10,6 +10,7 @@
 
 #include <array>
 #include <chrono>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -52,15 +53,50 @@ struct MeshTables {
   }
 };
 
-/// What completion and the snake derive from H alone: computed once per segment() call, not
-/// once per contour, and only read afterwards (the levels share it).
+/// A static kd-tree of points with each node's bounding box, for the exact minimum and maximum
+/// of a function over all points with bounds per box (contour_completion.cpp): the search
+/// visits the few boxes that can hold an extreme instead of every point.
+struct PointTree {
+  struct Node {
+    Eigen::Array3d lo, hi;
+    int begin, end;         ///< range of `order`
+    int left = -1, right = -1;  ///< children, -1 for a leaf
+  };
+  std::vector<Node> nodes;  ///< nodes[0] is the root
+  std::vector<int> order;   ///< point indices, each node's contiguous
+
+  explicit PointTree(const MatrixX3d& points);
+};
+
+/// What completion and the snake derive from the mesh and H alone: computed once per
+/// segment() call, not once per contour, and only read afterwards (the levels share it).
 struct EdgeFunctionTables {
   /// 1 - the vertex mean of H normalised to [0, 1]: eta_e of completion, E_ext of the snake.
   VectorXd low_h;
   /// Per edge, the eta_e factor of the completion cost: (mean low_h of its ends)^w_e.
   std::vector<double> feature_factor;
+  /// Trees of the normalised positions and of the vertex normals: the exact range of eta_d and
+  /// eta_n over the mesh without evaluating them at every vertex.
+  PointTree position_tree, normal_tree;
 
   EdgeFunctionTables(const Mesh& mesh, const VectorXd& H);  // in contour_completion.cpp
+};
+
+/// Per-vertex work space of contour completion, reused by the contours of one level (one
+/// thread): each search resets only the entries it touched, so a short contour costs what its
+/// neighbourhood costs, not the mesh's size.
+struct CompletionScratch {
+  std::vector<double> distance;          ///< infinity where untouched
+  std::vector<int> previous;             ///< -1 where untouched
+  std::vector<char> settled, blocked, contour_edge;
+  std::vector<int> depth;                ///< -1 where untouched (ring searches)
+  std::vector<double> eta_d, eta_n;      ///< the current contour's, where stamp == contour
+  std::vector<int> stamp;
+  int contour = 0;                       ///< stamp of the contour being completed
+  std::vector<int> touched, blocked_list, depth_list;
+  std::vector<std::pair<double, int>> heap;
+
+  explicit CompletionScratch(const Mesh& mesh);
 };
 
 /// Throws InvalidInput unless every loop's vertices are in range and consecutive ones (the last
@@ -128,8 +164,20 @@ EdgeSet thin_region(const Mesh& mesh, const MeshTables& tables, const VectorXd& 
                     const EdgeSet& region);
 std::vector<Contour> prune_branches(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
                                     const EdgeSet& thinned);
+/// Completion of an open contour, as the public complete_contour. With a finite
+/// `max_invented_length` (normalised units), a closing path longer than that is not looked for
+/// beyond the ellipse it could lie in: when the cheapest path may lie outside, and the path found
+/// inside is one that completion_invents_most drops, `*too_long` is set and no loop is returned
+/// (the caller drops the contour, as the filter would have); otherwise the result is exactly the
+/// unbounded one. `max_invented_length` must be such that every longer completion is dropped.
 VertexPath complete_contour(const Mesh& mesh, const MeshTables& tables,
-                            const EdgeFunctionTables& h_tables, const VertexPath& open_contour);
+                            const EdgeFunctionTables& h_tables, const VertexPath& open_contour,
+                            CompletionScratch& scratch,
+                            double max_invented_length = std::numeric_limits<double>::infinity(),
+                            bool* too_long = nullptr);
+/// The longest closing path completion_invents_most keeps for an open contour of this length
+/// (normalised units): every longer one is dropped (in loop_filters.cpp, next to the rule).
+double max_kept_completion_length(double contour_length);
 /// `external`: E_ext of each vertex, EdgeFunctionTables::low_h.
 VertexPath snake(const Mesh& mesh, const MeshTables& tables, const VectorXd& external,
                  const VertexPath& loop, const SnakeOptions& options);
