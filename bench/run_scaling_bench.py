@@ -5,7 +5,7 @@ Segmentation series: a shared Princeton model (284.off, the armadillo, 25k verti
 same mesh subdivided (each triangle into 4 at its edge midpoints) x4, x16, x64 faces, written
 to a temporary folder. Per size, in a fresh process: load, the features (each criterion:
 curvature, global curvature, shape diameter, edge assembly), H, segment(), write, and the
-process's peak memory (VmHWM).
+process's peak memory (VmHWM); segment()'s CPU seconds and its stages (summed over the levels).
 
 Animation series: the shared sequences (crane 10k vertices x 175 frames, pdance 7k x 201), the
 crane at a quarter, half and all of its frames, and a synthetic 100k-vertex x 250-frame sequence
@@ -39,6 +39,8 @@ ANIMATIONS = os.path.join(SHARED, "animations")
 
 MESH_STAGES = ["load", "curvature", "global_curvature", "shape_diameter", "edge_assembly",
                "features", "H", "segment", "write", "total"]
+# segment()'s own stages (Segmentation.seconds), each summed over the levels.
+SEGMENT_STAGES = ["regions", "thinning", "completion", "snake", "labels"]
 ANIM_STAGES = ["load", "reference_features", "frame_features", "segmentation", "skeleton_rig",
                "total"]
 
@@ -170,9 +172,12 @@ def child_mesh(path, features_only, out_dir):
     del features
     emit("peak_gb", peak_memory_gb())
     if not features_only:
-        t = time.perf_counter()
+        t, cpu = time.perf_counter(), time.process_time()
         result = Segmenter(mesh.V, mesh.F, H=H).segment()
         emit("segment", time.perf_counter() - t)
+        emit("segment_cpu", time.process_time() - cpu)
+        for stage in SEGMENT_STAGES:  # summed over the levels (which run in parallel)
+            emit("seg_" + stage, result.seconds.get(stage, 0.0))
         t = time.perf_counter()
         write_seg(os.path.join(out_dir, "out.seg"), result.face_labels)
         emit("write", time.perf_counter() - t)
@@ -299,6 +304,8 @@ def main():
                 print(f"284 x{factor}: " + ", ".join(f"{k} {v:.3f}" if isinstance(v, float) else
                                                     f"{k} {v}" for k, v in r.items()), flush=True)
             print_table(rows, MESH_STAGES, "vertices", "segmentation series (seconds)")
+            print_table(rows, ["segment", "segment_cpu"] + ["seg_" + s for s in SEGMENT_STAGES],
+                        "vertices", "segment() stages (seconds; stages summed over the levels)")
             report["mesh"] = dict(rows)
         if "animation" in args.series:
             rows = []

@@ -19,12 +19,16 @@ constexpr double kTreeEdgeWeight = 1e-3;
 
 using Adjacency = std::vector<std::vector<std::pair<int, int>>>;  // vertex -> (neighbour, edge)
 
-/// Neighbours in the graph formed by a set of mesh edges.
+/// Neighbours in the graph formed by a set of mesh edges. The per-vertex lists live in one
+/// table per thread, emptied again at the region's vertices on destruction: a region costs its
+/// own size, not the mesh's (the levels run in parallel, one region at a time per thread).
 struct EdgeGraph {
-  Adjacency adjacency;
+  Adjacency& adjacency;
   std::vector<int> vertices;
 
-  EdgeGraph(const Mesh& mesh, const EdgeSet& edges) : adjacency(mesh.num_vertices()) {
+  EdgeGraph(const Mesh& mesh, const EdgeSet& edges) : adjacency(thread_adjacency()) {
+    if (adjacency.size() < static_cast<size_t>(mesh.num_vertices()))
+      adjacency.resize(mesh.num_vertices());
     for (const int e : edges) {
       const int a = mesh.edges()(e, 0), b = mesh.edges()(e, 1);
       if (adjacency[a].empty()) vertices.push_back(a);
@@ -34,7 +38,18 @@ struct EdgeGraph {
     }
     std::sort(vertices.begin(), vertices.end());
   }
+  ~EdgeGraph() {
+    for (const int v : vertices) adjacency[v].clear();
+  }
+  EdgeGraph(const EdgeGraph&) = delete;
+  EdgeGraph& operator=(const EdgeGraph&) = delete;
   int degree(int v) const { return static_cast<int>(adjacency[v].size()); }
+
+ private:
+  static Adjacency& thread_adjacency() {
+    thread_local Adjacency table;
+    return table;
+  }
 };
 
 /// Rims (cut edges in index order) of the pieces numbered by `piece` on the cut edges' faces,
