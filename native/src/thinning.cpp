@@ -21,13 +21,45 @@ using detail::MeshTables;
 /// below-threshold edges inside a boundary band), filled before peeling.
 constexpr int kHoleRings = 2;
 
+/// Per-element tables of one thread's thinning, back at their initial values between regions
+/// (each is reset through the region's own lists): a region costs its own size, not the mesh's.
+/// The levels run in parallel, one region at a time per thread.
+struct ThinningTables {
+  std::vector<char> in_region, is_vertex;  // 0
+  std::vector<int> near_depth, depth, border_depth;  // per vertex, -1
+  std::vector<int> component;  // per face, -1
+
+  static ThinningTables& of_thread(const Mesh& mesh) {
+    thread_local ThinningTables t;
+    const auto nv = static_cast<size_t>(mesh.num_vertices());
+    if (t.in_region.size() < static_cast<size_t>(mesh.num_edges()))
+      t.in_region.resize(mesh.num_edges(), 0);
+    if (t.is_vertex.size() < nv) {
+      t.is_vertex.resize(nv, 0);
+      t.near_depth.resize(nv, -1);
+      t.depth.resize(nv, -1);
+      t.border_depth.resize(nv, -1);
+    }
+    if (t.component.size() < static_cast<size_t>(mesh.num_faces()))
+      t.component.resize(mesh.num_faces(), -1);
+    return t;
+  }
+};
+
 /// The region as it is thinned: which edges are in it now, and every edge and vertex it ever had.
 struct Region {
-  std::vector<char> in_region, is_vertex;
+  std::vector<char>& in_region;
+  std::vector<char>& is_vertex;
   std::vector<int> edges;     // every edge that was ever in the region, once
   std::vector<int> vertices;  // once each
 
-  Region(const Mesh& mesh) : in_region(mesh.num_edges(), 0), is_vertex(mesh.num_vertices(), 0) {}
+  explicit Region(ThinningTables& t) : in_region(t.in_region), is_vertex(t.is_vertex) {}
+  ~Region() {
+    for (const int e : edges) in_region[e] = 0;
+    for (const int v : vertices) is_vertex[v] = 0;
+  }
+  Region(const Region&) = delete;
+  Region& operator=(const Region&) = delete;
   void add_edge(int e) {
     if (in_region[e]) return;
     in_region[e] = 1;
@@ -42,11 +74,9 @@ struct Region {
 
 /// The region's edges and vertices, with one-edge gaps closed: an edge between two region
 /// vertices belongs to the region.
-Region collect_region(const Mesh& mesh, const MeshTables& tables, const EdgeSet& edges) {
-  const int ne = mesh.num_edges();
-  Region region(mesh);
+void collect_region(const Mesh& mesh, const MeshTables& tables, const EdgeSet& edges,
+                    Region& region) {
   for (const int e : edges) {
-    if (e < 0 || e >= ne) throw InvalidInput("region edge " + std::to_string(e) + " out of range");
     region.add_edge(e);
     for (int k = 0; k < 2; ++k) {
       const int v = mesh.edges()(e, k);
@@ -59,7 +89,6 @@ Region collect_region(const Mesh& mesh, const MeshTables& tables, const EdgeSet&
   for (const int v : region.vertices)
     for (int i = off[v]; i < off[v + 1]; ++i)
       if (region.is_vertex[targets[i]]) region.add_edge(tables.adjacency_edges[i]);
-  return region;
 }
 
 /// Components of faces not covered by the region (joined across non-region edges) whose faces
@@ -68,16 +97,32 @@ Region collect_region(const Mesh& mesh, const MeshTables& tables, const EdgeSet&
 /// component is no hole). A flood that meets a face of a stopped one is in the same component,
 /// so it stops too.
 std::vector<std::vector<int>> hole_candidates(const Mesh& mesh, const MeshTables& tables,
-                                              const Region& region) {
+                                              const Region& region, ThinningTables& t) {
+  const auto& off = mesh.adjacency_offsets();
+  const auto& targets = mesh.adjacency_targets();
   // Mesh distance (in rings, up to kHoleRings) from the region: a component with a vertex
   // farther than that is no hole, since its own BFS in fills_within_rings can only be longer.
-  const std::vector<int> near_depth = detail::ring_depths(mesh, region.vertices, kHoleRings);
+  auto& near_depth = t.near_depth;
+  std::vector<int> near_list;
+  for (const int v : region.vertices) {
+    near_depth[v] = 0;
+    near_list.push_back(v);
+  }
+  for (size_t k = 0; k < near_list.size(); ++k) {  // breadth first: the list is the queue
+    const int v = near_list[k];
+    if (near_depth[v] >= kHoleRings) continue;
+    for (int i = off[v]; i < off[v + 1]; ++i)
+      if (near_depth[targets[i]] < 0) {
+        near_depth[targets[i]] = near_depth[v] + 1;
+        near_list.push_back(targets[i]);
+      }
+  }
   auto near_region = [&](int f) {
     return near_depth[mesh.faces()(f, 0)] >= 0 && near_depth[mesh.faces()(f, 1)] >= 0 &&
            near_depth[mesh.faces()(f, 2)] >= 0;
   };
-  const auto& off = mesh.adjacency_offsets();
-  std::vector<int> component(mesh.num_faces(), -1);
+  auto& component = t.component;
+  std::vector<int> component_list;
   std::vector<std::vector<int>> holes;
   int num_components = 0;
   std::vector<int> stack;
@@ -91,6 +136,7 @@ std::vector<std::vector<int>> hole_candidates(const Mesh& mesh, const MeshTables
         bool is_hole = true;
         stack.assign(1, seed);
         component[seed] = c;
+        component_list.push_back(seed);
         while (!stack.empty() && is_hole) {
           const int g = stack.back();
           stack.pop_back();
@@ -103,12 +149,15 @@ std::vector<std::vector<int>> hole_candidates(const Mesh& mesh, const MeshTables
             if (component[h] >= 0 && component[h] != c) is_hole = false;
             if (component[h] < 0) {
               component[h] = c;
+              component_list.push_back(h);
               stack.push_back(h);
             }
           }
         }
         if (is_hole) holes.push_back(std::move(members));
       }
+  for (const int v : near_list) near_depth[v] = -1;
+  for (const int f : component_list) component[f] = -1;
   return holes;
 }
 
@@ -150,22 +199,23 @@ bool fills_within_rings(const Mesh& mesh, const Region& region, const std::vecto
 }
 
 /// Small holes join the region, so that they do not turn into spurious loops.
-void fill_small_holes(const Mesh& mesh, const MeshTables& tables, Region& region) {
-  const auto holes = hole_candidates(mesh, tables, region);
-  std::vector<int> depth(mesh.num_vertices(), -1);
+void fill_small_holes(const Mesh& mesh, const MeshTables& tables, Region& region,
+                      ThinningTables& t) {
+  const auto holes = hole_candidates(mesh, tables, region, t);
   for (const auto& hole : holes)
-    if (fills_within_rings(mesh, region, hole, depth))
+    if (fills_within_rings(mesh, region, hole, t.depth))
       for (const int f : hole)
         for (const int e : tables.face_edges[f]) region.add_edge(e);
 }
 
-/// Depth of each region vertex: rings from the region's border (vertices with an edge out, or
-/// on the mesh boundary) over region edges; -1 (never reached) counts as 0.
-std::vector<int> border_depths(const Mesh& mesh, const MeshTables& tables, const Region& region) {
+/// Depth of each region vertex (in `depth`, -1 elsewhere): rings from the region's border
+/// (vertices with an edge out, or on the mesh boundary) over region edges; -1 (never reached)
+/// counts as 0. `reached` lists the vertices given a depth (hole vertices too).
+void border_depths(const Mesh& mesh, const MeshTables& tables, const Region& region,
+                   std::vector<int>& depth, std::vector<int>& reached) {
   const auto& off = mesh.adjacency_offsets();
   const auto& targets = mesh.adjacency_targets();
   const auto& slot_edges = tables.adjacency_edges;
-  std::vector<int> depth(mesh.num_vertices(), -1);
   std::deque<int> queue;
   for (const int v : region.vertices) {
     bool border = mesh.om().is_boundary(mesh.om().vertex_handle(v));
@@ -173,6 +223,7 @@ std::vector<int> border_depths(const Mesh& mesh, const MeshTables& tables, const
     if (border) {
       depth[v] = 0;
       queue.push_back(v);
+      reached.push_back(v);
     }
   }
   while (!queue.empty()) {
@@ -183,10 +234,9 @@ std::vector<int> border_depths(const Mesh& mesh, const MeshTables& tables, const
       if (depth[w] >= 0 || !region.in_region[slot_edges[i]]) continue;
       depth[w] = depth[v] + 1;
       queue.push_back(w);
+      reached.push_back(w);
     }
   }
-  for (int& d : depth) d = std::max(d, 0);
-  return depth;
 }
 
 /// Peel: an edge on exactly one filled triangle (all three edges in the region) is a free edge
@@ -207,7 +257,9 @@ void peel(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
   std::priority_queue<Key, std::vector<Key>, std::greater<Key>> free_edges;
   auto push_if_free = [&](int e) {
     if (region.in_region[e] && filled_count(e) == 1)
-      free_edges.emplace(depth[mesh.edges()(e, 0)] + depth[mesh.edges()(e, 1)], H(e), e);
+      free_edges.emplace(std::max(depth[mesh.edges()(e, 0)], 0) +
+                             std::max(depth[mesh.edges()(e, 1)], 0),
+                         H(e), e);
   };
   for (const int e : region.edges) push_if_free(e);
   while (true) {
@@ -243,9 +295,17 @@ namespace detail {
 EdgeSet thin_region(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
                     const EdgeSet& edges) {
   if (edges.empty()) return {};
-  Region region = collect_region(mesh, tables, edges);
-  fill_small_holes(mesh, tables, region);
-  peel(mesh, tables, H, border_depths(mesh, tables, region), region);
+  for (const int e : edges)
+    if (e < 0 || e >= mesh.num_edges())
+      throw InvalidInput("region edge " + std::to_string(e) + " out of range");
+  ThinningTables& t = ThinningTables::of_thread(mesh);
+  Region region(t);
+  collect_region(mesh, tables, edges, region);
+  fill_small_holes(mesh, tables, region, t);
+  std::vector<int> reached;
+  border_depths(mesh, tables, region, t.border_depth, reached);
+  peel(mesh, tables, H, t.border_depth, region);
+  for (const int v : reached) t.border_depth[v] = -1;
   EdgeSet out;
   for (const int e : region.edges)
     if (region.in_region[e]) out.push_back(e);
