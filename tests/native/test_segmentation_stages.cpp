@@ -176,4 +176,30 @@ TEST(SegmentationStages, InOrderTheyGiveWhatSegmentGivesOnAPrincetonModel) {
   }
 }
 
+TEST(SegmentationStages, BoundedCompletionGivesTheUnboundedResultUnderNoise) {
+  // Noise in H makes many short open contours: their bounded completion searches are cut at
+  // the ellipse, certified, dropped as too long or widened, and every outcome must be the
+  // unbounded search's (segment_by_stages completes with the public, unbounded function).
+  auto m = test::cylinder(0.5, 4.0, 32, 64, true, 4);
+  for (int v = 0; v < m.V.rows(); ++v)
+    m.V.row(v).head<2>() *= 1.0 - 0.3 * std::max(0.0, 1.0 - std::abs(m.V(v, 2)) / 0.4);
+  const Mesh mesh = Mesh::from_arrays(m.V, m.F);
+  VectorXd H = concavity(mesh, 8.0, 0.2);
+  unsigned state = 12345u;
+  for (int e = 0; e < H.size(); ++e) {
+    state = state * 1664525u + 1013904223u;  // a fixed pseudo-random sequence
+    H(e) += 0.9 * (static_cast<double>(state >> 8) / 16777216.0 - 0.5);
+  }
+  // One level each (the stages' unbounded completion is slow on this many contours); the
+  // thesis pipeline has no filter, so no bounded search.
+  std::vector<SegmentationOptions> sets(2);
+  sets[0].levels = sets[1].levels = 1;
+  sets[1].use_snake = false;
+  sets[1].threshold = 0.1;
+  for (const auto& options : sets) {
+    SCOPED_TRACE(testing::Message() << "snake " << options.use_snake);
+    expect_same(segment_by_stages(mesh, H, options), segment(mesh, H, options));
+  }
+}
+
 }  // namespace
