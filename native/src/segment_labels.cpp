@@ -191,8 +191,9 @@ VectorXi vertex_labels_of_faces(const Mesh& mesh, const VectorXi& face_labels) {
   const int nv = mesh.num_vertices();
   VectorXi out = VectorXi::Constant(nv, -1);
   std::vector<double> best_area(nv, -1.0);
+  std::vector<std::pair<int, double>> share;  // (label, area of the vertex's faces with it)
   for (const auto vh : mesh.om().vertices()) {
-    std::vector<std::pair<int, double>> share;  // (label, area of the vertex's faces with it)
+    share.clear();
     for (const auto fh : mesh.om().vf_range(vh)) {
       const int label = face_labels(fh.idx());
       auto it =
