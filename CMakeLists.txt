@@ -21,6 +21,21 @@ option(MESHSEG_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MESHSEG_BUILD_BENCH "Build the benchmarks (CGAL comparison when CGAL is found)" ON)
 option(MESHSEG_BUILD_PYTHON "Build the Python module (into addon/meshseg, or into the wheel)" ON)
 
+# Sanitizer builds (scripts/test_sanitize.sh, in their own build directory): "address" is ASan
+# and UBSan (UB stops the program), "thread" is TSan; the module then stays in the build
+# directory, not in addon/meshseg.
+set(MESHSEG_SANITIZE "" CACHE STRING "Sanitizers: empty (none), address (ASan + UBSan) or thread")
+if(MESHSEG_SANITIZE STREQUAL "address")
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+elseif(MESHSEG_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+elseif(NOT MESHSEG_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "MESHSEG_SANITIZE must be empty, address or thread, not '${MESHSEG_SANITIZE}'")
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMesh REQUIRED)
 find_package(embree 3 REQUIRED)
@@ -48,7 +63,7 @@ if(MESHSEG_BUILD_PYTHON)
   pybind11_add_module(_native NO_EXTRAS ${MESHSEG_PY_SOURCES})
   target_compile_options(_native PRIVATE ${MESHSEG_WARNINGS})
   target_link_libraries(_native PRIVATE meshseg_core)
-  if(NOT SKBUILD)
+  if(NOT SKBUILD AND MESHSEG_SANITIZE STREQUAL "")
     # Developer build: the module lives inside the checkout's package, so that python3 with
     # addon/ on its path and Blender (add-on from the checkout) both find it there.
     set_target_properties(_native PROPERTIES

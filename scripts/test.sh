@@ -3,6 +3,8 @@
 # Blender; with MESHSEG_TEST_PACKAGING=1 also tests/packaging. Set-up first. Exits non-zero when any suite fails.
 set -uo pipefail
 cd "$(dirname "$0")/.."
+# --sanitize [--thread]: the C++ and Python tests under ASan + UBSan (or TSan) instead.
+[[ "${1:-}" == --sanitize ]] && exec ./scripts/test_sanitize.sh "${@:2}"
 ./scripts/setup.sh || exit 1
 BUILD_DIR=${MESHSEG_BUILD_DIR:-build}
 

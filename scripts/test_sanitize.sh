@@ -1,0 +1,112 @@
+#!/usr/bin/env bash
+# The C++ and Python tests under sanitizers, each build in its own directory (GCC, ccache):
+#
+#   scripts/test_sanitize.sh            ASan + UBSan (build-asan/): every GoogleTest with
+#                                       LeakSanitizer on, then tests/python
+#   scripts/test_sanitize.sh --thread   TSan (build-tsan/): tests/python/test_concurrency.py and
+#                                       the GoogleTests of the parallel stages
+#
+# (scripts/test.sh --sanitize runs the first.) Any sanitizer report fails the run: UBSan is
+# built with -fno-sanitize-recover, ASan and TSan stop at their first report. The Python
+# module of these builds stays in the build directory; a sitecustomize.py there makes
+# `import meshseg._native` load it instead of addon/meshseg's, with the sanitizer runtime
+# preloaded (CPython is not built with it). CPython's own allocations at exit are not freed,
+# so LeakSanitizer is off in the Python run; the C++ tests keep it on.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$(pwd)
+
+MODE=address
+case "${1:-}" in
+  "") ;;
+  --thread) MODE=thread ;;
+  *) echo "usage: scripts/test_sanitize.sh [--thread]" >&2; exit 2 ;;
+esac
+if [[ $MODE == address ]]; then BUILD=build-asan RUNTIME=libasan.so
+else BUILD=build-tsan RUNTIME=libtsan.so
+fi
+PYTHON=/usr/bin/python3
+
+./scripts/setup.sh >/dev/null || exit 1  # the Debian packages (and the normal build)
+
+# Wall and CPU seconds of one step, printed after it.
+timed() {
+  local label=$1 rc wall user sys
+  shift
+  /usr/bin/time -f "%e %U %S" -o "$BUILD/.time" "$@"
+  rc=$?
+  read -r wall user sys <"$BUILD/.time"
+  echo "$label: $wall s wall, $user + $sys s CPU (user + sys), load $(cut -d' ' -f1 /proc/loadavg)"
+  return $rc
+}
+
+# ---- build: -O1 (ASan's usual; -O0 makes Eigen far too slow), line tables, assertions on ------
+mkdir -p "$BUILD"
+if [[ ! -f $BUILD/CMakeCache.txt ]]; then
+  cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Sanitize -DMESHSEG_SANITIZE=$MODE \
+    -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g1 -D_GLIBCXX_ASSERTIONS" \
+    -DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DMESHSEG_BUILD_BENCH=OFF \
+    -DPython_EXECUTABLE=$PYTHON >/dev/null || exit 1
+fi
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$(dirname "$ROOT")}
+log=$BUILD/build.log
+if ! timed "sanitize ($MODE): build" \
+     sh -c 'exec cmake --build "$0" -j"$1" >"$2" 2>&1' "$BUILD" "$(nproc)" "$log"; then
+  tail -40 "$log" >&2
+  echo "test_sanitize.sh: the $MODE build failed (log $log)" >&2
+  exit 1
+fi
+module=$(ls "$BUILD"/_native*.so) || exit 1
+
+# ---- `import meshseg._native` loads the sanitized module --------------------------------------
+mkdir -p "$BUILD/python"
+cat >"$BUILD/python/sitecustomize.py" <<EOF
+# Written by scripts/test_sanitize.sh: meshseg._native is the $MODE build's module.
+import importlib.abc
+import importlib.util
+import sys
+
+
+class _SanitizedNative(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path=None, target=None):
+        if name == "meshseg._native":
+            return importlib.util.spec_from_file_location(name, "$ROOT/$module")
+        return None
+
+
+sys.meta_path.insert(0, _SanitizedNative())
+EOF
+runtime=$(g++ -print-file-name=$RUNTIME)
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+python_env=(env PYTHONPATH="$ROOT/$BUILD/python${PYTHONPATH:+:$PYTHONPATH}" LD_PRELOAD="$runtime")
+
+failed=()
+if [[ $MODE == address ]]; then
+  # ---- C++ tests, leaks detected -------------------------------------------------------------
+  timed "sanitize (address): GoogleTest" \
+    env ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:detect_stack_use_after_return=1 \
+    "$BUILD/meshseg_tests" --gtest_brief=1 ||
+    failed+=(native)
+  # ---- Python tests ----------------------------------------------------------------------------
+  if ! "${python_env[@]}" ASAN_OPTIONS=detect_leaks=0 $PYTHON -c \
+       "import meshseg._native as n, sys; sys.exit(n.__file__ != '$ROOT/$module')"; then
+    echo "test_sanitize.sh: the sanitized module did not load" >&2; exit 1
+  fi
+  timed "sanitize (address): pytest tests/python" \
+    "${python_env[@]}" ASAN_OPTIONS=detect_leaks=0:halt_on_error=1 $PYTHON -m pytest -q -p no:cacheprovider \
+    tests/python || failed+=(python)
+else
+  # TBB's scheduler (libtbb, not instrumented) hands tasks over through its own atomics, which
+  # TSan does not see: tests/tsan.supp names those frames.
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$ROOT/tests/tsan.supp"
+  timed "sanitize (thread): pytest test_concurrency.py" "${python_env[@]}" $PYTHON -m pytest -q \
+    -p no:cacheprovider tests/python/test_concurrency.py || failed+=(python)
+  timed "sanitize (thread): GoogleTest (parallel stages)" "$BUILD/meshseg_tests" --gtest_brief=1 \
+    --gtest_filter="${MESHSEG_TSAN_GTEST_FILTER:-*}" || failed+=(native)
+fi
+
+if ((${#failed[@]})); then
+  echo "test_sanitize.sh ($MODE): FAILED: ${failed[*]}"
+  exit 1
+fi
+echo "test_sanitize.sh ($MODE): clean"
