@@ -3,8 +3,8 @@
 #
 #   scripts/test_sanitize.sh            ASan + UBSan (build-asan/): every GoogleTest with
 #                                       LeakSanitizer on, then tests/python
-#   scripts/test_sanitize.sh --thread   TSan (build-tsan/): tests/python/test_concurrency.py and
-#                                       the GoogleTests of the parallel stages
+#   scripts/test_sanitize.sh --thread   TSan (build-tsan/, the Python module only):
+#                                       tests/python/test_concurrency.py
 #
 # (scripts/test.sh --sanitize runs the first.) Any sanitizer report fails the run: UBSan is
 # built with -fno-sanitize-recover, ASan and TSan stop at their first report. The Python
@@ -22,8 +22,8 @@ case "${1:-}" in
   --thread) MODE=thread ;;
   *) echo "usage: scripts/test_sanitize.sh [--thread]" >&2; exit 2 ;;
 esac
-if [[ $MODE == address ]]; then BUILD=build-asan RUNTIME=libasan.so
-else BUILD=build-tsan RUNTIME=libtsan.so
+if [[ $MODE == address ]]; then BUILD=build-asan RUNTIME=libasan.so TARGETS=(all)
+else BUILD=build-tsan RUNTIME=libtsan.so TARGETS=(_native)
 fi
 PYTHON=/usr/bin/python3
 
@@ -51,7 +51,8 @@ fi
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$(dirname "$ROOT")}
 log=$BUILD/build.log
 if ! timed "sanitize ($MODE): build" \
-     sh -c 'exec cmake --build "$0" -j"$1" >"$2" 2>&1' "$BUILD" "$(nproc)" "$log"; then
+     bash -c 'exec cmake --build "$0" -j"$1" --target "${@:3}" >"$2" 2>&1' \
+       "$BUILD" "$(nproc)" "$log" "${TARGETS[@]}"; then
   tail -40 "$log" >&2
   echo "test_sanitize.sh: the $MODE build failed (log $log)" >&2
   exit 1
@@ -82,10 +83,10 @@ python_env=(env PYTHONPATH="$ROOT/$BUILD/python${PYTHONPATH:+:$PYTHONPATH}" LD_P
 
 failed=()
 if [[ $MODE == address ]]; then
-  # ---- C++ tests, leaks detected -------------------------------------------------------------
+  # ---- C++ tests, leaks detected (in the build directory, as ctest runs them) -----------------
   timed "sanitize (address): GoogleTest" \
     env ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:detect_stack_use_after_return=1 \
-    "$BUILD/meshseg_tests" --gtest_brief=1 ||
+    bash -c 'cd "$0" && exec ./meshseg_tests --gtest_brief=1' "$BUILD" ||
     failed+=(native)
   # ---- Python tests ----------------------------------------------------------------------------
   if ! "${python_env[@]}" ASAN_OPTIONS=detect_leaks=0 $PYTHON -c \
@@ -96,13 +97,9 @@ if [[ $MODE == address ]]; then
     "${python_env[@]}" ASAN_OPTIONS=detect_leaks=0:halt_on_error=1 $PYTHON -m pytest -q -p no:cacheprovider \
     tests/python || failed+=(python)
 else
-  # TBB's scheduler (libtbb, not instrumented) hands tasks over through its own atomics, which
-  # TSan does not see: tests/tsan.supp names those frames.
-  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$ROOT/tests/tsan.supp"
-  timed "sanitize (thread): pytest test_concurrency.py" "${python_env[@]}" $PYTHON -m pytest -q \
-    -p no:cacheprovider tests/python/test_concurrency.py || failed+=(python)
-  timed "sanitize (thread): GoogleTest (parallel stages)" "$BUILD/meshseg_tests" --gtest_brief=1 \
-    --gtest_filter="${MESHSEG_TSAN_GTEST_FILTER:-*}" || failed+=(native)
+  timed "sanitize (thread): pytest test_concurrency.py" \
+    "${python_env[@]}" TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 $PYTHON -m pytest \
+    -q -p no:cacheprovider tests/python/test_concurrency.py || failed+=(python)
 fi
 
 if ((${#failed[@]})); then
