@@ -35,7 +35,7 @@ timed() {
   shift
   /usr/bin/time -f "%e %U %S" -o "$BUILD/.time" "$@"
   rc=$?
-  read -r wall user sys <"$BUILD/.time"
+  read -r wall user sys < <(tail -1 "$BUILD/.time")  # after "Command exited with ..." if any
   echo "$label: $wall s wall, $user + $sys s CPU (user + sys), load $(cut -d' ' -f1 /proc/loadavg)"
   return $rc
 }
@@ -81,6 +81,9 @@ runtime=$(g++ -print-file-name=$RUNTIME)
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 python_env=(env PYTHONPATH="$ROOT/$BUILD/python${PYTHONPATH:+:$PYTHONPATH}" LD_PRELOAD="$runtime")
 
+# Reports go to $BUILD/report.<pid> (pytest captures the test process's stderr, and a
+# sanitizer stops the process before pytest can show it); printed below.
+rm -f "$BUILD"/report.*
 failed=()
 if [[ $MODE == address ]]; then
   # ---- C++ tests, leaks detected (in the build directory, as ctest runs them) -----------------
@@ -94,14 +97,22 @@ if [[ $MODE == address ]]; then
     echo "test_sanitize.sh: the sanitized module did not load" >&2; exit 1
   fi
   timed "sanitize (address): pytest tests/python" \
-    "${python_env[@]}" ASAN_OPTIONS=detect_leaks=0:halt_on_error=1 $PYTHON -m pytest -q -p no:cacheprovider \
+    "${python_env[@]}" ASAN_OPTIONS=detect_leaks=0:halt_on_error=1:log_path=$ROOT/$BUILD/report \
+    UBSAN_OPTIONS=$UBSAN_OPTIONS:log_path=$ROOT/$BUILD/report \
+    $PYTHON -m pytest -q -p no:cacheprovider \
     tests/python || failed+=(python)
 else
+  # One TBB thread (libtbb is not built with TSan: its task hand-overs would be reported as
+  # races); the Python threads of the test are what meets in our code. tests/tsan.supp: Embree.
   timed "sanitize (thread): pytest test_concurrency.py" \
-    "${python_env[@]}" TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 $PYTHON -m pytest \
-    -q -p no:cacheprovider tests/python/test_concurrency.py || failed+=(python)
+    "${python_env[@]}" MESHSEG_TEST_MAX_THREADS=1 \
+    TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:log_path=$ROOT/$BUILD/report:suppressions=$ROOT/tests/tsan.supp \
+    $PYTHON -m pytest -q -p no:cacheprovider tests/python/test_concurrency.py || failed+=(python)
 fi
 
+for report in "$BUILD"/report.*; do
+  [[ -f $report ]] && { echo "== $report"; cat "$report"; }
+done
 if ((${#failed[@]})); then
   echo "test_sanitize.sh ($MODE): FAILED: ${failed[*]}"
   exit 1

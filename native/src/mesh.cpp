@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <mutex>
 #include <utility>
 
 #include <cmath>
@@ -96,9 +97,26 @@ std::uint64_t spread_bits(std::uint64_t x) {
 }
 
 /// OpenMesh reports refused faces on its error stream; we report them as exceptions instead.
+/// The stream is one for the process: meshes built on several threads at once share one
+/// silence, counted (ThreadSanitizer found the unguarded disable/enable racing, and a thread
+/// re-enabling the stream while another was still adding faces).
 struct SilenceOpenMeshErrors {
-  SilenceOpenMeshErrors() { omerr().disable(); }
-  ~SilenceOpenMeshErrors() { omerr().enable(); }
+  SilenceOpenMeshErrors() {
+    const std::lock_guard<std::mutex> lock(mutex());
+    if (users()++ == 0) omerr().disable();
+  }
+  ~SilenceOpenMeshErrors() {
+    const std::lock_guard<std::mutex> lock(mutex());
+    if (--users() == 0) omerr().enable();
+  }
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  static int& users() {
+    static int n = 0;
+    return n;
+  }
 };
 
 }  // namespace

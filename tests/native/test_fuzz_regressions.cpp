@@ -1,7 +1,10 @@
 // Inputs found while fuzzing (issue 18; fuzz/, scripts/fuzz.sh), each the smallest that showed
 // the bug, with the behaviour the fix gives.
 #include "expect_invalid.h"
+#include "meshseg/mesh.h"
 #include "meshseg/mesh_io.h"
+
+#include <OpenMesh/Core/System/omstream.hh>
 
 #include <gtest/gtest.h>
 
@@ -10,6 +13,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 namespace {
 
@@ -51,3 +56,22 @@ TEST(FuzzRegressions, PlyWithTwoVertexElementsIsRefused) {
 }
 
 }  // namespace
+
+// Found by ThreadSanitizer (scripts/test_sanitize.sh --thread, tests/python/test_concurrency.py):
+// Mesh::from_arrays silenced OpenMesh's error stream (one for the process) and turned it back on
+// without a guard, so meshes built on several threads raced on it and one thread could turn it
+// back on while another was adding faces. Now counted: the stream is on again once every thread
+// is done, and off while any is building.
+TEST(FuzzRegressions, MeshesBuiltOnSeveralThreadsShareOpenMeshsSilence) {
+  meshseg::MatrixX3d V(4, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  meshseg::MatrixX3i F(3, 3);
+  F << 0, 1, 2, 0, 1, 2, 0, 2, 3;  // the second face repeats the first: refused by OpenMesh
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&] {
+      for (int i = 0; i < 200; ++i) EXPECT_THROW(meshseg::Mesh::from_arrays(V, F), meshseg::InvalidInput);
+    });
+  for (auto& thread : threads) thread.join();
+  EXPECT_TRUE(omerr().is_enabled());
+}

@@ -16,6 +16,19 @@ from meshseg.segmentation import segment
 from shapes import grid_box, icosphere, waisted_tube
 from test_animation import bending_tube, ring_H, two_joint_arm
 
+@pytest.fixture(scope="module", autouse=True)
+def native_threads():
+    """MESHSEG_TEST_MAX_THREADS=n limits TBB to n threads here. scripts/test_sanitize.sh --thread
+    sets 1: libtbb is not built with TSan, so its task hand-overs between its own threads look
+    like races; with one TBB thread the threads that meet in the native code are ours."""
+    threads = int(os.environ.get("MESHSEG_TEST_MAX_THREADS", "0"))
+    if threads:
+        _native.set_max_threads(threads)
+    yield
+    if threads:
+        _native.set_max_threads(0)
+
+
 def segmentation_jobs():
     """Different small meshes, each through the whole segment() (features, H, stages)."""
     tube, tube_F, _ = waisted_tube(segments=24, stations=49)
