@@ -26,6 +26,9 @@ if [[ $MODE == address ]]; then BUILD=build-asan RUNTIME=libasan.so TARGETS=(all
 else BUILD=build-tsan RUNTIME=libtsan.so TARGETS=(_native)
 fi
 PYTHON=/usr/bin/python3
+# MESHSEG_SANITIZE_SUITES: which suites of the ASan run (default both).
+SUITES=${MESHSEG_SANITIZE_SUITES:-native python}
+SKIP_PYTHON=0
 
 ./scripts/setup.sh >/dev/null || exit 1  # the Debian packages (and the normal build)
 
@@ -87,20 +90,24 @@ rm -f "$BUILD"/report.*
 failed=()
 if [[ $MODE == address ]]; then
   # ---- C++ tests, leaks detected (in the build directory, as ctest runs them) -----------------
-  timed "sanitize (address): GoogleTest" \
-    env ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:detect_stack_use_after_return=1 \
-    bash -c 'cd "$0" && exec ./meshseg_tests --gtest_brief=1' "$BUILD" ||
-    failed+=(native)
+  if [[ " $SUITES " == *" native "* ]]; then
+    timed "sanitize (address): GoogleTest" \
+      env ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:detect_stack_use_after_return=1 \
+      bash -c 'cd "$0" && exec ./meshseg_tests --gtest_brief=1' "$BUILD" || failed+=(native)
+  fi
   # ---- Python tests ----------------------------------------------------------------------------
-  if ! "${python_env[@]}" ASAN_OPTIONS=detect_leaks=0 $PYTHON -c \
+  [[ " $SUITES " == *" python "* ]] || SKIP_PYTHON=1
+  if ((SKIP_PYTHON)); then :
+  elif ! "${python_env[@]}" PYTHONPATH="$ROOT/$BUILD/python:$ROOT/addon" ASAN_OPTIONS=detect_leaks=0 $PYTHON -c \
        "import meshseg._native as n, sys; sys.exit(n.__file__ != '$ROOT/$module')"; then
     echo "test_sanitize.sh: the sanitized module did not load" >&2; exit 1
-  fi
-  timed "sanitize (address): pytest tests/python" \
+  else
+    timed "sanitize (address): pytest tests/python" \
     "${python_env[@]}" ASAN_OPTIONS=detect_leaks=0:halt_on_error=1:log_path=$ROOT/$BUILD/report \
     UBSAN_OPTIONS=$UBSAN_OPTIONS:log_path=$ROOT/$BUILD/report \
     $PYTHON -m pytest -q -p no:cacheprovider \
     tests/python || failed+=(python)
+  fi
 else
   # One TBB thread (libtbb is not built with TSan: its task hand-overs would be reported as
   # races); the Python threads of the test are what meets in our code. tests/tsan.supp: Embree.
