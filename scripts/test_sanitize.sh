@@ -80,7 +80,9 @@ class _SanitizedNative(importlib.abc.MetaPathFinder):
 
 sys.meta_path.insert(0, _SanitizedNative())
 EOF
-runtime=$(g++ -print-file-name=$RUNTIME)
+# libstdc++ preloaded too: else the runtime finds no __cxa_throw to intercept (python3 does not
+# link libstdc++) and stops at the first C++ exception.
+runtime="$(g++ -print-file-name=$RUNTIME) $(g++ -print-file-name=libstdc++.so)"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 python_env=(env PYTHONPATH="$ROOT/$BUILD/python${PYTHONPATH:+:$PYTHONPATH}" LD_PRELOAD="$runtime")
 
