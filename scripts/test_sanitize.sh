@@ -6,7 +6,7 @@
 #   scripts/test_sanitize.sh --thread   TSan (build-tsan/, the Python module only):
 #                                       tests/python/test_concurrency.py
 #
-# (scripts/test.sh --sanitize runs the first.) Any sanitizer report fails the run: UBSan is
+# (scripts/test.sh --sanitize [--thread] runs this.) Any sanitizer report fails the run: UBSan is
 # built with -fno-sanitize-recover, ASan and TSan stop at their first report. The Python
 # module of these builds stays in the build directory; a sitecustomize.py there makes
 # `import meshseg._native` load it instead of addon/meshseg's, with the sanitizer runtime
@@ -46,9 +46,11 @@ timed() {
 # ---- build: -O1 (ASan's usual; -O0 makes Eigen far too slow), line tables, assertions on ------
 mkdir -p "$BUILD"
 if [[ ! -f $BUILD/CMakeCache.txt ]]; then
+  launcher=()
+  command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
   cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Sanitize -DMESHSEG_SANITIZE=$MODE \
     -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g1 -D_GLIBCXX_ASSERTIONS" \
-    -DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DMESHSEG_BUILD_BENCH=OFF \
+    "${launcher[@]}" -DMESHSEG_BUILD_BENCH=OFF \
     -DPython_EXECUTABLE=$PYTHON >/dev/null || exit 1
 fi
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$(dirname "$ROOT")}
