@@ -7,6 +7,8 @@
 # Set-up first. Prints each suite's time; exits non-zero when any suite fails.
 set -uo pipefail
 cd "$(dirname "$0")/.."
+# --sanitize [--thread]: the C++ and Python tests under ASan + UBSan (or TSan) instead.
+[[ "${1:-}" == --sanitize ]] && exec ./scripts/test_sanitize.sh "${@:2}"
 ./scripts/setup.sh || exit 1
 BUILD_DIR=${MESHSEG_BUILD_DIR:-build}
 
