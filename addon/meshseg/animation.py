@@ -267,6 +267,23 @@ def _cancel_requested(cancel):
     return bool(cancel())
 
 
+def _checked_reference(F, frames, reference_frame):
+    """(index of the reference frame, its (#V, 3) positions, #E of its mesh) after checking the
+    frame index and that F and the frames are one mesh; ValueError naming what is wrong."""
+    K, nv = frames.shape[0], frames.shape[1]
+    if not isinstance(reference_frame, (int, np.integer)) or not -K <= reference_frame < K:
+        raise ValueError(f"reference_frame {reference_frame!r} out of range for {K} frames")
+    reference_frame = int(reference_frame) % K
+    V = frames[reference_frame]
+    if len(F) and F.max() >= nv:
+        raise ValueError(f"F refers to vertex {int(F.max())} but the frames have {nv} vertices "
+                         "per frame (frames of another mesh?)")
+    num_vertices, num_edges, _ = _native.validate_mesh(V, F)
+    if num_vertices != nv:
+        raise ValueError(f"frames have {nv} vertices, F's mesh has {num_vertices}")
+    return reference_frame, V, num_edges
+
+
 def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, progress=None,
                      cancel=None, frames_per_call=None, **options):
     """Segment an animated mesh once for all frames and extract its skeleton and rig.
@@ -295,17 +312,8 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
     K, nv = frames.shape[0], frames.shape[1]
     if not isinstance(step, (int, np.integer)) or step < 1:
         raise ValueError(f"step must be an integer >= 1, got {step!r}")
-    if not isinstance(reference_frame, (int, np.integer)) or not -K <= reference_frame < K:
-        raise ValueError(f"reference_frame {reference_frame!r} out of range for {K} frames")
-    reference_frame = int(reference_frame) % K
+    reference_frame, V, num_edges = _checked_reference(F, frames, reference_frame)
     seg_options, skel_options = _split_options(options)
-    V = frames[reference_frame]
-    if len(F) and F.max() >= nv:
-        raise ValueError(f"F refers to vertex {int(F.max())} but the frames have {nv} vertices "
-                         "per frame (frames of another mesh?)")
-    num_vertices, num_edges, _ = _native.validate_mesh(V, F)
-    if num_vertices != nv:
-        raise ValueError(f"frames have {nv} vertices, F's mesh has {num_vertices}")
     flat = frames.reshape(K, 3 * nv)
     seconds = {}
 
@@ -442,9 +450,7 @@ def skeleton_from_labels(F, frames, face_labels, reference_frame=0, **options):
     F = as_faces(F)
     frames = as_frames(frames)
     K, nv = frames.shape[0], frames.shape[1]
-    if not isinstance(reference_frame, (int, np.integer)) or not -K <= reference_frame < K:
-        raise ValueError(f"reference_frame {reference_frame!r} out of range for {K} frames")
-    reference_frame = int(reference_frame) % K
+    reference_frame, V, _ = _checked_reference(F, frames, reference_frame)
     skel_defaults = skeleton_option_defaults()
     unknown = sorted(set(options) - set(skel_defaults))
     if unknown:
@@ -461,13 +467,6 @@ def skeleton_from_labels(F, frames, face_labels, reference_frame=0, **options):
         raise ValueError("face_labels has a negative label")
     if labels.size and labels.max() > np.iinfo(np.int32).max:
         raise ValueError("face_labels has a label too large for 32 bits")
-    V = frames[reference_frame]
-    if len(F) and F.max() >= nv:
-        raise ValueError(f"F refers to vertex {int(F.max())} but the frames have {nv} vertices "
-                         "per frame (frames of another mesh?)")
-    num_vertices, _, _ = _native.validate_mesh(V, F)
-    if num_vertices != nv:
-        raise ValueError(f"frames have {nv} vertices, F's mesh has {num_vertices}")
     t = time.perf_counter()
     out = _native.skeleton_from_labels(V, F, frames.reshape(K, 3 * nv),
                                        labels.astype(np.int32), dict(options))

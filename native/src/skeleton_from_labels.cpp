@@ -98,9 +98,11 @@ std::vector<VertexPath> label_boundary_paths(const Mesh& mesh, const VectorXi& f
   return out;
 }
 
-Rig fit_pipeline_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
-                     const KinematicSkeleton& skeleton, const Labels& labels,
-                     const SkeletonPipelineOptions& options, bool& refined) {
+namespace {
+
+Rig fitted_and_refined_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                           const KinematicSkeleton& skeleton, const Labels& labels,
+                           const SkeletonPipelineOptions& options, bool& refined) {
   refined = false;
   Rig rig = fit_rig(reference, frames, skeleton, labels, options.rig);
   if (!options.refine_rig) return rig;
@@ -130,6 +132,19 @@ Rig fit_pipeline_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>&
   return rig;
 }
 
+}  // namespace
+
+void fit_pipeline_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                      const SkeletonPipelineOptions& options, SkeletonPipelineResult& out) {
+  const auto start = Clock::now();
+  out.rig = fitted_and_refined_rig(reference, frames, out.skeleton, out.labels, options,
+                                   out.rig_refined);
+  // Bone points outside the rest mesh moved in (rest frames only: the error does not change).
+  out.bone_placement = place_bones_inside(reference, out.rig);
+  out.bone_names = bone_names(reference, out.rig, options.names);
+  out.seconds.emplace_back("rig", seconds_since(start));
+}
+
 LabelSkeletonResult skeleton_from_labels(const Mesh& reference,
                                          const Eigen::Ref<const FrameMatrix>& frames,
                                          const VectorXi& face_labels,
@@ -143,11 +158,7 @@ LabelSkeletonResult skeleton_from_labels(const Mesh& reference,
   out.boundary_paths = label_boundary_paths(reference, out.labels.face_labels);
   out.skeleton = kinematic_skeleton(reference, frames, out.labels.face_labels, out.boundary_paths);
   out.seconds.emplace_back("skeleton", seconds_since(start));
-  start = Clock::now();
-  out.rig = fit_pipeline_rig(reference, frames, out.skeleton, out.labels, options, out.rig_refined);
-  out.bone_placement = place_bones_inside(reference, out.rig);
-  out.bone_names = bone_names(reference, out.rig, options.names);
-  out.seconds.emplace_back("rig", seconds_since(start));
+  fit_pipeline_rig(reference, frames, options, out);
   return out;
 }
 

@@ -42,12 +42,7 @@ SkeletonPipelineResult skeleton_pipeline(const Mesh& reference,
   out.skeleton = kinematic_skeleton(reference, frames, out.labels.face_labels, loops);
   out.seconds.emplace_back("skeleton", seconds_since(start));
 
-  start = Clock::now();
-  out.rig = fit_pipeline_rig(reference, frames, out.skeleton, out.labels, options, out.rig_refined);
-  // Bone points outside the rest mesh moved in (rest frames only: the error does not change).
-  out.bone_placement = place_bones_inside(reference, out.rig);
-  out.bone_names = bone_names(reference, out.rig, options.names);
-  out.seconds.emplace_back("rig", seconds_since(start));
+  fit_pipeline_rig(reference, frames, options, out);
   return out;
 }
 

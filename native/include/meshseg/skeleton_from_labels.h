@@ -27,15 +27,15 @@ namespace meshseg {
 /// \throw InvalidInput for labels of the wrong size or negative.
 std::vector<VertexPath> label_boundary_paths(const Mesh& mesh, const VectorXi& face_labels);
 
-/// \brief fit_rig, then refine_rig kept when its RMS error is lower (options.refine_rig): the
-/// rig stage of skeleton_pipeline and skeleton_from_labels. When holding every joint is worse,
-/// refine_rig again with the joints the motion does not support released (release_gap 1.5% of
-/// the diagonal), kept when that is lower.
-/// \param refined set to true when the rig returned is refine_rig's.
+/// \brief The rig stage of skeleton_pipeline and skeleton_from_labels, on out.skeleton and
+/// out.labels: fit_rig, then refine_rig kept when its RMS error is lower (options.refine_rig;
+/// when holding every joint is worse, refine_rig again with the joints the motion does not
+/// support released, release_gap 1.5% of the diagonal, kept when that is lower); then bone
+/// points outside the rest mesh moved in (place_bones_inside) and the bones named
+/// (bone_names). Sets out.rig, rig_refined, bone_placement, bone_names and the "rig" seconds.
 /// \throw InvalidInput as fit_rig and refine_rig.
-Rig fit_pipeline_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
-                     const KinematicSkeleton& skeleton, const Labels& labels,
-                     const SkeletonPipelineOptions& options, bool& refined);
+void fit_pipeline_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                      const SkeletonPipelineOptions& options, SkeletonPipelineResult& out);
 
 struct LabelSkeletonResult : SkeletonPipelineResult {
   /// label_boundary_paths of the renumbered labels, the joints' candidates.
