@@ -55,6 +55,41 @@ void bind_segmentation(py::module_& m) {
       },
       py::arg("options") = py::dict(), "The thresholds segment() tries with these options.");
   m.def(
+      "segmentation_level_loops",
+      [](const MatrixX3d& V, const MatrixX3i& F, const VectorXd& H, double threshold,
+         const py::dict& options_dict) {
+        const auto options =
+            options_from_dict(segmentation_option_fields(), options_dict, "segmentation");
+        py::gil_scoped_release release;
+        const Mesh mesh = Mesh::from_arrays(V, F);
+        return level_loops(mesh, H, threshold, options).boundary_loops;
+      },
+      py::arg("V"), py::arg("F"), py::arg("H"), py::arg("threshold"),
+      py::arg("options") = py::dict(),
+      "One level's closed loops before labelling (level_loops; stage of segment()).");
+  m.def(
+      "segmentation_label_loops",
+      [](const MatrixX3d& V, const MatrixX3i& F, const VectorXd& H,
+         const std::vector<VertexPath>& loops, const py::dict& options_dict) {
+        const auto options =
+            options_from_dict(segmentation_option_fields(), options_dict, "segmentation");
+        Segmentation s;
+        s.boundary_loops = loops;
+        {
+          py::gil_scoped_release release;
+          const Mesh mesh = Mesh::from_arrays(V, F);
+          label_loops(mesh, H, options, s);
+        }
+        py::dict out;
+        out["face_labels"] = s.labels.face_labels;
+        out["num_segments"] = s.labels.num_segments;
+        out["boundary_loops"] = s.boundary_loops;
+        out["boundary_evidence"] = s.boundary_evidence;
+        return out;
+      },
+      py::arg("V"), py::arg("F"), py::arg("H"), py::arg("loops"), py::arg("options") = py::dict(),
+      "Labels of closed loops in decreasing priority (label_loops; stage of segment()).");
+  m.def(
       "segment",
       [](const MatrixX3d& V, const MatrixX3i& F, const VectorXd& H, const py::dict& options_dict,
          const std::vector<EdgeSet>& user_regions) {
