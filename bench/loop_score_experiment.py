@@ -162,15 +162,101 @@ def model_candidates(model, H, categories):
                 human_segments=[len(np.unique(t)) for t in truths])
 
 
-def run_selected(m, keep):
+def run_selected(m, keep, loops_out=None):
     """The pipeline's last step with the candidates `keep` (bool per candidate) added; returns
-    (1 - RI, segments)."""
+    (1 - RI, segments); the loops kept go to loops_out (a list) if given."""
     info_h = [c["x"][0] for c in m["cands"]]
     chosen = sorted((i for i, k in enumerate(keep) if k), key=lambda i: -info_h[i])
     loops = m["kept"] + [m["cands"][i]["loop"] for i in chosen]
     out = _native.segmentation_label_loops(m["V"], m["F"], m["H"], loops, {})
     score = dict(_native.evaluate_segmentation(m["V"], m["F"], out["face_labels"], m["truths"]))
+    if loops_out is not None:
+        loops_out.extend(np.asarray(l) for l in out["boundary_loops"])
     return score["rand_index_error"], out["num_segments"]
+
+
+def leave_one_out(data, path):
+    """Per model, the candidates the mean-H rule adds that survive into the final loops, and the
+    1 - RI change when each one alone is left out (> 0: the loop helps). Cached in `path`."""
+    if os.path.exists(path):
+        with open(path, "rb") as f:
+            return pickle.load(f)
+    out = []
+    for m in data:
+        keep = np.array([c["x"][0] >= BASE_MIN_MEAN_H for c in m["cands"]], bool)
+        final = []
+        e0, s0 = run_selected(m, keep, final)
+        rows = []
+        for i in np.flatnonzero(keep):
+            loop = m["cands"][i]["loop"]
+            if not any(len(f) == len(loop) and np.array_equal(f, loop) for f in final):
+                continue
+            without = keep.copy()
+            without[i] = False
+            e, s = run_selected(m, without)
+            rows.append((int(i), e - e0, s0 - s))
+        out.append(rows)
+    with open(path, "wb") as f:
+        pickle.dump(out, f)
+    return out
+
+
+def loo_experiment(cv, test, fold, path, thresholds, label="helps", columns=None):
+    """Learn which surviving added loops help the Rand index (label "helps": leaving the loop out
+    raises 1 - RI by more than 0.01 points; drop those scored below t) or hurt it (label "hurts":
+    leaving it out lowers 1 - RI by more than 0.01 points; drop those scored t or above), CV over
+    the folds."""
+    columns = list(range(len(FEATURES))) if columns is None else columns
+    names = [FEATURES[j] for j in columns]
+    loo = leave_one_out(cv + test, path)
+    loo_cv, loo_test = loo[:len(cv)], loo[len(cv):]
+
+    def stack(ms, ls):
+        X = np.array([m["cands"][i]["x"] for m, rows in zip(ms, ls) for i, _, _ in rows], float)
+        d = np.array([d for rows in ls for _, d, _ in rows], float)
+        return X, d
+
+    X, d = stack(cv, loo_cv)
+    y = (d > 1e-4 if label == "helps" else d < -1e-4).astype(float)
+    n_added = sum(len(r) for r in loo_cv)
+    print(f"\nleave-one-out: {n_added} added loops survive on the 95 ({n_added / len(cv):.1f} per "
+          f"model); {int((d > 1e-4).sum())} help (1 - RI up by > 0.01 points without them), "
+          f"{int((d < -1e-4).sum())} hurt, mean change {100 * d.mean():+.3f} points per loop")
+    X = X[:, columns]
+    print(f"single-feature AUC ({label}): " + "  ".join(
+        f"{n} {auc(X[:, j], y):.3f}" for j, n in enumerate(names)))
+    cand_fold = np.concatenate([np.full(len(r), f) for r, f in zip(loo_cv, fold)])
+    prob = np.zeros(len(X))
+    for k in sorted(set(fold)):
+        fit = fit_logistic(X[cand_fold != k], y[cand_fold != k])
+        prob[cand_fold == k] = predict(fit, X[cand_fold == k])
+    print(f"CV AUC ({label}): logistic regression {auc(prob, y):.3f}")
+    fit_all = fit_logistic(X, y)
+    print("coefficients (standardised, on all 95): " + "  ".join(
+        f"{n} {w:+.3f}" for n, w in zip(names + ["bias"], fit_all[2])))
+    print("  raw features: mean " + " ".join(f"{v:.4g}" for v in fit_all[0]) + "; scale " +
+          " ".join(f"{v:.4g}" for v in fit_all[1]))
+    Xt, _ = stack(test, loo_test)
+    Xt = Xt[:, columns] if len(Xt) else Xt
+    prob_t = predict(fit_all, Xt) if len(Xt) else np.zeros(0)
+
+    def rows_for(ms, ls, probs, t):
+        rows, j = [], 0
+        for m, lr in zip(ms, ls):
+            keep = np.array([c["x"][0] >= BASE_MIN_MEAN_H for c in m["cands"]], bool)
+            for i, _, _ in lr:
+                if (probs[j] < t) if label == "helps" else (probs[j] >= t):
+                    keep[i] = False
+                j += 1
+            e, s = run_selected(m, keep)
+            rows.append((e, s, m["category"], m["human_segments"]))
+        return rows
+
+    for t in thresholds:
+        rule = f"p(helps) < {t}" if label == "helps" else f"p(hurts) >= {t}"
+        summary(f"chosen-on, drop surviving added loops with {rule}", rows_for(cv, loo_cv, prob, t))
+        summary(f"untouched, drop surviving added loops with {rule}",
+                rows_for(test, loo_test, prob_t, t))
 
 
 def fit_logistic(X, y, l2=1e-2, iterations=500):
@@ -222,6 +308,14 @@ def main():
     ap.add_argument("--cache", required=True)
     ap.add_argument("--candidates", default="/tmp/gen-loopcand.pkl")
     ap.add_argument("--thresholds", default="0.3,0.4,0.5,0.6")
+    ap.add_argument("--loo", default=None,
+                    help="also run the leave-one-out experiment; its labels are cached here")
+    ap.add_argument("--loo-label", choices=("helps", "hurts"), default="helps",
+                    help="with --loo: learn the loops that help (drop p < t) or hurt (drop p >= t)")
+    ap.add_argument("--loo-features", default=",".join(FEATURES),
+                    help="with --loo: the features the classifier uses (comma list)")
+    ap.add_argument("--skip-near", action="store_true",
+                    help="skip the near-human-cut classifier (with --loo)")
     args = ap.parse_args()
     categories = read_categories(DATA)
     untouched = internal_test_ids()
@@ -254,6 +348,11 @@ def main():
         y = np.array([c["label"] for m in ms for c in m["cands"]], float)
         return X, y
 
+    if args.loo:
+        loo_experiment(cv, test, fold, args.loo, [float(t) for t in args.thresholds.split(",")],
+                       args.loo_label, [FEATURES.index(n) for n in args.loo_features.split(",")])
+        if args.skip_near:
+            return 0
     X, y = stack(cv)
     print(f"\n{len(X)} candidate loops on {len(cv)} chosen-on models, {int(y.sum())} near a human "
           f"cut ({100 * y.mean():.0f} %); {int((X[:, 0] >= BASE_MIN_MEAN_H).sum())} pass the mean-H rule, "
