@@ -252,9 +252,16 @@ def loo_experiment(cv, test, fold, path, thresholds, label="helps", columns=None
             rows.append((e, s, m["category"], m["human_segments"]))
         return rows
 
+    never = 1.0 if label == "hurts" else -1.0  # a threshold that drops nothing
+    base = np.array([r[0] for r in rows_for(cv, loo_cv, prob, never)])
     for t in thresholds:
         rule = f"p(helps) < {t}" if label == "helps" else f"p(hurts) >= {t}"
-        summary(f"chosen-on, drop surviving added loops with {rule}", rows_for(cv, loo_cv, prob, t))
+        rows = rows_for(cv, loo_cv, prob, t)
+        summary(f"chosen-on, drop surviving added loops with {rule}", rows)
+        diff = 100 * (np.array([r[0] for r in rows]) - base)
+        print(f"    paired against the mean-H rule: {diff.mean():+.3f} points (standard error "
+              f"{diff.std(ddof=1) / np.sqrt(len(diff)):.3f}); {int((diff < -1e-3).sum())} models better, "
+              f"{int((diff > 1e-3).sum())} worse")
         summary(f"untouched, drop surviving added loops with {rule}",
                 rows_for(test, loo_test, prob_t, t))
 
