@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Issue 16 item 3, first step: can a learned score decide which added loops to keep?
+"""Whether a learned score can decide which added loops to keep: features, labels and CV figures.
 
 segment() keeps the level of most boundary evidence and adds the loops of the other levels whose
 mean H is at least 0.1 (level_selection.cpp, kAddedLoopMinMeanH). This script rebuilds that

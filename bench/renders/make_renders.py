@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Issue 16 item 4: renders of the current segmentation of five internal test models (human,
+"""Renders of the current segmentation of five internal test models (human,
 hand, plier, armadillo, fourleg: models the pipeline was never chosen on), next to the first
 human segmentation, with meshseg's preview renderer (bench/skeleton_render.py). Writes
 bench/renders/<category>_<id>.png (ours, human; front view, then side view; the plier from the top, then the front).

@@ -3,7 +3,6 @@ loop, Refit Rig from the segments without the boundary function. On a tube that 
 known joints (a Mesh Cache plays its motion), segmented by hand as a user would leave it; and
 on the waving arm sample after Extract Skeleton. Every refusal leaves the scene as it was."""
 
-
 import bpy
 import numpy as np
 import pytest
