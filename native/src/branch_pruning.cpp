@@ -19,16 +19,15 @@ constexpr double kTreeEdgeWeight = 1e-3;
 
 using Adjacency = std::vector<std::vector<std::pair<int, int>>>;  // vertex -> (neighbour, edge)
 
-/// Neighbours in the graph formed by a set of mesh edges. The per-vertex lists live in one
-/// table per thread, emptied again at the region's vertices on destruction: a region costs its
-/// own size, not the mesh's (the levels run in parallel, one region at a time per thread).
+/// Neighbours in the graph formed by a set of mesh edges. The per-vertex lists live in the
+/// level's RegionScratch, emptied again at the region's vertices on destruction: a region costs
+/// its own size, not the mesh's.
 struct EdgeGraph {
   Adjacency& adjacency;
   std::vector<int> vertices;
 
-  EdgeGraph(const Mesh& mesh, const EdgeSet& edges) : adjacency(thread_adjacency()) {
-    if (adjacency.size() < static_cast<size_t>(mesh.num_vertices()))
-      adjacency.resize(mesh.num_vertices());
+  EdgeGraph(const Mesh& mesh, const EdgeSet& edges, detail::RegionScratch& scratch)
+      : adjacency(scratch.adjacency) {
     for (const int e : edges) {
       const int a = mesh.edges()(e, 0), b = mesh.edges()(e, 1);
       if (adjacency[a].empty()) vertices.push_back(a);
@@ -44,12 +43,6 @@ struct EdgeGraph {
   EdgeGraph(const EdgeGraph&) = delete;
   EdgeGraph& operator=(const EdgeGraph&) = delete;
   int degree(int v) const { return static_cast<int>(adjacency[v].size()); }
-
- private:
-  static Adjacency& thread_adjacency() {
-    thread_local Adjacency table;
-    return table;
-  }
 };
 
 /// Rims (cut edges in index order) of the pieces numbered by `piece` on the cut edges' faces,
@@ -402,9 +395,9 @@ std::vector<Contour> heaviest_path_of_tree(const Mesh& mesh, const VectorXd& H,
 namespace detail {
 
 std::vector<Contour> prune_branches(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
-                                    const EdgeSet& thinned) {
+                                    const EdgeSet& thinned, RegionScratch& scratch) {
   if (thinned.empty()) return {};
-  const EdgeGraph graph(mesh, thinned);
+  const EdgeGraph graph(mesh, thinned, scratch);
   std::vector<char> stripped;
   const std::vector<int> core = strip_spurs(mesh, graph, stripped);
   if (!core.empty()) return loops_of_core(mesh, tables, H, graph, stripped, core);
@@ -415,7 +408,8 @@ std::vector<Contour> prune_branches(const Mesh& mesh, const MeshTables& tables, 
 
 std::vector<Contour> prune_branches(const Mesh& mesh, const VectorXd& H, const EdgeSet& thinned) {
   detail::check_edge_function(mesh, H);
-  return detail::prune_branches(mesh, detail::MeshTables(mesh), H, thinned);
+  detail::RegionScratch scratch(mesh);
+  return detail::prune_branches(mesh, detail::MeshTables(mesh), H, thinned, scratch);
 }
 
 }  // namespace meshseg

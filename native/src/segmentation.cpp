@@ -88,10 +88,12 @@ Segmentation level_loops(const Mesh& mesh, const Tables& tables, const VectorXd&
                            [](const EdgeSet& region) { return !region.empty(); }));
   StageSeconds seconds;
   detail::CompletionScratch scratch(mesh);
+  detail::RegionScratch region_scratch(mesh);
   for (size_t r = 0; r < regions.size(); ++r) {
     start = Clock::now();
     const auto contours = detail::prune_branches(
-        mesh, tables.mesh, H, detail::thin_region(mesh, tables.mesh, H, regions[r]));
+        mesh, tables.mesh, H,
+        detail::thin_region(mesh, tables.mesh, H, regions[r], region_scratch), region_scratch);
     seconds.thinning += seconds_since(start);
     if (contours.empty())
       out.warnings.push_back("region " + std::to_string(r) + " (" +

@@ -99,6 +99,19 @@ struct CompletionScratch {
   explicit CompletionScratch(const Mesh& mesh);
 };
 
+/// Per-element work tables of thinning and branch pruning, reused by the regions of one level
+/// (one thread): each region resets what it touched, so a region costs its own size, not the
+/// mesh's. Owned by the call that segments, so nothing stays allocated (or half reset by an
+/// exception) after it returns.
+struct RegionScratch {
+  std::vector<char> in_region, is_vertex;            ///< per edge / per vertex, 0
+  std::vector<int> near_depth, depth, border_depth;  ///< per vertex, -1
+  std::vector<int> component;                        ///< per face, -1
+  std::vector<std::vector<std::pair<int, int>>> adjacency;  ///< per vertex (neighbour, edge), empty
+
+  explicit RegionScratch(const Mesh& mesh);
+};
+
 /// Throws InvalidInput unless every loop's vertices are in range and consecutive ones (the last
 /// and the first too) are joined by a mesh edge.
 void check_loops(const Mesh& mesh, const MeshTables& tables, const std::vector<VertexPath>& loops);
@@ -161,9 +174,9 @@ double mean_loop_h(const Mesh& mesh, const MeshTables& tables, const VectorXd& H
 void check_interest_region_input(const Mesh& mesh, const VectorXd& H, double threshold,
                                  const std::vector<EdgeSet>& user_regions);
 EdgeSet thin_region(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
-                    const EdgeSet& region);
+                    const EdgeSet& region, RegionScratch& scratch);
 std::vector<Contour> prune_branches(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
-                                    const EdgeSet& thinned);
+                                    const EdgeSet& thinned, RegionScratch& scratch);
 /// Completion of an open contour, as the public complete_contour. With a finite
 /// `max_invented_length` (normalised units), a closing path longer than that is not looked for
 /// beyond the ellipse it could lie in: when the cheapest path may lie outside, and the path found

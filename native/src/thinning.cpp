@@ -21,30 +21,7 @@ using detail::MeshTables;
 /// below-threshold edges inside a boundary band), filled before peeling.
 constexpr int kHoleRings = 2;
 
-/// Per-element tables of one thread's thinning, back at their initial values between regions
-/// (each is reset through the region's own lists): a region costs its own size, not the mesh's.
-/// The levels run in parallel, one region at a time per thread.
-struct ThinningTables {
-  std::vector<char> in_region, is_vertex;  // 0
-  std::vector<int> near_depth, depth, border_depth;  // per vertex, -1
-  std::vector<int> component;  // per face, -1
-
-  static ThinningTables& of_thread(const Mesh& mesh) {
-    thread_local ThinningTables t;
-    const auto nv = static_cast<size_t>(mesh.num_vertices());
-    if (t.in_region.size() < static_cast<size_t>(mesh.num_edges()))
-      t.in_region.resize(mesh.num_edges(), 0);
-    if (t.is_vertex.size() < nv) {
-      t.is_vertex.resize(nv, 0);
-      t.near_depth.resize(nv, -1);
-      t.depth.resize(nv, -1);
-      t.border_depth.resize(nv, -1);
-    }
-    if (t.component.size() < static_cast<size_t>(mesh.num_faces()))
-      t.component.resize(mesh.num_faces(), -1);
-    return t;
-  }
-};
+using ThinningTables = detail::RegionScratch;
 
 /// The region as it is thinned: which edges are in it now, and every edge and vertex it ever had.
 struct Region {
@@ -292,13 +269,21 @@ void peel(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
 
 namespace detail {
 
+RegionScratch::RegionScratch(const Mesh& mesh)
+    : in_region(mesh.num_edges(), 0),
+      is_vertex(mesh.num_vertices(), 0),
+      near_depth(mesh.num_vertices(), -1),
+      depth(mesh.num_vertices(), -1),
+      border_depth(mesh.num_vertices(), -1),
+      component(mesh.num_faces(), -1),
+      adjacency(mesh.num_vertices()) {}
+
 EdgeSet thin_region(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
-                    const EdgeSet& edges) {
+                    const EdgeSet& edges, RegionScratch& t) {
   if (edges.empty()) return {};
   for (const int e : edges)
     if (e < 0 || e >= mesh.num_edges())
       throw InvalidInput("region edge " + std::to_string(e) + " out of range");
-  ThinningTables& t = ThinningTables::of_thread(mesh);
   Region region(t);
   collect_region(mesh, tables, edges, region);
   fill_small_holes(mesh, tables, region, t);
@@ -317,7 +302,8 @@ EdgeSet thin_region(const Mesh& mesh, const MeshTables& tables, const VectorXd& 
 
 EdgeSet thin_region(const Mesh& mesh, const VectorXd& H, const EdgeSet& region) {
   detail::check_edge_function(mesh, H);
-  return detail::thin_region(mesh, detail::MeshTables(mesh), H, region);
+  detail::RegionScratch scratch(mesh);
+  return detail::thin_region(mesh, detail::MeshTables(mesh), H, region, scratch);
 }
 
 }  // namespace meshseg
