@@ -40,6 +40,7 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "addon"))
 
+from meshseg.cli_options import option_values  # noqa: E402
 from meshseg import _native  # noqa: E402
 from meshseg.evaluation import read_categories  # noqa: E402
 from meshseg.features import edge_feature_names, feature_option_defaults  # noqa: E402
@@ -78,13 +79,6 @@ def fold_of_model(data_dir, seed=0, excluded=()):
         for rank, (_, model_id) in enumerate(members):
             out[model_id] = int(permutation[rank])
     return out
-
-
-def parse_options(pairs):
-    """NAME=VALUE strings as a dict: integers where the value is one (the bindings refuse a
-    float for an int option), floats otherwise."""
-    return {k: int(v) if v.lstrip("-").isdigit() else float(v)
-            for k, v in (o.split("=", 1) for o in pairs)}
 
 
 def train_model(X, p, rows, T, feature_options, saved):
@@ -158,8 +152,8 @@ def main():
     segment_rounds = [int(r) for r in args.segment_rounds.split(",") if r]
     seeds = [int(s) for s in args.partition_seed.split(",")]
     T_max = max(rounds + segment_rounds)
-    seg_options = parse_options(args.option)
-    feature_options = parse_options(args.feature_option)
+    seg_options = option_values(args.option)
+    feature_options = option_values(args.feature_option)
     if args.model_dir:
         os.makedirs(args.model_dir, exist_ok=True)
 

@@ -37,6 +37,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, os.path.join(ROOT, "addon"))
 
+from meshseg.cli_options import option_values  # noqa: E402
 from meshseg.animation import extract_skeleton  # noqa: E402
 from meshseg.animation_io import load_sequence  # noqa: E402
 
@@ -114,21 +115,6 @@ def run_dem_bones(F, frames, num_bones):
     return weights, transforms, seconds
 
 
-def parse_options(pairs):
-    options = {}
-    for pair in pairs or []:
-        name, value = pair.split("=", 1)
-        lowered = value.lower()
-        if lowered in ("true", "false"):
-            options[name] = lowered == "true"
-            continue
-        try:
-            options[name] = int(value)
-        except ValueError:
-            options[name] = float(value)
-    return options
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", nargs="*", help="sequences to run (default: all)")
@@ -138,7 +124,7 @@ def main(argv=None):
     if not os.path.isdir(DATA):
         print(f"no shared data at {DATA}")
         return 0
-    options = parse_options(args.option)
+    options = option_values(args.option)
     print(f"{os.cpu_count()} cores; meshseg options {options or 'default'}; Dem Bones "
           f"{DEM_BONES_DEFAULTS}")
     print(f"{'sequence':15} {'V':>6} {'K':>4} {'tool':10} {'bones':>5} {'RMS%':>7} {'max%':>7} "

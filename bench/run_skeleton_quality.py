@@ -39,6 +39,7 @@ ROOT = os.path.dirname(HERE)
 sys.path.insert(0, os.path.join(ROOT, "addon"))
 sys.path.insert(0, HERE)
 
+from meshseg.cli_options import option_values  # noqa: E402
 from meshseg.animation import extract_skeleton  # noqa: E402
 from meshseg.animation_io import load_sequence, natural_key, read_mesh_frames  # noqa: E402
 from meshseg.mesh import load_mesh  # noqa: E402
@@ -142,20 +143,6 @@ def render(path, name, F, frames, result, true_joints=None):
     R.write_png(path, R.montage(images, len(images)))
 
 
-def parse_options(pairs):
-    options = {}
-    for pair in pairs or []:
-        name, value = pair.split("=", 1)
-        try:
-            options[name] = int(value)
-        except ValueError:
-            try:
-                options[name] = float(value)
-            except ValueError:
-                options[name] = {"true": True, "false": False}.get(value.lower(), value)
-    return options
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--render", help="directory for PNG pictures")
@@ -166,7 +153,7 @@ def main(argv=None):
     if not os.path.isdir(DATA):
         print(f"no shared data at {DATA}")
         return 0
-    options = parse_options(args.option)
+    options = option_values(args.option)
     options.setdefault("up_axis", 1)  # the shared OBJ files are y-up (bone names: legs, neck)
     if args.render:
         os.makedirs(args.render, exist_ok=True)

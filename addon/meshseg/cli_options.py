@@ -28,6 +28,23 @@ def add_level_arguments(p):
     p.add_argument("--thesis", action="store_true", help=help_of["thesis_pipeline"])
 
 
+def option_values(pairs):
+    """NAME=VALUE strings (repeated --option flags; None for none) as a dict: integers where the
+    value is one (the bindings refuse a float for an int option), else floats, else true/false
+    as booleans, else the string."""
+    options = {}
+    for pair in pairs or []:
+        name, value = pair.split("=", 1)
+        try:
+            options[name] = int(value)
+        except ValueError:
+            try:
+                options[name] = float(value)
+            except ValueError:
+                options[name] = {"true": True, "false": False}.get(value.lower(), value)
+    return options
+
+
 def add_evaluate_arguments(p):
     """The flags of `evaluate` and `batch evaluate`: data, ids, model, levels, cache and output."""
     p.add_argument("--data", required=True, help="Princeton-layout folder (off/, seg/Benchmark/)")
