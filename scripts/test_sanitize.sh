@@ -85,6 +85,13 @@ EOF
 # libstdc++ preloaded too: else the runtime finds no __cxa_throw to intercept (python3 does not
 # link libstdc++) and stops at the first C++ exception.
 runtime="$(g++ -print-file-name=$RUNTIME) $(g++ -print-file-name=libstdc++.so)"
+if [[ $MODE == thread ]]; then
+  # TBB's allocator as plain malloc / free, so that TSan sees blocks change threads
+  # (tests/tsan_tbbmalloc.c says why).
+  gcc -shared -fPIC -O1 -Wl,-soname,libtbbmalloc.so.2 -o "$BUILD/libtbbmalloc.so.2" \
+    tests/tsan_tbbmalloc.c || exit 1
+  runtime+=" $ROOT/$BUILD/libtbbmalloc.so.2"
+fi
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 python_env=(env PYTHONPATH="$ROOT/$BUILD/python${PYTHONPATH:+:$PYTHONPATH}" LD_PRELOAD="$runtime")
 
@@ -114,7 +121,8 @@ if [[ $MODE == address ]]; then
   fi
 else
   # One TBB thread (libtbb is not built with TSan: its task hand-overs would be reported as
-  # races); the Python threads of the test are what meets in our code. tests/tsan.supp: Embree.
+  # races); the Python threads of the test are what meets in our code. tests/tsan.supp: Embree;
+  # TBB's allocations go through tests/tsan_tbbmalloc.c (above).
   timed "sanitize (thread): pytest test_concurrency.py" \
     "${python_env[@]}" MESHSEG_TEST_MAX_THREADS=1 \
     TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:log_path=$ROOT/$BUILD/report:suppressions=$ROOT/tests/tsan.supp \
