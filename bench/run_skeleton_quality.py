@@ -7,8 +7,10 @@ Prints one table:
   posed mesh of poses-*/ (natural order); for every true joint of the .tgf skeleton, the
   distance to the nearest point of the extracted skeleton (joints, segment nodes and bone
   tails, reference frame = rest mesh) as % of the rest mesh's bounding-box diagonal: mean and
-  max; "extra" counts extracted joints that are nobody's nearest joint (goal: mean <= 5%,
-  max <= 10%).
+  max; "extra" counts extracted joints that are nobody's nearest joint; "bmean/bmax": the
+  same to the nearest bone head or tail of the rig only (the armature the add-on builds, after
+  refine_rig). Goal (issue 17): mean <= 3%, max <= 6%. --joints prints one line per true joint
+  (its distance, the nearest skeleton point and the nearest bone end).
 * crane, pdance, cat-poses, lion-poses, horse-collapse: segments, joints, rig error (RMS, %
   of the diagonal; goal <= 1.5% on crane and pdance) and the articulated flag (horse-collapse,
   cloth, must be flagged as not articulated).
@@ -20,7 +22,7 @@ winding number computed here in numpy, independently of the C++ one, after; the 
 before) and how many bones got a ".L" / ".R" name ("LR"). --names prints every bone's name.
 
     /usr/bin/python3 bench/run_skeleton_quality.py [--render DIR] [--only NAME ...]
-        [--option name=value ...] [--names]
+        [--option name=value ...] [--names] [--joints]
 
 --render writes DIR/<name>.png: three frames with segment colours, bones (heads red, tails
 blue) and, for the gt-rig models, the true joints as small black dots.
@@ -77,8 +79,8 @@ def gt_sequence(model):
     poses = sorted(glob.glob(os.path.join(directory, "poses-*", "*.obj")),
                    key=lambda p: natural_key(os.path.relpath(p, directory)))
     F, frames = read_mesh_frames([rest] + poses, mesh.F)
-    joints, _ = read_tgf(os.path.join(directory, f"{model}.tgf"))
-    return F, frames, joints
+    joints, bones = read_tgf(os.path.join(directory, f"{model}.tgf"))
+    return F, frames, joints, bones
 
 
 def named_sequence(name):
@@ -92,6 +94,40 @@ def named_sequence(name):
 def skeleton_points(result):
     """Every point of the extracted skeleton in the reference frame: joints, nodes, bone tails."""
     return np.concatenate([result.C, result.bone_tails])
+
+
+def bone_end_errors(result, true_joints, diagonal):
+    """Distance of every true joint to the nearest bone head or tail of the rig (% of the
+    diagonal): the armature an animator gets, without the segment nodes."""
+    points = np.concatenate([result.bone_heads, result.bone_tails])
+    d = np.linalg.norm(true_joints[:, None] - points[None], axis=2)
+    return d.min(axis=1) / diagonal * 100
+
+
+def point_kind(result, i):
+    """What skeleton point i (of skeleton_points) is: joint, node or bone tail."""
+    J, S = result.num_joints, result.num_segments
+    if i < J:
+        p, c = result.joint_segments[i]
+        return f"joint {i} (seg {p}->{c})"
+    if i < J + S:
+        return f"node {i - J}"
+    return f"tail {i - J - S} ({result.bone_names[i - J - S]})"
+
+
+def print_joint_rows(result, true_joints, bones, diagonal):
+    """One line per true joint: its bone (parent joint -> it), distance, nearest point."""
+    points = skeleton_points(result)
+    ends = np.concatenate([result.bone_heads, result.bone_tails])
+    S = len(result.bone_heads)
+    parent = {c: p for p, c in bones}
+    for t, x in enumerate(true_joints):
+        d = np.linalg.norm(points - x, axis=1) / diagonal * 100
+        e = np.linalg.norm(ends - x, axis=1) / diagonal * 100
+        i, b = int(np.argmin(d)), int(np.argmin(e))
+        end = f"{'head' if b < S else 'tail'} {b % S} ({result.bone_names[b % S]})"
+        print(f"    true {t + 1:2d} (from {parent.get(t, -1) + 1:2d}) {d[i]:6.2f}% {point_kind(result, i):28}"
+              f" bone end {e[b]:6.2f}% {end}")
 
 
 def joint_errors(result, true_joints, diagonal):
@@ -149,6 +185,8 @@ def main(argv=None):
     parser.add_argument("--only", nargs="*", help="names to run (default: all)")
     parser.add_argument("--option", action="append", help="extract_skeleton option name=value")
     parser.add_argument("--names", action="store_true", help="print the bone names")
+    parser.add_argument("--joints", action="store_true",
+                        help="print every true joint's distance and nearest point (gt-rig models)")
     args = parser.parse_args(argv)
     if not os.path.isdir(DATA):
         print(f"no shared data at {DATA}")
@@ -159,12 +197,13 @@ def main(argv=None):
         os.makedirs(args.render, exist_ok=True)
     names = args.only or GT_MODELS + SEQUENCES
     print(f"{'sequence':16} {'V':>6} {'K':>4} {'seg':>4} {'jnt':>4} {'err%':>6} {'core%':>6} {'art':>5} "
-          f"{'cuts':>4} {'vol':>5} {'gtJ':>4} {'mean%':>6} {'max%':>6} {'extra':>5} {'time s':>7} "
+          f"{'cuts':>4} {'vol':>5} {'gtJ':>4} {'mean%':>6} {'max%':>6} {'extra':>5} {'bmean%':>6} "
+          f"{'bmax%':>6} {'time s':>7} "
           f"{'out b/a':>9} {'LR':>3}")
     for name in names:
         true_joints = None
         if name in GT_MODELS:
-            F, frames, true_joints = gt_sequence(name)
+            F, frames, true_joints, true_bones = gt_sequence(name)
         else:
             F, frames = named_sequence(name)
         start = time.perf_counter()
@@ -176,9 +215,11 @@ def main(argv=None):
                f"{result.min_volume_ratio:5.2f} ")
         if true_joints is not None:
             nearest, extra = joint_errors(result, true_joints, result.bbox_diagonal)
-            row += f"{len(true_joints):4d} {nearest.mean():6.2f} {nearest.max():6.2f} {extra:5d} "
+            ends = bone_end_errors(result, true_joints, result.bbox_diagonal)
+            row += (f"{len(true_joints):4d} {nearest.mean():6.2f} {nearest.max():6.2f} {extra:5d} "
+                    f"{ends.mean():6.2f} {ends.max():6.2f} ")
         else:
-            row += f"{'':4} {'':6} {'':6} {'':5} "
+            row += f"{'':4} {'':6} {'':6} {'':5} {'':6} {'':6} "
         outside, samples = bone_samples_outside(frames[0], F, result)
         paired = sum(name.endswith((".L", ".R")) for name in result.bone_names)
         print(row + f"{elapsed:7.2f} {result.bone_samples_outside_before:4d}/{outside:<4d} {paired:3d}",
@@ -186,6 +227,8 @@ def main(argv=None):
         if args.names:
             print("    " + " ".join(f"{s}:{n}<{p}" for s, (n, p) in
                                     enumerate(zip(result.bone_names, result.bone_parents))))
+        if args.joints and true_joints is not None:
+            print_joint_rows(result, true_joints, true_bones, result.bbox_diagonal)
         if args.render:
             render(os.path.join(args.render, f"{name}.png"), name, F, frames, result, true_joints)
     return 0

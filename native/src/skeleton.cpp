@@ -4,6 +4,7 @@
 
 #include "kabsch.h"
 #include "meshseg/errors.h"
+#include "meshseg/winding_number.h"
 #include "relative_rotation.h"
 #include "segment_labels.h"
 #include "union_find.h"
@@ -29,6 +30,26 @@ namespace {
 constexpr double kSliverAreaFraction = 0.01;
 
 constexpr double kInfinityArea = std::numeric_limits<double>::infinity();
+
+/// A joint moves from its boundary's centroid towards the centre its two segments turn about;
+/// the pull back to the centroid has the weight kJointMisfitPrior (sigma / rho)^2 +
+/// kJointPriorFloor, sigma the two parts' RMS rigid-fit misfit near the joint and rho the
+/// boundary's mean radius, against the sum over the frames of the squared turn (radians) between
+/// the two parts: a joint bent far in many frames by parts that move rigidly goes to the centre,
+/// one between parts that deform (skinned blends, a torso that bends elsewhere) stays nearer the
+/// boundary the geometry drew. 20: cheburashka and cow (bench/RESULTS_joints_notes.md); 10
+/// leaves cow's worst joint at 6.5%, 30 cheburashka's at 6.2% of the diagonal.
+constexpr double kJointMisfitPrior = 20.0;
+/// The pull's least weight: along a hinge's axis, where the motion does not say where the joint
+/// is, it stays level with the centroid.
+constexpr double kJointPriorFloor = 1e-4;
+/// A joint moves at most this fraction of the diagonal from its boundary's centroid.
+constexpr double kMaxJointCentreShift = 0.1;
+/// The two motions are fitted to their segments' vertices weighted by a Gaussian of the distance
+/// to the boundary's centroid, of this many times the boundary's mean radius (0.5 and 2 put
+/// cow's or cheburashka's worst joint further off).
+constexpr double kJointFitRadius = 1.0;
+constexpr int kJointBisections = 20;
 
 using LabelPair = std::pair<int, int>;
 
@@ -352,6 +373,114 @@ void place_points(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames,
   });
 }
 
+/// Per segment, its inner vertices (all of whose faces are in it: a boundary vertex moves with
+/// either side); all its vertices when it has fewer than 3 inner ones.
+std::vector<std::vector<int>> inner_vertices(const Mesh& mesh, const VectorXi& face_labels, int S) {
+  const int nv = mesh.num_vertices(), nf = mesh.num_faces();
+  const MatrixX3i& F = mesh.faces();
+  std::vector<int> only(nv, -1);  // the vertex's one segment, -2 for several, -1 none
+  for (int f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c) {
+      int& o = only[F(f, c)];
+      o = o == -1 || o == face_labels(f) ? face_labels(f) : -2;
+    }
+  std::vector<std::vector<int>> members(S);
+  for (int v = 0; v < nv; ++v)
+    if (only[v] >= 0) members[only[v]].push_back(v);
+  for (int f = 0; f < nf; ++f)
+    if (members[face_labels(f)].size() < 3)
+      for (int c = 0; c < 3; ++c) members[face_labels(f)].push_back(F(f, c));
+  return members;
+}
+
+/// Per frame, the rigid fit of `vertices` weighted by area times a Gaussian of their distance
+/// to `centre` (standard deviation sigma; 0 = no falloff).
+std::vector<detail::RigidFit> local_fits(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames,
+                                         const std::vector<int>& vertices,
+                                         const Eigen::Vector3d& centre, double sigma,
+                                         double& weight) {
+  const int K = static_cast<int>(frames.rows());
+  const MatrixX3d& X = mesh.positions();
+  const VectorXd& area = mesh.vertex_areas();
+  std::vector<double> w(vertices.size());
+  for (std::size_t i = 0; i < vertices.size(); ++i) {
+    const double d2 = (X.row(vertices[i]).transpose() - centre).squaredNorm();
+    w[i] = (area(vertices[i]) + 1e-300) * (sigma > 0.0 ? std::exp(-0.5 * d2 / (sigma * sigma)) : 1.0);
+  }
+  weight = 0.0;
+  for (const double x : w) weight += x;
+  std::vector<detail::RigidFit> fits(K);
+  tbb::parallel_for(0, K, [&](int k) {
+    detail::RigidStats st;
+    for (std::size_t i = 0; i < vertices.size(); ++i) {
+      const int v = vertices[i];
+      st.add(w[i], X.row(v).transpose(),
+             Eigen::Vector3d(frames(k, 3 * v), frames(k, 3 * v + 1), frames(k, 3 * v + 2)));
+    }
+    fits[k] = detail::fit_rigid(st);
+  });
+  return fits;
+}
+
+/// Moves each joint from its boundary's centroid b to where its two segments' rigid motions
+/// move apart least over the frames (the centre their relative motion turns about):
+/// min_x sum_k |(R_kc - R_kp) x + t_kc - t_kp|^2 + lambda |x - b|^2 (lambda: kJointMisfitPrior),
+/// at most kMaxJointCentreShift from b and kept inside the mesh (back towards b). The motions
+/// are fitted near the joint (kJointFitRadius): a torso that bends elsewhere, or a limb with a
+/// second joint further out, would move the centre. In frame k the joint is the mean of where
+/// the two motions take it. A boundary drawn by the geometry (a crease below a shoulder, a cut
+/// across a torso) is seldom where the part turns.
+void place_joints_at_rotation_centres(const Mesh& mesh,
+                                      const Eigen::Ref<const FrameMatrix>& frames,
+                                      const VectorXi& face_labels,
+                                      const std::vector<VertexPath>& joint_vertices,
+                                      KinematicSkeleton& out) {
+  const int J = out.num_joints, S = out.num_segments, K = static_cast<int>(frames.rows());
+  if (J == 0 || K < 2) return;
+  const auto members = inner_vertices(mesh, face_labels, S);
+  const double diag = mesh.bbox_diagonal();
+  for (int j = 0; j < J; ++j) {
+    const int p = out.joint_segments(j, 0), c = out.joint_segments(j, 1);
+    const Eigen::Vector3d b = out.C.row(j).transpose();
+    double radius = 0.0;
+    for (const int v : joint_vertices[j]) radius += (mesh.positions().row(v).transpose() - b).norm();
+    radius /= static_cast<double>(std::max<std::size_t>(1, joint_vertices[j].size()));
+    if (!(radius > 0.0)) continue;
+    double wp = 0.0, wc = 0.0;
+    const auto fp = local_fits(mesh, frames, members[p], b, kJointFitRadius * radius, wp);
+    const auto fc = local_fits(mesh, frames, members[c], b, kJointFitRadius * radius, wc);
+    if (!(wp > 0.0) || !(wc > 0.0)) continue;
+    double misfit = 0.0;  // mean over the frames of both fits' squared RMS residuals
+    for (int k = 0; k < K; ++k) misfit += (fp[k].residual / wp + fc[k].residual / wc) / K;
+    const double prior = kJointMisfitPrior * misfit / (radius * radius) + kJointPriorFloor;
+    Eigen::Matrix3d A = prior * Eigen::Matrix3d::Identity();
+    Eigen::Vector3d rhs = prior * b;
+    for (int k = 0; k < K; ++k) {
+      const Eigen::Matrix3d D = fc[k].R - fp[k].R;
+      A += D.transpose() * D;
+      rhs -= D.transpose() * (fc[k].t - fp[k].t);
+    }
+    Eigen::Vector3d x = A.ldlt().solve(rhs);
+    if (!x.allFinite()) continue;
+    if ((x - b).norm() > kMaxJointCentreShift * diag)
+      x = b + kMaxJointCentreShift * diag * (x - b).normalized();
+    if (!inside_mesh(mesh, x)) {
+      if (!inside_mesh(mesh, b)) continue;  // an open cut's centroid on the surface: left there
+      double lo = 0.0, hi = 1.0;
+      for (int i = 0; i < kJointBisections; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (inside_mesh(mesh, b + mid * (x - b)) ? lo : hi) = mid;
+      }
+      x = b + lo * (x - b);
+    }
+    out.C.row(j) = x.transpose();
+    for (int k = 0; k < K; ++k) {
+      const Eigen::Vector3d y = 0.5 * (fp[k].R * x + fp[k].t + fc[k].R * x + fc[k].t);
+      for (int d = 0; d < 3; ++d) out.C_frames(k, 3 * j + d) = y(d);
+    }
+  }
+}
+
 /// Bones (node p -> joint j), (joint j -> node c), in BFS order of the child segments.
 void make_bones(const std::vector<int>& segment_order, KinematicSkeleton& out) {
   const int J = out.num_joints, S = out.num_segments;
@@ -435,6 +564,7 @@ KinematicSkeleton kinematic_skeleton(const Mesh& reference,
     for (int k = 0; k < 3; ++k) node[face_labels(f)][F(f, k)] += area(f) / 3.0;
   for (int s = 0; s < S; ++s) point_weights[J + s].assign(node[s].begin(), node[s].end());
   place_points(reference, frames, point_weights, out);
+  place_joints_at_rotation_centres(reference, frames, face_labels, out.joint_vertices, out);
   make_bones(segment_order, out);
   return out;
 }
