@@ -8,10 +8,13 @@
 /// (then rig.h fit_rig; skeleton_pipeline.h runs the whole chain). Stage sources: skeleton.cpp
 /// (merge, skeleton), segment_split.cpp (motion cuts).
 ///
-/// A joint sits at the centroid of each boundary loop (the part of it shared by the two
-/// segments that share most of it, thesis figure 4.21), a node at the centroid of each
-/// segment; positions are recomputed per frame from the same weighted vertex sets, so the
-/// skeleton moves with the mesh. The graph (segments joined by joints) becomes a tree: the
+/// A joint starts at the centroid of each boundary loop (the part of it shared by the two
+/// segments that share most of it, thesis figure 4.21) and moves towards the point the two
+/// segments' rigid motions near it move apart least over the frames (the centre they turn
+/// about; beyond the thesis: a crease is seldom where a part turns), the more the better those
+/// motions fit their vertices, kept inside the mesh; in each frame it is the mean of where the
+/// two motions take it. A node sits at the centroid of each segment, recomputed per frame from
+/// the same weighted vertices, so the skeleton moves with the mesh. The graph (segments joined by joints) becomes a tree: the
 /// maximum spanning tree under shared boundary length, so where boundaries make a cycle the
 /// shortest boundary is dropped; per connected part of the mesh, the root is the tree's area
 /// centre, the segment whose removal leaves the least area in any one piece (a torso among its
@@ -80,8 +83,8 @@ SegmentSplit split_nonrigid_segments(const Mesh& reference,
 struct KinematicSkeleton {
   int num_joints = 0;    ///< J: boundaries in the tree
   int num_segments = 0;  ///< S: segments (= nodes)
-  /// J + S points of the reference frame: rows 0..J-1 joints (boundary centroids), rows
-  /// J..J+S-1 nodes (segment area centroids, node s = segment s).
+  /// J + S points of the reference frame: rows 0..J-1 joints (near the boundaries, where the
+  /// segments turn), rows J..J+S-1 nodes (segment area centroids, node s = segment s).
   MatrixX3d C;
   /// K by 3(J+S): the points in every frame (FrameMatrix layout).
   FrameMatrix C_frames;
@@ -92,7 +95,7 @@ struct KinematicSkeleton {
   VectorXi P;
   /// #J (parent segment, child segment) of each joint.
   MatrixX2i joint_segments;
-  /// #J the boundary vertices each joint is the centroid of.
+  /// #J the boundary vertices each joint started from (their centroid).
   std::vector<VertexPath> joint_vertices;
   /// #S parent segment of each segment, -1 for a root.
   VectorXi segment_parent;
