@@ -126,15 +126,15 @@ def print_joint_rows(result, true_joints, bones, diagonal):
         e = np.linalg.norm(ends - x, axis=1) / diagonal * 100
         i, b = int(np.argmin(d)), int(np.argmin(e))
         end = f"{'head' if b < S else 'tail'} {b % S} ({result.bone_names[b % S]})"
-        print(f"    true {t + 1:2d} (from {parent.get(t, -1) + 1:2d}) {d[i]:6.2f}% {point_kind(result, i):28}"
-              f" bone end {e[b]:6.2f}% {end}")
+        print(f"    true {t + 1:2d} (from {parent.get(t, -1) + 1:2d}) {d[i]:6.2f}% "
+              f"{point_kind(result, i):28} bone end {e[b]:6.2f}% {end}")
 
 
 def joint_errors(result, true_joints, diagonal):
     points = skeleton_points(result)
     d = np.linalg.norm(true_joints[:, None] - points[None], axis=2)
     nearest = d.min(axis=1) / diagonal * 100
-    # Extra joints: extracted joints (boundary centroids) that are no true joint's nearest joint.
+    # Extra joints: extracted joints (kinematic_skeleton's) that are no true joint's nearest joint.
     J = result.num_joints
     extra = 0
     if J:

@@ -395,7 +395,8 @@ std::vector<std::vector<int>> inner_vertices(const Mesh& mesh, const VectorXi& f
 
 /// Per frame, the rigid fit of `vertices` weighted by area times a Gaussian of their distance
 /// to `centre` (standard deviation sigma; 0 = no falloff).
-std::vector<detail::RigidFit> local_fits(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames,
+std::vector<detail::RigidFit> local_fits(const Mesh& mesh,
+                                         const Eigen::Ref<const FrameMatrix>& frames,
                                          const std::vector<int>& vertices,
                                          const Eigen::Vector3d& centre, double sigma,
                                          double& weight) {
@@ -405,7 +406,8 @@ std::vector<detail::RigidFit> local_fits(const Mesh& mesh, const Eigen::Ref<cons
   std::vector<double> w(vertices.size());
   for (std::size_t i = 0; i < vertices.size(); ++i) {
     const double d2 = (X.row(vertices[i]).transpose() - centre).squaredNorm();
-    w[i] = (area(vertices[i]) + 1e-300) * (sigma > 0.0 ? std::exp(-0.5 * d2 / (sigma * sigma)) : 1.0);
+    const double falloff = sigma > 0.0 ? std::exp(-0.5 * d2 / (sigma * sigma)) : 1.0;
+    w[i] = (area(vertices[i]) + 1e-300) * falloff;
   }
   weight = 0.0;
   for (const double x : w) weight += x;
@@ -443,7 +445,8 @@ void place_joints_at_rotation_centres(const Mesh& mesh,
     const int p = out.joint_segments(j, 0), c = out.joint_segments(j, 1);
     const Eigen::Vector3d b = out.C.row(j).transpose();
     double radius = 0.0;
-    for (const int v : joint_vertices[j]) radius += (mesh.positions().row(v).transpose() - b).norm();
+    for (const int v : joint_vertices[j])
+      radius += (mesh.positions().row(v).transpose() - b).norm();
     radius /= static_cast<double>(std::max<std::size_t>(1, joint_vertices[j].size()));
     if (!(radius > 0.0)) continue;
     double wp = 0.0, wc = 0.0;

@@ -16,7 +16,8 @@ namespace {
 using namespace meshseg;
 
 /// A capped tube along z (length 4, radius 0.5) cut by its face labels at z = 0.25; the far
-/// part (z > 0.25) turns in frame k by angles[k] about axes[k] through `centre`, the near part stays.
+/// part (z > 0.25) turns in frame k by angles[k] about axes[k] through `centre`; the near part
+/// stays.
 test::Animation tube_turning_about(const Eigen::Vector3d& centre,
                                    const std::vector<Eigen::Vector3d>& axes,
                                    const std::vector<double>& angles, double radius = 0.5) {

@@ -14,12 +14,13 @@
 /// about; beyond the thesis: a crease is seldom where a part turns), the more the better those
 /// motions fit their vertices, kept inside the mesh; in each frame it is the mean of where the
 /// two motions take it. A node sits at the centroid of each segment, recomputed per frame from
-/// the same weighted vertices, so the skeleton moves with the mesh. The graph (segments joined by joints) becomes a tree: the
-/// maximum spanning tree under shared boundary length, so where boundaries make a cycle the
-/// shortest boundary is dropped; per connected part of the mesh, the root is the tree's area
-/// centre, the segment whose removal leaves the least area in any one piece (a torso among its
-/// limbs, the middle of a chain; the larger segment on a tie). Arrays follow libigl (forward_kinematics.h): points C, bone
-/// edges BE into C, parents P per bone (-1 for a root bone).
+/// the same weighted vertices, so the skeleton moves with the mesh. The graph (segments joined
+/// by joints) becomes a tree: the maximum spanning tree under shared boundary length, so where
+/// boundaries make a cycle the shortest boundary is dropped; per connected part of the mesh, the
+/// root is the tree's area centre, the segment whose removal leaves the least area in any one
+/// piece (a torso among its limbs, the middle of a chain; the larger segment on a tie). Arrays
+/// follow libigl (forward_kinematics.h): points C, bone edges BE into C, parents P per bone (-1
+/// for a root bone).
 
 #include "meshseg/animation.h"
 #include "meshseg/mesh.h"
