@@ -96,8 +96,8 @@ class SkeletonResult:
       motion_loops: closed vertex loops of the cuts made by motion (split_nonrigid_segments);
         num_motion_cuts: how many cuts.
     Kinematic skeleton (thesis 4.5; libigl layout):
-      C (J+S, 3): points in the reference frame, rows 0..J-1 joints (boundary centroids),
-        rows J.. nodes (segment centroids, node s = row J+s).
+      C (J+S, 3): points in the reference frame, rows 0..J-1 joints (the points the two parts
+        turn about), rows J.. nodes (segment centroids, node s = row J+s).
       C_frames (K, J+S, 3): the same points in every frame.
       BE (#BE, 2): bone edges into C (node -> joint -> node); P (#BE): parent bone, -1 root.
       joint_segments (J, 2): (parent segment, child segment) of each joint.
