@@ -11,8 +11,8 @@
 ///     segment (KinematicSkeleton::segment_parent), -1 for a root;
 ///   - head: the joint to the parent (the point the two parts turn about, skeleton.h), or the
 ///     segment's centroid for a root; tail: the joint to the only child when there is one, the
-///     far end of the segment for a leaf (along head -> centroid, the 95th percentile of the vertices' extent), the
-///     centroid when there are several children; a root with several or no children points
+///     far end of the segment for a leaf (along head -> centroid, the 95th percentile of the
+///     vertices' extent), the centroid when there are several children; a root with several or no children points
 ///     along the segment's principal axis, towards its larger extent (95th percentile). The
 ///     principal axis is that of the solid the segment encloses (its faces plus a fan over each
 ///     cycle of its border, where the neighbours attach), or of its surface when it encloses no
