@@ -12,15 +12,15 @@
 ///   - head: the joint to the parent (the point the two parts turn about, skeleton.h), or the
 ///     segment's centroid for a root; tail: the joint to the only child when there is one, the
 ///     far end of the segment for a leaf (along head -> centroid, the 95th percentile of the
-///     vertices' extent), the centroid when there are several children; a root with several or no children points
-///     along the segment's principal axis, towards its larger extent (95th percentile). The
-///     principal axis is that of the solid the segment encloses (its faces plus a fan over each
-///     cycle of its border, where the neighbours attach), or of its surface when it encloses no
-///     volume (a sheet): a stout part's surface, open where its limbs attach, has nearly equal
-///     moments. Every bone is at least 1% of the diagonal long and no two bones have the same
-///     head and tail.
+///     vertices' extent), the centroid when there are several children; a root with several or
+///     no children points along the segment's principal axis, towards its larger extent (95th
+///     percentile). The principal axis is that of the solid the segment encloses (its faces
+///     plus a fan over each cycle of its border, where the neighbours attach), or of its surface
+///     when it encloses no volume (a sheet): a stout part's surface, open where its limbs
+///     attach, has nearly equal moments. Every bone is at least 1% of the diagonal long and no
+///     two bones have the same head and tail.
 ///   - refine_rig (rig_refinement.h, on in the pipeline by default) then moves each child's
-///     head to the point its motion and its parent's agree on (near the boundary centroid);
+///     head to the point its motion and its parent's agree on (near the joint above);
 ///   - z_axis: the bone's roll, the segment's second principal axis made orthogonal to the bone;
 ///   - rest matrix: Blender's Bone.matrix_local, columns x = y cross z, y along the bone, z the
 ///     roll axis, and the head.
