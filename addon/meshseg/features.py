@@ -48,14 +48,15 @@ class EdgeFeatureResult:
         return iter((self.edges, self.features, self.names, self.vertex_criteria))
 
 
-def edge_features(V, F, **options):
+def edge_features(V, F, progress=None, **options):
     """Per-edge features of the triangle mesh (V #V by 3, F #F by 3).
 
     Options: the features' parameters (feature_option_defaults(), feature_option_help()); a
     model only fits features computed with the parameters it was trained with.
-    The computation runs in C++ on all cores with the GIL released.
+    The computation runs in C++ on all cores with the GIL released. progress: a
+    segmentation.Progress to watch or cancel it from another thread (raises errors.Cancelled).
     """
-    E, X, C, seconds = _native.edge_features(as_vertices(V), as_faces(F), dict(options))
+    E, X, C, seconds = _native.edge_features(as_vertices(V), as_faces(F), dict(options), progress)
     return EdgeFeatureResult(
         edges=E,
         features=X,

@@ -18,12 +18,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .errors import Cancelled  # noqa: F401 (raised from a stage callback; was defined here)
 from .progress import Stopwatch
 from .segmentation import Segmenter
-
-
-class Cancelled(Exception):
-    """Raised from a stage callback to stop the work between stages."""
 
 
 @dataclass
@@ -59,10 +56,12 @@ class PolygonSegmentation:
     added_loops: int = 0
 
 
-def segment_polygon_mesh(mesh, model=None, user_edge_regions=(), on_stage=None, **options):
+def segment_polygon_mesh(mesh, model=None, user_edge_regions=(), on_stage=None, progress=None,
+                         **options):
     """Segment `mesh` (PolygonMesh). user_edge_regions: lists of indices into mesh.edges, each a
     user interest region (the paintbrush); edges in no polygon are dropped with a warning.
-    on_stage(name) is called before each stage and may raise Cancelled.
+    on_stage(name) is called before each stage and may raise Cancelled; progress (a
+    segmentation.Progress) reports within the native stages and cancels them.
     Raises ValueError for a mesh the core refuses (the message is the core's)."""
     stage = on_stage or (lambda name: None)
     warnings = []
@@ -82,9 +81,9 @@ def segment_polygon_mesh(mesh, model=None, user_edge_regions=(), on_stage=None, 
             regions.append(compact.index[mesh.edges[kept]])
 
     stage("features")
-    segmenter = Segmenter(V, F, model=model)
+    segmenter = Segmenter(V, F, model=model, progress=progress)
     stage("segmentation")
-    result = segmenter.segment(user_edges=regions, **options)
+    result = segmenter.segment(user_edges=regions, progress=progress, **options)
     warnings += list(result.warnings)
 
     stage("mapping")

@@ -10,8 +10,12 @@ import numpy as np
 
 from . import _native
 from ._arrays import as_faces, as_vertices
+from .errors import Cancelled
 from .features import edge_features
 from .model import BoundaryModel, load_model
+
+
+Progress = _native.Progress  # pass as `progress`: state() and cancel() from another thread
 
 
 def segmentation_option_defaults():
@@ -50,9 +54,10 @@ class SegmentationResult:
 
 
 class Segmenter:
-    """Features and H of one mesh, computed once, for several segmentations."""
+    """Features and H of one mesh, computed once, for several segmentations. progress: a
+    Progress that reports the feature stages and cancels them (raises errors.Cancelled)."""
 
-    def __init__(self, V, F, model=None, H=None, **feature_options):
+    def __init__(self, V, F, model=None, H=None, progress=None, **feature_options):
         self.V = as_vertices(V)
         self.F = as_faces(F)
         self.seconds = {}
@@ -60,8 +65,10 @@ class Segmenter:
             if not isinstance(model, BoundaryModel):
                 model = load_model(model)
             t = time.perf_counter()
-            features = edge_features(self.V, self.F, **feature_options)
+            features = edge_features(self.V, self.F, progress=progress, **feature_options)
             self.seconds["features"] = time.perf_counter() - t
+            if progress is not None and progress.cancelled:
+                raise Cancelled("cancelled")
             self.edges = features.edges
             t = time.perf_counter()
             self.H = model.evaluate(features.features)
@@ -72,11 +79,12 @@ class Segmenter:
             if self.H.shape != (len(self.edges),):
                 raise ValueError(f"H must have one value per edge ({len(self.edges)}), got shape {self.H.shape}")
 
-    def segment(self, user_edges=(), **options):
+    def segment(self, user_edges=(), progress=None, **options):
         """Run the pipeline. user_edges: lists of edge indices, or of (a, b) vertex pairs, each
-        an extra interest region (the thesis' paintbrush)."""
+        an extra interest region (the thesis' paintbrush). progress: a Progress that reports
+        and cancels it (raises errors.Cancelled)."""
         regions = [self._edge_indices(r) for r in user_edges]
-        out = _native.segment(self.V, self.F, self.H, dict(options), regions)
+        out = _native.segment(self.V, self.F, self.H, dict(options), regions, progress)
         seconds = dict(self.seconds)
         seconds.update(out["seconds"])
         return SegmentationResult(out["face_labels"], out["vertex_labels"], out["num_segments"],
@@ -100,11 +108,13 @@ class Segmenter:
         return [int(e) for e in region]
 
 
-def segment(V, F, model=None, H=None, user_edges=(), **options):
+def segment(V, F, model=None, H=None, user_edges=(), progress=None, **options):
     """One-shot segmentation of the triangle mesh (V, F) with the model (path, BoundaryModel or
     None for the shipped default), or with a given edge function H; options as
-    segmentation_option_help(). To try several options on one mesh, use a Segmenter."""
-    return Segmenter(V, F, model=model, H=H).segment(user_edges=user_edges, **options)
+    segmentation_option_help(). To try several options on one mesh, use a Segmenter.
+    progress: a Progress to watch (state()) or cancel (cancel()) it from another thread."""
+    return Segmenter(V, F, model=model, H=H, progress=progress).segment(
+        user_edges=user_edges, progress=progress, **options)
 
 
 def write_seg(path, face_labels):

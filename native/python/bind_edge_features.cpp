@@ -57,13 +57,15 @@ void bind_edge_features(py::module_& m) {
 
   m.def(
       "edge_features",
-      [](const MatrixX3d& V, const MatrixX3i& F, const py::dict& options_dict) {
+      [](const MatrixX3d& V, const MatrixX3i& F, const py::dict& options_dict,
+         Progress* progress) {
         const auto options = options_from_dict(feature_option_fields(), options_dict, "feature");
         EdgeFeatures result;
         {
           py::gil_scoped_release release;
+          begin_stage(progress, "mesh", 1);
           const Mesh mesh = Mesh::from_arrays(V, F);
-          result = edge_features(mesh, options);
+          result = edge_features(mesh, options, progress);
         }
         py::dict seconds;
         for (const auto& [stage, s] : result.seconds) seconds[py::str(stage)] = s;
@@ -71,8 +73,10 @@ void bind_edge_features(py::module_& m) {
                               std::move(result.vertex_criteria), seconds);
       },
       py::arg("V"), py::arg("F"), py::arg("options") = py::dict(),
+      py::arg("progress") = static_cast<Progress*>(nullptr),
       "Edge features of a triangle mesh: returns (E #E by 2, X #E by 33, vertex criteria #V by "
-      "8, seconds per stage).");
+      "8, seconds per stage). progress: a Progress (stages mesh, curvature, global_curvature, "
+      "shape_diameter, edge_assembly), or None.");
 }
 
 }  // namespace meshseg::python

@@ -92,14 +92,15 @@ void bind_segmentation(py::module_& m) {
   m.def(
       "segment",
       [](const MatrixX3d& V, const MatrixX3i& F, const VectorXd& H, const py::dict& options_dict,
-         const std::vector<EdgeSet>& user_regions) {
+         const std::vector<EdgeSet>& user_regions, Progress* progress) {
         const auto options =
             options_from_dict(segmentation_option_fields(), options_dict, "segmentation");
         Segmentation result;
         {
           py::gil_scoped_release release;
+          begin_stage(progress, "mesh", 1);
           const Mesh mesh = Mesh::from_arrays(V, F);
-          result = segment(mesh, H, options, user_regions);
+          result = segment(mesh, H, options, user_regions, progress);
         }
         py::dict seconds;
         for (const auto& [stage, s] : result.seconds) seconds[py::str(stage)] = s;
@@ -118,7 +119,9 @@ void bind_segmentation(py::module_& m) {
       },
       py::arg("V"), py::arg("F"), py::arg("H"), py::arg("options") = py::dict(),
       py::arg("user_regions") = std::vector<EdgeSet>{},
-      "The on-line segmentation pipeline from H (one value per edge, mesh_edges order).");
+      py::arg("progress") = static_cast<Progress*>(nullptr),
+      "The on-line segmentation pipeline from H (one value per edge, mesh_edges order). "
+      "progress: a Progress (stages mesh, segmentation), or None.");
 }
 
 }  // namespace meshseg::python

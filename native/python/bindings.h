@@ -6,6 +6,7 @@
 
 namespace meshseg::python {
 
+void bind_progress(pybind11::module_& m);
 void bind_mesh(pybind11::module_& m);
 void bind_edge_features(pybind11::module_& m);
 void bind_learning(pybind11::module_& m);

@@ -30,6 +30,7 @@ PYBIND11_MODULE(_native, m) {
       pybind11::arg("threads"),
       "Limit the native code to this many threads (0: all cores), e.g. when several processes "
       "share the machine.");
+  meshseg::python::bind_progress(m);
   meshseg::python::bind_mesh(m);
   meshseg::python::bind_edge_features(m);
   meshseg::python::bind_learning(m);

@@ -90,12 +90,16 @@ namespace {
 /// The 8 criteria per vertex, the pose-invariant columns copied from `reference` when given.
 MatrixXdRow compute_vertex_criteria(const Mesh& mesh, const FeatureOptions& options,
                                     const MatrixXdRow* reference,
-                                    std::vector<std::pair<std::string, double>>& seconds) {
+                                    std::vector<std::pair<std::string, double>>& seconds,
+                                    Progress* progress = nullptr) {
   const int nv = mesh.num_vertices();
+  begin_stage(progress, "curvature", 1);
+  check_cancelled(progress);
   auto start = Clock::now();
   // k1 and k2 only: the criteria do not use the directions.
   const PrincipalCurvatures curvature = principal_curvature_values(mesh, options.curvature);
   seconds.emplace_back("curvature", seconds_since(start));
+  advance_stage(progress);
 
   MatrixXdRow C(nv, kNumCriteria);
   for (int v = 0; v < nv; ++v) {
@@ -118,11 +122,12 @@ MatrixXdRow compute_vertex_criteria(const Mesh& mesh, const FeatureOptions& opti
   } else {
     start = Clock::now();
     const VectorXd mean = C.col(kMean);
-    C.col(kGlobalCurvature) = global_curvature(mesh, mean, options.global_curvature);
+    C.col(kGlobalCurvature) = global_curvature(mesh, mean, options.global_curvature, progress);
     seconds.emplace_back("global_curvature", seconds_since(start));
 
     start = Clock::now();
-    C.col(kShapeDiameter) = shape_diameter(mesh, options.shape_diameter).vertex_normalized;
+    C.col(kShapeDiameter) =
+        shape_diameter(mesh, options.shape_diameter, progress).vertex_normalized;
     seconds.emplace_back("shape_diameter", seconds_since(start));
   }
   return C;
@@ -155,9 +160,10 @@ void validate_reference(const Mesh& mesh, const MatrixXdRow& reference_criteria)
 
 /// edge_features(), with the pose-invariant columns copied from `reference` when it is given.
 EdgeFeatures compute_edge_features(const Mesh& mesh, const FeatureOptions& options,
-                                   const MatrixXdRow* reference) {
+                                   const MatrixXdRow* reference, Progress* progress = nullptr) {
   EdgeFeatures out;
-  out.vertex_criteria = compute_vertex_criteria(mesh, options, reference, out.seconds);
+  out.vertex_criteria = compute_vertex_criteria(mesh, options, reference, out.seconds, progress);
+  begin_stage(progress, "edge_assembly", mesh.num_edges());
   const auto start = Clock::now();
   out.edges = mesh.edges();
   out.features.resize(mesh.num_edges(), kNumEdgeFeatures);
@@ -171,6 +177,7 @@ EdgeFeatures compute_edge_features(const Mesh& mesh, const FeatureOptions& optio
                         assemble_edge_features(mesh, out.vertex_criteria, e, e + 1,
                                                out.features.middleRows(e, 1));
                       }
+                      advance_stage(progress, r.size());
                     });
   out.seconds.emplace_back("edge_assembly", seconds_since(start));
   return out;
@@ -209,8 +216,8 @@ MatrixXdRow vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference
   return compute_vertex_criteria(mesh, options, &reference_criteria, seconds);
 }
 
-EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options) {
-  return compute_edge_features(mesh, options, nullptr);
+EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options, Progress* progress) {
+  return compute_edge_features(mesh, options, nullptr, progress);
 }
 
 EdgeFeatures edge_features_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,

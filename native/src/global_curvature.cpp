@@ -230,7 +230,7 @@ double interpolate(const Mesh& mesh, int vertex, const CentreSample* begin,
 }  // namespace
 
 VectorXd global_curvature(const Mesh& mesh, const VectorXd& mean_curvature,
-                          const GlobalCurvatureOptions& options) {
+                          const GlobalCurvatureOptions& options, Progress* progress) {
   const int nv = mesh.num_vertices();
   if (mean_curvature.size() != nv)
     throw InvalidInput("global_curvature: mean_curvature has " +
@@ -263,6 +263,7 @@ VectorXd global_curvature(const Mesh& mesh, const VectorXd& mean_curvature,
     area(u) = mesh.vertex_areas()(order[u]);
     curvature(u) = mean_curvature(order[u]);
   }
+  begin_stage(progress, "global_curvature", nc);
   std::vector<double> centre_value(nc, 0.0);
   tbb::enumerable_thread_specific<DijkstraScratch> scratch_per_thread(
       [nv] { return DijkstraScratch(nv); });
@@ -282,7 +283,8 @@ VectorXd global_curvature(const Mesh& mesh, const VectorXd& mean_curvature,
       // its plain mean is the only defined value.
       centre_value[ci] = area_sum > 0.0 ? weighted_sum / area_sum : plain_sum / count;
     }
-  });
+    advance_stage(progress, r.size());
+  }, tbb::simple_partitioner());  // chunks of at most 16 discs: a cancel is seen within ms
 
   // Group the samples by vertex (counting sort over the per-thread lists).
   std::vector<int> sample_offsets(nv + 1, 0);
@@ -299,6 +301,7 @@ VectorXd global_curvature(const Mesh& mesh, const VectorXd& mean_curvature,
   // 3. Interpolation to every vertex (samples are grouped by graph label u).
   VectorXd out(nv);
   tbb::parallel_for(tbb::blocked_range<int>(0, nv, 512), [&](const tbb::blocked_range<int>& r) {
+    check_cancelled(progress);
     for (int u = r.begin(); u != r.end(); ++u) {
       const int v = order[u];
       CentreSample* begin = samples.data() + sample_offsets[u];

@@ -3,6 +3,7 @@
 #include "meshseg/segmentation.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <limits>
 #include <string>
 
@@ -24,6 +25,10 @@ struct Tables {
   MeshTables mesh;
   EdgeFunctionTables h;
 };
+
+/// Progress units of one level of segment(): kRegionUnits spread over its regions by their
+/// edge counts (a proxy of their cost), the rest for its labelling.
+constexpr std::int64_t kRegionUnits = 900, kLevelUnits = 1000;
 
 /// Seconds of the stages inside one level's loop over its regions.
 struct StageSeconds {
@@ -73,7 +78,7 @@ VertexPath loop_of_contour(const Mesh& mesh, const Tables& tables, const Contour
 
 Segmentation level_loops(const Mesh& mesh, const Tables& tables, const VectorXd& H,
                          double threshold, const SegmentationOptions& options,
-                         const std::vector<EdgeSet>& user_regions) {
+                         const std::vector<EdgeSet>& user_regions, Progress* progress = nullptr) {
   Segmentation out;
   out.threshold = threshold;
   auto start = Clock::now();
@@ -89,7 +94,10 @@ Segmentation level_loops(const Mesh& mesh, const Tables& tables, const VectorXd&
   StageSeconds seconds;
   detail::CompletionScratch scratch(mesh);
   detail::RegionScratch region_scratch(mesh);
+  std::int64_t edges_total = 0, edges_done = 0, units_done = 0;
+  for (const auto& region : regions) edges_total += static_cast<std::int64_t>(region.size());
   for (size_t r = 0; r < regions.size(); ++r) {
+    check_cancelled(progress);
     start = Clock::now();
     const auto contours = detail::prune_branches(
         mesh, tables.mesh, H,
@@ -100,11 +108,17 @@ Segmentation level_loops(const Mesh& mesh, const Tables& tables, const VectorXd&
                              std::to_string(regions[r].size()) +
                              " edges) thinned to no contour; dropped");
     for (const auto& contour : contours) {
+      check_cancelled(progress);
       VertexPath loop = loop_of_contour(mesh, tables, contour, options, r >= first_user_region,
                                         r, scratch, seconds, out);
       if (!loop.empty()) out.boundary_loops.push_back(std::move(loop));
     }
+    edges_done += static_cast<std::int64_t>(regions[r].size());
+    const std::int64_t units = kRegionUnits * edges_done / std::max<std::int64_t>(edges_total, 1);
+    advance_stage(progress, units - units_done);
+    units_done = units;
   }
+  advance_stage(progress, kRegionUnits - units_done);
   out.seconds.emplace_back("thinning", seconds.thinning);
   out.seconds.emplace_back("completion", seconds.completion);
   out.seconds.emplace_back("snake", seconds.snake);
@@ -130,14 +144,16 @@ struct Level {
 };
 
 Level segment_level(const Mesh& mesh, const Tables& tables, const VectorXd& H, double threshold,
-                    const SegmentationOptions& options, const std::vector<EdgeSet>& user_regions) {
-  Level level{level_loops(mesh, tables, H, threshold, options, user_regions), {}};
+                    const SegmentationOptions& options, const std::vector<EdgeSet>& user_regions,
+                    Progress* progress) {
+  Level level{level_loops(mesh, tables, H, threshold, options, user_regions, progress), {}};
   Segmentation& s = level.segmentation;
   const auto start = Clock::now();
   level.closed_loops = s.boundary_loops;
   s.boundary_loops = detail::sort_by_mean_h(mesh, tables.mesh, H, std::move(s.boundary_loops));
   label_loops(mesh, tables.mesh, H, options, s);
   s.seconds.emplace_back("labels", seconds_since(start));
+  advance_stage(progress, kLevelUnits - kRegionUnits);
   return level;
 }
 
@@ -189,20 +205,26 @@ void label_loops(const Mesh& mesh, const VectorXd& H, const SegmentationOptions&
 }
 
 Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOptions& options,
-                     const std::vector<EdgeSet>& user_regions) {
+                     const std::vector<EdgeSet>& user_regions, Progress* progress) {
   const std::vector<double> thresholds = level_thresholds(options);
   // Validate H and the user regions once, before the levels run in parallel (an exception
   // inside a parallel task would still reach the caller, but later).
   detail::check_interest_region_input(mesh, H, options.threshold, user_regions);
+  // kLevelUnits per level, and with several levels as many for adding the others' loops.
+  const auto num_levels = static_cast<std::int64_t>(thresholds.size());
+  begin_stage(progress, "segmentation", kLevelUnits * (num_levels > 1 ? num_levels + 1 : 1));
+  check_cancelled(progress);
   const Tables tables{MeshTables(mesh), EdgeFunctionTables(mesh, H)};
   std::vector<Level> levels(thresholds.size());
   tbb::parallel_for(size_t{0}, thresholds.size(), [&](size_t k) {
-    levels[k] = segment_level(mesh, tables, H, thresholds[k], options, user_regions);
+    levels[k] = segment_level(mesh, tables, H, thresholds[k], options, user_regions, progress);
   });
+  check_cancelled(progress);
   const size_t best = most_evidence(levels);
   Segmentation out = std::move(levels[best].segmentation);
   if (levels.size() > 1) {
     add_other_levels(mesh, tables.mesh, H, options, levels, best, out);
+    advance_stage(progress, kLevelUnits);
     // Stage times summed over the levels: the work done, whichever level was kept.
     for (size_t k = 0; k < levels.size(); ++k)
       if (k != best)

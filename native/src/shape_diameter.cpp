@@ -308,8 +308,10 @@ VectorXd shape_diameter_ray_weights(const ShapeDiameterOptions& options) {
   return Eigen::Map<const VectorXd>(w.data(), static_cast<Eigen::Index>(w.size()));
 }
 
-ShapeDiameter shape_diameter(const Mesh& mesh, const ShapeDiameterOptions& options) {
+ShapeDiameter shape_diameter(const Mesh& mesh, const ShapeDiameterOptions& options,
+                             Progress* progress) {
   validate(options);
+  begin_stage(progress, "shape_diameter", mesh.num_faces());
   const MatrixX3d local_directions = shape_diameter_ray_directions(options);
   const VectorXd ray_weights = shape_diameter_ray_weights(options);
   const int num_rays = static_cast<int>(local_directions.rows());
@@ -394,7 +396,8 @@ ShapeDiameter shape_diameter(const Mesh& mesh, const ShapeDiameterOptions& optio
       face_sdf(f) = filtered_weighted_mean(lengths, weights, options.outlier_deviations, scratch);
       has_hit(f) = 1;
     }
-  });
+    advance_stage(progress, range.size());
+  }, tbb::simple_partitioner());  // chunks of at most 64 faces: a cancel is seen within ms
   device.check("casting rays");
 
   // Faces without a valid hit (holes, open sheets, zero area) take the area-weighted mean of the

@@ -3,9 +3,12 @@ was. The modal operator's own code runs (ModalWorkerMixin.modal, the Worker thre
 is held at its k-th progress report, the panel shows that step, Esc arrives, the worker is let
 go; for every k, and once more after the worker finished but before the timer saw it. (Reading
 the mesh runs in invoke() and writing on the timer event that sees the worker done: no event
-reaches the operator during either, so Esc cannot fall there.)"""
+reaches the operator during either, so Esc cannot fall there.) Esc inside a native stage
+(the features of a 40k-vertex mesh) stops it within a second, with the panel's progress moved on
+within the stage."""
 
 import threading
+import time
 import types
 
 import bpy
@@ -50,22 +53,22 @@ class ModalRun:
 
 def count_reports(job, compute):
     calls = []
-    compute(job, lambda fraction, message: calls.append(message))
+    compute(job, lambda fraction, message, *span: calls.append(message))
     return len(calls)
 
 
 def cancel_at(context, job, compute, what, k, stages):
     """Run compute in the worker; hold it at its k-th report of `stages` (k past the last: let
     it finish), press Esc, let it go. Returns the ModalRun."""
-    Cancelled = addon_names("meshseg.polygons", "Cancelled")
+    Cancelled = addon_names("meshseg.errors", "Cancelled")
 
     run = ModalRun(context, job, compute, what)
     worker = run._worker
     reached, release = threading.Event(), threading.Event()
     original, calls = worker.report, []
 
-    def report(fraction, message):
-        original(fraction, message)  # the step as the panel shows it (raises once cancelled)
+    def report(fraction, message, *span):
+        original(fraction, message, *span)  # the step as the panel shows it (raises once cancelled)
         calls.append(message)
         if len(calls) == k:
             reached.set()
@@ -144,3 +147,49 @@ def test_esc_at_every_step_of_extract_skeleton():
     stages = walk(context, lambda: operators.prepare_skeleton(context, rig.rig_source(obj), settings),
                   operators.compute_skeleton, "Skeleton extraction")
     print(f"Extract Skeleton: Esc at each of {stages} steps")
+
+
+def test_esc_inside_the_native_features_stops_within_a_second():
+    """The worker in the features of a 40,962-vertex sphere: the panel's fraction moves within
+    the stage (the native Progress is polled), Esc stops the native work within a second, and
+    the scene is as it was."""
+    operators = addon_names("meshseg.blender", "operators")
+    Cancelled = addon_names("meshseg.errors", "Cancelled")
+
+    context = bpy.context
+    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=7, radius=1.0)  # 40,962 vertices
+    obj = context.active_object
+    assert len(obj.data.vertices) == 40962
+    before = full_snapshot()
+    job = operators.prepare_segment(context, obj, context.scene.meshseg)
+    run = ModalRun(context, job, operators._compute_segment_with_progress, "Segmentation")
+    worker = run._worker
+    worker.thread.start()
+    panel = context.window_manager.meshseg_progress
+    fractions = []
+    deadline = time.monotonic() + 120
+    while worker.thread.is_alive() and time.monotonic() < deadline:
+        stage, inner = worker.progress.state()
+        if stage == "shape_diameter" and inner > 0.0:
+            break
+        if stage:
+            assert run.modal(context, 'TIMER') == {'RUNNING_MODAL'}
+            fractions.append(panel.fraction)
+        time.sleep(0.005)
+    assert worker.thread.is_alive(), "the features ended before Esc"
+    assert run.modal(context, 'TIMER') == {'RUNNING_MODAL'}
+    fractions.append(panel.fraction)
+    assert fractions == sorted(fractions) and fractions[-1] > fractions[0], fractions
+    assert panel.message.endswith(": shape_diameter"), panel.message
+    start = time.monotonic()
+    assert run.modal(context, 'ESC') == {'CANCELLED'}
+    worker.thread.join(30)
+    seconds = time.monotonic() - start
+    assert not worker.thread.is_alive()
+    assert isinstance(worker.error, Cancelled), worker.error
+    assert seconds < 1.0, seconds
+    assert run.finished == []
+    assert run.reports == [({'WARNING'}, "Segmentation cancelled; nothing was changed")]
+    assert full_snapshot() == before
+    bpy.data.objects.remove(obj)
+    print(f"Segment: Esc inside shape_diameter stopped in {seconds:.3f} s")

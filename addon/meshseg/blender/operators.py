@@ -28,6 +28,16 @@ from .reporting import report_failure
 from .worker import ModalWorkerMixin, interactive
 
 SEGMENT_STAGES = ("reading mesh", "features", "segmentation", "mapping", "writing")
+# Shares of the whole for the progress bar, and of the native stages within features and
+# segmentation: wall-time shares at 400k vertices (bench/run_blender_segment_bench.py).
+SEGMENT_STAGE_SHARES = {"reading mesh": 0.03, "features": 0.29, "segmentation": 0.62,
+                        "mapping": 0.03, "writing": 0.03}
+NATIVE_SUBSTAGES = {
+    "features": {"mesh": (0.0, 0.04), "curvature": (0.04, 0.12),
+                 "global_curvature": (0.12, 0.45), "shape_diameter": (0.45, 0.95),
+                 "edge_assembly": (0.95, 1.0)},
+    "segmentation": {"mesh": (0.0, 0.03), "segmentation": (0.03, 1.0)},
+}
 
 
 # ---- the three steps of Segment -----------------------------------------------------------
@@ -74,12 +84,13 @@ def clear_caches():
     _model_cache.clear()
 
 
-def compute_segment(job, on_stage):
-    """No bpy here: runs in the worker thread of the interactive UI."""
+def compute_segment(job, on_stage, progress=None):
+    """No bpy here: runs in the worker thread of the interactive UI. progress: a native
+    Progress that the native stages report to and that cancels them."""
     timer = Stopwatch()
     model = _load_model(job.model_path)
     result = segment_polygon_mesh(job.mesh, model=model, user_edge_regions=job.interest_regions,
-                                  on_stage=on_stage, **job.options)
+                                  on_stage=on_stage, progress=progress, **job.options)
     result.seconds["total"] = timer.seconds()
     return result
 
@@ -121,12 +132,16 @@ def _active_mesh_poll(cls, context, modes):
     return True
 
 
-def _compute_segment_with_progress(job, report):
-    """compute_segment for the Worker: stages become fractions."""
+def _compute_segment_with_progress(job, report, progress=None):
+    """compute_segment for the Worker: stages become fractions (the native progress moves them
+    on within features and segmentation)."""
     def on_stage(name):
-        report(SEGMENT_STAGES.index(name) / len(SEGMENT_STAGES), f"{name} of '{job.object_name}'")
+        index = SEGMENT_STAGES.index(name)
+        start = sum(SEGMENT_STAGE_SHARES[s] for s in SEGMENT_STAGES[:index])
+        report(start, f"{name} of '{job.object_name}'", SEGMENT_STAGE_SHARES[name],
+               NATIVE_SUBSTAGES.get(name))
 
-    return compute_segment(job, on_stage)
+    return compute_segment(job, on_stage, progress)
 
 
 class MESHSEG_OT_segment(ModalWorkerMixin, SegmentOptions, Operator):
@@ -193,8 +208,9 @@ def prepare_skeleton(context, obj, settings):
     return rigging.prepare_rig(context, obj, settings, model_path)
 
 
-def compute_skeleton(job, report):
-    """No bpy here: runs in the worker thread of the interactive UI."""
+def compute_skeleton(job, report, progress=None):
+    """No bpy here: runs in the worker thread of the interactive UI. (progress: the worker's
+    native Progress; the skeleton's stages are cancelled between frames through report.)"""
     return rigging.compute_rig(job, report, _load_model)
 
 

@@ -4,8 +4,7 @@ the operators and the modal worker (both import it; it imports neither)."""
 import traceback
 
 from ..animation import SkeletonCancelled
-from ..errors import MeshsegError
-from ..polygons import Cancelled
+from ..errors import Cancelled, MeshsegError
 
 
 def report_failure(operator, error, what):

@@ -7,39 +7,65 @@ scripts get); invoke() in the interactive UI runs compute in a thread via ModalW
 polls it from a timer, shows progress (status bar, cursor, and the panel through
 WindowManager.meshseg_progress) and cancels on Esc. Nothing is written before apply, so a
 cancel or a failure leaves the scene as it was.
+
+Inside a long native stage (features, segment()) the progress moves too: the worker's native
+Progress is polled by the timer (the native code never calls back into Python), and Esc
+cancels it, so the native stage stops within a fraction of a second instead of running on.
 """
 
 import threading
 
 import bpy
 
-from ..polygons import Cancelled
+from ..errors import Cancelled
+from ..segmentation import Progress
 from .reporting import report_failure
 
 
 class Worker:
     """State shared with the worker thread: plain Python only (no bpy structs off the main
-    thread, so not the operator itself). compute(job, report) calls report(fraction, message),
-    which raises Cancelled once cancel is set."""
+    thread, so not the operator itself). compute(job, report, progress) calls
+    report(fraction, message[, span, substages]), which raises Cancelled once cancel is set,
+    and hands `progress` (a native Progress) to the native calls.
+
+    span: the share of the whole that the step just reported takes; substages: {native stage:
+    (start, end)} fractions of that step, so that live() can place the native progress inside it."""
 
     def __init__(self, job, compute, name):
         self.job = job
         self.compute = compute
         self.fraction = 0.0
         self.message = "starting"
+        self.span, self.substages = 0.0, {}
         self.cancel = threading.Event()
+        self.progress = Progress()
         self.result = None
         self.error = None
         self.thread = threading.Thread(target=self.run, name=f"meshseg {name}", daemon=True)
 
-    def report(self, fraction, message):
+    def report(self, fraction, message, span=0.0, substages=None):
         if self.cancel.is_set():
-            raise Cancelled()
+            raise Cancelled("cancelled")
         self.fraction, self.message = float(fraction), message
+        self.span, self.substages = float(span), dict(substages or {})
+
+    def stop(self):
+        """Esc: the next report, or the running native stage at its next check, raises Cancelled."""
+        self.cancel.set()
+        self.progress.cancel()
+
+    def live(self):
+        """(fraction, message) now: the last report, moved on by the native stage running."""
+        fraction, message, span, substages = self.fraction, self.message, self.span, self.substages
+        stage, inner = self.progress.state()
+        if span > 0.0 and stage in substages:
+            start, end = substages[stage]
+            return fraction + span * (start + (end - start) * inner), f"{message}: {stage}"
+        return fraction, message
 
     def run(self):
         try:
-            self.result = self.compute(self.job, self.report)
+            self.result = self.compute(self.job, self.report, self.progress)
         except BaseException as error:  # reported on the main thread
             self.error = error
 
@@ -70,11 +96,11 @@ class ModalWorkerMixin:
             show_segment_colors(area)
 
     def _show_status(self, context):
-        worker = self._worker
-        context.window_manager.progress_update(int(100 * worker.fraction))
+        fraction, message = self._worker.live()
+        context.window_manager.progress_update(int(100 * fraction))
         context.workspace.status_text_set(
-            f"meshseg: {worker.message} ({100 * worker.fraction:.0f}%) ... Esc to cancel")
-        _set_panel_progress(context, True, worker.fraction, worker.message, self.what)
+            f"meshseg: {message} ({100 * fraction:.0f}%) ... Esc to cancel")
+        _set_panel_progress(context, True, fraction, message, self.what)
 
     def _end_modal(self, context):
         window_manager = context.window_manager
@@ -86,8 +112,9 @@ class ModalWorkerMixin:
     def modal(self, context, event):
         worker = self._worker
         if event.type == 'ESC' and event.value == 'PRESS':
-            # The running native stage finishes in the background; its result is dropped.
-            worker.cancel.set()
+            # The running native stage stops at its next check (well within a second) and
+            # raises Cancelled in the worker thread; nothing of it is kept.
+            worker.stop()
             self._end_modal(context)
             return report_failure(self, Cancelled(), self.what)
         if event.type != 'TIMER':

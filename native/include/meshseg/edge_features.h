@@ -17,6 +17,7 @@
 #include "meshseg/curvature.h"
 #include "meshseg/global_curvature.h"
 #include "meshseg/mesh.h"
+#include "meshseg/progress.h"
 #include "meshseg/shape_diameter.h"
 
 #include <string>
@@ -59,8 +60,11 @@ double signed_dihedral_angle(const Mesh& mesh, int edge);
 
 /// \brief The 8 criteria per vertex and the 33 features per edge.
 /// Invariant to rigid motion and uniform scale of the input (everything is computed on the
-/// normalised mesh).
-EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options = {});
+/// normalised mesh). With a progress: stages curvature, global_curvature, shape_diameter,
+/// edge_assembly.
+/// \throw Cancelled when the progress is cancelled.
+EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options = {},
+                           Progress* progress = nullptr);
 
 /// \brief edge_features() of another pose of a mesh whose pose-invariant criteria are known:
 /// the curvature criteria are computed on `mesh`, the global_curvature and shape_diameter

@@ -13,6 +13,7 @@
 /// and the maximum 6% of the global curvature's range.
 
 #include "meshseg/mesh.h"
+#include "meshseg/progress.h"
 
 namespace meshseg {
 
@@ -26,8 +27,11 @@ struct GlobalCurvatureOptions {
 /// \param mean_curvature #V per-vertex mean curvature (of the normalised mesh).
 /// \return #V global curvature. Geodesic distance is measured along the mesh, so the disc never
 ///   leaks across a gap into another part or another connected component.
+/// \param progress stage global_curvature, one unit per disc centre (nullptr: none).
 /// \throw InvalidInput if mean_curvature does not have one value per vertex.
+/// \throw Cancelled when the progress is cancelled.
 VectorXd global_curvature(const Mesh& mesh, const VectorXd& mean_curvature,
-                          const GlobalCurvatureOptions& options = {});
+                          const GlobalCurvatureOptions& options = {},
+                          Progress* progress = nullptr);
 
 }  // namespace meshseg

@@ -17,6 +17,7 @@
 /// Calling the stages in this order gives exactly what `segment` gives.
 
 #include "meshseg/mesh.h"
+#include "meshseg/progress.h"
 #include "meshseg/segmentation_types.h"
 
 #include <string>
@@ -157,10 +158,12 @@ std::vector<VertexPath> add_strong_loops(const Mesh& mesh, const VectorXd& H,
 /// level of level_thresholds (in parallel), the one of most boundary evidence kept (the lowest
 /// on a tie), and with more than one level the strong loops of the others added.
 /// A contour that cannot be closed is dropped with a warning; it never costs the others.
+/// With a progress: stage segmentation, checked per region and per contour of every level.
 /// \throw InvalidInput for H of the wrong size or with NaN, levels < 1, or a user edge out of
 ///   range.
+/// \throw Cancelled when the progress is cancelled.
 Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOptions& options = {},
-                     const std::vector<EdgeSet>& user_regions = {});
+                     const std::vector<EdgeSet>& user_regions = {}, Progress* progress = nullptr);
 
 // ---- labels of face segments (also used by the skeleton) -----------------------------------
 

@@ -4,6 +4,7 @@
 /// rays cast with Embree.
 
 #include "meshseg/mesh.h"
+#include "meshseg/progress.h"
 
 #include <cstdint>
 
@@ -38,8 +39,11 @@ struct ShapeDiameter {
 /// the same for every face), hits on faces that face away from the ray ignored, rays outside
 /// one standard deviation of the median length dropped, the rest averaged with weights
 /// 1 / (angle to the cone axis), with the axis ray's weight bounded.
+/// With a progress: stage shape_diameter, one unit per face.
 /// \throw InvalidInput for options out of range.
-ShapeDiameter shape_diameter(const Mesh& mesh, const ShapeDiameterOptions& options = {});
+/// \throw Cancelled when the progress is cancelled.
+ShapeDiameter shape_diameter(const Mesh& mesh, const ShapeDiameterOptions& options = {},
+                             Progress* progress = nullptr);
 
 /// The ray directions used, in a local frame whose z axis is the cone axis (for tests that
 /// predict the SDF of analytic shapes). #rays by 3, unit vectors.
