@@ -1,6 +1,6 @@
 """Errors of the Python layer. Native errors arrive as ValueError (bad input) and RuntimeError
 (a computation failed) with the C++ message intact; a native call whose Progress was cancelled
-raises Cancelled."""
+raises _native.Cancelled, which the wrappers (features, segmentation) raise as Cancelled."""
 
 
 class MeshsegError(RuntimeError):

@@ -6,6 +6,7 @@ import numpy as np
 
 from . import _native
 from ._arrays import as_faces, as_vertices
+from .errors import Cancelled
 
 
 def criterion_names():
@@ -56,7 +57,11 @@ def edge_features(V, F, progress=None, **options):
     The computation runs in C++ on all cores with the GIL released. progress: a
     segmentation.Progress to watch or cancel it from another thread (raises errors.Cancelled).
     """
-    E, X, C, seconds = _native.edge_features(as_vertices(V), as_faces(F), dict(options), progress)
+    try:
+        E, X, C, seconds = _native.edge_features(as_vertices(V), as_faces(F), dict(options),
+                                                 progress)
+    except _native.Cancelled:
+        raise Cancelled("edge_features cancelled") from None
     return EdgeFeatureResult(
         edges=E,
         features=X,

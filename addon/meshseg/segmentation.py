@@ -84,7 +84,10 @@ class Segmenter:
         an extra interest region (the thesis' paintbrush). progress: a Progress that reports
         and cancels it (raises errors.Cancelled)."""
         regions = [self._edge_indices(r) for r in user_edges]
-        out = _native.segment(self.V, self.F, self.H, dict(options), regions, progress)
+        try:
+            out = _native.segment(self.V, self.F, self.H, dict(options), regions, progress)
+        except _native.Cancelled:
+            raise Cancelled("segment cancelled") from None
         seconds = dict(self.seconds)
         seconds.update(out["seconds"])
         return SegmentationResult(out["face_labels"], out["vertex_labels"], out["num_segments"],

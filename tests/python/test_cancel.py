@@ -65,7 +65,7 @@ class Run:
 
 
 def test_cancelled_is_the_package_error_and_a_cancelled_progress_stops_at_once():
-    assert _native.Cancelled is Cancelled and issubclass(Cancelled, MeshsegError)
+    assert issubclass(Cancelled, MeshsegError)
     V, F, _ = waisted_tube(segments=24, stations=49)
     progress = Progress()
     assert progress.state() == ("", 0.0) and not progress.cancelled
