@@ -157,7 +157,8 @@ def test_esc_inside_the_native_features_stops_within_a_second():
     Cancelled = addon_names("meshseg.errors", "Cancelled")
 
     context = bpy.context
-    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=7, radius=1.0)  # 40,962 vertices
+    # 40,962 vertices; no UV map (a FLOAT2 attribute in 4.x, which full_snapshot does not read)
+    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=7, radius=1.0, calc_uvs=False)
     obj = context.active_object
     assert len(obj.data.vertices) == 40962
     before = full_snapshot()
