@@ -6,6 +6,7 @@ import numpy as np
 
 from . import _native
 from ._arrays import as_faces, as_vertices
+from .errors import Cancelled
 
 
 def criterion_names():
@@ -48,14 +49,19 @@ class EdgeFeatureResult:
         return iter((self.edges, self.features, self.names, self.vertex_criteria))
 
 
-def edge_features(V, F, **options):
+def edge_features(V, F, progress=None, **options):
     """Per-edge features of the triangle mesh (V #V by 3, F #F by 3).
 
     Options: the features' parameters (feature_option_defaults(), feature_option_help()); a
     model only fits features computed with the parameters it was trained with.
-    The computation runs in C++ on all cores with the GIL released.
+    The computation runs in C++ on all cores with the GIL released. progress: a
+    segmentation.Progress to watch or cancel it from another thread (raises errors.Cancelled).
     """
-    E, X, C, seconds = _native.edge_features(as_vertices(V), as_faces(F), dict(options))
+    try:
+        E, X, C, seconds = _native.edge_features(as_vertices(V), as_faces(F), dict(options),
+                                                 progress)
+    except _native.Cancelled:
+        raise Cancelled("edge_features cancelled") from None
     return EdgeFeatureResult(
         edges=E,
         features=X,
