@@ -72,15 +72,26 @@ struct Growths {
     double area = 0.0;  // when complete, as face_pieces sums it (set by rims_from_growths)
   };
   std::vector<Growth> growths;
-  std::vector<int> growth;  // per face, the growth that reached it, or -1
+  std::vector<int>& growth;  // per face, the growth that reached it, or -1 (scratch)
+  std::vector<int> reached;  // the faces given a growth
   int stopped_component = -1;
   bool several_stopped = false;
+
+  explicit Growths(detail::RegionScratch& scratch) : growth(scratch.growth) {}
+  ~Growths() {
+    for (const int f : reached) growth[f] = -1;
+  }
+  Growths(const Growths&) = delete;
+  Growths& operator=(const Growths&) = delete;
+  void reach(int f, int c) {
+    growth[f] = c;
+    reached.push_back(f);
+  }
 };
 
-Growths grow_from_cut_edges(const Mesh& mesh, const MeshTables& tables,
-                            const std::vector<char>& cut, const std::vector<int>& cut_edges) {
-  Growths out;
-  out.growth.assign(mesh.num_faces(), -1);
+void grow_from_cut_edges(const Mesh& mesh, const MeshTables& tables,
+                         const std::vector<char>& cut, const std::vector<int>& cut_edges,
+                         Growths& out) {
   std::vector<int> stack;
   for (const int e : cut_edges)
     for (const int seed : {tables.edge_faces[e].first, tables.edge_faces[e].second}) {
@@ -92,7 +103,7 @@ Growths grow_from_cut_edges(const Mesh& mesh, const MeshTables& tables,
       g.lowest_face = seed;
       double grown = 0.0;
       stack.assign(1, seed);
-      out.growth[seed] = c;
+      out.reach(seed, c);
       while (!stack.empty() && g.complete) {
         const int f = stack.back();
         stack.pop_back();
@@ -105,7 +116,7 @@ Growths grow_from_cut_edges(const Mesh& mesh, const MeshTables& tables,
           // A complete piece has no neighbour outside it: this is a stopped growth's piece.
           if (out.growth[h] >= 0 && out.growth[h] != c) g.complete = false;
           if (out.growth[h] < 0) {
-            out.growth[h] = c;
+            out.reach(h, c);
             stack.push_back(h);
           }
         }
@@ -116,22 +127,23 @@ Growths grow_from_cut_edges(const Mesh& mesh, const MeshTables& tables,
       }
       out.growths.push_back(g);
     }
-  return out;
 }
 
 /// The rims when the growths tell the largest piece for sure; false when they cannot (no piece
 /// over half, or a stopped piece within rounding of a complete one).
 bool rims_from_growths(const Mesh& mesh, const MeshTables& tables, const std::vector<char>& cut,
                        const std::vector<int>& cut_edges, Growths& grown,
-                       std::vector<std::vector<int>>& rims) {
+                       detail::RegionScratch& scratch, std::vector<std::vector<int>>& rims) {
   auto& growths = grown.growths;
-  std::vector<int> scratch(mesh.num_faces(), -1);
   std::vector<double> cut_off_area(tables.component_area.size(), 0.0);
+  // A complete growth reached its whole piece, so grow_piece marks only faces in `reached`.
+  auto& marks = scratch.piece;
   for (auto& g : growths)
     if (g.complete) {
-      g.area = detail::grow_piece(mesh, tables, cut, g.lowest_face, 0, scratch);
+      g.area = detail::grow_piece(mesh, tables, cut, g.lowest_face, 0, marks);
       cut_off_area[tables.face_component[g.lowest_face]] += g.area;
     }
+  for (const int f : grown.reached) marks[f] = -1;
   // Candidates for the largest piece: the complete pieces, the components not cut (whole
   // pieces, measured as face_pieces measures them) and the stopped piece, as (area, lowest
   // face); the largest area wins, the lowest face on a tie (face_pieces order).
@@ -167,7 +179,7 @@ bool rims_from_growths(const Mesh& mesh, const MeshTables& tables, const std::ve
   if (!stopped)
     for (const int c : order)
       if (growths[c].lowest_face == best_face) largest = c;
-  std::vector<int> piece(mesh.num_faces(), -1);
+  auto& piece = scratch.face_value;  // written at every face of a cut edge, read only there
   for (const int e : cut_edges)
     for (const int f : {tables.edge_faces[e].first, tables.edge_faces[e].second})
       if (f >= 0) piece[f] = growths[grown.growth[f]].complete ? grown.growth[f] : stopped_piece;
@@ -186,11 +198,16 @@ bool rims_from_growths(const Mesh& mesh, const MeshTables& tables, const std::ve
 /// of each other), every piece is measured as face_pieces does.
 std::vector<std::vector<int>> rims_but_largest(const Mesh& mesh, const MeshTables& tables,
                                                const std::vector<char>& cut,
-                                               const std::vector<int>& cut_edges) {
-  Growths grown = grow_from_cut_edges(mesh, tables, cut, cut_edges);
+                                               const std::vector<int>& cut_edges,
+                                               detail::RegionScratch& scratch) {
   std::vector<std::vector<int>> rims;
-  if (!grown.several_stopped && rims_from_growths(mesh, tables, cut, cut_edges, grown, rims))
-    return rims;
+  {
+    Growths grown(scratch);
+    grow_from_cut_edges(mesh, tables, cut, cut_edges, grown);
+    if (!grown.several_stopped &&
+        rims_from_growths(mesh, tables, cut, cut_edges, grown, scratch, rims))
+      return rims;
+  }
   const detail::FacePieces pieces = detail::face_pieces(mesh, tables, cut);
   const auto& area = pieces.area;
   const int largest = static_cast<int>(std::max_element(area.begin(), area.end()) - area.begin());
@@ -209,11 +226,17 @@ VertexPath path_to_root(int from, const std::vector<int>& parent) {
 /// Of the independent cycles of a graph (BFS tree plus one non-tree edge each), the one of
 /// largest H sum. `removed` marks vertices that are not part of the graph any more.
 VertexPath heaviest_cycle(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
-                          const Adjacency& adjacency, const std::vector<char>& removed,
-                          const std::vector<int>& vertices) {
-  const int nv = mesh.num_vertices();
-  std::vector<int> parent(nv, -1), level(nv, -1);
-  std::vector<char> seen_edge(mesh.num_edges(), 0);
+                          const EdgeGraph& graph, const std::vector<char>& removed,
+                          const std::vector<int>& vertices, detail::RegionScratch& scratch) {
+  const Adjacency& adjacency = graph.adjacency;
+  // Only the graph's vertices and edges are read: set there.
+  auto& parent = scratch.vertex_a;
+  auto& level = scratch.vertex_b;
+  auto& seen_edge = scratch.edge_flag;
+  for (const int v : graph.vertices) {
+    parent[v] = level[v] = -1;
+    for (const auto& [w, e] : adjacency[v]) seen_edge[e] = 0;
+  }
   std::vector<int> non_tree;
   for (const int root : vertices) {
     if (level[root] >= 0) continue;
@@ -261,54 +284,72 @@ VertexPath heaviest_cycle(const Mesh& mesh, const MeshTables& tables, const Vect
 /// Splits a set of edges in which every vertex has even degree (the rim of a piece of surface)
 /// into simple cycles: walk unused edges until the walk comes back to a vertex it has visited,
 /// cut that cycle off, go on.
-std::vector<VertexPath> simple_cycles(const Mesh& mesh, const std::vector<int>& edges) {
-  Adjacency adjacency(mesh.num_vertices());
-  for (const int e : edges) {
-    adjacency[mesh.edges()(e, 0)].emplace_back(mesh.edges()(e, 1), e);
-    adjacency[mesh.edges()(e, 1)].emplace_back(mesh.edges()(e, 0), e);
+std::vector<VertexPath> simple_cycles(const Mesh& mesh, const std::vector<int>& edges,
+                                      detail::RegionScratch& scratch) {
+  // The rim's vertices numbered 0, 1, ... (scratch.vertex_index, reset on return); the
+  // adjacency lists hold (neighbour, position of the edge in `edges`), in the order of `edges`.
+  auto& local = scratch.vertex_index;
+  std::vector<int> vertices;
+  auto local_of = [&](int v) {
+    if (local[v] < 0) {
+      local[v] = static_cast<int>(vertices.size());
+      vertices.push_back(v);
+    }
+    return local[v];
+  };
+  std::vector<std::vector<std::pair<int, int>>> adjacency;
+  for (size_t i = 0; i < edges.size(); ++i) {
+    const int a = local_of(mesh.edges()(edges[i], 0)), b = local_of(mesh.edges()(edges[i], 1));
+    adjacency.resize(vertices.size());
+    adjacency[a].emplace_back(mesh.edges()(edges[i], 1), static_cast<int>(i));
+    adjacency[b].emplace_back(mesh.edges()(edges[i], 0), static_cast<int>(i));
   }
-  std::vector<char> used(mesh.num_edges(), 0);
-  std::vector<int> position(mesh.num_vertices(), -1);
+  std::vector<char> used(edges.size(), 0);
+  std::vector<int> position(vertices.size(), -1);  // per local vertex
+  auto at = [&](int v) -> int& { return position[local[v]]; };
   std::vector<VertexPath> cycles;
-  for (const int start_edge : edges) {
-    if (used[start_edge]) continue;
-    VertexPath walk{mesh.edges()(start_edge, 0)};
-    position[walk[0]] = 0;
+  for (size_t start = 0; start < edges.size(); ++start) {
+    if (used[start]) continue;
+    VertexPath walk{mesh.edges()(edges[start], 0)};
+    at(walk[0]) = 0;
     int v = walk[0];
     while (true) {
       int next = -1;
-      for (const auto& [w, e] : adjacency[v])
-        if (!used[e]) {
-          used[e] = 1;
+      for (const auto& [w, i] : adjacency[local[v]])
+        if (!used[i]) {
+          used[i] = 1;
           next = w;
           break;
         }
       if (next < 0) break;  // an open trail (odd degrees): nothing to close
-      if (position[next] >= 0) {
+      if (at(next) >= 0) {
         // Cut off the cycle next .. v .. next.
-        VertexPath cycle(walk.begin() + position[next], walk.end());
-        for (size_t i = 1; i < cycle.size(); ++i) position[cycle[i]] = -1;
-        walk.resize(position[next] + 1);
+        VertexPath cycle(walk.begin() + at(next), walk.end());
+        for (size_t i = 1; i < cycle.size(); ++i) at(cycle[i]) = -1;
+        walk.resize(at(next) + 1);
         if (cycle.size() >= 3) cycles.push_back(std::move(cycle));
         v = next;
         continue;
       }
-      position[next] = static_cast<int>(walk.size());
+      at(next) = static_cast<int>(walk.size());
       walk.push_back(next);
       v = next;
     }
-    for (const int w : walk) position[w] = -1;
+    for (const int w : walk) at(w) = -1;
   }
+  for (const int v : vertices) local[v] = -1;
   return cycles;
 }
 
 /// 2-core by leaf stripping: marks the vertices stripped and returns what remains, the
 /// region's loops.
-std::vector<int> strip_spurs(const Mesh& mesh, const EdgeGraph& graph,
+std::vector<int> strip_spurs(const EdgeGraph& graph, std::vector<int>& degree,
                              std::vector<char>& stripped) {
-  std::vector<int> degree(mesh.num_vertices(), 0);
-  for (const int v : graph.vertices) degree[v] = graph.degree(v);
-  stripped.assign(mesh.num_vertices(), 0);
+  // Only the graph's vertices are read: set there.
+  for (const int v : graph.vertices) {
+    degree[v] = graph.degree(v);
+    stripped[v] = 0;
+  }
   std::vector<int> leaves;
   for (const int v : graph.vertices)
     if (degree[v] <= 1) leaves.push_back(v);
@@ -332,9 +373,11 @@ std::vector<int> strip_spurs(const Mesh& mesh, const EdgeGraph& graph,
 /// thinning; a piece still small becomes a tiny segment that merge_small_segments absorbs.
 std::vector<Contour> loops_of_core(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
                                    const EdgeGraph& graph, const std::vector<char>& stripped,
-                                   const std::vector<int>& core) {
+                                   const std::vector<int>& core, detail::RegionScratch& scratch) {
   std::vector<Contour> out;
-  std::vector<char> cut(mesh.num_edges(), 0);
+  // All zero outside the calls; reset at cut_edges on return (or when an exception leaves the
+  // scratch to be dropped).
+  auto& cut = scratch.cut;
   std::vector<int> cut_edges;
   for (const int v : core)
     for (const auto& [w, e] : graph.adjacency[v])
@@ -343,13 +386,15 @@ std::vector<Contour> loops_of_core(const Mesh& mesh, const MeshTables& tables, c
         cut_edges.push_back(e);
       }
   std::sort(cut_edges.begin(), cut_edges.end());
-  for (const auto& rim : rims_but_largest(mesh, tables, cut, cut_edges))
-    for (auto& cycle : simple_cycles(mesh, rim)) out.push_back({std::move(cycle), true});
+  const auto rims = rims_but_largest(mesh, tables, cut, cut_edges, scratch);
+  for (const int e : cut_edges) cut[e] = 0;
+  for (const auto& rim : rims)
+    for (auto& cycle : simple_cycles(mesh, rim, scratch)) out.push_back({std::move(cycle), true});
   // A ring around a handle (a chair's back support, joined to the seat at both ends) cuts
   // nothing off on its own, yet it is a boundary: with the ring at the support's other end it
   // separates the support. Keep the region's heaviest cycle then.
   if (out.empty()) {
-    Contour loop{heaviest_cycle(mesh, tables, H, graph.adjacency, stripped, core), true};
+    Contour loop{heaviest_cycle(mesh, tables, H, graph, stripped, core, scratch), true};
     if (loop.vertices.size() >= 3) out.push_back(std::move(loop));
   }
   return out;
@@ -360,12 +405,15 @@ std::vector<Contour> loops_of_core(const Mesh& mesh, const MeshTables& tables, c
 /// spine with many short spurs, where "the branch to the first junction" is a spur even at the
 /// spine's ends; so we keep the leaf-to-leaf path of largest H sum (the tree's heaviest path,
 /// found by two farthest-point searches), which is the thesis' choice when spurs are short.
-std::vector<Contour> heaviest_path_of_tree(const Mesh& mesh, const VectorXd& H,
-                                           const EdgeGraph& graph) {
-  const int nv = mesh.num_vertices();
+std::vector<Contour> heaviest_path_of_tree(const VectorXd& H, const EdgeGraph& graph,
+                                           detail::RegionScratch& scratch) {
+  // Only the graph's vertices are read: set there.
+  auto& weight = scratch.vertex_weight;
   auto heaviest_from = [&](int start, std::vector<int>& parent) {
-    std::vector<double> weight(nv, -1.0);
-    parent.assign(nv, -1);
+    for (const int v : graph.vertices) {
+      weight[v] = -1.0;
+      parent[v] = -1;
+    }
     weight[start] = 0.0;
     parent[start] = start;
     std::vector<int> stack{start};
@@ -383,7 +431,7 @@ std::vector<Contour> heaviest_path_of_tree(const Mesh& mesh, const VectorXd& H,
     }
     return best;
   };
-  std::vector<int> parent;
+  auto& parent = scratch.vertex_a;
   const int first = heaviest_from(graph.vertices.front(), parent);
   const int second = heaviest_from(first, parent);
   if (first == second) return {};
@@ -398,10 +446,10 @@ std::vector<Contour> prune_branches(const Mesh& mesh, const MeshTables& tables, 
                                     const EdgeSet& thinned, RegionScratch& scratch) {
   if (thinned.empty()) return {};
   const EdgeGraph graph(mesh, thinned, scratch);
-  std::vector<char> stripped;
-  const std::vector<int> core = strip_spurs(mesh, graph, stripped);
-  if (!core.empty()) return loops_of_core(mesh, tables, H, graph, stripped, core);
-  return heaviest_path_of_tree(mesh, H, graph);
+  const std::vector<char>& stripped = scratch.vertex_flag;
+  const std::vector<int> core = strip_spurs(graph, scratch.vertex_b, scratch.vertex_flag);
+  if (!core.empty()) return loops_of_core(mesh, tables, H, graph, stripped, core, scratch);
+  return heaviest_path_of_tree(H, graph, scratch);
 }
 
 }  // namespace detail

@@ -391,7 +391,11 @@ CompletionScratch::CompletionScratch(const Mesh& mesh)
       depth(mesh.num_vertices(), -1),
       eta_d(mesh.num_vertices()),
       eta_n(mesh.num_vertices()),
-      stamp(mesh.num_vertices(), 0) {}
+      stamp(mesh.num_vertices(), 0),
+      on_loop(mesh.num_vertices(), 0),
+      cut(mesh.num_edges(), 0),
+      side(mesh.num_faces(), -1),
+      piece(mesh.num_faces(), -1) {}
 
 VertexPath complete_contour(const Mesh& mesh, const MeshTables& tables,
                             const EdgeFunctionTables& h_tables, const VertexPath& open_contour,

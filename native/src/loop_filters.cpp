@@ -37,19 +37,28 @@ constexpr double kAreaMargin = 1e-9;
 /// for a patch on a flat or gently curved surface, 2 for a hemispherical cap, 1 + 2h/r for a
 /// cylinder of length h and radius r. Infinity when the loop alone separates nothing (a ring
 /// around a handle).
-double part_compactness(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop) {
+double part_compactness(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop,
+                        detail::CompletionScratch& scratch) {
   constexpr double kInfinity = std::numeric_limits<double>::infinity();
-  std::vector<char> cut(mesh.num_edges(), 0);
+  // cut, side and piece are the scratch's (0, -1, -1 outside this call), reset on return.
+  auto& cut = scratch.cut;
+  std::vector<int> cut_edges;
   for (size_t i = 0; i < loop.size(); ++i) {
     const int e = tables.loop_edge(mesh, loop, i);
-    if (e >= 0) cut[e] = 1;
+    if (e >= 0 && !cut[e]) {
+      cut[e] = 1;
+      cut_edges.push_back(e);
+    }
   }
   // The loop's two sides are the pieces on either side of its first edge. They grow one face
   // at a time each, so that the work is about twice the smaller side's, not the whole mesh:
   // a complete side that has less area than the other has grown already is the smaller one.
   const auto [f0, f1] = tables.edge_faces[tables.edge_between(mesh, loop[0], loop[1])];
-  if (f1 < 0) return kInfinity;
-  std::vector<int> side(mesh.num_faces(), -1);
+  if (f1 < 0) {
+    for (const int e : cut_edges) cut[e] = 0;
+    return kInfinity;
+  }
+  auto& side = scratch.side;
   std::array<std::vector<int>, 2> stack{std::vector<int>{f0}, std::vector<int>{f1}}, faces;
   std::array<double, 2> grown{0.0, 0.0};
   side[f0] = 0;
@@ -71,23 +80,35 @@ double part_compactness(const Mesh& mesh, const MeshTables& tables, const Vertex
     return true;
   };
   // The area face_pieces gives a side: summed from its lowest face (the growth above sums in
-  // another order, and is only compared with a margin far above its rounding).
+  // another order, and is only compared with a margin far above its rounding). Called on a
+  // complete side, so the piece grown is faces[s].
   auto exact_area = [&](int s) {
-    std::vector<int> piece(mesh.num_faces(), -1);
-    return detail::grow_piece(mesh, tables, cut, *std::min_element(faces[s].begin(), faces[s].end()), 0,
-                      piece);
+    auto& piece = scratch.piece;
+    const double area = detail::grow_piece(
+        mesh, tables, cut, *std::min_element(faces[s].begin(), faces[s].end()), 0, piece);
+    for (const int f : faces[s]) piece[f] = -1;
+    return area;
   };
   constexpr double kMargin = kAreaMargin;
   double smaller = kInfinity;
+  bool separates = true;
   while (smaller == kInfinity) {
-    for (int s = 0; s < 2; ++s)
-      if (!stack[s].empty() && !grow_one_face(s)) return kInfinity;
+    for (int s = 0; s < 2 && separates; ++s)
+      if (!stack[s].empty() && !grow_one_face(s)) separates = false;
+    if (!separates) break;
     if (stack[0].empty() && stack[1].empty())
       smaller = std::min(exact_area(0), exact_area(1));
     else
       for (int s = 0; s < 2; ++s)
         if (stack[s].empty() && grown[s] < (1.0 - kMargin) * grown[1 - s]) smaller = exact_area(s);
   }
+  // Every face given a side was grown (faces) or is still waiting (stack).
+  for (int s = 0; s < 2; ++s) {
+    for (const int f : faces[s]) side[f] = -1;
+    for (const int f : stack[s]) side[f] = -1;
+  }
+  for (const int e : cut_edges) cut[e] = 0;
+  if (!separates) return kInfinity;
   const double length = detail::path_length(mesh, loop, true);
   return smaller / (length * length / (4.0 * M_PI));
 }
@@ -122,8 +143,10 @@ bool is_convex_loop(const Mesh& mesh, const MeshTables& tables, const VertexPath
   return mean_loop_dihedral_angle(mesh, tables, loop) > kMaxLoopDihedralAngle;
 }
 
-bool is_patch_loop(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop) {
-  return kMinPartCompactness > 0 && part_compactness(mesh, tables, loop) < kMinPartCompactness;
+bool is_patch_loop(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop,
+                   CompletionScratch& scratch) {
+  return kMinPartCompactness > 0 &&
+         part_compactness(mesh, tables, loop, scratch) < kMinPartCompactness;
 }
 
 std::vector<VertexPath> sort_by_mean_h(const Mesh& mesh, const MeshTables& tables,
@@ -181,7 +204,8 @@ bool is_patch_loop(const Mesh& mesh, const VertexPath& loop) {
   if (loop.size() < 3) throw InvalidInput("a loop has at least 3 vertices");
   const MeshTables tables(mesh);
   detail::check_loops(mesh, tables, {loop});
-  return detail::is_patch_loop(mesh, tables, loop);
+  detail::CompletionScratch scratch(mesh);
+  return detail::is_patch_loop(mesh, tables, loop, scratch);
 }
 
 std::vector<VertexPath> sort_by_mean_h(const Mesh& mesh, const VectorXd& H,

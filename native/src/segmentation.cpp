@@ -59,7 +59,7 @@ VertexPath loop_of_contour(const Mesh& mesh, const Tables& tables, const Contour
   }
   if (options.use_snake) {
     const auto start = Clock::now();
-    loop = detail::snake(mesh, tables.mesh, tables.h.low_h, loop, options.snake);
+    loop = detail::snake(mesh, tables.mesh, tables.h.low_h, loop, options.snake, scratch);
     seconds.snake += seconds_since(start);
   }
   // A boundary the user painted stays wherever it is. (This one pass over the loop goes before
@@ -67,7 +67,7 @@ VertexPath loop_of_contour(const Mesh& mesh, const Tables& tables, const Contour
   if (filter && !user_region && !options.keep_convex_loops &&
       detail::is_convex_loop(mesh, tables.mesh, loop))
     return {};
-  if (filter && detail::is_patch_loop(mesh, tables.mesh, loop)) return {};
+  if (filter && detail::is_patch_loop(mesh, tables.mesh, loop, scratch)) return {};
   return loop;
 }
 

@@ -82,19 +82,22 @@ struct EdgeFunctionTables {
   EdgeFunctionTables(const Mesh& mesh, const VectorXd& H);  // in contour_completion.cpp
 };
 
-/// Per-vertex work space of contour completion, reused by the contours of one level (one
-/// thread): each search resets only the entries it touched, so a short contour costs what its
-/// neighbourhood costs, not the mesh's size.
+/// Per-element work space of a level's contours (completion, the snake, the patch filter),
+/// reused by the contours of one level (one thread): each use resets only the entries it
+/// touched, so a short contour costs what its neighbourhood costs, not the mesh's size.
 struct CompletionScratch {
   std::vector<double> distance;          ///< infinity where untouched
   std::vector<int> previous;             ///< -1 where untouched
   std::vector<char> settled, blocked, contour_edge;
-  std::vector<int> depth;                ///< -1 where untouched (ring searches)
+  std::vector<int> depth;                ///< -1 where untouched (ring searches, the snake)
   std::vector<double> eta_d, eta_n;      ///< the current contour's, where stamp == contour
   std::vector<int> stamp;
   int contour = 0;                       ///< stamp of the contour being completed
   std::vector<int> touched, blocked_list, depth_list;
   std::vector<std::pair<double, int>> heap;
+  std::vector<char> on_loop;             ///< per vertex, 0 (the snake)
+  std::vector<char> cut;                 ///< per edge, 0 (the patch filter)
+  std::vector<int> side, piece;          ///< per face, -1 (the patch filter)
 
   explicit CompletionScratch(const Mesh& mesh);
 };
@@ -108,6 +111,16 @@ struct RegionScratch {
   std::vector<int> near_depth, depth, border_depth;  ///< per vertex, -1
   std::vector<int> component;                        ///< per face, -1
   std::vector<std::vector<std::pair<int, int>>> adjacency;  ///< per vertex (neighbour, edge), empty
+  // Branch pruning's. Those marked "set before read" hold stale values; each use writes every
+  // entry it reads first (at the graph's vertices or edges), so none needs a reset.
+  std::vector<char> cut;                 ///< per edge, 0
+  std::vector<int> growth, piece;        ///< per face, -1
+  std::vector<int> face_value;           ///< per face, set before read
+  std::vector<int> vertex_index;         ///< per vertex, -1
+  std::vector<int> vertex_a, vertex_b;   ///< per vertex, set before read
+  std::vector<double> vertex_weight;     ///< per vertex, set before read
+  std::vector<char> vertex_flag;         ///< per vertex, set before read
+  std::vector<char> edge_flag;           ///< per edge, set before read
 
   explicit RegionScratch(const Mesh& mesh);
 };
@@ -115,9 +128,6 @@ struct RegionScratch {
 /// Throws InvalidInput unless every loop's vertices are in range and consecutive ones (the last
 /// and the first too) are joined by a mesh edge.
 void check_loops(const Mesh& mesh, const MeshTables& tables, const std::vector<VertexPath>& loops);
-
-/// Ring distance (edge hops) of every vertex from `sources`, up to `rings`; -1 farther away.
-std::vector<int> ring_depths(const Mesh& mesh, const std::vector<int>& sources, int rings);
 
 /// Faces joined across edges that are not cut: the piece of every face and each piece's area.
 struct FacePieces {
@@ -193,9 +203,10 @@ VertexPath complete_contour(const Mesh& mesh, const MeshTables& tables,
 double max_kept_completion_length(double contour_length);
 /// `external`: E_ext of each vertex, EdgeFunctionTables::low_h.
 VertexPath snake(const Mesh& mesh, const MeshTables& tables, const VectorXd& external,
-                 const VertexPath& loop, const SnakeOptions& options);
+                 const VertexPath& loop, const SnakeOptions& options, CompletionScratch& scratch);
 bool is_convex_loop(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop);
-bool is_patch_loop(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop);
+bool is_patch_loop(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop,
+                   CompletionScratch& scratch);
 std::vector<VertexPath> sort_by_mean_h(const Mesh& mesh, const MeshTables& tables,
                                        const VectorXd& H, std::vector<VertexPath> loops);
 /// Loops in decreasing priority; needs no tables.

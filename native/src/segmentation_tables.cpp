@@ -2,7 +2,6 @@
 #include "segmentation_internal.h"
 
 #include <cmath>
-#include <deque>
 #include <sstream>
 #include <string>
 
@@ -35,28 +34,6 @@ void check_loops(const Mesh& mesh, const MeshTables& tables, const std::vector<V
                            " are not joined by an edge");
     }
   }
-}
-
-std::vector<int> ring_depths(const Mesh& mesh, const std::vector<int>& sources, int rings) {
-  const auto& off = mesh.adjacency_offsets();
-  const auto& targets = mesh.adjacency_targets();
-  std::vector<int> depth(mesh.num_vertices(), -1);
-  std::deque<int> queue;
-  for (const int v : sources) {
-    depth[v] = 0;
-    queue.push_back(v);
-  }
-  while (!queue.empty()) {
-    const int v = queue.front();
-    queue.pop_front();
-    if (depth[v] >= rings) continue;
-    for (int i = off[v]; i < off[v + 1]; ++i)
-      if (depth[targets[i]] < 0) {
-        depth[targets[i]] = depth[v] + 1;
-        queue.push_back(targets[i]);
-      }
-  }
-  return depth;
 }
 
 double grow_piece(const Mesh& mesh, const MeshTables& tables, const std::vector<char>& cut,

@@ -27,14 +27,24 @@ constexpr double kMinEnergyGain = 1e-9;
 /// The loop being moved, with what its moves look up.
 class Snake {
  public:
+  /// rings_ and on_loop_ are the scratch's depth (-1) and on_loop (0), set around the loop
+  /// and reset on destruction.
   Snake(const Mesh& mesh, const MeshTables& tables, const VectorXd& external,
-        const VertexPath& loop, const SnakeOptions& options)
+        const VertexPath& loop, const SnakeOptions& options, detail::CompletionScratch& scratch)
       : mesh_(mesh), tables_(tables), external_(external), options_(options),
-        rings_(detail::ring_depths(mesh, loop, kMaxDriftRings)), current_(loop),
-        on_loop_(mesh.num_vertices(), 0),
+        rings_(scratch.depth), ring_list_(scratch.depth_list), current_(loop),
+        on_loop_(scratch.on_loop),
         unit_(kLengthUnitEdges > 0 ? kLengthUnitEdges * tables.mean_edge_length : 1.0) {
+    mark_rings();
     for (const int v : current_) on_loop_[v] = 1;
   }
+  ~Snake() {
+    for (const int v : ring_list_) rings_[v] = -1;
+    ring_list_.clear();
+    for (const int v : current_) on_loop_[v] = 0;
+  }
+  Snake(const Snake&) = delete;
+  Snake& operator=(const Snake&) = delete;
 
   /// One pass over the loop; false when no vertex moved.
   bool pass() {
@@ -46,6 +56,27 @@ class Snake {
 
  private:
   bool adjacent(int u, int v) const { return tables_.edge_between(mesh_, u, v) >= 0; }
+
+  /// Ring distance (edge hops) from the starting loop up to kMaxDriftRings, as ring_depths
+  /// gives it; -1 farther away. Breadth first: the list is the queue.
+  void mark_rings() {
+    const auto& off = mesh_.adjacency_offsets();
+    const auto& targets = mesh_.adjacency_targets();
+    for (const int v : current_)
+      if (rings_[v] < 0) {
+        rings_[v] = 0;
+        ring_list_.push_back(v);
+      }
+    for (size_t k = 0; k < ring_list_.size(); ++k) {
+      const int v = ring_list_[k];
+      if (rings_[v] >= kMaxDriftRings) continue;
+      for (int i = off[v]; i < off[v + 1]; ++i)
+        if (rings_[targets[i]] < 0) {
+          rings_[targets[i]] = rings_[v] + 1;
+          ring_list_.push_back(targets[i]);
+        }
+    }
+  }
 
   double internal(int prev, int v, int next) const {
     const auto& P = mesh_.normalized_positions();
@@ -124,9 +155,10 @@ class Snake {
   const MeshTables& tables_;
   const VectorXd& external_;
   const SnakeOptions& options_;
-  const std::vector<int> rings_;
+  std::vector<int>& rings_;
+  std::vector<int>& ring_list_;
   VertexPath current_;
-  std::vector<char> on_loop_;
+  std::vector<char>& on_loop_;
   const double unit_;
 };
 
@@ -135,12 +167,13 @@ class Snake {
 namespace detail {
 
 VertexPath snake(const Mesh& mesh, const MeshTables& tables, const VectorXd& external,
-                 const VertexPath& loop, const SnakeOptions& options) {
+                 const VertexPath& loop, const SnakeOptions& options,
+                 CompletionScratch& scratch) {
   const int nv = mesh.num_vertices();
   for (const int v : loop)
     if (v < 0 || v >= nv) throw InvalidInput("snake loop vertex " + std::to_string(v) + " out of range");
   if (loop.size() < 4) return loop;  // a triangle loop has nowhere to go
-  Snake s(mesh, tables, external, loop, options);
+  Snake s(mesh, tables, external, loop, options, scratch);
   for (int iteration = 0; iteration < kMaxIterations && s.pass(); ++iteration) {
   }
   return s.loop();
@@ -151,8 +184,9 @@ VertexPath snake(const Mesh& mesh, const MeshTables& tables, const VectorXd& ext
 VertexPath snake(const Mesh& mesh, const VectorXd& H, const VertexPath& loop,
                  const SnakeOptions& options) {
   detail::check_edge_function(mesh, H);
+  detail::CompletionScratch scratch(mesh);
   return detail::snake(mesh, detail::MeshTables(mesh), detail::low_edge_function(mesh, H), loop,
-                       options);
+                       options, scratch);
 }
 
 }  // namespace meshseg

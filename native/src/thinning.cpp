@@ -276,7 +276,17 @@ RegionScratch::RegionScratch(const Mesh& mesh)
       depth(mesh.num_vertices(), -1),
       border_depth(mesh.num_vertices(), -1),
       component(mesh.num_faces(), -1),
-      adjacency(mesh.num_vertices()) {}
+      adjacency(mesh.num_vertices()),
+      cut(mesh.num_edges(), 0),
+      growth(mesh.num_faces(), -1),
+      piece(mesh.num_faces(), -1),
+      face_value(mesh.num_faces()),
+      vertex_index(mesh.num_vertices(), -1),
+      vertex_a(mesh.num_vertices()),
+      vertex_b(mesh.num_vertices()),
+      vertex_weight(mesh.num_vertices()),
+      vertex_flag(mesh.num_vertices()),
+      edge_flag(mesh.num_edges()) {}
 
 EdgeSet thin_region(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
                     const EdgeSet& edges, RegionScratch& t) {
