@@ -96,10 +96,10 @@ class ContourFactors {
   ContourFactors(const Mesh& mesh, const MeshTables& tables,
                  const detail::EdgeFunctionTables& h_tables, const VertexPath& contour,
                  detail::CompletionScratch& scratch)
-      : mesh_(mesh), tables_(tables), contour_(contour), scratch_(scratch),
+      : mesh_(mesh), contour_(contour), scratch_(scratch),
         floor_distance_(0.5 * tables.mean_edge_length) {
     if (++scratch.contour == std::numeric_limits<int>::max()) {  // stamps wrap: start again
-      std::fill(scratch.stamp.begin(), scratch.stamp.end(), 0);
+      for (auto& v : scratch.vertex) v.stamp = 0;
       scratch.contour = 1;
     }
     const auto& P = mesh.normalized_positions();
@@ -153,13 +153,13 @@ class ContourFactors {
   /// eta_d and eta_n of vertex v.
   std::pair<double, double> operator()(int v) {
     auto& s = scratch_;
-    if (s.stamp[v] != s.contour) {
-      s.stamp[v] = s.contour;
-      s.eta_d[v] = d_hi_ > d_lo_ ? (raw_nearness(v) - d_lo_) / (d_hi_ - d_lo_) : 0.0;
-      s.eta_n[v] = n_hi_ > n_lo_ ? (agreement_factor(agreement_of(v)) - n_lo_) / (n_hi_ - n_lo_)
+    if (s.vertex[v].stamp != s.contour) {
+      s.vertex[v].stamp = s.contour;
+      s.vertex[v].eta_d = d_hi_ > d_lo_ ? (raw_nearness(v) - d_lo_) / (d_hi_ - d_lo_) : 0.0;
+      s.vertex[v].eta_n = n_hi_ > n_lo_ ? (agreement_factor(agreement_of(v)) - n_lo_) / (n_hi_ - n_lo_)
                                  : 0.0;
     }
-    return {s.eta_d[v], s.eta_n[v]};
+    return {s.vertex[v].eta_d, s.vertex[v].eta_n};
   }
 
  private:
@@ -171,9 +171,9 @@ class ContourFactors {
   /// Sum of inverse distances to the contour's vertices (each at least half an edge, so that
   /// the contour's own vertices stay finite), added in contour order.
   double raw_nearness(int v) {
-    const auto& X = tables_.coordinates;
-    terms_ = 1.0 / ((cx_ - X[0](v)).square() + (cy_ - X[1](v)).square() +
-                    (cz_ - X[2](v)).square())
+    const auto& P = mesh_.normalized_positions();
+    terms_ = 1.0 / ((cx_ - P(v, 0)).square() + (cy_ - P(v, 1)).square() +
+                    (cz_ - P(v, 2)).square())
                        .sqrt()
                        .max(floor_distance_);
     double sum = 0.0;
@@ -190,7 +190,6 @@ class ContourFactors {
   }
 
   const Mesh& mesh_;
-  const MeshTables& tables_;
   const VertexPath& contour_;
   detail::CompletionScratch& scratch_;
   const double floor_distance_;
@@ -229,12 +228,12 @@ void for_within_rings(const Mesh& mesh, const std::vector<int>& sources, int rin
 }
 
 void block(detail::CompletionScratch& s, int v) {
-  if (!s.blocked[v]) s.blocked_list.push_back(v);
-  s.blocked[v] = 1;
+  if (!s.vertex[v].blocked) s.blocked_list.push_back(v);
+  s.vertex[v].blocked = 1;
 }
 
 void unblock_all(detail::CompletionScratch& s) {
-  for (const int v : s.blocked_list) s.blocked[v] = 0;
+  for (const int v : s.blocked_list) s.vertex[v].blocked = 0;
   s.blocked_list.clear();
 }
 
@@ -253,7 +252,7 @@ struct SearchResult {
 /// whose distances to source and target sum to at most `reach` are entered. With to = -1, it
 /// stops at the first vertex with a neighbour left out or beyond distance `stop_above`.
 SearchResult cheapest_path(const Mesh& mesh, const MeshTables& tables,
-                           const std::vector<double>& feature_factor, ContourFactors& factors,
+                           const std::vector<double>& slot_feature_factor, ContourFactors& factors,
                            int from, int to, const Eigen::RowVector3d& ps,
                            const Eigen::RowVector3d& pt, double reach, double stop_above,
                            detail::CompletionScratch& s) {
@@ -265,36 +264,38 @@ SearchResult cheapest_path(const Mesh& mesh, const MeshTables& tables,
   // pow(x, 1) is x (glibc's pow is within 1 ULP), and the default weights are 1.
   auto weighted = [](double x, double weight) { return weight == 1.0 ? x : std::pow(x, weight); };
   for (const int v : s.touched) {
-    s.distance[v] = kInfinity;
-    s.previous[v] = -1;
-    s.settled[v] = 0;
+    s.vertex[v].distance = kInfinity;
+    s.vertex[v].previous = -1;
+    s.vertex[v].settled = 0;
   }
   s.touched.clear();
   s.heap.clear();
   const auto later = std::greater<std::pair<double, int>>();
   SearchResult result;
-  s.distance[from] = 0.0;
+  s.vertex[from].distance = 0.0;
   s.touched.push_back(from);
   s.heap.emplace_back(0.0, from);
   while (!s.heap.empty()) {
     std::pop_heap(s.heap.begin(), s.heap.end(), later);
     const auto [d, v] = s.heap.back();
     s.heap.pop_back();
-    if (d > s.distance[v]) continue;
+    if (d > s.vertex[v].distance) continue;
     if (v == to) {
       result.found = true;
       return result;
     }
     if (to < 0 && d > stop_above) return result;
-    s.settled[v] = 1;
+    s.vertex[v].settled = 1;
+    const bool v_on_contour = s.vertex[v].on_contour;
     const auto [dv, nv] = factors(v);
     for (int i = off[v]; i < off[v + 1]; ++i) {
       const int w = targets[i];
+      auto& sw = s.vertex[w];
       // A settled vertex gets no closer (costs are positive): its edge's cost is not needed.
-      if (s.blocked[w] || s.settled[w]) continue;
-      const int e = tables.adjacency_edges[i];
-      if (s.contour_edge[e]) continue;
-      if (bounded && s.distance[w] == kInfinity &&
+      if (sw.blocked || sw.settled) continue;
+      // Both ends of a contour edge are on the contour: the edge table is read only then.
+      if (v_on_contour && sw.on_contour && s.contour_edge[tables.adjacency_edges[i]]) continue;
+      if (bounded && sw.distance == kInfinity &&
           (P.row(w) - ps).norm() + (P.row(w) - pt).norm() > reach) {
         if (!result.cut) result.exit_distance = d;
         result.cut = true;
@@ -304,12 +305,12 @@ SearchResult cheapest_path(const Mesh& mesh, const MeshTables& tables,
       const auto [dw, nw] = factors(w);
       const double c = kCostFloor + weighted(0.5 * (dv + dw), kDistanceWeight) *
                                         weighted(0.5 * (nv + nw), kNormalWeight) *
-                                        feature_factor[e];
-      if (d + c < s.distance[w]) {
-        if (s.distance[w] == kInfinity) s.touched.push_back(w);
-        s.distance[w] = d + c;
-        s.previous[w] = v;
-        s.heap.emplace_back(s.distance[w], w);
+                                        slot_feature_factor[i];
+      if (d + c < sw.distance) {
+        if (sw.distance == kInfinity) s.touched.push_back(w);
+        sw.distance = d + c;
+        sw.previous = v;
+        s.heap.emplace_back(sw.distance, w);
         std::push_heap(s.heap.begin(), s.heap.end(), later);
       }
     }
@@ -318,11 +319,12 @@ SearchResult cheapest_path(const Mesh& mesh, const MeshTables& tables,
 }
 
 /// The contour from source to target, then the path back (previous[] leads to target).
-VertexPath loop_of(const VertexPath& open_contour, const std::vector<int>& previous) {
+VertexPath loop_of(const VertexPath& open_contour, const detail::CompletionScratch& s) {
   const int source = open_contour.front(), target = open_contour.back();
   VertexPath loop(open_contour.begin(), open_contour.end());
   std::vector<int> back;
-  for (int v = previous[source]; v != target; v = previous[v]) back.push_back(v);
+  for (int v = s.vertex[source].previous; v != target; v = s.vertex[v].previous)
+    back.push_back(v);
   // back runs from the vertex after source towards target; the loop returns target -> source.
   for (auto it = back.rbegin(); it != back.rend(); ++it) loop.push_back(*it);
   return loop;
@@ -376,22 +378,21 @@ PointTree::PointTree(const MatrixX3d& points) : order(iota(static_cast<int>(poin
 
 EdgeFunctionTables::EdgeFunctionTables(const Mesh& mesh, const VectorXd& H)
     : low_h(low_edge_function(mesh, H)), feature_factor(mesh.num_edges()),
+      slot_feature_factor(mesh.adjacency_targets().size()),
       position_tree(mesh.normalized_positions()), normal_tree(mesh.vertex_normals()) {
-  for (int e = 0; e < mesh.num_edges(); ++e)
+  // Slots are filled in edge order, as Mesh's adjacency rows (and MeshTables::adjacency_edges).
+  std::vector<int> fill(mesh.adjacency_offsets().begin(), mesh.adjacency_offsets().end() - 1);
+  for (int e = 0; e < mesh.num_edges(); ++e) {
     feature_factor[e] =
         std::pow(0.5 * (low_h(mesh.edges()(e, 0)) + low_h(mesh.edges()(e, 1))), kFeatureWeight);
+    for (int k = 0; k < 2; ++k) slot_feature_factor[fill[mesh.edges()(e, k)]++] = feature_factor[e];
+  }
 }
 
 CompletionScratch::CompletionScratch(const Mesh& mesh)
-    : distance(mesh.num_vertices(), std::numeric_limits<double>::infinity()),
-      previous(mesh.num_vertices(), -1),
-      settled(mesh.num_vertices(), 0),
-      blocked(mesh.num_vertices(), 0),
+    : vertex(mesh.num_vertices()),
       contour_edge(mesh.num_edges(), 0),
       depth(mesh.num_vertices(), -1),
-      eta_d(mesh.num_vertices()),
-      eta_n(mesh.num_vertices()),
-      stamp(mesh.num_vertices(), 0),
       on_loop(mesh.num_vertices(), 0),
       cut(mesh.num_edges(), 0),
       side(mesh.num_faces(), -1),
@@ -419,6 +420,7 @@ VertexPath complete_contour(const Mesh& mesh, const MeshTables& tables,
       contour_edges.push_back(e);
     }
   }
+  for (const int v : open_contour) s.vertex[v].on_contour = 1;
   const std::vector<int> interior(open_contour.begin() + 1, open_contour.end() - 1);
   // A path that leaves the ellipse is longer than max_invented_length (with slack for rounding).
   const double reach = max_invented_length * (1.0 + kEllipseSlack) + 1e-12;
@@ -440,15 +442,15 @@ VertexPath complete_contour(const Mesh& mesh, const MeshTables& tables,
   auto search = [&]() -> int {
     for (double r = std::min(reach, whole_mesh);; r *= 2.0) {
       const bool last = r >= whole_mesh;
-      const SearchResult res = cheapest_path(mesh, tables, h_tables.feature_factor, factors,
+      const SearchResult res = cheapest_path(mesh, tables, h_tables.slot_feature_factor, factors,
                                              target, source, ps, pt, last ? unbounded : r,
                                              unbounded, s);
-      if (res.found) loop = loop_of(open_contour, s.previous);
+      if (res.found) loop = loop_of(open_contour, s);
       if (!res.cut || last) return res.found ? 1 : 0;
       if (!res.found || loop.size() < 3) continue;
       if (completion_invents_most(mesh, open_contour, loop)) return -1;
-      const double needed = s.distance[source] / (1.0 - kBoundSlack) - res.exit_distance;
-      const SearchResult back = cheapest_path(mesh, tables, h_tables.feature_factor, factors,
+      const double needed = s.vertex[source].distance / (1.0 - kBoundSlack) - res.exit_distance;
+      const SearchResult back = cheapest_path(mesh, tables, h_tables.slot_feature_factor, factors,
                                               source, -1, ps, pt, r, needed, s);
       if (!back.cut || back.exit_distance > needed) return 1;
     }
@@ -458,7 +460,7 @@ VertexPath complete_contour(const Mesh& mesh, const MeshTables& tables,
   int found = 0;
   if (kAvoidRings > 0 && !interior.empty()) {
     for_within_rings(mesh, interior, kAvoidRings, s, [&](int v) { block(s, v); });
-    for_within_rings(mesh, {source, target}, kAvoidRings, s, [&](int v) { s.blocked[v] = 0; });
+    for_within_rings(mesh, {source, target}, kAvoidRings, s, [&](int v) { s.vertex[v].blocked = 0; });
     for (const int v : interior) block(s, v);
     found = search();
     unblock_all(s);
@@ -469,6 +471,7 @@ VertexPath complete_contour(const Mesh& mesh, const MeshTables& tables,
     unblock_all(s);
   }
   for (const int e : contour_edges) s.contour_edge[e] = 0;
+  for (const int v : open_contour) s.vertex[v].on_contour = 0;
   if (found < 0 && too_long) *too_long = true;
   if (found <= 0 || loop.size() < 3) return {};
   return loop;

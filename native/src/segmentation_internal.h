@@ -29,8 +29,6 @@ struct MeshTables {
   /// Edge to each neighbour, parallel to Mesh::adjacency_targets().
   std::vector<int> adjacency_edges;
   double mean_edge_length = 1.0;  ///< on the normalised mesh
-  /// x, y and z of the normalised positions, each contiguous (for vectorised loops).
-  std::array<Eigen::ArrayXd, 3> coordinates;
   /// Connected components of the faces: each face's, and each one's area (as face_pieces sums
   /// it) and lowest face.
   std::vector<int> face_component;
@@ -75,6 +73,9 @@ struct EdgeFunctionTables {
   VectorXd low_h;
   /// Per edge, the eta_e factor of the completion cost: (mean low_h of its ends)^w_e.
   std::vector<double> feature_factor;
+  /// feature_factor of the edge to each neighbour, parallel to Mesh::adjacency_targets() (read
+  /// in the order the search scans a vertex's neighbours).
+  std::vector<double> slot_feature_factor;
   /// Trees of the normalised positions and of the vertex normals: the exact range of eta_d and
   /// eta_n over the mesh without evaluating them at every vertex.
   PointTree position_tree, normal_tree;
@@ -86,12 +87,19 @@ struct EdgeFunctionTables {
 /// reused by the contours of one level (one thread): each use resets only the entries it
 /// touched, so a short contour costs what its neighbourhood costs, not the mesh's size.
 struct CompletionScratch {
-  std::vector<double> distance;          ///< infinity where untouched
-  std::vector<int> previous;             ///< -1 where untouched
-  std::vector<char> settled, blocked, contour_edge;
+  /// What a search reads and writes at a vertex, side by side: one cache line per vertex
+  /// reached instead of one per array (the search is bound by memory on large meshes).
+  struct Vertex {
+    double distance = std::numeric_limits<double>::infinity();  ///< infinity where untouched
+    double eta_d = 0.0, eta_n = 0.0;  ///< the current contour's, where stamp == contour
+    int previous = -1;                ///< -1 where untouched
+    int stamp = 0;
+    char settled = 0, blocked = 0;
+    char on_contour = 0;              ///< a vertex of the contour being completed
+  };
+  std::vector<Vertex> vertex;
+  std::vector<char> contour_edge;        ///< per edge, 0
   std::vector<int> depth;                ///< -1 where untouched (ring searches, the snake)
-  std::vector<double> eta_d, eta_n;      ///< the current contour's, where stamp == contour
-  std::vector<int> stamp;
   int contour = 0;                       ///< stamp of the contour being completed
   std::vector<int> touched, blocked_list, depth_list;
   std::vector<std::pair<double, int>> heap;

@@ -96,7 +96,6 @@ MeshTables::MeshTables(const Mesh& mesh) {
   for (int e = 0; e < ne; ++e)
     sum += (P.row(mesh.edges()(e, 0)) - P.row(mesh.edges()(e, 1))).norm();
   mean_edge_length = ne > 0 ? sum / ne : 1.0;
-  for (int k = 0; k < 3; ++k) coordinates[k] = P.col(k).array();
   FacePieces components = face_pieces(mesh, *this, std::vector<char>(ne, 0));
   face_component = std::move(components.piece);
   component_area = std::move(components.area);
