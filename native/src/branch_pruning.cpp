@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "segmentation_internal.h"
+#include "union_find.h"
 
 namespace meshseg {
 namespace {
@@ -63,21 +64,25 @@ std::vector<std::vector<int>> rims_of(const MeshTables& tables, const std::vecto
   return out;
 }
 
-/// The pieces grown from the cut edges' faces, each stopped once it holds more than half of its
-/// connected component (then it is that component's largest piece).
+/// The pieces grown from the cut edges' faces all together, one face of each in turn: growths
+/// that meet are one piece and join; growing stops once each connected component has at most
+/// one piece still growing, the rest of that component (usually the largest piece, and the
+/// only one not grown whole). The work is then about the pieces' but the largest, not the
+/// mesh's.
 struct Growths {
   struct Growth {
-    bool complete = true;  // false: stopped, part of its component's piece over half
+    std::vector<int> stack;  // faces reached, not grown yet; empty: the piece is complete
     int lowest_face = 0;
+    int component = 0;
     double area = 0.0;  // when complete, as face_pieces sums it (set by rims_from_growths)
   };
-  std::vector<Growth> growths;
-  std::vector<int>& growth;  // per face, the growth that reached it, or -1 (scratch)
-  std::vector<int> reached;  // the faces given a growth
-  int stopped_component = -1;
-  bool several_stopped = false;
+  std::vector<Growth> growths;  // indexed by growth; a joined one's root holds the piece
+  std::vector<int>& growth;     // per face, the growth that reached it, or -1 (scratch)
+  std::vector<int> reached;     // the faces given a growth
+  UnionFind joined;
 
-  explicit Growths(detail::RegionScratch& scratch) : growth(scratch.growth) {}
+  Growths(detail::RegionScratch& scratch, int max_growths)
+      : growth(scratch.growth), joined(max_growths) {}
   ~Growths() {
     for (const int f : reached) growth[f] = -1;
   }
@@ -86,69 +91,106 @@ struct Growths {
   void reach(int f, int c) {
     growth[f] = c;
     reached.push_back(f);
+    growths[c].stack.push_back(f);
   }
 };
 
-void grow_from_cut_edges(const Mesh& mesh, const MeshTables& tables,
-                         const std::vector<char>& cut, const std::vector<int>& cut_edges,
-                         Growths& out) {
-  std::vector<int> stack;
+void grow_from_cut_edges(const MeshTables& tables, const std::vector<char>& cut,
+                         const std::vector<int>& cut_edges, Growths& out) {
+  std::vector<int> growing(tables.component_area.size(), 0);  // per component
+  int excess = 0;  // growths beyond one per component still growing
+  auto count = [&](int component, int change) {
+    excess -= std::max(growing[component] - 1, 0);
+    growing[component] += change;
+    excess += std::max(growing[component] - 1, 0);
+  };
+  std::vector<int> active;
   for (const int e : cut_edges)
     for (const int seed : {tables.edge_faces[e].first, tables.edge_faces[e].second}) {
       if (seed < 0 || out.growth[seed] >= 0) continue;
       const int c = static_cast<int>(out.growths.size());
-      const int component = tables.face_component[seed];
-      const double half = 0.5 * (1.0 + kAreaMargin) * tables.component_area[component];
-      Growths::Growth g;
-      g.lowest_face = seed;
-      double grown = 0.0;
-      stack.assign(1, seed);
+      out.growths.push_back({{}, seed, tables.face_component[seed], 0.0});
       out.reach(seed, c);
-      while (!stack.empty() && g.complete) {
-        const int f = stack.back();
-        stack.pop_back();
-        g.lowest_face = std::min(g.lowest_face, f);
-        grown += mesh.face_areas()(f);
-        if (grown > half) g.complete = false;
-        for (int k = 0; k < 3 && g.complete; ++k) {
-          const int h = tables.face_neighbours[f][k];
-          if (cut[tables.face_edges[f][k]] || h < 0) continue;
-          // A complete piece has no neighbour outside it: this is a stopped growth's piece.
-          if (out.growth[h] >= 0 && out.growth[h] != c) g.complete = false;
-          if (out.growth[h] < 0) {
-            out.reach(h, c);
-            stack.push_back(h);
-          }
-        }
-      }
-      if (!g.complete) {
-        out.several_stopped |= out.stopped_component >= 0 && out.stopped_component != component;
-        out.stopped_component = component;
-      }
-      out.growths.push_back(g);
+      count(out.growths[c].component, 1);
+      active.push_back(c);
     }
+  std::vector<int> next;
+  std::vector<char> queued(out.growths.size(), 0);
+  while (excess > 0 && !active.empty()) {
+    next.clear();
+    for (int c : active) {
+      // Joined another (grown as part of its root), or completed by a growth that joined it
+      // earlier in this round.
+      if (out.joined.find(c) != c || out.growths[c].stack.empty()) continue;
+      auto& stack = out.growths[c].stack;
+      const int f = stack.back();
+      stack.pop_back();
+      out.growths[c].lowest_face = std::min(out.growths[c].lowest_face, f);
+      for (int k = 0; k < 3; ++k) {
+        const int h = tables.face_neighbours[f][k];
+        if (cut[tables.face_edges[f][k]] || h < 0) continue;
+        if (out.growth[h] < 0) {
+          out.reach(h, c);
+          continue;
+        }
+        const int other = out.joined.find(out.growth[h]);
+        if (other == c) continue;
+        // Two growths of one piece (both still growing: a complete one has no neighbour
+        // outside it): the root keeps both stacks.
+        out.joined.unite(c, other);
+        const int root = out.joined.find(c), gone = root == c ? other : c;
+        auto& kept = out.growths[root];
+        auto& moved = out.growths[gone];
+        kept.stack.insert(kept.stack.end(), moved.stack.begin(), moved.stack.end());
+        moved.stack.clear();
+        kept.lowest_face = std::min(kept.lowest_face, moved.lowest_face);
+        count(kept.component, -1);
+        c = root;
+      }
+      if (out.growths[c].stack.empty()) {
+        count(out.growths[c].component, -1);  // complete
+      } else if (!queued[c]) {
+        queued[c] = 1;
+        next.push_back(c);
+      }
+    }
+    std::swap(active, next);
+    for (const int c : active) queued[c] = 0;
+  }
 }
 
-/// The rims when the growths tell the largest piece for sure; false when they cannot (no piece
-/// over half, or a stopped piece within rounding of a complete one).
+/// The rims when the growths tell the largest piece for sure; false when they cannot (several
+/// components with a piece still growing, or one within rounding of a complete piece).
 bool rims_from_growths(const Mesh& mesh, const MeshTables& tables, const std::vector<char>& cut,
                        const std::vector<int>& cut_edges, Growths& grown,
                        detail::RegionScratch& scratch, std::vector<std::vector<int>>& rims) {
   auto& growths = grown.growths;
+  std::vector<int> roots, complete;
+  int open = -1;  // the root still growing
+  for (size_t c = 0; c < growths.size(); ++c) {
+    if (grown.joined.find(static_cast<int>(c)) != static_cast<int>(c)) continue;
+    roots.push_back(static_cast<int>(c));
+    if (growths[c].stack.empty()) {
+      complete.push_back(static_cast<int>(c));
+    } else {
+      if (open >= 0) return false;
+      open = static_cast<int>(c);
+    }
+  }
   std::vector<double> cut_off_area(tables.component_area.size(), 0.0);
   // A complete growth reached its whole piece, so grow_piece marks only faces in `reached`.
   auto& marks = scratch.piece;
-  for (auto& g : growths)
-    if (g.complete) {
-      g.area = detail::grow_piece(mesh, tables, cut, g.lowest_face, 0, marks);
-      cut_off_area[tables.face_component[g.lowest_face]] += g.area;
-    }
+  for (const int c : complete) {
+    auto& g = growths[c];
+    g.area = detail::grow_piece(mesh, tables, cut, g.lowest_face, 0, marks);
+    cut_off_area[g.component] += g.area;
+  }
   for (const int f : grown.reached) marks[f] = -1;
   // Candidates for the largest piece: the complete pieces, the components not cut (whole
-  // pieces, measured as face_pieces measures them) and the stopped piece, as (area, lowest
-  // face); the largest area wins, the lowest face on a tie (face_pieces order).
+  // pieces, measured as face_pieces measures them) and the piece still growing, as (area,
+  // lowest face); the largest area wins, the lowest face on a tie (face_pieces order).
   std::vector<char> is_cut(tables.component_area.size(), 0);
-  for (const auto& g : growths) is_cut[tables.face_component[g.lowest_face]] = 1;
+  for (const int c : roots) is_cut[growths[c].component] = 1;
   double best_area = -1.0;
   int best_face = -1;  // the lowest face of the largest piece
   for (size_t k = 0; k < is_cut.size(); ++k)
@@ -156,34 +198,38 @@ bool rims_from_growths(const Mesh& mesh, const MeshTables& tables, const std::ve
       best_area = tables.component_area[k];
       best_face = tables.component_first_face[k];
     }
-  for (const auto& g : growths)
-    if (g.complete && (g.area > best_area || (g.area == best_area && g.lowest_face < best_face))) {
+  for (const int c : complete) {
+    const auto& g = growths[c];
+    if (g.area > best_area || (g.area == best_area && g.lowest_face < best_face)) {
       best_area = g.area;
       best_face = g.lowest_face;
     }
-  const int stopped_component = grown.stopped_component;
-  const bool stopped = stopped_component >= 0;
-  const double stopped_area =  // within rounding
-      stopped ? tables.component_area[stopped_component] - cut_off_area[stopped_component] : 0.0;
-  if (stopped && !(stopped_area > (1.0 + kAreaMargin) * best_area)) return false;
-  // Number the complete pieces by lowest face, as face_pieces does; the stopped piece, the
+  }
+  if (open >= 0) {
+    const int component = growths[open].component;
+    const double open_area =  // within rounding
+        tables.component_area[component] - cut_off_area[component];
+    if (!(open_area > (1.0 + kAreaMargin) * best_area)) return false;
+  }
+  // Number the complete pieces by lowest face, as face_pieces does; the open piece, the
   // largest, last.
-  std::vector<int> order;
-  for (size_t c = 0; c < growths.size(); ++c)
-    if (growths[c].complete) order.push_back(static_cast<int>(c));
+  std::vector<int> order = complete;
   std::sort(order.begin(), order.end(), [&](int a, int b) {
     return growths[a].lowest_face < growths[b].lowest_face;
   });
-  const int stopped_piece = static_cast<int>(growths.size());
-  int largest = stopped_piece;
-  if (!stopped)
+  const int open_piece = static_cast<int>(growths.size());
+  int largest = open_piece;
+  if (open < 0)
     for (const int c : order)
       if (growths[c].lowest_face == best_face) largest = c;
   auto& piece = scratch.face_value;  // written at every face of a cut edge, read only there
   for (const int e : cut_edges)
     for (const int f : {tables.edge_faces[e].first, tables.edge_faces[e].second})
-      if (f >= 0) piece[f] = growths[grown.growth[f]].complete ? grown.growth[f] : stopped_piece;
-  rims = rims_of(tables, cut_edges, piece, stopped_piece + 1, largest, order);
+      if (f >= 0) {
+        const int root = grown.joined.find(grown.growth[f]);
+        piece[f] = root == open ? open_piece : root;
+      }
+  rims = rims_of(tables, cut_edges, piece, open_piece + 1, largest, order);
   return true;
 }
 
@@ -191,22 +237,19 @@ bool rims_from_growths(const Mesh& mesh, const MeshTables& tables, const std::ve
 /// piece but the largest, in face_pieces order (by lowest face); each rim is its cut edges in
 /// index order. `cut_edges` lists the cut edges in index order.
 ///
-/// Most cuts cut small parts off a large rest, so the pieces are grown from the cut edges and a
-/// growth stops once it holds more than half of its connected component: that is the largest
-/// piece there, and the work is the small pieces', not the mesh's. Where that cannot tell the
-/// largest piece for sure (no piece over half, several components cut, areas within rounding
-/// of each other), every piece is measured as face_pieces does.
+/// Most cuts cut small parts off a large rest, so the pieces are grown from the cut edges until
+/// only the rest is left growing (Growths): the work is the small pieces', not the mesh's.
+/// Where that cannot tell the largest piece for sure (several components left growing, areas
+/// within rounding of each other), every piece is measured as face_pieces does.
 std::vector<std::vector<int>> rims_but_largest(const Mesh& mesh, const MeshTables& tables,
                                                const std::vector<char>& cut,
                                                const std::vector<int>& cut_edges,
                                                detail::RegionScratch& scratch) {
   std::vector<std::vector<int>> rims;
   {
-    Growths grown(scratch);
-    grow_from_cut_edges(mesh, tables, cut, cut_edges, grown);
-    if (!grown.several_stopped &&
-        rims_from_growths(mesh, tables, cut, cut_edges, grown, scratch, rims))
-      return rims;
+    Growths grown(scratch, 2 * static_cast<int>(cut_edges.size()));
+    grow_from_cut_edges(tables, cut, cut_edges, grown);
+    if (rims_from_growths(mesh, tables, cut, cut_edges, grown, scratch, rims)) return rims;
   }
   const detail::FacePieces pieces = detail::face_pieces(mesh, tables, cut);
   const auto& area = pieces.area;
