@@ -69,6 +69,71 @@ Labels renumbered(const Labels& labels, const std::vector<double>& area, UnionFi
 
 }  // namespace
 
+namespace {
+
+/// Vertex labels of face labels, as vertex_labels_of_faces defines them; faces_of(v, visit)
+/// calls visit(f) for every face of v in OpenMesh's vf_range order (the order the areas are
+/// summed in).
+template <class FacesOf>
+VectorXi vertex_labels_in_order(const Mesh& mesh, const VectorXi& face_labels,
+                                const FacesOf& faces_of) {
+  const int nv = mesh.num_vertices();
+  VectorXi out = VectorXi::Constant(nv, -1);
+  std::vector<std::pair<int, double>> share;  // (label, area of the vertex's faces with it)
+  for (int v = 0; v < nv; ++v) {
+    share.clear();
+    faces_of(v, [&](int f) {
+      const int label = face_labels(f);
+      auto it =
+          std::find_if(share.begin(), share.end(), [&](const auto& s) { return s.first == label; });
+      if (it == share.end())
+        share.emplace_back(label, mesh.face_areas()(f));
+      else
+        it->second += mesh.face_areas()(f);
+    });
+    double best_area = -1.0;
+    for (const auto& [label, a] : share)
+      if (a > best_area || (a == best_area && label < out(v))) {
+        best_area = a;
+        out(v) = label;
+      }
+  }
+  return out;
+}
+
+/// labels_by_area, with the vertex labels from `vertex_labels(face_labels)`.
+template <class VertexLabels>
+Labels labels_by_area_with(const Mesh& mesh, const std::vector<int>& face_segment,
+                           const VertexLabels& vertex_labels) {
+  const int nf = mesh.num_faces();
+  if (static_cast<int>(face_segment.size()) != nf)
+    throw InvalidInput("face segments: " + std::to_string(face_segment.size()) +
+                       " values for " + std::to_string(nf) + " faces");
+  int n = 0;
+  for (const int s : face_segment) {
+    if (s < 0) throw InvalidInput("face segments: negative id " + std::to_string(s));
+    n = std::max(n, s + 1);
+  }
+  std::vector<double> area(n, 0.0);
+  std::vector<char> used(n, 0);
+  for (int f = 0; f < nf; ++f) {
+    area[face_segment[f]] += mesh.face_areas()(f);
+    used[face_segment[f]] = 1;
+  }
+  std::vector<int> order;
+  for (int s = 0; s < n; ++s)
+    if (used[s]) order.push_back(s);
+  const std::vector<int> rank = ranks_by_decreasing_area(order, area);
+  Labels labels;
+  labels.num_segments = static_cast<int>(order.size());
+  labels.face_labels.resize(nf);
+  for (int f = 0; f < nf; ++f) labels.face_labels(f) = rank[face_segment[f]];
+  labels.vertex_labels = vertex_labels(labels.face_labels);
+  return labels;
+}
+
+}  // namespace
+
 namespace detail {
 
 Labels label_faces(const Mesh& mesh, const MeshTables& tables,
@@ -77,7 +142,10 @@ Labels label_faces(const Mesh& mesh, const MeshTables& tables,
   std::vector<char> cut(mesh.num_edges(), 0);
   for (const auto& loop : boundary_loops)
     for (size_t i = 0; i < loop.size(); ++i) cut[tables.loop_edge(mesh, loop, i)] = 1;
-  return labels_by_area(mesh, face_pieces(mesh, tables, cut).piece);
+  return labels_by_area_with(mesh, face_pieces(mesh, tables, cut).piece,
+                             [&](const VectorXi& face_labels) {
+                               return vertex_labels_of_faces(mesh, tables, face_labels);
+                             });
 }
 
 std::vector<VertexPath> separating_loops(const Mesh& mesh, const MeshTables& tables,
@@ -157,59 +225,33 @@ double boundary_evidence(const Mesh& mesh, const VectorXd& H, const std::vector<
   return detail::boundary_evidence(mesh, tables, H, loops);
 }
 
+
+namespace detail {
+
+VectorXi vertex_labels_of_faces(const Mesh& mesh, const MeshTables& tables,
+                                const VectorXi& face_labels) {
+  const auto& off = tables.vertex_face_offsets;
+  const auto& faces = tables.vertex_faces;
+  return vertex_labels_in_order(mesh, face_labels, [&](int v, const auto& visit) {
+    for (int i = off[v]; i < off[v + 1]; ++i) visit(faces[i]);
+  });
+}
+
+}  // namespace detail
+
 Labels labels_by_area(const Mesh& mesh, const std::vector<int>& face_segment) {
-  const int nf = mesh.num_faces();
-  if (static_cast<int>(face_segment.size()) != nf)
-    throw InvalidInput("face segments: " + std::to_string(face_segment.size()) +
-                       " values for " + std::to_string(nf) + " faces");
-  int n = 0;
-  for (const int s : face_segment) {
-    if (s < 0) throw InvalidInput("face segments: negative id " + std::to_string(s));
-    n = std::max(n, s + 1);
-  }
-  std::vector<double> area(n, 0.0);
-  std::vector<char> used(n, 0);
-  for (int f = 0; f < nf; ++f) {
-    area[face_segment[f]] += mesh.face_areas()(f);
-    used[face_segment[f]] = 1;
-  }
-  std::vector<int> order;
-  for (int s = 0; s < n; ++s)
-    if (used[s]) order.push_back(s);
-  const std::vector<int> rank = ranks_by_decreasing_area(order, area);
-  Labels labels;
-  labels.num_segments = static_cast<int>(order.size());
-  labels.face_labels.resize(nf);
-  for (int f = 0; f < nf; ++f) labels.face_labels(f) = rank[face_segment[f]];
-  labels.vertex_labels = vertex_labels_of_faces(mesh, labels.face_labels);
-  return labels;
+  return labels_by_area_with(mesh, face_segment, [&](const VectorXi& face_labels) {
+    return vertex_labels_of_faces(mesh, face_labels);
+  });
 }
 
 VectorXi vertex_labels_of_faces(const Mesh& mesh, const VectorXi& face_labels) {
   if (face_labels.size() != mesh.num_faces())
     throw InvalidInput("face labels do not match the mesh");
-  const int nv = mesh.num_vertices();
-  VectorXi out = VectorXi::Constant(nv, -1);
-  std::vector<double> best_area(nv, -1.0);
-  std::vector<std::pair<int, double>> share;  // (label, area of the vertex's faces with it)
-  for (const auto vh : mesh.om().vertices()) {
-    share.clear();
-    for (const auto fh : mesh.om().vf_range(vh)) {
-      const int label = face_labels(fh.idx());
-      auto it =
-          std::find_if(share.begin(), share.end(), [&](const auto& s) { return s.first == label; });
-      if (it == share.end())
-        share.emplace_back(label, mesh.face_areas()(fh.idx()));
-      else
-        it->second += mesh.face_areas()(fh.idx());
-    }
-    for (const auto& [label, a] : share)
-      if (a > best_area[vh.idx()] || (a == best_area[vh.idx()] && label < out(vh.idx()))) {
-        best_area[vh.idx()] = a;
-        out(vh.idx()) = label;
-      }
-  }
-  return out;
+  const auto& om = mesh.om();
+  return vertex_labels_in_order(mesh, face_labels, [&](int v, const auto& visit) {
+    for (const auto fh : om.vf_range(om.vertex_handle(v))) visit(fh.idx());
+  });
 }
 
 }  // namespace meshseg

@@ -28,6 +28,8 @@ struct MeshTables {
   std::vector<std::pair<int, int>> edge_faces;      ///< as Mesh::edge_faces
   /// Edge to each neighbour, parallel to Mesh::adjacency_targets().
   std::vector<int> adjacency_edges;
+  /// Faces around each vertex (rows by vertex_face_offsets), in OpenMesh's vf_range order.
+  std::vector<int> vertex_face_offsets, vertex_faces;
   double mean_edge_length = 1.0;  ///< on the normalised mesh
   /// Connected components of the faces: each face's, and each one's area (as face_pieces sums
   /// it) and lowest face.
@@ -222,6 +224,9 @@ std::vector<VertexPath> drop_parallel_loops_unchecked(const Mesh& mesh,
                                                      std::vector<VertexPath> loops);
 Labels label_faces(const Mesh& mesh, const MeshTables& tables,
                    const std::vector<VertexPath>& boundary_loops);
+/// vertex_labels_of_faces on the tables' vertex faces (face_labels of the mesh's size).
+VectorXi vertex_labels_of_faces(const Mesh& mesh, const MeshTables& tables,
+                                const VectorXi& face_labels);
 std::vector<VertexPath> separating_loops(const Mesh& mesh, const MeshTables& tables,
                                          const Labels& labels, std::vector<VertexPath> loops);
 double boundary_evidence(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,

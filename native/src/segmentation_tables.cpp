@@ -84,6 +84,12 @@ MeshTables::MeshTables(const Mesh& mesh) {
       ++k;
     }
   }
+  vertex_face_offsets.assign(1, 0);
+  vertex_faces.reserve(3 * static_cast<size_t>(nf));
+  for (const auto vh : om.vertices()) {
+    for (const auto fh : om.vf_range(vh)) vertex_faces.push_back(fh.idx());
+    vertex_face_offsets.push_back(static_cast<int>(vertex_faces.size()));
+  }
   // The same fill order as Mesh's adjacency rows (edge order), so the slots line up.
   adjacency_edges.resize(mesh.adjacency_targets().size());
   std::vector<int> fill(mesh.adjacency_offsets().begin(), mesh.adjacency_offsets().end() - 1);
