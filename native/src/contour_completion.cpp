@@ -2,6 +2,7 @@
 // open contour by the cheapest path between its end points.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <functional>
 #include <limits>
 #include <queue>
@@ -259,6 +260,7 @@ SearchResult cheapest_path(const Mesh& mesh, const MeshTables& tables,
   const auto& off = mesh.adjacency_offsets();
   const auto& targets = mesh.adjacency_targets();
   const auto& P = mesh.normalized_positions();
+  const auto& N = mesh.vertex_normals();
   constexpr double kInfinity = std::numeric_limits<double>::infinity();
   const bool bounded = reach < kInfinity;
   // pow(x, 1) is x (glibc's pow is within 1 ULP), and the default weights are 1.
@@ -287,6 +289,14 @@ SearchResult cheapest_path(const Mesh& mesh, const MeshTables& tables,
     if (to < 0 && d > stop_above) return result;
     s.vertex[v].settled = 1;
     const bool v_on_contour = s.vertex[v].on_contour;
+    // The neighbours' records, positions and normals are far apart in memory on a large mesh:
+    // ask for all of them at once rather than wait for each in turn.
+    for (int i = off[v]; i < off[v + 1]; ++i) {
+      const int w = targets[i];
+      __builtin_prefetch(&s.vertex[w]);
+      __builtin_prefetch(P.data() + 3 * static_cast<std::ptrdiff_t>(w));
+      __builtin_prefetch(N.data() + 3 * static_cast<std::ptrdiff_t>(w));
+    }
     const auto [dv, nv] = factors(v);
     for (int i = off[v]; i < off[v + 1]; ++i) {
       const int w = targets[i];
