@@ -153,14 +153,14 @@ class ContourFactors {
 
   /// eta_d and eta_n of vertex v.
   std::pair<double, double> operator()(int v) {
-    auto& s = scratch_;
-    if (s.vertex[v].stamp != s.contour) {
-      s.vertex[v].stamp = s.contour;
-      s.vertex[v].eta_d = d_hi_ > d_lo_ ? (raw_nearness(v) - d_lo_) / (d_hi_ - d_lo_) : 0.0;
-      s.vertex[v].eta_n = n_hi_ > n_lo_ ? (agreement_factor(agreement_of(v)) - n_lo_) / (n_hi_ - n_lo_)
-                                 : 0.0;
+    auto& r = scratch_.vertex[v];
+    if (r.stamp != scratch_.contour) {
+      r.stamp = scratch_.contour;
+      r.eta_d = d_hi_ > d_lo_ ? (raw_nearness(v) - d_lo_) / (d_hi_ - d_lo_) : 0.0;
+      r.eta_n = n_hi_ > n_lo_ ? (agreement_factor(agreement_of(v)) - n_lo_) / (n_hi_ - n_lo_)
+                              : 0.0;
     }
-    return {s.vertex[v].eta_d, s.vertex[v].eta_n};
+    return {r.eta_d, r.eta_n};
   }
 
  private:
@@ -470,7 +470,8 @@ VertexPath complete_contour(const Mesh& mesh, const MeshTables& tables,
   int found = 0;
   if (kAvoidRings > 0 && !interior.empty()) {
     for_within_rings(mesh, interior, kAvoidRings, s, [&](int v) { block(s, v); });
-    for_within_rings(mesh, {source, target}, kAvoidRings, s, [&](int v) { s.vertex[v].blocked = 0; });
+    for_within_rings(mesh, {source, target}, kAvoidRings, s,
+                     [&](int v) { s.vertex[v].blocked = 0; });
     for (const int v : interior) block(s, v);
     found = search();
     unblock_all(s);
