@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "segmentation_internal.h"
+#include "union_find.h"
 
 namespace meshseg {
 namespace {
@@ -63,80 +64,133 @@ std::vector<std::vector<int>> rims_of(const MeshTables& tables, const std::vecto
   return out;
 }
 
-/// The pieces grown from the cut edges' faces, each stopped once it holds more than half of its
-/// connected component (then it is that component's largest piece).
+/// The pieces grown from the cut edges' faces all together, one face of each in turn: growths
+/// that meet are one piece and join; growing stops once each connected component has at most
+/// one piece still growing, the rest of that component (usually the largest piece, and the
+/// only one not grown whole). The work is then about the pieces' but the largest, not the
+/// mesh's.
 struct Growths {
   struct Growth {
-    bool complete = true;  // false: stopped, part of its component's piece over half
+    std::vector<int> stack;  // faces reached, not grown yet; empty: the piece is complete
     int lowest_face = 0;
+    int component = 0;
     double area = 0.0;  // when complete, as face_pieces sums it (set by rims_from_growths)
   };
-  std::vector<Growth> growths;
-  std::vector<int> growth;  // per face, the growth that reached it, or -1
-  int stopped_component = -1;
-  bool several_stopped = false;
+  std::vector<Growth> growths;  // indexed by growth; a joined one's root holds the piece
+  std::vector<int>& growth;     // per face, the growth that reached it, or -1 (scratch)
+  std::vector<int> reached;     // the faces given a growth
+  UnionFind joined;
+
+  Growths(detail::RegionScratch& scratch, int max_growths)
+      : growth(scratch.growth), joined(max_growths) {}
+  ~Growths() {
+    for (const int f : reached) growth[f] = -1;
+  }
+  Growths(const Growths&) = delete;
+  Growths& operator=(const Growths&) = delete;
+  void reach(int f, int c) {
+    growth[f] = c;
+    reached.push_back(f);
+    growths[c].stack.push_back(f);
+  }
 };
 
-Growths grow_from_cut_edges(const Mesh& mesh, const MeshTables& tables,
-                            const std::vector<char>& cut, const std::vector<int>& cut_edges) {
-  Growths out;
-  out.growth.assign(mesh.num_faces(), -1);
-  std::vector<int> stack;
+void grow_from_cut_edges(const MeshTables& tables, const std::vector<char>& cut,
+                         const std::vector<int>& cut_edges, Growths& out) {
+  std::vector<int> growing(tables.component_area.size(), 0);  // per component
+  int excess = 0;  // growths beyond one per component still growing
+  auto count = [&](int component, int change) {
+    excess -= std::max(growing[component] - 1, 0);
+    growing[component] += change;
+    excess += std::max(growing[component] - 1, 0);
+  };
+  std::vector<int> active;
   for (const int e : cut_edges)
     for (const int seed : {tables.edge_faces[e].first, tables.edge_faces[e].second}) {
       if (seed < 0 || out.growth[seed] >= 0) continue;
       const int c = static_cast<int>(out.growths.size());
-      const int component = tables.face_component[seed];
-      const double half = 0.5 * (1.0 + kAreaMargin) * tables.component_area[component];
-      Growths::Growth g;
-      g.lowest_face = seed;
-      double grown = 0.0;
-      stack.assign(1, seed);
-      out.growth[seed] = c;
-      while (!stack.empty() && g.complete) {
-        const int f = stack.back();
-        stack.pop_back();
-        g.lowest_face = std::min(g.lowest_face, f);
-        grown += mesh.face_areas()(f);
-        if (grown > half) g.complete = false;
-        for (int k = 0; k < 3 && g.complete; ++k) {
-          const int h = tables.face_neighbours[f][k];
-          if (cut[tables.face_edges[f][k]] || h < 0) continue;
-          // A complete piece has no neighbour outside it: this is a stopped growth's piece.
-          if (out.growth[h] >= 0 && out.growth[h] != c) g.complete = false;
-          if (out.growth[h] < 0) {
-            out.growth[h] = c;
-            stack.push_back(h);
-          }
-        }
-      }
-      if (!g.complete) {
-        out.several_stopped |= out.stopped_component >= 0 && out.stopped_component != component;
-        out.stopped_component = component;
-      }
-      out.growths.push_back(g);
+      out.growths.push_back({{}, seed, tables.face_component[seed], 0.0});
+      out.reach(seed, c);
+      count(out.growths[c].component, 1);
+      active.push_back(c);
     }
-  return out;
+  std::vector<int> next;
+  std::vector<char> queued(out.growths.size(), 0);
+  while (excess > 0 && !active.empty()) {
+    next.clear();
+    for (int c : active) {
+      // Joined another (grown as part of its root), or completed by a growth that joined it
+      // earlier in this round.
+      if (out.joined.find(c) != c || out.growths[c].stack.empty()) continue;
+      auto& stack = out.growths[c].stack;
+      const int f = stack.back();
+      stack.pop_back();
+      out.growths[c].lowest_face = std::min(out.growths[c].lowest_face, f);
+      for (int k = 0; k < 3; ++k) {
+        const int h = tables.face_neighbours[f][k];
+        if (cut[tables.face_edges[f][k]] || h < 0) continue;
+        if (out.growth[h] < 0) {
+          out.reach(h, c);
+          continue;
+        }
+        const int other = out.joined.find(out.growth[h]);
+        if (other == c) continue;
+        // Two growths of one piece (both still growing: a complete one has no neighbour
+        // outside it): the root keeps both stacks.
+        out.joined.unite(c, other);
+        const int root = out.joined.find(c), gone = root == c ? other : c;
+        auto& kept = out.growths[root];
+        auto& moved = out.growths[gone];
+        kept.stack.insert(kept.stack.end(), moved.stack.begin(), moved.stack.end());
+        moved.stack.clear();
+        kept.lowest_face = std::min(kept.lowest_face, moved.lowest_face);
+        count(kept.component, -1);
+        c = root;
+      }
+      if (out.growths[c].stack.empty()) {
+        count(out.growths[c].component, -1);  // complete
+      } else if (!queued[c]) {
+        queued[c] = 1;
+        next.push_back(c);
+      }
+    }
+    std::swap(active, next);
+    for (const int c : active) queued[c] = 0;
+  }
 }
 
-/// The rims when the growths tell the largest piece for sure; false when they cannot (no piece
-/// over half, or a stopped piece within rounding of a complete one).
+/// The rims when the growths tell the largest piece for sure; false when they cannot (several
+/// components with a piece still growing, or one within rounding of a complete piece).
 bool rims_from_growths(const Mesh& mesh, const MeshTables& tables, const std::vector<char>& cut,
                        const std::vector<int>& cut_edges, Growths& grown,
-                       std::vector<std::vector<int>>& rims) {
+                       detail::RegionScratch& scratch, std::vector<std::vector<int>>& rims) {
   auto& growths = grown.growths;
-  std::vector<int> scratch(mesh.num_faces(), -1);
-  std::vector<double> cut_off_area(tables.component_area.size(), 0.0);
-  for (auto& g : growths)
-    if (g.complete) {
-      g.area = detail::grow_piece(mesh, tables, cut, g.lowest_face, 0, scratch);
-      cut_off_area[tables.face_component[g.lowest_face]] += g.area;
+  std::vector<int> roots, complete;
+  int open = -1;  // the root still growing
+  for (size_t c = 0; c < growths.size(); ++c) {
+    if (grown.joined.find(static_cast<int>(c)) != static_cast<int>(c)) continue;
+    roots.push_back(static_cast<int>(c));
+    if (growths[c].stack.empty()) {
+      complete.push_back(static_cast<int>(c));
+    } else {
+      if (open >= 0) return false;
+      open = static_cast<int>(c);
     }
+  }
+  std::vector<double> cut_off_area(tables.component_area.size(), 0.0);
+  // A complete growth reached its whole piece, so grow_piece marks only faces in `reached`.
+  auto& marks = scratch.piece;
+  for (const int c : complete) {
+    auto& g = growths[c];
+    g.area = detail::grow_piece(mesh, tables, cut, g.lowest_face, 0, marks);
+    cut_off_area[g.component] += g.area;
+  }
+  for (const int f : grown.reached) marks[f] = -1;
   // Candidates for the largest piece: the complete pieces, the components not cut (whole
-  // pieces, measured as face_pieces measures them) and the stopped piece, as (area, lowest
-  // face); the largest area wins, the lowest face on a tie (face_pieces order).
+  // pieces, measured as face_pieces measures them) and the piece still growing, as (area,
+  // lowest face); the largest area wins, the lowest face on a tie (face_pieces order).
   std::vector<char> is_cut(tables.component_area.size(), 0);
-  for (const auto& g : growths) is_cut[tables.face_component[g.lowest_face]] = 1;
+  for (const int c : roots) is_cut[growths[c].component] = 1;
   double best_area = -1.0;
   int best_face = -1;  // the lowest face of the largest piece
   for (size_t k = 0; k < is_cut.size(); ++k)
@@ -144,34 +198,38 @@ bool rims_from_growths(const Mesh& mesh, const MeshTables& tables, const std::ve
       best_area = tables.component_area[k];
       best_face = tables.component_first_face[k];
     }
-  for (const auto& g : growths)
-    if (g.complete && (g.area > best_area || (g.area == best_area && g.lowest_face < best_face))) {
+  for (const int c : complete) {
+    const auto& g = growths[c];
+    if (g.area > best_area || (g.area == best_area && g.lowest_face < best_face)) {
       best_area = g.area;
       best_face = g.lowest_face;
     }
-  const int stopped_component = grown.stopped_component;
-  const bool stopped = stopped_component >= 0;
-  const double stopped_area =  // within rounding
-      stopped ? tables.component_area[stopped_component] - cut_off_area[stopped_component] : 0.0;
-  if (stopped && !(stopped_area > (1.0 + kAreaMargin) * best_area)) return false;
-  // Number the complete pieces by lowest face, as face_pieces does; the stopped piece, the
+  }
+  if (open >= 0) {
+    const int component = growths[open].component;
+    const double open_area =  // within rounding
+        tables.component_area[component] - cut_off_area[component];
+    if (!(open_area > (1.0 + kAreaMargin) * best_area)) return false;
+  }
+  // Number the complete pieces by lowest face, as face_pieces does; the open piece, the
   // largest, last.
-  std::vector<int> order;
-  for (size_t c = 0; c < growths.size(); ++c)
-    if (growths[c].complete) order.push_back(static_cast<int>(c));
+  std::vector<int> order = complete;
   std::sort(order.begin(), order.end(), [&](int a, int b) {
     return growths[a].lowest_face < growths[b].lowest_face;
   });
-  const int stopped_piece = static_cast<int>(growths.size());
-  int largest = stopped_piece;
-  if (!stopped)
+  const int open_piece = static_cast<int>(growths.size());
+  int largest = open_piece;
+  if (open < 0)
     for (const int c : order)
       if (growths[c].lowest_face == best_face) largest = c;
-  std::vector<int> piece(mesh.num_faces(), -1);
+  auto& piece = scratch.face_value;  // written at every face of a cut edge, read only there
   for (const int e : cut_edges)
     for (const int f : {tables.edge_faces[e].first, tables.edge_faces[e].second})
-      if (f >= 0) piece[f] = growths[grown.growth[f]].complete ? grown.growth[f] : stopped_piece;
-  rims = rims_of(tables, cut_edges, piece, stopped_piece + 1, largest, order);
+      if (f >= 0) {
+        const int root = grown.joined.find(grown.growth[f]);
+        piece[f] = root == open ? open_piece : root;
+      }
+  rims = rims_of(tables, cut_edges, piece, open_piece + 1, largest, order);
   return true;
 }
 
@@ -179,18 +237,20 @@ bool rims_from_growths(const Mesh& mesh, const MeshTables& tables, const std::ve
 /// piece but the largest, in face_pieces order (by lowest face); each rim is its cut edges in
 /// index order. `cut_edges` lists the cut edges in index order.
 ///
-/// Most cuts cut small parts off a large rest, so the pieces are grown from the cut edges and a
-/// growth stops once it holds more than half of its connected component: that is the largest
-/// piece there, and the work is the small pieces', not the mesh's. Where that cannot tell the
-/// largest piece for sure (no piece over half, several components cut, areas within rounding
-/// of each other), every piece is measured as face_pieces does.
+/// Most cuts cut small parts off a large rest, so the pieces are grown from the cut edges until
+/// only the rest is left growing (Growths): the work is the small pieces', not the mesh's.
+/// Where that cannot tell the largest piece for sure (several components left growing, areas
+/// within rounding of each other), every piece is measured as face_pieces does.
 std::vector<std::vector<int>> rims_but_largest(const Mesh& mesh, const MeshTables& tables,
                                                const std::vector<char>& cut,
-                                               const std::vector<int>& cut_edges) {
-  Growths grown = grow_from_cut_edges(mesh, tables, cut, cut_edges);
+                                               const std::vector<int>& cut_edges,
+                                               detail::RegionScratch& scratch) {
   std::vector<std::vector<int>> rims;
-  if (!grown.several_stopped && rims_from_growths(mesh, tables, cut, cut_edges, grown, rims))
-    return rims;
+  {
+    Growths grown(scratch, 2 * static_cast<int>(cut_edges.size()));
+    grow_from_cut_edges(tables, cut, cut_edges, grown);
+    if (rims_from_growths(mesh, tables, cut, cut_edges, grown, scratch, rims)) return rims;
+  }
   const detail::FacePieces pieces = detail::face_pieces(mesh, tables, cut);
   const auto& area = pieces.area;
   const int largest = static_cast<int>(std::max_element(area.begin(), area.end()) - area.begin());
@@ -209,11 +269,17 @@ VertexPath path_to_root(int from, const std::vector<int>& parent) {
 /// Of the independent cycles of a graph (BFS tree plus one non-tree edge each), the one of
 /// largest H sum. `removed` marks vertices that are not part of the graph any more.
 VertexPath heaviest_cycle(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
-                          const Adjacency& adjacency, const std::vector<char>& removed,
-                          const std::vector<int>& vertices) {
-  const int nv = mesh.num_vertices();
-  std::vector<int> parent(nv, -1), level(nv, -1);
-  std::vector<char> seen_edge(mesh.num_edges(), 0);
+                          const EdgeGraph& graph, const std::vector<char>& removed,
+                          const std::vector<int>& vertices, detail::RegionScratch& scratch) {
+  const Adjacency& adjacency = graph.adjacency;
+  // Only the graph's vertices and edges are read: set there.
+  auto& parent = scratch.vertex_a;
+  auto& level = scratch.vertex_b;
+  auto& seen_edge = scratch.edge_flag;
+  for (const int v : graph.vertices) {
+    parent[v] = level[v] = -1;
+    for (const auto& [w, e] : adjacency[v]) seen_edge[e] = 0;
+  }
   std::vector<int> non_tree;
   for (const int root : vertices) {
     if (level[root] >= 0) continue;
@@ -261,54 +327,72 @@ VertexPath heaviest_cycle(const Mesh& mesh, const MeshTables& tables, const Vect
 /// Splits a set of edges in which every vertex has even degree (the rim of a piece of surface)
 /// into simple cycles: walk unused edges until the walk comes back to a vertex it has visited,
 /// cut that cycle off, go on.
-std::vector<VertexPath> simple_cycles(const Mesh& mesh, const std::vector<int>& edges) {
-  Adjacency adjacency(mesh.num_vertices());
-  for (const int e : edges) {
-    adjacency[mesh.edges()(e, 0)].emplace_back(mesh.edges()(e, 1), e);
-    adjacency[mesh.edges()(e, 1)].emplace_back(mesh.edges()(e, 0), e);
+std::vector<VertexPath> simple_cycles(const Mesh& mesh, const std::vector<int>& edges,
+                                      detail::RegionScratch& scratch) {
+  // The rim's vertices numbered 0, 1, ... (scratch.vertex_index, reset on return); the
+  // adjacency lists hold (neighbour, position of the edge in `edges`), in the order of `edges`.
+  auto& local = scratch.vertex_index;
+  std::vector<int> vertices;
+  auto local_of = [&](int v) {
+    if (local[v] < 0) {
+      local[v] = static_cast<int>(vertices.size());
+      vertices.push_back(v);
+    }
+    return local[v];
+  };
+  std::vector<std::vector<std::pair<int, int>>> adjacency;
+  for (size_t i = 0; i < edges.size(); ++i) {
+    const int a = local_of(mesh.edges()(edges[i], 0)), b = local_of(mesh.edges()(edges[i], 1));
+    adjacency.resize(vertices.size());
+    adjacency[a].emplace_back(mesh.edges()(edges[i], 1), static_cast<int>(i));
+    adjacency[b].emplace_back(mesh.edges()(edges[i], 0), static_cast<int>(i));
   }
-  std::vector<char> used(mesh.num_edges(), 0);
-  std::vector<int> position(mesh.num_vertices(), -1);
+  std::vector<char> used(edges.size(), 0);
+  std::vector<int> position(vertices.size(), -1);  // per local vertex
+  auto at = [&](int v) -> int& { return position[local[v]]; };
   std::vector<VertexPath> cycles;
-  for (const int start_edge : edges) {
-    if (used[start_edge]) continue;
-    VertexPath walk{mesh.edges()(start_edge, 0)};
-    position[walk[0]] = 0;
+  for (size_t start = 0; start < edges.size(); ++start) {
+    if (used[start]) continue;
+    VertexPath walk{mesh.edges()(edges[start], 0)};
+    at(walk[0]) = 0;
     int v = walk[0];
     while (true) {
       int next = -1;
-      for (const auto& [w, e] : adjacency[v])
-        if (!used[e]) {
-          used[e] = 1;
+      for (const auto& [w, i] : adjacency[local[v]])
+        if (!used[i]) {
+          used[i] = 1;
           next = w;
           break;
         }
       if (next < 0) break;  // an open trail (odd degrees): nothing to close
-      if (position[next] >= 0) {
+      if (at(next) >= 0) {
         // Cut off the cycle next .. v .. next.
-        VertexPath cycle(walk.begin() + position[next], walk.end());
-        for (size_t i = 1; i < cycle.size(); ++i) position[cycle[i]] = -1;
-        walk.resize(position[next] + 1);
+        VertexPath cycle(walk.begin() + at(next), walk.end());
+        for (size_t i = 1; i < cycle.size(); ++i) at(cycle[i]) = -1;
+        walk.resize(at(next) + 1);
         if (cycle.size() >= 3) cycles.push_back(std::move(cycle));
         v = next;
         continue;
       }
-      position[next] = static_cast<int>(walk.size());
+      at(next) = static_cast<int>(walk.size());
       walk.push_back(next);
       v = next;
     }
-    for (const int w : walk) position[w] = -1;
+    for (const int w : walk) at(w) = -1;
   }
+  for (const int v : vertices) local[v] = -1;
   return cycles;
 }
 
 /// 2-core by leaf stripping: marks the vertices stripped and returns what remains, the
 /// region's loops.
-std::vector<int> strip_spurs(const Mesh& mesh, const EdgeGraph& graph,
+std::vector<int> strip_spurs(const EdgeGraph& graph, std::vector<int>& degree,
                              std::vector<char>& stripped) {
-  std::vector<int> degree(mesh.num_vertices(), 0);
-  for (const int v : graph.vertices) degree[v] = graph.degree(v);
-  stripped.assign(mesh.num_vertices(), 0);
+  // Only the graph's vertices are read: set there.
+  for (const int v : graph.vertices) {
+    degree[v] = graph.degree(v);
+    stripped[v] = 0;
+  }
   std::vector<int> leaves;
   for (const int v : graph.vertices)
     if (degree[v] <= 1) leaves.push_back(v);
@@ -332,9 +416,11 @@ std::vector<int> strip_spurs(const Mesh& mesh, const EdgeGraph& graph,
 /// thinning; a piece still small becomes a tiny segment that merge_small_segments absorbs.
 std::vector<Contour> loops_of_core(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
                                    const EdgeGraph& graph, const std::vector<char>& stripped,
-                                   const std::vector<int>& core) {
+                                   const std::vector<int>& core, detail::RegionScratch& scratch) {
   std::vector<Contour> out;
-  std::vector<char> cut(mesh.num_edges(), 0);
+  // All zero outside the calls; reset at cut_edges on return (or when an exception leaves the
+  // scratch to be dropped).
+  auto& cut = scratch.cut;
   std::vector<int> cut_edges;
   for (const int v : core)
     for (const auto& [w, e] : graph.adjacency[v])
@@ -343,13 +429,15 @@ std::vector<Contour> loops_of_core(const Mesh& mesh, const MeshTables& tables, c
         cut_edges.push_back(e);
       }
   std::sort(cut_edges.begin(), cut_edges.end());
-  for (const auto& rim : rims_but_largest(mesh, tables, cut, cut_edges))
-    for (auto& cycle : simple_cycles(mesh, rim)) out.push_back({std::move(cycle), true});
+  const auto rims = rims_but_largest(mesh, tables, cut, cut_edges, scratch);
+  for (const int e : cut_edges) cut[e] = 0;
+  for (const auto& rim : rims)
+    for (auto& cycle : simple_cycles(mesh, rim, scratch)) out.push_back({std::move(cycle), true});
   // A ring around a handle (a chair's back support, joined to the seat at both ends) cuts
   // nothing off on its own, yet it is a boundary: with the ring at the support's other end it
   // separates the support. Keep the region's heaviest cycle then.
   if (out.empty()) {
-    Contour loop{heaviest_cycle(mesh, tables, H, graph.adjacency, stripped, core), true};
+    Contour loop{heaviest_cycle(mesh, tables, H, graph, stripped, core, scratch), true};
     if (loop.vertices.size() >= 3) out.push_back(std::move(loop));
   }
   return out;
@@ -360,12 +448,15 @@ std::vector<Contour> loops_of_core(const Mesh& mesh, const MeshTables& tables, c
 /// spine with many short spurs, where "the branch to the first junction" is a spur even at the
 /// spine's ends; so we keep the leaf-to-leaf path of largest H sum (the tree's heaviest path,
 /// found by two farthest-point searches), which is the thesis' choice when spurs are short.
-std::vector<Contour> heaviest_path_of_tree(const Mesh& mesh, const VectorXd& H,
-                                           const EdgeGraph& graph) {
-  const int nv = mesh.num_vertices();
+std::vector<Contour> heaviest_path_of_tree(const VectorXd& H, const EdgeGraph& graph,
+                                           detail::RegionScratch& scratch) {
+  // Only the graph's vertices are read: set there.
+  auto& weight = scratch.vertex_weight;
   auto heaviest_from = [&](int start, std::vector<int>& parent) {
-    std::vector<double> weight(nv, -1.0);
-    parent.assign(nv, -1);
+    for (const int v : graph.vertices) {
+      weight[v] = -1.0;
+      parent[v] = -1;
+    }
     weight[start] = 0.0;
     parent[start] = start;
     std::vector<int> stack{start};
@@ -383,7 +474,7 @@ std::vector<Contour> heaviest_path_of_tree(const Mesh& mesh, const VectorXd& H,
     }
     return best;
   };
-  std::vector<int> parent;
+  auto& parent = scratch.vertex_a;
   const int first = heaviest_from(graph.vertices.front(), parent);
   const int second = heaviest_from(first, parent);
   if (first == second) return {};
@@ -398,10 +489,10 @@ std::vector<Contour> prune_branches(const Mesh& mesh, const MeshTables& tables, 
                                     const EdgeSet& thinned, RegionScratch& scratch) {
   if (thinned.empty()) return {};
   const EdgeGraph graph(mesh, thinned, scratch);
-  std::vector<char> stripped;
-  const std::vector<int> core = strip_spurs(mesh, graph, stripped);
-  if (!core.empty()) return loops_of_core(mesh, tables, H, graph, stripped, core);
-  return heaviest_path_of_tree(mesh, H, graph);
+  const std::vector<char>& stripped = scratch.vertex_flag;
+  const std::vector<int> core = strip_spurs(graph, scratch.vertex_b, scratch.vertex_flag);
+  if (!core.empty()) return loops_of_core(mesh, tables, H, graph, stripped, core, scratch);
+  return heaviest_path_of_tree(H, graph, scratch);
 }
 
 }  // namespace detail

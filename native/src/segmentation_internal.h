@@ -28,9 +28,9 @@ struct MeshTables {
   std::vector<std::pair<int, int>> edge_faces;      ///< as Mesh::edge_faces
   /// Edge to each neighbour, parallel to Mesh::adjacency_targets().
   std::vector<int> adjacency_edges;
+  /// Faces around each vertex (rows by vertex_face_offsets), in OpenMesh's vf_range order.
+  std::vector<int> vertex_face_offsets, vertex_faces;
   double mean_edge_length = 1.0;  ///< on the normalised mesh
-  /// x, y and z of the normalised positions, each contiguous (for vectorised loops).
-  std::array<Eigen::ArrayXd, 3> coordinates;
   /// Connected components of the faces: each face's, and each one's area (as face_pieces sums
   /// it) and lowest face.
   std::vector<int> face_component;
@@ -75,6 +75,9 @@ struct EdgeFunctionTables {
   VectorXd low_h;
   /// Per edge, the eta_e factor of the completion cost: (mean low_h of its ends)^w_e.
   std::vector<double> feature_factor;
+  /// feature_factor of the edge to each neighbour, parallel to Mesh::adjacency_targets() (read
+  /// in the order the search scans a vertex's neighbours).
+  std::vector<double> slot_feature_factor;
   /// Trees of the normalised positions and of the vertex normals: the exact range of eta_d and
   /// eta_n over the mesh without evaluating them at every vertex.
   PointTree position_tree, normal_tree;
@@ -82,19 +85,29 @@ struct EdgeFunctionTables {
   EdgeFunctionTables(const Mesh& mesh, const VectorXd& H);  // in contour_completion.cpp
 };
 
-/// Per-vertex work space of contour completion, reused by the contours of one level (one
-/// thread): each search resets only the entries it touched, so a short contour costs what its
-/// neighbourhood costs, not the mesh's size.
+/// Per-element work space of a level's contours (completion, the snake, the patch filter),
+/// reused by the contours of one level (one thread): each use resets only the entries it
+/// touched, so a short contour costs what its neighbourhood costs, not the mesh's size.
 struct CompletionScratch {
-  std::vector<double> distance;          ///< infinity where untouched
-  std::vector<int> previous;             ///< -1 where untouched
-  std::vector<char> settled, blocked, contour_edge;
-  std::vector<int> depth;                ///< -1 where untouched (ring searches)
-  std::vector<double> eta_d, eta_n;      ///< the current contour's, where stamp == contour
-  std::vector<int> stamp;
+  /// What a search reads and writes at a vertex, side by side: one cache line per vertex
+  /// reached instead of one per array (the search is bound by memory on large meshes).
+  struct Vertex {
+    double distance = std::numeric_limits<double>::infinity();  ///< infinity where untouched
+    double eta_d = 0.0, eta_n = 0.0;  ///< the current contour's, where stamp == contour
+    int previous = -1;                ///< -1 where untouched
+    int stamp = 0;
+    char settled = 0, blocked = 0;
+    char on_contour = 0;              ///< a vertex of the contour being completed
+  };
+  std::vector<Vertex> vertex;
+  std::vector<char> contour_edge;        ///< per edge, 0
+  std::vector<int> depth;                ///< -1 where untouched (ring searches, the snake)
   int contour = 0;                       ///< stamp of the contour being completed
   std::vector<int> touched, blocked_list, depth_list;
   std::vector<std::pair<double, int>> heap;
+  std::vector<char> on_loop;             ///< per vertex, 0 (the snake)
+  std::vector<char> cut;                 ///< per edge, 0 (the patch filter)
+  std::vector<int> side, piece;          ///< per face, -1 (the patch filter)
 
   explicit CompletionScratch(const Mesh& mesh);
 };
@@ -108,6 +121,16 @@ struct RegionScratch {
   std::vector<int> near_depth, depth, border_depth;  ///< per vertex, -1
   std::vector<int> component;                        ///< per face, -1
   std::vector<std::vector<std::pair<int, int>>> adjacency;  ///< per vertex (neighbour, edge), empty
+  // Branch pruning's. Those marked "set before read" hold stale values; each use writes every
+  // entry it reads first (at the graph's vertices or edges), so none needs a reset.
+  std::vector<char> cut;                 ///< per edge, 0
+  std::vector<int> growth, piece;        ///< per face, -1
+  std::vector<int> face_value;           ///< per face, set before read
+  std::vector<int> vertex_index;         ///< per vertex, -1
+  std::vector<int> vertex_a, vertex_b;   ///< per vertex, set before read
+  std::vector<double> vertex_weight;     ///< per vertex, set before read
+  std::vector<char> vertex_flag;         ///< per vertex, set before read
+  std::vector<char> edge_flag;           ///< per edge, set before read
 
   explicit RegionScratch(const Mesh& mesh);
 };
@@ -115,9 +138,6 @@ struct RegionScratch {
 /// Throws InvalidInput unless every loop's vertices are in range and consecutive ones (the last
 /// and the first too) are joined by a mesh edge.
 void check_loops(const Mesh& mesh, const MeshTables& tables, const std::vector<VertexPath>& loops);
-
-/// Ring distance (edge hops) of every vertex from `sources`, up to `rings`; -1 farther away.
-std::vector<int> ring_depths(const Mesh& mesh, const std::vector<int>& sources, int rings);
 
 /// Faces joined across edges that are not cut: the piece of every face and each piece's area.
 struct FacePieces {
@@ -193,9 +213,10 @@ VertexPath complete_contour(const Mesh& mesh, const MeshTables& tables,
 double max_kept_completion_length(double contour_length);
 /// `external`: E_ext of each vertex, EdgeFunctionTables::low_h.
 VertexPath snake(const Mesh& mesh, const MeshTables& tables, const VectorXd& external,
-                 const VertexPath& loop, const SnakeOptions& options);
+                 const VertexPath& loop, const SnakeOptions& options, CompletionScratch& scratch);
 bool is_convex_loop(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop);
-bool is_patch_loop(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop);
+bool is_patch_loop(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop,
+                   CompletionScratch& scratch);
 std::vector<VertexPath> sort_by_mean_h(const Mesh& mesh, const MeshTables& tables,
                                        const VectorXd& H, std::vector<VertexPath> loops);
 /// Loops in decreasing priority; needs no tables.
@@ -203,6 +224,9 @@ std::vector<VertexPath> drop_parallel_loops_unchecked(const Mesh& mesh,
                                                      std::vector<VertexPath> loops);
 Labels label_faces(const Mesh& mesh, const MeshTables& tables,
                    const std::vector<VertexPath>& boundary_loops);
+/// vertex_labels_of_faces on the tables' vertex faces (face_labels of the mesh's size).
+VectorXi vertex_labels_of_faces(const Mesh& mesh, const MeshTables& tables,
+                                const VectorXi& face_labels);
 std::vector<VertexPath> separating_loops(const Mesh& mesh, const MeshTables& tables,
                                          const Labels& labels, std::vector<VertexPath> loops);
 double boundary_evidence(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,

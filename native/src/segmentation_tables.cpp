@@ -2,7 +2,6 @@
 #include "segmentation_internal.h"
 
 #include <cmath>
-#include <deque>
 #include <sstream>
 #include <string>
 
@@ -35,28 +34,6 @@ void check_loops(const Mesh& mesh, const MeshTables& tables, const std::vector<V
                            " are not joined by an edge");
     }
   }
-}
-
-std::vector<int> ring_depths(const Mesh& mesh, const std::vector<int>& sources, int rings) {
-  const auto& off = mesh.adjacency_offsets();
-  const auto& targets = mesh.adjacency_targets();
-  std::vector<int> depth(mesh.num_vertices(), -1);
-  std::deque<int> queue;
-  for (const int v : sources) {
-    depth[v] = 0;
-    queue.push_back(v);
-  }
-  while (!queue.empty()) {
-    const int v = queue.front();
-    queue.pop_front();
-    if (depth[v] >= rings) continue;
-    for (int i = off[v]; i < off[v + 1]; ++i)
-      if (depth[targets[i]] < 0) {
-        depth[targets[i]] = depth[v] + 1;
-        queue.push_back(targets[i]);
-      }
-  }
-  return depth;
 }
 
 double grow_piece(const Mesh& mesh, const MeshTables& tables, const std::vector<char>& cut,
@@ -107,6 +84,12 @@ MeshTables::MeshTables(const Mesh& mesh) {
       ++k;
     }
   }
+  vertex_face_offsets.assign(1, 0);
+  vertex_faces.reserve(3 * static_cast<size_t>(nf));
+  for (const auto vh : om.vertices()) {
+    for (const auto fh : om.vf_range(vh)) vertex_faces.push_back(fh.idx());
+    vertex_face_offsets.push_back(static_cast<int>(vertex_faces.size()));
+  }
   // The same fill order as Mesh's adjacency rows (edge order), so the slots line up.
   adjacency_edges.resize(mesh.adjacency_targets().size());
   std::vector<int> fill(mesh.adjacency_offsets().begin(), mesh.adjacency_offsets().end() - 1);
@@ -119,7 +102,6 @@ MeshTables::MeshTables(const Mesh& mesh) {
   for (int e = 0; e < ne; ++e)
     sum += (P.row(mesh.edges()(e, 0)) - P.row(mesh.edges()(e, 1))).norm();
   mean_edge_length = ne > 0 ? sum / ne : 1.0;
-  for (int k = 0; k < 3; ++k) coordinates[k] = P.col(k).array();
   FacePieces components = face_pieces(mesh, *this, std::vector<char>(ne, 0));
   face_component = std::move(components.piece);
   component_area = std::move(components.area);
