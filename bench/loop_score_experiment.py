@@ -102,9 +102,10 @@ def mean_h(info, H, loop):
     return float((H[e] * info.length[e]).sum() / info.length[e].sum())
 
 
-def model_candidates(model, H, categories):
+def model_candidates(model, H, categories, quick=False):
     """Rebuild segment()'s level selection; candidate loops of the other levels with features
-    and labels; everything needed to re-run the last step."""
+    and labels; everything needed to re-run the last step. `quick`: no small-side feature and
+    no near-human-cut label (NaN and -1: both cost a labelling per candidate)."""
     mesh = load_mesh(model.mesh_path)
     V, F = mesh.V, mesh.F
     info = MeshInfo(V, F)
@@ -123,7 +124,7 @@ def model_candidates(model, H, categories):
     kept_vertices = np.unique(np.concatenate(kept)) if kept else np.zeros(0, int)
     truths = [read_labels(s, mesh.num_faces) for s in model.seg_paths]
     human_near = []
-    for labels in truths:
+    for labels in ([] if quick else truths):
         # vertices of edges between faces of different labels
         fv = F
         boundary = set()
@@ -144,9 +145,12 @@ def model_candidates(model, H, categories):
         for loop in closed:
             e = info.loop_edges(loop)
             h = H[e]
-            cut = _native.segmentation_label_loops(V, F, H, [loop], {"thesis_pipeline": True})
-            fl = np.asarray(cut["face_labels"])
-            side = np.bincount(fl, weights=info.face_area, minlength=2) / info.area
+            if quick:
+                side = np.array([np.nan, np.nan])
+            else:
+                cut = _native.segmentation_label_loops(V, F, H, [loop], {"thesis_pipeline": True})
+                fl = np.asarray(cut["face_labels"])
+                side = np.bincount(fl, weights=info.face_area, minlength=2) / info.area
             dist = (np.sqrt(((V[loop][:, None, :] - kept_points[None]) ** 2).sum(-1).min())
                     / np.sqrt(info.area)) if len(kept_points) else 1.0
             votes = [hn[loop].mean() >= NEAR_FRACTION for hn in human_near]
@@ -156,7 +160,7 @@ def model_candidates(model, H, categories):
                    np.log(info.length[e].sum() / np.sqrt(info.area)), thresholds[k] - thresholds[best],
                    side.min() if len(side) > 1 else 0.0,
                    float((info.dihedral[e] * info.length[e]).sum() / info.length[e].sum()), dist],
-                label=int(sum(votes) * 2 > len(votes))))
+                label=int(sum(votes) * 2 > len(votes)) if votes else -1))
     return dict(id=model.model_id, category=categories.get(model.model_id, "?"), V=V, F=F, H=H,
                 kept=kept, cands=cands, truths=truths,
                 human_segments=[len(np.unique(t)) for t in truths])
@@ -175,14 +179,18 @@ def run_selected(m, keep, loops_out=None):
     return score["rand_index_error"], out["num_segments"]
 
 
-def leave_one_out(data, path):
+def leave_one_out(data, path, reuse=None):
     """Per model, the candidates the mean-H rule adds that survive into the final loops, and the
-    1 - RI change when each one alone is left out (> 0: the loop helps). Cached in `path`."""
+    1 - RI change when each one alone is left out (> 0: the loop helps). Cached in `path`.
+    `reuse`: model id -> rows already computed for it (the same candidates)."""
     if os.path.exists(path):
         with open(path, "rb") as f:
             return pickle.load(f)
     out = []
     for m in data:
+        if reuse and m["id"] in reuse:
+            out.append(reuse[m["id"]])
+            continue
         keep = np.array([c["x"][0] >= BASE_MIN_MEAN_H for c in m["cands"]], bool)
         final = []
         e0, s0 = run_selected(m, keep, final)
@@ -201,14 +209,16 @@ def leave_one_out(data, path):
     return out
 
 
-def loo_experiment(cv, test, fold, path, thresholds, label="helps", columns=None):
+def loo_experiment(cv, test, fold, path, thresholds, label="helps", columns=None, penalty=0.0,
+                   reuse=None):
     """Learn which surviving added loops help the Rand index (label "helps": leaving the loop out
     raises 1 - RI by more than 0.01 points; drop those scored below t) or hurt it (label "hurts":
-    leaving it out lowers 1 - RI by more than 0.01 points; drop those scored t or above), CV over
-    the folds."""
+    leaving it out lowers 1 - RI by more than 0.01 points; drop those scored t or above) or cost
+    too much for the segments they add (label "cost": its 1 - RI gain is below `penalty` points
+    per segment it adds, plus 0.01 points; drop those scored t or above), CV over the folds."""
     columns = list(range(len(FEATURES))) if columns is None else columns
     names = [FEATURES[j] for j in columns]
-    loo = leave_one_out(cv + test, path)
+    loo = leave_one_out(cv + test, path, reuse)
     loo_cv, loo_test = loo[:len(cv)], loo[len(cv):]
 
     def stack(ms, ls):
@@ -217,7 +227,15 @@ def loo_experiment(cv, test, fold, path, thresholds, label="helps", columns=None
         return X, d
 
     X, d = stack(cv, loo_cv)
-    y = (d > 1e-4 if label == "helps" else d < -1e-4).astype(float)
+    added = np.array([a for rows in loo_cv for _, _, a in rows], float)
+    if label == "helps":
+        y = (d > 1e-4).astype(float)
+    elif label == "hurts":
+        y = (d < -1e-4).astype(float)
+    else:
+        y = (d < 1e-4 + penalty / 100 * added).astype(float)
+        print(f"label cost: {int(y.sum())} of {len(y)} surviving added loops gain less than "
+              f"{penalty} points per segment they add (+0.01)")
     n_added = sum(len(r) for r in loo_cv)
     print(f"\nleave-one-out: {n_added} added loops survive on the 95 ({n_added / len(cv):.1f} per "
           f"model); {int((d > 1e-4).sum())} help (1 - RI up by > 0.01 points without them), "
@@ -233,9 +251,9 @@ def loo_experiment(cv, test, fold, path, thresholds, label="helps", columns=None
     print(f"CV AUC ({label}): logistic regression {auc(prob, y):.3f}")
     fit_all = fit_logistic(X, y)
     print("coefficients (standardised, on all 95): " + "  ".join(
-        f"{n} {w:+.3f}" for n, w in zip(names + ["bias"], fit_all[2])))
-    print("  raw features: mean " + " ".join(f"{v:.4g}" for v in fit_all[0]) + "; scale " +
-          " ".join(f"{v:.4g}" for v in fit_all[1]))
+        f"{n} {w:+.6g}" for n, w in zip(names + ["bias"], fit_all[2])))
+    print("  raw features: mean " + " ".join(f"{v:.6g}" for v in fit_all[0]) + "; scale " +
+          " ".join(f"{v:.6g}" for v in fit_all[1]))
     Xt, _ = stack(test, loo_test)
     Xt = Xt[:, columns] if len(Xt) else Xt
     prob_t = predict(fit_all, Xt) if len(Xt) else np.zeros(0)
@@ -252,11 +270,17 @@ def loo_experiment(cv, test, fold, path, thresholds, label="helps", columns=None
             rows.append((e, s, m["category"], m["human_segments"]))
         return rows
 
-    never = 1.0 if label == "hurts" else -1.0  # a threshold that drops nothing
-    base = np.array([r[0] for r in rows_for(cv, loo_cv, prob, never)])
+    never = -1.0 if label == "helps" else 1.1  # a threshold that drops nothing
+    base_rows = rows_for(cv, loo_cv, prob, never)
+    base = np.array([r[0] for r in base_rows])
+    summary("chosen-on, mean-H rule (reproduces segment())", base_rows)
+    summary("untouched, mean-H rule", rows_for(test, loo_test, prob_t, never))
     for t in thresholds:
-        rule = f"p(helps) < {t}" if label == "helps" else f"p(hurts) >= {t}"
+        rule = f"p(helps) < {t}" if label == "helps" else f"p({label}) >= {t}"
         rows = rows_for(cv, loo_cv, prob, t)
+        if label == "cost":
+            rule += f" (penalty {penalty})"
+        rule += " [" + ",".join(names) + "]"
         summary(f"chosen-on, drop surviving added loops with {rule}", rows)
         diff = 100 * (np.array([r[0] for r in rows]) - base)
         print(f"    paired against the mean-H rule: {diff.mean():+.3f} points (standard error "
@@ -295,7 +319,12 @@ def auc(score, y):
     return (ranks[pos].sum() - pos.sum() * (pos.sum() + 1) / 2) / max(pos.sum() * (~pos).sum(), 1)
 
 
+SUMMARY = dict(out=None, seed=0, tag="")
+
+
 def summary(name, rows):
+    """Print the mean 1 - RI and segment counts of pipeline rows (and append them, with the
+    per-category counts, to SUMMARY["out"] as a JSON line when set)."""
     e = 100 * np.mean([r[0] for r in rows])
     ours = np.mean([r[1] for r in rows])
     humans = np.mean([np.mean(r[3]) for r in rows])
@@ -306,42 +335,108 @@ def summary(name, rows):
                   if not 1 / 1.3 <= np.mean([r[1] for r in v]) / np.mean([np.mean(r[3]) for r in v]) <= 1.3)
     print(f"  {name}: 1 - RI {e:.2f}%  segments {ours:.1f} (humans {humans:.1f})  "
           f"categories outside 1.3x: {outside} of {len(by)}")
+    if SUMMARY["out"]:
+        import json
+        with open(SUMMARY["out"], "a") as f:
+            f.write(json.dumps(dict(
+                seed=SUMMARY["seed"], tag=SUMMARY["tag"], name=name, error=e, segments=ours,
+                humans=humans, errors={c: 100 * float(np.mean([r[0] for r in v])) for c, v in by.items()},
+                ours={c: float(np.mean([r[1] for r in v])) for c, v in by.items()},
+                theirs={c: float(np.mean([np.mean(r[3]) for r in v])) for c, v in by.items()},
+                per_model=[float(r[0]) for r in rows])) + "\n")
     return e
+
+
+def aggregate(path):
+    """Mean over partition seeds of the rows of a --summary-out file, per (tag, row name)."""
+    import json
+    rows = [json.loads(l) for l in open(path) if l.strip()]
+    groups = {}
+    for r in rows:
+        groups.setdefault((r["tag"], r["name"]), {})[r["seed"]] = r
+    for (tag, name), by_seed in groups.items():
+        seeds = sorted(by_seed)
+        rs = [by_seed[s] for s in seeds]
+        cats = sorted(rs[0]["ours"])
+        ours = {c: np.mean([r["ours"][c] for r in rs]) for c in cats}
+        theirs = {c: np.mean([r["theirs"][c] for r in rs]) for c in cats}
+        outside = sum(1 for c in cats if not 1 / 1.3 <= ours[c] / theirs[c] <= 1.3)
+        print(f"{tag} | {name} | seeds {','.join(map(str, seeds))}: 1 - RI "
+              f"{np.mean([r['error'] for r in rs]):.2f}% (" +
+              " / ".join(f"{r['error']:.2f}" for r in rs) + f"), segments "
+              f"{np.mean([r['segments'] for r in rs]):.1f} (humans {rs[0]['humans']:.1f}), "
+              f"outside 1.3x {outside} of {len(cats)}")
+        print("    ours/humans: " + "  ".join(f"{c} {ours[c]:.1f}/{theirs[c]:.1f}" for c in cats))
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--model-dir", required=True)
     ap.add_argument("--cache", required=True)
-    ap.add_argument("--candidates", default="/tmp/gen-loopcand.pkl")
+    ap.add_argument("--candidates", default=None,
+                    help="candidate cache (default /tmp/gen-loopcand.pkl, seed S: "
+                         "/tmp/gen-loopcand-seedS.pkl)")
+    ap.add_argument("--partition-seed", type=int, default=0,
+                    help="the folds of run_learning_cv.py --internal-test --partition-seed S (its "
+                         "fold models fold{k}_T50_seedS_internal.json must be in --model-dir)")
+    ap.add_argument("--untouched-from", default=None,
+                    help="candidate cache of another seed to take the 19 untouched models from "
+                         "(their H comes from internal95_T50.json whatever the seed)")
+    ap.add_argument("--untouched-loo-from", default=None,
+                    help="leave-one-out cache of the run --untouched-from comes from")
+    ap.add_argument("--segment-penalty", type=float, default=0.0,
+                    help="with --loo-label cost: points of 1 - RI a loop must gain per segment it adds")
+    ap.add_argument("--quick", action="store_true",
+                    help="candidates without the small-side feature and the near-human-cut label "
+                         "(enough for --loo with the 5 features mean_h,min_h,max_h,log_length,dihedral)")
+    ap.add_argument("--summary-out", default=None,
+                    help="append every pipeline row as a JSON line here (seed, figures, categories)")
+    ap.add_argument("--aggregate", default=None,
+                    help="only print the mean over seeds of a --summary-out file's rows")
+    ap.add_argument("--tag", default="", help="label of this run's rows in --summary-out")
     ap.add_argument("--thresholds", default="0.3,0.4,0.5,0.6")
     ap.add_argument("--loo", default=None,
                     help="also run the leave-one-out experiment; its labels are cached here")
-    ap.add_argument("--loo-label", choices=("helps", "hurts"), default="helps",
+    ap.add_argument("--loo-label", choices=("helps", "hurts", "cost"), default="helps",
                     help="with --loo: learn the loops that help (drop p < t) or hurt (drop p >= t)")
     ap.add_argument("--loo-features", default=",".join(FEATURES),
                     help="with --loo: the features the classifier uses (comma list)")
     ap.add_argument("--skip-near", action="store_true",
                     help="skip the near-human-cut classifier (with --loo)")
     args = ap.parse_args()
+    if args.aggregate:
+        aggregate(args.aggregate)
+        return 0
+    SUMMARY.update(out=args.summary_out, seed=args.partition_seed, tag=args.tag)
+    seed_tag = f"_seed{args.partition_seed}" if args.partition_seed else ""
+    if args.candidates is None:
+        args.candidates = f"/tmp/gen-loopcand{seed_tag.replace('_', '-')}.pkl"
     categories = read_categories(DATA)
     untouched = internal_test_ids()
-    position = fold_of_model(DATA, 0, untouched)
+    position = fold_of_model(DATA, args.partition_seed, untouched)
+    reuse_candidates = {}
+    if args.untouched_from:
+        with open(args.untouched_from, "rb") as f:
+            reuse_candidates = {m["id"]: m for m in pickle.load(f) if m["id"] in untouched}
     if os.path.exists(args.candidates):
         with open(args.candidates, "rb") as f:
             data = pickle.load(f)
     else:
         models = princeton_models(DATA)
         X, p, ranges, _ = training_set(models, args.cache)
-        fold_models = {k: load_model(os.path.join(args.model_dir, f"fold{k}_T50_internal.json"))
+        fold_models = {k: load_model(os.path.join(args.model_dir,
+                                                  f"fold{k}_T50{seed_tag}_internal.json"))
                        for k in sorted(set(position.values()))}
         full = load_model(os.path.join(args.model_dir, "internal95_T50.json"))
         data = []
         t = time.perf_counter()
         for model, (a, b) in zip(models, ranges):
+            if model.model_id in reuse_candidates:
+                data.append(reuse_candidates[model.model_id])
+                continue
             bm = full if model.model_id in untouched else fold_models[position[model.model_id]]
             H = bm.evaluate(np.ascontiguousarray(X[a:b]))
-            data.append(model_candidates(model, H, categories))
+            data.append(model_candidates(model, H, categories, args.quick))
             print(f"  model {model.model_id}: {len(data[-1]['cands'])} candidates "
                   f"({time.perf_counter() - t:.0f} s)", flush=True)
         with open(args.candidates, "wb") as f:
@@ -356,8 +451,17 @@ def main():
         return X, y
 
     if args.loo:
+        reuse = None
+        if args.untouched_loo_from and args.untouched_from:
+            with open(args.untouched_from, "rb") as f:
+                other = pickle.load(f)
+            with open(args.untouched_loo_from, "rb") as f:
+                other_loo = pickle.load(f)
+            order = [m for m in other if m["id"] not in untouched] + [m for m in other if m["id"] in untouched]
+            reuse = {m["id"]: rows for m, rows in zip(order, other_loo) if m["id"] in untouched}
         loo_experiment(cv, test, fold, args.loo, [float(t) for t in args.thresholds.split(",")],
-                       args.loo_label, [FEATURES.index(n) for n in args.loo_features.split(",")])
+                       args.loo_label, [FEATURES.index(n) for n in args.loo_features.split(",")],
+                       args.segment_penalty, reuse)
         if args.skip_near:
             return 0
     X, y = stack(cv)
