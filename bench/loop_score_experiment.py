@@ -4,7 +4,7 @@
 segment() keeps the level of most boundary evidence and adds the loops of the other levels whose
 mean H is at least 0.1 (level_selection.cpp, kAddedLoopMinMeanH). This script rebuilds that
 step in Python from the stage bindings (segmentation_level_loops, segmentation_label_loops),
-checks that it reproduces segment(), and for every candidate loop (a closed loop of a level
+checks that it reproduces segment() (with score_added_loops off), and for every candidate loop (a closed loop of a level
 other than the kept one) computes features and a label:
 
   label = 1 when >= 70 % of the loop's vertices lie within 2 edges of a human boundary vertex,
@@ -371,8 +371,8 @@ def aggregate(path):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--model-dir", required=True)
-    ap.add_argument("--cache", required=True)
+    ap.add_argument("--model-dir", default="/tmp/gen-models")
+    ap.add_argument("--cache", default="/tmp/gen-cache")
     ap.add_argument("--candidates", default=None,
                     help="candidate cache (default /tmp/gen-loopcand.pkl, seed S: "
                          "/tmp/gen-loopcand-seedS.pkl)")

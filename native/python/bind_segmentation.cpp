@@ -30,6 +30,10 @@ const std::vector<OptionField<SegmentationOptions>>& segmentation_option_fields(
       direct_field("keep_convex_loops",
                    "Keep boundaries along convex surface (motion boundaries); default off",
                    &O::keep_convex_loops),
+      direct_field("score_added_loops",
+                   "Drop the loops added from other levels that a learned score says make the "
+                   "segmentation worse; default on",
+                   &O::score_added_loops),
       direct_field("thesis_pipeline",
                    "Run the thesis' pipeline alone: one level, no loop filters, no added loops, "
                    "no merge of small segments; default off",
@@ -89,6 +93,25 @@ void bind_segmentation(py::module_& m) {
       },
       py::arg("V"), py::arg("F"), py::arg("H"), py::arg("loops"), py::arg("options") = py::dict(),
       "Labels of closed loops in decreasing priority (label_loops; stage of segment()).");
+  m.def(
+      "segmentation_added_loop_score",
+      [](const MatrixX3d& V, const MatrixX3i& F, const VectorXd& H, const VertexPath& loop) {
+        double probability = 0.0;
+        std::vector<double> features;
+        {
+          py::gil_scoped_release release;
+          const Mesh mesh = Mesh::from_arrays(V, F);
+          probability = added_loop_hurt_probability(mesh, H, loop, &features);
+        }
+        py::dict out;
+        out["hurt_probability"] = probability;
+        out["features"] = features;
+        return out;
+      },
+      py::arg("V"), py::arg("F"), py::arg("H"), py::arg("loop"),
+      "The learned score of a loop added from another level (added_loop_hurt_probability): "
+      "hurt_probability and the features it reads (mean, min, max H, log(length / sqrt(area)), "
+      "mean signed dihedral angle).");
   m.def(
       "segment",
       [](const MatrixX3d& V, const MatrixX3i& F, const VectorXd& H, const py::dict& options_dict,

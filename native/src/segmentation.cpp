@@ -9,6 +9,7 @@
 #include <tbb/parallel_for.h>
 
 #include "meshseg/errors.h"
+#include "loop_score.h"
 #include "segmentation_internal.h"
 
 namespace meshseg {
@@ -163,6 +164,26 @@ void add_other_levels(const Mesh& mesh, const MeshTables& tables, const VectorXd
   const std::vector<VertexPath> kept_loops = out.boundary_loops;
   out.boundary_loops = detail::add_strong_loops(mesh, tables, H, kept_loops, other_levels);
   label_loops(mesh, tables, H, options, out);
+  if (options.score_added_loops) {
+    // The score judges an added loop among the others that survive labelling (it was trained
+    // so); the loops it drops leave room for others, so the rest are labelled again.
+    std::vector<VertexPath> hurting;
+    for (const auto& loop : out.boundary_loops)
+      if (std::find(kept_loops.begin(), kept_loops.end(), loop) == kept_loops.end() &&
+          detail::added_loop_hurts(mesh, tables, H, loop))
+        hurting.push_back(loop);
+    if (!hurting.empty()) {
+      other_levels.erase(
+          std::remove_if(other_levels.begin(), other_levels.end(),
+                         [&](const VertexPath& loop) {
+                           return std::find(hurting.begin(), hurting.end(), loop) !=
+                                  hurting.end();
+                         }),
+          other_levels.end());
+      out.boundary_loops = detail::add_strong_loops(mesh, tables, H, kept_loops, other_levels);
+      label_loops(mesh, tables, H, options, out);
+    }
+  }
   out.added_loops = static_cast<int>(std::count_if(
       out.boundary_loops.begin(), out.boundary_loops.end(), [&](const VertexPath& loop) {
         return std::find(kept_loops.begin(), kept_loops.end(), loop) == kept_loops.end();

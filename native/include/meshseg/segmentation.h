@@ -151,6 +151,15 @@ std::vector<VertexPath> add_strong_loops(const Mesh& mesh, const VectorXd& H,
                                          std::vector<VertexPath> kept,
                                          const std::vector<VertexPath>& other_levels);
 
+/// \brief The learned score of a loop added from another level: the probability that it makes
+/// the segmentation worse (segment() drops the added loops that survive labelling with 0.6 or
+/// more, and labels again), from the loop's mean, minimum and maximum H, its length and its mean
+/// dihedral angle. `features` (optional) receives those five, as the score reads them.
+/// \throw InvalidInput for H of the wrong size or with NaN, or a loop that is not a closed edge
+///   path of the mesh.
+double added_loop_hurt_probability(const Mesh& mesh, const VectorXd& H, const VertexPath& loop,
+                                   std::vector<double>* features = nullptr);
+
 // ---- the pipeline --------------------------------------------------------------------------
 
 /// \brief The whole on-line pipeline from H (one value per edge, Mesh::edges() order): every

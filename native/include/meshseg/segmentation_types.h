@@ -49,6 +49,9 @@ struct SegmentationOptions {
   /// Keep loops along convex surface, which by default are no part boundaries (minima rule);
   /// default false (true for motion boundaries, which follow no shape rule).
   bool keep_convex_loops = false;
+  /// Drop the added loops (of other levels) that a learned score says make the segmentation
+  /// worse, and label again; default true (false: every strong loop added).
+  bool score_added_loops = true;
   /// Run SPEC 4.1 as the thesis does: one level at `threshold`, no loop filters, no added
   /// loops, no merge of small segments; default false.
   bool thesis_pipeline = false;
