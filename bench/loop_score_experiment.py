@@ -369,6 +369,30 @@ def aggregate(path):
         print("    ours/humans: " + "  ".join(f"{c} {ours[c]:.1f}/{theirs[c]:.1f}" for c in cats))
 
 
+def speed(cache):
+    """segment() CPU and wall time per shared model with the score on and off (H from the
+    shipped model on cached features): medians over the 114 models."""
+    from meshseg.learning import princeton_models as models_of
+    models = models_of(DATA)
+    X, _, ranges, _ = training_set(models, cache)
+    shipped = load_model(None)
+    rows = []
+    for model, (a, b) in zip(models, ranges):
+        mesh = load_mesh(model.mesh_path)
+        H = shipped.evaluate(np.ascontiguousarray(X[a:b]))
+        row = []
+        for options in ({"score_added_loops": False}, {}):
+            cpu, wall = time.process_time(), time.perf_counter()
+            out = _native.segment(mesh.V, mesh.F, H, options, [])
+            row += [time.process_time() - cpu, time.perf_counter() - wall, out["num_segments"]]
+        rows.append(row)
+    R = np.array(rows)
+    print(f"segment() over {len(R)} models: median CPU off / on {np.median(R[:, 0]):.3f} / "
+          f"{np.median(R[:, 3]):.3f} s, wall {np.median(R[:, 1]):.3f} / {np.median(R[:, 4]):.3f} s; "
+          f"median extra CPU {np.median(R[:, 3] - R[:, 0]):+.4f} s; segments {R[:, 2].mean():.1f} / "
+          f"{R[:, 5].mean():.1f} (shipped model, its own training set)")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--model-dir", default="/tmp/gen-models")
@@ -393,6 +417,8 @@ def main():
                     help="append every pipeline row as a JSON line here (seed, figures, categories)")
     ap.add_argument("--aggregate", default=None,
                     help="only print the mean over seeds of a --summary-out file's rows")
+    ap.add_argument("--speed", action="store_true",
+                    help="only time segment() with the score on and off on the 114 shared models")
     ap.add_argument("--tag", default="", help="label of this run's rows in --summary-out")
     ap.add_argument("--thresholds", default="0.3,0.4,0.5,0.6")
     ap.add_argument("--loo", default=None,
@@ -404,6 +430,9 @@ def main():
     ap.add_argument("--skip-near", action="store_true",
                     help="skip the near-human-cut classifier (with --loo)")
     args = ap.parse_args()
+    if args.speed:
+        speed(args.cache)
+        return 0
     if args.aggregate:
         aggregate(args.aggregate)
         return 0

@@ -87,6 +87,24 @@ Segmentation segment_by_stages(const Mesh& mesh, const VectorXd& H,
     const auto kept = out.boundary_loops;
     out.boundary_loops = add_strong_loops(mesh, H, kept, others);
     label_loops(mesh, H, options, out);
+    if (options.score_added_loops) {
+      // The added loops that survived and score 0.6 or more go, and the rest is labelled again.
+      std::vector<VertexPath> hurting;
+      for (const auto& l : out.boundary_loops)
+        if (std::find(kept.begin(), kept.end(), l) == kept.end() &&
+            added_loop_hurt_probability(mesh, H, l) >= 0.6)
+          hurting.push_back(l);
+      if (!hurting.empty()) {
+        others.erase(std::remove_if(others.begin(), others.end(),
+                                    [&](const VertexPath& l) {
+                                      return std::find(hurting.begin(), hurting.end(), l) !=
+                                             hurting.end();
+                                    }),
+                     others.end());
+        out.boundary_loops = add_strong_loops(mesh, H, kept, others);
+        label_loops(mesh, H, options, out);
+      }
+    }
     out.added_loops = static_cast<int>(
         std::count_if(out.boundary_loops.begin(), out.boundary_loops.end(),
                       [&](const VertexPath& l) {
@@ -118,8 +136,9 @@ VectorXd concavity(const Mesh& mesh, double scale, double offset) {
 }
 
 std::vector<SegmentationOptions> option_sets() {
-  std::vector<SegmentationOptions> sets(5);
+  std::vector<SegmentationOptions> sets(6);
   sets[1].levels = 1;
+  sets[5].score_added_loops = false;
   sets[2].thesis_pipeline = true;
   sets[3].keep_convex_loops = true;
   sets[3].levels = 3;
@@ -144,7 +163,8 @@ TEST(SegmentationStages, InOrderTheyGiveWhatSegmentGivesOnAProceduralMesh) {
   ASSERT_FALSE(painted.empty());
   for (const auto& options : option_sets()) {
     SCOPED_TRACE(testing::Message() << "levels " << options.levels << " thesis "
-                                    << options.thesis_pipeline);
+                                    << options.thesis_pipeline << " score "
+                                    << options.score_added_loops);
     const auto s = segment(mesh, H, options);
     EXPECT_GE(s.labels.num_segments, 2);
     expect_same(segment_by_stages(mesh, H, options), s);
@@ -169,7 +189,8 @@ TEST(SegmentationStages, InOrderTheyGiveWhatSegmentGivesOnAPrincetonModel) {
   const VectorXd H = concavity(mesh, 4.0, 0.3);
   for (const auto& options : option_sets()) {
     SCOPED_TRACE(testing::Message() << "levels " << options.levels << " thesis "
-                                    << options.thesis_pipeline);
+                                    << options.thesis_pipeline << " score "
+                                    << options.score_added_loops);
     const auto s = segment(mesh, H, options);
     EXPECT_GE(s.boundary_loops.size(), 1u);
     expect_same(segment_by_stages(mesh, H, options), s);
