@@ -164,7 +164,8 @@ double added_loop_hurt_probability(const Mesh& mesh, const VectorXd& H, const Ve
 
 /// \brief The whole on-line pipeline from H (one value per edge, Mesh::edges() order): every
 /// level of level_thresholds (in parallel), the one of most boundary evidence kept (the lowest
-/// on a tie), and with more than one level the strong loops of the others added.
+/// on a tie), and with more than one level the strong loops of the others added (but those
+/// that added_loop_hurt_probability drops, with SegmentationOptions::score_added_loops).
 /// A contour that cannot be closed is dropped with a warning; it never costs the others.
 /// \throw InvalidInput for H of the wrong size or with NaN, levels < 1, or a user edge out of
 ///   range.
