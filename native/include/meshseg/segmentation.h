@@ -152,11 +152,21 @@ std::vector<VertexPath> add_strong_loops(const Mesh& mesh, const VectorXd& H,
                                          std::vector<VertexPath> kept,
                                          const std::vector<VertexPath>& other_levels);
 
+/// \brief The learned score of a loop added from another level: the probability that it makes
+/// the segmentation worse (segment() drops the added loops that survive labelling with 0.6 or
+/// more, and labels again), from the loop's mean, minimum and maximum H, its length and its mean
+/// dihedral angle. `features` (optional) receives those five, as the score reads them.
+/// \throw InvalidInput for H of the wrong size or with NaN, or a loop that is not a closed edge
+///   path of the mesh.
+double added_loop_hurt_probability(const Mesh& mesh, const VectorXd& H, const VertexPath& loop,
+                                   std::vector<double>* features = nullptr);
+
 // ---- the pipeline --------------------------------------------------------------------------
 
 /// \brief The whole on-line pipeline from H (one value per edge, Mesh::edges() order): every
 /// level of level_thresholds (in parallel), the one of most boundary evidence kept (the lowest
-/// on a tie), and with more than one level the strong loops of the others added.
+/// on a tie), and with more than one level the strong loops of the others added (but those
+/// that added_loop_hurt_probability drops, with SegmentationOptions::score_added_loops).
 /// A contour that cannot be closed is dropped with a warning; it never costs the others.
 /// With a progress: stage segmentation, checked per region and per contour of every level.
 /// \throw InvalidInput for H of the wrong size or with NaN, levels < 1, or a user edge out of
