@@ -84,6 +84,33 @@ def joint_gap(result):
     return float(np.linalg.norm(own - by_parent, axis=2).mean())
 
 
+def print_per_bone(frames, result, diagonal):
+    """Per segment (vertex labels): share of the vertices, of the squared LBS error, its RMS
+    (% of the diagonal), the frame of its largest error, and its joint gap (% of the diagonal)."""
+    X = np.concatenate([frames[0], np.ones((frames.shape[1], 1))], axis=1)
+    T = result.transforms[:, :, :3, :]
+    d2 = np.empty(frames.shape[:2])
+    for k in range(len(frames)):
+        skinned = np.einsum("vb,vbi->vi", result.weights, np.einsum("bij,vj->vbi", T[k], X))
+        d2[k] = ((skinned - frames[k]) ** 2).sum(axis=1)
+    labels = np.asarray(result.vertex_labels)
+    parents = np.asarray(result.bone_parents)
+    total = d2.sum()
+    print(f"  {'bone':>4} {'parent':>6} {'name':14} {'verts%':>6} {'err%':>6} {'RMS%':>6} "
+          f"{'max%':>6} {'worst k':>7} {'gap%':>6}")
+    for b in np.argsort([-d2[:, labels == b].sum() for b in range(result.num_bones)]):
+        mask = labels == b
+        e = d2[:, mask]
+        gap = ""
+        if parents[b] >= 0:
+            h = np.append(result.bone_heads[b], 1.0)
+            gap = f"{100 * np.linalg.norm(T[:, b] @ h - T[:, parents[b]] @ h, axis=1).mean() / diagonal:6.3f}"
+        name = result.bone_names[b] if len(result.bone_names) > b else ""
+        print(f"  {b:4d} {parents[b]:6d} {name:14} {100 * mask.mean():6.1f} "
+              f"{100 * e.sum() / total:6.1f} {100 * np.sqrt(e.mean()) / diagonal:6.3f} "
+              f"{100 * np.sqrt(e.max()) / diagonal:6.2f} {int(e.max(axis=1).argmax()):7d} {gap}")
+
+
 def weight_counts(weights):
     nonzero = (np.asarray(weights) > 0).sum(axis=1)
     return float(nonzero.mean()), int(nonzero.max())
@@ -120,6 +147,8 @@ def main(argv=None):
     parser.add_argument("--only", nargs="*", help="sequences to run (default: all)")
     parser.add_argument("--no-dem-bones", action="store_true", help="meshseg rows only")
     parser.add_argument("--option", action="append", help="extract_skeleton option name=value")
+    parser.add_argument("--per-bone", action="store_true",
+                        help="also print meshseg's squared error per segment (share of the total)")
     args = parser.parse_args(argv)
     if not os.path.isdir(DATA):
         print(f"no shared data at {DATA}")
@@ -142,6 +171,8 @@ def main(argv=None):
               f"{100 * rms / diagonal:7.3f} {100 * worst / diagonal:7.2f} "
               f"{100 * joint_gap(result) / diagonal:6.3f} {mean_w:5.2f} {max_w:4d} "
               f"{seconds:7.2f} {result.seconds.get('rig', 0.0):6.2f}", flush=True)
+        if args.per_bone:
+            print_per_bone(frames, result, diagonal)
         if args.no_dem_bones:
             continue
         weights, transforms, seconds = run_dem_bones(F, frames, result.num_bones)

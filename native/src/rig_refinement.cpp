@@ -20,9 +20,14 @@ namespace {
 
 /// Most influences RigRefinementOptions::max_influences allows (the arrays' size).
 constexpr int kMaxInfluences = 4;
-/// Candidate bones per vertex, the closest fits among its skeleton neighbours (the weight
-/// update tries every subset of at most max_influences of them).
-constexpr int kMaxCandidates = 6;
+/// Candidate bones per vertex: its segment's bone and the closest single-bone fits among all
+/// the others. Fewer held crane's error above Dem Bones' (RMS % of the diagonal: 6 from the
+/// skeleton neighbours 0.656, 8 of all bones 0.584, 10 0.569, 12 0.524 with the joints
+/// placed once; bench/RESULTS_ssdr_notes.md).
+constexpr int kMaxCandidates = 12;
+/// Candidates are ranked on at most this many frames, evenly spread (the ranking only picks
+/// the bones the weight update may use).
+constexpr int kRankFrames = 30;
 /// Weights are pulled towards the mean of the neighbouring vertices' weights with the weight
 /// of a motion of 0.3% of the diagonal (this squared) in every frame: where the bones barely
 /// move apart the data cannot decide, and neighbours should not jump.
@@ -30,20 +35,21 @@ constexpr double kSmoothSquared = 1e-5;
 /// Rotations are pulled towards the previous ones with the weight of one vertex at 0.01% of
 /// the diagonal: only decides for a bone whose vertices lie (nearly) on a line.
 constexpr double kRotationPriorSquared = 1e-8;
-/// Joints are held near the boundary centroid with the weight of a turn of 0.1 radian between
+/// Joints are held near their previous place with the weight of a turn of 0.1 radian between
 /// the two bones (this squared) in every frame: a joint that barely bends stays put.
 constexpr double kJointPrior = 1e-2;
 /// A joint moves at most this fraction of the diagonal from the boundary centroid.
 constexpr double kMaxJointShift = 0.1;
 /// A child's head counts, in its bone's transform update, as this fraction of the bone's
-/// vertices (their squared weights), pulled to where the parent's transform takes it: a
-/// spring at the joint, stiff enough to keep the chain, soft enough to let a part that is not
-/// rigid about its joint follow its vertices (bench/RESULTS_rig_notes.md).
+/// vertices (their squared weights), pulled to where the parent's transform takes it, and in
+/// the parent's update as the same weight pulled to where the child's takes it: a spring at
+/// the joint (one energy for both bones), stiff enough to keep the chain, soft enough to let a
+/// part that is not rigid about its joint follow its vertices (bench/RESULTS_rig_notes.md).
 constexpr double kJointWeight = 0.1;
-/// ... and the spring is made 4 times stiffer, up to kJointAttempts times (then the
+/// ... and the child's spring is made 4 times stiffer, up to kJointAttempts times (then the
 /// translation projected), until in every frame the head is within this fraction of the
-/// diagonal of where the parent takes it.
-constexpr double kMaxJointGap = 0.006;
+/// diagonal of where the parent takes it (the mean gap stays below 0.5%).
+constexpr double kMaxJointGap = 0.005;
 constexpr int kJointAttempts = 6;
 /// Shortest bone, fraction of the diagonal (as fit_rig's).
 constexpr double kMinBoneLength = 0.01;
@@ -67,6 +73,7 @@ using Matrix34 = Eigen::Matrix<double, 3, 4>;
 using CandidateMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxCandidates,
                                       kMaxCandidates>;
 using CandidateVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxCandidates, 1>;
+using CandidateMatrix4 = Eigen::Matrix<double, 4, Eigen::Dynamic, 0, 4, kMaxCandidates>;
 
 Matrix34 get_transform(const FrameMatrix& T, int k, int b) {
   const double* m = T.row(k).data() + 12 * b;
@@ -136,46 +143,33 @@ void check_refinement_input(const Mesh& reference, const Eigen::Ref<const FrameM
                        std::to_string(kMaxInfluences));
 }
 
-/// Per vertex, the candidate bones: its segment's bone and the bones its initial weights use,
-/// with their parents and children, the kMaxCandidates closest single-bone fits (own bone
-/// first).
+/// Per vertex, the candidate bones: its segment's bone first, then the kMaxCandidates - 1
+/// other bones whose rigid motion alone (transforms T) follows the vertex best over the frames
+/// (at most kRankFrames of them). Not only the skeleton's neighbours: a part that is not rigid
+/// (a torso under clothes) is reproduced by blending bones that are not adjacent to it.
 std::vector<Candidates> candidate_bones(const MatrixX3d& X,
                                         const Eigen::Ref<const FrameMatrix>& frames,
-                                        const VectorXi& vl, const Rig& rig) {
-  const int nv = static_cast<int>(X.rows()), S = rig.num_bones;
+                                        const VectorXi& vl, const FrameMatrix& T) {
+  const int nv = static_cast<int>(X.rows()), S = static_cast<int>(T.cols() / 12);
   const int K = static_cast<int>(frames.rows());
-  std::vector<std::vector<int>> children(S);
-  for (int b = 0; b < S; ++b)
-    if (rig.bone_parents(b) >= 0) children[rig.bone_parents(b)].push_back(b);
+  const int step = std::max(1, K / kRankFrames);
   std::vector<Candidates> out(nv);
   tbb::parallel_for(0, nv, [&](int v) {
-    std::vector<int> seeds{vl(v)};
-    for (int b = 0; b < S; ++b)
-      if (rig.weights(v, b) > 0.0 && b != vl(v)) seeds.push_back(b);
-    std::vector<int> pool = seeds;
-    for (const int b : seeds) {
-      if (rig.bone_parents(b) >= 0) pool.push_back(rig.bone_parents(b));
-      pool.insert(pool.end(), children[b].begin(), children[b].end());
-    }
-    std::sort(pool.begin() + 1, pool.end());
-    pool.erase(std::unique(pool.begin() + 1, pool.end()), pool.end());
-    pool.erase(std::remove(pool.begin() + 1, pool.end(), vl(v)), pool.end());
     const Eigen::Vector3d x = X.row(v).transpose();
     std::vector<std::pair<double, int>> ranked;
-    for (std::size_t i = 1; i < pool.size(); ++i) {
+    ranked.reserve(S);
+    for (int b = 0; b < S; ++b) {
+      if (b == vl(v)) continue;
       double e = 0.0;
-      for (int k = 0; k < K; ++k)
-        e += (apply(get_transform(rig.transforms, k, pool[i]), x) - frame_point(frames, k, v))
-                 .squaredNorm();
-      ranked.emplace_back(e, pool[i]);
+      for (int k = 0; k < K; k += step)
+        e += (apply(get_transform(T, k, b), x) - frame_point(frames, k, v)).squaredNorm();
+      ranked.emplace_back(e, b);
     }
-    std::sort(ranked.begin(), ranked.end());
+    const int keep = std::min<int>(static_cast<int>(ranked.size()), kMaxCandidates - 1);
+    std::partial_sort(ranked.begin(), ranked.begin() + keep, ranked.end());
     Candidates& c = out[v];
     c.bone[c.n++] = vl(v);
-    for (const auto& [e, b] : ranked) {
-      if (c.n == kMaxCandidates) break;
-      c.bone[c.n++] = b;
-    }
+    for (int i = 0; i < keep; ++i) c.bone[c.n++] = ranked[i].second;
   });
   return out;
 }
@@ -213,6 +207,12 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
   for (int v = 0; v < nv; ++v)
     for (int i = 0; i < weights[v].n; ++i) members[weights[v].bone[i]].emplace_back(v, weights[v].w[i]);
   const double prior = kRotationPriorSquared * diag * diag;
+  std::vector<double> weight_sum(S, 0.0);  // sum of the squared weights of a bone's vertices
+  std::vector<std::vector<int>> children(S);
+  for (int b = 0; b < S; ++b) {
+    for (const auto& [v, w] : members[b]) weight_sum[b] += w * w;
+    if (parents(b) >= 0) children[parents(b)].push_back(b);
+  }
   tbb::parallel_for(0, K, [&](int k) {
     std::vector<Matrix34> A(S);
     for (int b = 0; b < S; ++b) A[b] = get_transform(T, k, b);
@@ -237,13 +237,19 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
         st.sxy += w * x * q.transpose();
       }
       if (!(st.w > 0.0)) continue;
+      if (!free)  // the children's springs pull on the parent too (towards their motion)
+        for (const int c : children[b]) {
+          if (released[c]) continue;
+          const Eigen::Vector3d j = heads.row(c).transpose();
+          st.add(kJointWeight * weight_sum[c] + prior, j, apply(A[c], j));
+        }
       detail::RigidFit fit = detail::fit_rigid(st);
       if (parents(b) >= 0 && !free && !released[b]) {
         // The head is one more point, taken where the parent's transform takes it, with the
         // weight of kJointWeight times the bone's vertices, raised until the head is within
         // max_gap of it (a stiffer spring at the joint where the bones pull apart).
         const Eigen::Vector3d j = heads.row(b).transpose(), a = apply(A[parents(b)], j);
-        double beta = kJointWeight * st.w + prior;
+        double beta = kJointWeight * weight_sum[b] + prior;
         for (int attempt = 0; attempt < kJointAttempts; ++attempt, beta *= 4.0) {
           detail::RigidStats with_joint = st;
           with_joint.add(beta, j, a);
@@ -268,53 +274,111 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
   });
 }
 
+/// The equality-constrained optimum of w^T A w - 2 b^T w with sum w = 1 on the candidates of
+/// `support` (the others 0); false when the system is singular.
+bool support_optimum(const CandidateMatrix& A, const CandidateVector& b, unsigned support,
+                     CandidateVector& w) {
+  const int n = static_cast<int>(b.size());
+  std::array<int, kMaxCandidates> idx{};
+  int m = 0;
+  for (int i = 0; i < n; ++i)
+    if (support & (1u << i)) idx[m++] = i;
+  CandidateMatrix As(m, m);
+  CandidateVector bs(m);
+  for (int r = 0; r < m; ++r) {
+    bs(r) = b(idx[r]);
+    for (int s = 0; s < m; ++s) As(r, s) = A(idx[r], idx[s]);
+  }
+  const Eigen::LDLT<CandidateMatrix> ldlt(As);
+  const CandidateVector y1 = ldlt.solve(bs), y2 = ldlt.solve(CandidateVector::Ones(m));
+  const double den = y2.sum();
+  if (!(std::abs(den) > 0.0)) return false;
+  const CandidateVector ws = y1 - (y1.sum() - 1.0) / den * y2;
+  if (!ws.allFinite()) return false;
+  w = CandidateVector::Zero(n);
+  for (int r = 0; r < m; ++r) w(idx[r]) = ws(r);
+  return true;
+}
+
+/// min w^T A w - 2 b^T w with w >= 0 and sum w = 1 (A positive definite), any number of
+/// non-zeros: a primal active-set method (Nocedal and Wright, 16.5) from the best single
+/// candidate. Returns the support; w the weights.
+unsigned active_set_weights(const CandidateMatrix& A, const CandidateVector& b,
+                            CandidateVector& w) {
+  const int n = static_cast<int>(b.size());
+  int first = 0;
+  for (int i = 1; i < n; ++i)
+    if (A(i, i) - 2.0 * b(i) < A(first, first) - 2.0 * b(first)) first = i;
+  w = CandidateVector::Zero(n);
+  w(first) = 1.0;
+  unsigned support = 1u << first;
+  for (int step = 0; step < 4 * kMaxCandidates; ++step) {  // a few steps in practice
+    CandidateVector target;
+    if (!support_optimum(A, b, support, target)) break;
+    // Towards the support's optimum until a weight reaches 0; that one leaves the support.
+    double alpha = 1.0;
+    int blocking = -1;
+    for (int i = 0; i < n; ++i)
+      if ((support & (1u << i)) && target(i) < 0.0) {
+        const double a = w(i) / (w(i) - target(i));
+        if (a < alpha) alpha = a, blocking = i;
+      }
+    w += alpha * (target - w);
+    if (blocking >= 0) {
+      w(blocking) = 0.0;
+      support &= ~(1u << blocking);
+      continue;
+    }
+    // Optimal on the support, where the gradient A w - b equals the sum's multiplier: the
+    // candidate outside whose gradient is lowest below it enters, if any.
+    const CandidateVector g = A * w - b;
+    double nu = 0.0;
+    int count = 0;
+    for (int i = 0; i < n; ++i)
+      if (support & (1u << i)) nu += g(i), ++count;
+    nu /= count;
+    int enter = -1;
+    double lowest = -1e-12 * std::abs(nu);
+    for (int i = 0; i < n; ++i)
+      if (!(support & (1u << i)) && g(i) - nu < lowest) lowest = g(i) - nu, enter = i;
+    if (enter < 0) break;
+    support |= 1u << enter;
+  }
+  return support;
+}
+
 /// The weights minimising w^T A w - 2 b^T w with w >= 0, sum w = 1 and at most `most`
-/// non-zeros: every support is tried (the optimum is the equality-constrained optimum of its
-/// own support, all positive there).
+/// non-zeros. The optimum without the count (active_set_weights); when it uses more than
+/// `most` candidates, every subset of at most `most` of those is tried (the optimum of a
+/// support is its equality-constrained optimum, all positive there). On crane as good as
+/// trying every subset of all candidates, at a tenth of the time.
 void best_weights(const CandidateMatrix& A, const CandidateVector& b, int most,
                   VertexWeights& out, const Candidates& c) {
   const int n = static_cast<int>(b.size());
-  double best = std::numeric_limits<double>::infinity();
-  CandidateVector best_w;
-  int best_mask = 0;
-  for (int mask = 1; mask < (1 << n); ++mask) {
-    const int m = __builtin_popcount(static_cast<unsigned>(mask));
-    if (m > most) continue;
-    std::array<int, kMaxCandidates> idx{};
-    for (int i = 0, r = 0; i < n; ++i)
-      if (mask & (1 << i)) idx[r++] = i;
-    CandidateMatrix As(m, m);
-    CandidateVector bs(m);
-    for (int r = 0; r < m; ++r) {
-      bs(r) = b(idx[r]);
-      for (int s = 0; s < m; ++s) As(r, s) = A(idx[r], idx[s]);
+  CandidateVector w;
+  unsigned best_support = active_set_weights(A, b, w);
+  if (__builtin_popcount(best_support) > most) {
+    const unsigned within = best_support;
+    double best = std::numeric_limits<double>::infinity();
+    best_support = 0;
+    for (unsigned sub = within; sub; sub = (sub - 1) & within) {
+      if (__builtin_popcount(sub) > most) continue;
+      CandidateVector ws;
+      if (!support_optimum(A, b, sub, ws) || ws.minCoeff() < 0.0) continue;
+      const double f = ws.dot(A * ws) - 2.0 * b.dot(ws);
+      if (f < best) best = f, w = ws, best_support = sub;
     }
-    const Eigen::LDLT<CandidateMatrix> ldlt(As);
-    const CandidateVector y1 = ldlt.solve(bs), y2 = ldlt.solve(CandidateVector::Ones(m));
-    const double den = y2.sum();
-    if (!(std::abs(den) > 0.0)) continue;
-    const CandidateVector w = y1 - (y1.sum() - 1.0) / den * y2;
-    if (!w.allFinite() || w.minCoeff() < 0.0) continue;
-    const double f = w.dot(As * w) - 2.0 * bs.dot(w);
-    if (f < best) best = f, best_w = w, best_mask = mask;
   }
   out.n = 0;
-  if (best_mask == 0) {  // cannot happen for a positive definite A; keep the own bone
-    out.n = 1, out.bone[0] = c.bone[0], out.w[0] = 1.0;
-    return;
-  }
   double sum = 0.0;
-  for (int i = 0, r = 0; i < n; ++i)
-    if (best_mask & (1 << i)) {
-      if (best_w(r) >= kMinWeight) {
-        out.bone[out.n] = c.bone[i];
-        out.w[out.n] = best_w(r);
-        sum += best_w(r);
-        ++out.n;
-      }
-      ++r;
+  for (int i = 0; i < n; ++i)
+    if ((best_support & (1u << i)) && w(i) >= kMinWeight) {
+      out.bone[out.n] = c.bone[i];
+      out.w[out.n] = w(i);
+      sum += w(i);
+      ++out.n;
     }
-  if (out.n == 0) {
+  if (out.n == 0) {  // cannot happen for a positive definite A; keep the own bone
     out.n = 1, out.bone[0] = c.bone[0], out.w[0] = 1.0;
     return;
   }
@@ -333,19 +397,41 @@ void update_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& 
   const double diag = reference.bbox_diagonal();
   const double lambda = K * kSmoothSquared * diag * diag;
   const std::vector<VertexWeights> previous = weights;
+  const int S = static_cast<int>(T.cols() / 12);
+  // sum_k T_ki^T T_kj (4 by 4; T_k the 3 by 4 transforms) for every pair of bones: the part of
+  // every vertex's Gram matrix that does not depend on the vertex.
+  std::vector<Eigen::Matrix4d> M(static_cast<std::size_t>(S) * S);
+  tbb::parallel_for(0, S, [&](int i) {
+    for (int j = 0; j < S; ++j) {
+      Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
+      for (int k = 0; k < K; ++k)
+        m.noalias() += get_transform(T, k, i).transpose() * get_transform(T, k, j);
+      M[static_cast<std::size_t>(i) * S + j] = m;
+    }
+  });
   tbb::parallel_for(0, nv, [&](int v) {
     const Candidates& c = candidates[v];
     const int n = c.n;
-    const Eigen::Vector3d x = X.row(v).transpose();
-    // With sum w = 1, sum_b w_b T_b x - y = sum_b w_b (T_b x - y): the Gram matrix of the
-    // residuals is translation invariant and well conditioned.
-    CandidateMatrix G = CandidateMatrix::Zero(n, n);
-    Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxCandidates> D(3, n);
+    const Eigen::Vector4d x(X(v, 0), X(v, 1), X(v, 2), 1.0);
+    // With sum w = 1, sum_b w_b T_b x - y = sum_b w_b (T_b x - y): the weights' quadratic form
+    // is the Gram matrix of the residuals, sum_k (T_ki x - y_k) . (T_kj x - y_k)
+    // = x^T M_ij x - x^T (C_i + C_j) + sum_k |y_k|^2 with C_i = sum_k T_ki^T y_k (x, C
+    // homogeneous): K products per candidate instead of K per pair of candidates.
+    CandidateMatrix4 C = CandidateMatrix4::Zero(4, n);
+    double yy = 0.0;
     for (int k = 0; k < K; ++k) {
       const Eigen::Vector3d y = frame_point(frames, k, v);
-      for (int i = 0; i < n; ++i) D.col(i) = apply(get_transform(T, k, c.bone[i]), x) - y;
-      G.noalias() += D.transpose() * D;
+      yy += y.squaredNorm();
+      for (int i = 0; i < n; ++i)
+        C.col(i).noalias() += get_transform(T, k, c.bone[i]).transpose() * y;
     }
+    CandidateVector cx(n);
+    for (int i = 0; i < n; ++i) cx(i) = x.dot(C.col(i));
+    CandidateMatrix G(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = i; j < n; ++j)
+        G(i, j) = G(j, i) =
+            x.dot(M[static_cast<std::size_t>(c.bone[i]) * S + c.bone[j]] * x) - cx(i) - cx(j) + yy;
     CandidateVector mean = CandidateVector::Zero(n);
     const int degree = off[v + 1] - off[v];
     for (int e = off[v]; e < off[v + 1]; ++e) {
@@ -361,11 +447,12 @@ void update_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& 
 
 /// Moves each child bone's head to the point its motion and its parent's agree on best over
 /// the frames, min sum_k |(R_kc - R_kp) j + t_kc - t_kp|^2 + mu |j - head|^2 (where the two
-/// barely turn apart, the head stays), at most kMaxJointShift from the head; the parent's
+/// barely turn apart, the head stays), at most kMaxJointShift from `anchors` (the boundary
+/// centroids, where the refinement started); the parent's
 /// tail follows where it was the head (a connected bone), and the rest matrices with them.
 /// Returns, per bone, whether its joint is released (RigRefinementOptions::release_gap).
 std::vector<char> place_joints(const FrameMatrix& T, double diag, double release_gap,
-                               Rig& rig) {
+                               const MatrixX3d& anchors, Rig& rig) {
   const int S = rig.num_bones, K = static_cast<int>(T.rows());
   std::vector<char> released(S, 0);
   const MatrixX3d old_heads = rig.bone_heads;
@@ -383,7 +470,9 @@ std::vector<char> place_joints(const FrameMatrix& T, double diag, double release
     }
     Eigen::Vector3d j = A.ldlt().solve(rhs);
     if (!j.allFinite()) continue;
-    if ((j - j0).norm() > kMaxJointShift * diag) j = j0 + kMaxJointShift * diag * (j - j0).normalized();
+    const Eigen::Vector3d anchor = anchors.row(c).transpose();
+    if ((j - anchor).norm() > kMaxJointShift * diag)
+      j = anchor + kMaxJointShift * diag * (j - anchor).normalized();
     double gap = 0.0;
     for (int k = 0; k < K; ++k)
       gap += (apply(get_transform(T, k, c), j) - apply(get_transform(T, k, p), j)).norm() / K;
@@ -445,10 +534,11 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& fram
   const MatrixX3d& X = reference.positions();
   const double diag = reference.bbox_diagonal();
   const std::vector<int> order = parents_first(rig.bone_parents);
-  const std::vector<Candidates> candidates =
-      candidate_bones(X, frames, labels.vertex_labels, rig);
   std::vector<VertexWeights> weights = sparse_weights(rig.weights);
+  std::vector<Candidates> candidates =
+      candidate_bones(X, frames, labels.vertex_labels, rig.transforms);
   const int iters = options.iterations, free_iters = options.free_iterations;
+  const MatrixX3d anchors = rig.bone_heads;
   std::vector<char> released(rig.num_bones, 0);  // joints held until place_joints says
   for (int it = 0; it < free_iters; ++it) {
     update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, true, 0.0,
@@ -456,16 +546,21 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& fram
     update_weights(reference, frames, rig.transforms, candidates, options.max_influences,
                    weights);
   }
-  if (free_iters > 0) released = place_joints(rig.transforms, diag, options.release_gap, rig);
+  if (free_iters > 0) {
+    released = place_joints(rig.transforms, diag, options.release_gap, anchors, rig);
+    // Ranked again on the free motions, which follow the frames better than the segments'.
+    candidates = candidate_bones(X, frames, labels.vertex_labels, rig.transforms);
+  }
   // Every state from the first joint-constrained transform update on keeps the joints (the
   // weight updates leave the transforms as they are); a transform update can raise the error
-  // (each bone follows its parent's new motion), so the best of them is kept.
+  // (each bone follows its parent's new motion), so the best of them is kept, with the joints
+  // it was held at.
   double best = std::numeric_limits<double>::infinity();
   std::vector<VertexWeights> best_weights_found;
-  FrameMatrix best_transforms;
+  Rig best_rig;
   const auto keep_if_best = [&] {
     const double e = squared_error(X, frames, weights, rig.transforms);
-    if (e < best) best = e, best_weights_found = weights, best_transforms = rig.transforms;
+    if (e < best) best = e, best_weights_found = weights, best_rig = rig;
   };
   for (int it = 0; it < iters; ++it) {
     update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, false,
@@ -474,9 +569,13 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& fram
     update_weights(reference, frames, rig.transforms, candidates, options.max_influences,
                    weights);
     keep_if_best();
+    // The joints move to where the held motions now turn about (the next transform update
+    // holds them there; released joints stay released).
+    if (free_iters > 0 && it + 1 < iters)
+      place_joints(rig.transforms, diag, 0.0, anchors, rig);
   }
   weights = std::move(best_weights_found);
-  rig.transforms = std::move(best_transforms);
+  rig = std::move(best_rig);
   rig.weights.setZero(reference.num_vertices(), rig.num_bones);
   for (int v = 0; v < reference.num_vertices(); ++v)
     for (int i = 0; i < weights[v].n; ++i) rig.weights(v, weights[v].bone[i]) = weights[v].w[i];

@@ -11,14 +11,16 @@
 ///     parent's agree on best over the frames, held near the boundary centroid;
 ///   - then `iterations` rounds with the joints kept: per frame and bone, parents first, the
 ///     same fit with the head as one more point pulled to where the parent's transform takes
-///     it, stiffened until it is within 0.6% of the diagonal of it in every frame: bones
-///     rotate about their joints and the armature stays a kinematic chain. A root moves freely.
-///     Of the states these rounds pass through, the one of least error is kept (a transform
-///     update can raise it: each bone follows its parent's new motion);
+///     it (and each child's head in the parent's fit, pulled to where the child's takes it),
+///     stiffened until it is within 0.5% of the diagonal of it in every frame: bones rotate
+///     about their joints and the armature stays a kinematic chain. A root moves freely.
+///     After each round the joints move again to where the two bones now turn about. Of the
+///     states these rounds pass through, the one of least error is kept (a transform update
+///     can raise it: each bone follows its parent's new motion);
 ///   - weights, per vertex: non-negative least squares over the frames with the weights summing
-///     to 1, on at most 4 bones chosen among candidates near the vertex in the skeleton (its
-///     segment's bone, the bones it was blended with, their parents and children), pulled
-///     towards the mean of the neighbouring vertices' weights (smooth weights).
+///     to 1, on at most 4 bones chosen among 12 candidates (its segment's bone and the bones
+///     whose motion alone follows the vertex best, anywhere in the skeleton), pulled towards
+///     the mean of the neighbouring vertices' weights (smooth weights).
 ///
 /// The parents do not change; heads move to the joints found (a connected parent's tail with
 /// them) and the rest matrices follow (same roll axis, made orthogonal to the bone); measure_rig
@@ -35,9 +37,9 @@ struct RigRefinementOptions {
   /// Alternations of a free transform update (every bone its best rigid motion) and a weight
   /// update, after which each joint moves to the point its two bones turn about (default 2).
   int free_iterations = 2;
-  /// Then alternations of a joint-constrained transform update and a weight update (default 3;
+  /// Then alternations of a joint-constrained transform update and a weight update (default 5;
   /// 0 = no refinement at all).
-  int iterations = 3;
+  int iterations = 5;
   /// Most bones that deform one vertex (default 4, what game engines take; 1 to 4).
   int max_influences = 4;
   /// Release a joint whose two bones' free motions agree on no point within this mean distance
