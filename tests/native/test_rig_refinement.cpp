@@ -3,6 +3,7 @@
 // segmentation's rig, and bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "meshseg/errors.h"
@@ -177,6 +178,49 @@ TEST(RigRefinement, ReleasesAJointTheMotionDoesNotSupport) {
   EXPECT_EQ(true_held.transforms, true_released.transforms);
   release.release_gap = -1;
   EXPECT_THROW(refine_rig(mesh, a.frames, parts.labels, true_released, release), InvalidInput);
+}
+
+TEST(RigRefinement, RecoversTheKnownBlendOfATwoBoneBend) {
+  // Two parts skinned with a smoothstep blend over 0.4 on each side of the joint (z = 0),
+  // segmented at the joint: the refined weights are the blend that made the frames.
+  const double band = 0.4;
+  const test::Animation a = test::smooth_chain(
+      {0.0}, {{0}, {0.6}, {-0.5}, {0.9}, {0.3}, {-0.8}}, {{0}, {0.4}, {-0.3}, {0.2}, {0.7}, {0}},
+      band);
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const VectorXi halves = test::labels_by_centroid(
+      a.mesh, [](const Eigen::Vector3d& c) { return c.z() < 0 ? 0 : 1; });
+  SkeletonPipelineOptions plain;
+  plain.refine_rig = false;
+  const LabelSkeletonResult r = skeleton_from_labels(mesh, a.frames, halves, plain);
+  ASSERT_EQ(r.rig.num_bones, 2);
+  Rig rig = r.rig;
+  refine_rig(mesh, a.frames, r.labels, rig);
+  measure_rig(mesh, a.frames, r.labels, plain.rig, rig);
+  int upper = -1;  // the bone of the part above the joint
+  for (int v = 0; v < mesh.num_vertices() && upper < 0; ++v)
+    if (a.mesh.V(v, 2) > 1.5) upper = r.labels.vertex_labels(v);
+  ASSERT_GE(upper, 0);
+  const auto smooth = [](double x) {
+    x = std::clamp(x, 0.0, 1.0);
+    return x * x * (3.0 - 2.0 * x);
+  };
+  double sum = 0.0, worst = 0.0;
+  int in_band = 0;
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    const double z = a.mesh.V(v, 2);
+    const double truth = smooth((z + band) / (2 * band));
+    const double d = std::abs(rig.weights(v, upper) - truth);
+    worst = std::max(worst, d);
+    if (std::abs(z) < band) sum += d, ++in_band;
+  }
+  ASSERT_GT(in_band, 0);
+  EXPECT_LT(sum / in_band, 0.01) << "mean |w - blend| in the band";
+  EXPECT_LT(worst, 0.03);
+  EXPECT_LT(rig.error_percent, 0.02);
+  EXPECT_LT(mean_joint_gap(rig), 0.005 * mesh.bbox_diagonal());
+  const Eigen::Vector3d head = rig.bone_heads.row(upper).transpose();
+  EXPECT_LT(head.norm(), 0.005 * mesh.bbox_diagonal()) << "joint at the true one (origin)";
 }
 
 }  // namespace
