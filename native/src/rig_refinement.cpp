@@ -25,6 +25,10 @@ constexpr int kMaxInfluences = 4;
 /// skeleton neighbours 0.656, 8 of all bones 0.584, 10 0.569, 12 0.524 with the joints
 /// placed once; bench/RESULTS_ssdr_notes.md).
 constexpr int kMaxCandidates = 12;
+/// The count-constrained weights try the subsets of at most this many bones of the
+/// unconstrained optimum's support (its largest weights): on cloth that support can hold all
+/// 12 candidates, and their subsets are too many (horse-collapse's rig stage 9 times longer).
+constexpr int kMaxExhaustive = 7;
 /// Candidates are ranked on at most this many frames, evenly spread (the ranking only picks
 /// the bones the weight update may use).
 constexpr int kRankFrames = 30;
@@ -349,16 +353,22 @@ unsigned active_set_weights(const CandidateMatrix& A, const CandidateVector& b,
 
 /// The weights minimising w^T A w - 2 b^T w with w >= 0, sum w = 1 and at most `most`
 /// non-zeros. The optimum without the count (active_set_weights); when it uses more than
-/// `most` candidates, every subset of at most `most` of those is tried (the optimum of a
-/// support is its equality-constrained optimum, all positive there). On crane as good as
-/// trying every subset of all candidates, at a tenth of the time.
+/// `most` candidates, every subset of at most `most` of those (of its kMaxExhaustive largest)
+/// is tried (the optimum of a support is its equality-constrained optimum, all positive
+/// there). On crane as good as trying every subset of all candidates, at a tenth of the time.
 void best_weights(const CandidateMatrix& A, const CandidateVector& b, int most,
                   VertexWeights& out, const Candidates& c) {
   const int n = static_cast<int>(b.size());
   CandidateVector w;
   unsigned best_support = active_set_weights(A, b, w);
   if (__builtin_popcount(best_support) > most) {
-    const unsigned within = best_support;
+    unsigned within = best_support;
+    while (__builtin_popcount(within) > kMaxExhaustive) {
+      int smallest = -1;
+      for (int i = 0; i < n; ++i)
+        if ((within & (1u << i)) && (smallest < 0 || w(i) < w(smallest))) smallest = i;
+      within &= ~(1u << smallest);
+    }
     double best = std::numeric_limits<double>::infinity();
     best_support = 0;
     for (unsigned sub = within; sub; sub = (sub - 1) & within) {
