@@ -23,11 +23,11 @@ constexpr int kMaxInfluences = 4;
 /// Candidate bones per vertex: its segment's bone and the closest single-bone fits among all
 /// the others. Fewer held crane's error above Dem Bones' (RMS % of the diagonal: 6 from the
 /// skeleton neighbours 0.656, 8 of all bones 0.584, 10 0.569, 12 0.524 with the joints
-/// placed once; bench/RESULTS_ssdr_notes.md).
-constexpr int kMaxCandidates = 12;
+/// placed once; 12 0.477, 16 0.459 with 8 rounds; bench/RESULTS_ssdr_notes.md).
+constexpr int kMaxCandidates = 16;
 /// The count-constrained weights try the subsets of at most this many bones of the
-/// unconstrained optimum's support (its largest weights): on cloth that support can hold all
-/// 12 candidates, and their subsets are too many (horse-collapse's rig stage 9 times longer).
+/// unconstrained optimum's support (its largest weights): on cloth that support can hold a
+/// dozen candidates, and their subsets are too many (horse-collapse's rig stage 9 times longer).
 constexpr int kMaxExhaustive = 7;
 /// Candidates are ranked on at most this many frames, evenly spread (the ranking only picks
 /// the bones the weight update may use).

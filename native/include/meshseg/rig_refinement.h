@@ -18,7 +18,7 @@
 ///     states these rounds pass through, the one of least error is kept (a transform update
 ///     can raise it: each bone follows its parent's new motion);
 ///   - weights, per vertex: non-negative least squares over the frames with the weights summing
-///     to 1, on at most 4 bones chosen among 12 candidates (its segment's bone and the bones
+///     to 1, on at most 4 bones chosen among 16 candidates (its segment's bone and the bones
 ///     whose motion alone follows the vertex best, anywhere in the skeleton), pulled towards
 ///     the mean of the neighbouring vertices' weights (smooth weights).
 ///
@@ -37,9 +37,9 @@ struct RigRefinementOptions {
   /// Alternations of a free transform update (every bone its best rigid motion) and a weight
   /// update, after which each joint moves to the point its two bones turn about (default 2).
   int free_iterations = 2;
-  /// Then alternations of a joint-constrained transform update and a weight update (default 5;
+  /// Then alternations of a joint-constrained transform update and a weight update (default 8;
   /// 0 = no refinement at all).
-  int iterations = 5;
+  int iterations = 8;
   /// Most bones that deform one vertex (default 4, what game engines take; 1 to 4).
   int max_influences = 4;
   /// Release a joint whose two bones' free motions agree on no point within this mean distance
