@@ -22,7 +22,7 @@ rest pose. The module is a CPython 3.11 extension; this bench runs with /usr/bin
 interpreter meshseg's native module is built for), where
 `/usr/bin/python3 -m pip install --break-system-packages py-dem-bones` installs it.
 
-    /usr/bin/python3 bench/run_rig_quality.py [--only NAME ...] [--no-dem-bones]
+    /usr/bin/python3 bench/run_rig_quality.py [--only NAME ...] [--no-dem-bones] [--per-bone]
         [--option name=value ...]
 """
 
