@@ -178,6 +178,9 @@ void add_other_levels(const Mesh& mesh, const MeshTables& tables, const VectorXd
       other_levels.insert(other_levels.end(), levels[k].closed_loops.begin(),
                           levels[k].closed_loops.end());
   const std::vector<VertexPath> kept_loops = out.boundary_loops;
+  const auto is_added = [&](const VertexPath& loop) {
+    return std::find(kept_loops.begin(), kept_loops.end(), loop) == kept_loops.end();
+  };
   out.boundary_loops = detail::add_strong_loops(mesh, tables, H, kept_loops, other_levels);
   label_loops(mesh, tables, H, options, out);
   if (options.score_added_loops) {
@@ -185,8 +188,7 @@ void add_other_levels(const Mesh& mesh, const MeshTables& tables, const VectorXd
     // so); the loops it drops leave room for others, so the rest are labelled again.
     std::vector<VertexPath> hurting;
     for (const auto& loop : out.boundary_loops)
-      if (std::find(kept_loops.begin(), kept_loops.end(), loop) == kept_loops.end() &&
-          detail::added_loop_hurts(mesh, tables, H, loop))
+      if (is_added(loop) && detail::added_loop_hurts(mesh, tables, H, loop))
         hurting.push_back(loop);
     if (!hurting.empty()) {
       other_levels.erase(
@@ -200,10 +202,8 @@ void add_other_levels(const Mesh& mesh, const MeshTables& tables, const VectorXd
       label_loops(mesh, tables, H, options, out);
     }
   }
-  out.added_loops = static_cast<int>(std::count_if(
-      out.boundary_loops.begin(), out.boundary_loops.end(), [&](const VertexPath& loop) {
-        return std::find(kept_loops.begin(), kept_loops.end(), loop) == kept_loops.end();
-      }));
+  out.added_loops = static_cast<int>(
+      std::count_if(out.boundary_loops.begin(), out.boundary_loops.end(), is_added));
   out.seconds.back().second += seconds_since(start);  // part of "labels"
 }
 

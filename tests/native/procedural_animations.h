@@ -6,6 +6,7 @@
 /// parent, as a skinned mesh's would. Segmentations and boundary loops are the true ones.
 
 #include "meshseg/animation.h"
+#include "meshseg/skeleton.h"
 #include "procedural_meshes.h"
 
 #include <Eigen/Geometry>
@@ -68,6 +69,13 @@ inline std::function<Eigen::Vector3d(const Eigen::Vector3d&)> rotation_about(
     const Eigen::Vector3d& centre, const Eigen::Vector3d& axis, double angle) {
   const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
   return [=](const Eigen::Vector3d& x) { return Eigen::Vector3d(centre + R * (x - centre)); };
+}
+
+/// Distance from `p` to the nearest joint of the skeleton (reference frame).
+inline double nearest_joint(const KinematicSkeleton& s, const Eigen::Vector3d& p) {
+  double best = INFINITY;
+  for (int j = 0; j < s.num_joints; ++j) best = std::min(best, (s.C.row(j).transpose() - p).norm());
+  return best;
 }
 
 /// Face labels from a function of the face centroid.

@@ -16,12 +16,6 @@ namespace {
 
 using namespace meshseg;
 
-double nearest_joint(const KinematicSkeleton& s, const Eigen::Vector3d& p) {
-  double best = INFINITY;
-  for (int j = 0; j < s.num_joints; ++j) best = std::min(best, (s.C.row(j).transpose() - p).norm());
-  return best;
-}
-
 /// How many times each undirected edge is walked by `path` (closing edge included when the
 /// last and first vertices are neighbours); -1 in the map's value for a step that is no edge.
 std::map<std::pair<int, int>, int> walked_edges(const Mesh& mesh, const VertexPath& path) {
@@ -91,7 +85,7 @@ TEST(SkeletonFromLabels, FigureGetsItsTrueJointsFromTheLabelsAlone) {
   const LabelSkeletonResult r = skeleton_from_labels(mesh, a.frames, a.face_labels);
   EXPECT_EQ(r.labels.num_segments, 6);
   ASSERT_EQ(r.skeleton.num_joints, 5);
-  for (const auto& joint : a.joints) EXPECT_LT(nearest_joint(r.skeleton, joint), 1e-9);
+  for (const auto& joint : a.joints) EXPECT_LT(test::nearest_joint(r.skeleton, joint), 1e-9);
   ASSERT_EQ(r.skeleton.roots.size(), 1u);
   EXPECT_EQ(r.skeleton.roots[0], 0);  // the torso
   EXPECT_EQ(r.num_motion_cuts, 0);

@@ -14,13 +14,6 @@ namespace {
 
 using namespace meshseg;
 
-/// Distance from `p` to the nearest joint of the skeleton (reference frame).
-double nearest_joint(const KinematicSkeleton& s, const Eigen::Vector3d& p) {
-  double best = INFINITY;
-  for (int j = 0; j < s.num_joints; ++j) best = std::min(best, (s.C.row(j).transpose() - p).norm());
-  return best;
-}
-
 TEST(SkeletonPipeline, BendingTubeHasOneJointAtTheBendAndARigWithinHalfAPercent) {
   const auto a = test::bending_tube({0.0, 0.3, 0.6, 0.9, 1.2});
   const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
@@ -61,7 +54,7 @@ TEST(SkeletonPipeline, OverSegmentedFigureIsMergedToItsParts) {
   const SkeletonPipelineResult r = skeleton_pipeline(mesh, a.frames, labels, loops);
   EXPECT_EQ(r.labels.num_segments, 6);
   ASSERT_EQ(r.skeleton.num_joints, 5);
-  for (const auto& joint : a.joints) EXPECT_LT(nearest_joint(r.skeleton, joint), 1e-9);
+  for (const auto& joint : a.joints) EXPECT_LT(test::nearest_joint(r.skeleton, joint), 1e-9);
   ASSERT_EQ(r.skeleton.roots.size(), 1u);
   EXPECT_EQ(r.skeleton.roots[0], 0);  // the torso, the largest segment
   for (int s = 1; s < 6; ++s) EXPECT_EQ(r.skeleton.segment_parent(s), 0);
@@ -89,7 +82,8 @@ TEST(SkeletonPipeline, SmoothChainWithoutBoundariesGetsBothJointsByMotion) {
   EXPECT_EQ(r.motion_loops.size(), 2u);
   EXPECT_EQ(r.labels.num_segments, 3);
   ASSERT_EQ(r.skeleton.num_joints, 2);
-  for (const auto& joint : a.joints) EXPECT_LT(nearest_joint(r.skeleton, joint), 0.05 * diagonal);
+  for (const auto& joint : a.joints)
+    EXPECT_LT(test::nearest_joint(r.skeleton, joint), 0.05 * diagonal);
   EXPECT_LT(r.rig.error_percent, 1.0);
   EXPECT_TRUE(r.rig.articulated);
   // One segment, one rigid motion: several times the error, and not articulated.

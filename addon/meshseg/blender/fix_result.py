@@ -27,6 +27,7 @@ from ..progress import Stopwatch
 from ..segmentation import segment_colors
 from . import interest_edges, mesh_io
 from . import rig as rigging
+from .panel import _MeshsegPanel
 from .properties import SkeletonOptions
 from .reporting import report_failure
 
@@ -298,8 +299,13 @@ def _mesh_poll(cls, context, modes):
 
 
 class _InObjectMode:
-    """Runs the operator's work in Object Mode (where the mesh data is current) and returns to
-    Edit Mode after it, whether it succeeded or not."""
+    """Available in Object and Edit Mode on a segmented mesh; runs the operator's work in Object
+    Mode (where the mesh data is current) and returns to Edit Mode after it, whether it
+    succeeded or not."""
+
+    @classmethod
+    def poll(cls, context):
+        return _mesh_poll(cls, context, {'OBJECT', 'EDIT_MESH'})
 
     def execute(self, context):
         in_edit = context.mode == 'EDIT_MESH'
@@ -326,10 +332,6 @@ class MESHSEG_OT_merge_segments(_InObjectMode, Operator):
     second: IntProperty(name="Second", default=-1, min=-1,
                         description="Number of the other segment; -1: the segments of the "
                         "selection")
-
-    @classmethod
-    def poll(cls, context):
-        return _mesh_poll(cls, context, {'OBJECT', 'EDIT_MESH'})
 
     def run(self, context, obj):
         try:
@@ -368,10 +370,6 @@ class MESHSEG_OT_split_segment(_InObjectMode, Operator):
     region: IntProperty(name="Region", default=0, min=0,
                         description="Interest region (painted edges) to cut along, by number; "
                         "0: the last one painted")
-
-    @classmethod
-    def poll(cls, context):
-        return _mesh_poll(cls, context, {'OBJECT', 'EDIT_MESH'})
 
     def run(self, context, obj):
         try:
@@ -469,12 +467,9 @@ class MESHSEG_OT_refit_rig(SkeletonOptions, Operator):
         return {'FINISHED'}
 
 
-class MESHSEG_PT_fix_result(bpy.types.Panel):
+class MESHSEG_PT_fix_result(_MeshsegPanel, bpy.types.Panel):
     """Merge, split, refit: below Interest Edges, where the loop to split along is painted."""
 
-    bl_space_type = 'VIEW_3D'
-    bl_region_type = 'UI'
-    bl_category = "meshseg"
     bl_label = "Fix Result"
     bl_parent_id = "MESHSEG_PT_main"
     bl_options = {'DEFAULT_CLOSED'}
