@@ -18,6 +18,7 @@
 #include "meshseg/progress.h"
 #include "meshseg/segmentation.h"
 #include "procedural_meshes.h"
+#include "segmentation_fixtures.h"
 
 namespace {
 
@@ -28,17 +29,8 @@ Mesh sphere(int subdivisions) {
   return Mesh::from_arrays(m.V, m.F);
 }
 
-Mesh tube() {
-  const auto m = test::cylinder(0.5, 4.0, 32, 64, true, 4);
-  return Mesh::from_arrays(m.V, m.F);
-}
-
-/// The tube's ring loops step between rings, which the convex filter would drop.
-SegmentationOptions keep_convex_loops() {
-  SegmentationOptions options;
-  options.keep_convex_loops = true;
-  return options;
-}
+Mesh tube() { return test::segmentation_tube(); }
+using test::keep_convex_loops;
 
 /// +1 on the edges near two rings of the tube, -1 elsewhere: two boundaries, three parts.
 VectorXd two_rings(const Mesh& mesh) {

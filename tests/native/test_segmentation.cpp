@@ -12,6 +12,7 @@
 #include "meshseg/errors.h"
 #include "meshseg/segmentation.h"
 #include "procedural_meshes.h"
+#include "segmentation_fixtures.h"
 
 namespace {
 
@@ -30,20 +31,8 @@ VectorXd edge_function(const Mesh& mesh,
   return H;
 }
 
-Mesh tube() {
-  // Radius 0.5, height 4, 32 segments, 64 rings (ring spacing 1/16): capped.
-  const auto m = test::cylinder(0.5, 4.0, 32, 64, true, 4);
-  return Mesh::from_arrays(m.V, m.F);
-}
-
-/// The tube is straight: a loop round it is flat along a ring and convex where it steps between
-/// rings, so the minima rule (is_convex_loop) would drop it. The tests of the other stages
-/// keep every loop; ConvexLoopsAreDroppedAndConcaveOnesKept tests the rule.
-SegmentationOptions keep_convex_loops() {
-  SegmentationOptions options;
-  options.keep_convex_loops = true;
-  return options;
-}
+Mesh tube() { return test::segmentation_tube(); }
+using test::keep_convex_loops;
 
 /// Every loop is a simple closed edge path on the mesh.
 void expect_valid_loops(const Mesh& mesh, const Segmentation& s) {
