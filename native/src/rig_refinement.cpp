@@ -5,6 +5,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -32,6 +33,14 @@ constexpr int kMaxExhaustive = 7;
 /// Candidates are ranked on at most this many frames, evenly spread (the ranking only picks
 /// the bones the weight update may use).
 constexpr int kRankFrames = 30;
+/// The rounds' weight and transform updates see at most this many frames, evenly spread (their
+/// cost is linear in the frames, and the weights and joints they find are shared by all frames;
+/// 60, 80 and 120 gave pdance and crane RMS within 1% of each other, RESULTS_animspeed_notes).
+constexpr int kUpdateFrames = 60;
+/// Then every frame's transforms are updated this many times from fit_rig's (pdance's RMS 0.8%
+/// above the all-frame rounds' with 4, 1.6% with 2), followed by one weight update and one
+/// transform update on all frames, kept when they lower the error.
+constexpr int kFinalTransformUpdates = 4;
 /// Weights are pulled towards the mean of the neighbouring vertices' weights with the weight
 /// of a motion of 0.3% of the diagonal (this squared) in every frame: where the bones barely
 /// move apart the data cannot decide, and neighbours should not jump.
@@ -98,7 +107,7 @@ void set_transform(FrameMatrix& T, int k, int b, const Eigen::Matrix3d& R,
   }
 }
 
-Eigen::Vector3d apply(const Matrix34& A, const Eigen::Vector3d& x) {
+inline Eigen::Vector3d apply(const Matrix34& A, const Eigen::Vector3d& x) {
   return A.leftCols<3>() * x + A.col(3);
 }
 
@@ -217,10 +226,13 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
     for (const auto& [v, w] : members[b]) weight_sum[b] += w * w;
     if (parents(b) >= 0) children[parents(b)].push_back(b);
   }
+  // The current skinning of a frame, one buffer per thread (not one per frame).
+  tbb::enumerable_thread_specific<std::vector<Eigen::Vector3d>> skinning;
   tbb::parallel_for(0, K, [&](int k) {
     std::vector<Matrix34> A(S);
     for (int b = 0; b < S; ++b) A[b] = get_transform(T, k, b);
-    std::vector<Eigen::Vector3d> P(nv, Eigen::Vector3d::Zero());  // current skinning
+    std::vector<Eigen::Vector3d>& P = skinning.local();
+    P.assign(nv, Eigen::Vector3d::Zero());
     for (int v = 0; v < nv; ++v)
       for (int i = 0; i < weights[v].n; ++i)
         P[v] += weights[v].w[i] * apply(A[weights[v].bone[i]], X.row(v).transpose());
@@ -537,10 +549,31 @@ double squared_error(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& fr
 
 }  // namespace
 
-void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_frames,
                 const Labels& labels, Rig& rig, const RigRefinementOptions& options) {
-  check_refinement_input(reference, frames, labels, rig, options);
+  check_refinement_input(reference, all_frames, labels, rig, options);
   if (options.iterations == 0 || rig.num_bones == 0) return;
+  // The rounds run on a spread subset of the frames (kUpdateFrames), rig.transforms holding
+  // only those rows until every frame's transforms are updated at the end.
+  const int all_k = static_cast<int>(all_frames.rows());
+  const int num_update = std::min(all_k, kUpdateFrames);
+  std::vector<int> update_rows(num_update);
+  for (int i = 0; i < num_update; ++i)
+    update_rows[i] = static_cast<int>(static_cast<long long>(i) * all_k / num_update);
+  const bool subset = num_update < all_k;
+  FrameMatrix subset_frames;
+  FrameMatrix all_transforms;
+  if (subset) {
+    subset_frames.resize(num_update, all_frames.cols());
+    all_transforms = std::move(rig.transforms);
+    rig.transforms.resize(num_update, all_transforms.cols());
+    for (int i = 0; i < num_update; ++i) {
+      subset_frames.row(i) = all_frames.row(update_rows[i]);
+      rig.transforms.row(i) = all_transforms.row(update_rows[i]);
+    }
+  }
+  const Eigen::Ref<const FrameMatrix> frames =
+      subset ? Eigen::Ref<const FrameMatrix>(subset_frames) : all_frames;
   const MatrixX3d& X = reference.positions();
   const double diag = reference.bbox_diagonal();
   const std::vector<int> order = parents_first(rig.bone_parents);
@@ -586,6 +619,26 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& fram
   }
   weights = std::move(best_weights_found);
   rig = std::move(best_rig);
+  if (subset) {
+    // Every frame from fit_rig's transforms (the subset's from the rounds), updated with the
+    // weights and joints found; then one more round on all frames, kept if it is better.
+    for (int i = 0; i < num_update; ++i) all_transforms.row(update_rows[i]) = rig.transforms.row(i);
+    rig.transforms = std::move(all_transforms);
+    for (int pass = 0; pass < kFinalTransformUpdates; ++pass)
+      update_transforms(X, all_frames, weights, order, rig.bone_parents, rig.bone_heads, diag,
+                        false, kMaxJointGap * diag, released, rig.transforms);
+    std::vector<VertexWeights> last_weights = weights;
+    FrameMatrix last_transforms = rig.transforms;
+    update_weights(reference, all_frames, last_transforms, candidates, options.max_influences,
+                   last_weights);
+    update_transforms(X, all_frames, last_weights, order, rig.bone_parents, rig.bone_heads, diag,
+                      false, kMaxJointGap * diag, released, last_transforms);
+    if (squared_error(X, all_frames, last_weights, last_transforms) <
+        squared_error(X, all_frames, weights, rig.transforms)) {
+      weights = std::move(last_weights);
+      rig.transforms = std::move(last_transforms);
+    }
+  }
   rig.weights.setZero(reference.num_vertices(), rig.num_bones);
   for (int v = 0; v < reference.num_vertices(); ++v)
     for (int i = 0; i < weights[v].n; ++i) rig.weights(v, weights[v].bone[i]) = weights[v].w[i];

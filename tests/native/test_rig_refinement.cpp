@@ -223,4 +223,34 @@ TEST(RigRefinement, RecoversTheKnownBlendOfATwoBoneBend) {
   EXPECT_LT(head.norm(), 0.005 * mesh.bbox_diagonal()) << "joint at the true one (origin)";
 }
 
+TEST(RigRefinement, LongSequencesFitEveryFrameNotOnlyTheUpdatedOnes) {
+  // 150 frames, more than the rounds update (a spread subset): a smooth bend, and every 7th
+  // frame a sharp other pose (bent back, twisted), most of them outside the subset. Every
+  // frame's transforms must follow its pose: each frame's error stays small, the joint holds.
+  const int K = 150;
+  std::vector<std::vector<double>> bend(K), twist(K);
+  for (int k = 0; k < K; ++k) {
+    const bool odd_pose = k % 7 == 3;
+    bend[k] = {odd_pose ? -1.1 : 0.8 * std::sin(0.05 * k)};
+    twist[k] = {odd_pose ? 0.9 : 0.2 * std::cos(0.03 * k)};
+  }
+  const test::Animation a = test::smooth_chain({0.0}, bend, twist, 0.4);
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const VectorXi halves = test::labels_by_centroid(
+      a.mesh, [](const Eigen::Vector3d& c) { return c.z() < 0 ? 0 : 1; });
+  SkeletonPipelineOptions plain;
+  plain.refine_rig = false;
+  const LabelSkeletonResult r = skeleton_from_labels(mesh, a.frames, halves, plain);
+  ASSERT_EQ(r.rig.num_bones, 2);
+  Rig rig = r.rig;
+  refine_rig(mesh, a.frames, r.labels, rig);
+  measure_rig(mesh, a.frames, r.labels, plain.rig, rig);
+  ASSERT_EQ(rig.transforms.rows(), K);
+  ASSERT_EQ(rig.frame_error_percent.size(), K);
+  EXPECT_LT(rig.error_percent, 0.5 * r.rig.error_percent);
+  for (int k = 0; k < K; ++k)
+    EXPECT_LT(rig.frame_error_percent(k), 0.05) << "frame " << k;
+  EXPECT_LT(mean_joint_gap(rig), 0.005 * mesh.bbox_diagonal());
+}
+
 }  // namespace
