@@ -56,8 +56,8 @@ def as_frames(frames, num_vertices=None, name="frames"):
         raise ValueError(f"{name} have {frames.shape[1]} vertices per frame but the mesh has "
                          f"{num_vertices}")
     frames = np.ascontiguousarray(frames, dtype=np.float64)
-    finite = np.isfinite(frames).all(axis=2)
-    if not finite.all():
+    if not np.isfinite(frames).all():  # located only when there is one (all(axis=2) is slow)
+        finite = np.isfinite(frames).all(axis=2)
         k, v = np.argwhere(~finite)[0]
         raise ValueError(f"{name}: frame {k} vertex {v} has a non-finite position "
                          f"{tuple(frames[k, v])}")
@@ -80,20 +80,21 @@ _FRAMES_PER_READ = 16
 
 def _read_frames_streamed(f, path, count, points, dtype):
     """count frames of points * 3 values of dtype (a float32 numpy dtype) from the open file f,
-    straight into a (count, points, 3) float64 array, a few frames at a time; each block is
-    checked for non-finite positions as it is read (ValueError naming frame and vertex)."""
+    straight into a (count, points, 3) float64 array, a few frames at a time through one
+    reused buffer; each block is checked for non-finite positions as it is read (ValueError
+    naming frame and vertex)."""
     frames = np.empty((count, points, 3), dtype=np.float64)
+    buffer = np.empty(3 * points * min(count, _FRAMES_PER_READ), dtype=dtype)
     for k0 in range(0, count, _FRAMES_PER_READ):
         k1 = min(count, k0 + _FRAMES_PER_READ)
-        block = np.fromfile(f, dtype=dtype, count=3 * points * (k1 - k0))
-        if block.size != 3 * points * (k1 - k0):
+        block = buffer[:3 * points * (k1 - k0)]
+        if f.readinto(memoryview(block).cast("B")) != block.nbytes:
             raise ValueError(f"{path}: truncated cache while reading frame {k0}")
-        frames[k0:k1] = block.reshape(k1 - k0, points, 3)
-        finite = np.isfinite(frames[k0:k1]).all(axis=2)
-        if not finite.all():
-            k, v = np.argwhere(~finite)[0]
+        if not np.isfinite(block).all():  # located only when there is one (all(axis=2) is slow)
+            k, v = np.argwhere(~np.isfinite(block.reshape(k1 - k0, points, 3)).all(axis=2))[0]
             raise ValueError(f"{path}: frame {k0 + k} vertex {v} has a non-finite position "
-                             f"{tuple(frames[k0 + k, v])}")
+                             f"{tuple(block.reshape(k1 - k0, points, 3)[k, v].astype(np.float64))}")
+        frames[k0:k1] = block.reshape(k1 - k0, points, 3)
     return frames
 
 

@@ -109,6 +109,23 @@ def test_bad_pc2_is_refused(tmp_path, damage, message):
         read_pc2(tmp_path / "b.pc2")
 
 
+def test_cache_frames_are_read_in_blocks_and_a_nan_is_named(tmp_path):
+    # 37 frames: more than two read blocks, the last one partial; a NaN in the third block.
+    _, _, frames = bending_tube(list(np.linspace(0.0, 1.0, 37)))
+    K, nv = frames.shape[:2]
+    for write, read, name, header, nan in ((write_pc2, read_pc2, "a.pc2", 32, "<f4"),
+                                           (write_mdd, read_mdd, "a.mdd", 8 + 4 * K, ">f4")):
+        write(tmp_path / name, frames)
+        got, _ = read(tmp_path / name)
+        assert got.shape == frames.shape and np.max(np.abs(got - frames)) < 1e-6
+        data = bytearray((tmp_path / name).read_bytes())
+        at = header + 4 * (3 * (35 * nv + 7) + 1)  # frame 35, vertex 7, y
+        data[at:at + 4] = np.array([np.nan], dtype=nan).tobytes()
+        (tmp_path / name).write_bytes(bytes(data))
+        with pytest.raises(ValueError, match="frame 35 vertex 7 has a non-finite"):
+            read(tmp_path / name)
+
+
 def test_bad_mdd_is_refused(tmp_path):
     _, _, frames = bending_tube([0.0, 0.5])
     write_mdd(tmp_path / "a.mdd", frames)
