@@ -2,6 +2,7 @@
 
 #include "kabsch.h"
 #include "meshseg/errors.h"
+#include "meshseg/winding_number.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
@@ -44,6 +45,8 @@ constexpr double kRotationPriorSquared = 1e-8;
 constexpr double kJointPrior = 1e-2;
 /// A joint moves at most this fraction of the diagonal from the boundary centroid.
 constexpr double kMaxJointShift = 0.1;
+/// A joint outside the rest mesh is bisected back this many times towards its previous place.
+constexpr int kJointBisections = 12;
 /// A child's head counts, in its bone's transform update, as this fraction of the bone's
 /// vertices (their squared weights), pulled to where the parent's transform takes it, and in
 /// the parent's update as the same weight pulled to where the child's takes it: a spring at
@@ -457,12 +460,13 @@ void update_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& 
 
 /// Moves each child bone's head to the point its motion and its parent's agree on best over
 /// the frames, min sum_k |(R_kc - R_kp) j + t_kc - t_kp|^2 + mu |j - head|^2 (where the two
-/// barely turn apart, the head stays), at most kMaxJointShift from `anchors` (the boundary
-/// centroids, where the refinement started); the parent's
+/// barely turn apart, the head stays), at most kMaxJointShift from `anchors` (the skeleton's
+/// joints, where the refinement started) and inside the rest mesh; the parent's
 /// tail follows where it was the head (a connected bone), and the rest matrices with them.
 /// Returns, per bone, whether its joint is released (RigRefinementOptions::release_gap).
-std::vector<char> place_joints(const FrameMatrix& T, double diag, double release_gap,
+std::vector<char> place_joints(const Mesh& reference, const FrameMatrix& T, double release_gap,
                                const MatrixX3d& anchors, Rig& rig) {
+  const double diag = reference.bbox_diagonal();
   const int S = rig.num_bones, K = static_cast<int>(T.rows());
   std::vector<char> released(S, 0);
   const MatrixX3d old_heads = rig.bone_heads;
@@ -483,6 +487,21 @@ std::vector<char> place_joints(const FrameMatrix& T, double diag, double release
     const Eigen::Vector3d anchor = anchors.row(c).transpose();
     if ((j - anchor).norm() > kMaxJointShift * diag)
       j = anchor + kMaxJointShift * diag * (j - anchor).normalized();
+    if (!inside_mesh(reference, j)) {
+      // Outside the rest mesh: back towards the previous head (inside, as the skeleton's joints
+      // are), else the anchor; left where neither is inside (an open cut's centroid). Bones are
+      // kept inside afterwards (place_bones_inside): a head moved there would no longer be the
+      // point both bones turn about (horse-collapse's gap 2.5% of the diagonal, lion-poses' 0.59).
+      const Eigen::Vector3d from = inside_mesh(reference, j0) ? j0 : anchor;
+      if (inside_mesh(reference, from)) {
+        double lo = 0.0, hi = 1.0;
+        for (int i = 0; i < kJointBisections; ++i) {
+          const double mid = 0.5 * (lo + hi);
+          (inside_mesh(reference, from + mid * (j - from)) ? lo : hi) = mid;
+        }
+        j = from + lo * (j - from);
+      }
+    }
     double gap = 0.0;
     for (int k = 0; k < K; ++k)
       gap += (apply(get_transform(T, k, c), j) - apply(get_transform(T, k, p), j)).norm() / K;
@@ -557,7 +576,7 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& fram
                    weights);
   }
   if (free_iters > 0) {
-    released = place_joints(rig.transforms, diag, options.release_gap, anchors, rig);
+    released = place_joints(reference, rig.transforms, options.release_gap, anchors, rig);
     // Ranked again on the free motions, which follow the frames better than the segments'.
     candidates = candidate_bones(X, frames, labels.vertex_labels, rig.transforms);
   }
@@ -582,7 +601,7 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& fram
     // The joints move to where the held motions now turn about (the next transform update
     // holds them there; released joints stay released).
     if (free_iters > 0 && it + 1 < iters)
-      place_joints(rig.transforms, diag, 0.0, anchors, rig);
+      place_joints(reference, rig.transforms, 0.0, anchors, rig);
   }
   weights = std::move(best_weights_found);
   rig = std::move(best_rig);

@@ -126,4 +126,31 @@ TEST(JointPlacement, TheRigsBonesMeetAtTheTrueJoint) {
   EXPECT_LT((r.rig.bone_tails.row(parent).transpose() - centre).norm(), 0.02);
 }
 
+TEST(JointPlacement, TheRefinedRigKeepsAJointInsideAndTheChainUnbroken) {
+  // The far part of a thin tube swings rigidly about a point outside its side: the rig
+  // refinement's joint step must not take the head there (where the bones would be put back
+  // inside afterwards, off the point both bones turn about): the head stays inside and the
+  // child's head, moved by either bone, stays within 0.5% of the diagonal.
+  const Eigen::Vector3d centre(0.0, 0.33, 0.25);
+  const auto a = tube_turning_about(centre, {{1, 0, 0}, {1, 0, 0}, {1, 0, 0}, {0, 0, 1}},
+                                    {0.0, 0.3, -0.3, 0.3}, 0.3);
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const LabelSkeletonResult r = skeleton_from_labels(mesh, a.frames, a.face_labels);
+  ASSERT_EQ(r.rig.num_bones, 2);
+  ASSERT_TRUE(r.rig_refined);
+  const int child = r.rig.bone_parents(0) < 0 ? 1 : 0, parent = r.rig.bone_parents(child);
+  const Eigen::Vector3d h = r.rig.bone_heads.row(child).transpose();
+  EXPECT_TRUE(inside_mesh(mesh, h));
+  double gap = 0.0;
+  for (int k = 0; k < r.rig.transforms.rows(); ++k) {
+    const auto moved = [&](int s) {
+      const double* m = r.rig.transforms.row(k).data() + 12 * s;
+      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(m);
+      return Eigen::Vector3d(R * h + Eigen::Vector3d(m[9], m[10], m[11]));
+    };
+    gap += (moved(parent) - moved(child)).norm() / static_cast<double>(r.rig.transforms.rows());
+  }
+  EXPECT_LE(gap, 0.005 * mesh.bbox_diagonal());
+}
+
 }  // namespace

@@ -8,7 +8,8 @@
 ///   - first free_iterations rounds with free transforms: per frame and bone, the rigid motion
 ///     that best fits what the other bones leave of the frame at the bone's vertices (weighted
 ///     Kabsch); then each child's head (its joint) moves to the point its motion and its
-///     parent's agree on best over the frames, held near the boundary centroid;
+///     parent's agree on best over the frames, held near the boundary centroid and
+///     inside the rest mesh;
 ///   - then `iterations` rounds with the joints kept: per frame and bone, parents first, the
 ///     same fit with the head as one more point pulled to where the parent's transform takes
 ///     it (and each child's head in the parent's fit, pulled to where the child's takes it),
