@@ -117,8 +117,8 @@ Rig fitted_and_refined_rig(const Mesh& reference, const Eigen::Ref<const FrameMa
   }
   if (options.refinement.release_gap > 0.0) return rig;
   // Holding every joint cost more than it gained: some joints are not where the parts turn
-  // (cat-poses, lion-poses: the best common point of a parent's and a child's motion is 1.4 to
-  // 6.5% of the diagonal off). Released there, the other joints still hold; fit_rig's rig
+  // (cat-poses: the best common point of a parent's and a child's motion is 3 to 9% of the
+  // diagonal off, under a parent chosen by the longest border). Released there, the other joints still hold; fit_rig's rig
   // holds none.
   RigRefinementOptions release = options.refinement;
   release.release_gap = kFallbackReleaseGap;

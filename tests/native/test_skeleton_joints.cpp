@@ -1,7 +1,8 @@
 // Joints at the centre the two parts turn about, not at their boundary's centroid (issue 17): a
 // tube whose far part turns about a point off its boundary (a knee whose centre lies in front of
 // and above the crease), about a hinge (the point on the axis level with the boundary), about a
-// point outside the mesh (kept inside), and a joint that never bends (left at the centroid).
+// point outside the mesh (kept inside), and a joint that never bends (left at the centroid); the
+// rig refinement keeping a joint inside the mesh and the chain unbroken.
 #include <gtest/gtest.h>
 
 #include <cmath>
