@@ -17,7 +17,6 @@
 #include <limits>
 #include <map>
 #include <numeric>
-#include <optional>
 #include <queue>
 #include <utility>
 
@@ -170,17 +169,20 @@ void merge_rigid_neighbours(const Mesh& mesh, const Eigen::Ref<const FrameMatrix
   }
 }
 
-/// A boundary loop's joint: the label pair sharing most of the loop's length (thesis figure 4.21)
-/// and the loop's vertices between them, weighted by half their edge lengths.
+/// A boundary loop's joint: a label pair sharing part of the loop's length and the loop's
+/// vertices between them, weighted by half their edge lengths. The pair sharing most of it is
+/// the loop's joint (thesis figure 4.21, `major`); the others only join what it leaves apart.
 struct JointCandidate {
   int loop;
   LabelPair segments;
   double length;
   std::vector<std::pair<int, double>> weights;  // vertex, weight
+  bool major;
 };
 
-/// The joint of loop i, or none (noted in unjointed_loops) when the loop separates no two segments.
-std::optional<JointCandidate> joint_of_loop(const Mesh& mesh, const VectorXi& face_labels,
+/// The joint candidates of loop i, the major one first; none (noted in unjointed_loops) when the
+/// loop separates no two segments.
+std::vector<JointCandidate> joints_of_loop(const Mesh& mesh, const VectorXi& face_labels,
                                             const VertexPath& loop, int i,
                                             std::vector<std::string>& unjointed_loops) {
   const auto& om = mesh.om();
@@ -211,37 +213,54 @@ std::optional<JointCandidate> joint_of_loop(const Mesh& mesh, const VectorXi& fa
   if (share.empty()) {
     unjointed_loops.push_back("boundary loop " + std::to_string(i) +
                        " separates no two segments: no joint");
-    return std::nullopt;
+    return {};
   }
-  const auto best = std::max_element(share.begin(), share.end(), [](const auto& a,
-                                                                     const auto& b) {
-    return a.second < b.second;
-  });
-  JointCandidate c{i, best->first, best->second, {}};
-  for (const auto& [v, wv] : vertex_weight[best->first]) c.weights.emplace_back(v, wv);
-  return c;
+  std::vector<JointCandidate> out;
+  for (const auto& [pair, len] : share) {
+    JointCandidate c{i, pair, len, {}, false};
+    for (const auto& [v, wv] : vertex_weight[pair]) c.weights.emplace_back(v, wv);
+    out.push_back(std::move(c));
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const auto& a, const auto& b) { return a.length > b.length; });
+  out.front().major = true;
+  return out;
 }
 
-/// The maximum spanning forest of the segment graph under shared length (Kruskal): per segment,
-/// (other segment, candidate) of its tree edges. A candidate closing a cycle is dropped.
+/// The maximum spanning forest of the segment graph under shared length (Kruskal) over the
+/// loops' major candidates, then over the others, which only join segments the major ones left
+/// in different trees (pdance: a loop around three segments whose major pair closed a cycle
+/// left the skirt and one leg a separate tree). Per segment, (other segment, candidate) of its
+/// tree edges. A major candidate closing a cycle is dropped (noted when none of its loop's
+/// candidates made a joint).
 std::vector<std::vector<std::pair<int, int>>> spanning_forest(
     const std::vector<JointCandidate>& candidates, int S, std::vector<std::string>& unjointed_loops) {
   std::vector<int> order(candidates.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return candidates[a].length > candidates[b].length; });
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    if (candidates[a].major != candidates[b].major) return candidates[a].major;
+    return candidates[a].length > candidates[b].length;
+  });
   UnionFind sets(S);
   std::vector<std::vector<std::pair<int, int>>> adjacent(S);
+  std::vector<int> cycle_closed;  // major candidates dropped
+  std::map<int, bool> loop_jointed;
   for (const int c : order) {
     const auto [a, b] = candidates[c].segments;
     if (!sets.unite(a, b)) {
-      unjointed_loops.push_back("boundary loop " + std::to_string(candidates[c].loop) +
-                         " between segments " + std::to_string(a) + " and " +
-                         std::to_string(b) + " closes a cycle: no joint (loop broken)");
+      if (candidates[c].major) cycle_closed.push_back(c);
       continue;
     }
+    loop_jointed[candidates[c].loop] = true;
     adjacent[a].emplace_back(b, c);
     adjacent[b].emplace_back(a, c);
+  }
+  for (const int c : cycle_closed) {
+    if (loop_jointed[candidates[c].loop]) continue;
+    const auto [a, b] = candidates[c].segments;
+    unjointed_loops.push_back("boundary loop " + std::to_string(candidates[c].loop) +
+                              " between segments " + std::to_string(a) + " and " +
+                              std::to_string(b) + " closes a cycle: no joint (loop broken)");
   }
   return adjacent;
 }
@@ -546,9 +565,9 @@ KinematicSkeleton kinematic_skeleton(const Mesh& reference,
 
   std::vector<JointCandidate> candidates;
   for (std::size_t i = 0; i < boundary_loops.size(); ++i)
-    if (auto c = joint_of_loop(reference, face_labels, boundary_loops[i], static_cast<int>(i),
-                               out.unjointed_loops))
-      candidates.push_back(std::move(*c));
+    for (auto& c : joints_of_loop(reference, face_labels, boundary_loops[i],
+                                  static_cast<int>(i), out.unjointed_loops))
+      candidates.push_back(std::move(c));
   const auto adjacent = spanning_forest(candidates, S, out.unjointed_loops);
   const auto [joint_candidate, segment_order] = root_forest(adjacent, out);
   const int J = out.num_joints;

@@ -116,10 +116,10 @@ Rig fitted_and_refined_rig(const Mesh& reference, const Eigen::Ref<const FrameMa
     return candidate;
   }
   if (options.refinement.release_gap > 0.0) return rig;
-  // Holding every joint cost more than it gained: some joints are not where the parts turn
-  // (cat-poses: the best common point of a parent's and a child's motion is 3 to 9% of the
-  // diagonal off, under a parent chosen by the longest border). Released there, the other joints still hold; fit_rig's rig
-  // holds none.
+  // Holding every joint cost more than it gained: some parts do not turn about a common point
+  // (cat-poses: the body halves and a thigh are not rigid, 1 to 3.3% RMS of the diagonal from
+  // their best rigid motion; the legs under them border no other segment). Released there,
+  // the other joints still hold; fit_rig's rig holds none.
   RigRefinementOptions release = options.refinement;
   release.release_gap = kFallbackReleaseGap;
   candidate = rig;

@@ -3,6 +3,7 @@
 // boundary functions and bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -105,6 +106,67 @@ TEST(KinematicSkeleton, ACycleOfBoundariesIsBroken) {
   EXPECT_EQ(s.num_joints, 1);
   ASSERT_EQ(s.unjointed_loops.size(), 1u);
   EXPECT_NE(s.unjointed_loops[0].find("cycle"), std::string::npos);
+}
+
+TEST(KinematicSkeleton, ALoopAroundThreeSegmentsJoinsWhatItsLongestPairLeavesApart) {
+  // The arm's two rings, and a second loop that runs twice round the lower ring, up the middle
+  // part and most of the way round the upper ring (pdance: a loop around three segments): its
+  // longest pair (0, 1) closes a cycle with the lower ring, and the top part, which borders the
+  // rest only there, would be a tree of its own; its other pair (1, 2) joins it.
+  const auto a = test::two_joint_arm({0, 0.4, 0.8}, {0, 0.3, -0.5});
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  ASSERT_EQ(a.loops.size(), 2u);
+  const auto mean_z = [&](const VertexPath& loop) {
+    double z = 0;
+    for (const int v : loop) z += a.mesh.V(v, 2);
+    return z / static_cast<double>(loop.size());
+  };
+  const bool lower_first = mean_z(a.loops[0]) < mean_z(a.loops[1]);
+  const VertexPath& lower = a.loops[lower_first ? 0 : 1];
+  const VertexPath& upper = a.loops[lower_first ? 1 : 0];
+  const double z0 = mean_z(lower), z1 = mean_z(upper);
+  // Breadth first through the middle part's inner vertices, from lower[0] to upper's nearest.
+  const int nv = static_cast<int>(a.mesh.V.rows());
+  std::vector<std::set<int>> adjacent(nv);
+  for (int f = 0; f < a.mesh.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      adjacent[a.mesh.F(f, k)].insert(a.mesh.F(f, (k + 1) % 3)),
+          adjacent[a.mesh.F(f, (k + 1) % 3)].insert(a.mesh.F(f, k));
+  const std::set<int> on_upper(upper.begin(), upper.end());
+  std::vector<int> from(nv, -1);
+  std::vector<int> queue{lower[0]};
+  from[lower[0]] = lower[0];
+  int reached = -1;
+  for (std::size_t i = 0; i < queue.size() && reached < 0; ++i)
+    for (const int w : adjacent[queue[i]]) {
+      if (from[w] >= 0) continue;
+      if (on_upper.count(w)) {
+        from[w] = queue[i], reached = w;
+        break;
+      }
+      if (a.mesh.V(w, 2) > z0 + 1e-6 && a.mesh.V(w, 2) < z1 - 1e-6)
+        from[w] = queue[i], queue.push_back(w);
+    }
+  ASSERT_GE(reached, 0);
+  VertexPath up;
+  for (int v = from[reached]; v != lower[0]; v = from[v]) up.insert(up.begin(), v);
+  VertexPath loop;
+  for (int round = 0; round < 2; ++round) loop.insert(loop.end(), lower.begin(), lower.end());
+  loop.push_back(lower[0]);
+  loop.insert(loop.end(), up.begin(), up.end());
+  const int start = static_cast<int>(std::find(upper.begin(), upper.end(), reached) - upper.begin());
+  const int n = static_cast<int>(upper.size());
+  for (int i = 0; i < n - 2; ++i) loop.push_back(upper[(start + i) % n]);
+  const KinematicSkeleton s = kinematic_skeleton(mesh, a.frames, a.face_labels, {lower, loop});
+  ASSERT_EQ(s.roots.size(), 1u);
+  ASSERT_EQ(s.num_joints, 2);
+  // The longer loop's (0, 1) comes first: the lower ring closes the cycle and is noted.
+  ASSERT_EQ(s.unjointed_loops.size(), 1u);
+  EXPECT_NE(s.unjointed_loops[0].find("boundary loop 0 between segments 0 and 1 closes a cycle"),
+            std::string::npos) << s.unjointed_loops[0];
+  // The second joint is the upper ring's centroid (of the n - 3 edges walked), near the axis.
+  const int j = s.joint_segments(0, 1) == 2 || s.joint_segments(0, 0) == 2 ? 0 : 1;
+  EXPECT_NEAR(s.C(j, 2), 0.5, 0.06);
 }
 
 TEST(MergeSegments, SplitOfARigidPartAndSliversAreMerged) {
