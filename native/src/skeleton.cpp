@@ -230,7 +230,7 @@ std::vector<JointCandidate> joints_of_loop(const Mesh& mesh, const VectorXi& fac
 /// The maximum spanning forest of the segment graph under shared length (Kruskal) over the
 /// loops' major candidates, then over the others, which only join segments the major ones left
 /// in different trees (pdance: a loop around three segments whose major pair closed a cycle
-/// left the skirt and one leg a separate tree). Per segment, (other segment, candidate) of its
+/// left the head and neck a separate tree). Per segment, (other segment, candidate) of its
 /// tree edges. A major candidate closing a cycle is dropped (noted when none of its loop's
 /// candidates made a joint).
 std::vector<std::vector<std::pair<int, int>>> spanning_forest(
