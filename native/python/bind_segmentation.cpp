@@ -34,6 +34,14 @@ const std::vector<OptionField<SegmentationOptions>>& segmentation_option_fields(
                    "Drop the loops added from other levels that a learned score says make the "
                    "segmentation worse; default on",
                    &O::score_added_loops),
+      direct_field("max_band_height",
+                   "A segment between two boundaries, shorter than this many boundary radii, "
+                   "loses its weaker boundary (a band on a thin part); default 0 (off)",
+                   &O::max_band_height),
+      direct_field("max_patch_depth",
+                   "A segment inside one boundary, less deep than this many boundary radii, "
+                   "loses it (a patch on a body); default 0 (off)",
+                   &O::max_patch_depth),
       direct_field("thesis_pipeline",
                    "Run the thesis' pipeline alone: one level, no loop filters, no added loops, "
                    "no merge of small segments; default off",

@@ -6,6 +6,8 @@
 #include <limits>
 #include <string>
 
+#include <Eigen/Eigenvalues>
+
 #include "meshseg/edge_features.h"
 #include "meshseg/errors.h"
 #include "segmentation_internal.h"
@@ -30,6 +32,9 @@ constexpr double kMinPartCompactness = 1.1;
 /// 10.21% at 0.6 (repeated 6-fold CV), and the waisted tube of the tests gets one ring.
 constexpr double kParallelLoopDistance = 0.5;
 constexpr double kAlongsideFraction = 0.8;
+/// Passes of drop_band_and_patch_loops: each relabels once; a limb cut in k bands loses about
+/// half its band loops per pass.
+constexpr int kMaxBandPasses = 3;
 /// Far above the rounding of a sum of face areas.
 constexpr double kAreaMargin = 1e-9;
 
@@ -135,7 +140,119 @@ bool runs_alongside(const Mesh& mesh, const VertexPath& a, const VertexPath& b) 
   return close >= kAlongsideFraction * static_cast<double>(a.size());
 }
 
+
+/// Least-squares plane of a loop's vertices (normalised mesh): centroid and unit normal.
+std::pair<Eigen::RowVector3d, Eigen::RowVector3d> loop_plane(const Mesh& mesh,
+                                                            const VertexPath& loop) {
+  const auto& P = mesh.normalized_positions();
+  Eigen::RowVector3d c = Eigen::RowVector3d::Zero();
+  for (const int v : loop) c += P.row(v);
+  c /= static_cast<double>(loop.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const int v : loop) {
+    const Eigen::RowVector3d d = P.row(v) - c;
+    cov += d.transpose() * d;
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(cov);
+  return {c, eigen.eigenvectors().col(0).transpose()};  // smallest eigenvalue first
+}
+
+/// The loops of one labelling that bound a band or a patch (see SegmentationOptions), true per
+/// loop. `loops` separate the segments of `labels`.
+std::vector<char> band_and_patch_loops(const Mesh& mesh, const MeshTables& tables,
+                                       const VectorXd& H, const Labels& labels,
+                                       const std::vector<VertexPath>& loops,
+                                       double max_band_height, double max_patch_depth) {
+  const int n = labels.num_segments;
+  const auto& L = labels.face_labels;
+  std::vector<double> area(static_cast<size_t>(n), 0.0);
+  for (int f = 0; f < mesh.num_faces(); ++f) area[L(f)] += mesh.face_areas()(f);
+  // The segments each loop separates (on either side of any of its edges).
+  std::vector<std::vector<int>> loops_of(static_cast<size_t>(n));
+  std::vector<double> length(loops.size()), mean_h(loops.size());
+  for (size_t i = 0; i < loops.size(); ++i) {
+    length[i] = detail::path_length(mesh, loops[i], true);
+    mean_h[i] = mean_loop_h(mesh, tables, H, loops[i]);
+    for (size_t k = 0; k < loops[i].size(); ++k) {
+      const auto [f0, f1] = tables.edge_faces[tables.loop_edge(mesh, loops[i], k)];
+      if (f1 < 0 || L(f0) == L(f1)) continue;
+      for (const int s : {L(f0), L(f1)}) {
+        auto& of = loops_of[s];
+        if (std::find(of.begin(), of.end(), static_cast<int>(i)) == of.end())
+          of.push_back(static_cast<int>(i));
+      }
+    }
+  }
+  std::vector<char> drop(loops.size(), 0);
+  if (max_band_height > 0.0) {
+    // Band height over radius: a tube of radius r and height h has area 2 pi r h between two
+    // rings of length 2 pi r. Thinnest band first; the weaker loop goes unless one already has.
+    std::vector<std::pair<double, int>> bands;
+    for (int s = 0; s < n; ++s)
+      if (loops_of[s].size() == 2) {
+        const double height =
+            2.0 * M_PI * area[s] / (length[loops_of[s][0]] * length[loops_of[s][1]]);
+        if (height < max_band_height) bands.emplace_back(height, s);
+      }
+    std::sort(bands.begin(), bands.end());
+    for (const auto& [height, s] : bands) {
+      const int a = loops_of[s][0], b = loops_of[s][1];
+      if (drop[a] || drop[b]) continue;
+      drop[mean_h[a] < mean_h[b] ? a : b] = 1;
+    }
+  }
+  if (max_patch_depth > 0.0) {
+    // A segment inside one loop, the smaller side: its depth from the loop's plane.
+    std::vector<int> patch_loop(static_cast<size_t>(n), -1);
+    std::vector<std::pair<Eigen::RowVector3d, Eigen::RowVector3d>> plane(static_cast<size_t>(n));
+    std::vector<double> depth(static_cast<size_t>(n), 0.0);
+    bool any = false;
+    for (int s = 0; s < n; ++s)
+      if (loops_of[s].size() == 1 && 2.0 * area[s] < mesh.total_area() &&
+          !drop[loops_of[s][0]]) {
+        patch_loop[s] = loops_of[s][0];
+        plane[s] = loop_plane(mesh, loops[patch_loop[s]]);
+        any = true;
+      }
+    if (any) {
+      const auto& P = mesh.normalized_positions();
+      const auto& F = mesh.faces();
+      for (int f = 0; f < mesh.num_faces(); ++f) {
+        const int s = L(f);
+        if (patch_loop[s] < 0) continue;
+        for (int k = 0; k < 3; ++k)
+          depth[s] = std::max(depth[s], std::abs((P.row(F(f, k)) - plane[s].first).dot(plane[s].second)));
+      }
+      for (int s = 0; s < n; ++s)
+        if (patch_loop[s] >= 0 &&
+            depth[s] < max_patch_depth * length[patch_loop[s]] / (2.0 * M_PI))
+          drop[patch_loop[s]] = 1;
+    }
+  }
+  return drop;
+}
+
 }  // namespace
+
+namespace detail {
+
+void drop_band_and_patch_loops(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                               double max_band_height, double max_patch_depth, Labels& labels,
+                               std::vector<VertexPath>& loops) {
+  if (!(max_band_height > 0.0) && !(max_patch_depth > 0.0)) return;
+  for (int pass = 0; pass < kMaxBandPasses; ++pass) {
+    const auto drop =
+        band_and_patch_loops(mesh, tables, H, labels, loops, max_band_height, max_patch_depth);
+    if (std::find(drop.begin(), drop.end(), 1) == drop.end()) return;
+    std::vector<VertexPath> kept;
+    for (size_t i = 0; i < loops.size(); ++i)
+      if (!drop[i]) kept.push_back(std::move(loops[i]));
+    labels = merge_small_segments(mesh, label_faces(mesh, tables, kept));
+    loops = separating_loops(mesh, tables, labels, std::move(kept));
+  }
+}
+
+}  // namespace detail
 
 namespace detail {
 

@@ -556,4 +556,98 @@ TEST(Segmentation, RandomizedDamagedMeshes) {
   }
 }
 
+/// H = h on the edges of each given loop, -1 elsewhere.
+VectorXd loop_function(const Mesh& mesh, const std::vector<std::pair<VertexPath, double>>& loops) {
+  VectorXd H = VectorXd::Constant(mesh.num_edges(), -1.0);
+  for (const auto& [loop, h] : loops)
+    for (size_t i = 0; i < loop.size(); ++i) {
+      const auto he = mesh.om().find_halfedge(mesh.om().vertex_handle(loop[i]),
+                                              mesh.om().vertex_handle(loop[(i + 1) % loop.size()]));
+      H(mesh.om().edge_handle(he).idx()) = h;
+    }
+  return H;
+}
+
+TEST(Segmentation, ThinBandLosesItsWeakerLoopAndALongPartStays) {
+  const Mesh mesh = tube();  // radius 0.5
+  // A band 0.25 high (half a radius) between the rings at 0 and 0.25, then a part 1 high (two
+  // radii) up to the ring at 1.25; the ring at 0.25 is the weaker of the band's two.
+  const VertexPath a = ring_loop(mesh, 0.0), b = ring_loop(mesh, 0.25), c = ring_loop(mesh, 1.25);
+  ASSERT_EQ(a.size(), 32u);
+  ASSERT_EQ(b.size(), 32u);
+  ASSERT_EQ(c.size(), 32u);
+  const VectorXd H = loop_function(mesh, {{a, 0.9}, {b, 0.5}, {c, 0.7}});
+  SegmentationOptions options = keep_convex_loops();
+  Segmentation off;
+  off.boundary_loops = {a, c, b};
+  label_loops(mesh, H, options, off);
+  EXPECT_EQ(off.labels.num_segments, 4);
+  options.max_band_height = 1.0;
+  Segmentation on;
+  on.boundary_loops = {a, c, b};
+  label_loops(mesh, H, options, on);
+  EXPECT_EQ(on.labels.num_segments, 3);
+  EXPECT_EQ(on.boundary_loops, (std::vector<VertexPath>{a, c}));
+  // The part between 0 and 1.25 is 2.5 radii high: a band bar of 3 radii takes its weaker loop
+  // too, one of 2 keeps it.
+  options.max_band_height = 3.0;
+  Segmentation lower = off;
+  lower.boundary_loops = {a, c, b};
+  label_loops(mesh, H, options, lower);
+  EXPECT_EQ(lower.boundary_loops, (std::vector<VertexPath>{a}));
+  options.max_band_height = 2.0;
+  Segmentation kept = off;
+  kept.boundary_loops = {a, c, b};
+  label_loops(mesh, H, options, kept);
+  EXPECT_EQ(kept.boundary_loops, (std::vector<VertexPath>{a, c}));
+}
+
+/// The sphere's ring of vertices at height z (polar angle pi i / rings), in angular order.
+VertexPath latitude_loop(const Mesh& mesh, double z) {
+  std::vector<std::pair<double, int>> ring;
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    const Eigen::Vector3d p = mesh.positions().row(v).transpose();
+    if (std::abs(p.z() - z) < 1e-9) ring.emplace_back(std::atan2(p.y(), p.x()), v);
+  }
+  std::sort(ring.begin(), ring.end());
+  VertexPath loop;
+  for (const auto& [angle, v] : ring) loop.push_back(v);
+  return loop;
+}
+
+TEST(Segmentation, ShallowPatchLosesItsLoopAndAProtrudingEndKeepsIt) {
+  // A cap of 40 degrees on a unit sphere: depth 1 - cos 40 = 0.23 against a loop radius of
+  // sin 40 = 0.64, i.e. 0.36 radii deep.
+  const auto sphere = test::uv_sphere(1.0, 32, 18);
+  const Mesh ball = Mesh::from_arrays(sphere.V, sphere.F);
+  const VertexPath cap = latitude_loop(ball, std::cos(M_PI * 4 / 18));
+  ASSERT_EQ(cap.size(), 32u);
+  const VectorXd H_ball = loop_function(ball, {{cap, 0.8}});
+  SegmentationOptions options;
+  options.max_patch_depth = 0.5;
+  Segmentation patch;
+  patch.boundary_loops = {cap};
+  label_loops(ball, H_ball, options, patch);
+  EXPECT_EQ(patch.labels.num_segments, 1);
+  EXPECT_TRUE(patch.boundary_loops.empty());
+  options.max_patch_depth = 0.3;
+  patch.boundary_loops = {cap};
+  label_loops(ball, H_ball, options, patch);
+  EXPECT_EQ(patch.labels.num_segments, 2);
+  // The tube's end beyond the ring at 1.25 is 0.75 deep, 1.5 radii: a part, kept.
+  const Mesh mesh = tube();
+  const VertexPath end = ring_loop(mesh, 1.25);
+  const VectorXd H = loop_function(mesh, {{end, 0.8}});
+  options = keep_convex_loops();
+  options.max_patch_depth = 1.0;
+  Segmentation part;
+  part.boundary_loops = {end};
+  label_loops(mesh, H, options, part);
+  EXPECT_EQ(part.labels.num_segments, 2);
+  options.max_patch_depth = 2.0;
+  part.boundary_loops = {end};
+  label_loops(mesh, H, options, part);
+  EXPECT_EQ(part.labels.num_segments, 1);
+}
+
 }  // namespace
