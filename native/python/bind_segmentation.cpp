@@ -35,8 +35,8 @@ const std::vector<OptionField<SegmentationOptions>>& segmentation_option_fields(
                    "segmentation worse; default on",
                    &O::score_added_loops),
       direct_field("max_band_height",
-                   "A segment between two boundaries, shorter than this many boundary radii, "
-                   "loses its weaker boundary (a band on a thin part); default 0 (off)",
+                   "A segment between two or more boundaries, thinner than this many boundary "
+                   "radii (a band on a thin part), loses its weakest one; default 0.5 (0: off)",
                    &O::max_band_height),
       direct_field("max_patch_depth",
                    "A segment inside one boundary, less deep than this many boundary radii, "

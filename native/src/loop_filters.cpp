@@ -170,12 +170,23 @@ std::vector<char> band_and_patch_loops(const Mesh& mesh, const MeshTables& table
   // The segments each loop separates (on either side of any of its edges).
   std::vector<std::vector<int>> loops_of(static_cast<size_t>(n));
   std::vector<double> length(loops.size()), mean_h(loops.size());
+  std::vector<double> perimeter(static_cast<size_t>(n), 0.0);
+  std::vector<char> counted(static_cast<size_t>(mesh.num_edges()), 0);
+  const auto& P = mesh.normalized_positions();
   for (size_t i = 0; i < loops.size(); ++i) {
     length[i] = detail::path_length(mesh, loops[i], true);
     mean_h[i] = mean_loop_h(mesh, tables, H, loops[i]);
     for (size_t k = 0; k < loops[i].size(); ++k) {
-      const auto [f0, f1] = tables.edge_faces[tables.loop_edge(mesh, loops[i], k)];
+      const int e = tables.loop_edge(mesh, loops[i], k);
+      const auto [f0, f1] = tables.edge_faces[e];
       if (f1 < 0 || L(f0) == L(f1)) continue;
+      if (!counted[e]) {
+        counted[e] = 1;
+        const double edge_length =
+            (P.row(loops[i][k]) - P.row(loops[i][(k + 1) % loops[i].size()])).norm();
+        perimeter[L(f0)] += edge_length;
+        perimeter[L(f1)] += edge_length;
+      }
       for (const int s : {L(f0), L(f1)}) {
         auto& of = loops_of[s];
         if (std::find(of.begin(), of.end(), static_cast<int>(i)) == of.end())
@@ -185,20 +196,22 @@ std::vector<char> band_and_patch_loops(const Mesh& mesh, const MeshTables& table
   }
   std::vector<char> drop(loops.size(), 0);
   if (max_band_height > 0.0) {
-    // Band height over radius: a tube of radius r and height h has area 2 pi r h between two
-    // rings of length 2 pi r. Thinnest band first; the weaker loop goes unless one already has.
+    // Band height over radius, 8 pi area / perimeter^2: a tube of radius r and height h has
+    // area 2 pi r h between two rings of length 2 pi r, so h / r; a segment cut out by loops that
+    // cross is measured on its whole boundary. Thinnest first; the weakest loop round it goes
+    // unless one of them already has.
     std::vector<std::pair<double, int>> bands;
     for (int s = 0; s < n; ++s)
-      if (loops_of[s].size() == 2) {
-        const double height =
-            2.0 * M_PI * area[s] / (length[loops_of[s][0]] * length[loops_of[s][1]]);
+      if (loops_of[s].size() >= 2 && perimeter[s] > 0.0) {
+        const double height = 8.0 * M_PI * area[s] / (perimeter[s] * perimeter[s]);
         if (height < max_band_height) bands.emplace_back(height, s);
       }
     std::sort(bands.begin(), bands.end());
     for (const auto& [height, s] : bands) {
-      const int a = loops_of[s][0], b = loops_of[s][1];
-      if (drop[a] || drop[b]) continue;
-      drop[mean_h[a] < mean_h[b] ? a : b] = 1;
+      const auto& of = loops_of[s];
+      if (std::any_of(of.begin(), of.end(), [&](int i) { return drop[i] != 0; })) continue;
+      drop[*std::min_element(of.begin(), of.end(),
+                             [&](int a, int b) { return mean_h[a] < mean_h[b]; })] = 1;
     }
   }
   if (max_patch_depth > 0.0) {
@@ -215,7 +228,6 @@ std::vector<char> band_and_patch_loops(const Mesh& mesh, const MeshTables& table
         any = true;
       }
     if (any) {
-      const auto& P = mesh.normalized_positions();
       const auto& F = mesh.faces();
       for (int f = 0; f < mesh.num_faces(); ++f) {
         const int s = L(f);
@@ -308,6 +320,20 @@ bool completion_invents_most(const Mesh& mesh, const VertexPath& open_contour,
         throw InvalidInput("contour vertex " + std::to_string(v) + " out of range");
   return detail::path_length(mesh, open_contour, false) <
          kMinContourFraction * detail::path_length(mesh, completed_loop, true);
+}
+
+void drop_band_and_patch_loops(const Mesh& mesh, const VectorXd& H,
+                               const SegmentationOptions& options, Labels& labels,
+                               std::vector<VertexPath>& loops) {
+  detail::check_edge_function(mesh, H);
+  if (labels.face_labels.size() != mesh.num_faces() ||
+      (mesh.num_faces() > 0 && (labels.face_labels.minCoeff() < 0 ||
+                                labels.face_labels.maxCoeff() >= labels.num_segments)))
+    throw InvalidInput("face labels do not match the mesh");
+  const MeshTables tables(mesh);
+  detail::check_loops(mesh, tables, loops);
+  detail::drop_band_and_patch_loops(mesh, tables, H, options.max_band_height,
+                                    options.max_patch_depth, labels, loops);
 }
 
 bool is_convex_loop(const Mesh& mesh, const VertexPath& loop) {

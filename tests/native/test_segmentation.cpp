@@ -578,6 +578,7 @@ TEST(Segmentation, ThinBandLosesItsWeakerLoopAndALongPartStays) {
   ASSERT_EQ(c.size(), 32u);
   const VectorXd H = loop_function(mesh, {{a, 0.9}, {b, 0.5}, {c, 0.7}});
   SegmentationOptions options = keep_convex_loops();
+  options.max_band_height = 0.0;  // off
   Segmentation off;
   off.boundary_loops = {a, c, b};
   label_loops(mesh, H, options, off);

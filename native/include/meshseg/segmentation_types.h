@@ -52,10 +52,10 @@ struct SegmentationOptions {
   /// Drop the added loops (of other levels) that a learned score says make the segmentation
   /// worse, and label again; default true (false: every strong loop added).
   bool score_added_loops = true;
-  /// A segment between exactly two loops whose height 2 pi area / (length1 length2) is below
-  /// this many loop radii is a band on a thin part: its weaker loop (mean H) is dropped; default
-  /// 0 (off), in loop radii.
-  double max_band_height = 0.0;
+  /// A segment bounded by two or more loops and thinner than this, 8 pi area / perimeter^2 (a
+  /// band's height over its radius), loses the weakest of them (mean H); default 0.5, in loop
+  /// radii (0: off).
+  double max_band_height = 0.5;
   /// A segment inside one loop (the smaller side) less deep than this many loop radii from the
   /// loop's plane is a patch on a body: its loop is dropped; default 0 (off), in loop radii.
   double max_patch_depth = 0.0;
