@@ -140,7 +140,6 @@ bool runs_alongside(const Mesh& mesh, const VertexPath& a, const VertexPath& b) 
   return close >= kAlongsideFraction * static_cast<double>(a.size());
 }
 
-
 /// Least-squares plane of a loop's vertices (normalised mesh): centroid and unit normal.
 std::pair<Eigen::RowVector3d, Eigen::RowVector3d> loop_plane(const Mesh& mesh,
                                                             const VertexPath& loop) {
@@ -232,8 +231,10 @@ std::vector<char> band_and_patch_loops(const Mesh& mesh, const MeshTables& table
       for (int f = 0; f < mesh.num_faces(); ++f) {
         const int s = L(f);
         if (patch_loop[s] < 0) continue;
-        for (int k = 0; k < 3; ++k)
-          depth[s] = std::max(depth[s], std::abs((P.row(F(f, k)) - plane[s].first).dot(plane[s].second)));
+        for (int k = 0; k < 3; ++k) {
+          const double d = (P.row(F(f, k)) - plane[s].first).dot(plane[s].second);
+          depth[s] = std::max(depth[s], std::abs(d));
+        }
       }
       for (int s = 0; s < n; ++s)
         if (patch_loop[s] >= 0 &&

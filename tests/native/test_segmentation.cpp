@@ -601,6 +601,19 @@ TEST(Segmentation, ThinBandLosesItsWeakerLoopAndALongPartStays) {
   kept.boundary_loops = {a, c, b};
   label_loops(mesh, H, options, kept);
   EXPECT_EQ(kept.boundary_loops, (std::vector<VertexPath>{a, c}));
+
+  Labels labels = off.labels;
+  std::vector<VertexPath> loops = off.boundary_loops;
+  EXPECT_THROW(drop_band_and_patch_loops(mesh, VectorXd::Zero(3), options, labels, loops),
+               InvalidInput);
+  Labels wrong = labels;
+  wrong.face_labels(0) = wrong.num_segments;
+  EXPECT_THROW(drop_band_and_patch_loops(mesh, H, options, wrong, loops), InvalidInput);
+  std::vector<VertexPath> broken = {{0, 1, mesh.num_vertices()}};
+  EXPECT_THROW(drop_band_and_patch_loops(mesh, H, options, labels, broken), InvalidInput);
+  drop_band_and_patch_loops(mesh, H, options, labels, loops);  // the public stage, bar 2
+  EXPECT_EQ(loops, (std::vector<VertexPath>{a, c}));
+  EXPECT_EQ(labels.num_segments, 3);
 }
 
 /// The sphere's ring of vertices at height z (polar angle pi i / rings), in angular order.
