@@ -2,6 +2,8 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
+#include "meshseg/errors.h"
+#include "meshseg/segment_merging.h"
 #include "meshseg/segmentation.h"
 #include "option_fields.h"
 
@@ -34,12 +36,24 @@ const std::vector<OptionField<SegmentationOptions>>& segmentation_option_fields(
                    "Drop the loops added from other levels that a learned score says make the "
                    "segmentation worse; default on",
                    &O::score_added_loops),
+      direct_field("merge_weak_boundaries",
+                   "Merge adjacent segments whose boundary a learned score says humans would not "
+                   "cut, weakest first; default on",
+                   &O::merge_weak_boundaries),
       direct_field("thesis_pipeline",
                    "Run the thesis' pipeline alone: one level, no loop filters, no added loops, "
                    "no merge of small segments; default off",
                    &O::thesis_pipeline),
   };
   return fields;
+}
+
+/// Labels of face labels 0 .. n-1 (n: the largest + 1); the stage checks the range.
+Labels labels_of(const VectorXi& face_labels) {
+  Labels labels;
+  labels.face_labels = face_labels;
+  labels.num_segments = face_labels.size() ? face_labels.maxCoeff() + 1 : 0;
+  return labels;
 }
 
 }  // namespace
@@ -112,6 +126,70 @@ void bind_segmentation(py::module_& m) {
       "The learned score of a loop added from another level (added_loop_hurt_probability): "
       "hurt_probability and the features it reads (mean, min, max H, log(length / sqrt(area)), "
       "mean signed dihedral angle).");
+  m.def(
+      "segmentation_boundaries",
+      [](const MatrixX3d& V, const MatrixX3i& F, const VectorXd& H, const VectorXi& face_labels) {
+        std::vector<SegmentBoundary> boundaries;
+        {
+          py::gil_scoped_release release;
+          const Mesh mesh = Mesh::from_arrays(V, F);
+          boundaries = segment_boundaries(mesh, H, labels_of(face_labels));
+        }
+        Eigen::MatrixXi pairs(boundaries.size(), 2);
+        Eigen::MatrixXd features(boundaries.size(), kSegmentBoundaryFeatures);
+        for (size_t i = 0; i < boundaries.size(); ++i) {
+          pairs(i, 0) = boundaries[i].a;
+          pairs(i, 1) = boundaries[i].b;
+          for (int j = 0; j < kSegmentBoundaryFeatures; ++j) features(i, j) = boundaries[i].features[j];
+        }
+        py::dict out;
+        out["pairs"] = pairs;
+        out["features"] = features;
+        out["cut_probability"] = [&] {
+          const auto score = default_boundary_cut_score();
+          VectorXd p(boundaries.size());
+          for (size_t i = 0; i < boundaries.size(); ++i)
+            p(i) = boundary_cut_probability(score, boundaries[i].features);
+          return p;
+        }();
+        return out;
+      },
+      py::arg("V"), py::arg("F"), py::arg("H"), py::arg("face_labels"),
+      "The boundaries between adjacent segments (segment_boundaries): pairs (a < b), features "
+      "(mean, min, max H, mean signed dihedral, log(length / sqrt(smaller area)), log area "
+      "fractions of the smaller and larger side, neighbour counts and length share) and the "
+      "default score's cut_probability.");
+  m.def(
+      "segmentation_boundary_merges",
+      [](const MatrixX3d& V, const MatrixX3i& F, const VectorXd& H, const VectorXi& face_labels,
+         double max_cut_probability, const py::object& score_dict) {
+        BoundaryCutScore score = default_boundary_cut_score();
+        if (!score_dict.is_none()) {
+          const auto d = score_dict.cast<py::dict>();
+          const auto take = [&](const char* key, SegmentBoundaryFeatures& x) {
+            const auto v = d[key].cast<std::vector<double>>();
+            if (v.size() != x.size()) throw InvalidInput(std::string("score: wrong length of ") + key);
+            std::copy(v.begin(), v.end(), x.begin());
+          };
+          take("mean", score.mean);
+          take("scale", score.scale);
+          take("weight", score.weight);
+          score.bias = d["bias"].cast<double>();
+        }
+        std::vector<SegmentMerge> merges;
+        {
+          py::gil_scoped_release release;
+          const Mesh mesh = Mesh::from_arrays(V, F);
+          merges = weak_boundary_merges(mesh, H, labels_of(face_labels), score, max_cut_probability);
+        }
+        py::list out;
+        for (const auto& m : merges) out.append(py::make_tuple(m.a, m.b, m.cut_probability));
+        return out;
+      },
+      py::arg("V"), py::arg("F"), py::arg("H"), py::arg("face_labels"),
+      py::arg("max_cut_probability"), py::arg("score") = py::none(),
+      "The greedy merges of weak_boundary_merges, [(a, b, cut_probability)], with the default "
+      "score or {mean, scale, weight, bias}.");
   m.def(
       "segment",
       [](const MatrixX3d& V, const MatrixX3i& F, const VectorXd& H, const py::dict& options_dict,

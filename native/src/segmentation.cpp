@@ -11,6 +11,7 @@
 
 #include "meshseg/errors.h"
 #include "loop_score.h"
+#include "meshseg/segment_merging.h"
 #include "segmentation_internal.h"
 
 namespace meshseg {
@@ -207,6 +208,27 @@ void add_other_levels(const Mesh& mesh, const MeshTables& tables, const VectorXd
   out.seconds.back().second += seconds_since(start);  // part of "labels"
 }
 
+/// The learned merge of weak boundaries (segment_merging.h) on the final labels; the loops
+/// that no longer separate two segments go. Boundaries along painted edges stay.
+void merge_weak(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                const std::vector<EdgeSet>& user_regions, Segmentation& out) {
+  const auto start = Clock::now();
+  std::vector<char> painted;
+  for (const auto& region : user_regions)
+    for (const int e : region) {
+      if (painted.empty()) painted.assign(mesh.num_edges(), 0);
+      painted[e] = 1;
+    }
+  Labels merged = merge_weak_boundaries(mesh, H, out.labels, default_boundary_cut_score(),
+                                        default_max_cut_probability(), painted);
+  if (merged.num_segments != out.labels.num_segments) {
+    out.labels = std::move(merged);
+    out.boundary_loops =
+        detail::separating_loops(mesh, tables, out.labels, std::move(out.boundary_loops));
+  }
+  if (!out.seconds.empty()) out.seconds.back().second += seconds_since(start);  // "labels"
+}
+
 }  // namespace
 
 Segmentation level_loops(const Mesh& mesh, const VectorXd& H, double threshold,
@@ -252,6 +274,8 @@ Segmentation segment(const Mesh& mesh, const VectorXd& H, const SegmentationOpti
         for (size_t s = 0; s < out.seconds.size() && s < levels[k].segmentation.seconds.size(); ++s)
           out.seconds[s].second += levels[k].segmentation.seconds[s].second;
   }
+  if (options.merge_weak_boundaries && !options.thesis_pipeline)
+    merge_weak(mesh, tables.mesh, H, user_regions, out);
   return out;
 }
 

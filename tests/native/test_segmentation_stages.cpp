@@ -9,6 +9,7 @@
 
 #include "meshseg/edge_features.h"
 #include "meshseg/mesh_io.h"
+#include "meshseg/segment_merging.h"
 #include "meshseg/segmentation.h"
 #include "procedural_meshes.h"
 
@@ -111,6 +112,21 @@ Segmentation segment_by_stages(const Mesh& mesh, const VectorXd& H,
                         return std::find(kept.begin(), kept.end(), l) == kept.end();
                       }));
   }
+  if (options.merge_weak_boundaries && !options.thesis_pipeline) {
+    // The learned merge of weak boundaries; painted boundaries stay.
+    std::vector<char> painted;
+    for (const auto& region : user_regions)
+      for (const int e : region) {
+        if (painted.empty()) painted.assign(mesh.num_edges(), 0);
+        painted[e] = 1;
+      }
+    Labels merged = merge_weak_boundaries(mesh, H, out.labels, default_boundary_cut_score(),
+                                          default_max_cut_probability(), painted);
+    if (merged.num_segments != out.labels.num_segments) {
+      out.labels = std::move(merged);
+      out.boundary_loops = separating_loops(mesh, out.labels, std::move(out.boundary_loops));
+    }
+  }
   return out;
 }
 
@@ -136,9 +152,10 @@ VectorXd concavity(const Mesh& mesh, double scale, double offset) {
 }
 
 std::vector<SegmentationOptions> option_sets() {
-  std::vector<SegmentationOptions> sets(6);
+  std::vector<SegmentationOptions> sets(7);
   sets[1].levels = 1;
   sets[5].score_added_loops = false;
+  sets[6].merge_weak_boundaries = false;
   sets[2].thesis_pipeline = true;
   sets[3].keep_convex_loops = true;
   sets[3].levels = 3;
@@ -164,7 +181,8 @@ TEST(SegmentationStages, InOrderTheyGiveWhatSegmentGivesOnAProceduralMesh) {
   for (const auto& options : option_sets()) {
     SCOPED_TRACE(testing::Message() << "levels " << options.levels << " thesis "
                                     << options.thesis_pipeline << " score "
-                                    << options.score_added_loops);
+                                    << options.score_added_loops << " merge "
+                                    << options.merge_weak_boundaries);
     const auto s = segment(mesh, H, options);
     EXPECT_GE(s.labels.num_segments, 2);
     expect_same(segment_by_stages(mesh, H, options), s);
@@ -190,7 +208,8 @@ TEST(SegmentationStages, InOrderTheyGiveWhatSegmentGivesOnAPrincetonModel) {
   for (const auto& options : option_sets()) {
     SCOPED_TRACE(testing::Message() << "levels " << options.levels << " thesis "
                                     << options.thesis_pipeline << " score "
-                                    << options.score_added_loops);
+                                    << options.score_added_loops << " merge "
+                                    << options.merge_weak_boundaries);
     const auto s = segment(mesh, H, options);
     EXPECT_GE(s.boundary_loops.size(), 1u);
     expect_same(segment_by_stages(mesh, H, options), s);

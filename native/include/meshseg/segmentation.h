@@ -11,7 +11,8 @@
 ///   -> separating_loops -> boundary_evidence
 ///
 /// then the level of most boundary_evidence is kept, and add_strong_loops joins the other
-/// levels' loops to it (label_loops again). `segment` runs it all; with
+/// levels' loops to it (label_loops again); last, merge_weak_boundaries (segment_merging.h)
+/// merges the segments whose boundary a learned score calls weak. `segment` runs it all; with
 /// SegmentationOptions::thesis_pipeline it runs the SPEC 4.1 steps alone. H is computed once
 /// (boundary_function) and reused when only the threshold or later-stage options change.
 /// Calling the stages in this order gives exactly what `segment` gives.
@@ -166,7 +167,9 @@ double added_loop_hurt_probability(const Mesh& mesh, const VectorXd& H, const Ve
 /// \brief The whole on-line pipeline from H (one value per edge, Mesh::edges() order): every
 /// level of level_thresholds (in parallel), the one of most boundary evidence kept (the lowest
 /// on a tie), and with more than one level the strong loops of the others added (but those
-/// that added_loop_hurt_probability drops, with SegmentationOptions::score_added_loops).
+/// that added_loop_hurt_probability drops, with SegmentationOptions::score_added_loops), then
+/// with SegmentationOptions::merge_weak_boundaries the weak boundaries merged away (those along
+/// painted edges stay) and the loops that no longer separate two segments dropped.
 /// A contour that cannot be closed is dropped with a warning; it never costs the others.
 /// With a progress: stage segmentation, checked per region and per contour of every level.
 /// \throw InvalidInput for H of the wrong size or with NaN, levels < 1, or a user edge out of

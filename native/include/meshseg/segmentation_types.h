@@ -52,6 +52,9 @@ struct SegmentationOptions {
   /// Drop the added loops (of other levels) that a learned score says make the segmentation
   /// worse, and label again; default true (false: every strong loop added).
   bool score_added_loops = true;
+  /// Merge adjacent segments whose boundary a learned score says humans would not cut
+  /// (segment_merging.h), weakest first; default true (false: the loops' segments as they are).
+  bool merge_weak_boundaries = true;
   /// Run SPEC 4.1 as the thesis does: one level at `threshold`, no loop filters, no added
   /// loops, no merge of small segments; default false.
   bool thesis_pipeline = false;

@@ -1,0 +1,76 @@
+#pragma once
+/// \file segment_merging.h
+/// \brief A learned merge of adjacent segments after the pipeline (not in the thesis): every
+/// boundary between two segments gets the probability that humans cut there (a logistic
+/// regression on the boundary's H, dihedral angle, length and the two sides' sizes and
+/// neighbour counts), and the weakest boundary is merged away, its segments' boundaries scored
+/// again, while that probability is below a threshold. It targets the parallel bands on thin
+/// parts and the patches on bulky ones that the loop stages leave (bench/RESULTS.md, issue 16).
+
+#include "meshseg/mesh.h"
+#include "meshseg/segmentation_types.h"
+
+#include <array>
+#include <vector>
+
+namespace meshseg {
+
+/// Features of the boundary between two adjacent segments, the smaller one (by area) called
+/// A, the other B, in this order: length-weighted mean, minimum and maximum H along its edges;
+/// length-weighted mean signed dihedral angle (radians, > 0 convex); log(length / sqrt(area of
+/// A)); log(area fraction of A); log(area fraction of B); how many segments A borders (at most
+/// 6; a band between two rings has 2, a patch 1); this boundary's share of A's boundary length;
+/// how many segments B borders (at most 6).
+inline constexpr int kSegmentBoundaryFeatures = 10;
+using SegmentBoundaryFeatures = std::array<double, kSegmentBoundaryFeatures>;
+
+/// A logistic regression on the features: p = 1 / (1 + exp(-(bias + sum weight (x - mean) /
+/// scale))), the probability that humans cut along the boundary.
+struct BoundaryCutScore {
+  SegmentBoundaryFeatures mean{}, scale{}, weight{};
+  double bias = 0.0;
+};
+
+/// The score segment() uses (constants fitted in bench/segment_merge_experiment.py).
+BoundaryCutScore default_boundary_cut_score();
+/// segment() merges the boundaries whose default score is below this.
+double default_max_cut_probability();
+
+/// One boundary between segments a < b of a labelling.
+struct SegmentBoundary {
+  int a = 0, b = 0;
+  SegmentBoundaryFeatures features{};
+};
+
+/// One merge: the two segments (each named by its lowest original label) and the cut
+/// probability of the boundary that was merged away.
+struct SegmentMerge {
+  int a = 0, b = 0;
+  double cut_probability = 0.0;
+};
+
+/// \brief Every boundary between two segments of `labels` that share at least one mesh edge,
+/// ordered by (a, b).
+/// \throw InvalidInput for H of the wrong size or with NaN, or labels that do not match the mesh.
+std::vector<SegmentBoundary> segment_boundaries(const Mesh& mesh, const VectorXd& H,
+                                                const Labels& labels);
+
+double boundary_cut_probability(const BoundaryCutScore& score,
+                                const SegmentBoundaryFeatures& features);
+
+/// \brief The greedy merges: the boundary of lowest cut probability is merged away (ties: the
+/// lowest pair), the merged segment's boundaries scored again, while that probability is below
+/// `max_cut_probability`. Boundaries along at least half their length on `kept_edges` (per
+/// edge, non-zero: e.g. a user's painted boundary; empty: none) are never merged.
+/// \throw InvalidInput as segment_boundaries, or kept_edges of the wrong size.
+std::vector<SegmentMerge> weak_boundary_merges(const Mesh& mesh, const VectorXd& H,
+                                               const Labels& labels, const BoundaryCutScore& score,
+                                               double max_cut_probability,
+                                               const std::vector<char>& kept_edges = {});
+
+/// \brief `labels` after weak_boundary_merges, renumbered by decreasing area (labels_by_area).
+Labels merge_weak_boundaries(const Mesh& mesh, const VectorXd& H, const Labels& labels,
+                             const BoundaryCutScore& score, double max_cut_probability,
+                             const std::vector<char>& kept_edges = {});
+
+}  // namespace meshseg

@@ -1,0 +1,215 @@
+// The learned merge of adjacent segments after the pipeline (segment_merging.h).
+#include "meshseg/segment_merging.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <utility>
+
+#include "meshseg/edge_features.h"
+#include "meshseg/errors.h"
+#include "meshseg/segmentation.h"
+#include "segmentation_internal.h"
+#include "union_find.h"
+
+namespace meshseg {
+namespace {
+
+/// The logistic regression of default_boundary_cut_score, fitted on the boundaries of
+/// segment()'s result on the 95 models outside bench/internal_test_models.txt, H from the fold
+/// models of partition seeds 0, 1, 2 pooled (bench/segment_merge_experiment.py; label: the
+/// fraction of the boundary within 2 rings of a human cut, averaged over the humans). Weak H
+/// and small segments on big ones merge; so do segments with many neighbours.
+constexpr SegmentBoundaryFeatures kFeatureMean = {
+    0.23258208, 0.0382654, 0.38873426, -0.23595857, 0.17974837,
+    -4.4074893, -2.5887916, 3.2536064,  0.40012407, 4.3504898};
+constexpr SegmentBoundaryFeatures kFeatureScale = {
+    0.13907534, 0.19423557, 0.117593,  0.28017893, 0.90505609,
+    1.1194711,  1.412861,   1.4376235, 0.26510374, 1.63816};
+constexpr SegmentBoundaryFeatures kFeatureWeight = {
+    0.52708664, 0.45639554, 0.05098045,   0.10545085,  0.12516782,
+    0.18388773, 0.27181769, -0.090077874, -0.20825849, -0.017315872};
+constexpr double kBias = 0.52438736;
+/// segment() merges boundaries below this cut probability: the lowest chosen-on 1 - RI over
+/// partition seeds 0, 1, 2 among 0.25 .. 0.45 (lower than no merge on each seed; RESULTS.md).
+constexpr double kMaxCutProbability = 0.3;
+
+/// Neighbour counts are capped here: beyond it a segment is a hub either way.
+constexpr int kMaxNeighbourCount = 6;
+
+/// What a boundary's features are made of; sums, so two boundaries of a merged segment with
+/// one neighbour add up.
+struct PairSums {
+  double h_length = 0.0, dihedral_length = 0.0, length = 0.0, kept_length = 0.0;
+  double min_h = std::numeric_limits<double>::infinity();
+  double max_h = -std::numeric_limits<double>::infinity();
+
+  void add(const PairSums& o) {
+    h_length += o.h_length;
+    dihedral_length += o.dihedral_length;
+    length += o.length;
+    kept_length += o.kept_length;
+    min_h = std::min(min_h, o.min_h);
+    max_h = std::max(max_h, o.max_h);
+  }
+};
+
+using PairMap = std::map<std::pair<int, int>, PairSums>;
+
+void check_labels(const Mesh& mesh, const Labels& labels) {
+  if (labels.face_labels.size() != mesh.num_faces())
+    throw InvalidInput("face labels do not match the mesh");
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    if (labels.face_labels(f) < 0 || labels.face_labels(f) >= labels.num_segments)
+      throw InvalidInput("face label out of range 0 .. num_segments - 1");
+}
+
+PairMap pair_sums(const Mesh& mesh, const VectorXd& H, const Labels& labels,
+                  const std::vector<char>& kept_edges) {
+  PairMap pairs;
+  const auto& P = mesh.normalized_positions();
+  for (int e = 0; e < mesh.num_edges(); ++e) {
+    const auto [f0, f1] = mesh.edge_faces(e);
+    if (f0 < 0 || f1 < 0) continue;
+    int a = labels.face_labels(f0), b = labels.face_labels(f1);
+    if (a == b) continue;
+    if (a > b) std::swap(a, b);
+    const double length = (P.row(mesh.edges()(e, 0)) - P.row(mesh.edges()(e, 1))).norm();
+    PairSums& s = pairs[{a, b}];
+    s.h_length += H(e) * length;
+    s.dihedral_length += signed_dihedral_angle(mesh, e) * length;
+    s.length += length;
+    if (!kept_edges.empty() && kept_edges[e]) s.kept_length += length;
+    s.min_h = std::min(s.min_h, H(e));
+    s.max_h = std::max(s.max_h, H(e));
+  }
+  return pairs;
+}
+
+/// Per live segment: neighbour count and boundary length (over segment boundaries only).
+struct SegmentSums {
+  std::vector<int> neighbours;
+  std::vector<double> perimeter;
+};
+
+SegmentSums segment_sums(const PairMap& pairs, int n) {
+  SegmentSums s{std::vector<int>(n, 0), std::vector<double>(n, 0.0)};
+  for (const auto& [ab, sums] : pairs)
+    for (const int x : {ab.first, ab.second}) {
+      ++s.neighbours[x];
+      s.perimeter[x] += sums.length;
+    }
+  return s;
+}
+
+SegmentBoundaryFeatures features_of(const PairSums& p, int a, int b, const SegmentSums& seg,
+                                    const std::vector<double>& area, double total_area) {
+  if (area[b] < area[a]) std::swap(a, b);  // a: the smaller side
+  const double length = std::max(p.length, 1e-300);
+  const auto fraction = [&](int x) { return std::max(area[x] / total_area, 1e-12); };
+  return {p.h_length / length,
+          p.min_h,
+          p.max_h,
+          p.dihedral_length / length,
+          std::log(length / std::sqrt(std::max(area[a], 1e-300))),
+          std::log(fraction(a)),
+          std::log(fraction(b)),
+          static_cast<double>(std::min(seg.neighbours[a], kMaxNeighbourCount)),
+          length / std::max(seg.perimeter[a], length),
+          static_cast<double>(std::min(seg.neighbours[b], kMaxNeighbourCount))};
+}
+
+std::vector<double> segment_areas(const Mesh& mesh, const Labels& labels) {
+  std::vector<double> area(labels.num_segments, 0.0);
+  for (int f = 0; f < mesh.num_faces(); ++f) area[labels.face_labels(f)] += mesh.face_areas()(f);
+  return area;
+}
+
+}  // namespace
+
+double boundary_cut_probability(const BoundaryCutScore& score,
+                                const SegmentBoundaryFeatures& features) {
+  double z = score.bias;
+  for (int j = 0; j < kSegmentBoundaryFeatures; ++j)
+    if (score.scale[j] > 0.0) z += score.weight[j] * (features[j] - score.mean[j]) / score.scale[j];
+  return 1.0 / (1.0 + std::exp(-z));
+}
+
+std::vector<SegmentBoundary> segment_boundaries(const Mesh& mesh, const VectorXd& H,
+                                                const Labels& labels) {
+  detail::check_edge_function(mesh, H);
+  check_labels(mesh, labels);
+  const PairMap pairs = pair_sums(mesh, H, labels, {});
+  const SegmentSums seg = segment_sums(pairs, labels.num_segments);
+  const auto area = segment_areas(mesh, labels);
+  std::vector<SegmentBoundary> out;
+  for (const auto& [ab, sums] : pairs)
+    out.push_back({ab.first, ab.second,
+                   features_of(sums, ab.first, ab.second, seg, area, mesh.total_area())});
+  return out;
+}
+
+std::vector<SegmentMerge> weak_boundary_merges(const Mesh& mesh, const VectorXd& H,
+                                               const Labels& labels, const BoundaryCutScore& score,
+                                               double max_cut_probability,
+                                               const std::vector<char>& kept_edges) {
+  detail::check_edge_function(mesh, H);
+  check_labels(mesh, labels);
+  if (!kept_edges.empty() && static_cast<int>(kept_edges.size()) != mesh.num_edges())
+    throw InvalidInput("kept edges do not match the mesh's edges");
+  PairMap pairs = pair_sums(mesh, H, labels, kept_edges);
+  std::vector<double> area = segment_areas(mesh, labels);
+  std::vector<SegmentMerge> merges;
+  // A few dozen segments and boundaries: every boundary is scored again after each merge
+  // (the merged segment's neighbours change their counts and perimeters too).
+  while (!pairs.empty()) {
+    const SegmentSums seg = segment_sums(pairs, labels.num_segments);
+    double weakest = std::numeric_limits<double>::infinity();
+    std::pair<int, int> pick{-1, -1};
+    for (const auto& [ab, sums] : pairs) {
+      if (sums.kept_length >= 0.5 * sums.length) continue;
+      const double p = boundary_cut_probability(
+          score, features_of(sums, ab.first, ab.second, seg, area, mesh.total_area()));
+      if (p < weakest) {
+        weakest = p;
+        pick = ab;
+      }
+    }
+    if (pick.first < 0 || !(weakest < max_cut_probability)) break;
+    const auto [a, b] = pick;  // b goes into a (a < b: the lower label names the union)
+    merges.push_back({a, b, weakest});
+    area[a] += area[b];
+    area[b] = 0.0;
+    PairMap next;
+    for (auto& [xy, sums] : pairs) {
+      int x = xy.first == b ? a : xy.first, y = xy.second == b ? a : xy.second;
+      if (x == y) continue;
+      if (x > y) std::swap(x, y);
+      next[{x, y}].add(sums);
+    }
+    pairs = std::move(next);
+  }
+  return merges;
+}
+
+Labels merge_weak_boundaries(const Mesh& mesh, const VectorXd& H, const Labels& labels,
+                             const BoundaryCutScore& score, double max_cut_probability,
+                             const std::vector<char>& kept_edges) {
+  const auto merges =
+      weak_boundary_merges(mesh, H, labels, score, max_cut_probability, kept_edges);
+  if (merges.empty()) return labels;
+  UnionFind merged(labels.num_segments);
+  for (const auto& m : merges) merged.unite(m.a, m.b);
+  std::vector<int> face_segment(mesh.num_faces());
+  for (int f = 0; f < mesh.num_faces(); ++f) face_segment[f] = merged.find(labels.face_labels(f));
+  return labels_by_area(mesh, face_segment);
+}
+
+BoundaryCutScore default_boundary_cut_score() {
+  return {kFeatureMean, kFeatureScale, kFeatureWeight, kBias};
+}
+
+double default_max_cut_probability() { return kMaxCutProbability; }
+
+}  // namespace meshseg
