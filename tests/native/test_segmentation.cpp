@@ -45,6 +45,14 @@ SegmentationOptions keep_convex_loops() {
   return options;
 }
 
+/// keep_convex_loops without the learned merge: for tests of the loop stages whose synthetic H
+/// (a boundary completed through H = -1) the merge's score rightly calls weak.
+SegmentationOptions loops_as_found() {
+  SegmentationOptions options = keep_convex_loops();
+  options.merge_weak_boundaries = false;
+  return options;
+}
+
 /// Every loop is a simple closed edge path on the mesh.
 void expect_valid_loops(const Mesh& mesh, const Segmentation& s) {
   for (const auto& loop : s.boundary_loops) {
@@ -123,7 +131,7 @@ TEST(Segmentation, HalfRingIsCompletedAroundTheBack) {
   const Mesh mesh = tube();
   const VectorXd H = edge_function(
       mesh, [](const Eigen::Vector3d& p) { return std::abs(p.z()) < 0.1 && p.x() > 0.05; });
-  const auto s = segment(mesh, H, keep_convex_loops());
+  const auto s = segment(mesh, H, loops_as_found());
   expect_valid_loops(mesh, s);
   ASSERT_EQ(s.boundary_loops.size(), 1u);
   EXPECT_EQ(s.labels.num_segments, 2);
@@ -171,14 +179,14 @@ TEST(Segmentation, LevelSelectionKeepsTheBoundariesWithMostEvidence) {
     }
     return H;
   };
-  SegmentationOptions single = keep_convex_loops();
+  SegmentationOptions single = loops_as_found();
   single.levels = 1;
 
   const VectorXd half = with_weak(weak_half);
   const auto at_zero = segment(mesh, half, single);
   EXPECT_EQ(at_zero.labels.num_segments, 3);  // the half ring is completed round the back
   EXPECT_DOUBLE_EQ(at_zero.threshold, 0.0);
-  SegmentationOptions from_zero = keep_convex_loops();  // levels 0, 0.05, ...
+  SegmentationOptions from_zero = loops_as_found();  // levels 0, 0.05, ...
   from_zero.threshold = 0.1;
   ASSERT_DOUBLE_EQ(level_thresholds(from_zero).front(), 0.0);
   const auto chosen = segment(mesh, half, from_zero);
@@ -194,7 +202,7 @@ TEST(Segmentation, LevelSelectionKeepsTheBoundariesWithMostEvidence) {
   EXPECT_DOUBLE_EQ(full.threshold, 0.0);
   // By default two levels lie below the threshold; they see the same regions as 0 here, and
   // the lowest level wins a tie.
-  const auto below = segment(mesh, with_weak(weak_full), keep_convex_loops());
+  const auto below = segment(mesh, with_weak(weak_full), loops_as_found());
   EXPECT_EQ(below.labels.num_segments, 3);
   EXPECT_NEAR(below.threshold, -0.1, 1e-12);
 
