@@ -13,7 +13,7 @@ MERGE_BELOW = 0.3  # kMaxCutProbability
 def banded_tube():
     """The waisted tube cut at its concave waist (a true part boundary, H high) and by two flat
     rings at z = +-1 (bands across a smooth cylinder, H low): four segments by z."""
-    V, F, ring = waisted_tube(waist=0.45)
+    V, F, _ = waisted_tube(waist=0.45)
     edges = _native.mesh_edges(V, F)
     z = V[:, 2]
     zf = z[F].mean(1)
@@ -35,6 +35,8 @@ def test_boundary_features_of_bands_and_the_waist():
     assert x[1, 3] < -0.2 < x[0, 3]
     # an end piece borders one segment, and this boundary is all of its boundary
     assert x[0, 7] == 1 and x[0, 8] == pytest.approx(1.0)
+    # a half between the waist and a band borders two, the narrow waist a third of its boundary
+    assert x[1, 7] == 2 and 0.25 < x[1, 8] < 0.45
     # the scale of the mesh does not change the features
     scaled = _native.segmentation_boundaries(40.0 * V, F, H, labels)["features"]
     np.testing.assert_allclose(scaled, x, rtol=1e-9, atol=1e-12)
