@@ -59,6 +59,9 @@ struct SegmentationOptions {
   /// A segment inside one loop (the smaller side) less deep than this many loop radii from the
   /// loop's plane is a patch on a body: its loop is dropped; default 0 (off), in loop radii.
   double max_patch_depth = 0.0;
+  /// Merge adjacent segments whose boundary a learned score says humans would not cut
+  /// (segment_merging.h), weakest first; default true (false: the loops' segments as they are).
+  bool merge_weak_boundaries = true;
   /// Run SPEC 4.1 as the thesis does: one level at `threshold`, no loop filters, no added
   /// loops, no merge of small segments; default false.
   bool thesis_pipeline = false;
