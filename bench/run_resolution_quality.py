@@ -1,0 +1,235 @@
+#!/usr/bin/python3
+"""Quality at other resolutions: 1 - RI against the humans on subdivided and remeshed models.
+
+For each shared Princeton model (../shared/data/princeton-seg) four meshes are segmented with
+the defaults (features, H, Segmenter.segment(): what `meshseg segment` runs) and scored with the
+project's metric (_native.evaluate_segmentation, as bench/run_learning_cv.py does) against every
+human segmentation carried to the mesh's faces:
+  original   the shipped mesh;
+  sub4       each triangle into 4 at its edge midpoints (run_scaling_bench.subdivide), a child
+             face keeps its parent's labels;
+  remesh1    CGAL isotropic remeshing to about the same face count, and
+  remesh4    to about 4x (build/bench/bench_cgal_remesh; a new face takes the labels of the
+             original face holding the closest point to its centroid).
+Two boundary models, both reported: the shipped one on every model (trained on all 114:
+in-sample, but original against new resolution is the comparison), and the model trained on
+the 95 models outside bench/internal_test_models.txt on those 19 (untouched; made by
+bench/run_learning_cv.py --internal-test --model-dir /tmp/gen-models). Per model it also gives
+the Rand index error between our segmentation of the new mesh and our original one carried
+to it (how much the result itself moves).
+
+Rows are appended to --tsv as they are made (a rerun skips the rows present: --fresh to start
+over); the summary is printed from the whole file. A benchmark, not a test.
+
+Usage: bench/run_resolution_quality.py [--models all|internal|ID,ID,...] [--variants
+    original,sub4,remesh1,remesh4] [--tsv FILE] [--work DIR] [--internal-model FILE]
+    [--remesh-tool EXE] [--summary-only] [--fresh]
+"""
+
+import argparse
+import csv
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "addon"))
+sys.path.insert(0, os.path.join(ROOT, "bench"))
+
+from meshseg import _native  # noqa: E402
+from meshseg.evaluation import read_categories  # noqa: E402
+from meshseg.features import edge_features  # noqa: E402
+from meshseg.learning import princeton_models, read_labels  # noqa: E402
+from meshseg.mesh import load_mesh  # noqa: E402
+from meshseg.model import load_model  # noqa: E402
+from meshseg.segmentation import Segmenter  # noqa: E402
+from run_learning_cv import internal_test_ids  # noqa: E402
+from run_scaling_bench import subdivide  # noqa: E402
+
+DATA = os.path.join(os.path.dirname(ROOT), "shared", "data", "princeton-seg")
+VARIANTS = ["original", "sub4", "remesh1", "remesh4"]
+COLUMNS = ["source", "id", "category", "variant", "vertices", "faces", "rand_index_error",
+           "segments", "human_segments", "ri_error_vs_original", "seconds", "cpu_seconds",
+           "border_edges"]
+
+
+def rand_error(V, F, labels, truths):
+    return dict(_native.evaluate_segmentation(V, F, labels, truths))["rand_index_error"]
+
+
+def border_edge_count(F):
+    """Edges used by exactly one face (0 for a closed mesh)."""
+    e = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(e, axis=0, return_counts=True)
+    return int((counts == 1).sum())
+
+
+def remesh(tool, mesh_path, factor, work):
+    """(V, F, parent face per new face) of the CGAL remesh, cached in work/."""
+    stem = os.path.join(work, f"{os.path.basename(mesh_path)[:-4]}_remesh{factor}")
+    if not (os.path.exists(stem + ".off") and os.path.exists(stem + ".map")):
+        out = subprocess.run([tool, mesh_path, stem + ".tmp.off", stem + ".tmp.map", str(factor)],
+                             capture_output=True, text=True)
+        if out.returncode != 0:
+            raise RuntimeError(f"{tool} {mesh_path}: exit {out.returncode}: {out.stderr.strip()}")
+        os.replace(stem + ".tmp.map", stem + ".map")
+        os.replace(stem + ".tmp.off", stem + ".off")
+    mesh = load_mesh(stem + ".off")  # the pipeline's own reader and checks
+    parent = np.loadtxt(stem + ".map", dtype=np.int64).reshape(-1)
+    if len(parent) != mesh.num_faces:
+        raise RuntimeError(f"{stem}.map: {len(parent)} rows for {mesh.num_faces} faces")
+    return mesh.V, mesh.F, parent
+
+
+def run_model(model, variants, sources, categories, tool, work, done, write):
+    mesh = load_mesh(model.mesh_path)
+    truths = [read_labels(s, mesh.num_faces) for s in model.seg_paths]
+    humans = float(np.mean([len(np.unique(t)) for t in truths]))
+    ours_original = {}
+    for variant in variants:
+        todo = [name for name in sources if (name, model.model_id, variant) not in done]
+        if not todo:
+            continue
+        if variant == "original":
+            V, F, parent = mesh.V, mesh.F, np.arange(mesh.num_faces)
+        elif variant == "sub4":
+            V, F = subdivide(mesh.V, mesh.F)
+            parent = np.tile(np.arange(mesh.num_faces), 4)  # subdivide() stacks 4 blocks of children
+        else:
+            V, F, parent = remesh(tool, model.mesh_path, int(variant[len("remesh"):]), work)
+        V, F = np.ascontiguousarray(V, np.float64), np.ascontiguousarray(F, np.int32)
+        carried = [np.ascontiguousarray(t[parent]) for t in truths]
+        t, cpu = time.perf_counter(), time.process_time()
+        X = edge_features(V, F).features
+        feature_seconds, feature_cpu = time.perf_counter() - t, time.process_time() - cpu
+        for name in todo:
+            t, cpu = time.perf_counter(), time.process_time()
+            result = Segmenter(V, F, H=sources[name].evaluate(X)).segment()
+            seconds = feature_seconds + time.perf_counter() - t
+            cpu_seconds = feature_cpu + time.process_time() - cpu
+            labels = np.asarray(result.face_labels)
+            if variant == "original":
+                ours_original[name] = labels
+            vs_original = (rand_error(V, F, labels, [np.ascontiguousarray(ours_original[name][parent])])
+                           if name in ours_original else float("nan"))
+            write([name, model.model_id, categories.get(model.model_id, "?"), variant, len(V),
+                   len(F), rand_error(V, F, labels, carried), result.num_segments, humans,
+                   vs_original, seconds, cpu_seconds, border_edge_count(F)])
+
+
+def read_rows(path):
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        rows = list(csv.DictReader(f, delimiter="\t"))
+    for r in rows:
+        r["id"] = int(r["id"])
+        for k in COLUMNS[4:]:
+            r[k] = float(r[k])
+    return rows
+
+
+def summary(rows, variants):
+    for source in sorted({r["source"] for r in rows}, key=lambda s: s != "shipped"):
+        by = {(r["id"], r["variant"]): r for r in rows if r["source"] == source}
+        ids = sorted({i for i, v in by if all((i, w) in by for w in variants)})
+        if not ids:
+            continue
+        label = {"shipped": "shipped model (trained on all 114: in-sample)",
+                 "internal95": "model trained on the 95 (untouched 19)"}.get(source, source)
+        print(f"\n{label}: {len(ids)} models with every variant; mean 1 - RI (%) against the "
+              f"carried humans")
+        cats = sorted({by[(i, 'original')]["category"] for i in ids})
+        head = f"{'category':<10}" + "".join(f"{v:>9}" for v in variants) + "".join(
+            f"{'d ' + v:>11}" for v in variants[1:])
+        print(head)
+
+        def line(name, members):
+            means = [100 * np.mean([by[(i, v)]["rand_index_error"] for i in members]) for v in variants]
+            print(f"{name:<10}" + "".join(f"{m:>9.2f}" for m in means) +
+                  "".join(f"{m - means[0]:>+11.2f}" for m in means[1:]))
+        for c in cats:
+            line(c, [i for i in ids if by[(i, "original")]["category"] == c])
+        line("overall", ids)
+        print("segments per model (humans "
+              f"{np.mean([by[(i, 'original')]['human_segments'] for i in ids]):.1f}): " + "  ".join(
+                  f"{v} {np.mean([by[(i, v)]['segments'] for i in ids]):.1f}" for v in variants))
+        print("1 - RI of ours on the new mesh against ours on the original carried (%): " + "  ".join(
+            f"{v} {100 * np.nanmean([by[(i, v)]['ri_error_vs_original'] for i in ids]):.2f}"
+            for v in variants[1:]))
+        print("faces (sum): " + "  ".join(f"{v} {int(sum(by[(i, v)]['faces'] for i in ids))}"
+                                          for v in variants) +
+              "; meshes with border edges: " + "  ".join(
+                  f"{v} {sum(by[(i, v)]['border_edges'] > 0 for i in ids)}" for v in variants))
+        print("seconds (features + H + segment, summed; wall / CPU): " + "  ".join(
+            f"{v} {sum(by[(i, v)]['seconds'] for i in ids):.0f}/"
+            f"{sum(by[(i, v)]['cpu_seconds'] for i in ids):.0f}" for v in variants))
+        worst = sorted(ids, key=lambda i: -max(abs(by[(i, v)]["rand_index_error"] -
+                                                    by[(i, "original")]["rand_index_error"])
+                                               for v in variants[1:]))[:8]
+        print("largest per-model changes (id category: 1 - RI % per variant, segments):")
+        for i in worst:
+            print(f"  {i:>4} {by[(i, 'original')]['category']:<10}" + "  ".join(
+                f"{v} {100 * by[(i, v)]['rand_index_error']:.1f} ({int(by[(i, v)]['segments'])})"
+                for v in variants))
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--models", default="all", help="all, internal, or a comma list of ids")
+    parser.add_argument("--variants", default=",".join(VARIANTS))
+    parser.add_argument("--tsv", default="/tmp/resquality/rows.tsv")
+    parser.add_argument("--work", default="/tmp/resquality/meshes", help="remeshed meshes kept here")
+    parser.add_argument("--internal-model", default="/tmp/gen-models/internal95_T50.json",
+                        help="model trained on the 95 (bench/run_learning_cv.py --internal-test "
+                             "--rounds 50 --segment-rounds 50 --model-dir /tmp/gen-models)")
+    parser.add_argument("--remesh-tool", default=os.path.join(ROOT, "build", "bench", "bench_cgal_remesh"))
+    parser.add_argument("--summary-only", action="store_true")
+    parser.add_argument("--fresh", action="store_true", help="discard the rows of --tsv first")
+    args = parser.parse_args()
+    variants = args.variants.split(",")
+    if variants[0] != "original" or set(variants) - set(VARIANTS):
+        parser.error(f"--variants: original first, then any of {VARIANTS[1:]}")
+    os.makedirs(args.work, exist_ok=True)
+    os.makedirs(os.path.dirname(os.path.abspath(args.tsv)), exist_ok=True)
+    if args.fresh and os.path.exists(args.tsv):
+        os.remove(args.tsv)
+    if not args.summary_only:
+        internal = internal_test_ids()
+        models = princeton_models(DATA)
+        if args.models == "internal":
+            models = [m for m in models if m.model_id in internal]
+        elif args.models != "all":
+            wanted = {int(i) for i in args.models.split(",")}
+            models = [m for m in models if m.model_id in wanted]
+        models.sort(key=lambda m: (m.model_id not in internal, m.model_id))  # untouched 19 first
+        categories = read_categories(DATA)
+        shipped = load_model(None)
+        internal_model = load_model(args.internal_model)
+        done = {(r["source"], r["id"], r["variant"]) for r in read_rows(args.tsv)}
+        new_file = not os.path.exists(args.tsv)
+        with open(args.tsv, "a") as out:
+            if new_file:
+                out.write("\t".join(COLUMNS) + "\n")
+
+            def write(row):
+                out.write("\t".join(f"{x:.6g}" if isinstance(x, float) else str(x) for x in row) + "\n")
+                out.flush()
+                print(" ".join(str(x) if not isinstance(x, float) else f"{x:.4g}" for x in row), flush=True)
+            start = time.perf_counter()
+            for k, model in enumerate(models):
+                sources = {"shipped": shipped}
+                if model.model_id in internal:
+                    sources["internal95"] = internal_model
+                run_model(model, variants, sources, categories, args.remesh_tool, args.work, done, write)
+                print(f"[{k + 1}/{len(models)}] model {model.model_id} done, "
+                      f"{time.perf_counter() - start:.0f} s", flush=True)
+    summary(read_rows(args.tsv), variants)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
