@@ -10,7 +10,11 @@ human segmentation carried to the mesh's faces:
              face keeps its parent's labels;
   remesh1    CGAL isotropic remeshing to about the same face count, and
   remesh4    to about 4x (build/bench/bench_cgal_remesh; a new face takes the labels of the
-             original face holding the closest point to its centroid).
+             original face holding the closest point to its centroid);
+  sub4h      (only with --variants) the subdivision segmented with H carried from the original
+             (an edge's halves keep its H, an edge inside a parent face the mean of the two
+             edges whose midpoints it joins): the segmentation stages alone, without the
+             features' change with resolution.
 Two boundary models, both reported: the shipped one on every model (trained on all 114:
 in-sample, but original against new resolution is the comparison), and the model trained on
 the 95 models outside bench/internal_test_models.txt on those 19 (untouched; made by
@@ -22,7 +26,7 @@ Rows are appended to --tsv as they are made (a rerun skips the rows present: --f
 over); the summary is printed from the whole file. A benchmark, not a test.
 
 Usage: bench/run_resolution_quality.py [--models all|internal|ID,ID,...] [--variants
-    original,sub4,remesh1,remesh4] [--tsv FILE] [--work DIR] [--internal-model FILE]
+    original,sub4,remesh1,remesh4[,sub4h]] [--tsv FILE] [--work DIR] [--internal-model FILE]
     [--remesh-tool EXE] [--summary-only] [--fresh]
 """
 
@@ -50,10 +54,17 @@ from run_learning_cv import internal_test_ids  # noqa: E402
 from run_scaling_bench import subdivide  # noqa: E402
 
 DATA = os.path.join(os.path.dirname(ROOT), "shared", "data", "princeton-seg")
-VARIANTS = ["original", "sub4", "remesh1", "remesh4"]
+VARIANTS = ["original", "sub4", "remesh1", "remesh4", "sub4h"]
 COLUMNS = ["source", "id", "category", "variant", "vertices", "faces", "rand_index_error",
            "segments", "human_segments", "ri_error_vs_original", "seconds", "cpu_seconds",
            "border_edges"]
+
+
+def index_in_category(data_dir):
+    """model id -> index_in_category (third column of categories.tsv)."""
+    with open(os.path.join(data_dir, "categories.tsv")) as f:
+        rows = [r for r in csv.reader((l for l in f if not l.startswith("#")), delimiter="\t")]
+    return {int(r[0]): int(r[2]) for r in rows if len(r) >= 3}
 
 
 def rand_error(V, F, labels, truths):
@@ -95,7 +106,7 @@ def run_model(model, variants, sources, categories, tool, work, done, write):
             continue
         if variant == "original":
             V, F, parent = mesh.V, mesh.F, np.arange(mesh.num_faces)
-        elif variant == "sub4":
+        elif variant in ("sub4", "sub4h"):
             V, F = subdivide(mesh.V, mesh.F)
             parent = np.tile(np.arange(mesh.num_faces), 4)  # subdivide() stacks 4 blocks of children
         else:
@@ -103,11 +114,17 @@ def run_model(model, variants, sources, categories, tool, work, done, write):
         V, F = np.ascontiguousarray(V, np.float64), np.ascontiguousarray(F, np.int32)
         carried = [np.ascontiguousarray(t[parent]) for t in truths]
         t, cpu = time.perf_counter(), time.process_time()
-        X = edge_features(V, F).features
+        if variant == "sub4h":  # the original's features; H carried to the subdivision below
+            original = edge_features(np.ascontiguousarray(mesh.V, np.float64),
+                                     np.ascontiguousarray(mesh.F, np.int32))
+            X, carry = original.features, carried_h(mesh.V, original.edges, V, F)
+        else:
+            X, carry = edge_features(V, F).features, None
         feature_seconds, feature_cpu = time.perf_counter() - t, time.process_time() - cpu
         for name in todo:
             t, cpu = time.perf_counter(), time.process_time()
-            result = Segmenter(V, F, H=sources[name].evaluate(X)).segment()
+            H = sources[name].evaluate(X)
+            result = Segmenter(V, F, H=H if carry is None else carry(H)).segment()
             seconds = feature_seconds + time.perf_counter() - t
             cpu_seconds = feature_cpu + time.process_time() - cpu
             labels = np.asarray(result.face_labels)
@@ -118,6 +135,26 @@ def run_model(model, variants, sources, categories, tool, work, done, write):
             write([name, model.model_id, categories.get(model.model_id, "?"), variant, len(V),
                    len(F), rand_error(V, F, labels, carried), result.num_segments, humans,
                    vs_original, seconds, cpu_seconds, border_edge_count(F)])
+
+
+def carried_h(V, edges, V2, F2):
+    """H of a mesh -> H of its subdivide(): the two halves of an edge keep its value, an edge
+    joining two midpoints (inside a parent face) the mean of those two edges' values."""
+    n = len(V)
+    E = np.sort(np.asarray(edges, np.int64), axis=1)
+    index = {int(a) * n + int(b): i for i, (a, b) in enumerate(E)}
+    # subdivide() numbers the midpoint of the j-th sorted unique edge n + j.
+    order = np.array(sorted(index.items()), dtype=np.int64)  # by key = the sorted unique edges
+    parent_edge = order[:, 1]
+    E2 = np.sort(np.asarray(_native.mesh_edges(V2, F2), np.int64), axis=1)
+
+    def carry(H):
+        H = np.asarray(H, np.float64)
+        mid_h = H[parent_edge]  # H of the edge whose midpoint is vertex n + j
+        a, b = E2[:, 0], E2[:, 1]
+        return np.ascontiguousarray(np.where(a < n, mid_h[b - n],
+                                             0.5 * (mid_h[np.maximum(a - n, 0)] + mid_h[b - n])))
+    return carry
 
 
 def read_rows(path):
@@ -180,7 +217,9 @@ def summary(rows, variants):
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--models", default="all", help="all, internal, or a comma list of ids")
-    parser.add_argument("--variants", default=",".join(VARIANTS))
+    parser.add_argument("--variants", default=",".join(VARIANTS[:4]),
+                        help="original first; sub4h (not by default) segments the subdivision "
+                             "with H carried from the original (the stages alone, no features)")
     parser.add_argument("--tsv", default="/tmp/resquality/rows.tsv")
     parser.add_argument("--work", default="/tmp/resquality/meshes", help="remeshed meshes kept here")
     parser.add_argument("--internal-model", default="/tmp/gen-models/internal95_T50.json",
@@ -205,7 +244,10 @@ def main():
         elif args.models != "all":
             wanted = {int(i) for i in args.models.split(",")}
             models = [m for m in models if m.model_id in wanted]
-        models.sort(key=lambda m: (m.model_id not in internal, m.model_id))  # untouched 19 first
+        # The untouched 19 first, then round-robin over the categories (index in category, id),
+        # so that a run stopped early still covers every category.
+        rank = index_in_category(DATA)
+        models.sort(key=lambda m: (m.model_id not in internal, rank.get(m.model_id, 99), m.model_id))
         categories = read_categories(DATA)
         shipped = load_model(None)
         internal_model = load_model(args.internal_model)
