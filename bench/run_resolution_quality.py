@@ -157,6 +157,69 @@ def carried_h(V, edges, V2, F2):
     return carry
 
 
+def _components(n, pairs):
+    """Label of the connected component of each of n nodes joined by the rows of pairs."""
+    label = np.arange(n)
+    while True:  # hook every node and its root to the least label seen, then compress fully
+        low = label.copy()
+        np.minimum.at(low, pairs[:, 0], label[pairs[:, 1]])
+        np.minimum.at(low, pairs[:, 1], label[pairs[:, 0]])
+        np.minimum.at(low, label, low)
+        while True:
+            jumped = low[low]
+            if np.array_equal(jumped, low):
+                break
+            low = jumped
+        if np.array_equal(low, label):
+            return label
+        label = low
+
+
+def manifold_report(F):
+    """(edges not in exactly 2 faces, vertices whose faces form more than one fan, components)."""
+    F = np.asarray(F, np.int64)
+    nf = len(F)
+    corner_v = F.reshape(-1)  # corner 3 f + k is vertex F[f, k]
+    a = np.concatenate([F[:, 0], F[:, 1], F[:, 2]])
+    b = np.concatenate([F[:, 1], F[:, 2], F[:, 0]])
+    ca = np.concatenate([3 * np.arange(nf), 3 * np.arange(nf) + 1, 3 * np.arange(nf) + 2])
+    cb = np.concatenate([3 * np.arange(nf) + 1, 3 * np.arange(nf) + 2, 3 * np.arange(nf)])
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    order = np.lexsort((hi, lo))
+    lo, hi, ca, cb, a = lo[order], hi[order], ca[order], cb[order], a[order]
+    key = lo * (F.max() + 1) + hi
+    start = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+    counts = np.diff(np.r_[start, len(key)])
+    bad_edges = int((counts != 2).sum())
+    i = start[counts == 2]
+    j = i + 1
+    # corners of the same vertex on the two faces of an edge belong to one fan
+    same = a[i] == a[j]  # the two faces run the edge the same way (misoriented): match directly
+    first = np.where(same, ca[j], cb[j])
+    second = np.where(same, cb[j], ca[j])
+    pairs = np.concatenate([np.column_stack([ca[i], first]), np.column_stack([cb[i], second])])
+    fan = _components(3 * nf, pairs)
+    used = np.unique(corner_v)
+    fans = np.unique(np.column_stack([corner_v, fan]), axis=0)[:, 0]
+    bad_vertices = int((np.bincount(fans)[used] > 1).sum())
+    face_pairs = np.column_stack([ca[i] // 3, ca[j] // 3])
+    components = len(np.unique(_components(nf, face_pairs)))
+    return bad_edges, bad_vertices, components
+
+
+def check_meshes(work):
+    """Print the manifold report of every remeshed mesh kept in work/."""
+    names = sorted(n for n in os.listdir(work) if n.endswith(".off") and ".tmp." not in n)
+    total_bad = 0
+    for name in names:
+        mesh = load_mesh(os.path.join(work, name))
+        bad_edges, bad_vertices, components = manifold_report(mesh.F)
+        total_bad += bad_edges + bad_vertices
+        print(f"{name}: faces {mesh.num_faces}, edges not in 2 faces {bad_edges}, "
+              f"non-manifold vertices {bad_vertices}, components {components}")
+    print(f"{len(names)} meshes, {total_bad} non-manifold edges and vertices in all")
+
+
 def read_rows(path):
     if not os.path.exists(path):
         return []
@@ -191,6 +254,14 @@ def summary(rows, variants):
         for c in cats:
             line(c, [i for i in ids if by[(i, "original")]["category"] == c])
         line("overall", ids)
+        parts = []
+        for v in variants[1:]:
+            d = 100 * np.array([by[(i, v)]["rand_index_error"] - by[(i, "original")]["rand_index_error"]
+                                for i in ids])
+            se = d.std(ddof=1) / np.sqrt(len(d)) if len(d) > 1 else float("nan")
+            parts.append(f"{v} {d.mean():+.2f} +- {se:.2f} ({(d < -0.1).sum()} better, "
+                         f"{(d > 0.1).sum()} worse by > 0.1)")
+        print("paired difference to the original, mean +- standard error (points): " + "; ".join(parts))
         print("segments per model (humans "
               f"{np.mean([by[(i, 'original')]['human_segments'] for i in ids]):.1f}): " + "  ".join(
                   f"{v} {np.mean([by[(i, v)]['segments'] for i in ids]):.1f}" for v in variants))
@@ -227,8 +298,14 @@ def main():
                              "--rounds 50 --segment-rounds 50 --model-dir /tmp/gen-models)")
     parser.add_argument("--remesh-tool", default=os.path.join(ROOT, "build", "bench", "bench_cgal_remesh"))
     parser.add_argument("--summary-only", action="store_true")
+    parser.add_argument("--check-meshes", action="store_true",
+                        help="print whether every remeshed mesh in --work is closed and manifold, "
+                             "and its components, then exit")
     parser.add_argument("--fresh", action="store_true", help="discard the rows of --tsv first")
     args = parser.parse_args()
+    if args.check_meshes:
+        check_meshes(args.work)
+        return 0
     variants = args.variants.split(",")
     if variants[0] != "original" or set(variants) - set(VARIANTS):
         parser.error(f"--variants: original first, then any of {VARIANTS[1:]}")
