@@ -110,7 +110,11 @@ def run_model(model, variants, sources, categories, tool, work, done, write):
             V, F = subdivide(mesh.V, mesh.F)
             parent = np.tile(np.arange(mesh.num_faces), 4)  # subdivide() stacks 4 blocks of children
         else:
-            V, F, parent = remesh(tool, model.mesh_path, int(variant[len("remesh"):]), work)
+            try:
+                V, F, parent = remesh(tool, model.mesh_path, int(variant[len("remesh"):]), work)
+            except RuntimeError as e:  # reported, and the model left out of this variant's means
+                print(f"remesh failed, {variant} of model {model.model_id} skipped: {e}", flush=True)
+                continue
         V, F = np.ascontiguousarray(V, np.float64), np.ascontiguousarray(F, np.int32)
         carried = [np.ascontiguousarray(t[parent]) for t in truths]
         t, cpu = time.perf_counter(), time.process_time()
