@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """H of every chosen-on held-out model (partition seeds 0, 1, 2; H from the fold model that did
 not see it) and of the 19 untouched models (internal95_T50.json), exactly as
-bench/run_learning_cv.py --internal-test computes them, saved for bench/segbands_eval.py.
+bench/run_learning_cv.py --internal-test computes them, saved for bench/rescore_saved_h.py.
 Needs the fold models in /tmp/gen-models and the feature cache /tmp/gen-cache.
-usage: bench/segbands_prep_h.py   (writes /tmp/segbands/data.pkl)"""
+usage: bench/save_fold_h.py   (writes /tmp/segbands/data.pkl)"""
 import os, sys, pickle, numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__))); sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "addon"))
 import run_learning_cv as R

@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
-"""segment() and the Rand index on the H saved by bench/segbands_prep_h.py: the chosen-on figure
+"""segment() and the Rand index on the H saved by bench/save_fold_h.py: the chosen-on figure
 (seeds 0, 1, 2 and their mean) and the untouched one, with the segment counts and the categories
 outside 1.3x the humans' mean, as bench/run_learning_cv.py prints them (same numbers, without
 loading features or models). Segmentation options as NAME=VALUE; ADDON=dir picks the module.
-usage: bench/segbands_eval.py [NAME=VALUE ...] [--seeds 0,1,2] [--no-u] [--per FILE]"""
+usage: bench/rescore_saved_h.py [NAME=VALUE ...] [--seeds 0,1,2] [--no-u] [--per FILE]"""
 import os, sys, time, pickle, numpy as np
 sys.path.insert(0, os.environ.get("ADDON", os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "addon")))
 from meshseg import _native
