@@ -371,8 +371,9 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
     # Motion boundaries are where the parts move apart, whatever the reference frame's shape
     # there (a straight elbow is flat, a bent one convex outside), so convex loops stay.
     seg_options.setdefault("keep_convex_loops", True)
-    # The merge's score was learned on shape boundaries, not on motion ones.
+    # The merge's score and the band rule were chosen on shape boundaries, not on motion ones.
     seg_options.setdefault("merge_weak_boundaries", False)
+    seg_options.setdefault("max_band_height", 0.0)
     report(0.9, "segmentation of the reference frame")
     t = time.perf_counter()
     segmentation = Segmenter(V, F, H=H_max).segment(**seg_options)
