@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <string>
 #include <utility>
 
 #include "meshseg/edge_features.h"
@@ -211,5 +212,18 @@ BoundaryCutScore default_boundary_cut_score() {
 }
 
 double default_max_cut_probability() { return kMaxCutProbability; }
+
+std::vector<char> edges_of_regions(int num_edges, const std::vector<EdgeSet>& regions) {
+  std::vector<char> flags;
+  for (const auto& region : regions)
+    for (const int e : region) {
+      if (e < 0 || e >= num_edges)
+        throw InvalidInput("painted region edge " + std::to_string(e) + " is not an edge of the " +
+                           std::to_string(num_edges) + "-edge mesh");
+      if (flags.empty()) flags.assign(num_edges, 0);
+      flags[e] = 1;
+    }
+  return flags;
+}
 
 }  // namespace meshseg

@@ -215,12 +215,7 @@ void add_other_levels(const Mesh& mesh, const MeshTables& tables, const VectorXd
 void merge_weak(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
                 const std::vector<EdgeSet>& user_regions, Segmentation& out) {
   const auto start = Clock::now();
-  std::vector<char> painted;
-  for (const auto& region : user_regions)
-    for (const int e : region) {
-      if (painted.empty()) painted.assign(mesh.num_edges(), 0);
-      painted[e] = 1;
-    }
+  const std::vector<char> painted = edges_of_regions(mesh.num_edges(), user_regions);
   Labels merged = merge_weak_boundaries(mesh, H, out.labels, default_boundary_cut_score(),
                                         default_max_cut_probability(), painted);
   if (merged.num_segments != out.labels.num_segments) {

@@ -180,6 +180,27 @@ TEST(RigRefinement, ReleasesAJointTheMotionDoesNotSupport) {
   EXPECT_THROW(refine_rig(mesh, a.frames, parts.labels, true_released, release), InvalidInput);
 }
 
+/// A smooth_chain animation cut at z = 0: fit_rig's rig of the two halves, and that rig
+/// refined (refine_rig) and measured.
+struct TwoHalves {
+  Mesh mesh;
+  LabelSkeletonResult unrefined;
+  Rig refined;
+};
+
+TwoHalves refined_halves(const test::Animation& a) {
+  TwoHalves out{Mesh::from_arrays(a.mesh.V, a.mesh.F), {}, {}};
+  const VectorXi halves = test::labels_by_centroid(
+      a.mesh, [](const Eigen::Vector3d& c) { return c.z() < 0 ? 0 : 1; });
+  SkeletonPipelineOptions plain;
+  plain.refine_rig = false;
+  out.unrefined = skeleton_from_labels(out.mesh, a.frames, halves, plain);
+  out.refined = out.unrefined.rig;
+  refine_rig(out.mesh, a.frames, out.unrefined.labels, out.refined);
+  measure_rig(out.mesh, a.frames, out.unrefined.labels, plain.rig, out.refined);
+  return out;
+}
+
 TEST(RigRefinement, RecoversTheKnownBlendOfATwoBoneBend) {
   // Two parts skinned with a smoothstep blend over 0.4 on each side of the joint (z = 0),
   // segmented at the joint: the refined weights are the blend that made the frames.
@@ -187,16 +208,11 @@ TEST(RigRefinement, RecoversTheKnownBlendOfATwoBoneBend) {
   const test::Animation a = test::smooth_chain(
       {0.0}, {{0}, {0.6}, {-0.5}, {0.9}, {0.3}, {-0.8}}, {{0}, {0.4}, {-0.3}, {0.2}, {0.7}, {0}},
       band);
-  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
-  const VectorXi halves = test::labels_by_centroid(
-      a.mesh, [](const Eigen::Vector3d& c) { return c.z() < 0 ? 0 : 1; });
-  SkeletonPipelineOptions plain;
-  plain.refine_rig = false;
-  const LabelSkeletonResult r = skeleton_from_labels(mesh, a.frames, halves, plain);
+  const TwoHalves fit = refined_halves(a);
+  const Mesh& mesh = fit.mesh;
+  const LabelSkeletonResult& r = fit.unrefined;
+  const Rig& rig = fit.refined;
   ASSERT_EQ(r.rig.num_bones, 2);
-  Rig rig = r.rig;
-  refine_rig(mesh, a.frames, r.labels, rig);
-  measure_rig(mesh, a.frames, r.labels, plain.rig, rig);
   int upper = -1;  // the bone of the part above the joint
   for (int v = 0; v < mesh.num_vertices() && upper < 0; ++v)
     if (a.mesh.V(v, 2) > 1.5) upper = r.labels.vertex_labels(v);
@@ -235,16 +251,11 @@ TEST(RigRefinement, LongSequencesFitEveryFrameNotOnlyTheUpdatedOnes) {
     twist[k] = {odd_pose ? 0.9 : 0.2 * std::cos(0.03 * k)};
   }
   const test::Animation a = test::smooth_chain({0.0}, bend, twist, 0.4);
-  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
-  const VectorXi halves = test::labels_by_centroid(
-      a.mesh, [](const Eigen::Vector3d& c) { return c.z() < 0 ? 0 : 1; });
-  SkeletonPipelineOptions plain;
-  plain.refine_rig = false;
-  const LabelSkeletonResult r = skeleton_from_labels(mesh, a.frames, halves, plain);
+  const TwoHalves fit = refined_halves(a);
+  const Mesh& mesh = fit.mesh;
+  const LabelSkeletonResult& r = fit.unrefined;
+  const Rig& rig = fit.refined;
   ASSERT_EQ(r.rig.num_bones, 2);
-  Rig rig = r.rig;
-  refine_rig(mesh, a.frames, r.labels, rig);
-  measure_rig(mesh, a.frames, r.labels, plain.rig, rig);
   ASSERT_EQ(rig.transforms.rows(), K);
   ASSERT_EQ(rig.frame_error_percent.size(), K);
   EXPECT_LT(rig.error_percent, 0.5 * r.rig.error_percent);

@@ -70,5 +70,13 @@ TEST(SegmentMerging, BadInputThrows) {
   EXPECT_THROW(segment_boundaries(b.mesh, b.H, b.labels), InvalidInput);
 }
 
+TEST(SegmentMerging, PaintedRegionsBecomeKeptEdges) {
+  EXPECT_TRUE(edges_of_regions(5, {}).empty());
+  EXPECT_TRUE(edges_of_regions(5, {{}}).empty());
+  EXPECT_EQ(edges_of_regions(5, {{1, 3}, {3}}), (std::vector<char>{0, 1, 0, 1, 0}));
+  EXPECT_THROW(edges_of_regions(5, {{5}}), InvalidInput);
+  EXPECT_THROW(edges_of_regions(5, {{-1}}), InvalidInput);
+}
+
 }  // namespace
 }  // namespace meshseg

@@ -115,12 +115,7 @@ Segmentation segment_by_stages(const Mesh& mesh, const VectorXd& H,
   }
   if (options.merge_weak_boundaries && !options.thesis_pipeline) {
     // The learned merge of weak boundaries; painted boundaries stay.
-    std::vector<char> painted;
-    for (const auto& region : user_regions)
-      for (const int e : region) {
-        if (painted.empty()) painted.assign(mesh.num_edges(), 0);
-        painted[e] = 1;
-      }
+    const std::vector<char> painted = edges_of_regions(mesh.num_edges(), user_regions);
     Labels merged = merge_weak_boundaries(mesh, H, out.labels, default_boundary_cut_score(),
                                           default_max_cut_probability(), painted);
     if (merged.num_segments != out.labels.num_segments) {

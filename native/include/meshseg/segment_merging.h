@@ -68,6 +68,10 @@ std::vector<SegmentMerge> weak_boundary_merges(const Mesh& mesh, const VectorXd&
                                                double max_cut_probability,
                                                const std::vector<char>& kept_edges = {});
 
+/// Per edge of a mesh with `num_edges` edges, 1 on the edges of any of `regions` (a user's painted
+/// boundaries), as weak_boundary_merges' kept_edges; empty when there are none.
+std::vector<char> edges_of_regions(int num_edges, const std::vector<EdgeSet>& regions);
+
 /// \brief `labels` after weak_boundary_merges, renumbered by decreasing area (labels_by_area).
 Labels merge_weak_boundaries(const Mesh& mesh, const VectorXd& H, const Labels& labels,
                              const BoundaryCutScore& score, double max_cut_probability,
