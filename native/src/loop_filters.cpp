@@ -265,10 +265,6 @@ void drop_band_and_patch_loops(const Mesh& mesh, const MeshTables& tables, const
   }
 }
 
-}  // namespace detail
-
-namespace detail {
-
 bool is_convex_loop(const Mesh& mesh, const MeshTables& tables, const VertexPath& loop) {
   return mean_loop_dihedral_angle(mesh, tables, loop) > kMaxLoopDihedralAngle;
 }
@@ -327,10 +323,7 @@ void drop_band_and_patch_loops(const Mesh& mesh, const VectorXd& H,
                                const SegmentationOptions& options, Labels& labels,
                                std::vector<VertexPath>& loops) {
   detail::check_edge_function(mesh, H);
-  if (labels.face_labels.size() != mesh.num_faces() ||
-      (mesh.num_faces() > 0 && (labels.face_labels.minCoeff() < 0 ||
-                                labels.face_labels.maxCoeff() >= labels.num_segments)))
-    throw InvalidInput("face labels do not match the mesh");
+  detail::check_labels(mesh, labels);
   const MeshTables tables(mesh);
   detail::check_loops(mesh, tables, loops);
   detail::drop_band_and_patch_loops(mesh, tables, H, options.max_band_height,

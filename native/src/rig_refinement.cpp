@@ -504,8 +504,9 @@ std::vector<char> place_joints(const Mesh& reference, const FrameMatrix& T, doub
       // are), else the anchor; left where neither is inside (an open cut's centroid). Bones are
       // kept inside afterwards (place_bones_inside): a head moved there would no longer be the
       // point both bones turn about (horse-collapse's gap 2.5% of the diagonal, lion-poses' 0.59).
-      const Eigen::Vector3d from = inside_mesh(reference, j0) ? j0 : anchor;
-      if (inside_mesh(reference, from)) {
+      const bool j0_inside = inside_mesh(reference, j0);
+      const Eigen::Vector3d from = j0_inside ? j0 : anchor;
+      if (j0_inside || inside_mesh(reference, anchor)) {
         double lo = 0.0, hi = 1.0;
         for (int i = 0; i < kJointBisections; ++i) {
           const double mid = 0.5 * (lo + hi);

@@ -58,14 +58,6 @@ struct PairSums {
 
 using PairMap = std::map<std::pair<int, int>, PairSums>;
 
-void check_labels(const Mesh& mesh, const Labels& labels) {
-  if (labels.face_labels.size() != mesh.num_faces())
-    throw InvalidInput("face labels do not match the mesh");
-  for (int f = 0; f < mesh.num_faces(); ++f)
-    if (labels.face_labels(f) < 0 || labels.face_labels(f) >= labels.num_segments)
-      throw InvalidInput("face label out of range 0 .. num_segments - 1");
-}
-
 PairMap pair_sums(const Mesh& mesh, const VectorXd& H, const Labels& labels,
                   const std::vector<char>& kept_edges) {
   PairMap pairs;
@@ -140,7 +132,7 @@ double boundary_cut_probability(const BoundaryCutScore& score,
 std::vector<SegmentBoundary> segment_boundaries(const Mesh& mesh, const VectorXd& H,
                                                 const Labels& labels) {
   detail::check_edge_function(mesh, H);
-  check_labels(mesh, labels);
+  detail::check_labels(mesh, labels);
   const PairMap pairs = pair_sums(mesh, H, labels, {});
   const SegmentSums seg = segment_sums(pairs, labels.num_segments);
   const auto area = segment_areas(mesh, labels);
@@ -156,7 +148,7 @@ std::vector<SegmentMerge> weak_boundary_merges(const Mesh& mesh, const VectorXd&
                                                double max_cut_probability,
                                                const std::vector<char>& kept_edges) {
   detail::check_edge_function(mesh, H);
-  check_labels(mesh, labels);
+  detail::check_labels(mesh, labels);
   if (!kept_edges.empty() && static_cast<int>(kept_edges.size()) != mesh.num_edges())
     throw InvalidInput("kept edges do not match the mesh's edges");
   PairMap pairs = pair_sums(mesh, H, labels, kept_edges);

@@ -18,6 +18,8 @@ namespace meshseg::detail {
 
 /// Throws InvalidInput unless H has one finite value per edge.
 void check_edge_function(const Mesh& mesh, const VectorXd& H);
+/// One label in 0 .. num_segments - 1 per face, else InvalidInput.
+void check_labels(const Mesh& mesh, const Labels& labels);
 
 /// Connectivity that the stages look up in their inner loops, as flat arrays: OpenMesh's
 /// find_halfedge and circulators cost more than the work around them. Built once per segment()

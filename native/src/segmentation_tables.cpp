@@ -20,6 +20,14 @@ void check_edge_function(const Mesh& mesh, const VectorXd& H) {
       throw InvalidInput("H of edge " + std::to_string(e) + " is not finite");
 }
 
+void check_labels(const Mesh& mesh, const Labels& labels) {
+  if (labels.face_labels.size() != mesh.num_faces())
+    throw InvalidInput("face labels do not match the mesh");
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    if (labels.face_labels(f) < 0 || labels.face_labels(f) >= labels.num_segments)
+      throw InvalidInput("face label out of range 0 .. num_segments - 1");
+}
+
 void check_loops(const Mesh& mesh, const MeshTables& tables, const std::vector<VertexPath>& loops) {
   const int nv = mesh.num_vertices();
   for (size_t l = 0; l < loops.size(); ++l) {
