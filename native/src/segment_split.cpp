@@ -33,10 +33,12 @@ constexpr double kSplitFrameTolerance = 0.03;
 /// leaves a small residual, and a rigid part leaves none.
 constexpr double kBendFrameTolerance = 0.002;
 /// Neither part of a bend's cut may be shorter than this along the distance from the source
-/// (fraction of the diagonal).
-constexpr double kMinBendPartLength = 0.04;
+/// (fraction of the diagonal): the cow's shoulder and cheburashka's hip bones are bands of
+/// about 0.02 at the top of their legs (0.04 left both legs whole).
+constexpr double kMinBendPartLength = 0.015;
 /// A cut is made only when it brings the RMS residual to at most this fraction of the segment's
-/// (0.5 leaves cheburashka's head on its torso; 0.65 cuts smoothly bending parts of cat, lion).
+/// (0.5 leaves cheburashka's head on its torso; 0.67 cuts cat's smoothly bending torso and tail,
+/// but also cuts a smooth two-joint chain three times).
 constexpr double kSplitMaxRatio = 0.6;
 /// Neither part of a cut may have less than this fraction of the mesh's area.
 constexpr double kMinCutPartAreaFraction = 0.01;
@@ -163,8 +165,10 @@ Residuals residuals_of(const Splitter& sp, const Members& m) {
   return r;
 }
 
-/// Where cuts are measured from: the segment's border with each neighbour, else (no neighbour)
-/// one end of its geodesic diameter.
+/// Where cuts are measured from: the segment's border with each neighbour and, with two or more
+/// neighbours, its whole border (a leg whose top borders the torso and the neck: a level set
+/// from one of them ends on the other and is no bend's cut), else (no neighbour) one end of
+/// its geodesic diameter.
 std::vector<std::vector<int>> cut_sources(const Splitter& sp, int s, const VectorXi& vlabel,
                                           const Members& m) {
   const auto& off = sp.mesh.adjacency_offsets();
@@ -177,7 +181,10 @@ std::vector<std::vector<int>> cut_sources(const Splitter& sp, int s, const Vecto
         if (b.empty() || b.back() != v) b.push_back(v);
       }
   std::vector<std::vector<int>> sources;
+  std::vector<int> whole;
+  for (const auto& [n, b] : border) whole.insert(whole.end(), b.begin(), b.end());
   for (auto& [n, b] : border) sources.push_back(std::move(b));
+  if (sources.size() > 1) sources.push_back(std::move(whole));
   if (sources.empty()) {
     const std::vector<double> d0 = distance_within(sp.mesh, m.inside, {m.vertices[0]});
     int far = m.vertices[0];

@@ -381,6 +381,36 @@ TEST(SplitNonrigidSegments, TwentyDegreeBendsWithSmallResidualsGetJoints) {
   EXPECT_EQ(split_nonrigid_segments(mesh, slight.frames, slight.face_labels).num_splits, 0);
 }
 
+TEST(SplitNonrigidSegments, AShortPartAtTheTopOfALimbOnTwoSegmentsGetsItsJoint) {
+  // A limb (z > -1) on a base of two static segments (x < 0 and x >= 0, as a leg on the torso
+  // and the neck) with a short part at its top (z -1 to -0.854, 3.5% of the diagonal, like the
+  // cow's shoulder bone): the whole limb turns 40 degrees at its top in frame 2, the limb below
+  // the short part turns 30 degrees against it in frame 5, smoothly skinned, no crease. The
+  // second joint, inside the limb's segment, is found from the motion; a level set from one
+  // base segment's border ends on the other's, so the cut is measured from the whole border.
+  // On ring 24 of 96, and half-way between rings 27 and 28, so that with a blend narrower than
+  // the rings' spacing every vertex moves with one part (a ring on the joint, turning half-way,
+  // would be a part of its own).
+  const double top = -1.0, knee = -1.0 + 3.5 * 4.0 / 96;
+  std::vector<std::vector<double>> bend(8, {0.0, 0.0}), twist(8, {0.0, 0.0});
+  bend[2] = {40.0 * 3.14159265358979 / 180.0, 0.0};
+  bend[5] = {0.0, 30.0 * 3.14159265358979 / 180.0};
+  auto a = test::smooth_chain({top, knee}, bend, twist, 0.01, 96);
+  a.face_labels = test::labels_by_centroid(a.mesh, [&](const Eigen::Vector3d& c) {
+    return c.z() > top ? 1 : (c.x() < 0 ? 0 : 2);
+  });
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const double diagonal = mesh.bbox_diagonal();
+  const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
+  ASSERT_EQ(split.num_splits, 1);
+  ASSERT_EQ(split.loops.size(), 1u);
+  // A closed ring across the limb at the second joint, on one of the two rings beside it
+  // (0.021 away; the short part is 0.146 long, a cut at its top or lower in the limb misses by
+  // 0.06 or more).
+  EXPECT_TRUE(is_edge_path(mesh, split.loops[0], true));
+  EXPECT_LT((centroid(mesh, split.loops[0]) - a.joints[1]).norm(), 0.01 * diagonal);
+}
+
 TEST(SplitNonrigidSegments, RigidPartsAreNotCutAndBadInputIsRefused) {
   // The bending tube's true halves are rigid: nothing to cut, labels only renumbered.
   const auto a = test::bending_tube({0.0, 0.4, 0.8, 1.2});

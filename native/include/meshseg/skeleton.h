@@ -66,8 +66,8 @@ struct SegmentSplit {
 /// motion-based methods the thesis cites, 4.5, would find it). A segment is tested when its RMS
 /// rigid-fit residual over the frames, or in its worst frame, is above a fixed fraction of the
 /// diagonal (segment_split.cpp). Cuts are level sets of the geodesic distance, inside the
-/// segment, from its border with one neighbour (or, for a segment with no neighbour, from one
-/// end of its geodesic diameter), so each cut is a loop across the segment and the joint sits at
+/// segment, from its border with one neighbour or with all of them (or, for a segment with no
+/// neighbour, from one end of its geodesic diameter), so each cut is a loop across the segment and the joint sits at
 /// its centroid; the cut of least total residual (both parts' Kabsch residuals over the frames)
 /// is taken when it removes most of the residual. Parts are tested again, up to 16 cuts. A cut
 /// that ends on the segment's border with another segment (or on a hole) is an open path.
