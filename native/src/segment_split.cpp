@@ -16,6 +16,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <set>
 #include <utility>
 #include <vector>
 
@@ -36,6 +37,11 @@ constexpr double kBendFrameTolerance = 0.002;
 /// (fraction of the diagonal): the cow's shoulder and cheburashka's hip bones are bands of
 /// about 0.02 at the top of their legs (0.04 left both legs whole).
 constexpr double kMinBendPartLength = 0.015;
+/// A bend's part shorter than this (fraction of the diagonal) is checked again with the
+/// vertices its faces give it: a band of a ring or two beside a segment border that is a ring
+/// off the motion's looks rigid by its vertices but, with the vertices of its faces, turns
+/// half-way and is no part.
+constexpr double kThinBendPartLength = 0.04;
 /// A cut is made only when it brings the RMS residual to at most this fraction of the segment's
 /// (0.5 leaves cheburashka's head on its torso; 0.67 cuts cat's smoothly bending torso and tail,
 /// but also cuts a smooth two-joint chain three times).
@@ -165,10 +171,10 @@ Residuals residuals_of(const Splitter& sp, const Members& m) {
   return r;
 }
 
-/// Where cuts are measured from: the segment's border with each neighbour and, with two or more
-/// neighbours, its whole border (a leg whose top borders the torso and the neck: a level set
-/// from one of them ends on the other and is no bend's cut), else (no neighbour) one end of
-/// its geodesic diameter.
+/// Where cuts are measured from: the segment's border with each neighbour and each connected
+/// piece of its border that runs along two or more neighbours (a leg whose top borders the
+/// torso and the neck: a level set from one of them ends on the other and is no bend's cut),
+/// else (no neighbour) one end of its geodesic diameter.
 std::vector<std::vector<int>> cut_sources(const Splitter& sp, int s, const VectorXi& vlabel,
                                           const Members& m) {
   const auto& off = sp.mesh.adjacency_offsets();
@@ -181,10 +187,33 @@ std::vector<std::vector<int>> cut_sources(const Splitter& sp, int s, const Vecto
         if (b.empty() || b.back() != v) b.push_back(v);
       }
   std::vector<std::vector<int>> sources;
-  std::vector<int> whole;
-  for (const auto& [n, b] : border) whole.insert(whole.end(), b.begin(), b.end());
+  // Connected pieces of the whole border (by mesh edges) that touch two or more neighbours.
+  std::map<int, int> piece;  // border vertex -> piece
+  for (const auto& [n, b] : border)
+    for (const int v : b) piece.emplace(v, -1);
+  int pieces = 0;
+  for (auto& [v0, p0] : piece) {
+    if (p0 >= 0) continue;
+    std::vector<int> stack{v0};
+    p0 = pieces;
+    while (!stack.empty()) {
+      const int v = stack.back();
+      stack.pop_back();
+      for (int i = off[v]; i < off[v + 1]; ++i) {
+        const auto it = piece.find(tgt[i]);
+        if (it != piece.end() && it->second < 0) it->second = pieces, stack.push_back(tgt[i]);
+      }
+    }
+    ++pieces;
+  }
+  std::vector<std::set<int>> piece_neighbours(pieces);
+  std::vector<std::vector<int>> piece_vertices(pieces);
+  for (const auto& [n, b] : border)
+    for (const int v : b) piece_neighbours[piece[v]].insert(n);
+  for (const auto& [v, p] : piece) piece_vertices[p].push_back(v);
   for (auto& [n, b] : border) sources.push_back(std::move(b));
-  if (sources.size() > 1) sources.push_back(std::move(whole));
+  for (int p = 0; p < pieces; ++p)
+    if (piece_neighbours[p].size() > 1) sources.push_back(std::move(piece_vertices[p]));
   if (sources.empty()) {
     const std::vector<double> d0 = distance_within(sp.mesh, m.inside, {m.vertices[0]});
     int far = m.vertices[0];
@@ -324,6 +353,23 @@ void relabel_parts(Splitter& sp, int s, const std::vector<int>& side) {
   }
 }
 
+/// Whether the two sides of a cut of segment s, with the vertices their faces give them, leave
+/// at most `bound` (sum of w |R x + t - y|^2) in frame k.
+bool removes_frame_residual(const Splitter& sp, int s, const std::vector<int>& side, int k,
+                            double bound) {
+  const int nf = sp.mesh.num_faces();
+  std::vector<int> label = sp.label;
+  const int other = sp.next_label;
+  for (int f = 0; f < nf; ++f)
+    if (side[f] == 1) label[f] = other;
+  const VectorXi vl = detail::vertex_labels_or_zero(sp.mesh, Eigen::Map<const VectorXi>(label.data(), nf));
+  detail::RigidStats near, far;
+  for (int v = 0; v < sp.mesh.num_vertices(); ++v)
+    if (vl(v) == s) near.add(sp.w(v), sp.x(v), sp.y(k, v));
+    else if (vl(v) == other) far.add(sp.w(v), sp.x(v), sp.y(k, v));
+  return detail::fit_rigid(near).residual + detail::fit_rigid(far).residual <= bound;
+}
+
 /// One attempt on segment s; true when it was cut (its cut's trails appended to `loops`).
 bool try_split(Splitter& sp, int s, const VectorXi& vlabel, std::vector<VertexPath>& loops) {
   const Members m = members_of(sp, s, vlabel);
@@ -362,6 +408,9 @@ bool try_split(Splitter& sp, int s, const VectorXi& vlabel, std::vector<VertexPa
                                               sp.mesh.om().vertex_handle(t.front()))
                                .is_valid())
         return false;
+  if (!removes_residual && best.shorter < kThinBendPartLength * sp.diag &&
+      !removes_frame_residual(sp, s, side, most, kSplitMaxRatio * kSplitMaxRatio * r.frame[most]))
+    return false;
   relabel_parts(sp, s, side);
   for (auto& t : trails) loops.push_back(std::move(t));
   return true;
