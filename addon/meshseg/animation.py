@@ -352,6 +352,7 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
                 rows = np.ascontiguousarray(flat[idx])
             _, h_max, _ = evaluator.evaluate(rows)
             np.maximum(H_max, h_max, out=H_max)
+        del evaluator  # its posed meshes and buffers (tens of MB per thread) before the rig
         seconds["frame_features"] = time.perf_counter() - t
     else:
         H = np.asarray(H, dtype=np.float64)

@@ -77,6 +77,15 @@ constexpr int kDihedral = kNumEdgeFeatures - 1;
 
 }  // namespace
 
+struct FrameBoundaryEvaluator::FrameWorkspace {
+  explicit FrameWorkspace(const Mesh& reference) : posed(reference) {}
+  Mesh posed;  // the reference's topology tables and spatial orders, a frame's geometry
+  CurvatureWorkspace curvature;
+  MatrixXdRow criteria;
+};
+
+FrameBoundaryEvaluator::~FrameBoundaryEvaluator() = default;
+
 FrameBoundaryEvaluator::FrameBoundaryEvaluator(const Mesh& reference,
                                                const MatrixXdRow& reference_criteria,
                                                const BoostedStumps& model,
@@ -105,6 +114,15 @@ FrameBoundaryEvaluator::FrameBoundaryEvaluator(const Mesh& reference,
     invariant_stump_[t] = kReusePoseInvariantCriteria && (criterion == kGlobalCurvatureColumn ||
                                                           criterion == kShapeDiameterColumn);
     if (!invariant_stump_[t]) needs_feature_[model_.stumps[t].feature] = 1;
+  }
+  for (int j = 0; j < kNumEdgeFeatures; ++j)
+    if (needs_feature_[j]) needed_.push_back(j);
+  // Each stump's vote below and above its threshold, as combined_votes() forms them.
+  votes_.resize(2 * ns);
+  for (int t = 0; t < ns; ++t) {
+    const Stump& st = model_.stumps[t];
+    votes_[2 * t] = -st.polarity * st.alpha;
+    votes_[2 * t + 1] = st.polarity * st.alpha;
   }
 
   // Edges with their side vertices, ordered along the vertices' spatial order so that a block
@@ -164,20 +182,12 @@ void FrameBoundaryEvaluator::evaluate_frame(const Mesh& mesh, const MatrixXdRow&
   const std::vector<int>& offsets = mesh.adjacency_offsets();
   const std::vector<int>& targets = mesh.adjacency_targets();
   const int ns = static_cast<int>(model_.stumps.size());
-  std::vector<int> needed;  // pose-dependent features the stumps read
-  for (int j = 0; j < kNumEdgeFeatures; ++j)
-    if (needs_feature_[j]) needed.push_back(j);
+  const std::vector<int>& needed = needed_;
+  const std::vector<double>& votes = votes_;
   const bool ring = std::any_of(needed.begin(), needed.end(),
                                 [](int j) { return j >= kRingBegin && j < kDihedral; });
   const bool dihedral = needs_feature_[kDihedral];
   const auto& names = edge_feature_names();
-  // Each stump's vote below and above its threshold, as combined_votes() forms them.
-  std::vector<double> votes(2 * ns);
-  for (int t = 0; t < ns; ++t) {
-    const Stump& st = model_.stumps[t];
-    votes[2 * t] = -st.polarity * st.alpha;
-    votes[2 * t + 1] = st.polarity * st.alpha;
-  }
   // ring_mean() of edge_features.cpp: the mean of each criterion over the neighbours of v
   // other than a and b, summed in adjacency order (v's own values without such a neighbour).
   const auto ring_mean = [&](int v, int a, int b, double* out) {
@@ -262,33 +272,29 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
     while (!total.compare_exchange_weak(old, old + s)) {
     }
   };
-  // Posed copies of the reference, reused frame after frame (a pool rather than one per
-  // thread: a thread waiting in a frame's inner parallel loop may start another frame).
-  std::mutex pool_mutex;
-  std::vector<std::unique_ptr<Mesh>> pool;
   tbb::parallel_for(0, n, [&](int k) {
-    std::unique_ptr<Mesh> posed;
+    std::unique_ptr<FrameWorkspace> work;
     {
-      std::lock_guard<std::mutex> lock(pool_mutex);
-      if (!pool.empty()) {
-        posed = std::move(pool.back());
-        pool.pop_back();
+      std::lock_guard<std::mutex> lock(pool_mutex_);
+      if (!pool_.empty()) {
+        work = std::move(pool_.back());
+        pool_.pop_back();
       }
     }
     try {
       auto start = Clock::now();
-      if (!posed) posed = std::make_unique<Mesh>(reference_);
-      // The reference's topology tables and spatial orders, this frame's geometry.
-      posed->update_positions(frame_positions(frames, k));
-      const Mesh& mesh = *posed;
-      const MatrixXdRow criteria =
-          kReusePoseInvariantCriteria
-              ? vertex_criteria_posed(mesh, reference_criteria_, options_.features)
-              : edge_features(mesh, options_.features).vertex_criteria;
+      if (!work) work = std::make_unique<FrameWorkspace>(reference_);
+      work->posed.update_positions(frame_positions(frames, k));
+      const Mesh& mesh = work->posed;
+      if (kReusePoseInvariantCriteria)
+        vertex_criteria_posed(mesh, reference_criteria_, options_.features, work->curvature,
+                              work->criteria);
+      else
+        work->criteria = edge_features(mesh, options_.features).vertex_criteria;
       add(feature_seconds, seconds_since(start));
       // Features and H edge by edge: the frame's #E by 33 matrix is never formed.
       start = Clock::now();
-      evaluate_frame(mesh, criteria, out.H.row(k).data());
+      evaluate_frame(mesh, work->criteria, out.H.row(k).data());
       add(h_seconds, seconds_since(start));
     } catch (...) {
       std::lock_guard<std::mutex> lock(failure_mutex);
@@ -297,9 +303,9 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
         failure = std::current_exception();
       }
     }
-    if (posed) {
-      std::lock_guard<std::mutex> lock(pool_mutex);
-      pool.push_back(std::move(posed));
+    if (work) {
+      std::lock_guard<std::mutex> lock(pool_mutex_);
+      pool_.push_back(std::move(work));
     }
   });
   if (failure) {

@@ -32,7 +32,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace meshseg {
@@ -176,8 +178,9 @@ FaceCurvature face_curvature(const MatrixX3d& P, const MatrixX3d& N, const Matri
 /// error on an icosphere, Max's none), and trimesh2 uses them for the same reason. Where the
 /// weighted sum vanishes (isolated vertices, degenerate faces only) the mesh's area-weighted
 /// normal is kept.
-MatrixX3d max_vertex_normals(const MatrixX3d& P, const MatrixX3i& F, const MatrixX3d& fallback) {
-  MatrixX3d N = MatrixX3d::Zero(P.rows(), 3);
+void max_vertex_normals(const MatrixX3d& P, const MatrixX3i& F, const MatrixX3d& fallback,
+                        MatrixX3d& N) {
+  N.setZero(P.rows(), 3);
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int j = 0; j < 3; ++j) {
       const Vec3 p = P.row(F(f, j)).transpose();
@@ -193,7 +196,6 @@ MatrixX3d max_vertex_normals(const MatrixX3d& P, const MatrixX3i& F, const Matri
     else
       N.row(v) = fallback.row(v);
   }
-  return N;
 }
 
 /// Per-thread breadth-first search state: a stamp per vertex instead of clearing a visited
@@ -218,20 +220,41 @@ void diagonalize(const Tensor2& t, const TangentFrame& frame, const Vec3& normal
   dir2 = normal.cross(dir1).normalized();
 }
 
-/// principal_curvatures(); the directions only when `directions` (k1, k2 are the same).
-PrincipalCurvatures compute_curvatures(const Mesh& mesh, const CurvatureOptions& options,
-                                       bool directions) {
+}  // namespace
+
+namespace detail {
+/// Everything compute_curvatures() writes, kept by a CurvatureWorkspace between calls.
+struct CurvatureBuffers {
+  MatrixX3d N;  // Max's vertex normals
+  std::vector<FaceCurvature> face;
+  std::vector<TangentFrame> frame;
+  std::vector<Vec3> normal_of_frame;
+  std::vector<Tensor2> tensor;
+  std::vector<double> voronoi_area;
+  PrincipalCurvatures out;
+};
+}  // namespace detail
+
+namespace {
+
+/// principal_curvatures() into `buffers.out`; the directions only when `directions` (k1, k2
+/// are the same). Every value read is written first, so buffers of an earlier call (of any
+/// mesh) give the same result as fresh ones.
+void compute_curvatures(const Mesh& mesh, const CurvatureOptions& options, bool directions,
+                        detail::CurvatureBuffers& buffers) {
   if (options.smoothing_rings < 0)
     throw InvalidInput("principal_curvatures: smoothing_rings must be >= 0, got " +
                        std::to_string(options.smoothing_rings));
   const MatrixX3d& P = mesh.normalized_positions();
   const MatrixX3i& F = mesh.faces();
   const int nv = mesh.num_vertices(), nf = mesh.num_faces();
-  const MatrixX3d N = max_vertex_normals(P, F, mesh.vertex_normals());
+  MatrixX3d& N = buffers.N;
+  max_vertex_normals(P, F, mesh.vertex_normals(), N);
 
   // 1. Face tensors, faces in spatial order.
   const std::vector<int>& face_order = mesh.spatial_face_order();
-  std::vector<FaceCurvature> face(nf);
+  std::vector<FaceCurvature>& face = buffers.face;
+  face.resize(nf);
   tbb::parallel_for(tbb::blocked_range<int>(0, nf, 1024), [&](const tbb::blocked_range<int>& r) {
     for (int i = r.begin(); i != r.end(); ++i) {
       const int f = face_order[i];
@@ -243,10 +266,14 @@ PrincipalCurvatures compute_curvatures(const Mesh& mesh, const CurvatureOptions&
   const std::vector<int>& vf_offsets = mesh.vertex_face_offsets();
   const std::vector<int>& vf_faces = mesh.vertex_faces();
   const std::vector<signed char>& vf_corners = mesh.vertex_face_corners();
-  std::vector<TangentFrame> frame(nv);
-  std::vector<Vec3> normal_of_frame(nv, Vec3::Zero());
-  std::vector<Tensor2> tensor(nv);
-  std::vector<double> voronoi_area(nv, 0.0);
+  std::vector<TangentFrame>& frame = buffers.frame;
+  std::vector<Vec3>& normal_of_frame = buffers.normal_of_frame;
+  std::vector<Tensor2>& tensor = buffers.tensor;
+  std::vector<double>& voronoi_area = buffers.voronoi_area;
+  frame.resize(nv);
+  normal_of_frame.resize(nv);
+  tensor.resize(nv);
+  voronoi_area.resize(nv);
   // Vertices in spatial order (Mesh::spatial_vertex_order): neighbours' data stay in cache.
   const std::vector<int>& vertex_order = mesh.spatial_vertex_order();
   tbb::parallel_for(tbb::blocked_range<int>(0, nv, 1024), [&](const tbb::blocked_range<int>& r) {
@@ -258,7 +285,13 @@ PrincipalCurvatures compute_curvatures(const Mesh& mesh, const CurvatureOptions&
         if (face[vf_faces[s]].valid) area += face[vf_faces[s]].corner_area[vf_corners[s]];
       // Isolated vertices and vertices whose faces are all degenerate keep zero area, which
       // marks them as having no estimate (curvature 0, zero directions).
-      if (!(area > 0.0) || !(normal.squaredNorm() > 0.5)) continue;
+      if (!(area > 0.0) || !(normal.squaredNorm() > 0.5)) {
+        frame[v] = TangentFrame{};
+        normal_of_frame[v] = Vec3::Zero();
+        tensor[v] = Tensor2{};
+        voronoi_area[v] = 0.0;
+        continue;
+      }
       const Vec3 u = normal.unitOrthogonal();
       frame[v] = {u, normal.cross(u)};
       normal_of_frame[v] = frame_normal(frame[v]);
@@ -282,25 +315,50 @@ PrincipalCurvatures compute_curvatures(const Mesh& mesh, const CurvatureOptions&
   const std::vector<int>& adj_offsets = mesh.adjacency_offsets();
   const std::vector<int>& adj_targets = mesh.adjacency_targets();
   const int rings = options.smoothing_rings;
-  PrincipalCurvatures out;
+  PrincipalCurvatures& out = buffers.out;
   out.k1.setZero(nv);
   out.k2.setZero(nv);
   if (directions) {
     out.dir1.setZero(nv, 3);
     out.dir2.setZero(nv, 3);
+  } else {
+    out.dir1.resize(0, 3);
+    out.dir2.resize(0, 3);
   }
+  // The per-thread search state is made (#V stamps) only when a thread first needs it: one
+  // ring is v's adjacency list itself.
   tbb::enumerable_thread_specific<RingScratch> scratch_per_thread([nv] {
     RingScratch s;
     s.stamp.assign(nv, -1);
     return s;
   });
   tbb::parallel_for(tbb::blocked_range<int>(0, nv, 512), [&](const tbb::blocked_range<int>& r) {
-    RingScratch& scratch = scratch_per_thread.local();
     for (int i = r.begin(); i != r.end(); ++i) {
       const int v = vertex_order[i];
       if (!(voronoi_area[v] > 0.0)) continue;
       Tensor2 averaged = tensor[v];
-      if (rings > 0) {
+      const auto add = [&](int w, Tensor2& sum, double& weight_sum) {
+        const double weight = voronoi_area[w];
+        if (!(weight > 0.0)) return;
+        const Tensor2 t = w == v ? tensor[v]
+                                 : reexpress(frame[w], normal_of_frame[w], tensor[w], frame[v],
+                                             normal_of_frame[v]);
+        sum.ku += weight * t.ku;
+        sum.kuv += weight * t.kuv;
+        sum.kv += weight * t.kv;
+        weight_sum += weight;
+      };
+      if (rings == 1) {
+        // The breadth-first order below for one ring: v, then its neighbours in adjacency
+        // order (each once), so the sums are the same.
+        Tensor2 sum;
+        double weight_sum = 0.0;
+        add(v, sum, weight_sum);
+        for (int a = adj_offsets[v]; a < adj_offsets[v + 1]; ++a)
+          add(adj_targets[a], sum, weight_sum);
+        averaged = {sum.ku / weight_sum, sum.kuv / weight_sum, sum.kv / weight_sum};
+      } else if (rings > 1) {
+        RingScratch& scratch = scratch_per_thread.local();
         // Breadth-first over `rings` rings; stamps mark visited vertices for this v.
         const int stamp = ++scratch.current;
         scratch.queue.clear();
@@ -322,17 +380,7 @@ PrincipalCurvatures compute_curvatures(const Mesh& mesh, const CurvatureOptions&
         }
         Tensor2 sum;
         double weight_sum = 0.0;
-        for (const int w : scratch.queue) {
-          const double weight = voronoi_area[w];
-          if (!(weight > 0.0)) continue;
-          const Tensor2 t = w == v ? tensor[v]
-                                   : reexpress(frame[w], normal_of_frame[w], tensor[w], frame[v],
-                                               normal_of_frame[v]);
-          sum.ku += weight * t.ku;
-          sum.kuv += weight * t.kuv;
-          sum.kv += weight * t.kv;
-          weight_sum += weight;
-        }
+        for (const int w : scratch.queue) add(w, sum, weight_sum);
         averaged = {sum.ku / weight_sum, sum.kuv / weight_sum, sum.kv / weight_sum};
       }
       if (!directions) {
@@ -360,17 +408,33 @@ PrincipalCurvatures compute_curvatures(const Mesh& mesh, const CurvatureOptions&
       out.dir2.row(v) = dir2.transpose();
     }
   });
-  return out;
 }
 
 }  // namespace
 
+CurvatureWorkspace::CurvatureWorkspace() : buffers_(std::make_unique<detail::CurvatureBuffers>()) {}
+CurvatureWorkspace::~CurvatureWorkspace() = default;
+CurvatureWorkspace::CurvatureWorkspace(CurvatureWorkspace&&) noexcept = default;
+CurvatureWorkspace& CurvatureWorkspace::operator=(CurvatureWorkspace&&) noexcept = default;
+
 PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOptions& options) {
-  return compute_curvatures(mesh, options, true);
+  detail::CurvatureBuffers buffers;
+  compute_curvatures(mesh, options, true, buffers);
+  return std::move(buffers.out);
 }
 
 PrincipalCurvatures principal_curvature_values(const Mesh& mesh, const CurvatureOptions& options) {
-  return compute_curvatures(mesh, options, false);
+  detail::CurvatureBuffers buffers;
+  compute_curvatures(mesh, options, false, buffers);
+  return std::move(buffers.out);
+}
+
+const PrincipalCurvatures& principal_curvature_values(const Mesh& mesh,
+                                                      const CurvatureOptions& options,
+                                                      CurvatureWorkspace& workspace) {
+  if (!workspace.buffers_) workspace.buffers_ = std::make_unique<detail::CurvatureBuffers>();
+  compute_curvatures(mesh, options, false, *workspace.buffers_);
+  return workspace.buffers_->out;
 }
 
 }  // namespace meshseg

@@ -87,23 +87,12 @@ double signed_dihedral_angle(const Mesh& mesh, int edge) {
 
 namespace {
 
-/// The 8 criteria per vertex, the pose-invariant columns copied from `reference` when given.
-MatrixXdRow compute_vertex_criteria(const Mesh& mesh, const FeatureOptions& options,
-                                    const MatrixXdRow* reference,
-                                    std::vector<std::pair<std::string, double>>& seconds,
-                                    Progress* progress = nullptr) {
-  const int nv = mesh.num_vertices();
-  begin_stage(progress, "curvature", 1);
-  check_cancelled(progress);
-  auto start = Clock::now();
-  // k1 and k2 only: the criteria do not use the directions.
-  const PrincipalCurvatures curvature = principal_curvature_values(mesh, options.curvature);
-  seconds.emplace_back("curvature", seconds_since(start));
-  advance_stage(progress);
-
-  MatrixXdRow C(nv, kNumCriteria);
+/// The six curvature criteria (columns kK1..kCurvedness of C, #V by 8) from k1 and k2.
+void curvature_criteria(const VectorXd& k1s, const VectorXd& k2s, MatrixXdRow& C) {
+  const int nv = static_cast<int>(k1s.size());
+  C.resize(nv, kNumCriteria);
   for (int v = 0; v < nv; ++v) {
-    const double k1 = curvature.k1(v), k2 = curvature.k2(v);
+    const double k1 = k1s(v), k2 = k2s(v);
     C(v, kK1) = k1;
     C(v, kK2) = k2;
     C(v, kGaussian) = k1 * k2;
@@ -115,7 +104,23 @@ MatrixXdRow compute_vertex_criteria(const Mesh& mesh, const FeatureOptions& opti
                             ? (2.0 / M_PI) * std::atan2(k1 + k2, k1 - k2)
                             : 0.0;
   }
+}
 
+/// The 8 criteria per vertex, the pose-invariant columns copied from `reference` when given.
+MatrixXdRow compute_vertex_criteria(const Mesh& mesh, const FeatureOptions& options,
+                                    const MatrixXdRow* reference,
+                                    std::vector<std::pair<std::string, double>>& seconds,
+                                    Progress* progress = nullptr) {
+  begin_stage(progress, "curvature", 1);
+  check_cancelled(progress);
+  auto start = Clock::now();
+  // k1 and k2 only: the criteria do not use the directions.
+  const PrincipalCurvatures curvature = principal_curvature_values(mesh, options.curvature);
+  seconds.emplace_back("curvature", seconds_since(start));
+  advance_stage(progress);
+
+  MatrixXdRow C;
+  curvature_criteria(curvature.k1, curvature.k2, C);
   if (reference) {
     C.col(kGlobalCurvature) = reference->col(kGlobalCurvature);
     C.col(kShapeDiameter) = reference->col(kShapeDiameter);
@@ -214,6 +219,17 @@ MatrixXdRow vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference
   validate_reference(mesh, reference_criteria);
   std::vector<std::pair<std::string, double>> seconds;
   return compute_vertex_criteria(mesh, options, &reference_criteria, seconds);
+}
+
+void vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
+                           const FeatureOptions& options, CurvatureWorkspace& workspace,
+                           MatrixXdRow& C) {
+  validate_reference(mesh, reference_criteria);
+  const PrincipalCurvatures& curvature =
+      principal_curvature_values(mesh, options.curvature, workspace);
+  curvature_criteria(curvature.k1, curvature.k2, C);
+  C.col(kGlobalCurvature) = reference_criteria.col(kGlobalCurvature);
+  C.col(kShapeDiameter) = reference_criteria.col(kShapeDiameter);
 }
 
 EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options, Progress* progress) {

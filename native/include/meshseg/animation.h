@@ -20,6 +20,8 @@
 #include "meshseg/mesh.h"
 
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -63,7 +65,8 @@ class FrameBoundaryEvaluator {
   /// \throw InvalidInput as frame_boundary_functions() for its arguments other than frames.
   FrameBoundaryEvaluator(const Mesh& reference, const MatrixXdRow& reference_criteria,
                          const BoostedStumps& model, const FrameBoundaryOptions& options = {});
-  /// frame_boundary_functions() of these frames.
+  ~FrameBoundaryEvaluator();
+  /// frame_boundary_functions() of these frames. Safe to call from several threads at once.
   FrameBoundaryFunctions evaluate(const Eigen::Ref<const FrameMatrix>& frames) const;
   const Mesh& reference() const { return reference_; }
 
@@ -72,6 +75,9 @@ class FrameBoundaryEvaluator {
   struct EdgeCorners {
     int e, a, b, c, d, f0, f1;
   };
+  /// A posed copy of the reference with its curvature buffers and criteria: kept from one
+  /// frame and one evaluate() call to the next, so a frame allocates nothing.
+  struct FrameWorkspace;
   void evaluate_frame(const Mesh& mesh, const MatrixXdRow& criteria, double* H) const;
 
   Mesh reference_;
@@ -84,6 +90,12 @@ class FrameBoundaryEvaluator {
   std::vector<char> needs_feature_;           ///< per feature: read by a pose-dependent stump
   std::vector<std::uint64_t> invariant_above_;  ///< per edge (edges_ order), bit per stump
   int words_per_edge_ = 0;
+  std::vector<int> needed_;    ///< the pose-dependent features the stumps read
+  std::vector<double> votes_;  ///< per stump its vote below and above its threshold
+  /// Workspaces not in use (a pool rather than one per thread: a thread waiting in a frame's
+  /// inner parallel loop may start another frame).
+  mutable std::mutex pool_mutex_;
+  mutable std::vector<std::unique_ptr<FrameWorkspace>> pool_;
 };
 
 /// \brief H of every frame of `frames`, frames in parallel (TBB), each frame's features

@@ -11,6 +11,8 @@
 
 #include "meshseg/mesh.h"
 
+#include <memory>
+
 namespace meshseg {
 
 /// Curvature parameters of the features (a model parameter: see FeatureOptions).
@@ -34,5 +36,32 @@ PrincipalCurvatures principal_curvatures(const Mesh& mesh, const CurvatureOption
 /// and dir2 are left empty): the per-frame features of an animation need only these.
 PrincipalCurvatures principal_curvature_values(const Mesh& mesh,
                                                const CurvatureOptions& options = {});
+
+namespace detail {
+struct CurvatureBuffers;
+}
+
+/// The buffers of principal_curvature_values() kept from one call to the next (the frames of
+/// an animation: about 45 MB per 100k-vertex frame, otherwise allocated and first written per
+/// frame). One workspace serves one call at a time.
+class CurvatureWorkspace {
+ public:
+  CurvatureWorkspace();
+  ~CurvatureWorkspace();
+  CurvatureWorkspace(CurvatureWorkspace&&) noexcept;
+  CurvatureWorkspace& operator=(CurvatureWorkspace&&) noexcept;
+
+ private:
+  friend const PrincipalCurvatures& principal_curvature_values(const Mesh&,
+                                                               const CurvatureOptions&,
+                                                               CurvatureWorkspace&);
+  std::unique_ptr<detail::CurvatureBuffers> buffers_;
+};
+
+/// \brief principal_curvature_values() (the same values, bit for bit) in the buffers of
+/// `workspace`; the result lives in the workspace until its next call.
+const PrincipalCurvatures& principal_curvature_values(const Mesh& mesh,
+                                                      const CurvatureOptions& options,
+                                                      CurvatureWorkspace& workspace);
 
 }  // namespace meshseg

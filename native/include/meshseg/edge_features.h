@@ -82,6 +82,13 @@ EdgeFeatures edge_features_posed(const Mesh& mesh, const MatrixXdRow& reference_
 MatrixXdRow vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
                                   const FeatureOptions& options = {});
 
+/// \brief vertex_criteria_posed() (the same values) into C, resized to #V by 8, with the
+/// curvature buffers of `workspace`: for one frame after another, nothing allocated per frame.
+/// \throw InvalidInput if reference_criteria is not #V by 8.
+void vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
+                           const FeatureOptions& options, CurvatureWorkspace& workspace,
+                           MatrixXdRow& C);
+
 /// \brief Rows [begin, end) of the 33 edge features from vertex criteria C (#V by 8) into
 /// `features` (end - begin by 33): the assembly step of edge_features(), for callers that
 /// consume the features block by block (animation.cpp evaluates H per block, so the #E by 33
