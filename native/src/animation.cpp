@@ -29,6 +29,8 @@ constexpr bool kReusePoseInvariantCriteria = true;
 /// rig error 0.4-1.9% on the shared animations; 0.15 left the hind legs of cat, lion and cow
 /// without a boundary (flagged not articulated).
 constexpr double kInterestFraction = 0.25;
+/// Edges ahead whose rows evaluate_frame() requests from memory before it needs them.
+constexpr int kPrefetchAhead = 8;
 /// Edges per block of the pose-invariant feature assembly (1 MB of features).
 constexpr int kFeatureBlock = 4096;
 
@@ -82,6 +84,8 @@ struct FrameBoundaryEvaluator::FrameWorkspace {
   Mesh posed;  // the reference's topology tables and spatial orders, a frame's geometry
   CurvatureWorkspace curvature;
   MatrixXdRow criteria;
+  // Row-major copies of the posed face normals and positions: an edge reads whole rows.
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> normals, P;
 };
 
 FrameBoundaryEvaluator::~FrameBoundaryEvaluator() = default;
@@ -175,10 +179,16 @@ FrameBoundaryEvaluator::FrameBoundaryEvaluator(const Mesh& reference,
                     });
 }
 
-void FrameBoundaryEvaluator::evaluate_frame(const Mesh& mesh, const MatrixXdRow& C,
-                                            double* H) const {
-  const MatrixX3d& normals = mesh.face_normals();
-  const MatrixX3d& P = mesh.normalized_positions();
+void FrameBoundaryEvaluator::evaluate_frame(FrameWorkspace& work, double* H) const {
+  const Mesh& mesh = work.posed;
+  const MatrixXdRow& C = work.criteria;
+  const bool dihedral = needs_feature_[kDihedral];
+  if (dihedral) {
+    work.normals = mesh.face_normals();
+    work.P = mesh.normalized_positions();
+  }
+  const auto& normals = work.normals;
+  const auto& P = work.P;
   const std::vector<int>& offsets = mesh.adjacency_offsets();
   const std::vector<int>& targets = mesh.adjacency_targets();
   const int ns = static_cast<int>(model_.stumps.size());
@@ -186,7 +196,6 @@ void FrameBoundaryEvaluator::evaluate_frame(const Mesh& mesh, const MatrixXdRow&
   const std::vector<double>& votes = votes_;
   const bool ring = std::any_of(needed.begin(), needed.end(),
                                 [](int j) { return j >= kRingBegin && j < kDihedral; });
-  const bool dihedral = needs_feature_[kDihedral];
   const auto& names = edge_feature_names();
   // ring_mean() of edge_features.cpp: the mean of each criterion over the neighbours of v
   // other than a and b, summed in adjacency order (v's own values without such a neighbour).
@@ -210,6 +219,17 @@ void FrameBoundaryEvaluator::evaluate_frame(const Mesh& mesh, const MatrixXdRow&
     double ring_c[kNumCriteria], ring_d[kNumCriteria];
     for (int i = r.begin(); i != r.end(); ++i) {
       const EdgeCorners& g = edges_[i];
+      if (i + kPrefetchAhead < r.end()) {
+        // The rows a later edge reads (by face and vertex id, not in edge order): requested
+        // now, they are in cache when that edge comes.
+        const EdgeCorners& h = edges_[i + kPrefetchAhead];
+        __builtin_prefetch(C.row(h.c).data());
+        __builtin_prefetch(C.row(h.d).data());
+        if (dihedral) {
+          __builtin_prefetch(normals.row(h.f0).data());
+          if (h.f1 >= 0) __builtin_prefetch(normals.row(h.f1).data());
+        }
+      }
       // The features exactly as assemble_edge_features() and signed_dihedral_angle() form them.
       const double* side_c = C.row(g.c).data();
       const double* side_d = C.row(g.d).data();
@@ -232,9 +252,10 @@ void FrameBoundaryEvaluator::evaluate_frame(const Mesh& mesh, const MatrixXdRow&
         if (g.f1 < 0) {
           x[kDihedral] = 0.0;
         } else {
-          const Eigen::Vector3d n0 = normals.row(g.f0), n1 = normals.row(g.f1);
+          const Eigen::Vector3d n0 = normals.row(g.f0).transpose(),
+                                n1 = normals.row(g.f1).transpose();
           const double angle = std::atan2(n0.cross(n1).norm(), n0.dot(n1));
-          const Eigen::Vector3d pa = P.row(g.a), pd = P.row(g.d);
+          const Eigen::Vector3d pa = P.row(g.a).transpose(), pd = P.row(g.d).transpose();
           x[kDihedral] = n0.dot(pd - pa) <= 0.0 ? angle : -angle;
         }
       }
@@ -294,7 +315,7 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
       add(feature_seconds, seconds_since(start));
       // Features and H edge by edge: the frame's #E by 33 matrix is never formed.
       start = Clock::now();
-      evaluate_frame(mesh, work->criteria, out.H.row(k).data());
+      evaluate_frame(*work, out.H.row(k).data());
       add(h_seconds, seconds_since(start));
     } catch (...) {
       std::lock_guard<std::mutex> lock(failure_mutex);

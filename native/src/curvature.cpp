@@ -41,6 +41,9 @@ namespace meshseg {
 namespace {
 
 using Vec3 = Eigen::Vector3d;
+/// #V by 3 row-major: the faces' and vertices' loops read whole rows of points and normals
+/// (one cache line, not three as in a column-major #V by 3).
+using Points = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 
 /// Symmetric 2 by 2 tensor [[ku, kuv], [kuv, kv]] in an orthonormal tangent frame (u, v).
 struct Tensor2 {
@@ -123,7 +126,7 @@ std::array<double, 3> corner_areas(const std::array<Vec3, 3>& e, double area) {
 }
 
 /// Least-squares II of one face (Rusinkiewicz 2004 eq. 6, unknowns (ku, kuv, kv)).
-FaceCurvature face_curvature(const MatrixX3d& P, const MatrixX3d& N, const MatrixX3i& F, int f) {
+FaceCurvature face_curvature(const Points& P, const Points& N, const MatrixX3i& F, int f) {
   FaceCurvature out;
   const std::array<int, 3> c = {F(f, 0), F(f, 1), F(f, 2)};
   const std::array<Vec3, 3> p = {P.row(c[0]).transpose(), P.row(c[1]).transpose(),
@@ -178,8 +181,8 @@ FaceCurvature face_curvature(const MatrixX3d& P, const MatrixX3d& N, const Matri
 /// error on an icosphere, Max's none), and trimesh2 uses them for the same reason. Where the
 /// weighted sum vanishes (isolated vertices, degenerate faces only) the mesh's area-weighted
 /// normal is kept.
-void max_vertex_normals(const MatrixX3d& P, const MatrixX3i& F, const MatrixX3d& fallback,
-                        MatrixX3d& N) {
+void max_vertex_normals(const Points& P, const MatrixX3i& F, const MatrixX3d& fallback,
+                        Points& N) {
   N.setZero(P.rows(), 3);
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int j = 0; j < 3; ++j) {
@@ -190,7 +193,7 @@ void max_vertex_normals(const MatrixX3d& P, const MatrixX3i& F, const MatrixX3d&
       if (denominator > 0.0) N.row(F(f, j)) += a.cross(b).transpose() / denominator;
     }
   for (Eigen::Index v = 0; v < N.rows(); ++v) {
-    const double length = N.row(v).norm();
+    const double length = Vec3(N.row(v).transpose()).norm();
     if (length > 0.0 && std::isfinite(length))
       N.row(v) /= length;
     else
@@ -225,7 +228,8 @@ void diagonalize(const Tensor2& t, const TangentFrame& frame, const Vec3& normal
 namespace detail {
 /// Everything compute_curvatures() writes, kept by a CurvatureWorkspace between calls.
 struct CurvatureBuffers {
-  MatrixX3d N;  // Max's vertex normals
+  Points P;  // Mesh::normalized_positions()
+  Points N;  // Max's vertex normals
   std::vector<FaceCurvature> face;
   std::vector<TangentFrame> frame;
   std::vector<Vec3> normal_of_frame;
@@ -245,10 +249,11 @@ void compute_curvatures(const Mesh& mesh, const CurvatureOptions& options, bool 
   if (options.smoothing_rings < 0)
     throw InvalidInput("principal_curvatures: smoothing_rings must be >= 0, got " +
                        std::to_string(options.smoothing_rings));
-  const MatrixX3d& P = mesh.normalized_positions();
+  Points& P = buffers.P;
+  P = mesh.normalized_positions();
   const MatrixX3i& F = mesh.faces();
   const int nv = mesh.num_vertices(), nf = mesh.num_faces();
-  MatrixX3d& N = buffers.N;
+  Points& N = buffers.N;
   max_vertex_normals(P, F, mesh.vertex_normals(), N);
 
   // 1. Face tensors, faces in spatial order.

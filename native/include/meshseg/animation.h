@@ -78,7 +78,8 @@ class FrameBoundaryEvaluator {
   /// A posed copy of the reference with its curvature buffers and criteria: kept from one
   /// frame and one evaluate() call to the next, so a frame allocates nothing.
   struct FrameWorkspace;
-  void evaluate_frame(const Mesh& mesh, const MatrixXdRow& criteria, double* H) const;
+  /// H of the frame posed in `work` (its criteria computed) into H (#E).
+  void evaluate_frame(FrameWorkspace& work, double* H) const;
 
   Mesh reference_;
   MatrixXdRow reference_criteria_;
