@@ -42,7 +42,10 @@ MESH_STAGES = ["load", "curvature", "global_curvature", "shape_diameter", "edge_
 # segment()'s own stages (Segmentation.seconds), each summed over the levels.
 SEGMENT_STAGES = ["regions", "thinning", "completion", "snake", "labels"]
 ANIM_STAGES = ["load", "reference_features", "frame_features", "segmentation", "skeleton_rig",
-               "total"]
+               "rig", "total"]
+# Process CPU seconds of the same stages (both cores: up to twice the wall time).
+ANIM_CPU_STAGES = ["load_cpu", "reference_features_cpu", "frame_features_cpu", "segmentation_cpu",
+                   "skeleton_rig_cpu", "total_cpu"]
 
 
 # --------------------------------------------------------------------------------------------
@@ -191,23 +194,40 @@ def child_animation(mesh_path, frames_path, max_frames):
     from meshseg import animation
     from meshseg.animation_io import load_sequence
 
-    start = time.perf_counter()
+    start, start_cpu = time.perf_counter(), time.process_time()
     t = time.perf_counter()
     F, frames = load_sequence(mesh_path, frames_path)
     if max_frames:
         frames = np.ascontiguousarray(frames[:max_frames])
     emit("load", time.perf_counter() - t)
+    emit("load_cpu", time.process_time() - start_cpu)
     emit("vertices", frames.shape[1])
     emit("frames", frames.shape[0])
-    result = animation.extract_skeleton(F, frames)
+    # Process CPU at the first progress message of each stage.
+    stage_of = {"boundary function of the reference frame": "reference_features",
+                "boundary function": "frame_features",
+                "segmentation of the reference frame": "segmentation",
+                "skeleton and rig": "skeleton_rig", "done": "done"}
+    marks = {}
+
+    def progress(fraction, message):
+        stage = stage_of.get(message, stage_of.get(message.split(",")[0]))
+        marks.setdefault(stage, time.process_time())
+
+    result = animation.extract_skeleton(F, frames, progress=progress)
+    order = [k for k in stage_of.values() if k in marks]
+    for a, b in zip(order, order[1:]):
+        emit(a + "_cpu", marks[b] - marks[a])
     s = result.seconds
     emit("reference_features", s.get("reference_features", 0.0))
     emit("frame_features", s.get("frame_features", 0.0))
     emit("segmentation", s.get("segmentation", 0.0))
     emit("skeleton_rig", sum(s.get(k, 0.0) for k in ("merge", "split", "skeleton", "rig")))
+    emit("rig", s.get("rig", 0.0))
     emit("segments", result.num_segments)
     emit("error_percent", result.error_percent)
     emit("total", time.perf_counter() - start)
+    emit("total_cpu", time.process_time() - start_cpu)
     emit("peak_gb", peak_memory_gb())
 
 
@@ -331,6 +351,7 @@ def main():
                 print(f"{spec}: " + ", ".join(f"{k} {v:.3f}" if isinstance(v, float) else
                                              f"{k} {v}" for k, v in r.items()), flush=True)
             print_table(rows, ANIM_STAGES, "vertices", "animation series (seconds)")
+            print_table(rows, ANIM_CPU_STAGES, "vertices", "animation series (process CPU seconds)")
             frame_rows = [(n, dict(r, vf=r.get("vertices", 0) * r.get("frames", 0)))
                           for n, r in rows]
             print_table(frame_rows, ["frame_features", "total"], "vf",

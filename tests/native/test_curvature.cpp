@@ -351,6 +351,34 @@ TEST(PrincipalCurvatures, SmoothingRingsOption) {
   EXPECT_THROW(principal_curvatures(mesh, bad), InvalidInput);
 }
 
+TEST(PrincipalCurvatures, AWorkspaceReusedAcrossMeshesGivesTheFreshValues) {
+  // The buffers of a larger mesh, then a mesh with an isolated vertex and a zero-area face
+  // (vertices whose stale values from the larger mesh must not leak in), then the first again.
+  pm::TriangleMesh flat;  // vertices 4 to 6 have only a zero-area face: no estimate
+  flat.V.resize(7, 3);
+  flat.V << 0, 0, 0, 1, 0, 0, 2, 0, 0, 1, 1, 0, 3, 0, 0, 4, 0, 0, 5, 0, 0;
+  flat.F.resize(4, 3);
+  flat.F << 0, 1, 3, 1, 2, 3, 0, 2, 1, 4, 5, 6;
+  const Mesh meshes[] = {to_mesh(pm::bumpy_sphere(1.0, 3, 0.1, 3.0)), to_mesh(flat),
+                         to_mesh(pm::torus(3.0, 1.0, 24, 12)),
+                         to_mesh(pm::bumpy_sphere(1.0, 3, 0.1, 3.0))};
+  for (const int rings : {0, 1, 2}) {
+    SCOPED_TRACE(rings);
+    CurvatureOptions options;
+    options.smoothing_rings = rings;
+    CurvatureWorkspace workspace;
+    for (const Mesh& mesh : meshes) {
+      const PrincipalCurvatures fresh = principal_curvatures(mesh, options);
+      const PrincipalCurvatures& reused = principal_curvature_values(mesh, options, workspace);
+      ASSERT_EQ(reused.k1.size(), mesh.num_vertices());
+      EXPECT_EQ(reused.k1, fresh.k1);  // bit for bit
+      EXPECT_EQ(reused.k2, fresh.k2);
+      EXPECT_EQ(reused.dir1.size(), 0);
+      if (mesh.num_vertices() == 7) EXPECT_EQ(reused.k1.tail(3).cwiseAbs().maxCoeff(), 0.0);
+    }
+  }
+}
+
 TEST(PrincipalCurvatures, InwardOrientationFlipsTheSign) {
   const Mesh outward = to_mesh(pm::icosphere(1.0, 3));
   const Mesh inward = to_mesh(pm::flipped(pm::icosphere(1.0, 3)));
