@@ -29,6 +29,8 @@ constexpr bool kReusePoseInvariantCriteria = true;
 /// rig error 0.4-1.9% on the shared animations; 0.15 left the hind legs of cat, lion and cow
 /// without a boundary (flagged not articulated).
 constexpr double kInterestFraction = 0.25;
+/// Edges ahead whose rows evaluate_frame() requests from memory before it needs them.
+constexpr int kPrefetchAhead = 8;
 /// Edges per block of the pose-invariant feature assembly (1 MB of features).
 constexpr int kFeatureBlock = 4096;
 
@@ -77,6 +79,17 @@ constexpr int kDihedral = kNumEdgeFeatures - 1;
 
 }  // namespace
 
+struct FrameBoundaryEvaluator::FrameWorkspace {
+  explicit FrameWorkspace(const Mesh& reference) : posed(reference) {}
+  Mesh posed;  // the reference's topology tables and spatial orders, a frame's geometry
+  CurvatureWorkspace curvature;
+  MatrixXdRow criteria;
+  // Row-major copies of the posed face normals and positions: an edge reads whole rows.
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> normals, P;
+};
+
+FrameBoundaryEvaluator::~FrameBoundaryEvaluator() = default;
+
 FrameBoundaryEvaluator::FrameBoundaryEvaluator(const Mesh& reference,
                                                const MatrixXdRow& reference_criteria,
                                                const BoostedStumps& model,
@@ -105,6 +118,15 @@ FrameBoundaryEvaluator::FrameBoundaryEvaluator(const Mesh& reference,
     invariant_stump_[t] = kReusePoseInvariantCriteria && (criterion == kGlobalCurvatureColumn ||
                                                           criterion == kShapeDiameterColumn);
     if (!invariant_stump_[t]) needs_feature_[model_.stumps[t].feature] = 1;
+  }
+  for (int j = 0; j < kNumEdgeFeatures; ++j)
+    if (needs_feature_[j]) needed_.push_back(j);
+  // Each stump's vote below and above its threshold, as combined_votes() forms them.
+  votes_.resize(2 * ns);
+  for (int t = 0; t < ns; ++t) {
+    const Stump& st = model_.stumps[t];
+    votes_[2 * t] = -st.polarity * st.alpha;
+    votes_[2 * t + 1] = st.polarity * st.alpha;
   }
 
   // Edges with their side vertices, ordered along the vertices' spatial order so that a block
@@ -157,27 +179,24 @@ FrameBoundaryEvaluator::FrameBoundaryEvaluator(const Mesh& reference,
                     });
 }
 
-void FrameBoundaryEvaluator::evaluate_frame(const Mesh& mesh, const MatrixXdRow& C,
-                                            double* H) const {
-  const MatrixX3d& normals = mesh.face_normals();
-  const MatrixX3d& P = mesh.normalized_positions();
+void FrameBoundaryEvaluator::evaluate_frame(FrameWorkspace& work, double* H) const {
+  const Mesh& mesh = work.posed;
+  const MatrixXdRow& C = work.criteria;
+  const bool dihedral = needs_feature_[kDihedral];
+  if (dihedral) {
+    work.normals = mesh.face_normals();
+    work.P = mesh.normalized_positions();
+  }
+  const auto& normals = work.normals;
+  const auto& P = work.P;
   const std::vector<int>& offsets = mesh.adjacency_offsets();
   const std::vector<int>& targets = mesh.adjacency_targets();
   const int ns = static_cast<int>(model_.stumps.size());
-  std::vector<int> needed;  // pose-dependent features the stumps read
-  for (int j = 0; j < kNumEdgeFeatures; ++j)
-    if (needs_feature_[j]) needed.push_back(j);
+  const std::vector<int>& needed = needed_;
+  const std::vector<double>& votes = votes_;
   const bool ring = std::any_of(needed.begin(), needed.end(),
                                 [](int j) { return j >= kRingBegin && j < kDihedral; });
-  const bool dihedral = needs_feature_[kDihedral];
   const auto& names = edge_feature_names();
-  // Each stump's vote below and above its threshold, as combined_votes() forms them.
-  std::vector<double> votes(2 * ns);
-  for (int t = 0; t < ns; ++t) {
-    const Stump& st = model_.stumps[t];
-    votes[2 * t] = -st.polarity * st.alpha;
-    votes[2 * t + 1] = st.polarity * st.alpha;
-  }
   // ring_mean() of edge_features.cpp: the mean of each criterion over the neighbours of v
   // other than a and b, summed in adjacency order (v's own values without such a neighbour).
   const auto ring_mean = [&](int v, int a, int b, double* out) {
@@ -200,6 +219,17 @@ void FrameBoundaryEvaluator::evaluate_frame(const Mesh& mesh, const MatrixXdRow&
     double ring_c[kNumCriteria], ring_d[kNumCriteria];
     for (int i = r.begin(); i != r.end(); ++i) {
       const EdgeCorners& g = edges_[i];
+      if (i + kPrefetchAhead < r.end()) {
+        // The rows a later edge reads (by face and vertex id, not in edge order): requested
+        // now, they are in cache when that edge comes.
+        const EdgeCorners& h = edges_[i + kPrefetchAhead];
+        __builtin_prefetch(C.row(h.c).data());
+        __builtin_prefetch(C.row(h.d).data());
+        if (dihedral) {
+          __builtin_prefetch(normals.row(h.f0).data());
+          if (h.f1 >= 0) __builtin_prefetch(normals.row(h.f1).data());
+        }
+      }
       // The features exactly as assemble_edge_features() and signed_dihedral_angle() form them.
       const double* side_c = C.row(g.c).data();
       const double* side_d = C.row(g.d).data();
@@ -222,9 +252,10 @@ void FrameBoundaryEvaluator::evaluate_frame(const Mesh& mesh, const MatrixXdRow&
         if (g.f1 < 0) {
           x[kDihedral] = 0.0;
         } else {
-          const Eigen::Vector3d n0 = normals.row(g.f0), n1 = normals.row(g.f1);
+          const Eigen::Vector3d n0 = normals.row(g.f0).transpose(),
+                                n1 = normals.row(g.f1).transpose();
           const double angle = std::atan2(n0.cross(n1).norm(), n0.dot(n1));
-          const Eigen::Vector3d pa = P.row(g.a), pd = P.row(g.d);
+          const Eigen::Vector3d pa = P.row(g.a).transpose(), pd = P.row(g.d).transpose();
           x[kDihedral] = n0.dot(pd - pa) <= 0.0 ? angle : -angle;
         }
       }
@@ -262,33 +293,29 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
     while (!total.compare_exchange_weak(old, old + s)) {
     }
   };
-  // Posed copies of the reference, reused frame after frame (a pool rather than one per
-  // thread: a thread waiting in a frame's inner parallel loop may start another frame).
-  std::mutex pool_mutex;
-  std::vector<std::unique_ptr<Mesh>> pool;
   tbb::parallel_for(0, n, [&](int k) {
-    std::unique_ptr<Mesh> posed;
+    std::unique_ptr<FrameWorkspace> work;
     {
-      std::lock_guard<std::mutex> lock(pool_mutex);
-      if (!pool.empty()) {
-        posed = std::move(pool.back());
-        pool.pop_back();
+      std::lock_guard<std::mutex> lock(pool_mutex_);
+      if (!pool_.empty()) {
+        work = std::move(pool_.back());
+        pool_.pop_back();
       }
     }
     try {
       auto start = Clock::now();
-      if (!posed) posed = std::make_unique<Mesh>(reference_);
-      // The reference's topology tables and spatial orders, this frame's geometry.
-      posed->update_positions(frame_positions(frames, k));
-      const Mesh& mesh = *posed;
-      const MatrixXdRow criteria =
-          kReusePoseInvariantCriteria
-              ? vertex_criteria_posed(mesh, reference_criteria_, options_.features)
-              : edge_features(mesh, options_.features).vertex_criteria;
+      if (!work) work = std::make_unique<FrameWorkspace>(reference_);
+      work->posed.update_positions(frame_positions(frames, k));
+      const Mesh& mesh = work->posed;
+      if (kReusePoseInvariantCriteria)
+        vertex_criteria_posed(mesh, reference_criteria_, options_.features, work->curvature,
+                              work->criteria);
+      else
+        work->criteria = edge_features(mesh, options_.features).vertex_criteria;
       add(feature_seconds, seconds_since(start));
       // Features and H edge by edge: the frame's #E by 33 matrix is never formed.
       start = Clock::now();
-      evaluate_frame(mesh, criteria, out.H.row(k).data());
+      evaluate_frame(*work, out.H.row(k).data());
       add(h_seconds, seconds_since(start));
     } catch (...) {
       std::lock_guard<std::mutex> lock(failure_mutex);
@@ -297,9 +324,9 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
         failure = std::current_exception();
       }
     }
-    if (posed) {
-      std::lock_guard<std::mutex> lock(pool_mutex);
-      pool.push_back(std::move(posed));
+    if (work) {
+      std::lock_guard<std::mutex> lock(pool_mutex_);
+      pool_.push_back(std::move(work));
     }
   });
   if (failure) {
