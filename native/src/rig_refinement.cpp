@@ -38,6 +38,9 @@ constexpr int kRankFrames = 30;
 /// cost is linear in the frames, and the weights and joints they find are shared by all frames;
 /// 60, 80 and 120 gave pdance and crane RMS within 1% of each other, RESULTS_animspeed_notes).
 constexpr int kUpdateFrames = 60;
+/// With fewer frames than kUpdateFrames, the joint-held rounds are multiplied by
+/// kUpdateFrames / frames, at most this much.
+constexpr int kMaxRoundFactor = 5;
 /// Then every frame's transforms are updated this many times from fit_rig's (pdance's RMS 0.8%
 /// above the all-frame rounds' with 4, 1.6% with 2), followed by one weight update and one
 /// transform update on all frames, kept when they lower the error.
@@ -69,6 +72,13 @@ constexpr double kMaxJointGap = 0.005;
 constexpr int kJointAttempts = 6;
 /// Shortest bone, fraction of the diagonal (as fit_rig's).
 constexpr double kMinBoneLength = 0.01;
+/// The transform fits (6 unknowns per bone and frame) see at most about this many vertices,
+/// evenly spread over the vertex order, ...
+constexpr int kTransformVertices = 12000;
+/// ... and every vertex of a bone that would keep fewer than this many.
+constexpr int kMinFitVertices = 200;
+/// The weight update takes the vertices in blocks of this many (its matrix products' rows).
+constexpr int kWeightBlock = 256;
 /// Weights below this are dropped and the others rescaled to sum 1.
 constexpr double kMinWeight = 1e-3;
 
@@ -219,8 +229,23 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
                        FrameMatrix& T) {
   const int nv = static_cast<int>(X.rows()), S = static_cast<int>(parents.size());
   const int K = static_cast<int>(frames.rows());
-  std::vector<std::vector<std::pair<int, double>>> members(S);
+  // The fits see every step-th vertex (all of them up to kTransformVertices), and every vertex
+  // of a bone that would keep fewer than kMinFitVertices that way.
+  const int step = std::max(1, (nv + kTransformVertices - 1) / kTransformVertices);
+  std::vector<int> influenced(S, 0);
   for (int v = 0; v < nv; ++v)
+    for (int i = 0; i < weights[v].n; ++i) ++influenced[weights[v].bone[i]];
+  std::vector<char> used(nv, 0);
+  for (int v = 0; v < nv; ++v) {
+    used[v] = v % step == 0;
+    for (int i = 0; i < weights[v].n && !used[v]; ++i)
+      used[v] = influenced[weights[v].bone[i]] < kMinFitVertices * step;
+  }
+  std::vector<int> fitted;  // the vertices the fits see
+  for (int v = 0; v < nv; ++v)
+    if (used[v]) fitted.push_back(v);
+  std::vector<std::vector<std::pair<int, double>>> members(S);
+  for (const int v : fitted)
     for (int i = 0; i < weights[v].n; ++i) members[weights[v].bone[i]].emplace_back(v, weights[v].w[i]);
   const double prior = kRotationPriorSquared * diag * diag;
   std::vector<double> weight_sum(S, 0.0);  // sum of the squared weights of a bone's vertices
@@ -236,7 +261,7 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
     for (int b = 0; b < S; ++b) A[b] = get_transform(T, k, b);
     std::vector<Eigen::Vector3d>& P = skinning.local();
     P.assign(nv, Eigen::Vector3d::Zero());
-    for (int v = 0; v < nv; ++v)
+    for (const int v : fitted)
       for (int i = 0; i < weights[v].n; ++i)
         P[v] += weights[v].w[i] * apply(A[weights[v].bone[i]], X.row(v).transpose());
     for (const int b : order) {
@@ -293,8 +318,50 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
   });
 }
 
+/// The equality-constrained optimum ws (m values) of w^T A w - 2 b^T w with sum w = 1 on the
+/// m candidates idx (A column-major with leading dimension lda); false when the system is not
+/// positive definite. A hand-written Cholesky on the stack: the weight update solves dozens of
+/// these tiny systems per vertex, and a general pivoted factorisation was most of its time.
+bool equality_optimum(const double* A, int lda, const double* b, const int* idx, int m,
+                      double* ws) {
+  // L (lower, row-major m by m) with L L^T = A restricted to idx.
+  std::array<double, kMaxCandidates * kMaxCandidates> L;
+  for (int r = 0; r < m; ++r)
+    for (int c = 0; c <= r; ++c) {
+      double sum = A[idx[r] + static_cast<std::ptrdiff_t>(lda) * idx[c]];
+      for (int j = 0; j < c; ++j) sum -= L[r * m + j] * L[c * m + j];
+      if (r == c) {
+        if (!(sum > 0.0)) return false;
+        L[r * m + r] = std::sqrt(sum);
+      } else {
+        L[r * m + c] = sum / L[c * m + c];
+      }
+    }
+  // y1 = A^-1 b, y2 = A^-1 1 (forward, then backward substitution, both at once).
+  std::array<double, kMaxCandidates> y1, y2;
+  for (int r = 0; r < m; ++r) {
+    double s1 = b[idx[r]], s2 = 1.0;
+    for (int j = 0; j < r; ++j) s1 -= L[r * m + j] * y1[j], s2 -= L[r * m + j] * y2[j];
+    y1[r] = s1 / L[r * m + r], y2[r] = s2 / L[r * m + r];
+  }
+  for (int r = m - 1; r >= 0; --r) {
+    double s1 = y1[r], s2 = y2[r];
+    for (int j = r + 1; j < m; ++j) s1 -= L[j * m + r] * y1[j], s2 -= L[j * m + r] * y2[j];
+    y1[r] = s1 / L[r * m + r], y2[r] = s2 / L[r * m + r];
+  }
+  double sum1 = 0.0, den = 0.0;
+  for (int r = 0; r < m; ++r) sum1 += y1[r], den += y2[r];
+  if (!(std::abs(den) > 0.0)) return false;
+  const double shift = (sum1 - 1.0) / den;
+  for (int r = 0; r < m; ++r) {
+    ws[r] = y1[r] - shift * y2[r];
+    if (!std::isfinite(ws[r])) return false;
+  }
+  return true;
+}
+
 /// The equality-constrained optimum of w^T A w - 2 b^T w with sum w = 1 on the candidates of
-/// `support` (the others 0); false when the system is singular.
+/// `support` (the others 0); false when the system is not positive definite.
 bool support_optimum(const CandidateMatrix& A, const CandidateVector& b, unsigned support,
                      CandidateVector& w) {
   const int n = static_cast<int>(b.size());
@@ -302,20 +369,11 @@ bool support_optimum(const CandidateMatrix& A, const CandidateVector& b, unsigne
   int m = 0;
   for (int i = 0; i < n; ++i)
     if (support & (1u << i)) idx[m++] = i;
-  CandidateMatrix As(m, m);
-  CandidateVector bs(m);
-  for (int r = 0; r < m; ++r) {
-    bs(r) = b(idx[r]);
-    for (int s = 0; s < m; ++s) As(r, s) = A(idx[r], idx[s]);
-  }
-  const Eigen::LDLT<CandidateMatrix> ldlt(As);
-  const CandidateVector y1 = ldlt.solve(bs), y2 = ldlt.solve(CandidateVector::Ones(m));
-  const double den = y2.sum();
-  if (!(std::abs(den) > 0.0)) return false;
-  const CandidateVector ws = y1 - (y1.sum() - 1.0) / den * y2;
-  if (!ws.allFinite()) return false;
+  std::array<double, kMaxCandidates> ws;
+  if (!equality_optimum(A.data(), static_cast<int>(A.rows()), b.data(), idx.data(), m, ws.data()))
+    return false;
   w = CandidateVector::Zero(n);
-  for (int r = 0; r < m; ++r) w(idx[r]) = ws(r);
+  for (int r = 0; r < m; ++r) w(idx[r]) = ws[r];
   return true;
 }
 
@@ -323,14 +381,25 @@ bool support_optimum(const CandidateMatrix& A, const CandidateVector& b, unsigne
 /// non-zeros: a primal active-set method (Nocedal and Wright, 16.5) from the best single
 /// candidate. Returns the support; w the weights.
 unsigned active_set_weights(const CandidateMatrix& A, const CandidateVector& b,
-                            CandidateVector& w) {
+                            const CandidateVector& start, CandidateVector& w) {
   const int n = static_cast<int>(b.size());
-  int first = 0;
-  for (int i = 1; i < n; ++i)
-    if (A(i, i) - 2.0 * b(i) < A(first, first) - 2.0 * b(first)) first = i;
+  unsigned support = 0;
   w = CandidateVector::Zero(n);
-  w(first) = 1.0;
-  unsigned support = 1u << first;
+  if (start.size() == n && start.minCoeff() >= 0.0 && std::abs(start.sum() - 1.0) < 1e-9) {
+    // A feasible start (the previous weights): the optimum is unique (A positive definite),
+    // so only the number of steps depends on it.
+    w = start;
+    for (int i = 0; i < n; ++i)
+      if (w(i) > 0.0) support |= 1u << i;
+  }
+  if (!support) {
+    int first = 0;
+    for (int i = 1; i < n; ++i)
+      if (A(i, i) - 2.0 * b(i) < A(first, first) - 2.0 * b(first)) first = i;
+    w.setZero();
+    w(first) = 1.0;
+    support = 1u << first;
+  }
   for (int step = 0; step < 4 * kMaxCandidates; ++step) {  // a few steps in practice
     CandidateVector target;
     if (!support_optimum(A, b, support, target)) break;
@@ -372,10 +441,10 @@ unsigned active_set_weights(const CandidateMatrix& A, const CandidateVector& b,
 /// is tried (the optimum of a support is its equality-constrained optimum, all positive
 /// there). On crane as good as trying every subset of all candidates, at a tenth of the time.
 void best_weights(const CandidateMatrix& A, const CandidateVector& b, int most,
-                  VertexWeights& out, const Candidates& c) {
+                  const CandidateVector& start, VertexWeights& out, const Candidates& c) {
   const int n = static_cast<int>(b.size());
   CandidateVector w;
-  unsigned best_support = active_set_weights(A, b, w);
+  unsigned best_support = active_set_weights(A, b, start, w);
   if (__builtin_popcount(best_support) > most) {
     unsigned within = best_support;
     while (__builtin_popcount(within) > kMaxExhaustive) {
@@ -386,13 +455,46 @@ void best_weights(const CandidateMatrix& A, const CandidateVector& b, int most,
     }
     double best = std::numeric_limits<double>::infinity();
     best_support = 0;
-    for (unsigned sub = within; sub; sub = (sub - 1) & within) {
-      if (__builtin_popcount(sub) > most) continue;
-      CandidateVector ws;
-      if (!support_optimum(A, b, sub, ws) || ws.minCoeff() < 0.0) continue;
-      const double f = ws.dot(A * ws) - 2.0 * b.dot(ws);
-      if (f < best) best = f, w = ws, best_support = sub;
+    // Largest subsets first: one whose optimum is non-negative is the optimum over its face of
+    // the simplex, so none of its own subsets (its faces) can do better and they are skipped.
+    // The systems come from `within`'s rows and columns, copied once.
+    std::array<int, kMaxExhaustive> bit{};
+    int m = 0;
+    for (int i = 0; i < n; ++i)
+      if (within & (1u << i)) bit[m++] = i;
+    std::array<double, kMaxExhaustive * kMaxExhaustive> Aw;
+    std::array<double, kMaxExhaustive> bw;
+    for (int r = 0; r < m; ++r) {
+      bw[r] = b(bit[r]);
+      for (int q = 0; q < m; ++q) Aw[r + m * q] = A(bit[r], bit[q]);
     }
+    std::array<char, 1u << kMaxExhaustive> dominated{};
+    std::array<double, kMaxExhaustive> best_ws{};
+    unsigned best_local = 0;
+    for (int size = std::min(most, m); size >= 1; --size)
+      for (unsigned local = 1; local < (1u << m); ++local) {
+        if (__builtin_popcount(local) != size || dominated[local]) continue;
+        std::array<int, kMaxExhaustive> idx{};
+        int q = 0;
+        for (int i = 0; i < m; ++i)
+          if (local & (1u << i)) idx[q++] = i;
+        std::array<double, kMaxExhaustive> ws;
+        if (!equality_optimum(Aw.data(), m, bw.data(), idx.data(), q, ws.data())) continue;
+        if (*std::min_element(ws.begin(), ws.begin() + q) < 0.0) continue;
+        for (unsigned face = (local - 1) & local; face; face = (face - 1) & local)
+          dominated[face] = 1;
+        double f = 0.0;
+        for (int r = 0; r < q; ++r) {
+          double row = 0.0;
+          for (int t = 0; t < q; ++t) row += Aw[idx[r] + m * idx[t]] * ws[t];
+          f += ws[r] * (row - 2.0 * bw[idx[r]]);
+        }
+        if (f < best) best = f, best_ws = ws, best_local = local;
+      }
+    w = CandidateVector::Zero(n);
+    int q = 0;
+    for (int i = 0; i < m; ++i)
+      if (best_local & (1u << i)) w(bit[i]) = best_ws[q++], best_support |= 1u << bit[i];
   }
   out.n = 0;
   double sum = 0.0;
@@ -425,48 +527,76 @@ void update_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& 
   const int S = static_cast<int>(T.cols() / 12);
   // sum_k T_ki^T T_kj (4 by 4; T_k the 3 by 4 transforms) for every pair of bones: the part of
   // every vertex's Gram matrix that does not depend on the vertex.
+  std::vector<Matrix34> Tk(static_cast<std::size_t>(K) * S);
+  for (int k = 0; k < K; ++k)
+    for (int b = 0; b < S; ++b) Tk[static_cast<std::size_t>(k) * S + b] = get_transform(T, k, b);
   std::vector<Eigen::Matrix4d> M(static_cast<std::size_t>(S) * S);
   tbb::parallel_for(0, S, [&](int i) {
     for (int j = 0; j < S; ++j) {
       Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
       for (int k = 0; k < K; ++k)
-        m.noalias() += get_transform(T, k, i).transpose() * get_transform(T, k, j);
+        m.noalias() += Tk[static_cast<std::size_t>(k) * S + i].transpose() *
+                       Tk[static_cast<std::size_t>(k) * S + j];
       M[static_cast<std::size_t>(i) * S + j] = m;
     }
   });
-  tbb::parallel_for(0, nv, [&](int v) {
-    const Candidates& c = candidates[v];
-    const int n = c.n;
-    const Eigen::Vector4d x(X(v, 0), X(v, 1), X(v, 2), 1.0);
-    // With sum w = 1, sum_b w_b T_b x - y = sum_b w_b (T_b x - y): the weights' quadratic form
-    // is the Gram matrix of the residuals, sum_k (T_ki x - y_k) . (T_kj x - y_k)
-    // = x^T M_ij x - x^T (C_i + C_j) + sum_k |y_k|^2 with C_i = sum_k T_ki^T y_k (x, C
-    // homogeneous): K products per candidate instead of K per pair of candidates.
-    CandidateMatrix4 C = CandidateMatrix4::Zero(4, n);
-    double yy = 0.0;
-    for (int k = 0; k < K; ++k) {
-      const Eigen::Vector3d y = frame_point(frames, k, v);
-      yy += y.squaredNorm();
+  // Row r of every transform, frame by frame: Tr[r](k, 4b + c) = T_kb(r, c), so that for a
+  // block of vertices C(v, 4b + c) = sum_k sum_r y_kv,r T_kb(r, c) is three matrix products
+  // (K long) for all bones at once instead of K small ones per vertex and candidate.
+  std::array<Eigen::MatrixXd, 3> Tr;
+  for (int r = 0; r < 3; ++r) {
+    Tr[r].resize(K, 4 * S);
+    for (int k = 0; k < K; ++k)
+      for (int b = 0; b < S; ++b)
+        Tr[r].block<1, 4>(k, 4 * b) = Tk[static_cast<std::size_t>(k) * S + b].row(r);
+  }
+  const Eigen::Index stride = frames.outerStride();
+  tbb::parallel_for(0, (nv + kWeightBlock - 1) / kWeightBlock, [&](int block) {
+    const int v0 = block * kWeightBlock, nb = std::min(kWeightBlock, nv - v0);
+    Eigen::MatrixXd Cb = Eigen::MatrixXd::Zero(nb, 4 * S);
+    for (int r = 0; r < 3; ++r) {
+      // y_kv,r for the block's vertices (rows) and the frames (columns), read in place.
+      using Strided = Eigen::Stride<Eigen::Dynamic, Eigen::Dynamic>;
+      const Eigen::Map<const Eigen::MatrixXd, 0, Strided> Y(frames.data() + 3 * v0 + r, nb, K,
+                                                           Strided(stride, 3));
+      Cb.noalias() += Y * Tr[r];
+    }
+    for (int v = v0; v < v0 + nb; ++v) {
+      const Candidates& c = candidates[v];
+      const int n = c.n;
+      const Eigen::Vector4d x(X(v, 0), X(v, 1), X(v, 2), 1.0);
+      // With sum w = 1, sum_b w_b T_b x - y = sum_b w_b (T_b x - y): the weights' quadratic form
+      // is the Gram matrix of the residuals, sum_k (T_ki x - y_k) . (T_kj x - y_k)
+      // = x^T M_ij x - x^T (C_i + C_j) + sum_k |y_k|^2 with C_i = sum_k T_ki^T y_k (x, C
+      // homogeneous): K products per candidate instead of K per pair of candidates.
+      double yy = 0.0;
+      for (int k = 0; k < K; ++k) yy += frame_point(frames, k, v).squaredNorm();
+      CandidateVector cx(n);
+      for (int i = 0; i < n; ++i) cx(i) = x.dot(Cb.block<1, 4>(v - v0, 4 * c.bone[i]).transpose());
+      CandidateMatrix G(n, n);
       for (int i = 0; i < n; ++i)
-        C.col(i).noalias() += get_transform(T, k, c.bone[i]).transpose() * y;
-    }
-    CandidateVector cx(n);
-    for (int i = 0; i < n; ++i) cx(i) = x.dot(C.col(i));
-    CandidateMatrix G(n, n);
-    for (int i = 0; i < n; ++i)
-      for (int j = i; j < n; ++j)
-        G(i, j) = G(j, i) =
-            x.dot(M[static_cast<std::size_t>(c.bone[i]) * S + c.bone[j]] * x) - cx(i) - cx(j) + yy;
-    CandidateVector mean = CandidateVector::Zero(n);
-    const int degree = off[v + 1] - off[v];
-    for (int e = off[v]; e < off[v + 1]; ++e) {
-      const VertexWeights& u = previous[tgt[e]];
-      for (int a = 0; a < u.n; ++a)
+        for (int j = i; j < n; ++j)
+          G(i, j) = G(j, i) = x.dot(M[static_cast<std::size_t>(c.bone[i]) * S + c.bone[j]] * x) -
+                              cx(i) - cx(j) + yy;
+      CandidateVector mean = CandidateVector::Zero(n);
+      const int degree = off[v + 1] - off[v];
+      for (int e = off[v]; e < off[v + 1]; ++e) {
+        const VertexWeights& u = previous[tgt[e]];
+        for (int a = 0; a < u.n; ++a)
+          for (int i = 0; i < n; ++i)
+            if (c.bone[i] == u.bone[a]) mean(i) += u.w[a] / degree;
+      }
+      G.diagonal().array() += lambda;
+      // The previous weights on the candidates, when they all are (a warm start).
+      CandidateVector start = CandidateVector::Zero(n);
+      double found = 0.0;
+      for (int a = 0; a < previous[v].n; ++a)
         for (int i = 0; i < n; ++i)
-          if (c.bone[i] == u.bone[a]) mean(i) += u.w[a] / degree;
+          if (c.bone[i] == previous[v].bone[a])
+            start(i) += previous[v].w[a], found += previous[v].w[a];
+      if (std::abs(found - 1.0) > 1e-9) start.resize(0);
+      best_weights(G, lambda * mean, most, start, weights[v], c);
     }
-    G.diagonal().array() += lambda;
-    best_weights(G, lambda * mean, most, weights[v], c);
   });
 }
 
@@ -482,9 +612,13 @@ std::vector<char> place_joints(const Mesh& reference, const FrameMatrix& T, doub
   const int S = rig.num_bones, K = static_cast<int>(T.rows());
   std::vector<char> released(S, 0);
   const MatrixX3d old_heads = rig.bone_heads;
-  for (int c = 0; c < S; ++c) {
+  // The joints in parallel (each reads only the old heads; a point's inside test is O(#F)),
+  // then applied bone by bone.
+  std::vector<Eigen::Vector3d> placed(S);
+  std::vector<char> moved(S, 0);
+  tbb::parallel_for(0, S, [&](int c) {
     const int p = rig.bone_parents(c);
-    if (p < 0) continue;
+    if (p < 0) return;
     const Eigen::Vector3d j0 = old_heads.row(c).transpose();
     Eigen::Matrix3d A = kJointPrior * K * Eigen::Matrix3d::Identity();
     Eigen::Vector3d rhs = kJointPrior * K * j0;
@@ -495,7 +629,7 @@ std::vector<char> place_joints(const Mesh& reference, const FrameMatrix& T, doub
       rhs -= D.transpose() * (Tc.col(3) - Tp.col(3));
     }
     Eigen::Vector3d j = A.ldlt().solve(rhs);
-    if (!j.allFinite()) continue;
+    if (!j.allFinite()) return;
     const Eigen::Vector3d anchor = anchors.row(c).transpose();
     if ((j - anchor).norm() > kMaxJointShift * diag)
       j = anchor + kMaxJointShift * diag * (j - anchor).normalized();
@@ -519,8 +653,14 @@ std::vector<char> place_joints(const Mesh& reference, const FrameMatrix& T, doub
     for (int k = 0; k < K; ++k)
       gap += (apply(get_transform(T, k, c), j) - apply(get_transform(T, k, p), j)).norm() / K;
     released[c] = release_gap > 0.0 && gap > release_gap * diag;
-    rig.bone_heads.row(c) = j.transpose();
-    if ((rig.bone_tails.row(p) - old_heads.row(c)).norm() < 1e-9 * diag) rig.bone_tails.row(p) = j.transpose();
+    placed[c] = j, moved[c] = 1;
+  });
+  for (int c = 0; c < S; ++c) {
+    if (!moved[c]) continue;
+    const int p = rig.bone_parents(c);
+    rig.bone_heads.row(c) = placed[c].transpose();
+    if ((rig.bone_tails.row(p) - old_heads.row(c)).norm() < 1e-9 * diag)
+      rig.bone_tails.row(p) = placed[c].transpose();
   }
   for (int s = 0; s < S; ++s) {
     Eigen::Vector3d y = (rig.bone_tails.row(s) - rig.bone_heads.row(s)).transpose();
@@ -600,7 +740,11 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
   std::vector<VertexWeights> weights = sparse_weights(rig.weights);
   std::vector<Candidates> candidates =
       candidate_bones(X, frames, labels.vertex_labels, rig.transforms);
-  const int iters = options.iterations, free_iters = options.free_iterations;
+  // Few frames (a set of poses): a round costs little and converges slowly (lion-poses, 10
+  // frames: RMS 0.750% of the diagonal after 8 rounds, 0.697 after 20, 0.603 after 40), so
+  // more rounds for about the cost of kUpdateFrames frames.
+  const int round_factor = std::clamp(kUpdateFrames / std::max(1, num_update), 1, kMaxRoundFactor);
+  const int iters = options.iterations * round_factor, free_iters = options.free_iterations;
   const MatrixX3d anchors = rig.bone_heads;
   std::vector<char> released(rig.num_bones, 0);  // joints held until place_joints says
   for (int it = 0; it < free_iters; ++it) {

@@ -10,7 +10,8 @@
 ///     Kabsch); then each child's head (its joint) moves to the point its motion and its
 ///     parent's agree on best over the frames, held near the boundary centroid and
 ///     inside the rest mesh;
-///   - then `iterations` rounds with the joints kept: per frame and bone, parents first, the
+///   - then `iterations` rounds (more for few frames, where rounds are cheap and converge
+///     slowly) with the joints kept: per frame and bone, parents first, the
 ///     same fit with the head as one more point pulled to where the parent's transform takes
 ///     it (and each child's head in the parent's fit, pulled to where the child's takes it),
 ///     stiffened until it is within 0.5% of the diagonal of it in every frame: bones rotate
@@ -39,7 +40,8 @@ struct RigRefinementOptions {
   /// update, after which each joint moves to the point its two bones turn about (default 2).
   int free_iterations = 2;
   /// Then alternations of a joint-constrained transform update and a weight update (default 8;
-  /// 0 = no refinement at all).
+  /// times 60 / frames, rounded down, at most 5 times, for fewer than 60 frames: 40 for 10
+  /// poses; 0 = no refinement at all).
   int iterations = 8;
   /// Most bones that deform one vertex (default 4, what game engines take; 1 to 4).
   int max_influences = 4;
