@@ -777,8 +777,11 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
                    weights);
     keep_if_best();
     // The joints move to where the held motions now turn about (the next transform update
-    // holds them there; released joints stay released).
-    if (free_iters > 0 && it + 1 < iters)
+    // holds them there; released joints stay released), in the first `iterations` rounds: the
+    // extra rounds of few frames keep them (moved on, lion-poses' RMS fell to 0.611% of the
+    // diagonal instead of 0.688, but they drifted from the true joints of the gt-rig models:
+    // cheburashka's bone ends 3.24 -> 3.47% mean, cow's 11.27 -> 11.93% max).
+    if (free_iters > 0 && it + 1 < std::min(iters, options.iterations))
       place_joints(reference, rig.transforms, 0.0, anchors, rig);
   }
   weights = std::move(best_weights_found);

@@ -195,9 +195,10 @@ inline Animation articulated_figure(int num_frames) {
 /// motion). One segment: face labels all 0, no loops.
 inline Animation smooth_chain(const std::vector<double>& joint_z,
                               const std::vector<std::vector<double>>& bend,
-                              const std::vector<std::vector<double>>& twist, double band = 0.2) {
+                              const std::vector<std::vector<double>>& twist, double band = 0.2,
+                              int rings = 48) {
   Animation a;
-  a.mesh = cylinder(0.4, 4.0, 24, 48, true, 3);
+  a.mesh = cylinder(0.4, 4.0, 24, rings, true, 3);
   a.face_labels = VectorXi::Zero(a.mesh.F.rows());
   for (const double z : joint_z) a.joints.emplace_back(0, 0, z);
   const int nv = static_cast<int>(a.mesh.V.rows()), J = static_cast<int>(joint_z.size());

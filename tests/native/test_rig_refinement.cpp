@@ -201,13 +201,13 @@ TwoHalves refined_halves(const test::Animation& a) {
   return out;
 }
 
-TEST(RigRefinement, RecoversTheKnownBlendOfATwoBoneBend) {
-  // Two parts skinned with a smoothstep blend over 0.4 on each side of the joint (z = 0),
-  // segmented at the joint: the refined weights are the blend that made the frames.
+/// Two parts skinned with a smoothstep blend over `band` on each side of the joint (z = 0),
+/// segmented at the joint: the refined weights must be the blend that made the frames.
+void expect_the_known_blend(int rings) {
   const double band = 0.4;
   const test::Animation a = test::smooth_chain(
       {0.0}, {{0}, {0.6}, {-0.5}, {0.9}, {0.3}, {-0.8}}, {{0}, {0.4}, {-0.3}, {0.2}, {0.7}, {0}},
-      band);
+      band, rings);
   const TwoHalves fit = refined_halves(a);
   const Mesh& mesh = fit.mesh;
   const LabelSkeletonResult& r = fit.unrefined;
@@ -235,8 +235,17 @@ TEST(RigRefinement, RecoversTheKnownBlendOfATwoBoneBend) {
   EXPECT_LT(worst, 0.03);
   EXPECT_LT(rig.error_percent, 0.02);
   EXPECT_LT(mean_joint_gap(rig), 0.005 * mesh.bbox_diagonal());
-  const Eigen::Vector3d head = rig.bone_heads.row(upper).transpose();
+  const int child = rig.bone_parents(0) >= 0 ? 0 : 1;  // its head is the joint
+  const Eigen::Vector3d head = rig.bone_heads.row(child).transpose();
   EXPECT_LT(head.norm(), 0.005 * mesh.bbox_diagonal()) << "joint at the true one (origin)";
+}
+
+TEST(RigRefinement, RecoversTheKnownBlendOfATwoBoneBend) { expect_the_known_blend(48); }
+
+TEST(RigRefinement, RecoversTheBlendOnAMeshWhoseTransformFitsSeeASubset) {
+  // 24 x 601 rings: more vertices than the transform fits take (about 12,000), so they see a
+  // spread subset; the weights (every vertex) and the error (every vertex) must not suffer.
+  expect_the_known_blend(600);
 }
 
 TEST(RigRefinement, LongSequencesFitEveryFrameNotOnlyTheUpdatedOnes) {
