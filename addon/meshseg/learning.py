@@ -46,6 +46,66 @@ def edge_boundary_probability(V, F, face_labelings=(), vertex_labelings=()):
     return _native.edge_boundary_probability(V, F, [np.asarray(l, np.int32) for l in face_labelings])
 
 
+# ---- augmented training data: the same surface at other resolutions -----------------------
+
+def carry_face_labels(labels, parent):
+    """Face labels of a derived mesh (a subdivision, a remeshing) from its source mesh's: new
+    face i takes labels[parent[i]], parent[i] being the source face it lies on. ValueError when
+    parent holds an index outside the source's faces."""
+    labels = np.asarray(labels)
+    parent = np.asarray(parent)
+    if labels.ndim != 1 or parent.ndim != 1:
+        raise ValueError("carry_face_labels: labels and parent must be 1-D (one entry per face)")
+    if not np.issubdtype(parent.dtype, np.integer):
+        raise ValueError(f"carry_face_labels: parent must hold face indices, not {parent.dtype}")
+    outside = parent[(parent < 0) | (parent >= len(labels))]
+    if len(outside):
+        raise ValueError(f"carry_face_labels: parent face index {int(outside[0])} outside the "
+                         f"source mesh's {len(labels)} faces")
+    return np.ascontiguousarray(labels[parent].astype(np.int32, copy=False))
+
+
+def subdivide_with_parents(V, F):
+    """Each triangle into 4 at its edge midpoints (orientation kept): (V2, F2, parent), parent[i]
+    the face of F that new face i lies in (the four children of face f are f, f + #F, f + 2 #F,
+    f + 3 #F)."""
+    V = np.asarray(V, np.float64)
+    F = np.asarray(F, np.int64)
+    corners = np.stack([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]], axis=1).reshape(-1, 2)
+    unique, inverse = np.unique(np.sort(corners, axis=1), axis=0, return_inverse=True)
+    mid = len(V) + inverse.reshape(-1, 3)  # midpoint of (0,1), (1,2), (2,0) of every face
+    V2 = np.vstack([V, 0.5 * (V[unique[:, 0]] + V[unique[:, 1]])])
+    a, b, c = F[:, 0], F[:, 1], F[:, 2]
+    ab, bc, ca = mid[:, 0], mid[:, 1], mid[:, 2]
+    F2 = np.vstack([np.column_stack([a, ab, ca]), np.column_stack([ab, b, bc]),
+                    np.column_stack([ca, bc, c]), np.column_stack([ab, bc, ca])])
+    return (np.ascontiguousarray(V2), np.ascontiguousarray(F2, np.int32),
+            np.tile(np.arange(len(F)), 4))
+
+
+def derived_mesh_samples(V, F, parent, face_labelings, max_rows=None, seed=0, X=None, **options):
+    """Training rows of a derived mesh whose faces came from a labelled source mesh: (X, p) with
+    the features of the derived mesh (X computed with `options` unless given, one row per
+    edge of mesh_edges order) and p(e) from the source's human labelings carried by `parent`
+    (carry_face_labels). max_rows: keep a seeded random subset of at most that many edges (so a
+    4x mesh weighs no more than its source in training; None keeps all)."""
+    from ._arrays import as_faces, as_vertices
+
+    V, F = as_vertices(V), as_faces(F)
+    if len(parent) != len(F):
+        raise ValueError(f"derived_mesh_samples: {len(parent)} parents for {len(F)} faces")
+    carried = [carry_face_labels(l, parent) for l in face_labelings]
+    p = _native.edge_boundary_probability(V, F, carried)
+    if X is None:
+        X = edge_features(V, F, **options).features
+    if len(X) != len(p):
+        raise ValueError(f"derived_mesh_samples: {len(X)} feature rows for {len(p)} edges")
+    if max_rows is not None and len(p) > max_rows:
+        keep = np.sort(np.random.default_rng(seed).choice(len(p), int(max_rows), replace=False))
+        X, p = X[keep], p[keep]
+    return np.ascontiguousarray(X), np.ascontiguousarray(p)
+
+
 # ---- Princeton-layout data -----------------------------------------------------------------
 
 @dataclass

@@ -11,7 +11,8 @@ import pytest
 
 import meshseg
 from meshseg import _native
-from meshseg.learning import edge_boundary_probability, parse_ids, read_labels, train
+from meshseg.learning import (carry_face_labels, derived_mesh_samples, edge_boundary_probability,
+                              parse_ids, read_labels, subdivide_with_parents, train)
 from meshseg.model import BoundaryModel, ModelFileError, load_model, save_model
 from shapes import grid_box, waisted_tube
 
@@ -129,6 +130,70 @@ def test_edge_boundary_probability_on_a_box():
     assert np.all(p2[on_top_rim & ~shared] == 0.5)
     with pytest.raises(ValueError):
         edge_boundary_probability(V, F, [top[:-1]])
+
+
+def test_carry_face_labels():
+    labels = np.array([5, 7, 9])
+    np.testing.assert_array_equal(carry_face_labels(labels, [2, 0, 0, 1]), [9, 5, 5, 7])
+    assert carry_face_labels(labels, np.array([1])).dtype == np.int32
+    with pytest.raises(ValueError, match="parent face index 3 outside the source mesh's 3 faces"):
+        carry_face_labels(labels, [0, 3])
+    with pytest.raises(ValueError, match="parent face index -1"):
+        carry_face_labels(labels, [-1, 0])
+    with pytest.raises(ValueError, match="face indices"):
+        carry_face_labels(labels, [0.5])
+
+
+def test_subdivide_with_parents_puts_every_child_inside_its_parent():
+    V, F = grid_box(n=2)
+    V2, F2, parent = subdivide_with_parents(V, F)
+    assert F2.shape == (4 * len(F), 3) and len(V2) == len(V) + len(meshseg.mesh_edges(V, F))
+    # every child's centroid is a convex combination of its parent's corners, and a child is a
+    # quarter of its parent with the same normal (orientation kept)
+    def normals(V, F):
+        return np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    n, n2 = normals(V, F), normals(V2, F2)
+    np.testing.assert_allclose(n2 * 4, n[parent], atol=1e-12)
+    c2 = V2[F2].mean(axis=1)
+    A = V[F[parent]]  # corners of the parent
+    for i in range(len(F2)):
+        M = np.vstack([A[i].T, np.ones(3)])
+        bary = np.linalg.solve(M.T @ M, M.T @ np.r_[c2[i], 1.0])
+        assert np.all(bary > 0.1), (i, bary)
+    # still closed: every edge in exactly two faces
+    e = np.sort(np.concatenate([F2[:, [0, 1]], F2[:, [1, 2]], F2[:, [2, 0]]]), axis=1)
+    assert np.all(np.unique(e, axis=0, return_counts=True)[1] == 2)
+
+
+def test_derived_mesh_samples_carry_the_boundaries_to_the_subdivision():
+    V, F = grid_box(n=2)
+    top = (V[F].mean(axis=1)[:, 2] > 0.49).astype(np.int32)
+    side = (V[F].mean(axis=1)[:, 0] > 0.49).astype(np.int32)
+    p = edge_boundary_probability(V, F, [top, side])
+    V2, F2, parent = subdivide_with_parents(V, F)
+    X, p2 = derived_mesh_samples(V2, F2, parent, [top, side])
+    assert X.shape == (len(p2), 33)
+    np.testing.assert_array_equal(X, meshseg.edge_features(V2, F2).features)
+    # each boundary edge is cut in two halves with its probability; edges inside a parent face
+    # separate nothing
+    E2 = meshseg.mesh_edges(V2, F2)
+    interior = (E2 >= len(V)).all(axis=1)
+    assert np.all(p2[interior] == 0)
+    assert p2.sum() == pytest.approx(2 * p.sum())
+    assert sorted(p2[p2 > 0]) == sorted(np.repeat(p[p > 0], 2))
+    # a seeded subset of the rows
+    row_ids = np.repeat(np.arange(len(p2), dtype=float)[:, None], 33, axis=1)  # row i holds i
+    Xs, ps = derived_mesh_samples(V2, F2, parent, [top, side], max_rows=20, seed=1, X=row_ids)
+    assert Xs.shape == (20, 33) and len(ps) == 20
+    Xt, _ = derived_mesh_samples(V2, F2, parent, [top, side], max_rows=20, seed=1, X=row_ids)
+    np.testing.assert_array_equal(Xs, Xt)
+    rows = Xs[:, 0].astype(int)
+    assert len(np.unique(rows)) == 20
+    np.testing.assert_array_equal(ps, p2[rows])
+    with pytest.raises(ValueError, match="parents for"):
+        derived_mesh_samples(V2, F2, parent[:-1], [top])
+    with pytest.raises(ValueError, match="feature rows"):
+        derived_mesh_samples(V2, F2, parent, [top], X=X[:-1])
 
 
 def test_parse_ids():
