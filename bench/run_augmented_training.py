@@ -241,6 +241,20 @@ def summary(rows):
                 cell += f" [{np.mean([by[(i, v)]['segments'] for i in ids]):.1f}]"
                 cells.append(cell)
             print(f"  {config:<28} {len(ids):>3} models: " + "; ".join(cells))
+        base = {(r["id"], r["variant"]): r for r in sel if r["augment"] == configs[0]}
+        for config in configs[1:]:
+            by = {(r["id"], r["variant"]): r for r in sel if r["augment"] == config}
+            cells = []
+            for v in variants:
+                both = sorted(i for i, w in by if w == v and (i, v) in base)
+                if len(both) < 2:
+                    continue
+                d = 100 * np.array([by[(i, v)]["rand_index_error"] - base[(i, v)]["rand_index_error"]
+                                    for i in both])
+                cells.append(f"{v} {d.mean():+.2f} ± {d.std(ddof=1) / np.sqrt(len(d)):.2f} "
+                             f"({len(both)})")
+            if cells:
+                print(f"  {config} against {configs[0]}, paired on the same meshes: " + "; ".join(cells))
 
 
 def main():
