@@ -40,10 +40,6 @@ const std::vector<OptionField<SegmentationOptions>>& segmentation_option_fields(
                    "A segment between two or more boundaries, thinner than this many boundary "
                    "radii (a band on a thin part), loses its weakest one; default 0.5 (0: off)",
                    &O::max_band_height),
-      direct_field("max_patch_depth",
-                   "A segment inside one boundary, less deep than this many boundary radii, "
-                   "loses it (a patch on a body); default 0 (off)",
-                   &O::max_patch_depth),
       direct_field("merge_weak_boundaries",
                    "Merge adjacent segments whose boundary a learned score says humans would not "
                    "cut, weakest first; default on",

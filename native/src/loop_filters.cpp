@@ -6,8 +6,6 @@
 #include <limits>
 #include <string>
 
-#include <Eigen/Eigenvalues>
-
 #include "meshseg/edge_features.h"
 #include "meshseg/errors.h"
 #include "segmentation_internal.h"
@@ -32,7 +30,7 @@ constexpr double kMinPartCompactness = 1.1;
 /// 10.21% at 0.6 (repeated 6-fold CV), and the waisted tube of the tests gets one ring.
 constexpr double kParallelLoopDistance = 0.5;
 constexpr double kAlongsideFraction = 0.8;
-/// Passes of drop_band_and_patch_loops: each relabels once; a limb cut in k bands loses about
+/// Passes of drop_band_loops: each relabels once; a limb cut in k bands loses about
 /// half its band loops per pass.
 constexpr int kMaxBandPasses = 3;
 /// Far above the rounding of a sum of face areas.
@@ -140,28 +138,11 @@ bool runs_alongside(const Mesh& mesh, const VertexPath& a, const VertexPath& b) 
   return close >= kAlongsideFraction * static_cast<double>(a.size());
 }
 
-/// Least-squares plane of a loop's vertices (normalised mesh): centroid and unit normal.
-std::pair<Eigen::RowVector3d, Eigen::RowVector3d> loop_plane(const Mesh& mesh,
-                                                            const VertexPath& loop) {
-  const auto& P = mesh.normalized_positions();
-  Eigen::RowVector3d c = Eigen::RowVector3d::Zero();
-  for (const int v : loop) c += P.row(v);
-  c /= static_cast<double>(loop.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const int v : loop) {
-    const Eigen::RowVector3d d = P.row(v) - c;
-    cov += d.transpose() * d;
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(cov);
-  return {c, eigen.eigenvectors().col(0).transpose()};  // smallest eigenvalue first
-}
-
-/// The loops of one labelling that bound a band or a patch (see SegmentationOptions), true per
-/// loop. `loops` separate the segments of `labels`.
-std::vector<char> band_and_patch_loops(const Mesh& mesh, const MeshTables& tables,
-                                       const VectorXd& H, const Labels& labels,
-                                       const std::vector<VertexPath>& loops,
-                                       double max_band_height, double max_patch_depth) {
+/// The loops of one labelling that bound a band (see SegmentationOptions), true per loop.
+/// `loops` separate the segments of `labels`.
+std::vector<char> band_loops(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                             const Labels& labels, const std::vector<VertexPath>& loops,
+                             double max_band_height) {
   const int n = labels.num_segments;
   const auto& L = labels.face_labels;
   std::vector<double> area(static_cast<size_t>(n), 0.0);
@@ -213,35 +194,6 @@ std::vector<char> band_and_patch_loops(const Mesh& mesh, const MeshTables& table
                              [&](int a, int b) { return mean_h[a] < mean_h[b]; })] = 1;
     }
   }
-  if (max_patch_depth > 0.0) {
-    // A segment inside one loop, the smaller side: its depth from the loop's plane.
-    std::vector<int> patch_loop(static_cast<size_t>(n), -1);
-    std::vector<std::pair<Eigen::RowVector3d, Eigen::RowVector3d>> plane(static_cast<size_t>(n));
-    std::vector<double> depth(static_cast<size_t>(n), 0.0);
-    bool any = false;
-    for (int s = 0; s < n; ++s)
-      if (loops_of[s].size() == 1 && 2.0 * area[s] < mesh.total_area() &&
-          !drop[loops_of[s][0]]) {
-        patch_loop[s] = loops_of[s][0];
-        plane[s] = loop_plane(mesh, loops[patch_loop[s]]);
-        any = true;
-      }
-    if (any) {
-      const auto& F = mesh.faces();
-      for (int f = 0; f < mesh.num_faces(); ++f) {
-        const int s = L(f);
-        if (patch_loop[s] < 0) continue;
-        for (int k = 0; k < 3; ++k) {
-          const double d = (P.row(F(f, k)) - plane[s].first).dot(plane[s].second);
-          depth[s] = std::max(depth[s], std::abs(d));
-        }
-      }
-      for (int s = 0; s < n; ++s)
-        if (patch_loop[s] >= 0 &&
-            depth[s] < max_patch_depth * length[patch_loop[s]] / (2.0 * M_PI))
-          drop[patch_loop[s]] = 1;
-    }
-  }
   return drop;
 }
 
@@ -249,13 +201,11 @@ std::vector<char> band_and_patch_loops(const Mesh& mesh, const MeshTables& table
 
 namespace detail {
 
-void drop_band_and_patch_loops(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
-                               double max_band_height, double max_patch_depth, Labels& labels,
-                               std::vector<VertexPath>& loops) {
-  if (!(max_band_height > 0.0) && !(max_patch_depth > 0.0)) return;
+void drop_band_loops(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                     double max_band_height, Labels& labels, std::vector<VertexPath>& loops) {
+  if (!(max_band_height > 0.0)) return;
   for (int pass = 0; pass < kMaxBandPasses; ++pass) {
-    const auto drop =
-        band_and_patch_loops(mesh, tables, H, labels, loops, max_band_height, max_patch_depth);
+    const auto drop = band_loops(mesh, tables, H, labels, loops, max_band_height);
     if (std::find(drop.begin(), drop.end(), 1) == drop.end()) return;
     std::vector<VertexPath> kept;
     for (size_t i = 0; i < loops.size(); ++i)
@@ -319,15 +269,13 @@ bool completion_invents_most(const Mesh& mesh, const VertexPath& open_contour,
          kMinContourFraction * detail::path_length(mesh, completed_loop, true);
 }
 
-void drop_band_and_patch_loops(const Mesh& mesh, const VectorXd& H,
-                               const SegmentationOptions& options, Labels& labels,
-                               std::vector<VertexPath>& loops) {
+void drop_band_loops(const Mesh& mesh, const VectorXd& H, const SegmentationOptions& options,
+                     Labels& labels, std::vector<VertexPath>& loops) {
   detail::check_edge_function(mesh, H);
   detail::check_labels(mesh, labels);
   const MeshTables tables(mesh);
   detail::check_loops(mesh, tables, loops);
-  detail::drop_band_and_patch_loops(mesh, tables, H, options.max_band_height,
-                                    options.max_patch_depth, labels, loops);
+  detail::drop_band_loops(mesh, tables, H, options.max_band_height, labels, loops);
 }
 
 bool is_convex_loop(const Mesh& mesh, const VertexPath& loop) {

@@ -135,8 +135,8 @@ void label_loops(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
     auto loops = detail::drop_parallel_loops_unchecked(mesh, std::move(s.boundary_loops));
     s.labels = merge_small_segments(mesh, detail::label_faces(mesh, tables, loops));
     s.boundary_loops = detail::separating_loops(mesh, tables, s.labels, std::move(loops));
-    detail::drop_band_and_patch_loops(mesh, tables, H, options.max_band_height,
-                                      options.max_patch_depth, s.labels, s.boundary_loops);
+    detail::drop_band_loops(mesh, tables, H, options.max_band_height, s.labels,
+                            s.boundary_loops);
   }
   s.boundary_evidence = detail::boundary_evidence(mesh, tables, H, s.boundary_loops);
 }

@@ -233,12 +233,11 @@ std::vector<VertexPath> separating_loops(const Mesh& mesh, const MeshTables& tab
                                          const Labels& labels, std::vector<VertexPath> loops);
 double boundary_evidence(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
                          const std::vector<VertexPath>& loops);
-/// Drops the weaker loop of each band and the loop of each patch (SegmentationOptions
-/// max_band_height, max_patch_depth; 0 or less: off) and labels again, up to a few passes.
+/// Drops the weakest loop of each band (SegmentationOptions max_band_height; 0 or less: off)
+/// and labels again, up to a few passes.
 /// `loops` separate the segments of `labels` (separating_loops); both are updated.
-void drop_band_and_patch_loops(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
-                               double max_band_height, double max_patch_depth, Labels& labels,
-                               std::vector<VertexPath>& loops);
+void drop_band_loops(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
+                     double max_band_height, Labels& labels, std::vector<VertexPath>& loops);
 std::vector<VertexPath> add_strong_loops(const Mesh& mesh, const MeshTables& tables,
                                          const VectorXd& H, std::vector<VertexPath> kept,
                                          const std::vector<VertexPath>& other_levels);

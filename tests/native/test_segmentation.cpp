@@ -601,64 +601,16 @@ TEST(Segmentation, ThinBandLosesItsWeakerLoopAndALongPartStays) {
 
   Labels labels = off.labels;
   std::vector<VertexPath> loops = off.boundary_loops;
-  EXPECT_THROW(drop_band_and_patch_loops(mesh, VectorXd::Zero(3), options, labels, loops),
+  EXPECT_THROW(drop_band_loops(mesh, VectorXd::Zero(3), options, labels, loops),
                InvalidInput);
   Labels wrong = labels;
   wrong.face_labels(0) = wrong.num_segments;
-  EXPECT_THROW(drop_band_and_patch_loops(mesh, H, options, wrong, loops), InvalidInput);
+  EXPECT_THROW(drop_band_loops(mesh, H, options, wrong, loops), InvalidInput);
   std::vector<VertexPath> broken = {{0, 1, mesh.num_vertices()}};
-  EXPECT_THROW(drop_band_and_patch_loops(mesh, H, options, labels, broken), InvalidInput);
-  drop_band_and_patch_loops(mesh, H, options, labels, loops);  // the public stage, bar 2
+  EXPECT_THROW(drop_band_loops(mesh, H, options, labels, broken), InvalidInput);
+  drop_band_loops(mesh, H, options, labels, loops);  // the public stage, bar 2
   EXPECT_EQ(loops, (std::vector<VertexPath>{a, c}));
   EXPECT_EQ(labels.num_segments, 3);
-}
-
-/// The sphere's ring of vertices at height z (polar angle pi i / rings), in angular order.
-VertexPath latitude_loop(const Mesh& mesh, double z) {
-  std::vector<std::pair<double, int>> ring;
-  for (int v = 0; v < mesh.num_vertices(); ++v) {
-    const Eigen::Vector3d p = mesh.positions().row(v).transpose();
-    if (std::abs(p.z() - z) < 1e-9) ring.emplace_back(std::atan2(p.y(), p.x()), v);
-  }
-  std::sort(ring.begin(), ring.end());
-  VertexPath loop;
-  for (const auto& [angle, v] : ring) loop.push_back(v);
-  return loop;
-}
-
-TEST(Segmentation, ShallowPatchLosesItsLoopAndAProtrudingEndKeepsIt) {
-  // A cap of 40 degrees on a unit sphere: depth 1 - cos 40 = 0.23 against a loop radius of
-  // sin 40 = 0.64, i.e. 0.36 radii deep.
-  const auto sphere = test::uv_sphere(1.0, 32, 18);
-  const Mesh ball = Mesh::from_arrays(sphere.V, sphere.F);
-  const VertexPath cap = latitude_loop(ball, std::cos(M_PI * 4 / 18));
-  ASSERT_EQ(cap.size(), 32u);
-  const VectorXd H_ball = loop_function(ball, {{cap, 0.8}});
-  SegmentationOptions options;
-  options.max_patch_depth = 0.5;
-  Segmentation patch;
-  patch.boundary_loops = {cap};
-  label_loops(ball, H_ball, options, patch);
-  EXPECT_EQ(patch.labels.num_segments, 1);
-  EXPECT_TRUE(patch.boundary_loops.empty());
-  options.max_patch_depth = 0.3;
-  patch.boundary_loops = {cap};
-  label_loops(ball, H_ball, options, patch);
-  EXPECT_EQ(patch.labels.num_segments, 2);
-  // The tube's end beyond the ring at 1.25 is 0.75 deep, 1.5 radii: a part, kept.
-  const Mesh mesh = tube();
-  const VertexPath end = ring_loop(mesh, 1.25);
-  const VectorXd H = loop_function(mesh, {{end, 0.8}});
-  options = keep_convex_loops();
-  options.max_patch_depth = 1.0;
-  Segmentation part;
-  part.boundary_loops = {end};
-  label_loops(mesh, H, options, part);
-  EXPECT_EQ(part.labels.num_segments, 2);
-  options.max_patch_depth = 2.0;
-  part.boundary_loops = {end};
-  label_loops(mesh, H, options, part);
-  EXPECT_EQ(part.labels.num_segments, 1);
 }
 
 }  // namespace

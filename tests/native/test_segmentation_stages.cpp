@@ -60,7 +60,7 @@ Segmentation level_by_stages(const Mesh& mesh, const VectorXd& H, double thresho
     loops = drop_parallel_loops(mesh, std::move(loops));
     s.labels = merge_small_segments(mesh, label_faces(mesh, loops));
     s.boundary_loops = separating_loops(mesh, s.labels, std::move(loops));
-    drop_band_and_patch_loops(mesh, H, options, s.labels, s.boundary_loops);
+    drop_band_loops(mesh, H, options, s.labels, s.boundary_loops);
   } else {
     s.labels = label_faces(mesh, loops);
     s.boundary_loops = std::move(loops);
@@ -158,7 +158,6 @@ std::vector<SegmentationOptions> option_sets() {
   sets[4].use_snake = false;
   sets[4].threshold = 0.1;
   sets[4].max_band_height = 0;  // the band rule off
-  sets[3].max_patch_depth = 0.5;
   return sets;
 }
 

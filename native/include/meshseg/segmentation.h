@@ -116,15 +116,13 @@ std::vector<VertexPath> separating_loops(const Mesh& mesh, const Labels& labels,
                                          std::vector<VertexPath> loops);
 
 /// \brief Drops the weakest loop (mean H) round each band, a segment thinner than
-/// `max_band_height` (SegmentationOptions), and the loop of each patch shallower than
-/// `max_patch_depth`, then label_faces, merge_small_segments and separating_loops again (a few
-/// passes). Not in the thesis: rings close together cut thin parts in bands no human makes.
+/// `max_band_height` (SegmentationOptions), then label_faces, merge_small_segments and
+/// separating_loops again (a few passes). Not in the thesis: rings close together cut thin parts in bands no human makes.
 /// `loops` are separating_loops of `labels`; both are updated.
 /// \throw InvalidInput for labels that do not match the mesh, H of the wrong size or a loop
 ///   that is not a closed edge path of the mesh.
-void drop_band_and_patch_loops(const Mesh& mesh, const VectorXd& H,
-                               const SegmentationOptions& options, Labels& labels,
-                               std::vector<VertexPath>& loops);
+void drop_band_loops(const Mesh& mesh, const VectorXd& H, const SegmentationOptions& options,
+                     Labels& labels, std::vector<VertexPath>& loops);
 
 /// \brief Sum of H(e) |e| over the edges of the loops: the boundary evidence that the level
 /// selection maximises.

@@ -56,9 +56,6 @@ struct SegmentationOptions {
   /// band's height over its radius), loses the weakest of them (mean H); default 0.5, in loop
   /// radii (0: off).
   double max_band_height = 0.5;
-  /// A segment inside one loop (the smaller side) less deep than this many loop radii from the
-  /// loop's plane is a patch on a body: its loop is dropped; default 0 (off), in loop radii.
-  double max_patch_depth = 0.0;
   /// Merge adjacent segments whose boundary a learned score says humans would not cut
   /// (segment_merging.h), weakest first; default true (false: the loops' segments as they are).
   bool merge_weak_boundaries = true;
