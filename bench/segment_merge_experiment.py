@@ -2,8 +2,8 @@
 """Whether a learned merge of adjacent segments after segment() brings the segment counts to the
 humans' without costing Rand index (issue 16, item 2).
 
-For every model, segment() (today's defaults) runs with H from the fold model that did not see
-it; every boundary between two adjacent segments gets the features of segment_merging.h
+For every model, segment() (today's defaults, the merge off) runs with H from the fold model
+that did not see it; every boundary between two adjacent segments gets the features of segment_merging.h
 (_native.segmentation_boundaries) and a label from the humans: the length-weighted fraction of
 its edges with both ends within NEAR_HOPS rings of a human cut, averaged over the model's human
 segmentations (soft label, 0 .. 1). A logistic regression (loop_score_experiment.fit_logistic)
@@ -19,8 +19,14 @@ seed and their mean, the untouched 1 - RI, segments per model ours / humans, and
 outside 1.3x the humans' mean (chosen-on over the three seeds, and untouched); prints the
 pooled fit's constants for native/src/segment_merging.cpp.
 
+segment() runs with merge_weak_boundaries off (the merge's input). Besides the humans' agreement,
+each boundary carries the change of 1 - RI when its two segments alone are merged (--label ri:
+"merging hurts", both: the mean of the two labels). --features takes several column sets
+separated by / (FEATURE_NAMES; default the shipped score's ten), each fitted and scored in turn.
+
 Usage: bench/segment_merge_experiment.py --model-dir /tmp/gen-models --cache /tmp/gen-cache
-    [--work /tmp/segcount/merge.pkl] [--seeds 0,1,2] [--thresholds 0,0.1,...] [--features 0,1,..]
+    [--work /tmp/segcount/merge.pkl] [--seeds 0,1,2] [--thresholds 0,0.1,...]
+    [--features 0,1,../0,1,..,14] [--label near,ri,both] [--per-category] [--per-model PREFIX]
 """
 
 import argparse
@@ -43,7 +49,11 @@ from meshseg.model import load_model  # noqa: E402
 
 NEAR_HOPS = 2
 FEATURE_NAMES = ["mean_h", "min_h", "max_h", "dihedral", "log_len_sqrt_small", "log_small_frac",
-                 "log_large_frac", "small_neighbours", "len_share_small", "large_neighbours"]
+                 "log_large_frac", "small_neighbours", "len_share_small", "large_neighbours",
+                 "log_segments", "h_below_strongest", "log_small_band_height", "small_similar_length",
+                 "h_below_small_strongest"]
+# The features of the shipped score (the default of --features).
+SHIPPED_FEATURES = list(range(10))
 
 
 def edge_tables(V, F):
@@ -103,6 +113,26 @@ def human_agreement(V, F, labels, pairs, truths):
     return y / max(len(truths), 1)
 
 
+def merge_gains(V, F, labels, pairs, truths):
+    """Per boundary, 1 - RI after merging its two segments alone minus 1 - RI before (> 0: the
+    merge hurts)."""
+    before = dict(_native.evaluate_segmentation(V, F, labels, truths))["rand_index_error"]
+    out = np.zeros(len(pairs))
+    for i, (a, b) in enumerate(pairs):
+        merged = np.where(labels == b, a, labels)
+        out[i] = dict(_native.evaluate_segmentation(V, F, merged, truths))["rand_index_error"] - before
+    return out
+
+
+def target(r, label):
+    """The label a fit learns: the humans' agreement (soft), or "merging alone hurts" (1 - RI
+    rises by more than 0.01 points), or their mean."""
+    if label == "near":
+        return r["y"]
+    hurts = (r["d_ri"] > 1e-4).astype(float)
+    return hurts if label == "ri" else 0.5 * (hurts + r["y"])
+
+
 def prepare(args):
     """Per (seed, model): V, F, H, segment()'s labels, boundaries, features, labels. Cached."""
     if os.path.exists(args.work):
@@ -129,13 +159,13 @@ def prepare(args):
     def one(m, a, b, name):
         V, F, truths, category = meshes[m.model_id]
         H = model_file(name).evaluate(np.ascontiguousarray(X[a:b]))
-        seg = _native.segment(V, F, H, {}, [])
+        seg = _native.segment(V, F, H, {"merge_weak_boundaries": False}, [])
         labels = np.asarray(seg["face_labels"])
         bd = _native.segmentation_boundaries(V, F, H, labels)
         pairs = np.asarray(bd["pairs"])
         y = human_agreement(V, F, labels, pairs, truths)
         return dict(id=m.model_id, category=category, H=H, labels=labels, pairs=pairs,
-                    x=np.asarray(bd["features"]), y=y,
+                    x=np.asarray(bd["features"]), y=y, d_ri=merge_gains(V, F, labels, pairs, truths),
                     human_segments=[len(np.unique(t)) for t in truths])
 
     for seed in args.seeds:
@@ -193,21 +223,9 @@ def outside(rows):
     return sorted(c for c, q in ratios.items() if not 1 / 1.3 <= q <= 1.3), by
 
 
-def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--model-dir", default="/tmp/gen-models")
-    parser.add_argument("--cache", default="/tmp/gen-cache")
-    parser.add_argument("--work", default="/tmp/segcount/merge.pkl")
-    parser.add_argument("--seeds", default="0,1,2")
-    parser.add_argument("--thresholds", default="0,0.1,0.2,0.3,0.4,0.5,0.6")
-    parser.add_argument("--features", default=",".join(str(i) for i in range(len(FEATURE_NAMES))))
-    parser.add_argument("--l2", type=float, default=1e-2)
-    parser.add_argument("--per-category", action="store_true")
-    args = parser.parse_args()
-    args.seeds = [int(s) for s in args.seeds.split(",")]
-    thresholds = [float(t) for t in args.thresholds.split(",")]
-    cols = [int(c) for c in args.features.split(",")]
-    data = prepare(args)
+def run(args, data, cols, label, thresholds):
+    """The table of one feature set and label: chosen-on (fits on the other 4 folds) and
+    untouched (a fit on all 95 of the seeds pooled) per threshold; returns the pooled fit."""
     meshes = data["meshes"]
     chosen, untouched = data["chosen"], data["untouched"]
     t0 = time.process_time()
@@ -218,7 +236,7 @@ def main():
         for k in sorted({r["fold"] for r in mine}):
             train = [r for r in mine if r["fold"] != k]
             Xtr = np.concatenate([r["x"][:, cols] for r in train])
-            ytr = np.concatenate([r["y"] for r in train])
+            ytr = np.concatenate([target(r, label) for r in train])
             fit = fit_logistic(Xtr, ytr, l2=args.l2)
             test = [r for r in mine if r["fold"] == k]
             q = predict(fit, np.concatenate([r["x"][:, cols] for r in test]))
@@ -230,9 +248,9 @@ def main():
                 for t in thresholds:
                     e, n = evaluate(r, meshes, merges, t)
                     rows[t][seed].append((r["id"], r["category"], e, n, r["human_segments"]))
-    pooled = list(chosen.values())
+    pooled = [r for (s, _), r in chosen.items() if s in args.seeds]
     fit = fit_logistic(np.concatenate([r["x"][:, cols] for r in pooled]),
-                       np.concatenate([r["y"] for r in pooled]), l2=args.l2)
+                       np.concatenate([target(r, label) for r in pooled]), l2=args.l2)
     full = select(fit, cols)
     sd = score_dict(full)
     urows = {t: [] for t in thresholds}
@@ -242,8 +260,8 @@ def main():
         for t in thresholds:
             e, n = evaluate(r, meshes, merges, t)
             urows[t].append((r["id"], r["category"], e, n, r["human_segments"]))
-    print(f"features {[FEATURE_NAMES[c] for c in cols]}, l2 {args.l2}; CV AUC (y >= 0.5) "
-          f"{np.mean(aucs):.3f}; {time.process_time() - t0:.0f} s CPU")
+    print(f"features {[FEATURE_NAMES[c] for c in cols]}, label {label}, l2 {args.l2}; CV AUC "
+          f"(near >= 0.5) {np.mean(aucs):.3f}; {time.process_time() - t0:.0f} s CPU")
     print("| t | chosen-on per seed | chosen-on mean | untouched | segments chosen-on / untouched "
           "(humans 8.1 / 8.0) | outside 1.3x chosen-on / untouched |")
     print("|---|---|---|---|---|---|")
@@ -261,12 +279,45 @@ def main():
                 print(f"    {name}: " + "  ".join(
                     f"{c} {np.mean([x[3] for x in v]):.1f}/{np.mean([np.mean(x[4]) for x in v]):.1f}"
                     f" ({100 * np.mean([x[2] for x in v]):.1f})" for c, v in sorted(by.items())))
+        if args.per_model:
+            with open(f"{args.per_model}_{label}_{'-'.join(map(str, cols))}_t{t:g}.tsv", "w") as f:
+                for seed in args.seeds:
+                    for x in rows[t][seed]:
+                        f.write(f"{seed}\t{x[0]}\t{x[1]}\t{x[2]:.6f}\t{x[3]}\n")
+                for x in urows[t]:
+                    f.write(f"u\t{x[0]}\t{x[1]}\t{x[2]:.6f}\t{x[3]}\n")
     M, S, W = full
     print("pooled fit (all 95, seeds " + ",".join(map(str, args.seeds)) + "):")
     print("  mean   = {" + ", ".join(f"{v:.8g}" for v in M) + "}")
     print("  scale  = {" + ", ".join(f"{v:.8g}" for v in S) + "}")
     print("  weight = {" + ", ".join(f"{v:.8g}" for v in W[:-1]) + "}")
-    print(f"  bias   = {W[-1]:.8g}")
+    print(f"  bias   = {W[-1]:.8g}", flush=True)
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--model-dir", default="/tmp/gen-models")
+    parser.add_argument("--cache", default="/tmp/gen-cache")
+    parser.add_argument("--work", default="/tmp/segcount/merge.pkl")
+    parser.add_argument("--seeds", default="0,1,2")
+    parser.add_argument("--thresholds", default="0,0.1,0.2,0.3,0.4,0.5,0.6")
+    parser.add_argument("--features", default=",".join(map(str, SHIPPED_FEATURES)),
+                        help="columns of FEATURE_NAMES (numbers or names); several sets "
+                        "separated by /")
+    parser.add_argument("--l2", type=float, default=1e-2)
+    parser.add_argument("--label", default="near",
+                        help="near, ri or both (several separated by ,)")
+    parser.add_argument("--per-category", action="store_true")
+    parser.add_argument("--per-model", help="prefix of per-model TSV files (one per row)")
+    args = parser.parse_args()
+    args.seeds = [int(s) for s in args.seeds.split(",")]
+    thresholds = [float(t) for t in args.thresholds.split(",")]
+    data = prepare(args)
+    for label in args.label.split(","):
+        assert label in ("near", "ri", "both"), label
+        for group in args.features.split("/"):
+            cols = [int(c) if c.isdigit() else FEATURE_NAMES.index(c) for c in group.split(",")]
+            run(args, data, cols, label, thresholds)
     return 0
 
 

@@ -24,13 +24,16 @@ namespace {
 /// and small segments on big ones merge; so do segments with many neighbours.
 constexpr SegmentBoundaryFeatures kFeatureMean = {
     0.23258208, 0.0382654, 0.38873426, -0.23595857, 0.17974837,
-    -4.4074893, -2.5887916, 3.2536064,  0.40012407, 4.3504898};
+    -4.4074893, -2.5887916, 3.2536064,  0.40012407, 4.3504898,
+    0.0,        0.0,        0.0,        0.0,        0.0};
 constexpr SegmentBoundaryFeatures kFeatureScale = {
     0.13907534, 0.19423557, 0.117593,  0.28017893, 0.90505609,
-    1.1194711,  1.412861,   1.4376235, 0.26510374, 1.63816};
+    1.1194711,  1.412861,   1.4376235, 0.26510374, 1.63816,
+    0.0,        0.0,        0.0,        0.0,        0.0};
 constexpr SegmentBoundaryFeatures kFeatureWeight = {
     0.52708664, 0.45639554, 0.05098045,   0.10545085,  0.12516782,
-    0.18388773, 0.27181769, -0.090077874, -0.20825849, -0.017315872};
+    0.18388773, 0.27181769, -0.090077874, -0.20825849, -0.017315872,
+    0.0,        0.0,        0.0,          0.0,         0.0};
 constexpr double kBias = 0.52438736;
 /// segment() merges boundaries below this cut probability: the lowest chosen-on 1 - RI over
 /// partition seeds 0, 1, 2 among 0.25 .. 0.45 (lower than no merge on each seed; RESULTS.md).
@@ -80,19 +83,30 @@ PairMap pair_sums(const Mesh& mesh, const VectorXd& H, const Labels& labels,
   return pairs;
 }
 
-/// Per live segment: neighbour count and boundary length (over segment boundaries only).
+/// Per live segment: neighbour count, boundary length (over segment boundaries only) and each
+/// of its boundaries' length and mean H; the live segments and the strongest mean H.
 struct SegmentSums {
   std::vector<int> neighbours;
   std::vector<double> perimeter;
+  std::vector<std::vector<std::pair<double, double>>> boundaries;
+  int live = 0;
+  double strongest = -std::numeric_limits<double>::infinity();
 };
 
-SegmentSums segment_sums(const PairMap& pairs, int n) {
-  SegmentSums s{std::vector<int>(n, 0), std::vector<double>(n, 0.0)};
-  for (const auto& [ab, sums] : pairs)
+SegmentSums segment_sums(const PairMap& pairs, const std::vector<double>& area) {
+  const int n = static_cast<int>(area.size());
+  SegmentSums s{std::vector<int>(n, 0), std::vector<double>(n, 0.0),
+                std::vector<std::vector<std::pair<double, double>>>(n)};
+  for (const auto& [ab, sums] : pairs) {
+    const double length = std::max(sums.length, 1e-300);
+    s.strongest = std::max(s.strongest, sums.h_length / length);
     for (const int x : {ab.first, ab.second}) {
       ++s.neighbours[x];
       s.perimeter[x] += sums.length;
+      s.boundaries[x].emplace_back(sums.length, sums.h_length / length);
     }
+  }
+  s.live = static_cast<int>(std::count_if(area.begin(), area.end(), [](double x) { return x > 0; }));
   return s;
 }
 
@@ -101,7 +115,22 @@ SegmentBoundaryFeatures features_of(const PairSums& p, int a, int b, const Segme
   if (area[b] < area[a]) std::swap(a, b);  // a: the smaller side
   const double length = std::max(p.length, 1e-300);
   const auto fraction = [&](int x) { return std::max(area[x] / total_area, 1e-12); };
-  return {p.h_length / length,
+  const double mean_h = p.h_length / length;
+  const double perimeter_a = std::max(seg.perimeter[a], length);
+  // A's other boundaries: the closest in length (1: as long as this one, a band between two
+  // rings) and the strongest (mean H; this one's own mean H if it is A's only boundary).
+  double similar = 0.0, other_h = -std::numeric_limits<double>::infinity();
+  bool self = false;
+  for (const auto& [other_length, other_mean] : seg.boundaries[a]) {
+    if (!self && other_length == p.length && other_mean == mean_h) {
+      self = true;  // this boundary itself
+      continue;
+    }
+    similar = std::max(similar, std::min(other_length, length) / std::max(other_length, length));
+    other_h = std::max(other_h, other_mean);
+  }
+  if (!std::isfinite(other_h)) other_h = mean_h;
+  return {mean_h,
           p.min_h,
           p.max_h,
           p.dihedral_length / length,
@@ -110,7 +139,12 @@ SegmentBoundaryFeatures features_of(const PairSums& p, int a, int b, const Segme
           std::log(fraction(b)),
           static_cast<double>(std::min(seg.neighbours[a], kMaxNeighbourCount)),
           length / std::max(seg.perimeter[a], length),
-          static_cast<double>(std::min(seg.neighbours[b], kMaxNeighbourCount))};
+          static_cast<double>(std::min(seg.neighbours[b], kMaxNeighbourCount)),
+          std::log(static_cast<double>(std::max(seg.live, 1))),
+          mean_h - seg.strongest,
+          std::log(std::max(8.0 * M_PI * area[a] / (perimeter_a * perimeter_a), 1e-12)),
+          similar,
+          mean_h - other_h};
 }
 
 std::vector<double> segment_areas(const Mesh& mesh, const Labels& labels) {
@@ -134,8 +168,8 @@ std::vector<SegmentBoundary> segment_boundaries(const Mesh& mesh, const VectorXd
   detail::check_edge_function(mesh, H);
   detail::check_labels(mesh, labels);
   const PairMap pairs = pair_sums(mesh, H, labels, {});
-  const SegmentSums seg = segment_sums(pairs, labels.num_segments);
   const auto area = segment_areas(mesh, labels);
+  const SegmentSums seg = segment_sums(pairs, area);
   std::vector<SegmentBoundary> out;
   for (const auto& [ab, sums] : pairs)
     out.push_back({ab.first, ab.second,
@@ -157,7 +191,7 @@ std::vector<SegmentMerge> weak_boundary_merges(const Mesh& mesh, const VectorXd&
   // A few dozen segments and boundaries: every boundary is scored again after each merge
   // (the merged segment's neighbours change their counts and perimeters too).
   while (!pairs.empty()) {
-    const SegmentSums seg = segment_sums(pairs, labels.num_segments);
+    const SegmentSums seg = segment_sums(pairs, area);
     double weakest = std::numeric_limits<double>::infinity();
     std::pair<int, int> pick{-1, -1};
     for (const auto& [ab, sums] : pairs) {
