@@ -26,7 +26,7 @@ separated by / (FEATURE_NAMES; default the shipped score's ten), each fitted and
 
 Usage: bench/segment_merge_experiment.py --model-dir /tmp/gen-models --cache /tmp/gen-cache
     [--work /tmp/segcount/merge.pkl] [--seeds 0,1,2] [--thresholds 0,0.1,...]
-    [--features 0,1,../0,1,..,14] [--label near,ri,both] [--per-category] [--per-model PREFIX]
+    [--features 0,1,../0,1,..] [--label near,ri,both] [--per-category] [--per-model PREFIX]
 """
 
 import argparse
@@ -49,10 +49,9 @@ from meshseg.model import load_model  # noqa: E402
 
 NEAR_HOPS = 2
 FEATURE_NAMES = ["mean_h", "min_h", "max_h", "dihedral", "log_len_sqrt_small", "log_small_frac",
-                 "log_large_frac", "small_neighbours", "len_share_small", "large_neighbours",
-                 "log_segments", "h_below_strongest", "log_small_band_height", "small_similar_length",
-                 "h_below_small_strongest"]
-# The features of the shipped score (the default of --features).
+                 "log_large_frac", "small_neighbours", "len_share_small", "large_neighbours"]
+# The features of the shipped score (the default of --features). Five more were tried at
+# e96987c (RESULTS.md) and dropped.
 SHIPPED_FEATURES = list(range(10))
 
 
@@ -305,7 +304,7 @@ def main():
                         help="columns of FEATURE_NAMES (numbers or names); several sets "
                         "separated by /")
     parser.add_argument("--l2", type=float, default=1e-2)
-    parser.add_argument("--label", default="near",
+    parser.add_argument("--label", default="both",
                         help="near, ri or both (several separated by ,)")
     parser.add_argument("--per-category", action="store_true")
     parser.add_argument("--per-model", help="prefix of per-model TSV files (one per row)")

@@ -18,26 +18,25 @@ namespace meshseg {
 namespace {
 
 /// The logistic regression of default_boundary_cut_score, fitted on the boundaries of
-/// segment()'s result on the 95 models outside bench/internal_test_models.txt, H from the fold
-/// models of partition seeds 0, 1, 2 pooled (bench/segment_merge_experiment.py; label: the
-/// fraction of the boundary within 2 rings of a human cut, averaged over the humans). Weak H
-/// and small segments on big ones merge; so do segments with many neighbours.
+/// segment()'s result (merge off) on the 95 models outside bench/internal_test_models.txt, H
+/// from the fold models of partition seeds 0, 1, 2 pooled (bench/segment_merge_experiment.py,
+/// label "both"): the mean of the fraction of the boundary within 2 rings of a human cut
+/// (averaged over the humans) and whether merging the two segments alone raises 1 - RI against
+/// the humans. Weak H and small segments on big ones merge; so do segments with many neighbours.
 constexpr SegmentBoundaryFeatures kFeatureMean = {
-    0.23258208, 0.0382654, 0.38873426, -0.23595857, 0.17974837,
-    -4.4074893, -2.5887916, 3.2536064,  0.40012407, 4.3504898,
-    0.0,        0.0,        0.0,        0.0,        0.0};
+    0.23639707, 0.037973387, 0.39289596, -0.24570684, 0.20124014,
+    -4.2721013, -2.4299175,  3.0336894,  0.43368253,  4.2417831};
 constexpr SegmentBoundaryFeatures kFeatureScale = {
-    0.13907534, 0.19423557, 0.117593,  0.28017893, 0.90505609,
-    1.1194711,  1.412861,   1.4376235, 0.26510374, 1.63816,
-    0.0,        0.0,        0.0,        0.0,        0.0};
+    0.13911131, 0.19327832, 0.11697478, 0.290086,   0.86486953,
+    1.1617511,  1.3824336,  1.3911089,  0.27669445, 1.6643355};
 constexpr SegmentBoundaryFeatures kFeatureWeight = {
-    0.52708664, 0.45639554, 0.05098045,   0.10545085,  0.12516782,
-    0.18388773, 0.27181769, -0.090077874, -0.20825849, -0.017315872,
-    0.0,        0.0,        0.0,          0.0,         0.0};
-constexpr double kBias = 0.52438736;
+    0.74157895, 0.13634171, 0.039736325, -0.015731343, -0.17279796,
+    0.47300702, 0.62113583, -0.078783739, -0.20861626, -0.020146893};
+constexpr double kBias = 0.48364263;
 /// segment() merges boundaries below this cut probability: the lowest chosen-on 1 - RI over
-/// partition seeds 0, 1, 2 among 0.25 .. 0.45 (lower than no merge on each seed; RESULTS.md).
-constexpr double kMaxCutProbability = 0.3;
+/// partition seeds 0, 1, 2 among 0.3 .. 0.45 (lower than the humans'-cut label at 0.3 on each
+/// seed; RESULTS.md).
+constexpr double kMaxCutProbability = 0.45;
 
 /// Neighbour counts are capped here: beyond it a segment is a hub either way.
 constexpr int kMaxNeighbourCount = 6;
@@ -83,30 +82,19 @@ PairMap pair_sums(const Mesh& mesh, const VectorXd& H, const Labels& labels,
   return pairs;
 }
 
-/// Per live segment: neighbour count, boundary length (over segment boundaries only) and each
-/// of its boundaries' length and mean H; the live segments and the strongest mean H.
+/// Per live segment: neighbour count and boundary length (over segment boundaries only).
 struct SegmentSums {
   std::vector<int> neighbours;
   std::vector<double> perimeter;
-  std::vector<std::vector<std::pair<double, double>>> boundaries;
-  int live = 0;
-  double strongest = -std::numeric_limits<double>::infinity();
 };
 
-SegmentSums segment_sums(const PairMap& pairs, const std::vector<double>& area) {
-  const int n = static_cast<int>(area.size());
-  SegmentSums s{std::vector<int>(n, 0), std::vector<double>(n, 0.0),
-                std::vector<std::vector<std::pair<double, double>>>(n)};
-  for (const auto& [ab, sums] : pairs) {
-    const double length = std::max(sums.length, 1e-300);
-    s.strongest = std::max(s.strongest, sums.h_length / length);
+SegmentSums segment_sums(const PairMap& pairs, int n) {
+  SegmentSums s{std::vector<int>(n, 0), std::vector<double>(n, 0.0)};
+  for (const auto& [ab, sums] : pairs)
     for (const int x : {ab.first, ab.second}) {
       ++s.neighbours[x];
       s.perimeter[x] += sums.length;
-      s.boundaries[x].emplace_back(sums.length, sums.h_length / length);
     }
-  }
-  s.live = static_cast<int>(std::count_if(area.begin(), area.end(), [](double x) { return x > 0; }));
   return s;
 }
 
@@ -115,22 +103,7 @@ SegmentBoundaryFeatures features_of(const PairSums& p, int a, int b, const Segme
   if (area[b] < area[a]) std::swap(a, b);  // a: the smaller side
   const double length = std::max(p.length, 1e-300);
   const auto fraction = [&](int x) { return std::max(area[x] / total_area, 1e-12); };
-  const double mean_h = p.h_length / length;
-  const double perimeter_a = std::max(seg.perimeter[a], length);
-  // A's other boundaries: the closest in length (1: as long as this one, a band between two
-  // rings) and the strongest (mean H; this one's own mean H if it is A's only boundary).
-  double similar = 0.0, other_h = -std::numeric_limits<double>::infinity();
-  bool self = false;
-  for (const auto& [other_length, other_mean] : seg.boundaries[a]) {
-    if (!self && other_length == p.length && other_mean == mean_h) {
-      self = true;  // this boundary itself
-      continue;
-    }
-    similar = std::max(similar, std::min(other_length, length) / std::max(other_length, length));
-    other_h = std::max(other_h, other_mean);
-  }
-  if (!std::isfinite(other_h)) other_h = mean_h;
-  return {mean_h,
+  return {p.h_length / length,
           p.min_h,
           p.max_h,
           p.dihedral_length / length,
@@ -139,12 +112,7 @@ SegmentBoundaryFeatures features_of(const PairSums& p, int a, int b, const Segme
           std::log(fraction(b)),
           static_cast<double>(std::min(seg.neighbours[a], kMaxNeighbourCount)),
           length / std::max(seg.perimeter[a], length),
-          static_cast<double>(std::min(seg.neighbours[b], kMaxNeighbourCount)),
-          std::log(static_cast<double>(std::max(seg.live, 1))),
-          mean_h - seg.strongest,
-          std::log(std::max(8.0 * M_PI * area[a] / (perimeter_a * perimeter_a), 1e-12)),
-          similar,
-          mean_h - other_h};
+          static_cast<double>(std::min(seg.neighbours[b], kMaxNeighbourCount))};
 }
 
 std::vector<double> segment_areas(const Mesh& mesh, const Labels& labels) {
@@ -168,8 +136,8 @@ std::vector<SegmentBoundary> segment_boundaries(const Mesh& mesh, const VectorXd
   detail::check_edge_function(mesh, H);
   detail::check_labels(mesh, labels);
   const PairMap pairs = pair_sums(mesh, H, labels, {});
+  const SegmentSums seg = segment_sums(pairs, labels.num_segments);
   const auto area = segment_areas(mesh, labels);
-  const SegmentSums seg = segment_sums(pairs, area);
   std::vector<SegmentBoundary> out;
   for (const auto& [ab, sums] : pairs)
     out.push_back({ab.first, ab.second,
@@ -191,7 +159,7 @@ std::vector<SegmentMerge> weak_boundary_merges(const Mesh& mesh, const VectorXd&
   // A few dozen segments and boundaries: every boundary is scored again after each merge
   // (the merged segment's neighbours change their counts and perimeters too).
   while (!pairs.empty()) {
-    const SegmentSums seg = segment_sums(pairs, area);
+    const SegmentSums seg = segment_sums(pairs, labels.num_segments);
     double weakest = std::numeric_limits<double>::infinity();
     std::pair<int, int> pick{-1, -1};
     for (const auto& [ab, sums] : pairs) {

@@ -7,7 +7,7 @@ import pytest
 from meshseg import _native
 from shapes import waisted_tube
 
-MERGE_BELOW = 0.3  # kMaxCutProbability
+MERGE_BELOW = 0.45  # kMaxCutProbability
 
 
 def banded_tube():
@@ -48,12 +48,14 @@ def test_merge_removes_the_bands_and_keeps_the_waist():
     # with the default score, the waist is a cut humans make, the flat bands are not
     assert probabilities[1] > 0.9 and max(probabilities[0], probabilities[2]) < 0.2
     merges = _native.segmentation_boundary_merges(V, F, H, labels, 1.01)
-    # weakest first: both bands, then (past any threshold segment() uses) the waist
-    assert [tuple(m[:2]) for m in merges] == [(2, 3), (0, 1), (0, 2)]
+    # weakest first: both bands (the tube is symmetric: either first), then (past any threshold
+    # segment() uses) the waist
+    assert {tuple(m[:2]) for m in merges[:2]} == {(2, 3), (0, 1)}
+    assert tuple(merges[2][:2]) == (0, 2) and len(merges) == 3
     assert [m[2] for m in merges] == sorted(m[2] for m in merges)
     # at segment()'s threshold the bands go and the two halves stay, cut at the waist
     kept = _native.segmentation_boundary_merges(V, F, H, labels, MERGE_BELOW)
-    assert [tuple(m[:2]) for m in kept] == [(2, 3), (0, 1)]
+    assert {tuple(m[:2]) for m in kept} == {(2, 3), (0, 1)} and len(kept) == 2
     # a boundary scored again after a merge: the waist between the merged halves is still strong
     assert kept[-1][2] < MERGE_BELOW < merges[-1][2]
 

@@ -20,12 +20,8 @@ namespace meshseg {
 /// length-weighted mean signed dihedral angle (radians, > 0 convex); log(length / sqrt(area of
 /// A)); log(area fraction of A); log(area fraction of B); how many segments A borders (at most
 /// 6; a band between two rings has 2, a patch 1); this boundary's share of A's boundary length;
-/// how many segments B borders (at most 6); log(number of segments); mean H minus the largest
-/// mean H of any boundary; log(8 pi area / perimeter^2 of A) (a band's height over its radius);
-/// the length ratio (shorter / longer, 0 if none) of A's other boundary closest in length to
-/// this one (a band between two rings: near 1); mean H minus the largest mean H of A's other
-/// boundaries (0 if none).
-inline constexpr int kSegmentBoundaryFeatures = 15;
+/// how many segments B borders (at most 6).
+inline constexpr int kSegmentBoundaryFeatures = 10;
 using SegmentBoundaryFeatures = std::array<double, kSegmentBoundaryFeatures>;
 
 /// A logistic regression on the features: p = 1 / (1 + exp(-(bias + sum weight (x - mean) /
