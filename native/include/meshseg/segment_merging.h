@@ -1,11 +1,12 @@
 #pragma once
 /// \file segment_merging.h
 /// \brief A learned merge of adjacent segments after the pipeline (not in the thesis): every
-/// boundary between two segments gets the probability that humans cut there (a logistic
-/// regression on the boundary's H, dihedral angle, length and the two sides' sizes and
-/// neighbour counts), and the weakest boundary is merged away, its segments' boundaries scored
-/// again, while that probability is below a threshold. It targets the parallel bands on thin
-/// parts and the patches on bulky ones that the loop stages leave (bench/RESULTS.md, issue 16).
+/// boundary between two segments gets a cut probability: humans cut there and merging its two
+/// segments would cost Rand index against them (a logistic regression on the boundary's H,
+/// dihedral angle, length and the two sides' sizes and neighbour counts), and the weakest
+/// boundary is merged away, its segments' boundaries scored again, while that probability is
+/// below a threshold. It targets the parallel bands on thin parts and the patches on bulky ones
+/// that the loop stages leave (bench/RESULTS.md, issue 16).
 
 #include "meshseg/mesh.h"
 #include "meshseg/segmentation_types.h"
@@ -25,7 +26,8 @@ inline constexpr int kSegmentBoundaryFeatures = 10;
 using SegmentBoundaryFeatures = std::array<double, kSegmentBoundaryFeatures>;
 
 /// A logistic regression on the features: p = 1 / (1 + exp(-(bias + sum weight (x - mean) /
-/// scale))), the probability that humans cut along the boundary.
+/// scale))), the probability that the boundary is a cut to keep (humans cut along it, merging
+/// across it costs Rand index).
 struct BoundaryCutScore {
   SegmentBoundaryFeatures mean{}, scale{}, weight{};
   double bias = 0.0;
