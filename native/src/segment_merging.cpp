@@ -18,23 +18,25 @@ namespace meshseg {
 namespace {
 
 /// The logistic regression of default_boundary_cut_score, fitted on the boundaries of
-/// segment()'s result on the 95 models outside bench/internal_test_models.txt, H from the fold
-/// models of partition seeds 0, 1, 2 pooled (bench/segment_merge_experiment.py; label: the
-/// fraction of the boundary within 2 rings of a human cut, averaged over the humans). Weak H
-/// and small segments on big ones merge; so do segments with many neighbours.
+/// segment()'s result (merge off) on the 95 models outside bench/internal_test_models.txt, H
+/// from the fold models of partition seeds 0, 1, 2 pooled (bench/segment_merge_experiment.py,
+/// label "both"): the mean of the fraction of the boundary within 2 rings of a human cut
+/// (averaged over the humans) and whether merging the two segments alone raises 1 - RI against
+/// the humans. Weak H and small segments on big ones merge; so do segments with many neighbours.
 constexpr SegmentBoundaryFeatures kFeatureMean = {
-    0.23258208, 0.0382654, 0.38873426, -0.23595857, 0.17974837,
-    -4.4074893, -2.5887916, 3.2536064,  0.40012407, 4.3504898};
+    0.23639707, 0.037973387, 0.39289596, -0.24570684, 0.20124014,
+    -4.2721013, -2.4299175,  3.0336894,  0.43368253,  4.2417831};
 constexpr SegmentBoundaryFeatures kFeatureScale = {
-    0.13907534, 0.19423557, 0.117593,  0.28017893, 0.90505609,
-    1.1194711,  1.412861,   1.4376235, 0.26510374, 1.63816};
+    0.13911131, 0.19327832, 0.11697478, 0.290086,   0.86486953,
+    1.1617511,  1.3824336,  1.3911089,  0.27669445, 1.6643355};
 constexpr SegmentBoundaryFeatures kFeatureWeight = {
-    0.52708664, 0.45639554, 0.05098045,   0.10545085,  0.12516782,
-    0.18388773, 0.27181769, -0.090077874, -0.20825849, -0.017315872};
-constexpr double kBias = 0.52438736;
+    0.74157895, 0.13634171, 0.039736325, -0.015731343, -0.17279796,
+    0.47300702, 0.62113583, -0.078783739, -0.20861626, -0.020146893};
+constexpr double kBias = 0.48364263;
 /// segment() merges boundaries below this cut probability: the lowest chosen-on 1 - RI over
-/// partition seeds 0, 1, 2 among 0.25 .. 0.45 (lower than no merge on each seed; RESULTS.md).
-constexpr double kMaxCutProbability = 0.3;
+/// partition seeds 0, 1, 2 among 0.3 .. 0.45 (lower than the humans'-cut label at 0.3 on each
+/// seed; RESULTS.md).
+constexpr double kMaxCutProbability = 0.45;
 
 /// Neighbour counts are capped here: beyond it a segment is a hub either way.
 constexpr int kMaxNeighbourCount = 6;
