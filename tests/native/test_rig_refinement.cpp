@@ -170,6 +170,9 @@ TEST(RigRefinement, ReleasesAJointTheMotionDoesNotSupport) {
   EXPECT_LT(mean_joint_gap(held), 0.006 * mesh.bbox_diagonal());
   EXPECT_GT(mean_joint_gap(released), 0.015 * mesh.bbox_diagonal());
   EXPECT_LT(released.error_percent, held.error_percent);
+  // The pipeline's rig stage keeps the better of the two.
+  const LabelSkeletonResult piped = skeleton_from_labels(mesh, a.frames, halves);
+  EXPECT_LE(piped.rig.error_percent, released.error_percent + 1e-9);
   // On the true parts every joint holds: release_gap changes nothing there.
   const LabelSkeletonResult parts = skeleton_from_labels(mesh, a.frames, a.face_labels, plain);
   Rig true_held = parts.rig, true_released = parts.rig;

@@ -418,3 +418,19 @@ def test_shared_cylinder_gt_rig(shared_data):
     assert r.transforms.shape[:2] == (len(frames), r.num_segments)
     assert np.allclose(r.weights.sum(axis=1), 1.0)
     assert np.all(np.linalg.norm(r.bone_tails - r.bone_heads, axis=1) > 0)
+
+
+def test_shared_cat_poses_rig_reproduces_the_poses(shared_data):
+    """cat-poses' body halves do not turn about common points: a rig holding every joint there
+    errs by about 1% of the diagonal (12% at worst); the rig stage must keep the released one,
+    below Dem Bones' 0.60% RMS at the same bone count (bench/run_rig_quality.py)."""
+    from meshseg.animation_io import load_sequence
+
+    directory = os.path.join(shared_data, "animations", "cat-poses")
+    if not os.path.isdir(directory):
+        pytest.skip("no cat-poses in the shared data")
+    F, frames = load_sequence(os.path.join(directory, "cat-poses.obj"),
+                              os.path.join(directory, "cat-poses.pc2"))
+    r = extract_skeleton(F, frames)
+    assert r.error_percent < 0.6
+    assert r.max_error_percent < 6.0
