@@ -106,6 +106,13 @@ void curvature_criteria(const VectorXd& k1s, const VectorXd& k2s, MatrixXdRow& C
   }
 }
 
+/// The pose-invariant criteria (global curvature, shape diameter) of a posed frame: the
+/// reference's.
+void copy_pose_invariant_criteria(const MatrixXdRow& reference, MatrixXdRow& C) {
+  C.col(kGlobalCurvature) = reference.col(kGlobalCurvature);
+  C.col(kShapeDiameter) = reference.col(kShapeDiameter);
+}
+
 /// The 8 criteria per vertex, the pose-invariant columns copied from `reference` when given.
 MatrixXdRow compute_vertex_criteria(const Mesh& mesh, const FeatureOptions& options,
                                     const MatrixXdRow* reference,
@@ -122,8 +129,7 @@ MatrixXdRow compute_vertex_criteria(const Mesh& mesh, const FeatureOptions& opti
   MatrixXdRow C;
   curvature_criteria(curvature.k1, curvature.k2, C);
   if (reference) {
-    C.col(kGlobalCurvature) = reference->col(kGlobalCurvature);
-    C.col(kShapeDiameter) = reference->col(kShapeDiameter);
+    copy_pose_invariant_criteria(*reference, C);
   } else {
     start = Clock::now();
     const VectorXd mean = C.col(kMean);
@@ -216,9 +222,10 @@ void assemble_edge_features(const Mesh& mesh, const MatrixXdRow& C, int begin, i
 
 MatrixXdRow vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
                                   const FeatureOptions& options) {
-  validate_reference(mesh, reference_criteria);
-  std::vector<std::pair<std::string, double>> seconds;
-  return compute_vertex_criteria(mesh, options, &reference_criteria, seconds);
+  CurvatureWorkspace workspace;
+  MatrixXdRow C;
+  vertex_criteria_posed(mesh, reference_criteria, options, workspace, C);
+  return C;
 }
 
 void vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
@@ -228,8 +235,7 @@ void vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference_criter
   const PrincipalCurvatures& curvature =
       principal_curvature_values(mesh, options.curvature, workspace);
   curvature_criteria(curvature.k1, curvature.k2, C);
-  C.col(kGlobalCurvature) = reference_criteria.col(kGlobalCurvature);
-  C.col(kShapeDiameter) = reference_criteria.col(kShapeDiameter);
+  copy_pose_invariant_criteria(reference_criteria, C);
 }
 
 EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options, Progress* progress) {

@@ -117,7 +117,8 @@ std::vector<VertexPath> separating_loops(const Mesh& mesh, const Labels& labels,
 
 /// \brief Drops the weakest loop (mean H) round each band, a segment thinner than
 /// `max_band_height` (SegmentationOptions), then label_faces, merge_small_segments and
-/// separating_loops again (a few passes). Not in the thesis: rings close together cut thin parts in bands no human makes.
+/// separating_loops again (a few passes). Not in the thesis: rings close together cut thin
+/// parts in bands no human makes.
 /// `loops` are separating_loops of `labels`; both are updated.
 /// \throw InvalidInput for labels that do not match the mesh, H of the wrong size or a loop
 ///   that is not a closed edge path of the mesh.
