@@ -59,7 +59,7 @@ from meshseg.mesh import load_mesh  # noqa: E402
 from meshseg.model import BoundaryModel, load_model, save_model  # noqa: E402
 from meshseg.segmentation import Segmenter  # noqa: E402
 from run_learning_cv import fold_of_model, internal_test_ids  # noqa: E402
-from run_resolution_quality import remesh  # noqa: E402
+from run_resolution_quality import read_rows as resolution_rows, remesh  # noqa: E402
 
 DATA = os.path.join(os.path.dirname(ROOT), "shared", "data", "princeton-seg")
 DERIVED = ["sub4", "remesh1", "remesh4", "noise"]
@@ -196,16 +196,8 @@ def score(data, model, model_id, variant):
 
 
 def read_rows(path):
-    if not os.path.exists(path):
-        return []
-    with open(path) as f:
-        rows = list(csv.DictReader(f, delimiter="\t"))
-    for r in rows:
-        for k in ("fold", "id", "faces", "segments"):
-            r[k] = int(float(r[k]))
-        for k in ("rand_index_error", "human_segments", "seconds"):
-            r[k] = float(r[k])
-    return rows
+    return resolution_rows(path, int_columns=("fold", "id", "faces", "segments"),
+                           float_columns=("rand_index_error", "human_segments", "seconds"))
 
 
 def summary(rows):

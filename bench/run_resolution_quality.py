@@ -6,7 +6,7 @@ the defaults (features, H, Segmenter.segment(): what `meshseg segment` runs) and
 project's metric (_native.evaluate_segmentation, as bench/run_learning_cv.py does) against every
 human segmentation carried to the mesh's faces:
   original   the shipped mesh;
-  sub4       each triangle into 4 at its edge midpoints (run_scaling_bench.subdivide), a child
+  sub4       each triangle into 4 at its edge midpoints (learning.subdivide_with_parents), a child
              face keeps its parent's labels;
   remesh1    CGAL isotropic remeshing to about the same face count, and
   remesh4    to about 4x (build/bench/bench_cgal_remesh; a new face takes the labels of the
@@ -46,12 +46,12 @@ sys.path.insert(0, os.path.join(ROOT, "bench"))
 from meshseg import _native  # noqa: E402
 from meshseg.evaluation import read_categories  # noqa: E402
 from meshseg.features import edge_features  # noqa: E402
-from meshseg.learning import princeton_models, read_labels  # noqa: E402
+from meshseg.learning import (carry_face_labels, princeton_models, read_labels,  # noqa: E402
+                              subdivide_with_parents)
 from meshseg.mesh import load_mesh  # noqa: E402
 from meshseg.model import load_model  # noqa: E402
 from meshseg.segmentation import Segmenter  # noqa: E402
 from run_learning_cv import internal_test_ids  # noqa: E402
-from run_scaling_bench import subdivide  # noqa: E402
 
 DATA = os.path.join(os.path.dirname(ROOT), "shared", "data", "princeton-seg")
 VARIANTS = ["original", "sub4", "remesh1", "remesh4", "sub4h"]
@@ -107,8 +107,7 @@ def run_model(model, variants, sources, categories, tool, work, done, write):
         if variant == "original":
             V, F, parent = mesh.V, mesh.F, np.arange(mesh.num_faces)
         elif variant in ("sub4", "sub4h"):
-            V, F = subdivide(mesh.V, mesh.F)
-            parent = np.tile(np.arange(mesh.num_faces), 4)  # subdivide() stacks 4 blocks of children
+            V, F, parent = subdivide_with_parents(mesh.V, mesh.F)
         else:
             try:
                 V, F, parent = remesh(tool, model.mesh_path, int(variant[len("remesh"):]), work)
@@ -116,7 +115,7 @@ def run_model(model, variants, sources, categories, tool, work, done, write):
                 print(f"remesh failed, {variant} of model {model.model_id} skipped: {e}", flush=True)
                 continue
         V, F = np.ascontiguousarray(V, np.float64), np.ascontiguousarray(F, np.int32)
-        carried = [np.ascontiguousarray(t[parent]) for t in truths]
+        carried = [carry_face_labels(t, parent) for t in truths]
         t, cpu = time.perf_counter(), time.process_time()
         if variant == "sub4h":  # the original's features; H carried to the subdivision below
             original = edge_features(np.ascontiguousarray(mesh.V, np.float64),
@@ -134,7 +133,7 @@ def run_model(model, variants, sources, categories, tool, work, done, write):
             labels = np.asarray(result.face_labels)
             if variant == "original":
                 ours_original[name] = labels
-            vs_original = (rand_error(V, F, labels, [np.ascontiguousarray(ours_original[name][parent])])
+            vs_original = (rand_error(V, F, labels, [carry_face_labels(ours_original[name], parent)])
                            if name in ours_original else float("nan"))
             write([name, model.model_id, categories.get(model.model_id, "?"), variant, len(V),
                    len(F), rand_error(V, F, labels, carried), result.num_segments, humans,
@@ -142,12 +141,12 @@ def run_model(model, variants, sources, categories, tool, work, done, write):
 
 
 def carried_h(V, edges, V2, F2):
-    """H of a mesh -> H of its subdivide(): the two halves of an edge keep its value, an edge
+    """H of a mesh -> H of its subdivide_with_parents(): the two halves of an edge keep its value, an edge
     joining two midpoints (inside a parent face) the mean of those two edges' values."""
     n = len(V)
     E = np.sort(np.asarray(edges, np.int64), axis=1)
     index = {int(a) * n + int(b): i for i, (a, b) in enumerate(E)}
-    # subdivide() numbers the midpoint of the j-th sorted unique edge n + j.
+    # subdivide_with_parents() numbers the midpoint of the j-th sorted unique edge n + j.
     order = np.array(sorted(index.items()), dtype=np.int64)  # by key = the sorted unique edges
     parent_edge = order[:, 1]
     E2 = np.sort(np.asarray(_native.mesh_edges(V2, F2), np.int64), axis=1)
@@ -224,14 +223,16 @@ def check_meshes(work):
     print(f"{len(names)} meshes, {total_bad} non-manifold edges and vertices in all")
 
 
-def read_rows(path):
+def read_rows(path, int_columns=("id",), float_columns=tuple(COLUMNS[4:])):
+    """The rows of a TSV written by a previous run (none when it does not exist), typed."""
     if not os.path.exists(path):
         return []
     with open(path) as f:
         rows = list(csv.DictReader(f, delimiter="\t"))
     for r in rows:
-        r["id"] = int(r["id"])
-        for k in COLUMNS[4:]:
+        for k in int_columns:
+            r[k] = int(float(r[k]))
+        for k in float_columns:
             r[k] = float(r[k])
     return rows
 
