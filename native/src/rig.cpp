@@ -30,6 +30,14 @@ constexpr double kArticulatedMaxErrorPercent = 2.2;
 constexpr double kArticulatedMinVolumeRatio = 0.5;
 /// Shortest bone, fraction of the diagonal (Blender drops zero-length bones).
 constexpr double kMinBoneLength = 0.01;
+/// A leaf bone's tail is the area-weighted centroid of its segment's far end: the vertices whose
+/// projection on the direction from the head through the node lies between these quantiles of
+/// the segment's projections (the last 5% left out, as by extent()). That point is inside the
+/// part, on its axis, at the centre of what ends it (a hand, a hoof, a snout), where the 95th
+/// percentile along that direction (the rule before) lands on the surface of a part that bends
+/// or widens at its end (the cow's head bone's tail 6.1% of the diagonal from the true joint).
+constexpr double kLeafSectionFrom = 0.6;
+constexpr double kLeafSectionTo = 0.95;
 /// Refined weights are pulled towards the geometric blend with the weight of a motion of 0.1% of
 /// the diagonal (this squared) in every frame: where two segments barely move apart, the data
 /// cannot decide.
@@ -364,6 +372,30 @@ double extent(const MatrixX3d& X, const std::vector<int>& members, const Eigen::
   return proj[i];
 }
 
+/// The area-weighted centroid of the members whose projection on dir (from `from`) lies between
+/// the kLeafSectionFrom and kLeafSectionTo quantiles of the members' projections.
+Eigen::Vector3d end_section_centroid(const MatrixX3d& X, const VectorXd& area,
+                                     const std::vector<int>& members, const Eigen::Vector3d& from,
+                                     const Eigen::Vector3d& dir) {
+  std::vector<double> proj;
+  for (const int v : members) proj.push_back((X.row(v).transpose() - from).dot(dir));
+  std::vector<double> sorted = proj;
+  std::sort(sorted.begin(), sorted.end());
+  const auto quantile = [&](double q) {
+    return sorted[static_cast<std::size_t>(q * (sorted.size() - 1))];
+  };
+  const double lo = quantile(kLeafSectionFrom), hi = quantile(kLeafSectionTo);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double wsum = 0.0;
+  for (std::size_t i = 0; i < members.size(); ++i)
+    if (proj[i] >= lo && proj[i] <= hi) {
+      const double w = area(members[i]) + 1e-300;
+      sum += w * X.row(members[i]).transpose();
+      wsum += w;
+    }
+  return sum / wsum;  // never empty: both quantiles are members' projections
+}
+
 /// The principal axis of segment s's vertices (area-weighted) about its node.
 Eigen::Vector3d surface_principal_axis(const Mesh& reference, const std::vector<int>& members,
                                        const Eigen::Vector3d& node) {
@@ -411,7 +443,10 @@ void place_bones(const Mesh& reference, const KinematicSkeleton& skeleton,
     } else if (j >= 0 && child_joints[s].empty()) {
       Eigen::Vector3d dir = node - head;
       if (dir.norm() < 1e-9 * diag) dir = axis1;
-      tail = far_end(head, dir.normalized());
+      dir.normalize();
+      if (extent(X, members[s], head, dir) < extent(X, members[s], head, -dir)) dir = -dir;
+      tail = members[s].empty() ? far_end(head, dir)
+                                : end_section_centroid(X, reference.vertex_areas(), members[s], head, dir);
     } else if (j >= 0) {
       tail = node;
     } else {
