@@ -188,6 +188,45 @@ TEST(Rig, StoutRootBoneFollowsTheLongAxisOfItsSolid) {
   expect_valid_bones(f.rig, Mesh::from_arrays(a.mesh.V, a.mesh.F).bbox_diagonal());
 }
 
+TEST(Rig, ALeafThatEndsWideGetsItsTailAtTheEndsCentre) {
+  // A static base (z < -1, radius 0.8, the root) and a limb turning about x at z = -1: a thin
+  // arm (radius 0.25) ending in a ball (radius 0.7 at z = 2.5, back to 0.25 at the flat end
+  // z = 3), as a hand, a hoof or a snout ends a limb. The limb's end joint is the ball's centre;
+  // the 95th percentile along the bone lands on the end's surface (z = 3, 8% of the diagonal).
+  test::Animation a;
+  a.mesh = test::cylinder(1.0, 6.0, 24, 72, true, 3);
+  const double pi = 3.14159265358979;
+  for (int v = 0; v < a.mesh.V.rows(); ++v) {
+    const double z = a.mesh.V(v, 2);
+    const double r = z < -1.0 ? 0.8 : z < 2.0 ? 0.25 : 0.25 + 0.45 * std::sin(pi * (z - 2.0));
+    a.mesh.V(v, 0) *= r;
+    a.mesh.V(v, 1) *= r;
+  }
+  a.face_labels = test::labels_by_centroid(a.mesh, [](const Eigen::Vector3d& c) { return c.z() > -1.0; });
+  a.loops = test::label_boundary_loops(a.mesh, a.face_labels);
+  const Eigen::Vector3d joint(0, 0, -1), end(0, 0, 2.5);
+  const std::vector<double> angles = {0.0, 0.5, -0.4, 0.8};
+  const int nv = static_cast<int>(a.mesh.V.rows());
+  a.frames.resize(static_cast<Eigen::Index>(angles.size()), 3 * nv);
+  for (std::size_t k = 0; k < angles.size(); ++k) {
+    const auto R = test::rotation_about(joint, {1, 0, 0}, angles[k]);
+    for (int v = 0; v < nv; ++v) {
+      Eigen::Vector3d x = a.mesh.V.row(v).transpose();
+      if (x.z() > -1.0 + 1e-9) x = R(x);
+      a.frames.block(static_cast<Eigen::Index>(k), 3 * v, 1, 3) = x.transpose();
+    }
+  }
+  const Fitted f = fit(a);
+  const double diagonal = Mesh::from_arrays(a.mesh.V, a.mesh.F).bbox_diagonal();
+  ASSERT_EQ(f.rig.num_bones, 2);
+  const int limb = f.skeleton.C(f.skeleton.num_joints + 0, 2) > -1.0 ? 0 : 1;
+  ASSERT_EQ(f.rig.bone_parents(limb), 1 - limb);
+  EXPECT_LT((f.rig.bone_heads.row(limb).transpose() - joint).norm(), 0.01 * diagonal);
+  EXPECT_LT((f.rig.bone_tails.row(limb).transpose() - end).norm(), 0.03 * diagonal)
+      << f.rig.bone_tails.row(limb);
+  expect_valid_bones(f.rig, diagonal);
+}
+
 TEST(Rig, OneFrameIsTheIdentity) {
   const auto a = test::bending_tube({0.0});
   const Fitted f = fit(a);
