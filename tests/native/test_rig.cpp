@@ -184,7 +184,9 @@ TEST(Rig, StoutRootBoneFollowsTheLongAxisOfItsSolid) {
   const int root = f.skeleton.roots[0];
   const Eigen::Vector3d d = (f.rig.bone_tails.row(root) - f.rig.bone_heads.row(root)).transpose();
   EXPECT_GT(std::abs(d.normalized().z()), 0.99) << d.transpose();
-  EXPECT_NEAR(d.norm(), 0.95, 0.1);  // from the centre to the 95th percentile along the axis
+  // From the centre to the centroid of the far end of its half (its vertices between the 60th
+  // and 95th percentiles along the axis, z 0.6 to 0.95).
+  EXPECT_NEAR(d.norm(), 0.775, 0.05);
   expect_valid_bones(f.rig, Mesh::from_arrays(a.mesh.V, a.mesh.F).bbox_diagonal());
 }
 
