@@ -34,8 +34,8 @@ constexpr double kMinBoneLength = 0.01;
 /// projection on the direction from the head through the node lies between these quantiles of
 /// the segment's projections (the last 5% left out, as by extent()). That point is inside the
 /// part, on its axis, at the centre of what ends it (a hand, a hoof, a snout), where the 95th
-/// percentile along that direction (the rule before) lands on the surface of a part that bends
-/// or widens at its end (the cow's head bone's tail 6.1% of the diagonal from the true joint).
+/// percentile along that direction lands on the surface of a part that bends or widens at its
+/// end (bench/RESULTS.md: the cow's head, the gt-rig models' leaf joints).
 constexpr double kLeafSectionFrom = 0.6;
 constexpr double kLeafSectionTo = 0.95;
 /// Refined weights are pulled towards the geometric blend with the weight of a motion of 0.1% of
