@@ -70,6 +70,16 @@ constexpr double kJointWeight = 0.1;
 /// diagonal of where the parent takes it (the mean gap stays below 0.5%).
 constexpr double kMaxJointGap = 0.005;
 constexpr int kJointAttempts = 6;
+/// With RigRefinementOptions::chain_error exceeded, each child's joint pulls on its parent with
+/// this fraction of the squared weights of the child's whole subtree (not of the child alone):
+/// a bone fitted to its own vertices first leaves the chain below it to hang wherever its
+/// rigid motion takes the joint, which for a part that is not rigid (cat-poses' torso, 2.5 to
+/// 3.3% RMS of the diagonal from its best rigid motion) drags every limb along. cat-poses'
+/// RMS / max % of the diagonal: 0.25 0.594 / 4.30, 0.35 0.573 / 4.43, 0.5 0.579 / 4.63,
+/// 1 0.600 / 5.21, 2 0.616 / 5.35 (bench/RESULTS_cat_notes.md).
+constexpr double kChainPull = 0.35;
+/// RigRefinementOptions::chain_error is checked after this many joint-held rounds.
+constexpr int kChainCheckRounds = 2;
 /// Shortest bone, fraction of the diagonal (as fit_rig's).
 constexpr double kMinBoneLength = 0.01;
 /// The transform fits (6 unknowns per bone and frame) see at most about this many vertices,
@@ -164,6 +174,8 @@ void check_refinement_input(const Mesh& reference, const Eigen::Ref<const FrameM
     throw InvalidInput("rig refinement iterations must be >= 0");
   if (!(options.release_gap >= 0.0))
     throw InvalidInput("rig refinement release_gap must be >= 0");
+  if (!(options.chain_error >= 0.0))
+    throw InvalidInput("rig refinement chain_error must be >= 0");
   if (options.max_influences < 1 || options.max_influences > kMaxInfluences)
     throw InvalidInput("rig refinement max_influences must be 1 to " +
                        std::to_string(kMaxInfluences));
@@ -221,12 +233,13 @@ std::vector<VertexWeights> sparse_weights(const MatrixXdRow& W) {
 
 /// One transform update: per frame (in parallel), bone by bone parents first, the best
 /// rotation about the joint given the other bones (the rig.h layout of T); with `free`, the
-/// best rigid motion of every bone (the joints ignored).
+/// best rigid motion of every bone (the joints ignored). chain_pull > 0: a child's joint pulls
+/// on its parent with at least that fraction of its subtree's squared weights (kChainPull).
 void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& frames,
                        const std::vector<VertexWeights>& weights, const std::vector<int>& order,
                        const VectorXi& parents, const MatrixX3d& heads, double diag,
                        bool free, double max_gap, const std::vector<char>& released,
-                       FrameMatrix& T) {
+                       double chain_pull, FrameMatrix& T) {
   const int nv = static_cast<int>(X.rows()), S = static_cast<int>(parents.size());
   const int K = static_cast<int>(frames.rows());
   // The fits see every step-th vertex (all of them up to kTransformVertices), and every vertex
@@ -254,6 +267,9 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
     for (const auto& [v, w] : members[b]) weight_sum[b] += w * w;
     if (parents(b) >= 0) children[parents(b)].push_back(b);
   }
+  std::vector<double> subtree_sum = weight_sum;  // a bone's and its descendants' (children last)
+  for (auto it = order.rbegin(); it != order.rend(); ++it)
+    if (parents(*it) >= 0) subtree_sum[parents(*it)] += subtree_sum[*it];
   // The current skinning of a frame, one buffer per thread (not one per frame).
   tbb::enumerable_thread_specific<std::vector<Eigen::Vector3d>> skinning;
   tbb::parallel_for(0, K, [&](int k) {
@@ -285,7 +301,8 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
         for (const int c : children[b]) {
           if (released[c]) continue;
           const Eigen::Vector3d j = heads.row(c).transpose();
-          st.add(kJointWeight * weight_sum[c] + prior, j, apply(A[c], j));
+          st.add(std::max(kJointWeight * weight_sum[c], chain_pull * subtree_sum[c]) + prior, j,
+                 apply(A[c], j));
         }
       detail::RigidFit fit = detail::fit_rigid(st);
       if (parents(b) >= 0 && !free && !released[b]) {
@@ -744,12 +761,13 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
   // frames: RMS 0.750% of the diagonal after 8 rounds, 0.697 after 20, 0.603 after 40), so
   // more rounds for about the cost of kUpdateFrames frames.
   const int round_factor = std::clamp(kUpdateFrames / std::max(1, num_update), 1, kMaxRoundFactor);
-  const int iters = options.iterations * round_factor, free_iters = options.free_iterations;
+  int iters = options.iterations * round_factor;
+  const int free_iters = options.free_iterations;
   const MatrixX3d anchors = rig.bone_heads;
   std::vector<char> released(rig.num_bones, 0);  // joints held until place_joints says
   for (int it = 0; it < free_iters; ++it) {
     update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, true, 0.0,
-                      released, rig.transforms);
+                      released, 0.0, rig.transforms);
     update_weights(reference, frames, rig.transforms, candidates, options.max_influences,
                    weights);
   }
@@ -769,19 +787,38 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
     const double e = squared_error(X, frames, weights, rig.transforms);
     if (e < best) best = e, best_weights_found = weights, best_rig = rig;
   };
+  // The chain's pull on its parents, when the first held rounds leave more than
+  // options.chain_error: then the rounds start again from the free rounds' state, pulled.
+  double chain_pull = 0.0;
+  const Rig free_rig = rig;
+  const std::vector<VertexWeights> free_weights = weights;
+  const double error_values = static_cast<double>(frames.rows()) * reference.num_vertices();
   for (int it = 0; it < iters; ++it) {
     update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, false,
-                      kMaxJointGap * diag, released, rig.transforms);
+                      kMaxJointGap * diag, released, chain_pull, rig.transforms);
     keep_if_best();
     update_weights(reference, frames, rig.transforms, candidates, options.max_influences,
                    weights);
     keep_if_best();
+    if (chain_pull == 0.0 && options.chain_error > 0.0 && it + 1 == kChainCheckRounds &&
+        it + 1 < iters) {
+      const double rms = std::sqrt(best / std::max(1.0, error_values));
+      if (rms > options.chain_error * diag) {
+        // Parts that are not rigid about their joints: the states so far stay candidates
+        // (best), the rounds start again from where the free rounds left the rig.
+        chain_pull = kChainPull;
+        rig = free_rig, weights = free_weights;
+        it = -1;
+        continue;
+      }
+    }
     // The joints move to where the held motions now turn about (the next transform update
     // holds them there; released joints stay released), in the first `iterations` rounds: the
     // extra rounds of few frames keep them (moved on, lion-poses' RMS fell to 0.611% of the
     // diagonal instead of 0.688, but they drifted from the true joints of the gt-rig models:
-    // cheburashka's bone ends 3.24 -> 3.47% mean, cow's 11.27 -> 11.93% max).
-    if (free_iters > 0 && it + 1 < std::min(iters, options.iterations))
+    // cheburashka's bone ends 3.24 -> 3.47% mean, cow's 11.27 -> 11.93% max). Pulled, they
+    // move on in every round: the chain's motions change much, and the points they turn about.
+    if (free_iters > 0 && it + 1 < iters && (chain_pull > 0.0 || it + 1 < options.iterations))
       place_joints(reference, rig.transforms, 0.0, anchors, rig);
   }
   weights = std::move(best_weights_found);
@@ -793,13 +830,13 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
     rig.transforms = std::move(all_transforms);
     for (int pass = 0; pass < kFinalTransformUpdates; ++pass)
       update_transforms(X, all_frames, weights, order, rig.bone_parents, rig.bone_heads, diag,
-                        false, kMaxJointGap * diag, released, rig.transforms);
+                        false, kMaxJointGap * diag, released, chain_pull, rig.transforms);
     std::vector<VertexWeights> last_weights = weights;
     FrameMatrix last_transforms = rig.transforms;
     update_weights(reference, all_frames, last_transforms, candidates, options.max_influences,
                    last_weights);
     update_transforms(X, all_frames, last_weights, order, rig.bone_parents, rig.bone_heads, diag,
-                      false, kMaxJointGap * diag, released, last_transforms);
+                      false, kMaxJointGap * diag, released, chain_pull, last_transforms);
     if (squared_error(X, all_frames, last_weights, last_transforms) <
         squared_error(X, all_frames, weights, rig.transforms)) {
       weights = std::move(last_weights);

@@ -15,13 +15,9 @@ using detail::Clock;
 using detail::seconds_since;
 
 /// RigRefinementOptions::release_gap of the second refinement, when holding every joint was
-/// worse than fit_rig's rig (fraction of the diagonal; cat-poses 1.196 -> 0.712% RMS, 1% would
-/// release joints of sequences whose refinement is kept too, bench/RESULTS_fix_notes.md).
+/// worse than fit_rig's rig (fraction of the diagonal; 1% would release joints of sequences
+/// whose held refinement is kept, bench/RESULTS_fix_notes.md).
 constexpr double kFallbackReleaseGap = 0.015;
-/// A chain kept with an RMS error above this (% of the diagonal) is also refined with joints
-/// released, and the lower error wins: Dem Bones reaches 0.3-0.6% on every shared sequence,
-/// so a held chain above 0.8% is one whose parts do not turn about common points.
-constexpr double kReleaseCheckErrorPercent = 0.8;
 
 /// Vertex paths of one connected run of edges (vertex adjacency `adjacent`, from `start`).
 VertexPath walk_run(const std::map<int, std::vector<int>>& adjacent, int start,
@@ -112,30 +108,27 @@ Rig fitted_and_refined_rig(const Mesh& reference, const Eigen::Ref<const FrameMa
   if (!options.refine_rig) return fitted;
   // Kept only when it reproduces the frames better: with joints far from where the parts turn
   // (a poor segmentation), keeping the chain can cost more than blending gains.
-  Rig best = fitted;
   Rig candidate = fitted;
   refine_rig(reference, frames, labels, candidate, options.refinement);
   measure_rig(reference, frames, labels, options.rig, candidate);
-  if (candidate.error_percent <= best.error_percent) {
+  if (candidate.error_percent <= fitted.error_percent) {
     refined = true;
-    if (candidate.error_percent <= kReleaseCheckErrorPercent) return candidate;
-    best = std::move(candidate);  // the released refinement below must beat the held chain
+    return candidate;
   }
-  if (options.refinement.release_gap > 0.0) return best;
-  // Holding every joint cost more than it gained, or left a large error: some parts do not
-  // turn about a common point (cat-poses: the body halves and a thigh are not rigid, 1 to 3.3%
-  // RMS of the diagonal from their best rigid motion; the legs under them border no other
-  // segment). Released there, the other joints still hold; fit_rig's rig holds none.
+  if (options.refinement.release_gap > 0.0) return fitted;
+  // Holding every joint cost more than it gained: some parts do not turn about a common point.
+  // Released there, the other joints still hold; fit_rig's rig holds none. (A held chain that
+  // is kept but far from the frames is handled inside refine_rig, chain_error, joints held.)
   RigRefinementOptions release = options.refinement;
   release.release_gap = kFallbackReleaseGap;
   candidate = fitted;
   refine_rig(reference, frames, labels, candidate, release);
   measure_rig(reference, frames, labels, options.rig, candidate);
-  if (candidate.error_percent <= best.error_percent) {
+  if (candidate.error_percent <= fitted.error_percent) {
     refined = true;
     return candidate;
   }
-  return best;
+  return fitted;
 }
 
 }  // namespace

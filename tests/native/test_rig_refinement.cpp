@@ -277,3 +277,53 @@ TEST(RigRefinement, LongSequencesFitEveryFrameNotOnlyTheUpdatedOnes) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(RigRefinement, APartThatIsNotRigidDoesNotDragTheChainHangingFromIt) {
+  // Six true parts (joints z = -1.4, -0.7, 0, 0.7, 1.4), segmented in five: the middle segment
+  // bends at z = 0 inside (not rigid), two-bone chains hang from it at true joints. Held
+  // with each bone fitted to its own vertices first, the ends follow wherever the middle's
+  // compromise motion takes their joints; pulled by the chains below it (chain_error), the
+  // middle carries them, the joints still held.
+  const test::Animation a = test::smooth_chain(
+      {-1.4, -0.7, 0.0, 0.7, 1.4},
+      {{0, 0, 0, 0, 0}, {0.5, 0.4, 0.6, 0.4, -0.5}, {-0.4, 0.6, -0.7, 0.6, 0.5},
+       {0.7, -0.5, 0.5, -0.6, 0.3}, {0.2, 0.7, -0.6, 0.5, -0.6}, {-0.6, -0.4, 0.7, 0.8, 0.4}},
+      {{0, 0, 0, 0, 0}, {0.3, 0.2, 0.5, -0.4, 0.2}, {0.6, -0.3, -0.4, 0.2, 0.3},
+       {-0.2, 0.4, 0.6, 0.7, -0.3}, {0.4, 0.2, -0.5, 0, 0.5}, {0, 0.3, 0.3, 0.4, 0.2}},
+      0.15);
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const double diagonal = mesh.bbox_diagonal();
+  const VectorXi segments = test::labels_by_centroid(
+      a.mesh, [](const Eigen::Vector3d& c) {
+        return c.z() < -1.4 ? 1 : c.z() < -0.7 ? 2 : c.z() < 0.7 ? 0 : c.z() < 1.4 ? 3 : 4;
+      });
+  SkeletonPipelineOptions plain;
+  plain.refine_rig = false;
+  const LabelSkeletonResult r = skeleton_from_labels(mesh, a.frames, segments, plain);
+  ASSERT_EQ(r.rig.num_bones, 5);
+  RigRefinementOptions unpulled;
+  unpulled.chain_error = 0.0;
+  Rig dragged = r.rig, pulled = r.rig;
+  refine_rig(mesh, a.frames, r.labels, dragged, unpulled);
+  refine_rig(mesh, a.frames, r.labels, pulled);
+  measure_rig(mesh, a.frames, r.labels, plain.rig, dragged);
+  measure_rig(mesh, a.frames, r.labels, plain.rig, pulled);
+  ASSERT_GT(dragged.error_percent, 100 * RigRefinementOptions{}.chain_error);
+  EXPECT_LT(pulled.error_percent, 0.9 * dragged.error_percent);
+  EXPECT_LT(pulled.max_error_percent, 0.9 * dragged.max_error_percent);
+  EXPECT_LT(mean_joint_gap(pulled), 0.005 * diagonal);
+  // The pipeline's rig stage keeps the chain, every joint held (it used to refine again with
+  // the joints released: RMS 1.16% of the diagonal, gap 1.67%; held alone 1.35%, pulled 1.11).
+  const LabelSkeletonResult piped = skeleton_from_labels(mesh, a.frames, segments);
+  EXPECT_TRUE(piped.rig_refined);
+  EXPECT_LT(mean_joint_gap(piped.rig), 0.005 * diagonal);
+  EXPECT_LE(piped.rig.error_percent, pulled.error_percent + 1e-9);
+  EXPECT_LT(piped.rig.error_percent, 1.15);
+  RigRefinementOptions bad;
+  bad.chain_error = -1;
+  EXPECT_THROW(refine_rig(mesh, a.frames, r.labels, pulled, bad), InvalidInput);
+}
+
+}  // namespace

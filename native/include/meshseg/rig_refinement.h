@@ -18,7 +18,11 @@
 ///     about their joints and the armature stays a kinematic chain. A root moves freely.
 ///     After each round the joints move again to where the two bones now turn about. Of the
 ///     states these rounds pass through, the one of least error is kept (a transform update
-///     can raise it: each bone follows its parent's new motion);
+///     can raise it: each bone follows its parent's new motion). When the first rounds leave
+///     a large error (chain_error: parts that are not rigid, whose rigid motion drags the
+///     chains hanging from them), the rounds start again from the free rounds' state with
+///     each joint pulling its parent as much as the chain below it weighs, the joints moved
+///     on every round, still held;
 ///   - weights, per vertex: non-negative least squares over the frames with the weights summing
 ///     to 1, on at most 4 bones chosen among 16 candidates (its segment's bone and the bones
 ///     whose motion alone follows the vertex best, anywhere in the skeleton), pulled towards
@@ -50,6 +54,12 @@ struct RigRefinementOptions {
   /// moves freely, as a root does, and the chain is broken there. For a segmentation whose
   /// boundaries are not where the parts turn (fit_pipeline_rig's second try).
   double release_gap = 0.0;
+  /// When the first `iterations` joint-held rounds leave an RMS error above this (fraction of
+  /// the diagonal; default 0.008, 0 = never), the remaining rounds, at least `iterations` more,
+  /// let each joint pull its parent with the weight of the whole chain below it and move the
+  /// joints every round: for parts that are not rigid, whose rigid motion would drag the
+  /// limbs hanging from them (cat-poses' torso); the joints stay held.
+  double chain_error = 0.008;
 };
 
 /// \brief Refine the rig's weights and transforms in place (rig.weights, rig.transforms).
