@@ -21,7 +21,7 @@
 ///     can raise it: each bone follows its parent's new motion). When the first rounds leave
 ///     a large error (chain_error: parts that are not rigid, whose rigid motion drags the
 ///     chains hanging from them), the rounds start again from the free rounds' state with
-///     each joint pulling its parent as much as the chain below it weighs, the joints moved
+///     each joint pulling its parent with a share of the chain below it, the joints moved
 ///     on every round, still held;
 ///   - weights, per vertex: non-negative least squares over the frames with the weights summing
 ///     to 1, on at most 4 bones chosen among 16 candidates (its segment's bone and the bones
@@ -54,11 +54,11 @@ struct RigRefinementOptions {
   /// moves freely, as a root does, and the chain is broken there. For a segmentation whose
   /// boundaries are not where the parts turn (fit_pipeline_rig's second try).
   double release_gap = 0.0;
-  /// When the first `iterations` joint-held rounds leave an RMS error above this (fraction of
-  /// the diagonal; default 0.008, 0 = never), the remaining rounds, at least `iterations` more,
-  /// let each joint pull its parent with the weight of the whole chain below it and move the
-  /// joints every round: for parts that are not rigid, whose rigid motion would drag the
-  /// limbs hanging from them (cat-poses' torso); the joints stay held.
+  /// When the first 2 joint-held rounds leave an RMS error above this (fraction of the
+  /// diagonal; default 0.008, 0 = never), the joint-held rounds start again from the free
+  /// rounds' state with each joint pulling its parent with a share of the weight of the whole
+  /// chain below it, and the joints moved every round: for parts that are not rigid, whose own
+  /// rigid motion would drag the limbs hanging from them (cat-poses' torso); joints stay held.
   double chain_error = 0.008;
 };
 
