@@ -166,7 +166,8 @@ void bind_segmentation(py::module_& m) {
   m.def(
       "segmentation_boundary_merges",
       [](const MatrixX3d& V, const MatrixX3i& F, const VectorXd& H, const VectorXi& face_labels,
-         double max_cut_probability, const py::object& score_dict) {
+         double max_cut_probability, const py::object& score_dict, double small_max_area_fraction,
+         int small_min_neighbours, double small_max_cut_probability) {
         BoundaryCutScore score = default_boundary_cut_score();
         if (!score_dict.is_none()) {
           const auto d = score_dict.cast<py::dict>();
@@ -184,7 +185,9 @@ void bind_segmentation(py::module_& m) {
         {
           py::gil_scoped_release release;
           const Mesh mesh = Mesh::from_arrays(V, F);
-          merges = weak_boundary_merges(mesh, H, labels_of(face_labels), score, max_cut_probability);
+          merges = weak_boundary_merges(
+              mesh, H, labels_of(face_labels), score, max_cut_probability, {},
+              {small_max_area_fraction, small_min_neighbours, small_max_cut_probability});
         }
         py::list out;
         for (const auto& m : merges) out.append(py::make_tuple(m.a, m.b, m.cut_probability));
@@ -192,8 +195,11 @@ void bind_segmentation(py::module_& m) {
       },
       py::arg("V"), py::arg("F"), py::arg("H"), py::arg("face_labels"),
       py::arg("max_cut_probability"), py::arg("score") = py::none(),
+      py::arg("small_max_area_fraction") = 0.0, py::arg("small_min_neighbours") = 2,
+      py::arg("small_max_cut_probability") = 0.0,
       "The greedy merges of weak_boundary_merges, [(a, b, cut_probability)], with the default "
-      "score or {mean, scale, weight, bias}.");
+      "score or {mean, scale, weight, bias}; small_*: its SmallSegmentBar (default off; "
+      "segment() uses default_small_segment_bar: 0.03, 2, 0.6).");
   m.def(
       "segment",
       [](const MatrixX3d& V, const MatrixX3i& F, const VectorXd& H, const py::dict& options_dict,

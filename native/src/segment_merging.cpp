@@ -37,6 +37,12 @@ constexpr double kBias = 0.48364263;
 /// partition seeds 0, 1, 2 among 0.3 .. 0.45 (lower than the humans'-cut label at 0.3 on each
 /// seed; RESULTS.md).
 constexpr double kMaxCutProbability = 0.45;
+/// default_small_segment_bar: a segment under 3% of the area with two or more neighbours merges
+/// across a boundary below 0.6: the lowest chosen-on 1 - RI over partition seeds 0, 1, 2 of the
+/// bars tried (area 2-4%, 2-3 neighbours, 0.55-0.7; bench/RESULTS_counts_notes.md).
+constexpr double kSmallSegmentAreaFraction = 0.03;
+constexpr int kSmallSegmentNeighbours = 2;
+constexpr double kSmallSegmentCutProbability = 0.6;
 
 /// Neighbour counts are capped here: beyond it a segment is a hub either way.
 constexpr int kMaxNeighbourCount = 6;
@@ -148,7 +154,8 @@ std::vector<SegmentBoundary> segment_boundaries(const Mesh& mesh, const VectorXd
 std::vector<SegmentMerge> weak_boundary_merges(const Mesh& mesh, const VectorXd& H,
                                                const Labels& labels, const BoundaryCutScore& score,
                                                double max_cut_probability,
-                                               const std::vector<char>& kept_edges) {
+                                               const std::vector<char>& kept_edges,
+                                               const SmallSegmentBar& small) {
   detail::check_edge_function(mesh, H);
   detail::check_labels(mesh, labels);
   if (!kept_edges.empty() && static_cast<int>(kept_edges.size()) != mesh.num_edges())
@@ -164,14 +171,21 @@ std::vector<SegmentMerge> weak_boundary_merges(const Mesh& mesh, const VectorXd&
     std::pair<int, int> pick{-1, -1};
     for (const auto& [ab, sums] : pairs) {
       if (sums.kept_length >= 0.5 * sums.length) continue;
-      const double p = boundary_cut_probability(
-          score, features_of(sums, ab.first, ab.second, seg, area, mesh.total_area()));
+      const auto f = features_of(sums, ab.first, ab.second, seg, area, mesh.total_area());
+      const double p = boundary_cut_probability(score, f);
+      // f[5]: log area fraction of the smaller side, f[7]: its neighbour count.
+      const bool small_side = small.max_area_fraction > 0.0 &&
+                              f[5] < std::log(small.max_area_fraction) &&
+                              f[7] >= small.min_neighbours;
+      if (!(p < (small_side ? std::max(small.max_cut_probability, max_cut_probability)
+                            : max_cut_probability)))
+        continue;
       if (p < weakest) {
         weakest = p;
         pick = ab;
       }
     }
-    if (pick.first < 0 || !(weakest < max_cut_probability)) break;
+    if (pick.first < 0) break;
     const auto [a, b] = pick;  // b goes into a (a < b: the lower label names the union)
     merges.push_back({a, b, weakest});
     area[a] += area[b];
@@ -190,9 +204,9 @@ std::vector<SegmentMerge> weak_boundary_merges(const Mesh& mesh, const VectorXd&
 
 Labels merge_weak_boundaries(const Mesh& mesh, const VectorXd& H, const Labels& labels,
                              const BoundaryCutScore& score, double max_cut_probability,
-                             const std::vector<char>& kept_edges) {
+                             const std::vector<char>& kept_edges, const SmallSegmentBar& small) {
   const auto merges =
-      weak_boundary_merges(mesh, H, labels, score, max_cut_probability, kept_edges);
+      weak_boundary_merges(mesh, H, labels, score, max_cut_probability, kept_edges, small);
   if (merges.empty()) return labels;
   UnionFind merged(labels.num_segments);
   for (const auto& m : merges) merged.unite(m.a, m.b);
@@ -206,6 +220,10 @@ BoundaryCutScore default_boundary_cut_score() {
 }
 
 double default_max_cut_probability() { return kMaxCutProbability; }
+
+SmallSegmentBar default_small_segment_bar() {
+  return {kSmallSegmentAreaFraction, kSmallSegmentNeighbours, kSmallSegmentCutProbability};
+}
 
 std::vector<char> edges_of_regions(int num_edges, const std::vector<EdgeSet>& regions) {
   std::vector<char> flags;

@@ -217,7 +217,8 @@ void merge_weak(const Mesh& mesh, const MeshTables& tables, const VectorXd& H,
   const auto start = Clock::now();
   const std::vector<char> painted = edges_of_regions(mesh.num_edges(), user_regions);
   Labels merged = merge_weak_boundaries(mesh, H, out.labels, default_boundary_cut_score(),
-                                        default_max_cut_probability(), painted);
+                                        default_max_cut_probability(), painted,
+                                        default_small_segment_bar());
   if (merged.num_segments != out.labels.num_segments) {
     out.labels = std::move(merged);
     out.boundary_loops =

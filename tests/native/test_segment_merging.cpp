@@ -58,6 +58,35 @@ TEST(SegmentMerging, WeakBandsMergeButPaintedBoundariesStay) {
   EXPECT_LE(merges[0].cut_probability, merges[1].cut_probability);
 }
 
+TEST(SegmentMerging, SmallSegmentBetweenTwoOthersMeetsTheHigherBar) {
+  // A tube in three segments, the middle one a ring about 1.4% of the area; a score that gives
+  // every boundary p = 0.5.
+  const auto m = test::cylinder(0.5, 4.0, 32, 64, true, 4);
+  const Mesh mesh = Mesh::from_arrays(m.V, m.F);
+  std::vector<int> face_segment(mesh.num_faces());
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    const double z = (m.V(m.F(f, 0), 2) + m.V(m.F(f, 1), 2) + m.V(m.F(f, 2), 2)) / 3.0;
+    face_segment[f] = z < 0.0 ? 0 : z < 0.07 ? 1 : 2;
+  }
+  const Labels labels = labels_by_area(mesh, face_segment);
+  ASSERT_EQ(labels.num_segments, 3);
+  const VectorXd H = VectorXd::Constant(mesh.num_edges(), 0.2);
+  BoundaryCutScore half;
+  half.scale.fill(1.0);  // zero weights: p = 1 / (1 + exp(0)) = 0.5
+  const SmallSegmentBar bar{0.03, 2, 0.6};
+  EXPECT_EQ(merge_weak_boundaries(mesh, H, labels, half, 0.45).num_segments, 3);
+  EXPECT_EQ(merge_weak_boundaries(mesh, H, labels, half, 0.45, {}, bar).num_segments, 2);
+  // Not small enough, not enough neighbours, or a bar below p: it stays.
+  EXPECT_EQ(merge_weak_boundaries(mesh, H, labels, half, 0.45, {}, {0.01, 2, 0.6}).num_segments, 3);
+  EXPECT_EQ(merge_weak_boundaries(mesh, H, labels, half, 0.45, {}, {0.03, 3, 0.6}).num_segments, 3);
+  EXPECT_EQ(merge_weak_boundaries(mesh, H, labels, half, 0.45, {}, {0.03, 2, 0.5}).num_segments, 3);
+  // The two big segments' boundary is never under the small bar: one merge only.
+  EXPECT_EQ(weak_boundary_merges(mesh, H, labels, half, 0.45, {}, bar).size(), 1u);
+  const SmallSegmentBar d = default_small_segment_bar();
+  EXPECT_GT(d.max_area_fraction, 0.0);
+  EXPECT_GE(d.max_cut_probability, default_max_cut_probability());
+}
+
 TEST(SegmentMerging, BadInputThrows) {
   Banded b = banded();
   const auto score = default_boundary_cut_score();

@@ -117,7 +117,8 @@ Segmentation segment_by_stages(const Mesh& mesh, const VectorXd& H,
     // The learned merge of weak boundaries; painted boundaries stay.
     const std::vector<char> painted = edges_of_regions(mesh.num_edges(), user_regions);
     Labels merged = merge_weak_boundaries(mesh, H, out.labels, default_boundary_cut_score(),
-                                          default_max_cut_probability(), painted);
+                                          default_max_cut_probability(), painted,
+                                          default_small_segment_bar());
     if (merged.num_segments != out.labels.num_segments) {
       out.labels = std::move(merged);
       out.boundary_loops = separating_loops(mesh, out.labels, std::move(out.boundary_loops));

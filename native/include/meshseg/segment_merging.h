@@ -60,15 +60,31 @@ std::vector<SegmentBoundary> segment_boundaries(const Mesh& mesh, const VectorXd
 double boundary_cut_probability(const BoundaryCutScore& score,
                                 const SegmentBoundaryFeatures& features);
 
-/// \brief The greedy merges: the boundary of lowest cut probability is merged away (ties: the
-/// lowest pair), the merged segment's boundaries scored again, while that probability is below
-/// `max_cut_probability`. Boundaries along at least half their length on `kept_edges` (per
-/// edge, non-zero: e.g. a user's painted boundary; empty: none) are never merged.
+/// A higher bar for the boundaries of a small segment wedged between others (a patch where a
+/// leg meets a seat, a band on a plier's jaw): humans rarely keep those, even where H is strong.
+struct SmallSegmentBar {
+  /// The smaller side's share of the surface area below which the bar applies (0: never).
+  double max_area_fraction = 0.0;
+  /// The smaller side borders at least this many segments.
+  int min_neighbours = 2;
+  /// Such a boundary merges below this cut probability (instead of max_cut_probability).
+  double max_cut_probability = 0.0;
+};
+
+/// The bar segment() uses (bench/RESULTS_counts_notes.md).
+SmallSegmentBar default_small_segment_bar();
+
+/// \brief The greedy merges: among the boundaries below their bar (`max_cut_probability`, or
+/// `small`'s for a small segment's boundary), the one of lowest cut probability is merged away
+/// (ties: the lowest pair), the merged segment's boundaries scored again, until none is below.
+/// Boundaries along at least half their length on `kept_edges` (per edge, non-zero: e.g. a
+/// user's painted boundary; empty: none) are never merged.
 /// \throw InvalidInput as segment_boundaries, or kept_edges of the wrong size.
 std::vector<SegmentMerge> weak_boundary_merges(const Mesh& mesh, const VectorXd& H,
                                                const Labels& labels, const BoundaryCutScore& score,
                                                double max_cut_probability,
-                                               const std::vector<char>& kept_edges = {});
+                                               const std::vector<char>& kept_edges = {},
+                                               const SmallSegmentBar& small = {});
 
 /// Per edge of a mesh with `num_edges` edges, 1 on the edges of any of `regions` (a user's painted
 /// boundaries), as weak_boundary_merges' kept_edges; empty when there are none.
@@ -77,6 +93,7 @@ std::vector<char> edges_of_regions(int num_edges, const std::vector<EdgeSet>& re
 /// \brief `labels` after weak_boundary_merges, renumbered by decreasing area (labels_by_area).
 Labels merge_weak_boundaries(const Mesh& mesh, const VectorXd& H, const Labels& labels,
                              const BoundaryCutScore& score, double max_cut_probability,
-                             const std::vector<char>& kept_edges = {});
+                             const std::vector<char>& kept_edges = {},
+                             const SmallSegmentBar& small = {});
 
 }  // namespace meshseg
