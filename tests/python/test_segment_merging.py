@@ -84,3 +84,17 @@ def test_bad_input():
     with pytest.raises(ValueError):
         _native.segmentation_boundary_merges(V, F, H, labels, 0.5, {"mean": [0.0], "scale": [1.0],
                                                                    "weight": [1.0], "bias": 0.0})
+
+
+def test_small_segment_bar():
+    V, F, H, labels = banded_tube()
+    assert _native.segmentation_boundary_merges(V, F, H, labels, 0.0) == []
+    # every segment is "small" below 90% of the area; the two middle ones border two segments
+    merges = _native.segmentation_boundary_merges(V, F, H, labels, 0.0, small_max_area_fraction=0.9,
+                                                  small_min_neighbours=2,
+                                                  small_max_cut_probability=1.01)
+    assert len(merges) >= 1 and all(m[2] < 1.01 for m in merges)
+    # an end piece borders one segment only: with three neighbours asked, nothing merges
+    assert _native.segmentation_boundary_merges(V, F, H, labels, 0.0, small_max_area_fraction=0.9,
+                                                small_min_neighbours=3,
+                                                small_max_cut_probability=1.01) == []
