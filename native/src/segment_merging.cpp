@@ -39,7 +39,7 @@ constexpr double kBias = 0.48364263;
 constexpr double kMaxCutProbability = 0.45;
 /// default_small_segment_bar: a segment under 3% of the area with two or more neighbours merges
 /// across a boundary below 0.6: the lowest chosen-on 1 - RI over partition seeds 0, 1, 2 of the
-/// bars tried (area 2-4%, 2-3 neighbours, 0.55-0.7; bench/RESULTS_counts_notes.md).
+/// bars tried (area 2-4%, 2-3 neighbours, 0.55-0.7; RESULTS.md).
 constexpr double kSmallSegmentAreaFraction = 0.03;
 constexpr int kSmallSegmentNeighbours = 2;
 constexpr double kSmallSegmentCutProbability = 0.6;

@@ -5,8 +5,9 @@
 /// segments would cost Rand index against them (a logistic regression on the boundary's H,
 /// dihedral angle, length and the two sides' sizes and neighbour counts), and the weakest
 /// boundary is merged away, its segments' boundaries scored again, while that probability is
-/// below a threshold. It targets the parallel bands on thin parts and the patches on bulky ones
-/// that the loop stages leave (bench/RESULTS.md, issue 16).
+/// below a threshold (a higher one for a small segment between others). It targets the parallel
+/// bands on thin parts and the patches on bulky ones that the loop stages leave
+/// (bench/RESULTS.md, issue 16).
 
 #include "meshseg/mesh.h"
 #include "meshseg/segmentation_types.h"
@@ -71,7 +72,7 @@ struct SmallSegmentBar {
   double max_cut_probability = 0.0;
 };
 
-/// The bar segment() uses (bench/RESULTS_counts_notes.md).
+/// The bar segment() uses (constants chosen in bench/RESULTS.md, issue 16).
 SmallSegmentBar default_small_segment_bar();
 
 /// \brief The greedy merges: among the boundaries below their bar (`max_cut_probability`, or
