@@ -435,6 +435,81 @@ unsigned active_set_weights(const CandidateMatrix& A, const CandidateVector& b,
   return support;
 }
 
+/// Bits set in each subset of kMaxExhaustive candidates.
+constexpr std::array<int, 1u << kMaxExhaustive> kSubsetSize = [] {
+  std::array<int, 1u << kMaxExhaustive> n{};
+  for (unsigned s = 1; s < n.size(); ++s) n[s] = n[s >> 1] + static_cast<int>(s & 1u);
+  return n;
+}();
+
+/// equality_optimum() of every subset of at most `most` of m candidates (A column-major m by m),
+/// by subset bit mask: ok[mask] false where the system is not positive definite, w[mask] the
+/// weights in increasing candidate order.
+struct SubsetOptima {
+  std::array<char, 1u << kMaxExhaustive> ok{};
+  std::array<std::array<double, kMaxExhaustive>, 1u << kMaxExhaustive> w;
+};
+
+/// The prefix state of the depth-first subset walk: Cholesky rows L (row-major, stride
+/// kMaxExhaustive) and forward substitutions y1 = L^-1 b, y2 = L^-1 1 of the subset idx[0..q).
+struct SubsetPrefix {
+  std::array<double, kMaxExhaustive * kMaxExhaustive> L;
+  std::array<double, kMaxExhaustive> y1, y2;
+  std::array<int, kMaxExhaustive> idx;
+};
+
+void extend_subsets(const double* A, const double* b, int m, int most, unsigned mask, int q,
+                    SubsetPrefix& p, SubsetOptima& out) {
+  constexpr int st = kMaxExhaustive;
+  double* L = p.L.data();
+  for (int i = q == 0 ? 0 : p.idx[q - 1] + 1; i < m; ++i) {
+    // Row q of L for candidate i, as equality_optimum's loop over c <= r computes it.
+    p.idx[q] = i;
+    bool definite = true;
+    for (int c = 0; c <= q; ++c) {
+      double sum = A[i + static_cast<std::ptrdiff_t>(m) * p.idx[c]];
+      for (int j = 0; j < c; ++j) sum -= L[q * st + j] * L[c * st + j];
+      if (c == q) {
+        if (!(sum > 0.0)) definite = false;
+        else L[q * st + q] = std::sqrt(sum);
+      } else {
+        L[q * st + c] = sum / L[c * st + c];
+      }
+    }
+    // A failed row fails every subset with this prefix (equality_optimum stops at the same row).
+    if (!definite) continue;
+    double s1 = b[i], s2 = 1.0;
+    for (int j = 0; j < q; ++j) s1 -= L[q * st + j] * p.y1[j], s2 -= L[q * st + j] * p.y2[j];
+    p.y1[q] = s1 / L[q * st + q], p.y2[q] = s2 / L[q * st + q];
+    // Backward substitution of the subset idx[0..q].
+    const int size = q + 1;
+    std::array<double, kMaxExhaustive> z1 = p.y1, z2 = p.y2;
+    for (int r = size - 1; r >= 0; --r) {
+      double t1 = z1[r], t2 = z2[r];
+      for (int j = r + 1; j < size; ++j) t1 -= L[j * st + r] * z1[j], t2 -= L[j * st + r] * z2[j];
+      z1[r] = t1 / L[r * st + r], z2[r] = t2 / L[r * st + r];
+    }
+    const unsigned sub = mask | (1u << i);
+    double sum1 = 0.0, den = 0.0;
+    for (int r = 0; r < size; ++r) sum1 += z1[r], den += z2[r];
+    bool finite = std::abs(den) > 0.0;
+    if (finite) {
+      const double shift = (sum1 - 1.0) / den;
+      for (int r = 0; r < size && finite; ++r) {
+        out.w[sub][r] = z1[r] - shift * z2[r];
+        finite = std::isfinite(out.w[sub][r]);
+      }
+    }
+    out.ok[sub] = finite;
+    if (size < most) extend_subsets(A, b, m, most, sub, size, p, out);
+  }
+}
+
+void subset_optima(const double* A, const double* b, int m, int most, SubsetOptima& out) {
+  SubsetPrefix prefix;
+  extend_subsets(A, b, m, most, 0u, 0, prefix, out);
+}
+
 /// The weights minimising w^T A w - 2 b^T w with w >= 0, sum w = 1 and at most `most`
 /// non-zeros. The optimum without the count (active_set_weights); when it uses more than
 /// `most` candidates, every subset of at most `most` of those (of its kMaxExhaustive largest)
@@ -468,28 +543,33 @@ void best_weights(const CandidateMatrix& A, const CandidateVector& b, int most,
       bw[r] = b(bit[r]);
       for (int q = 0; q < m; ++q) Aw[r + m * q] = A(bit[r], bit[q]);
     }
+    // Every subset's equality-constrained optimum, depth first over the subsets in increasing
+    // index order: a subset's Cholesky rows and forward substitution are its prefix's plus one
+    // row (the same operations in the same order as equality_optimum's, so the same values),
+    // and only the back substitution is redone per subset.
+    SubsetOptima optima;
+    subset_optima(Aw.data(), bw.data(), m, std::min(most, m), optima);
     std::array<char, 1u << kMaxExhaustive> dominated{};
     std::array<double, kMaxExhaustive> best_ws{};
     unsigned best_local = 0;
     for (int size = std::min(most, m); size >= 1; --size)
       for (unsigned local = 1; local < (1u << m); ++local) {
-        if (__builtin_popcount(local) != size || dominated[local]) continue;
+        if (kSubsetSize[local] != size || dominated[local] || !optima.ok[local]) continue;
+        const double* ws = optima.w[local].data();
+        if (*std::min_element(ws, ws + size) < 0.0) continue;
+        for (unsigned face = (local - 1) & local; face; face = (face - 1) & local)
+          dominated[face] = 1;
         std::array<int, kMaxExhaustive> idx{};
         int q = 0;
         for (int i = 0; i < m; ++i)
           if (local & (1u << i)) idx[q++] = i;
-        std::array<double, kMaxExhaustive> ws;
-        if (!equality_optimum(Aw.data(), m, bw.data(), idx.data(), q, ws.data())) continue;
-        if (*std::min_element(ws.begin(), ws.begin() + q) < 0.0) continue;
-        for (unsigned face = (local - 1) & local; face; face = (face - 1) & local)
-          dominated[face] = 1;
         double f = 0.0;
         for (int r = 0; r < q; ++r) {
           double row = 0.0;
           for (int t = 0; t < q; ++t) row += Aw[idx[r] + m * idx[t]] * ws[t];
           f += ws[r] * (row - 2.0 * bw[idx[r]]);
         }
-        if (f < best) best = f, best_ws = ws, best_local = local;
+        if (f < best) best = f, best_ws = optima.w[local], best_local = local;
       }
     w = CandidateVector::Zero(n);
     int q = 0;
