@@ -419,16 +419,22 @@ unsigned active_set_weights(const CandidateMatrix& A, const CandidateVector& b,
     }
     // Optimal on the support, where the gradient A w - b equals the sum's multiplier: the
     // candidate outside whose gradient is lowest below it enters, if any.
-    const CandidateVector g = A * w - b;
+    // A w over the support's columns only (w is 0 elsewhere), in column order as A * w sums.
+    std::array<double, kMaxCandidates> g;
+    for (int i = 0; i < n; ++i) g[i] = 0.0;
+    for (int j = 0; j < n; ++j)
+      if (support & (1u << j))
+        for (int i = 0; i < n; ++i) g[i] += A(i, j) * w(j);
+    for (int i = 0; i < n; ++i) g[i] -= b(i);
     double nu = 0.0;
     int count = 0;
     for (int i = 0; i < n; ++i)
-      if (support & (1u << i)) nu += g(i), ++count;
+      if (support & (1u << i)) nu += g[i], ++count;
     nu /= count;
     int enter = -1;
     double lowest = -1e-12 * std::abs(nu);
     for (int i = 0; i < n; ++i)
-      if (!(support & (1u << i)) && g(i) - nu < lowest) lowest = g(i) - nu, enter = i;
+      if (!(support & (1u << i)) && g[i] - nu < lowest) lowest = g[i] - nu, enter = i;
     if (enter < 0) break;
     support |= 1u << enter;
   }
@@ -442,11 +448,11 @@ constexpr std::array<int, 1u << kMaxExhaustive> kSubsetSize = [] {
   return n;
 }();
 
-/// equality_optimum() of every subset of at most `most` of m candidates (A column-major m by m),
-/// by subset bit mask: ok[mask] false where the system is not positive definite, w[mask] the
-/// weights in increasing candidate order.
+/// equality_optimum() of subsets of m candidates (A column-major m by m), by subset bit mask:
+/// done[mask] once solved, ok[mask] false where the system is not positive definite, w[mask]
+/// the weights in increasing candidate order.
 struct SubsetOptima {
-  std::array<char, 1u << kMaxExhaustive> ok{};
+  std::array<char, 1u << kMaxExhaustive> done{}, ok{};
   std::array<std::array<double, kMaxExhaustive>, 1u << kMaxExhaustive> w;
 };
 
@@ -481,7 +487,11 @@ void extend_subsets(const double* A, const double* b, int m, int most, unsigned 
     double s1 = b[i], s2 = 1.0;
     for (int j = 0; j < q; ++j) s1 -= L[q * st + j] * p.y1[j], s2 -= L[q * st + j] * p.y2[j];
     p.y1[q] = s1 / L[q * st + q], p.y2[q] = s2 / L[q * st + q];
-    // Backward substitution of the subset idx[0..q].
+    // Backward substitution of the subset idx[0..q] (only the largest subsets are finished).
+    if (q + 1 < most) {
+      extend_subsets(A, b, m, most, mask | (1u << i), q + 1, p, out);
+      continue;
+    }
     const int size = q + 1;
     std::array<double, kMaxExhaustive> z1 = p.y1, z2 = p.y2;
     for (int r = size - 1; r >= 0; --r) {
@@ -501,13 +511,25 @@ void extend_subsets(const double* A, const double* b, int m, int most, unsigned 
       }
     }
     out.ok[sub] = finite;
-    if (size < most) extend_subsets(A, b, m, most, sub, size, p, out);
+    out.done[sub] = 1;
   }
 }
 
+/// The optima of every subset of exactly `most` candidates.
 void subset_optima(const double* A, const double* b, int m, int most, SubsetOptima& out) {
   SubsetPrefix prefix;
   extend_subsets(A, b, m, most, 0u, 0, prefix, out);
+}
+
+/// The optimum of one subset (equality_optimum), unless solved already.
+void solve_subset(const double* A, const double* b, int m, unsigned mask, SubsetOptima& out) {
+  if (out.done[mask]) return;
+  std::array<int, kMaxExhaustive> idx{};
+  int q = 0;
+  for (int i = 0; i < m; ++i)
+    if (mask & (1u << i)) idx[q++] = i;
+  out.ok[mask] = equality_optimum(A, m, b, idx.data(), q, out.w[mask].data());
+  out.done[mask] = 1;
 }
 
 /// The weights minimising w^T A w - 2 b^T w with w >= 0, sum w = 1 and at most `most`
@@ -543,10 +565,11 @@ void best_weights(const CandidateMatrix& A, const CandidateVector& b, int most,
       bw[r] = b(bit[r]);
       for (int q = 0; q < m; ++q) Aw[r + m * q] = A(bit[r], bit[q]);
     }
-    // Every subset's equality-constrained optimum, depth first over the subsets in increasing
-    // index order: a subset's Cholesky rows and forward substitution are its prefix's plus one
-    // row (the same operations in the same order as equality_optimum's, so the same values),
-    // and only the back substitution is redone per subset.
+    // The largest subsets' equality-constrained optima depth first over the subsets in
+    // increasing index order: a subset's Cholesky rows and forward substitution are its
+    // prefix's plus one row (the same operations in the same order as equality_optimum's, so
+    // the same values), and only the back substitution is redone per subset; the smaller
+    // subsets are solved only when no feasible larger one contains them.
     SubsetOptima optima;
     subset_optima(Aw.data(), bw.data(), m, std::min(most, m), optima);
     std::array<char, 1u << kMaxExhaustive> dominated{};
@@ -554,7 +577,9 @@ void best_weights(const CandidateMatrix& A, const CandidateVector& b, int most,
     unsigned best_local = 0;
     for (int size = std::min(most, m); size >= 1; --size)
       for (unsigned local = 1; local < (1u << m); ++local) {
-        if (kSubsetSize[local] != size || dominated[local] || !optima.ok[local]) continue;
+        if (kSubsetSize[local] != size || dominated[local]) continue;
+        solve_subset(Aw.data(), bw.data(), m, local, optima);
+        if (!optima.ok[local]) continue;
         const double* ws = optima.w[local].data();
         if (*std::min_element(ws, ws + size) < 0.0) continue;
         for (unsigned face = (local - 1) & local; face; face = (face - 1) & local)
