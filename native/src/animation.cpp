@@ -197,8 +197,17 @@ void FrameBoundaryEvaluator::evaluate_frame(FrameWorkspace& work, double* H) con
   const bool ring = std::any_of(needed.begin(), needed.end(),
                                 [](int j) { return j >= kRingBegin && j < kDihedral; });
   const auto& names = edge_feature_names();
-  // ring_mean() of edge_features.cpp: the mean of each criterion over the neighbours of v
-  // other than a and b, summed in adjacency order (v's own values without such a neighbour).
+  // The criteria whose side or ring features a stump reads (the others are not formed: the
+  // pose-invariant ones' votes are precomputed).
+  int side_k[kNumCriteria], ring_k[kNumCriteria], num_side = 0, num_ring = 0;
+  for (int k = 0; k < kNumCriteria; ++k) {
+    if (needs_feature_[2 * k] || needs_feature_[2 * k + 1]) side_k[num_side++] = k;
+    if (needs_feature_[kRingBegin + 2 * k] || needs_feature_[kRingBegin + 2 * k + 1])
+      ring_k[num_ring++] = k;
+  }
+  // ring_mean() of edge_features.cpp on those criteria: the mean of each over the neighbours
+  // of v other than a and b, summed in adjacency order (v's own values without such a
+  // neighbour).
   const auto ring_mean = [&](int v, int a, int b, double* out) {
     double sum[kNumCriteria] = {};
     int count = 0;
@@ -206,17 +215,17 @@ void FrameBoundaryEvaluator::evaluate_frame(FrameWorkspace& work, double* H) con
       const int w = targets[i];
       if (w == a || w == b) continue;
       const double* row = C.row(w).data();
-      for (int k = 0; k < kNumCriteria; ++k) sum[k] += row[k];
+      for (int q = 0; q < num_ring; ++q) sum[q] += row[ring_k[q]];
       ++count;
     }
     const double* own = C.row(v).data();
-    for (int k = 0; k < kNumCriteria; ++k)
-      out[k] = count == 0 ? own[k] : sum[k] / static_cast<double>(count);
+    for (int q = 0; q < num_ring; ++q)
+      out[ring_k[q]] = count == 0 ? own[ring_k[q]] : sum[q] / static_cast<double>(count);
   };
   tbb::parallel_for(tbb::blocked_range<int>(0, static_cast<int>(edges_.size()), 2048),
                     [&](const tbb::blocked_range<int>& r) {
     double x[kNumEdgeFeatures];
-    double ring_c[kNumCriteria], ring_d[kNumCriteria];
+    double ring_c[kNumCriteria] = {}, ring_d[kNumCriteria] = {};
     for (int i = r.begin(); i != r.end(); ++i) {
       const EdgeCorners& g = edges_[i];
       if (i + kPrefetchAhead < r.end()) {
@@ -233,7 +242,8 @@ void FrameBoundaryEvaluator::evaluate_frame(FrameWorkspace& work, double* H) con
       // The features exactly as assemble_edge_features() and signed_dihedral_angle() form them.
       const double* side_c = C.row(g.c).data();
       const double* side_d = C.row(g.d).data();
-      for (int k = 0; k < kNumCriteria; ++k) {
+      for (int q = 0; q < num_side; ++q) {
+        const int k = side_k[q];
         x[2 * k] = side_c[k] + side_d[k];
         x[2 * k + 1] = std::abs(side_c[k] - side_d[k]);
       }
@@ -243,7 +253,8 @@ void FrameBoundaryEvaluator::evaluate_frame(FrameWorkspace& work, double* H) con
           ring_mean(g.d, g.a, g.b, ring_d);
         else
           std::copy(ring_c, ring_c + kNumCriteria, ring_d);
-        for (int k = 0; k < kNumCriteria; ++k) {
+        for (int q = 0; q < num_ring; ++q) {
+          const int k = ring_k[q];
           x[kRingBegin + 2 * k] = ring_c[k] + ring_d[k];
           x[kRingBegin + 2 * k + 1] = std::abs(ring_c[k] - ring_d[k]);
         }
