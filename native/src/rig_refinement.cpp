@@ -244,14 +244,23 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
   std::vector<int> fitted;  // the vertices the fits see
   for (int v = 0; v < nv; ++v)
     if (used[v]) fitted.push_back(v);
-  std::vector<std::vector<std::pair<int, double>>> members(S);
-  for (const int v : fitted)
-    for (int i = 0; i < weights[v].n; ++i) members[weights[v].bone[i]].emplace_back(v, weights[v].w[i]);
+  // A bone's fitted vertices with their weight and their slot in the skinning buffer (which
+  // holds the fitted vertices only).
+  struct Member {
+    int v, slot;
+    double w;
+  };
+  std::vector<std::vector<Member>> members(S);
+  for (int f = 0; f < static_cast<int>(fitted.size()); ++f) {
+    const int v = fitted[f];
+    for (int i = 0; i < weights[v].n; ++i)
+      members[weights[v].bone[i]].push_back({v, f, weights[v].w[i]});
+  }
   const double prior = kRotationPriorSquared * diag * diag;
   std::vector<double> weight_sum(S, 0.0);  // sum of the squared weights of a bone's vertices
   std::vector<std::vector<int>> children(S);
   for (int b = 0; b < S; ++b) {
-    for (const auto& [v, w] : members[b]) weight_sum[b] += w * w;
+    for (const Member& m : members[b]) weight_sum[b] += m.w * m.w;
     if (parents(b) >= 0) children[parents(b)].push_back(b);
   }
   // The current skinning of a frame, one buffer per thread (not one per frame).
@@ -260,19 +269,21 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
     std::vector<Matrix34> A(S);
     for (int b = 0; b < S; ++b) A[b] = get_transform(T, k, b);
     std::vector<Eigen::Vector3d>& P = skinning.local();
-    P.assign(nv, Eigen::Vector3d::Zero());
-    for (const int v : fitted)
+    P.assign(fitted.size(), Eigen::Vector3d::Zero());
+    for (int f = 0; f < static_cast<int>(fitted.size()); ++f) {
+      const int v = fitted[f];
       for (int i = 0; i < weights[v].n; ++i)
-        P[v] += weights[v].w[i] * apply(A[weights[v].bone[i]], X.row(v).transpose());
+        P[f] += weights[v].w[i] * apply(A[weights[v].bone[i]], X.row(v).transpose());
+    }
     for (const int b : order) {
       const Matrix34 old = A[b];
       // Weighted Kabsch of x to q / w with weights w^2 (sums written without dividing); a
       // child's head is one more point, taken where its parent's transform takes it, with the
       // weight of kJointWeight times all its vertices: a stiff spring at the joint.
       detail::RigidStats st;
-      for (const auto& [v, w] : members[b]) {
+      for (const auto& [v, slot, w] : members[b]) {
         const Eigen::Vector3d x = X.row(v).transpose();
-        const Eigen::Vector3d q = frame_point(frames, k, v) - P[v] + w * apply(old, x);
+        const Eigen::Vector3d q = frame_point(frames, k, v) - P[slot] + w * apply(old, x);
         st.w += w * w;
         st.sx += w * w * x;
         st.sy += w * q;
@@ -309,9 +320,9 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
       const Eigen::Vector3d t = fit.t;
       A[b].leftCols<3>() = R;
       A[b].col(3) = t;
-      for (const auto& [v, w] : members[b]) {
+      for (const auto& [v, slot, w] : members[b]) {
         const Eigen::Vector3d x = X.row(v).transpose();
-        P[v] += w * (apply(A[b], x) - apply(old, x));
+        P[slot] += w * (apply(A[b], x) - apply(old, x));
       }
     }
     for (int b = 0; b < S; ++b) set_transform(T, k, b, A[b].leftCols<3>(), A[b].col(3));
