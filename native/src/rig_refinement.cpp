@@ -806,17 +806,26 @@ double squared_error(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& fr
   const int nv = static_cast<int>(X.rows()), K = static_cast<int>(frames.rows());
   const int S = static_cast<int>(T.cols() / 12);
   std::vector<double> per_frame(K, 0.0);
-  tbb::parallel_for(0, K, [&](int k) {
-    std::vector<Matrix34> A(S);
-    for (int b = 0; b < S; ++b) A[b] = get_transform(T, k, b);
-    double e = 0.0;
+  // kErrorFrames frames per task, each vertex's weights and position read once for all of them
+  // (each frame's sum still runs over the vertices in order).
+  constexpr int kErrorFrames = 4;
+  tbb::parallel_for(0, (K + kErrorFrames - 1) / kErrorFrames, [&](int chunk) {
+    const int k0 = chunk * kErrorFrames, nk = std::min(kErrorFrames, K - k0);
+    std::vector<Matrix34> A(static_cast<std::size_t>(nk) * S);
+    for (int j = 0; j < nk; ++j)
+      for (int b = 0; b < S; ++b) A[static_cast<std::size_t>(j) * S + b] = get_transform(T, k0 + j, b);
+    std::array<double, kErrorFrames> e{};
     for (int v = 0; v < nv; ++v) {
-      Eigen::Vector3d p = Eigen::Vector3d::Zero();
       const Eigen::Vector3d x = X.row(v).transpose();
-      for (int i = 0; i < weights[v].n; ++i) p += weights[v].w[i] * apply(A[weights[v].bone[i]], x);
-      e += (p - frame_point(frames, k, v)).squaredNorm();
+      const VertexWeights& wv = weights[v];
+      for (int j = 0; j < nk; ++j) {
+        const Matrix34* Aj = &A[static_cast<std::size_t>(j) * S];
+        Eigen::Vector3d p = Eigen::Vector3d::Zero();
+        for (int i = 0; i < wv.n; ++i) p += wv.w[i] * apply(Aj[wv.bone[i]], x);
+        e[j] += (p - frame_point(frames, k0 + j, v)).squaredNorm();
+      }
     }
-    per_frame[k] = e;
+    for (int j = 0; j < nk; ++j) per_frame[k0 + j] = e[j];
   });
   double total = 0.0;
   for (const double e : per_frame) total += e;
