@@ -192,7 +192,12 @@ std::vector<Candidates> candidate_bones(const MatrixX3d& X,
       ranked.emplace_back(e, b);
     }
     const int keep = std::min<int>(static_cast<int>(ranked.size()), kMaxCandidates - 1);
-    std::partial_sort(ranked.begin(), ranked.begin() + keep, ranked.end());
+    // (error, bone) pairs are distinct, so both sorts give the same order; a heap sort of all
+    // of them (partial_sort keeping every one) is the slower.
+    if (keep == static_cast<int>(ranked.size()))
+      std::sort(ranked.begin(), ranked.end());
+    else
+      std::partial_sort(ranked.begin(), ranked.begin() + keep, ranked.end());
     Candidates& c = out[v];
     c.bone[c.n++] = vl(v);
     for (int i = 0; i < keep; ++i) c.bone[c.n++] = ranked[i].second;
