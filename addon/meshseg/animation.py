@@ -350,7 +350,7 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
                 rows = flat[idx[0]:idx[-1] + 1]  # consecutive frames: a view, no copy
             else:
                 rows = np.ascontiguousarray(flat[idx])
-            _, h_max, _ = evaluator.evaluate(rows)
+            _, h_max, _ = evaluator.evaluate(rows, keep_frames=False)  # no n x #E array
             np.maximum(H_max, h_max, out=H_max)
         del evaluator  # its posed meshes and buffers (tens of MB per thread) before the rig
         seconds["frame_features"] = time.perf_counter() - t

@@ -141,18 +141,20 @@ void bind_animation(py::module_& m) {
            py::arg("threshold"), py::arg("polarity"), py::arg("alpha"), py::arg("num_features"))
       .def(
           "evaluate",
-          [](const FrameBoundaryEvaluator& self, const Eigen::Ref<const MatrixXdRow>& frames) {
+          [](const FrameBoundaryEvaluator& self, const Eigen::Ref<const MatrixXdRow>& frames,
+             bool keep_frames) {
             FrameBoundaryFunctions result;
             {
               py::gil_scoped_release release;
-              result = self.evaluate(frames);
+              result = self.evaluate(frames, keep_frames);
             }
             py::dict seconds;
             for (const auto& [stage, s] : result.seconds) seconds[py::str(stage)] = s;
             return py::make_tuple(std::move(result.H), std::move(result.H_max), seconds);
           },
-          py::arg("frames"),
-          "H of these frames (n by 3#V) in parallel; returns (H n by #E, H_max #E, seconds).");
+          py::arg("frames"), py::arg("keep_frames") = true,
+          "H of these frames (n by 3#V) in parallel; returns (H n by #E, H_max #E, seconds); "
+          "keep_frames=False: H is 0 by #E (only the maximum is formed).");
 
   m.def("merged_interest_threshold", &merged_interest_threshold, py::arg("H_max"),
         "Threshold of the merged edge function: its top quarter of edges are interest edges.");

@@ -86,6 +86,10 @@ struct FrameBoundaryEvaluator::FrameWorkspace {
   MatrixXdRow criteria;
   // Row-major copies of the posed face normals and positions: an edge reads whole rows.
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> normals, P;
+  // Without keep_frames: a frame's H, and the maximum over the frames this workspace took in
+  // evaluate() call number `call`.
+  VectorXd H, H_max;
+  long call = -1;
 };
 
 FrameBoundaryEvaluator::~FrameBoundaryEvaluator() = default;
@@ -290,11 +294,16 @@ void FrameBoundaryEvaluator::evaluate_frame(FrameWorkspace& work, double* H) con
 }
 
 FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
-    const Eigen::Ref<const FrameMatrix>& frames) const {
+    const Eigen::Ref<const FrameMatrix>& frames, bool keep_frames) const {
   validate_frames(frames, reference_.num_vertices());
   const int n = static_cast<int>(frames.rows()), ne = reference_.num_edges();
   FrameBoundaryFunctions out;
-  out.H.resize(n, ne);
+  out.H.resize(keep_frames ? n : 0, ne);
+  const long call = calls_++;
+  // Without keep_frames, the workspaces holding this call's maxima stay out of the shared pool
+  // until the call ends (another call running at the same time must not take them).
+  std::vector<std::unique_ptr<FrameWorkspace>> held;
+  std::mutex held_mutex;
   std::atomic<double> feature_seconds{0.0}, h_seconds{0.0};
   std::exception_ptr failure;
   int failed_frame = n;
@@ -307,6 +316,13 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
   tbb::parallel_for(0, n, [&](int k) {
     std::unique_ptr<FrameWorkspace> work;
     {
+      std::lock_guard<std::mutex> lock(held_mutex);
+      if (!held.empty()) {
+        work = std::move(held.back());
+        held.pop_back();
+      }
+    }
+    if (!work) {
       std::lock_guard<std::mutex> lock(pool_mutex_);
       if (!pool_.empty()) {
         work = std::move(pool_.back());
@@ -326,7 +342,18 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
       add(feature_seconds, seconds_since(start));
       // Features and H edge by edge: the frame's #E by 33 matrix is never formed.
       start = Clock::now();
-      evaluate_frame(*work, out.H.row(k).data());
+      if (keep_frames) {
+        evaluate_frame(*work, out.H.row(k).data());
+      } else {
+        work->H.resize(ne);
+        evaluate_frame(*work, work->H.data());
+        if (work->call != call) {
+          work->call = call;
+          work->H_max = work->H;
+        } else {
+          work->H_max = work->H_max.cwiseMax(work->H);
+        }
+      }
       add(h_seconds, seconds_since(start));
     } catch (...) {
       std::lock_guard<std::mutex> lock(failure_mutex);
@@ -335,11 +362,22 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
         failure = std::current_exception();
       }
     }
-    if (work) {
+    if (work && !keep_frames && work->call == call) {
+      std::lock_guard<std::mutex> lock(held_mutex);
+      held.push_back(std::move(work));
+    } else if (work) {
       std::lock_guard<std::mutex> lock(pool_mutex_);
       pool_.push_back(std::move(work));
     }
   });
+  if (!keep_frames && !failure) {
+    out.H_max = held.front()->H_max;  // n >= 1 frames, each taken by one of these workspaces
+    for (std::size_t i = 1; i < held.size(); ++i) out.H_max = out.H_max.cwiseMax(held[i]->H_max);
+  }
+  {
+    std::lock_guard<std::mutex> lock(pool_mutex_);
+    for (auto& work : held) pool_.push_back(std::move(work));
+  }
   if (failure) {
     try {
       std::rethrow_exception(failure);
@@ -348,7 +386,7 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
                          " is not a valid mesh: " + e.what());
     }
   }
-  out.H_max = out.H.colwise().maxCoeff().transpose();
+  if (keep_frames) out.H_max = out.H.colwise().maxCoeff().transpose();
   // Per-frame times summed over frames (CPU-like), as the stage tables report them: the
   // pose's mesh and curvature criteria, then features and stumps together.
   out.seconds.emplace_back("features", feature_seconds.load());

@@ -480,6 +480,8 @@ struct SubsetPrefix {
   std::array<int, kMaxExhaustive> idx;
 };
 
+/// The subsets that extend prefix `mask` (its q candidates in p.idx) by candidates above its
+/// last: their rows are added to p; those of `most` candidates are solved into `out`.
 void extend_subsets(const double* A, const double* b, int m, int most, unsigned mask, int q,
                     SubsetPrefix& p, SubsetOptima& out) {
   constexpr int st = kMaxExhaustive;
@@ -531,7 +533,8 @@ void extend_subsets(const double* A, const double* b, int m, int most, unsigned 
   }
 }
 
-/// The optima of every subset of exactly `most` candidates.
+/// The optima of every subset of exactly `most` candidates (those with a prefix that is not
+/// positive definite are left to solve_subset).
 void subset_optima(const double* A, const double* b, int m, int most, SubsetOptima& out) {
   SubsetPrefix prefix;
   extend_subsets(A, b, m, most, 0u, 0, prefix, out);

@@ -51,8 +51,14 @@ TEST(FrameBoundaryEvaluator, EqualsEvaluateOfThePosedFeatures) {
         << "frame " << k;
     EXPECT_EQ((expected.transpose() - all.H.row(k)).cwiseAbs().maxCoeff(), 0.0) << "frame " << k;
   }
+  // Only the maximum (keep_frames false): the same H_max, no per-frame rows.
+  const auto max_only = evaluator.evaluate(a.frames, false);
+  EXPECT_EQ(max_only.H.rows(), 0);
+  ASSERT_EQ(max_only.H_max.size(), all.H_max.size());
+  EXPECT_EQ((max_only.H_max - all.H_max).cwiseAbs().maxCoeff(), 0.0);
   // Bad input.
   EXPECT_THROW(evaluator.evaluate(a.frames.leftCols(a.frames.cols() - 3)), InvalidInput);
+  EXPECT_THROW(evaluator.evaluate(a.frames.leftCols(a.frames.cols() - 3), false), InvalidInput);
   EXPECT_THROW(FrameBoundaryEvaluator(mesh, reference.vertex_criteria.leftCols(7), model),
                InvalidInput);
   BoostedStumps bad = model;

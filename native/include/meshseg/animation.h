@@ -19,6 +19,7 @@
 #include "meshseg/edge_features.h"
 #include "meshseg/mesh.h"
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -67,7 +68,9 @@ class FrameBoundaryEvaluator {
                          const BoostedStumps& model, const FrameBoundaryOptions& options = {});
   ~FrameBoundaryEvaluator();
   /// frame_boundary_functions() of these frames. Safe to call from several threads at once.
-  FrameBoundaryFunctions evaluate(const Eigen::Ref<const FrameMatrix>& frames) const;
+  /// keep_frames false: only H_max is formed (H left 0 by #E), no n by #E buffer.
+  FrameBoundaryFunctions evaluate(const Eigen::Ref<const FrameMatrix>& frames,
+                                  bool keep_frames = true) const;
   const Mesh& reference() const { return reference_; }
 
  private:
@@ -97,6 +100,7 @@ class FrameBoundaryEvaluator {
   /// inner parallel loop may start another frame).
   mutable std::mutex pool_mutex_;
   mutable std::vector<std::unique_ptr<FrameWorkspace>> pool_;
+  mutable std::atomic<long> calls_{0};  ///< numbers the evaluate() calls (workspace maxima)
 };
 
 /// \brief H of every frame of `frames`, frames in parallel (TBB), each frame's features
