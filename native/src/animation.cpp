@@ -86,6 +86,10 @@ struct FrameBoundaryEvaluator::FrameWorkspace {
   MatrixXdRow criteria;
   // Row-major copies of the posed face normals and positions: an edge reads whole rows.
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> normals, P;
+  // Without keep_frames: a frame's H, and the maximum over the frames this workspace took in
+  // evaluate() call number `call`.
+  VectorXd H, H_max;
+  long call = -1;
 };
 
 FrameBoundaryEvaluator::~FrameBoundaryEvaluator() = default;
@@ -197,8 +201,17 @@ void FrameBoundaryEvaluator::evaluate_frame(FrameWorkspace& work, double* H) con
   const bool ring = std::any_of(needed.begin(), needed.end(),
                                 [](int j) { return j >= kRingBegin && j < kDihedral; });
   const auto& names = edge_feature_names();
-  // ring_mean() of edge_features.cpp: the mean of each criterion over the neighbours of v
-  // other than a and b, summed in adjacency order (v's own values without such a neighbour).
+  // The criteria whose side or ring features a stump reads (the others are not formed: the
+  // pose-invariant ones' votes are precomputed).
+  int side_k[kNumCriteria], ring_k[kNumCriteria], num_side = 0, num_ring = 0;
+  for (int k = 0; k < kNumCriteria; ++k) {
+    if (needs_feature_[2 * k] || needs_feature_[2 * k + 1]) side_k[num_side++] = k;
+    if (needs_feature_[kRingBegin + 2 * k] || needs_feature_[kRingBegin + 2 * k + 1])
+      ring_k[num_ring++] = k;
+  }
+  // ring_mean() of edge_features.cpp on those criteria: the mean of each over the neighbours
+  // of v other than a and b, summed in adjacency order (v's own values without such a
+  // neighbour).
   const auto ring_mean = [&](int v, int a, int b, double* out) {
     double sum[kNumCriteria] = {};
     int count = 0;
@@ -206,17 +219,17 @@ void FrameBoundaryEvaluator::evaluate_frame(FrameWorkspace& work, double* H) con
       const int w = targets[i];
       if (w == a || w == b) continue;
       const double* row = C.row(w).data();
-      for (int k = 0; k < kNumCriteria; ++k) sum[k] += row[k];
+      for (int q = 0; q < num_ring; ++q) sum[q] += row[ring_k[q]];
       ++count;
     }
     const double* own = C.row(v).data();
-    for (int k = 0; k < kNumCriteria; ++k)
-      out[k] = count == 0 ? own[k] : sum[k] / static_cast<double>(count);
+    for (int q = 0; q < num_ring; ++q)
+      out[ring_k[q]] = count == 0 ? own[ring_k[q]] : sum[q] / static_cast<double>(count);
   };
   tbb::parallel_for(tbb::blocked_range<int>(0, static_cast<int>(edges_.size()), 2048),
                     [&](const tbb::blocked_range<int>& r) {
     double x[kNumEdgeFeatures];
-    double ring_c[kNumCriteria], ring_d[kNumCriteria];
+    double ring_c[kNumCriteria] = {}, ring_d[kNumCriteria] = {};
     for (int i = r.begin(); i != r.end(); ++i) {
       const EdgeCorners& g = edges_[i];
       if (i + kPrefetchAhead < r.end()) {
@@ -233,7 +246,8 @@ void FrameBoundaryEvaluator::evaluate_frame(FrameWorkspace& work, double* H) con
       // The features exactly as assemble_edge_features() and signed_dihedral_angle() form them.
       const double* side_c = C.row(g.c).data();
       const double* side_d = C.row(g.d).data();
-      for (int k = 0; k < kNumCriteria; ++k) {
+      for (int q = 0; q < num_side; ++q) {
+        const int k = side_k[q];
         x[2 * k] = side_c[k] + side_d[k];
         x[2 * k + 1] = std::abs(side_c[k] - side_d[k]);
       }
@@ -243,7 +257,8 @@ void FrameBoundaryEvaluator::evaluate_frame(FrameWorkspace& work, double* H) con
           ring_mean(g.d, g.a, g.b, ring_d);
         else
           std::copy(ring_c, ring_c + kNumCriteria, ring_d);
-        for (int k = 0; k < kNumCriteria; ++k) {
+        for (int q = 0; q < num_ring; ++q) {
+          const int k = ring_k[q];
           x[kRingBegin + 2 * k] = ring_c[k] + ring_d[k];
           x[kRingBegin + 2 * k + 1] = std::abs(ring_c[k] - ring_d[k]);
         }
@@ -279,11 +294,16 @@ void FrameBoundaryEvaluator::evaluate_frame(FrameWorkspace& work, double* H) con
 }
 
 FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
-    const Eigen::Ref<const FrameMatrix>& frames) const {
+    const Eigen::Ref<const FrameMatrix>& frames, bool keep_frames) const {
   validate_frames(frames, reference_.num_vertices());
   const int n = static_cast<int>(frames.rows()), ne = reference_.num_edges();
   FrameBoundaryFunctions out;
-  out.H.resize(n, ne);
+  out.H.resize(keep_frames ? n : 0, ne);
+  const long call = calls_++;
+  // Without keep_frames, the workspaces holding this call's maxima stay out of the shared pool
+  // until the call ends (another call running at the same time must not take them).
+  std::vector<std::unique_ptr<FrameWorkspace>> held;
+  std::mutex held_mutex;
   std::atomic<double> feature_seconds{0.0}, h_seconds{0.0};
   std::exception_ptr failure;
   int failed_frame = n;
@@ -296,6 +316,13 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
   tbb::parallel_for(0, n, [&](int k) {
     std::unique_ptr<FrameWorkspace> work;
     {
+      std::lock_guard<std::mutex> lock(held_mutex);
+      if (!held.empty()) {
+        work = std::move(held.back());
+        held.pop_back();
+      }
+    }
+    if (!work) {
       std::lock_guard<std::mutex> lock(pool_mutex_);
       if (!pool_.empty()) {
         work = std::move(pool_.back());
@@ -315,7 +342,18 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
       add(feature_seconds, seconds_since(start));
       // Features and H edge by edge: the frame's #E by 33 matrix is never formed.
       start = Clock::now();
-      evaluate_frame(*work, out.H.row(k).data());
+      if (keep_frames) {
+        evaluate_frame(*work, out.H.row(k).data());
+      } else {
+        work->H.resize(ne);
+        evaluate_frame(*work, work->H.data());
+        if (work->call != call) {
+          work->call = call;
+          work->H_max = work->H;
+        } else {
+          work->H_max = work->H_max.cwiseMax(work->H);
+        }
+      }
       add(h_seconds, seconds_since(start));
     } catch (...) {
       std::lock_guard<std::mutex> lock(failure_mutex);
@@ -324,11 +362,22 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
         failure = std::current_exception();
       }
     }
-    if (work) {
+    if (work && !keep_frames && work->call == call) {
+      std::lock_guard<std::mutex> lock(held_mutex);
+      held.push_back(std::move(work));
+    } else if (work) {
       std::lock_guard<std::mutex> lock(pool_mutex_);
       pool_.push_back(std::move(work));
     }
   });
+  if (!keep_frames && !failure) {
+    out.H_max = held.front()->H_max;  // n >= 1 frames, each taken by one of these workspaces
+    for (std::size_t i = 1; i < held.size(); ++i) out.H_max = out.H_max.cwiseMax(held[i]->H_max);
+  }
+  {
+    std::lock_guard<std::mutex> lock(pool_mutex_);
+    for (auto& work : held) pool_.push_back(std::move(work));
+  }
   if (failure) {
     try {
       std::rethrow_exception(failure);
@@ -337,7 +386,7 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
                          " is not a valid mesh: " + e.what());
     }
   }
-  out.H_max = out.H.colwise().maxCoeff().transpose();
+  if (keep_frames) out.H_max = out.H.colwise().maxCoeff().transpose();
   // Per-frame times summed over frames (CPU-like), as the stage tables report them: the
   // pose's mesh and curvature criteria, then features and stumps together.
   out.seconds.emplace_back("features", feature_seconds.load());

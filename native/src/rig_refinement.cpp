@@ -204,7 +204,12 @@ std::vector<Candidates> candidate_bones(const MatrixX3d& X,
       ranked.emplace_back(e, b);
     }
     const int keep = std::min<int>(static_cast<int>(ranked.size()), kMaxCandidates - 1);
-    std::partial_sort(ranked.begin(), ranked.begin() + keep, ranked.end());
+    // (error, bone) pairs are distinct, so both sorts give the same order; a heap sort of all
+    // of them (partial_sort keeping every one) is the slower.
+    if (keep == static_cast<int>(ranked.size()))
+      std::sort(ranked.begin(), ranked.end());
+    else
+      std::partial_sort(ranked.begin(), ranked.begin() + keep, ranked.end());
     Candidates& c = out[v];
     c.bone[c.n++] = vl(v);
     for (int i = 0; i < keep; ++i) c.bone[c.n++] = ranked[i].second;
@@ -257,14 +262,23 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
   std::vector<int> fitted;  // the vertices the fits see
   for (int v = 0; v < nv; ++v)
     if (used[v]) fitted.push_back(v);
-  std::vector<std::vector<std::pair<int, double>>> members(S);
-  for (const int v : fitted)
-    for (int i = 0; i < weights[v].n; ++i) members[weights[v].bone[i]].emplace_back(v, weights[v].w[i]);
+  // A bone's fitted vertices with their weight and their slot in the skinning buffer (which
+  // holds the fitted vertices only).
+  struct Member {
+    int v, slot;
+    double w;
+  };
+  std::vector<std::vector<Member>> members(S);
+  for (int f = 0; f < static_cast<int>(fitted.size()); ++f) {
+    const int v = fitted[f];
+    for (int i = 0; i < weights[v].n; ++i)
+      members[weights[v].bone[i]].push_back({v, f, weights[v].w[i]});
+  }
   const double prior = kRotationPriorSquared * diag * diag;
   std::vector<double> weight_sum(S, 0.0);  // sum of the squared weights of a bone's vertices
   std::vector<std::vector<int>> children(S);
   for (int b = 0; b < S; ++b) {
-    for (const auto& [v, w] : members[b]) weight_sum[b] += w * w;
+    for (const Member& m : members[b]) weight_sum[b] += m.w * m.w;
     if (parents(b) >= 0) children[parents(b)].push_back(b);
   }
   std::vector<double> subtree_sum = weight_sum;  // a bone's and its descendants' (children last)
@@ -276,19 +290,21 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
     std::vector<Matrix34> A(S);
     for (int b = 0; b < S; ++b) A[b] = get_transform(T, k, b);
     std::vector<Eigen::Vector3d>& P = skinning.local();
-    P.assign(nv, Eigen::Vector3d::Zero());
-    for (const int v : fitted)
+    P.assign(fitted.size(), Eigen::Vector3d::Zero());
+    for (int f = 0; f < static_cast<int>(fitted.size()); ++f) {
+      const int v = fitted[f];
       for (int i = 0; i < weights[v].n; ++i)
-        P[v] += weights[v].w[i] * apply(A[weights[v].bone[i]], X.row(v).transpose());
+        P[f] += weights[v].w[i] * apply(A[weights[v].bone[i]], X.row(v).transpose());
+    }
     for (const int b : order) {
       const Matrix34 old = A[b];
       // Weighted Kabsch of x to q / w with weights w^2 (sums written without dividing); a
       // child's head is one more point, taken where its parent's transform takes it, with the
       // weight of kJointWeight times all its vertices: a stiff spring at the joint.
       detail::RigidStats st;
-      for (const auto& [v, w] : members[b]) {
+      for (const auto& [v, slot, w] : members[b]) {
         const Eigen::Vector3d x = X.row(v).transpose();
-        const Eigen::Vector3d q = frame_point(frames, k, v) - P[v] + w * apply(old, x);
+        const Eigen::Vector3d q = frame_point(frames, k, v) - P[slot] + w * apply(old, x);
         st.w += w * w;
         st.sx += w * w * x;
         st.sy += w * q;
@@ -326,9 +342,9 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
       const Eigen::Vector3d t = fit.t;
       A[b].leftCols<3>() = R;
       A[b].col(3) = t;
-      for (const auto& [v, w] : members[b]) {
+      for (const auto& [v, slot, w] : members[b]) {
         const Eigen::Vector3d x = X.row(v).transpose();
-        P[v] += w * (apply(A[b], x) - apply(old, x));
+        P[slot] += w * (apply(A[b], x) - apply(old, x));
       }
     }
     for (int b = 0; b < S; ++b) set_transform(T, k, b, A[b].leftCols<3>(), A[b].col(3));
@@ -436,20 +452,120 @@ unsigned active_set_weights(const CandidateMatrix& A, const CandidateVector& b,
     }
     // Optimal on the support, where the gradient A w - b equals the sum's multiplier: the
     // candidate outside whose gradient is lowest below it enters, if any.
-    const CandidateVector g = A * w - b;
+    // A w over the support's columns only (w is 0 elsewhere), in column order as A * w sums.
+    std::array<double, kMaxCandidates> g;
+    for (int i = 0; i < n; ++i) g[i] = 0.0;
+    for (int j = 0; j < n; ++j)
+      if (support & (1u << j))
+        for (int i = 0; i < n; ++i) g[i] += A(i, j) * w(j);
+    for (int i = 0; i < n; ++i) g[i] -= b(i);
     double nu = 0.0;
     int count = 0;
     for (int i = 0; i < n; ++i)
-      if (support & (1u << i)) nu += g(i), ++count;
+      if (support & (1u << i)) nu += g[i], ++count;
     nu /= count;
     int enter = -1;
     double lowest = -1e-12 * std::abs(nu);
     for (int i = 0; i < n; ++i)
-      if (!(support & (1u << i)) && g(i) - nu < lowest) lowest = g(i) - nu, enter = i;
+      if (!(support & (1u << i)) && g[i] - nu < lowest) lowest = g[i] - nu, enter = i;
     if (enter < 0) break;
     support |= 1u << enter;
   }
   return support;
+}
+
+/// Bits set in each subset of kMaxExhaustive candidates.
+constexpr std::array<int, 1u << kMaxExhaustive> kSubsetSize = [] {
+  std::array<int, 1u << kMaxExhaustive> n{};
+  for (unsigned s = 1; s < n.size(); ++s) n[s] = n[s >> 1] + static_cast<int>(s & 1u);
+  return n;
+}();
+
+/// equality_optimum() of subsets of m candidates (A column-major m by m), by subset bit mask:
+/// done[mask] once solved, ok[mask] false where the system is not positive definite, w[mask]
+/// the weights in increasing candidate order.
+struct SubsetOptima {
+  std::array<char, 1u << kMaxExhaustive> done{}, ok{};
+  std::array<std::array<double, kMaxExhaustive>, 1u << kMaxExhaustive> w;
+};
+
+/// The prefix state of the depth-first subset walk: Cholesky rows L (row-major, stride
+/// kMaxExhaustive) and forward substitutions y1 = L^-1 b, y2 = L^-1 1 of the subset idx[0..q).
+struct SubsetPrefix {
+  std::array<double, kMaxExhaustive * kMaxExhaustive> L;
+  std::array<double, kMaxExhaustive> y1, y2;
+  std::array<int, kMaxExhaustive> idx;
+};
+
+/// The subsets that extend prefix `mask` (its q candidates in p.idx) by candidates above its
+/// last: their rows are added to p; those of `most` candidates are solved into `out`.
+void extend_subsets(const double* A, const double* b, int m, int most, unsigned mask, int q,
+                    SubsetPrefix& p, SubsetOptima& out) {
+  constexpr int st = kMaxExhaustive;
+  double* L = p.L.data();
+  for (int i = q == 0 ? 0 : p.idx[q - 1] + 1; i < m; ++i) {
+    // Row q of L for candidate i, as equality_optimum's loop over c <= r computes it.
+    p.idx[q] = i;
+    bool definite = true;
+    for (int c = 0; c <= q; ++c) {
+      double sum = A[i + static_cast<std::ptrdiff_t>(m) * p.idx[c]];
+      for (int j = 0; j < c; ++j) sum -= L[q * st + j] * L[c * st + j];
+      if (c == q) {
+        if (!(sum > 0.0)) definite = false;
+        else L[q * st + q] = std::sqrt(sum);
+      } else {
+        L[q * st + c] = sum / L[c * st + c];
+      }
+    }
+    // A failed row fails every subset with this prefix (equality_optimum stops at the same row).
+    if (!definite) continue;
+    double s1 = b[i], s2 = 1.0;
+    for (int j = 0; j < q; ++j) s1 -= L[q * st + j] * p.y1[j], s2 -= L[q * st + j] * p.y2[j];
+    p.y1[q] = s1 / L[q * st + q], p.y2[q] = s2 / L[q * st + q];
+    // Backward substitution of the subset idx[0..q] (only the largest subsets are finished).
+    if (q + 1 < most) {
+      extend_subsets(A, b, m, most, mask | (1u << i), q + 1, p, out);
+      continue;
+    }
+    const int size = q + 1;
+    std::array<double, kMaxExhaustive> z1 = p.y1, z2 = p.y2;
+    for (int r = size - 1; r >= 0; --r) {
+      double t1 = z1[r], t2 = z2[r];
+      for (int j = r + 1; j < size; ++j) t1 -= L[j * st + r] * z1[j], t2 -= L[j * st + r] * z2[j];
+      z1[r] = t1 / L[r * st + r], z2[r] = t2 / L[r * st + r];
+    }
+    const unsigned sub = mask | (1u << i);
+    double sum1 = 0.0, den = 0.0;
+    for (int r = 0; r < size; ++r) sum1 += z1[r], den += z2[r];
+    bool finite = std::abs(den) > 0.0;
+    if (finite) {
+      const double shift = (sum1 - 1.0) / den;
+      for (int r = 0; r < size && finite; ++r) {
+        out.w[sub][r] = z1[r] - shift * z2[r];
+        finite = std::isfinite(out.w[sub][r]);
+      }
+    }
+    out.ok[sub] = finite;
+    out.done[sub] = 1;
+  }
+}
+
+/// The optima of every subset of exactly `most` candidates (those with a prefix that is not
+/// positive definite are left to solve_subset).
+void subset_optima(const double* A, const double* b, int m, int most, SubsetOptima& out) {
+  SubsetPrefix prefix;
+  extend_subsets(A, b, m, most, 0u, 0, prefix, out);
+}
+
+/// The optimum of one subset (equality_optimum), unless solved already.
+void solve_subset(const double* A, const double* b, int m, unsigned mask, SubsetOptima& out) {
+  if (out.done[mask]) return;
+  std::array<int, kMaxExhaustive> idx{};
+  int q = 0;
+  for (int i = 0; i < m; ++i)
+    if (mask & (1u << i)) idx[q++] = i;
+  out.ok[mask] = equality_optimum(A, m, b, idx.data(), q, out.w[mask].data());
+  out.done[mask] = 1;
 }
 
 /// The weights minimising w^T A w - 2 b^T w with w >= 0, sum w = 1 and at most `most`
@@ -485,28 +601,36 @@ void best_weights(const CandidateMatrix& A, const CandidateVector& b, int most,
       bw[r] = b(bit[r]);
       for (int q = 0; q < m; ++q) Aw[r + m * q] = A(bit[r], bit[q]);
     }
+    // The largest subsets' equality-constrained optima depth first over the subsets in
+    // increasing index order: a subset's Cholesky rows and forward substitution are its
+    // prefix's plus one row (the same operations in the same order as equality_optimum's, so
+    // the same values), and only the back substitution is redone per subset; the smaller
+    // subsets are solved only when no feasible larger one contains them.
+    SubsetOptima optima;
+    subset_optima(Aw.data(), bw.data(), m, std::min(most, m), optima);
     std::array<char, 1u << kMaxExhaustive> dominated{};
     std::array<double, kMaxExhaustive> best_ws{};
     unsigned best_local = 0;
     for (int size = std::min(most, m); size >= 1; --size)
       for (unsigned local = 1; local < (1u << m); ++local) {
-        if (__builtin_popcount(local) != size || dominated[local]) continue;
+        if (kSubsetSize[local] != size || dominated[local]) continue;
+        solve_subset(Aw.data(), bw.data(), m, local, optima);
+        if (!optima.ok[local]) continue;
+        const double* ws = optima.w[local].data();
+        if (*std::min_element(ws, ws + size) < 0.0) continue;
+        for (unsigned face = (local - 1) & local; face; face = (face - 1) & local)
+          dominated[face] = 1;
         std::array<int, kMaxExhaustive> idx{};
         int q = 0;
         for (int i = 0; i < m; ++i)
           if (local & (1u << i)) idx[q++] = i;
-        std::array<double, kMaxExhaustive> ws;
-        if (!equality_optimum(Aw.data(), m, bw.data(), idx.data(), q, ws.data())) continue;
-        if (*std::min_element(ws.begin(), ws.begin() + q) < 0.0) continue;
-        for (unsigned face = (local - 1) & local; face; face = (face - 1) & local)
-          dominated[face] = 1;
         double f = 0.0;
         for (int r = 0; r < q; ++r) {
           double row = 0.0;
           for (int t = 0; t < q; ++t) row += Aw[idx[r] + m * idx[t]] * ws[t];
           f += ws[r] * (row - 2.0 * bw[idx[r]]);
         }
-        if (f < best) best = f, best_ws = ws, best_local = local;
+        if (f < best) best = f, best_ws = optima.w[local], best_local = local;
       }
     w = CandidateVector::Zero(n);
     int q = 0;
@@ -707,17 +831,26 @@ double squared_error(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& fr
   const int nv = static_cast<int>(X.rows()), K = static_cast<int>(frames.rows());
   const int S = static_cast<int>(T.cols() / 12);
   std::vector<double> per_frame(K, 0.0);
-  tbb::parallel_for(0, K, [&](int k) {
-    std::vector<Matrix34> A(S);
-    for (int b = 0; b < S; ++b) A[b] = get_transform(T, k, b);
-    double e = 0.0;
+  // kErrorFrames frames per task, each vertex's weights and position read once for all of them
+  // (each frame's sum still runs over the vertices in order).
+  constexpr int kErrorFrames = 4;
+  tbb::parallel_for(0, (K + kErrorFrames - 1) / kErrorFrames, [&](int chunk) {
+    const int k0 = chunk * kErrorFrames, nk = std::min(kErrorFrames, K - k0);
+    std::vector<Matrix34> A(static_cast<std::size_t>(nk) * S);
+    for (int j = 0; j < nk; ++j)
+      for (int b = 0; b < S; ++b) A[static_cast<std::size_t>(j) * S + b] = get_transform(T, k0 + j, b);
+    std::array<double, kErrorFrames> e{};
     for (int v = 0; v < nv; ++v) {
-      Eigen::Vector3d p = Eigen::Vector3d::Zero();
       const Eigen::Vector3d x = X.row(v).transpose();
-      for (int i = 0; i < weights[v].n; ++i) p += weights[v].w[i] * apply(A[weights[v].bone[i]], x);
-      e += (p - frame_point(frames, k, v)).squaredNorm();
+      const VertexWeights& wv = weights[v];
+      for (int j = 0; j < nk; ++j) {
+        const Matrix34* Aj = &A[static_cast<std::size_t>(j) * S];
+        Eigen::Vector3d p = Eigen::Vector3d::Zero();
+        for (int i = 0; i < wv.n; ++i) p += wv.w[i] * apply(Aj[wv.bone[i]], x);
+        e[j] += (p - frame_point(frames, k0 + j, v)).squaredNorm();
+      }
     }
-    per_frame[k] = e;
+    for (int j = 0; j < nk; ++j) per_frame[k0 + j] = e[j];
   });
   double total = 0.0;
   for (const double e : per_frame) total += e;
