@@ -39,6 +39,7 @@ def main():
     ap.add_argument("--size", type=int, default=260)
     args = ap.parse_args()
     boundary_model = load_model(args.model)
+    os.makedirs(args.out, exist_ok=True)
     for m in princeton_models(DATA):
         if m.model_id not in MODELS:
             continue
@@ -50,6 +51,7 @@ def main():
                   for view in VIEWS.get(m.model_id, ("front", "side")) for labels in (result.face_labels, human)]
         path = os.path.join(args.out, f"{MODELS[m.model_id]}_{m.model_id}.png")
         write_png(path, montage(images, 4))
+        print(f"{path}: {len(np.unique(result.face_labels))} segments, human {len(np.unique(human))}")
         print(f"{path}: ours {result.num_segments} segments, human {human.max() + 1} "
               f"({os.path.getsize(path) // 1024} KB)")
     return 0
