@@ -51,7 +51,6 @@ def main():
                   for view in VIEWS.get(m.model_id, ("front", "side")) for labels in (result.face_labels, human)]
         path = os.path.join(args.out, f"{MODELS[m.model_id]}_{m.model_id}.png")
         write_png(path, montage(images, 4))
-        print(f"{path}: {len(np.unique(result.face_labels))} segments, human {len(np.unique(human))}")
         print(f"{path}: ours {result.num_segments} segments, human {human.max() + 1} "
               f"({os.path.getsize(path) // 1024} KB)")
     return 0
