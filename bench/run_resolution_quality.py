@@ -22,6 +22,13 @@ bench/run_learning_cv.py --internal-test --model-dir /tmp/gen-models). Per model
 the Rand index error between our segmentation of the new mesh and our original one carried
 to it (how much the result itself moves).
 
+Chosen-on protocol (what choices are made on): --models chosen scores the 95 models outside
+bench/internal_test_models.txt, each with the fold model of --fold-models that did not see it
+(bench/run_learning_cv.py --internal-test --model-dir DIR, partition --partition-seed); source
+"fold". --per-category N keeps the first N models of each category (index in category).
+--feature-option computes the features with other parameters (the models must have been
+trained with them; the shipped model is then left out).
+
 Rows are appended to --tsv as they are made (a rerun skips the rows present: --fresh to start
 over); the summary is printed from the whole file. A benchmark, not a test.
 
@@ -51,7 +58,8 @@ from meshseg.learning import (carry_face_labels, princeton_models, read_labels, 
 from meshseg.mesh import load_mesh  # noqa: E402
 from meshseg.model import load_model  # noqa: E402
 from meshseg.segmentation import Segmenter  # noqa: E402
-from run_learning_cv import internal_test_ids  # noqa: E402
+from meshseg.cli_options import option_values  # noqa: E402
+from run_learning_cv import fold_of_model, internal_test_ids  # noqa: E402
 
 DATA = os.path.join(os.path.dirname(ROOT), "shared", "data", "princeton-seg")
 VARIANTS = ["original", "sub4", "remesh1", "remesh4", "sub4h"]
@@ -95,7 +103,8 @@ def remesh(tool, mesh_path, factor, work):
     return mesh.V, mesh.F, parent
 
 
-def run_model(model, variants, sources, categories, tool, work, done, write):
+def run_model(model, variants, sources, categories, tool, work, done, write, feature_options=None):
+    feature_options = feature_options or {}
     mesh = load_mesh(model.mesh_path)
     truths = [read_labels(s, mesh.num_faces) for s in model.seg_paths]
     humans = float(np.mean([len(np.unique(t)) for t in truths]))
@@ -119,10 +128,10 @@ def run_model(model, variants, sources, categories, tool, work, done, write):
         t, cpu = time.perf_counter(), time.process_time()
         if variant == "sub4h":  # the original's features; H carried to the subdivision below
             original = edge_features(np.ascontiguousarray(mesh.V, np.float64),
-                                     np.ascontiguousarray(mesh.F, np.int32))
+                                     np.ascontiguousarray(mesh.F, np.int32), **feature_options)
             X, carry = original.features, carried_h(mesh.V, original.edges, V, F)
         else:
-            X, carry = edge_features(V, F).features, None
+            X, carry = edge_features(V, F, **feature_options).features, None
         feature_seconds, feature_cpu = time.perf_counter() - t, time.process_time() - cpu
         for name in todo:
             t, cpu = time.perf_counter(), time.process_time()
@@ -244,7 +253,8 @@ def summary(rows, variants):
         if not ids:
             continue
         label = {"shipped": "shipped model (trained on all 114: in-sample)",
-                 "internal95": "model trained on the 95 (untouched 19)"}.get(source, source)
+                 "internal95": "model trained on the 95 (untouched 19)",
+                 "fold": "fold models on the chosen-on models they did not see"}.get(source, source)
         print(f"\n{label}: {len(ids)} models with every variant; mean 1 - RI (%) against the "
               f"carried humans")
         cats = sorted({by[(i, 'original')]["category"] for i in ids})
@@ -292,7 +302,21 @@ def summary(rows, variants):
 
 def main():
     parser = argparse.ArgumentParser()
-    parser.add_argument("--models", default="all", help="all, internal, or a comma list of ids")
+    parser.add_argument("--models", default="all",
+                        help="all, internal, chosen (the 95 others, with --fold-models), or a comma "
+                             "list of ids")
+    parser.add_argument("--fold-models", default=None,
+                        help="directory of the fold models of bench/run_learning_cv.py "
+                             "--internal-test --rounds 50 --segment-rounds 50 --model-dir DIR: "
+                             "every chosen-on model is also scored with the fold model that did "
+                             "not see it (source fold)")
+    parser.add_argument("--partition-seed", type=int, default=0,
+                        help="the partition of the fold models (default 0)")
+    parser.add_argument("--per-category", type=int, default=0,
+                        help="keep the first N models of each category (0: all)")
+    parser.add_argument("--feature-option", action="append", default=[],
+                        help="feature option NAME=VALUE (repeatable; the models must be trained "
+                             "with it; the shipped model is then left out)")
     parser.add_argument("--variants", default=",".join(VARIANTS[:4]),
                         help="original first; sub4h (not by default) segments the subdivision "
                              "with H carried from the original (the stages alone, no features)")
@@ -323,6 +347,8 @@ def main():
         models = princeton_models(DATA)
         if args.models == "internal":
             models = [m for m in models if m.model_id in internal]
+        elif args.models == "chosen":
+            models = [m for m in models if m.model_id not in internal]
         elif args.models != "all":
             wanted = {int(i) for i in args.models.split(",")}
             models = [m for m in models if m.model_id in wanted]
@@ -331,8 +357,21 @@ def main():
         rank = index_in_category(DATA)
         models.sort(key=lambda m: (m.model_id not in internal, rank.get(m.model_id, 99), m.model_id))
         categories = read_categories(DATA)
-        shipped = load_model(None)
-        internal_model = load_model(args.internal_model)
+        if args.per_category:
+            kept, count = [], {}
+            for m in models:
+                c = categories.get(m.model_id, "?")
+                if count.get(c, 0) < args.per_category:
+                    kept.append(m)
+                    count[c] = count.get(c, 0) + 1
+            models = kept
+        feature_options = option_values(args.feature_option)
+        shipped = None if feature_options else load_model(None)
+        internal_model = (load_model(args.internal_model, feature_options)
+                          if any(m.model_id in internal for m in models) else None)
+        fold = fold_of_model(DATA, args.partition_seed, internal) if args.fold_models else {}
+        seed_tag = f"_seed{args.partition_seed}" if args.partition_seed else ""
+        fold_models = {}
         done = {(r["source"], r["id"], r["variant"]) for r in read_rows(args.tsv)}
         new_file = not os.path.exists(args.tsv)
         with open(args.tsv, "a") as out:
@@ -345,10 +384,17 @@ def main():
                 print(" ".join(str(x) if not isinstance(x, float) else f"{x:.4g}" for x in row), flush=True)
             start = time.perf_counter()
             for k, model in enumerate(models):
-                sources = {"shipped": shipped}
+                sources = {"shipped": shipped} if shipped is not None else {}
                 if model.model_id in internal:
                     sources["internal95"] = internal_model
-                run_model(model, variants, sources, categories, args.remesh_tool, args.work, done, write)
+                elif model.model_id in fold:
+                    k = fold[model.model_id]
+                    if k not in fold_models:
+                        fold_models[k] = load_model(os.path.join(
+                            args.fold_models, f"fold{k}_T50{seed_tag}_internal.json"), feature_options)
+                    sources["fold"] = fold_models[k]
+                run_model(model, variants, sources, categories, args.remesh_tool, args.work, done,
+                          write, feature_options)
                 print(f"[{k + 1}/{len(models)}] model {model.model_id} done, "
                       f"{time.perf_counter() - start:.0f} s", flush=True)
     summary(read_rows(args.tsv), variants)

@@ -20,6 +20,10 @@ const std::vector<OptionField<FeatureOptions>>& feature_option_fields() {
                    "rings the vertex curvature tensors are area-averaged over (0 = none); "
                    "default 1 ring (SPEC 2)",
                    &FeatureOptions::curvature, &CurvatureOptions::smoothing_rings),
+      nested_field("curvature_smoothing_radius",
+                   "also average the curvature tensors over the vertices within this distance, "
+                   "fraction of the mesh size; default 0 = rings only (SPEC 2)",
+                   &FeatureOptions::curvature, &CurvatureOptions::smoothing_radius),
       nested_field("global_radius_fraction",
                    "geodesic disc radius of the global curvature, fraction of the mesh size; "
                    "default 0.10 (thesis 4.3.1, SPEC 2)",
@@ -36,6 +40,11 @@ const std::vector<OptionField<FeatureOptions>>& feature_option_fields() {
                    "SDF rays kept within this many standard deviations of the median length; "
                    "default 1 (Shapira et al. 2008)",
                    &FeatureOptions::shape_diameter, &ShapeDiameterOptions::outlier_deviations),
+      direct_field("edge_radius",
+                   "radius of the side/ring scopes and the dihedral angle (features in surface "
+                   "units), fraction of the mesh size; default 0 = the thesis' one-ring "
+                   "features (SPEC 2)",
+                   &FeatureOptions::edge_radius),
   };
   return fields;
 }

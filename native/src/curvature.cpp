@@ -14,7 +14,9 @@
 ///     weights (paper section 4.2);
 ///  3. (our addition, SPEC 2 "averaged over a small neighbourhood") each vertex tensor is
 ///     averaged with those of its neighbours within `smoothing_rings` rings, weighted by their
-///     Voronoi areas, after re-expressing them in the vertex's frame the same way;
+///     Voronoi areas, after re-expressing them in the vertex's frame the same way; with
+///     `smoothing_radius`, also over the vertices within that surface distance (surface_ball.h),
+///     so that the neighbourhood does not shrink when the mesh is refined;
 ///  4. the 2 by 2 tensor is diagonalised: k1 >= k2 with their tangent directions.
 ///
 /// Sign: dn = II * e with outward normals makes a sphere's curvature +1/r, and a reflex
@@ -23,6 +25,7 @@
 #include "meshseg/curvature.h"
 
 #include "meshseg/errors.h"
+#include "surface_ball.h"
 
 #include <Eigen/Dense>
 #include <tbb/blocked_range.h>
@@ -249,6 +252,9 @@ void compute_curvatures(const Mesh& mesh, const CurvatureOptions& options, bool 
   if (options.smoothing_rings < 0)
     throw InvalidInput("principal_curvatures: smoothing_rings must be >= 0, got " +
                        std::to_string(options.smoothing_rings));
+  if (!(options.smoothing_radius >= 0.0) || !std::isfinite(options.smoothing_radius))
+    throw InvalidInput("principal_curvatures: smoothing_radius must be finite and >= 0, got " +
+                       std::to_string(options.smoothing_radius));
   Points& P = buffers.P;
   P = mesh.normalized_positions();
   const MatrixX3i& F = mesh.faces();
@@ -337,6 +343,9 @@ void compute_curvatures(const Mesh& mesh, const CurvatureOptions& options, bool 
     s.stamp.assign(nv, -1);
     return s;
   });
+  const double radius = options.smoothing_radius;
+  tbb::enumerable_thread_specific<detail::BallScratch> ball_per_thread(
+      [nv] { return detail::BallScratch(nv); });
   tbb::parallel_for(tbb::blocked_range<int>(0, nv, 512), [&](const tbb::blocked_range<int>& r) {
     for (int i = r.begin(); i != r.end(); ++i) {
       const int v = vertex_order[i];
@@ -353,7 +362,14 @@ void compute_curvatures(const Mesh& mesh, const CurvatureOptions& options, bool 
         sum.kv += weight * t.kv;
         weight_sum += weight;
       };
-      if (rings == 1) {
+      if (radius > 0.0) {
+        detail::BallScratch& ball = ball_per_thread.local();
+        detail::collect_ball(mesh, P, {v}, P.row(v).transpose(), radius, rings, ball);
+        Tensor2 sum;
+        double weight_sum = 0.0;
+        for (const int w : ball.queue) add(w, sum, weight_sum);
+        averaged = {sum.ku / weight_sum, sum.kuv / weight_sum, sum.kv / weight_sum};
+      } else if (rings == 1) {
         // The breadth-first order below for one ring: v, then its neighbours in adjacency
         // order (each once), so the sums are the same.
         Tensor2 sum;

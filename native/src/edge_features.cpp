@@ -2,8 +2,10 @@
 
 #include "meshseg/errors.h"
 #include "stopwatch.h"
+#include "surface_ball.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -160,7 +162,136 @@ std::vector<int> spatial_edge_order(const Mesh& mesh) {
   return order;
 }
 
-void validate_reference(const Mesh& mesh, const MatrixXdRow& reference_criteria) {
+/// Length of the segment [p, q] inside the ball of radius r around m.
+double clipped_length(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& m,
+                      double r) {
+  const Eigen::Vector3d d = q - p;
+  const double A = d.squaredNorm();
+  if (!(A > 0.0)) return 0.0;
+  // The foot of m on the line, computed directly (not from |p - m|^2 - B^2 / A, which cancels
+  // when r is small against |p - m|).
+  const double foot_t = (m - p).dot(d) / A;
+  const double h2 = (p + foot_t * d - m).squaredNorm();
+  if (h2 >= r * r) return 0.0;
+  const double half = std::sqrt((r * r - h2) / A);
+  const double t0 = std::max(0.0, foot_t - half), t1 = std::min(1.0, foot_t + half);
+  return t1 > t0 ? (t1 - t0) * std::sqrt(A) : 0.0;
+}
+
+/// The edge features of edge_features.h's "edge_radius" paragraph for every edge.
+void assemble_surface_edge_features(const Mesh& mesh, const MatrixXdRow& C, double radius,
+                                    const std::vector<int>& order, MatrixXdRow& features,
+                                    Progress* progress) {
+  const MatrixX3i& F = mesh.faces();
+  const MatrixX2i& E = mesh.edges();
+  const MatrixX3d& P = mesh.normalized_positions();
+  const VectorXd& area = mesh.vertex_areas();
+  const int nv = mesh.num_vertices(), ne = mesh.num_edges();
+  const std::vector<int>& offsets = mesh.adjacency_offsets();
+  const std::vector<int>& targets = mesh.adjacency_targets();
+  // The signed dihedral angle of every edge and the edge of every adjacency slot.
+  std::vector<double> angle(ne);
+  std::vector<int> slot_edge(targets.size(), -1);
+  tbb::parallel_for(tbb::blocked_range<int>(0, ne, 4096), [&](const tbb::blocked_range<int>& r) {
+    for (int e = r.begin(); e != r.end(); ++e) angle[e] = signed_dihedral_angle(mesh, e);
+  });
+  for (int e = 0; e < ne; ++e)
+    for (const auto& [v, w] : {std::pair{E(e, 0), E(e, 1)}, std::pair{E(e, 1), E(e, 0)}})
+      for (int i = offsets[v]; i < offsets[v + 1]; ++i)
+        if (targets[i] == w) slot_edge[i] = e;
+  tbb::enumerable_thread_specific<detail::BallScratch> scratch_per_thread(
+      [nv] { return detail::BallScratch(nv); });
+  using Criteria = Eigen::Matrix<double, kNumCriteria, 1>;
+  const double r2 = radius * radius;
+  tbb::parallel_for(tbb::blocked_range<int>(0, ne, 1024), [&](const tbb::blocked_range<int>& r) {
+    detail::BallScratch& ball = scratch_per_thread.local();
+    for (int i = r.begin(); i != r.end(); ++i) {
+      const int e = order[i];
+      const int a = E(e, 0), b = E(e, 1);
+      const auto [f0, f1] = mesh.edge_faces(e);
+      const int c = third_vertex(F, f0, a, b);
+      const int d = f1 >= 0 ? third_vertex(F, f1, a, b) : c;
+      const Eigen::Vector3d pa = P.row(a).transpose(), pb = P.row(b).transpose();
+      const Eigen::Vector3d m = 0.5 * (pa + pb);
+      Eigen::Vector3d n = mesh.face_normals().row(f0).transpose();
+      if (f1 >= 0) n += mesh.face_normals().row(f1).transpose();
+      Eigen::Vector3d side = n.cross(pb - pa);
+      if (side.dot(P.row(c).transpose() - m) < 0.0) side = -side;
+      // Vertices within 2 r of m (and c's and d's rings): both scopes and the angle's ball.
+      detail::collect_ball(mesh, P, {a, b, c, d}, m, 2.0 * radius, 1, ball);
+      const int stamp = ball.current;
+      Criteria side_sum[2] = {Criteria::Zero(), Criteria::Zero()};
+      Criteria ring_sum[2] = {Criteria::Zero(), Criteria::Zero()};
+      double side_w[2] = {0.0, 0.0}, ring_w[2] = {0.0, 0.0};
+      double crossed = 0.0;
+      // The sides' centres: r from the edge in the plane of its faces' mean normal.
+      side.normalize();
+      const Eigen::Vector3d centre[2] = {m + radius * side, m - radius * side};
+      const double side_r2 = 0.25 * r2;  // side disc radius r / 2, ring disc radius r
+      for (const int w : ball.queue) {
+        const Eigen::Vector3d pw = P.row(w).transpose();
+        const double dist2 = (pw - m).squaredNorm();
+        if (dist2 <= r2 || w == a || w == b)  // edges at w inside the r ball, each once
+          for (int k = offsets[w]; k < offsets[w + 1]; ++k) {
+            const int x = targets[k];
+            const bool x_inner = ball.stamp[x] == stamp &&
+                                 ((P.row(x).transpose() - m).squaredNorm() <= r2 || x == a ||
+                                  x == b);
+            if (x_inner && x < w) continue;
+            crossed += angle[slot_edge[k]] * clipped_length(pw, P.row(x).transpose(), m, radius);
+          }
+        if (w == a || w == b) continue;
+        const Criteria value = C.row(w).transpose();
+        const double weight = area(w);
+        if (w == c || w == d) {  // always in its own side scope, never in its own ring
+          side_sum[w == c ? 0 : 1] += weight * value;
+          side_w[w == c ? 0 : 1] += weight;
+          continue;
+        }
+        for (int s = 0; s < 2; ++s) {
+          const double d2 = (pw - centre[s]).squaredNorm();
+          if (d2 <= side_r2) {
+            side_sum[s] += weight * value;
+            side_w[s] += weight;
+          }
+          if (d2 <= r2) {
+            ring_sum[s] += weight * value;
+            ring_w[s] += weight;
+          }
+        }
+      }
+      // Coarse meshes: the thesis ring (c's neighbours other than a and b) when the disc
+      // holds no other vertex.
+      const Criteria thesis_ring[2] = {ring_mean(mesh, C, c, a, b), ring_mean(mesh, C, d, a, b)};
+      Criteria side_mean[2], ring_mean_of[2];
+      for (int s = 0; s < 2; ++s) {
+        const int own = s == 0 ? c : d;
+        side_mean[s] = side_w[s] > 0.0 ? Criteria(side_sum[s] / side_w[s])
+                                       : Criteria(C.row(own).transpose());
+        ring_mean_of[s] = ring_w[s] > 0.0 ? Criteria(ring_sum[s] / ring_w[s]) : thesis_ring[s];
+      }
+      if (f1 < 0) {  // one side only: both sides are c's (as the thesis features)
+        side_mean[1] = side_mean[0];
+        ring_mean_of[1] = ring_mean_of[0];
+      }
+      for (int k = 0; k < kNumCriteria; ++k) {
+        features(e, 2 * k) = side_mean[0](k) + side_mean[1](k);
+        features(e, 2 * k + 1) = std::abs(side_mean[0](k) - side_mean[1](k));
+        features(e, 2 * kNumCriteria + 2 * k) = ring_mean_of[0](k) + ring_mean_of[1](k);
+        features(e, 2 * kNumCriteria + 2 * k + 1) = std::abs(ring_mean_of[0](k) - ring_mean_of[1](k));
+      }
+      features(e, kNumEdgeFeatures - 1) = crossed / (2.0 * radius);
+    }
+    advance_stage(progress, r.size());
+  });
+}
+
+void validate_reference(const Mesh& mesh, const MatrixXdRow& reference_criteria,
+                        const FeatureOptions& options) {
+  if (options.edge_radius != 0.0)
+    throw InvalidInput("edge_radius > 0 is not supported for posed frames (animated meshes use "
+                       "the thesis' one-ring edge features); got " +
+                       std::to_string(options.edge_radius));
   if (reference_criteria.rows() != mesh.num_vertices() || reference_criteria.cols() != kNumCriteria)
     throw InvalidInput("reference_criteria must be #V by " + std::to_string(kNumCriteria) + " (" +
                        std::to_string(mesh.num_vertices()) + " by " +
@@ -172,6 +303,9 @@ void validate_reference(const Mesh& mesh, const MatrixXdRow& reference_criteria)
 /// edge_features(), with the pose-invariant columns copied from `reference` when it is given.
 EdgeFeatures compute_edge_features(const Mesh& mesh, const FeatureOptions& options,
                                    const MatrixXdRow* reference, Progress* progress = nullptr) {
+  if (!(options.edge_radius >= 0.0) || !std::isfinite(options.edge_radius))
+    throw InvalidInput("edge_features: edge_radius must be finite and >= 0, got " +
+                       std::to_string(options.edge_radius));
   EdgeFeatures out;
   out.vertex_criteria = compute_vertex_criteria(mesh, options, reference, out.seconds, progress);
   begin_stage(progress, "edge_assembly", mesh.num_edges());
@@ -181,6 +315,12 @@ EdgeFeatures compute_edge_features(const Mesh& mesh, const FeatureOptions& optio
   // Edges visited along the vertices' spatial order (a block reads nearby criteria rows and
   // OpenMesh records); each edge's row is written where it belongs.
   const std::vector<int> order = spatial_edge_order(mesh);
+  if (options.edge_radius > 0.0) {
+    assemble_surface_edge_features(mesh, out.vertex_criteria, options.edge_radius, order,
+                                   out.features, progress);
+    out.seconds.emplace_back("edge_assembly", seconds_since(start));
+    return out;
+  }
   tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_edges(), 4096),
                     [&](const tbb::blocked_range<int>& r) {
                       for (int i = r.begin(); i != r.end(); ++i) {
@@ -231,7 +371,7 @@ MatrixXdRow vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference
 void vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
                            const FeatureOptions& options, CurvatureWorkspace& workspace,
                            MatrixXdRow& C) {
-  validate_reference(mesh, reference_criteria);
+  validate_reference(mesh, reference_criteria, options);
   const PrincipalCurvatures& curvature =
       principal_curvature_values(mesh, options.curvature, workspace);
   curvature_criteria(curvature.k1, curvature.k2, C);
@@ -244,7 +384,7 @@ EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options, Prog
 
 EdgeFeatures edge_features_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
                                  const FeatureOptions& options) {
-  validate_reference(mesh, reference_criteria);
+  validate_reference(mesh, reference_criteria, options);
   return compute_edge_features(mesh, options, &reference_criteria);
 }
 

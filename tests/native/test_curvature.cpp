@@ -351,6 +351,34 @@ TEST(PrincipalCurvatures, SmoothingRingsOption) {
   EXPECT_THROW(principal_curvatures(mesh, bad), InvalidInput);
 }
 
+// A cube edge's curvature concentrates in a band one edge wide, so over a fixed number of rings
+// its k1 grows with the resolution; averaged over a fixed surface radius it does not.
+TEST(PrincipalCurvatures, SmoothingRadiusKeepsACreaseAtAnyResolution) {
+  const auto crease_k1 = [](int subdivisions, double radius) {
+    const Mesh mesh = to_mesh(pm::box(1.0, 1.0, 1.0, subdivisions));
+    CurvatureOptions options;
+    options.smoothing_radius = radius;
+    const PrincipalCurvatures k = principal_curvatures(mesh, options);
+    Eigen::Index v;
+    (mesh.positions().rowwise() - Eigen::RowVector3d(0.0, -0.5, -0.5)).rowwise().squaredNorm()
+        .minCoeff(&v);
+    return k.k1(v);
+  };
+  const double rings_ratio = crease_k1(32, 0.0) / crease_k1(8, 0.0);
+  const double radius_ratio = crease_k1(32, 0.1) / crease_k1(8, 0.1);
+  EXPECT_GT(rings_ratio, 3.0);
+  EXPECT_GT(radius_ratio, 0.6);
+  EXPECT_LT(radius_ratio, 1.6);
+  // A radius below the edge length leaves the rings' values unchanged.
+  EXPECT_DOUBLE_EQ(crease_k1(8, 1e-6), crease_k1(8, 0.0));
+  const Mesh mesh = to_mesh(pm::icosphere(1.0, 3));
+  for (const double bad : {-0.1, std::nan("")}) {
+    CurvatureOptions options;
+    options.smoothing_radius = bad;
+    EXPECT_THROW(principal_curvatures(mesh, options), InvalidInput);
+  }
+}
+
 TEST(PrincipalCurvatures, AWorkspaceReusedAcrossMeshesGivesTheFreshValues) {
   // The buffers of a larger mesh, then a mesh with an isolated vertex and a zero-area face
   // (vertices whose stale values from the larger mesh must not leak in), then the first again.

@@ -1,6 +1,7 @@
 // The 33 edge features (thesis 4.3.1, SPEC 2): names and order, the signed dihedral angle on
 // convex and concave right-angle edges, the side / ring sums and differences, boundary edges.
 #include "meshseg/edge_features.h"
+#include "meshseg/errors.h"
 #include "procedural_meshes.h"
 
 #include <gtest/gtest.h>
@@ -125,4 +126,77 @@ TEST(EdgeFeatures, CriteriaDoNotDependOnTheNumbering) {
                     1e-9 * (1.0 + std::abs(a.vertex_criteria(v, c))))
             << "vertex " << v << " criterion " << criterion_names()[c];
       }
+}
+
+namespace {
+
+double mean_dihedral(const meshseg::test::TriangleMesh& m, double edge_radius) {
+  FeatureOptions options;
+  options.edge_radius = edge_radius;
+  return edge_features(Mesh::from_arrays(m.V, m.F), options).features.col(kNumEdgeFeatures - 1).mean();
+}
+
+}  // namespace
+
+// On a sphere the angle between two faces is about edge length / radius: it falls 4 times from
+// 2 to 4 subdivisions. The surface-unit angle (angle crossed per unit length) does not.
+TEST(EdgeFeatures, EdgeRadiusMakesTheDihedralAngleResolutionFree) {
+  const double coarse = mean_dihedral(test::icosphere(1.0, 2), 0.0);
+  const double fine = mean_dihedral(test::icosphere(1.0, 4), 0.0);
+  EXPECT_GT(coarse / fine, 3.0);
+  const double coarse_r = mean_dihedral(test::icosphere(1.0, 2), 0.05);
+  const double fine_r = mean_dihedral(test::icosphere(1.0, 4), 0.05);
+  EXPECT_GT(coarse_r, 0.0);
+  EXPECT_NEAR(fine_r / coarse_r, 1.0, 0.15);
+}
+
+// A cube edge subdivided keeps its angle pi/2 per unit length at any resolution (edges away from
+// the corners), and flat faces give 0.
+TEST(EdgeFeatures, EdgeRadiusCreaseAngleAndFlatFaces) {
+  for (const int subdivisions : {4, 16}) {
+    SCOPED_TRACE(subdivisions);
+    const Mesh mesh = to_mesh(test::box(1.0, 1.0, 1.0, subdivisions));
+    FeatureOptions options;
+    options.edge_radius = 0.05;  // about 0.1 in the box's units
+    const EdgeFeatures f = edge_features(mesh, options);
+    int crease = 0;
+    for (int e = 0; e < mesh.num_edges(); ++e) {
+      const Eigen::Vector3d m = midpoint(mesh, e);
+      const double angle = f.features(e, kNumEdgeFeatures - 1);
+      const bool on_crease = std::abs(std::abs(m.y()) - 0.5) < 1e-9 && std::abs(std::abs(m.z()) - 0.5) < 1e-9;
+      if (on_crease && std::abs(m.x()) < 0.2) {
+        EXPECT_NEAR(angle, M_PI / 2, 0.02 * M_PI) << "edge " << e;
+        ++crease;
+      }
+      const Eigen::Vector3d d = 0.5 - m.array().abs();  // distance to the faces' borders
+      if (std::abs(m.x()) > 0.499 && d.y() > 0.3 && d.z() > 0.3) EXPECT_NEAR(angle, 0.0, 1e-9);
+    }
+    EXPECT_GT(crease, 0);
+  }
+}
+
+// A radius far below the edge length gives the thesis' values; 0 gives the
+// thesis features exactly; bad radii and posed frames with a radius are refused.
+TEST(EdgeFeatures, EdgeRadiusLimitsAndErrors) {
+  const Mesh mesh = to_mesh(test::bumpy_sphere(1.0, 3, 0.2, 3.0));
+  const EdgeFeatures thesis = edge_features(mesh);
+  FeatureOptions zero;
+  zero.edge_radius = 0.0;
+  EXPECT_EQ(edge_features(mesh, zero).features, thesis.features);
+  FeatureOptions tiny;
+  tiny.edge_radius = 1e-7;
+  const EdgeFeatures small = edge_features(mesh, tiny);
+  for (int k = 0; k < kNumEdgeFeatures; ++k)
+    EXPECT_LT((small.features.col(k) - thesis.features.col(k)).cwiseAbs().maxCoeff(),
+              1e-9 * (1.0 + thesis.features.col(k).cwiseAbs().maxCoeff()))
+        << edge_feature_names()[k];
+  for (const double bad : {-0.01, std::nan(""), double(INFINITY)}) {
+    FeatureOptions options;
+    options.edge_radius = bad;
+    EXPECT_THROW(edge_features(mesh, options), InvalidInput);
+  }
+  FeatureOptions radius;
+  radius.edge_radius = 0.02;
+  EXPECT_THROW(edge_features_posed(mesh, thesis.vertex_criteria, radius), InvalidInput);
+  EXPECT_THROW(vertex_criteria_posed(mesh, thesis.vertex_criteria, radius), InvalidInput);
 }

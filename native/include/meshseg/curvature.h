@@ -19,6 +19,9 @@ namespace meshseg {
 struct CurvatureOptions {
   /// Rings the vertex tensors are area-averaged over (0 = none); default 1 ring (SPEC 2).
   int smoothing_rings = 1;
+  /// Also average over every vertex within this distance, fraction of Mesh::scale(), reached
+  /// through such vertices (at least smoothing_rings rings); default 0 = rings only (SPEC 2).
+  double smoothing_radius = 0.0;
 };
 
 struct PrincipalCurvatures {

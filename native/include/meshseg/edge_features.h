@@ -13,6 +13,17 @@
 ///                          means over the neighbours of c (resp. d) other than a and b
 ///   dihedral_angle: angle between the two face normals in radians, negative where concave.
 /// A boundary edge (one face) takes its only side vertex for both sides and dihedral angle 0.
+///
+/// With FeatureOptions::edge_radius = r > 0 (features in surface units: the same names, values
+/// that do not change when the mesh is refined), with m the edge's midpoint and the side centres
+/// m +- r s (s the unit normal to the edge in the plane of its faces' mean normal, towards c):
+///   side scope: the vertex-area-weighted mean over the vertices within r / 2 of c's centre
+///               (resp. d's), c (resp. d) always among them, a and b never;
+///   ring scope: the same within r, c (d) left out; c's (d's) one-ring mean when that is empty;
+///   dihedral_angle: sum over the edges near m of signed dihedral angle times the length of
+///               the edge inside the ball of radius r around m, over 2 r: the mean angle crossed
+///               per unit length (a crease of angle t gives t at any resolution).
+/// On a coarse mesh (edges longer than 2 r) these are the thesis values.
 
 #include "meshseg/curvature.h"
 #include "meshseg/global_curvature.h"
@@ -44,6 +55,9 @@ struct FeatureOptions {
   CurvatureOptions curvature;
   GlobalCurvatureOptions global_curvature;
   ShapeDiameterOptions shape_diameter;
+  /// Radius of the side/ring scopes and the dihedral angle, fraction of Mesh::scale(); default
+  /// 0 = the thesis' side vertices, one-ring means and per-edge angle (SPEC 2).
+  double edge_radius = 0.0;
 };
 
 struct EdgeFeatures {
@@ -59,6 +73,7 @@ struct EdgeFeatures {
 double signed_dihedral_angle(const Mesh& mesh, int edge);
 
 /// \brief The 8 criteria per vertex and the 33 features per edge.
+/// \throw InvalidInput for options.edge_radius negative or not finite.
 /// Invariant to rigid motion and uniform scale of the input (everything is computed on the
 /// normalised mesh). With a progress: stages curvature, global_curvature, shape_diameter,
 /// edge_assembly.
@@ -73,18 +88,19 @@ EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options = {},
 /// al. 2008) and the global curvature averages over a geodesic disc, which a near-isometric
 /// (articulated) motion keeps; they are also 80% of edge_features()' time. Used for animated
 /// meshes (animation.h); `seconds` holds curvature and edge_assembly only.
-/// \throw InvalidInput if reference_criteria is not #V by 8.
+/// \throw InvalidInput if reference_criteria is not #V by 8, or options.edge_radius > 0 (the
+///   per-frame edge features of animation.cpp are the thesis' one-ring ones).
 EdgeFeatures edge_features_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
                                  const FeatureOptions& options = {});
 
 /// \brief The vertex_criteria of edge_features_posed() alone (no edge features).
-/// \throw InvalidInput if reference_criteria is not #V by 8.
+/// \throw InvalidInput if reference_criteria is not #V by 8, or options.edge_radius > 0.
 MatrixXdRow vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
                                   const FeatureOptions& options = {});
 
 /// \brief vertex_criteria_posed() (the same values) into C, resized to #V by 8, with the
 /// curvature buffers of `workspace`: for one frame after another, nothing allocated per frame.
-/// \throw InvalidInput if reference_criteria is not #V by 8.
+/// \throw InvalidInput if reference_criteria is not #V by 8, or options.edge_radius > 0.
 void vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
                            const FeatureOptions& options, CurvatureWorkspace& workspace,
                            MatrixXdRow& C);
