@@ -159,7 +159,13 @@ def parse_ids(text):
 
 # ---- per-mesh features, cached on disk -----------------------------------------------------
 
+# Feature options added after the thesis features: left out of the cache key at their default
+# (0, the thesis features), so caches made before they existed stay valid.
+_SURFACE_OPTIONS = ("curvature_smoothing_radius", "edge_radius")
+
+
 def _cache_key(mesh_path, options):
+    options = {k: v for k, v in options.items() if not (k in _SURFACE_OPTIONS and v == 0)}
     digest = hashlib.sha1()
     with open(mesh_path, "rb") as f:
         digest.update(f.read())

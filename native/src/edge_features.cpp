@@ -178,7 +178,34 @@ double clipped_length(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const 
   return t1 > t0 ? (t1 - t0) * std::sqrt(A) : 0.0;
 }
 
-/// The edge features of edge_features.h's "edge_radius" paragraph for every edge.
+/// The vertex nearest `target` found by walking from `start` to the neighbour nearest the
+/// target while that gets nearer, never onto the edge's ends a and b (the side centres lie
+/// within a few edges of c and d).
+int walk_towards(const Mesh& mesh, const MatrixX3d& P, int start, const Eigen::Vector3d& target,
+                 int a, int b) {
+  const std::vector<int>& offsets = mesh.adjacency_offsets();
+  const std::vector<int>& targets = mesh.adjacency_targets();
+  int v = start;
+  double best = (P.row(v).transpose() - target).squaredNorm();
+  for (int step = 0; step < 256; ++step) {
+    int next = -1;
+    for (int i = offsets[v]; i < offsets[v + 1]; ++i) {
+      if (targets[i] == a || targets[i] == b) continue;
+      const double d2 = (P.row(targets[i]).transpose() - target).squaredNorm();
+      if (d2 < best) {
+        best = d2;
+        next = targets[i];
+      }
+    }
+    if (next < 0) break;
+    v = next;
+  }
+  return v;
+}
+
+/// The edge features of edge_features.h's "edge_radius" paragraph for every edge. The disc
+/// means are made once per vertex (a disc around every vertex, not two per edge: 8 times less
+/// work) and read at the vertex nearest each side centre.
 void assemble_surface_edge_features(const Mesh& mesh, const MatrixXdRow& C, double radius,
                                     const std::vector<int>& order, MatrixXdRow& features,
                                     Progress* progress) {
@@ -189,6 +216,7 @@ void assemble_surface_edge_features(const Mesh& mesh, const MatrixXdRow& C, doub
   const int nv = mesh.num_vertices(), ne = mesh.num_edges();
   const std::vector<int>& offsets = mesh.adjacency_offsets();
   const std::vector<int>& targets = mesh.adjacency_targets();
+  const std::vector<int>& vertex_order = mesh.spatial_vertex_order();
   // The signed dihedral angle of every edge and the edge of every adjacency slot.
   std::vector<double> angle(ne);
   std::vector<int> slot_edge(targets.size(), -1);
@@ -202,7 +230,41 @@ void assemble_surface_edge_features(const Mesh& mesh, const MatrixXdRow& C, doub
   tbb::enumerable_thread_specific<detail::BallScratch> scratch_per_thread(
       [nv] { return detail::BallScratch(nv); });
   using Criteria = Eigen::Matrix<double, kNumCriteria, 1>;
-  const double r2 = radius * radius;
+  const double r2 = radius * radius, side_r2 = 0.25 * r2;
+  // Per vertex: the area-weighted mean over the vertices within r / 2 (side disc) and within r
+  // (ring disc, the vertex itself left out), and whether the ring disc reaches past the
+  // vertex's own ring (when not, the edge takes the thesis ring, which leaves a and b out).
+  MatrixXdRow side_disc(nv, kNumCriteria), ring_disc(nv, kNumCriteria);
+  std::vector<char> ring_beyond(nv, 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 512), [&](const tbb::blocked_range<int>& r) {
+    detail::BallScratch& ball = scratch_per_thread.local();
+    for (int i = r.begin(); i != r.end(); ++i) {
+      const int v = vertex_order[i];
+      const Eigen::Vector3d pv = P.row(v).transpose();
+      detail::collect_ball(mesh, P, {v}, pv, radius, 0, ball);
+      Criteria side_sum = Criteria::Zero(), ring_sum = Criteria::Zero();
+      double side_w = 0.0, ring_w = 0.0;
+      int near_neighbours = 0;  // the neighbours of v within r (the search's first ring)
+      for (int k = offsets[v]; k < offsets[v + 1]; ++k)
+        near_neighbours += (P.row(targets[k]).transpose() - pv).squaredNorm() <= r2;
+      for (const int w : ball.queue) {
+        const double weight = area(w);
+        const Criteria value = C.row(w).transpose();
+        if ((P.row(w).transpose() - pv).squaredNorm() <= side_r2) {
+          side_sum += weight * value;
+          side_w += weight;
+        }
+        if (w != v) {
+          ring_sum += weight * value;
+          ring_w += weight;
+        }
+      }
+      const Criteria own = C.row(v).transpose();
+      side_disc.row(v) = (side_w > 0.0 ? Criteria(side_sum / side_w) : own).transpose();
+      ring_disc.row(v) = (ring_w > 0.0 ? Criteria(ring_sum / ring_w) : own).transpose();
+      ring_beyond[v] = ball.queue.size() > static_cast<std::size_t>(1 + near_neighbours);
+    }
+  });
   tbb::parallel_for(tbb::blocked_range<int>(0, ne, 1024), [&](const tbb::blocked_range<int>& r) {
     detail::BallScratch& ball = scratch_per_thread.local();
     for (int i = r.begin(); i != r.end(); ++i) {
@@ -217,58 +279,30 @@ void assemble_surface_edge_features(const Mesh& mesh, const MatrixXdRow& C, doub
       if (f1 >= 0) n += mesh.face_normals().row(f1).transpose();
       Eigen::Vector3d side = n.cross(pb - pa);
       if (side.dot(P.row(c).transpose() - m) < 0.0) side = -side;
-      // Vertices within 2 r of m (and c's and d's rings): both scopes and the angle's ball.
-      detail::collect_ball(mesh, P, {a, b, c, d}, m, 2.0 * radius, 1, ball);
+      const double side_norm = side.norm();
+      if (side_norm > 0.0) side /= side_norm;
+      // Angle crossed per unit length: the edges at the vertices within r of m.
+      detail::collect_ball(mesh, P, {a, b}, m, radius, 0, ball);
       const int stamp = ball.current;
-      Criteria side_sum[2] = {Criteria::Zero(), Criteria::Zero()};
-      Criteria ring_sum[2] = {Criteria::Zero(), Criteria::Zero()};
-      double side_w[2] = {0.0, 0.0}, ring_w[2] = {0.0, 0.0};
       double crossed = 0.0;
-      // The sides' centres: r from the edge in the plane of its faces' mean normal.
-      side.normalize();
-      const Eigen::Vector3d centre[2] = {m + radius * side, m - radius * side};
-      const double side_r2 = 0.25 * r2;  // side disc radius r / 2, ring disc radius r
       for (const int w : ball.queue) {
         const Eigen::Vector3d pw = P.row(w).transpose();
-        const double dist2 = (pw - m).squaredNorm();
-        if (dist2 <= r2 || w == a || w == b)  // edges at w inside the r ball, each once
-          for (int k = offsets[w]; k < offsets[w + 1]; ++k) {
-            const int x = targets[k];
-            const bool x_inner = ball.stamp[x] == stamp &&
-                                 ((P.row(x).transpose() - m).squaredNorm() <= r2 || x == a ||
-                                  x == b);
-            if (x_inner && x < w) continue;
-            crossed += angle[slot_edge[k]] * clipped_length(pw, P.row(x).transpose(), m, radius);
-          }
-        if (w == a || w == b) continue;
-        const Criteria value = C.row(w).transpose();
-        const double weight = area(w);
-        if (w == c || w == d) {  // always in its own side scope, never in its own ring
-          side_sum[w == c ? 0 : 1] += weight * value;
-          side_w[w == c ? 0 : 1] += weight;
-          continue;
-        }
-        for (int s = 0; s < 2; ++s) {
-          const double d2 = (pw - centre[s]).squaredNorm();
-          if (d2 <= side_r2) {
-            side_sum[s] += weight * value;
-            side_w[s] += weight;
-          }
-          if (d2 <= r2) {
-            ring_sum[s] += weight * value;
-            ring_w[s] += weight;
-          }
+        for (int k = offsets[w]; k < offsets[w + 1]; ++k) {
+          const int x = targets[k];
+          if (ball.stamp[x] == stamp && x < w) continue;  // counted from x
+          crossed += angle[slot_edge[k]] * clipped_length(pw, P.row(x).transpose(), m, radius);
         }
       }
-      // Coarse meshes: the thesis ring (c's neighbours other than a and b) when the disc
-      // holds no other vertex.
-      const Criteria thesis_ring[2] = {ring_mean(mesh, C, c, a, b), ring_mean(mesh, C, d, a, b)};
+      // The side and ring discs at the vertex nearest each side centre m +- r side.
       Criteria side_mean[2], ring_mean_of[2];
-      for (int s = 0; s < 2; ++s) {
-        const int own = s == 0 ? c : d;
-        side_mean[s] = side_w[s] > 0.0 ? Criteria(side_sum[s] / side_w[s])
-                                       : Criteria(C.row(own).transpose());
-        ring_mean_of[s] = ring_w[s] > 0.0 ? Criteria(ring_sum[s] / ring_w[s]) : thesis_ring[s];
+      const int own[2] = {c, d};
+      for (int s = 0; s < (f1 >= 0 ? 2 : 1); ++s) {
+        const Eigen::Vector3d centre = m + (s == 0 ? radius : -radius) * side;
+        const int q = walk_towards(mesh, P, own[s], centre, a, b);
+        const bool at_own = q == own[s];
+        side_mean[s] = side_disc.row(q).transpose();
+        ring_mean_of[s] = at_own && !ring_beyond[q] ? ring_mean(mesh, C, q, a, b)
+                                                    : Criteria(ring_disc.row(q).transpose());
       }
       if (f1 < 0) {  // one side only: both sides are c's (as the thesis features)
         side_mean[1] = side_mean[0];

@@ -143,3 +143,22 @@ def test_error_message_is_intact():
     with pytest.raises(ValueError) as info:
         meshseg.edge_features(V, F)
     assert str(info.value) == "face 5 (0, 0, 1) repeats a vertex index"
+
+
+def test_surface_unit_options():
+    """edge_radius and curvature_smoothing_radius (features in surface units): default 0 is the
+    thesis features exactly; a radius keeps the dihedral angle column at any resolution."""
+    defaults = meshseg.feature_option_defaults()
+    assert defaults["edge_radius"] == 0.0 and defaults["curvature_smoothing_radius"] == 0.0
+    V, F = icosphere(1.0, 2)
+    thesis = meshseg.edge_features(V, F).features
+    same = meshseg.edge_features(V, F, edge_radius=0.0, curvature_smoothing_radius=0.0).features
+    assert np.array_equal(thesis, same)
+    surface = {"edge_radius": 0.05, "curvature_smoothing_radius": 0.05}
+    coarse = meshseg.edge_features(V, F, **surface).features[:, -1].mean()
+    fine = meshseg.edge_features(*icosphere(1.0, 4), **surface).features[:, -1].mean()
+    assert fine / coarse == pytest.approx(1.0, abs=0.15)
+    assert thesis[:, -1].mean() / meshseg.edge_features(*icosphere(1.0, 4)).features[:, -1].mean() > 3
+    for name in surface:
+        with pytest.raises(ValueError, match=name.split("_")[-1]):
+            meshseg.edge_features(V, F, **{name: -0.01})

@@ -240,3 +240,15 @@ def test_train_and_classify_command_line(shared_data, tmp_path):
                           "--model", str(tmp_path / "nope.json"), "-o", str(H_path)], env=env,
                          capture_output=True, text=True)
     assert bad.returncode == 1 and "no such model file" in bad.stderr
+
+
+def test_cache_key_of_the_thesis_features_is_unchanged_by_the_surface_options(tmp_path):
+    """The surface-unit options at 0 (the thesis features) do not enter the cache key, so
+    caches made before they existed stay valid; a radius does."""
+    from meshseg.learning import _cache_key
+    path = tmp_path / "m.off"
+    path.write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+    defaults = meshseg.feature_option_defaults()
+    old = {k: v for k, v in defaults.items() if k not in ("edge_radius", "curvature_smoothing_radius")}
+    assert _cache_key(str(path), defaults) == _cache_key(str(path), old)
+    assert _cache_key(str(path), dict(defaults, edge_radius=0.01)) != _cache_key(str(path), old)

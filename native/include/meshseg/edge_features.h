@@ -15,14 +15,16 @@
 /// A boundary edge (one face) takes its only side vertex for both sides and dihedral angle 0.
 ///
 /// With FeatureOptions::edge_radius = r > 0 (features in surface units: the same names, values
-/// that do not change when the mesh is refined), with m the edge's midpoint and the side centres
-/// m +- r s (s the unit normal to the edge in the plane of its faces' mean normal, towards c):
-///   side scope: the vertex-area-weighted mean over the vertices within r / 2 of c's centre
-///               (resp. d's), c (resp. d) always among them, a and b never;
-///   ring scope: the same within r, c (d) left out; c's (d's) one-ring mean when that is empty;
-///   dihedral_angle: sum over the edges near m of signed dihedral angle times the length of
-///               the edge inside the ball of radius r around m, over 2 r: the mean angle crossed
-///               per unit length (a crease of angle t gives t at any resolution).
+/// that do not change much when the mesh is refined), with m the edge's midpoint, s the unit
+/// normal to the edge in the plane of its faces' mean normal (towards c), and c' (resp. d') the
+/// vertex reached by walking from c (d) towards m + r s (m - r s), never onto a or b:
+///   side scope: the vertex-area-weighted mean over the vertices within r / 2 of c' (d');
+///   ring scope: the same within r of c' (d'), c' (d') left out; the thesis' ring of c (d)
+///               when c' = c (d) and that disc holds only c's neighbours;
+///   dihedral_angle: sum over the edges at the vertices within r of m (and at a, b) of signed
+///               dihedral angle times the edge's length inside the ball of radius r around m,
+///               over 2 r: the mean angle crossed per unit length (a crease of angle t gives t
+///               at any resolution).
 /// On a coarse mesh (edges longer than 2 r) these are the thesis values.
 
 #include "meshseg/curvature.h"
