@@ -312,7 +312,8 @@ void assemble_surface_edge_features(const Mesh& mesh, const MatrixXdRow& C, doub
         features(e, 2 * k) = side_mean[0](k) + side_mean[1](k);
         features(e, 2 * k + 1) = std::abs(side_mean[0](k) - side_mean[1](k));
         features(e, 2 * kNumCriteria + 2 * k) = ring_mean_of[0](k) + ring_mean_of[1](k);
-        features(e, 2 * kNumCriteria + 2 * k + 1) = std::abs(ring_mean_of[0](k) - ring_mean_of[1](k));
+        features(e, 2 * kNumCriteria + 2 * k + 1) =
+            std::abs(ring_mean_of[0](k) - ring_mean_of[1](k));
       }
       features(e, kNumEdgeFeatures - 1) = crossed / (2.0 * radius);
     }

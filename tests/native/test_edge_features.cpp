@@ -133,7 +133,8 @@ namespace {
 double mean_dihedral(const meshseg::test::TriangleMesh& m, double edge_radius) {
   FeatureOptions options;
   options.edge_radius = edge_radius;
-  return edge_features(Mesh::from_arrays(m.V, m.F), options).features.col(kNumEdgeFeatures - 1).mean();
+  const EdgeFeatures f = edge_features(Mesh::from_arrays(m.V, m.F), options);
+  return f.features.col(kNumEdgeFeatures - 1).mean();
 }
 
 }  // namespace
@@ -163,7 +164,8 @@ TEST(EdgeFeatures, EdgeRadiusCreaseAngleAndFlatFaces) {
     for (int e = 0; e < mesh.num_edges(); ++e) {
       const Eigen::Vector3d m = midpoint(mesh, e);
       const double angle = f.features(e, kNumEdgeFeatures - 1);
-      const bool on_crease = std::abs(std::abs(m.y()) - 0.5) < 1e-9 && std::abs(std::abs(m.z()) - 0.5) < 1e-9;
+      const bool on_crease =
+          std::abs(std::abs(m.y()) - 0.5) < 1e-9 && std::abs(std::abs(m.z()) - 0.5) < 1e-9;
       if (on_crease && std::abs(m.x()) < 0.2) {
         EXPECT_NEAR(angle, M_PI / 2, 0.02 * M_PI) << "edge " << e;
         ++crease;

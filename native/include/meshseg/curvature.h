@@ -19,8 +19,7 @@ namespace meshseg {
 struct CurvatureOptions {
   /// Rings the vertex tensors are area-averaged over (0 = none); default 1 ring (SPEC 2).
   int smoothing_rings = 1;
-  /// Also average over every vertex within this distance, fraction of Mesh::scale(), reached
-  /// through such vertices (at least smoothing_rings rings); default 0 = rings only (SPEC 2).
+  /// Also average within this distance, fraction of Mesh::scale(); default 0 (rings only).
   double smoothing_radius = 0.0;
 };
 

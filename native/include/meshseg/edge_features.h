@@ -57,8 +57,7 @@ struct FeatureOptions {
   CurvatureOptions curvature;
   GlobalCurvatureOptions global_curvature;
   ShapeDiameterOptions shape_diameter;
-  /// Radius of the side/ring scopes and the dihedral angle, fraction of Mesh::scale(); default
-  /// 0 = the thesis' side vertices, one-ring means and per-edge angle (SPEC 2).
+  /// Surface radius of side/ring scopes and angle, fraction of Mesh::scale(); default 0 (thesis).
   double edge_radius = 0.0;
 };
 
