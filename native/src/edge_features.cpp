@@ -2,8 +2,10 @@
 
 #include "meshseg/errors.h"
 #include "stopwatch.h"
+#include "surface_ball.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -160,7 +162,171 @@ std::vector<int> spatial_edge_order(const Mesh& mesh) {
   return order;
 }
 
-void validate_reference(const Mesh& mesh, const MatrixXdRow& reference_criteria) {
+/// Length of the segment [p, q] inside the ball of radius r around m.
+double clipped_length(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& m,
+                      double r) {
+  const Eigen::Vector3d d = q - p;
+  const double A = d.squaredNorm();
+  if (!(A > 0.0)) return 0.0;
+  // The foot of m on the line, computed directly (not from |p - m|^2 - B^2 / A, which cancels
+  // when r is small against |p - m|).
+  const double foot_t = (m - p).dot(d) / A;
+  const double h2 = (p + foot_t * d - m).squaredNorm();
+  if (h2 >= r * r) return 0.0;
+  const double half = std::sqrt((r * r - h2) / A);
+  const double t0 = std::max(0.0, foot_t - half), t1 = std::min(1.0, foot_t + half);
+  return t1 > t0 ? (t1 - t0) * std::sqrt(A) : 0.0;
+}
+
+/// The vertex nearest `target` found by walking from `start` to the neighbour nearest the
+/// target while that gets nearer, never onto the edge's ends a and b (the side centres lie
+/// within a few edges of c and d).
+int walk_towards(const Mesh& mesh, const MatrixX3d& P, int start, const Eigen::Vector3d& target,
+                 int a, int b) {
+  const std::vector<int>& offsets = mesh.adjacency_offsets();
+  const std::vector<int>& targets = mesh.adjacency_targets();
+  int v = start;
+  double best = (P.row(v).transpose() - target).squaredNorm();
+  for (int step = 0; step < 256; ++step) {
+    int next = -1;
+    for (int i = offsets[v]; i < offsets[v + 1]; ++i) {
+      if (targets[i] == a || targets[i] == b) continue;
+      const double d2 = (P.row(targets[i]).transpose() - target).squaredNorm();
+      if (d2 < best) {
+        best = d2;
+        next = targets[i];
+      }
+    }
+    if (next < 0) break;
+    v = next;
+  }
+  return v;
+}
+
+/// The edge features of edge_features.h's "edge_radius" paragraph for every edge. The disc
+/// means are made once per vertex (a disc around every vertex, not two per edge: 8 times less
+/// work) and read at the vertex nearest each side centre.
+void assemble_surface_edge_features(const Mesh& mesh, const MatrixXdRow& C, double radius,
+                                    const std::vector<int>& order, MatrixXdRow& features,
+                                    Progress* progress) {
+  const MatrixX3i& F = mesh.faces();
+  const MatrixX2i& E = mesh.edges();
+  const MatrixX3d& P = mesh.normalized_positions();
+  const VectorXd& area = mesh.vertex_areas();
+  const int nv = mesh.num_vertices(), ne = mesh.num_edges();
+  const std::vector<int>& offsets = mesh.adjacency_offsets();
+  const std::vector<int>& targets = mesh.adjacency_targets();
+  const std::vector<int>& vertex_order = mesh.spatial_vertex_order();
+  // The signed dihedral angle of every edge and the edge of every adjacency slot.
+  std::vector<double> angle(ne);
+  std::vector<int> slot_edge(targets.size(), -1);
+  tbb::parallel_for(tbb::blocked_range<int>(0, ne, 4096), [&](const tbb::blocked_range<int>& r) {
+    for (int e = r.begin(); e != r.end(); ++e) angle[e] = signed_dihedral_angle(mesh, e);
+  });
+  for (int e = 0; e < ne; ++e)
+    for (const auto& [v, w] : {std::pair{E(e, 0), E(e, 1)}, std::pair{E(e, 1), E(e, 0)}})
+      for (int i = offsets[v]; i < offsets[v + 1]; ++i)
+        if (targets[i] == w) slot_edge[i] = e;
+  tbb::enumerable_thread_specific<detail::BallScratch> scratch_per_thread(
+      [nv] { return detail::BallScratch(nv); });
+  using Criteria = Eigen::Matrix<double, kNumCriteria, 1>;
+  const double r2 = radius * radius, side_r2 = 0.25 * r2;
+  // Per vertex: the area-weighted mean over the vertices within r / 2 (side disc) and within r
+  // (ring disc, the vertex itself left out), and whether the ring disc reaches past the
+  // vertex's own ring (when not, the edge takes the thesis ring, which leaves a and b out).
+  MatrixXdRow side_disc(nv, kNumCriteria), ring_disc(nv, kNumCriteria);
+  std::vector<char> ring_beyond(nv, 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, nv, 512), [&](const tbb::blocked_range<int>& r) {
+    detail::BallScratch& ball = scratch_per_thread.local();
+    for (int i = r.begin(); i != r.end(); ++i) {
+      const int v = vertex_order[i];
+      const Eigen::Vector3d pv = P.row(v).transpose();
+      detail::collect_ball(mesh, P, {v}, pv, radius, 0, ball);
+      Criteria side_sum = Criteria::Zero(), ring_sum = Criteria::Zero();
+      double side_w = 0.0, ring_w = 0.0;
+      int near_neighbours = 0;  // the neighbours of v within r (the search's first ring)
+      for (int k = offsets[v]; k < offsets[v + 1]; ++k)
+        near_neighbours += (P.row(targets[k]).transpose() - pv).squaredNorm() <= r2;
+      for (const int w : ball.queue) {
+        const double weight = area(w);
+        const Criteria value = C.row(w).transpose();
+        if ((P.row(w).transpose() - pv).squaredNorm() <= side_r2) {
+          side_sum += weight * value;
+          side_w += weight;
+        }
+        if (w != v) {
+          ring_sum += weight * value;
+          ring_w += weight;
+        }
+      }
+      const Criteria own = C.row(v).transpose();
+      side_disc.row(v) = (side_w > 0.0 ? Criteria(side_sum / side_w) : own).transpose();
+      ring_disc.row(v) = (ring_w > 0.0 ? Criteria(ring_sum / ring_w) : own).transpose();
+      ring_beyond[v] = ball.queue.size() > static_cast<std::size_t>(1 + near_neighbours);
+    }
+  });
+  tbb::parallel_for(tbb::blocked_range<int>(0, ne, 1024), [&](const tbb::blocked_range<int>& r) {
+    detail::BallScratch& ball = scratch_per_thread.local();
+    for (int i = r.begin(); i != r.end(); ++i) {
+      const int e = order[i];
+      const int a = E(e, 0), b = E(e, 1);
+      const auto [f0, f1] = mesh.edge_faces(e);
+      const int c = third_vertex(F, f0, a, b);
+      const int d = f1 >= 0 ? third_vertex(F, f1, a, b) : c;
+      const Eigen::Vector3d pa = P.row(a).transpose(), pb = P.row(b).transpose();
+      const Eigen::Vector3d m = 0.5 * (pa + pb);
+      Eigen::Vector3d n = mesh.face_normals().row(f0).transpose();
+      if (f1 >= 0) n += mesh.face_normals().row(f1).transpose();
+      Eigen::Vector3d side = n.cross(pb - pa);
+      if (side.dot(P.row(c).transpose() - m) < 0.0) side = -side;
+      const double side_norm = side.norm();
+      if (side_norm > 0.0) side /= side_norm;
+      // Angle crossed per unit length: the edges at the vertices within r of m.
+      detail::collect_ball(mesh, P, {a, b}, m, radius, 0, ball);
+      const int stamp = ball.current;
+      double crossed = 0.0;
+      for (const int w : ball.queue) {
+        const Eigen::Vector3d pw = P.row(w).transpose();
+        for (int k = offsets[w]; k < offsets[w + 1]; ++k) {
+          const int x = targets[k];
+          if (ball.stamp[x] == stamp && x < w) continue;  // counted from x
+          crossed += angle[slot_edge[k]] * clipped_length(pw, P.row(x).transpose(), m, radius);
+        }
+      }
+      // The side and ring discs at the vertex nearest each side centre m +- r side.
+      Criteria side_mean[2], ring_mean_of[2];
+      const int own[2] = {c, d};
+      for (int s = 0; s < (f1 >= 0 ? 2 : 1); ++s) {
+        const Eigen::Vector3d centre = m + (s == 0 ? radius : -radius) * side;
+        const int q = walk_towards(mesh, P, own[s], centre, a, b);
+        const bool at_own = q == own[s];
+        side_mean[s] = side_disc.row(q).transpose();
+        ring_mean_of[s] = at_own && !ring_beyond[q] ? ring_mean(mesh, C, q, a, b)
+                                                    : Criteria(ring_disc.row(q).transpose());
+      }
+      if (f1 < 0) {  // one side only: both sides are c's (as the thesis features)
+        side_mean[1] = side_mean[0];
+        ring_mean_of[1] = ring_mean_of[0];
+      }
+      for (int k = 0; k < kNumCriteria; ++k) {
+        features(e, 2 * k) = side_mean[0](k) + side_mean[1](k);
+        features(e, 2 * k + 1) = std::abs(side_mean[0](k) - side_mean[1](k));
+        features(e, 2 * kNumCriteria + 2 * k) = ring_mean_of[0](k) + ring_mean_of[1](k);
+        features(e, 2 * kNumCriteria + 2 * k + 1) =
+            std::abs(ring_mean_of[0](k) - ring_mean_of[1](k));
+      }
+      features(e, kNumEdgeFeatures - 1) = crossed / (2.0 * radius);
+    }
+    advance_stage(progress, r.size());
+  });
+}
+
+void validate_reference(const Mesh& mesh, const MatrixXdRow& reference_criteria,
+                        const FeatureOptions& options) {
+  if (options.edge_radius != 0.0)
+    throw InvalidInput("edge_radius > 0 is not supported for posed frames (animated meshes use "
+                       "the thesis' one-ring edge features); got " +
+                       std::to_string(options.edge_radius));
   if (reference_criteria.rows() != mesh.num_vertices() || reference_criteria.cols() != kNumCriteria)
     throw InvalidInput("reference_criteria must be #V by " + std::to_string(kNumCriteria) + " (" +
                        std::to_string(mesh.num_vertices()) + " by " +
@@ -172,6 +338,9 @@ void validate_reference(const Mesh& mesh, const MatrixXdRow& reference_criteria)
 /// edge_features(), with the pose-invariant columns copied from `reference` when it is given.
 EdgeFeatures compute_edge_features(const Mesh& mesh, const FeatureOptions& options,
                                    const MatrixXdRow* reference, Progress* progress = nullptr) {
+  if (!(options.edge_radius >= 0.0) || !std::isfinite(options.edge_radius))
+    throw InvalidInput("edge_features: edge_radius must be finite and >= 0, got " +
+                       std::to_string(options.edge_radius));
   EdgeFeatures out;
   out.vertex_criteria = compute_vertex_criteria(mesh, options, reference, out.seconds, progress);
   begin_stage(progress, "edge_assembly", mesh.num_edges());
@@ -181,6 +350,12 @@ EdgeFeatures compute_edge_features(const Mesh& mesh, const FeatureOptions& optio
   // Edges visited along the vertices' spatial order (a block reads nearby criteria rows and
   // OpenMesh records); each edge's row is written where it belongs.
   const std::vector<int> order = spatial_edge_order(mesh);
+  if (options.edge_radius > 0.0) {
+    assemble_surface_edge_features(mesh, out.vertex_criteria, options.edge_radius, order,
+                                   out.features, progress);
+    out.seconds.emplace_back("edge_assembly", seconds_since(start));
+    return out;
+  }
   tbb::parallel_for(tbb::blocked_range<int>(0, mesh.num_edges(), 4096),
                     [&](const tbb::blocked_range<int>& r) {
                       for (int i = r.begin(); i != r.end(); ++i) {
@@ -231,7 +406,7 @@ MatrixXdRow vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference
 void vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
                            const FeatureOptions& options, CurvatureWorkspace& workspace,
                            MatrixXdRow& C) {
-  validate_reference(mesh, reference_criteria);
+  validate_reference(mesh, reference_criteria, options);
   const PrincipalCurvatures& curvature =
       principal_curvature_values(mesh, options.curvature, workspace);
   curvature_criteria(curvature.k1, curvature.k2, C);
@@ -244,7 +419,7 @@ EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options, Prog
 
 EdgeFeatures edge_features_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
                                  const FeatureOptions& options) {
-  validate_reference(mesh, reference_criteria);
+  validate_reference(mesh, reference_criteria, options);
   return compute_edge_features(mesh, options, &reference_criteria);
 }
 

@@ -19,6 +19,8 @@ namespace meshseg {
 struct CurvatureOptions {
   /// Rings the vertex tensors are area-averaged over (0 = none); default 1 ring (SPEC 2).
   int smoothing_rings = 1;
+  /// Also average within this distance, fraction of Mesh::scale(); default 0 (rings only).
+  double smoothing_radius = 0.0;
 };
 
 struct PrincipalCurvatures {

@@ -13,6 +13,19 @@
 ///                          means over the neighbours of c (resp. d) other than a and b
 ///   dihedral_angle: angle between the two face normals in radians, negative where concave.
 /// A boundary edge (one face) takes its only side vertex for both sides and dihedral angle 0.
+///
+/// With FeatureOptions::edge_radius = r > 0 (features in surface units: the same names, values
+/// that do not change much when the mesh is refined), with m the edge's midpoint, s the unit
+/// normal to the edge in the plane of its faces' mean normal (towards c), and c' (resp. d') the
+/// vertex reached by walking from c (d) towards m + r s (m - r s), never onto a or b:
+///   side scope: the vertex-area-weighted mean over the vertices within r / 2 of c' (d');
+///   ring scope: the same within r of c' (d'), c' (d') left out; the thesis' ring of c (d)
+///               when c' = c (d) and that disc holds only c's neighbours;
+///   dihedral_angle: sum over the edges at the vertices within r of m (and at a, b) of signed
+///               dihedral angle times the edge's length inside the ball of radius r around m,
+///               over 2 r: the mean angle crossed per unit length (a crease of angle t gives t
+///               at any resolution).
+/// On a coarse mesh (edges longer than 2 r) these are the thesis values.
 
 #include "meshseg/curvature.h"
 #include "meshseg/global_curvature.h"
@@ -44,6 +57,8 @@ struct FeatureOptions {
   CurvatureOptions curvature;
   GlobalCurvatureOptions global_curvature;
   ShapeDiameterOptions shape_diameter;
+  /// Surface radius of side/ring scopes and angle, fraction of Mesh::scale(); default 0 (thesis).
+  double edge_radius = 0.0;
 };
 
 struct EdgeFeatures {
@@ -59,6 +74,7 @@ struct EdgeFeatures {
 double signed_dihedral_angle(const Mesh& mesh, int edge);
 
 /// \brief The 8 criteria per vertex and the 33 features per edge.
+/// \throw InvalidInput for options.edge_radius negative or not finite.
 /// Invariant to rigid motion and uniform scale of the input (everything is computed on the
 /// normalised mesh). With a progress: stages curvature, global_curvature, shape_diameter,
 /// edge_assembly.
@@ -73,18 +89,19 @@ EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options = {},
 /// al. 2008) and the global curvature averages over a geodesic disc, which a near-isometric
 /// (articulated) motion keeps; they are also 80% of edge_features()' time. Used for animated
 /// meshes (animation.h); `seconds` holds curvature and edge_assembly only.
-/// \throw InvalidInput if reference_criteria is not #V by 8.
+/// \throw InvalidInput if reference_criteria is not #V by 8, or options.edge_radius > 0 (the
+///   per-frame edge features of animation.cpp are the thesis' one-ring ones).
 EdgeFeatures edge_features_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
                                  const FeatureOptions& options = {});
 
 /// \brief The vertex_criteria of edge_features_posed() alone (no edge features).
-/// \throw InvalidInput if reference_criteria is not #V by 8.
+/// \throw InvalidInput if reference_criteria is not #V by 8, or options.edge_radius > 0.
 MatrixXdRow vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
                                   const FeatureOptions& options = {});
 
 /// \brief vertex_criteria_posed() (the same values) into C, resized to #V by 8, with the
 /// curvature buffers of `workspace`: for one frame after another, nothing allocated per frame.
-/// \throw InvalidInput if reference_criteria is not #V by 8.
+/// \throw InvalidInput if reference_criteria is not #V by 8, or options.edge_radius > 0.
 void vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
                            const FeatureOptions& options, CurvatureWorkspace& workspace,
                            MatrixXdRow& C);
