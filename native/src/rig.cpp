@@ -453,11 +453,13 @@ void place_bones(const Mesh& reference, const KinematicSkeleton& skeleton,
       // A root: from its node "up" its principal axis (towards the larger extent,
       // deterministically), to the centroid of the far end of that half, as a leaf's.
       tail = far_end(head, axis1);
-      const Eigen::Vector3d dir = (tail - head).normalized();
-      std::vector<int> half;
-      for (const int v : members[s])
-        if ((X.row(v).transpose() - head).dot(dir) > 0.0) half.push_back(v);
-      if (!half.empty()) tail = end_section_centroid(X, reference.vertex_areas(), half, head, dir);
+      if ((tail - head).norm() > 1e-9 * diag) {  // a root of no extent keeps the far end
+        const Eigen::Vector3d dir = (tail - head).normalized();
+        std::vector<int> half;
+        for (const int v : members[s])
+          if ((X.row(v).transpose() - head).dot(dir) > 0.0) half.push_back(v);
+        if (!half.empty()) tail = end_section_centroid(X, reference.vertex_areas(), half, head, dir);
+      }
     }
     if ((tail - head).norm() < min_length) {
       Eigen::Vector3d dir = tail - head;
