@@ -87,9 +87,8 @@ struct FrameBoundaryEvaluator::FrameWorkspace {
   // Row-major copies of the posed face normals and positions: an edge reads whole rows.
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> normals, P;
   // Without keep_frames: a frame's H, and the maximum over the frames this workspace took in
-  // evaluate() call number `call`.
+  // the current evaluate() call (valid while the call holds it).
   VectorXd H, H_max;
-  long call = -1;
 };
 
 FrameBoundaryEvaluator::~FrameBoundaryEvaluator() = default;
@@ -299,7 +298,6 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
   const int n = static_cast<int>(frames.rows()), ne = reference_.num_edges();
   FrameBoundaryFunctions out;
   out.H.resize(keep_frames ? n : 0, ne);
-  const long call = calls_++;
   // Without keep_frames, the workspaces holding this call's maxima stay out of the shared pool
   // until the call ends (another call running at the same time must not take them).
   std::vector<std::unique_ptr<FrameWorkspace>> held;
@@ -315,11 +313,13 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
   };
   tbb::parallel_for(0, n, [&](int k) {
     std::unique_ptr<FrameWorkspace> work;
+    bool holds_max = false;  // work's H_max is this call's (taken from `held`, or set below)
     {
       std::lock_guard<std::mutex> lock(held_mutex);
       if (!held.empty()) {
         work = std::move(held.back());
         held.pop_back();
+        holds_max = true;
       }
     }
     if (!work) {
@@ -347,11 +347,11 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
       } else {
         work->H.resize(ne);
         evaluate_frame(*work, work->H.data());
-        if (work->call != call) {
-          work->call = call;
-          work->H_max = work->H;
-        } else {
+        if (holds_max) {
           work->H_max = work->H_max.cwiseMax(work->H);
+        } else {
+          work->H_max = work->H;
+          holds_max = true;
         }
       }
       add(h_seconds, seconds_since(start));
@@ -362,7 +362,7 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
         failure = std::current_exception();
       }
     }
-    if (work && !keep_frames && work->call == call) {
+    if (work && holds_max) {
       std::lock_guard<std::mutex> lock(held_mutex);
       held.push_back(std::move(work));
     } else if (work) {

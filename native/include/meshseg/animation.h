@@ -19,7 +19,6 @@
 #include "meshseg/edge_features.h"
 #include "meshseg/mesh.h"
 
-#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -100,7 +99,6 @@ class FrameBoundaryEvaluator {
   /// inner parallel loop may start another frame).
   mutable std::mutex pool_mutex_;
   mutable std::vector<std::unique_ptr<FrameWorkspace>> pool_;
-  mutable std::atomic<long> calls_{0};  ///< numbers the evaluate() calls (workspace maxima)
 };
 
 /// \brief H of every frame of `frames`, frames in parallel (TBB), each frame's features
