@@ -25,7 +25,7 @@ constexpr int kMaxInfluences = 4;
 /// Candidate bones per vertex: its segment's bone and the closest single-bone fits among all
 /// the others. Fewer held crane's error above Dem Bones' (RMS % of the diagonal: 6 from the
 /// skeleton neighbours 0.656, 8 of all bones 0.584, 10 0.569, 12 0.524 with the joints
-/// placed once; 12 0.477, 16 0.459 with 8 rounds; bench/RESULTS_ssdr_notes.md).
+/// placed once; 12 0.477, 16 0.459 with 8 rounds; bench/RESULTS.md).
 constexpr int kMaxCandidates = 16;
 /// The count-constrained weights try the subsets of at most this many bones of the
 /// unconstrained optimum's support (its largest weights): on cloth that support can hold a
@@ -36,7 +36,7 @@ constexpr int kMaxExhaustive = 7;
 constexpr int kRankFrames = 30;
 /// The rounds' weight and transform updates see at most this many frames, evenly spread (their
 /// cost is linear in the frames, and the weights and joints they find are shared by all frames;
-/// 60, 80 and 120 gave pdance and crane RMS within 1% of each other, RESULTS_animspeed_notes).
+/// 60, 80 and 120 gave pdance and crane RMS within 1% of each other, bench/RESULTS.md).
 constexpr int kUpdateFrames = 60;
 /// With fewer frames than kUpdateFrames, the joint-held rounds are multiplied by
 /// kUpdateFrames / frames, at most this much.
@@ -63,7 +63,7 @@ constexpr int kJointBisections = 12;
 /// vertices (their squared weights), pulled to where the parent's transform takes it, and in
 /// the parent's update as the same weight pulled to where the child's takes it: a spring at
 /// the joint (one energy for both bones), stiff enough to keep the chain, soft enough to let a
-/// part that is not rigid about its joint follow its vertices (bench/RESULTS_rig_notes.md).
+/// part that is not rigid about its joint follow its vertices (bench/RESULTS.md).
 constexpr double kJointWeight = 0.1;
 /// ... and the child's spring is made 4 times stiffer, up to kJointAttempts times (then the
 /// translation projected), until in every frame the head is within this fraction of the
@@ -76,7 +76,7 @@ constexpr int kJointAttempts = 6;
 /// rigid motion takes the joint, which for a part that is not rigid (cat-poses' torso, 2.5 to
 /// 3.3% RMS of the diagonal from its best rigid motion) drags every limb along. cat-poses'
 /// RMS / max % of the diagonal: 0.25 0.594 / 4.30, 0.35 0.573 / 4.43, 0.5 0.579 / 4.63,
-/// 1 0.600 / 5.21, 2 0.616 / 5.35 (bench/RESULTS_cat_notes.md).
+/// 1 0.600 / 5.21, 2 0.616 / 5.35 (bench/RESULTS.md, issue 17 items 2 and 3).
 constexpr double kChainPull = 0.35;
 /// RigRefinementOptions::chain_error is checked after this many joint-held rounds.
 constexpr int kChainCheckRounds = 2;
@@ -894,8 +894,7 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
   // frames: RMS 0.750% of the diagonal after 8 rounds, 0.697 after 20, 0.603 after 40), so
   // more rounds for about the cost of kUpdateFrames frames.
   const int round_factor = std::clamp(kUpdateFrames / std::max(1, num_update), 1, kMaxRoundFactor);
-  int iters = options.iterations * round_factor;
-  const int free_iters = options.free_iterations;
+  const int iters = options.iterations * round_factor, free_iters = options.free_iterations;
   const MatrixX3d anchors = rig.bone_heads;
   std::vector<char> released(rig.num_bones, 0);  // joints held until place_joints says
   for (int it = 0; it < free_iters; ++it) {

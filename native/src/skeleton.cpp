@@ -36,7 +36,7 @@ constexpr double kInfinityArea = std::numeric_limits<double>::infinity();
 /// boundary's mean radius, against the sum over the frames of the squared turn (radians) between
 /// the two parts: a joint bent far in many frames by parts that move rigidly goes to the centre,
 /// one between parts that deform (skinned blends, a torso that bends elsewhere) stays nearer the
-/// boundary the geometry drew. 20: cheburashka and cow (bench/RESULTS_joints_notes.md); 10
+/// boundary the geometry drew. 20: cheburashka and cow (bench/RESULTS.md); 10
 /// leaves cow's worst joint at 6.5%, 30 cheburashka's at 6.2% of the diagonal.
 constexpr double kJointMisfitPrior = 20.0;
 /// The pull's least weight: along a hinge's axis, where the motion does not say where the joint

@@ -16,7 +16,7 @@ using detail::seconds_since;
 
 /// RigRefinementOptions::release_gap of the second refinement, when holding every joint was
 /// worse than fit_rig's rig (fraction of the diagonal; 1% would release joints of sequences
-/// whose held refinement is kept, bench/RESULTS_fix_notes.md).
+/// whose held refinement is kept, bench/RESULTS.md).
 constexpr double kFallbackReleaseGap = 0.015;
 
 /// Vertex paths of one connected run of edges (vertex adjacency `adjacent`, from `start`).
