@@ -402,7 +402,9 @@ TEST(PrincipalCurvatures, AWorkspaceReusedAcrossMeshesGivesTheFreshValues) {
       EXPECT_EQ(reused.k1, fresh.k1);  // bit for bit
       EXPECT_EQ(reused.k2, fresh.k2);
       EXPECT_EQ(reused.dir1.size(), 0);
-      if (mesh.num_vertices() == 7) EXPECT_EQ(reused.k1.tail(3).cwiseAbs().maxCoeff(), 0.0);
+      if (mesh.num_vertices() == 7) {
+        EXPECT_EQ(reused.k1.tail(3).cwiseAbs().maxCoeff(), 0.0);
+      }
     }
   }
 }

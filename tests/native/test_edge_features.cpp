@@ -171,7 +171,9 @@ TEST(EdgeFeatures, EdgeRadiusCreaseAngleAndFlatFaces) {
         ++crease;
       }
       const Eigen::Vector3d d = 0.5 - m.array().abs();  // distance to the faces' borders
-      if (std::abs(m.x()) > 0.499 && d.y() > 0.3 && d.z() > 0.3) EXPECT_NEAR(angle, 0.0, 1e-9);
+      if (std::abs(m.x()) > 0.499 && d.y() > 0.3 && d.z() > 0.3) {
+        EXPECT_NEAR(angle, 0.0, 1e-9);
+      }
     }
     EXPECT_GT(crease, 0);
   }
