@@ -747,14 +747,14 @@ void update_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& 
 /// joints, where the refinement started) and inside the rest mesh; the parent's
 /// tail follows where it was the head (a connected bone), and the rest matrices with them.
 /// Returns, per bone, whether its joint is released (RigRefinementOptions::release_gap).
-std::vector<char> place_joints(const Mesh& reference, const FrameMatrix& T, double release_gap,
+std::vector<char> place_joints(const Mesh& reference, const WindingNumberTree& solid,
+                               const FrameMatrix& T, double release_gap,
                                const MatrixX3d& anchors, Rig& rig) {
   const double diag = reference.bbox_diagonal();
   const int S = rig.num_bones, K = static_cast<int>(T.rows());
   std::vector<char> released(S, 0);
   const MatrixX3d old_heads = rig.bone_heads;
-  // The joints in parallel (each reads only the old heads; a point's inside test is O(#F)),
-  // then applied bone by bone.
+  // The joints in parallel (each reads only the old heads), then applied bone by bone.
   std::vector<Eigen::Vector3d> placed(S);
   std::vector<char> moved(S, 0);
   tbb::parallel_for(0, S, [&](int c) {
@@ -774,18 +774,18 @@ std::vector<char> place_joints(const Mesh& reference, const FrameMatrix& T, doub
     const Eigen::Vector3d anchor = anchors.row(c).transpose();
     if ((j - anchor).norm() > kMaxJointShift * diag)
       j = anchor + kMaxJointShift * diag * (j - anchor).normalized();
-    if (!inside_mesh(reference, j)) {
+    if (!solid.inside(j)) {
       // Outside the rest mesh: back towards the previous head (inside, as the skeleton's joints
       // are), else the anchor; left where neither is inside (an open cut's centroid). Bones are
       // kept inside afterwards (place_bones_inside): a head moved there would no longer be the
       // point both bones turn about (horse-collapse's gap 2.5% of the diagonal, lion-poses' 0.59).
-      const bool j0_inside = inside_mesh(reference, j0);
+      const bool j0_inside = solid.inside(j0);
       const Eigen::Vector3d from = j0_inside ? j0 : anchor;
-      if (j0_inside || inside_mesh(reference, anchor)) {
+      if (j0_inside || solid.inside(anchor)) {
         double lo = 0.0, hi = 1.0;
         for (int i = 0; i < kJointBisections; ++i) {
           const double mid = 0.5 * (lo + hi);
-          (inside_mesh(reference, from + mid * (j - from)) ? lo : hi) = mid;
+          (solid.inside(from + mid * (j - from)) ? lo : hi) = mid;
         }
         j = from + lo * (j - from);
       }
@@ -896,6 +896,7 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
   const int round_factor = std::clamp(kUpdateFrames / std::max(1, num_update), 1, kMaxRoundFactor);
   const int iters = options.iterations * round_factor, free_iters = options.free_iterations;
   const MatrixX3d anchors = rig.bone_heads;
+  const WindingNumberTree solid(reference);  // place_joints' inside tests
   std::vector<char> released(rig.num_bones, 0);  // joints held until place_joints says
   for (int it = 0; it < free_iters; ++it) {
     update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, true, 0.0,
@@ -904,7 +905,7 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
                    weights);
   }
   if (free_iters > 0) {
-    released = place_joints(reference, rig.transforms, options.release_gap, anchors, rig);
+    released = place_joints(reference, solid, rig.transforms, options.release_gap, anchors, rig);
     // Ranked again on the free motions, which follow the frames better than the segments'.
     candidates = candidate_bones(X, frames, labels.vertex_labels, rig.transforms);
   }
@@ -951,7 +952,7 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
     // cheburashka's bone ends 3.24 -> 3.47% mean, cow's 11.27 -> 11.93% max). Pulled, they
     // move on in every round: the chain's motions change much, and the points they turn about.
     if (free_iters > 0 && it + 1 < iters && (chain_pull > 0.0 || it + 1 < options.iterations))
-      place_joints(reference, rig.transforms, 0.0, anchors, rig);
+      place_joints(reference, solid, rig.transforms, 0.0, anchors, rig);
   }
   weights = std::move(best_weights_found);
   rig = std::move(best_rig);

@@ -8,10 +8,41 @@
 
 #include "meshseg/mesh.h"
 
+#include <utility>
+#include <vector>
+
 namespace meshseg {
 
+/// \brief The winding number of a mesh at many points, summed over a tree of its faces: a
+/// cluster whose bounding box the point is outside of contributes the solid angle of the fan
+/// from the box's centre over the cluster's boundary edges, which equals the cluster's own
+/// (the two differ by a closed surface the point is outside of), so far fewer terms are summed
+/// than there are faces. The same value as the sum over the faces up to rounding (about
+/// 1e-14), not an approximation. Built once per mesh (O(#F log #F)); keeps a copy of the
+/// positions and faces; safe to query from several threads.
+class WindingNumberTree {
+ public:
+  explicit WindingNumberTree(const Mesh& mesh);
+  ~WindingNumberTree();
+  WindingNumberTree(const WindingNumberTree&) = delete;
+  WindingNumberTree& operator=(const WindingNumberTree&) = delete;
+  /// The winding number at `point`.
+  double operator()(const Eigen::Vector3d& point) const;
+  /// inside_mesh()'s test: |winding number| at least 0.5.
+  bool inside(const Eigen::Vector3d& point) const;
+
+ private:
+  struct Node;
+  MatrixX3d V_;
+  MatrixX3i F_;
+  std::vector<int> order_;  // faces, each node's a contiguous range
+  std::vector<Node> nodes_;  // depth first, the root first
+  std::vector<std::pair<int, int>> cap_;  // each node's boundary edges (directed)
+};
+
 /// \brief The winding number of `mesh` (its faces' orientation) at each row of `points`.
-/// O(#F) per point, points in parallel. A point on the surface gets the value of one side.
+/// Points in parallel; from 8 points on through a WindingNumberTree built for the call, else
+/// O(#F) per point. A point on the surface gets the value of one side.
 VectorXd winding_numbers(const Mesh& mesh, const MatrixX3d& points);
 
 /// \brief Inside test: |winding number| at least 0.5 (either orientation of the faces).
