@@ -653,10 +653,25 @@ void best_weights(const CandidateMatrix& A, const CandidateVector& b, int most,
   for (int i = 0; i < out.n; ++i) out.w[i] /= sum;
 }
 
+/// sum_k |y_kv|^2 per vertex v over the frames (a weight update's constant; the frames do not
+/// change between updates).
+VectorXd frame_squared_norms(const Eigen::Ref<const FrameMatrix>& frames) {
+  const int nv = static_cast<int>(frames.cols() / 3), K = static_cast<int>(frames.rows());
+  VectorXd yy(nv);
+  tbb::parallel_for(0, nv, [&](int v) {
+    double sum = 0.0;
+    for (int k = 0; k < K; ++k) sum += frame_point(frames, k, v).squaredNorm();
+    yy(v) = sum;
+  });
+  return yy;
+}
+
 /// One weight update: per vertex (in parallel), the best weights over its candidates against
-/// every frame, pulled towards the neighbours' mean of the previous weights.
+/// every frame (yy: frame_squared_norms(frames)), pulled towards the neighbours' mean of the
+/// previous weights.
 void update_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
-                    const FrameMatrix& T, const std::vector<Candidates>& candidates, int most,
+                    const VectorXd& yy, const FrameMatrix& T,
+                    const std::vector<Candidates>& candidates, int most,
                     std::vector<VertexWeights>& weights) {
   const int nv = reference.num_vertices(), K = static_cast<int>(frames.rows());
   const MatrixX3d& X = reference.positions();
@@ -710,15 +725,13 @@ void update_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& 
       // is the Gram matrix of the residuals, sum_k (T_ki x - y_k) . (T_kj x - y_k)
       // = x^T M_ij x - x^T (C_i + C_j) + sum_k |y_k|^2 with C_i = sum_k T_ki^T y_k (x, C
       // homogeneous): K products per candidate instead of K per pair of candidates.
-      double yy = 0.0;
-      for (int k = 0; k < K; ++k) yy += frame_point(frames, k, v).squaredNorm();
       CandidateVector cx(n);
       for (int i = 0; i < n; ++i) cx(i) = x.dot(Cb.block<1, 4>(v - v0, 4 * c.bone[i]).transpose());
       CandidateMatrix G(n, n);
       for (int i = 0; i < n; ++i)
         for (int j = i; j < n; ++j)
           G(i, j) = G(j, i) = x.dot(M[static_cast<std::size_t>(c.bone[i]) * S + c.bone[j]] * x) -
-                              cx(i) - cx(j) + yy;
+                              cx(i) - cx(j) + yy(v);
       CandidateVector mean = CandidateVector::Zero(n);
       const int degree = off[v + 1] - off[v];
       for (int e = off[v]; e < off[v + 1]; ++e) {
@@ -897,12 +910,13 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
   const int iters = options.iterations * round_factor, free_iters = options.free_iterations;
   const MatrixX3d anchors = rig.bone_heads;
   const WindingNumberTree solid(reference);  // place_joints' inside tests
+  const VectorXd frame_yy = frame_squared_norms(frames);
   std::vector<char> released(rig.num_bones, 0);  // joints held until place_joints says
   for (int it = 0; it < free_iters; ++it) {
     update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, true, 0.0,
                       released, 0.0, rig.transforms);
-    update_weights(reference, frames, rig.transforms, candidates, options.max_influences,
-                   weights);
+    update_weights(reference, frames, frame_yy, rig.transforms, candidates,
+                   options.max_influences, weights);
   }
   if (free_iters > 0) {
     released = place_joints(reference, solid, rig.transforms, options.release_gap, anchors, rig);
@@ -930,8 +944,8 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
     update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, false,
                       kMaxJointGap * diag, released, chain_pull, rig.transforms);
     keep_if_best();
-    update_weights(reference, frames, rig.transforms, candidates, options.max_influences,
-                   weights);
+    update_weights(reference, frames, frame_yy, rig.transforms, candidates,
+                   options.max_influences, weights);
     keep_if_best();
     if (chain_pull == 0.0 && options.chain_error > 0.0 && it + 1 == kChainCheckRounds &&
         it + 1 < iters) {
@@ -966,8 +980,8 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
                         false, kMaxJointGap * diag, released, chain_pull, rig.transforms);
     std::vector<VertexWeights> last_weights = weights;
     FrameMatrix last_transforms = rig.transforms;
-    update_weights(reference, all_frames, last_transforms, candidates, options.max_influences,
-                   last_weights);
+    update_weights(reference, all_frames, frame_squared_norms(all_frames), last_transforms,
+                   candidates, options.max_influences, last_weights);
     update_transforms(X, all_frames, last_weights, order, rig.bone_parents, rig.bone_heads, diag,
                       false, kMaxJointGap * diag, released, chain_pull, last_transforms);
     if (squared_error(X, all_frames, last_weights, last_transforms) <

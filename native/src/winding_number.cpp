@@ -54,7 +54,8 @@ std::vector<DirectedEdge> cancelled(std::vector<DirectedEdge> edges) {
     std::size_t j = i;
     int net = 0;  // copies along (min -> max) minus copies against
     const auto k = key(edges[i]);
-    for (; j < edges.size() && key(edges[j]) == k; ++j) net += edges[j].first < edges[j].second ? 1 : -1;
+    for (; j < edges.size() && key(edges[j]) == k; ++j)
+      net += edges[j].first < edges[j].second ? 1 : -1;
     for (int c = 0; c < std::abs(net); ++c)
       out.push_back(net > 0 ? DirectedEdge{k.first, k.second} : DirectedEdge{k.second, k.first});
     i = j;
