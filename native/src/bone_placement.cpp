@@ -43,7 +43,8 @@ MatrixX3d bone_samples(const Rig& rig) {
 
 /// The middle of the first inside stretch along the inward normal of the vertex nearest p, at
 /// most `max_depth` from that vertex (but inside); p itself when there is none.
-Eigen::Vector3d inward_point(const Mesh& mesh, const Eigen::Vector3d& p, double max_depth) {
+Eigen::Vector3d inward_point(const Mesh& mesh, const WindingNumberTree& solid,
+                             const Eigen::Vector3d& p, double max_depth) {
   const int v = nearest_vertex(mesh, p);
   const Eigen::Vector3d q = row(mesh.positions(), v);
   Eigen::Vector3d n = mesh.vertex_normals().row(v).transpose();
@@ -52,12 +53,9 @@ Eigen::Vector3d inward_point(const Mesh& mesh, const Eigen::Vector3d& p, double 
   const double step = kInwardStep * mesh.bbox_diagonal();
   // Against the normal first; along it too, for a mesh whose faces are turned inwards.
   for (const double sign : {-1.0, 1.0}) {
-    MatrixX3d ray(kInwardSteps, 3);
-    for (int i = 0; i < kInwardSteps; ++i) ray.row(i) = (q + sign * (i + 1) * step * n).transpose();
-    const VectorXd w = winding_numbers(mesh, ray);
     int first = -1, last = -1;
     for (int i = 0; i < kInwardSteps; ++i) {
-      if (std::abs(w(i)) >= 0.5) {
+      if (solid.inside(q + sign * (i + 1) * step * n)) {
         if (first < 0) first = i;
         last = i;
       } else if (first >= 0) {
@@ -103,10 +101,12 @@ BonePlacement place_bones_inside(const Mesh& reference, Rig& rig) {
   for (int s = 0; s < S; ++s)
     if (rig.bone_parents(s) >= 0 && rig.bone_connected(s)) joined_tail[rig.bone_parents(s)] = 1;
   std::vector<char> changed(S, 0);
+  const WindingNumberTree solid(reference);  // every inside test below
   for (int s = 0; s < S; ++s) {
     const Eigen::Vector3d head = row(rig.bone_heads, s);
-    if (inside_mesh(reference, head)) continue;
-    const Eigen::Vector3d moved = inward_point(reference, head, kInwardSteps * kInwardStep * diag);
+    if (solid.inside(head)) continue;
+    const Eigen::Vector3d moved =
+        inward_point(reference, solid, head, kInwardSteps * kInwardStep * diag);
     if (moved == head) continue;
     rig.bone_heads.row(s) = moved.transpose();
     changed[s] = 1;
@@ -120,17 +120,17 @@ BonePlacement place_bones_inside(const Mesh& reference, Rig& rig) {
   for (int s = 0; s < S; ++s) {
     if (joined_tail[s]) continue;
     const Eigen::Vector3d head = row(rig.bone_heads, s), tail = row(rig.bone_tails, s);
-    if (inside_mesh(reference, tail)) continue;
-    Eigen::Vector3d moved = inward_point(reference, tail, kTailDepth * diag);
+    if (solid.inside(tail)) continue;
+    Eigen::Vector3d moved = inward_point(reference, solid, tail, kTailDepth * diag);
     const double near_end = static_cast<double>(kSamplesPerBone - 2) / (kSamplesPerBone - 1);
-    if (inside_mesh(reference, head + near_end * (tail - head))) {
+    if (solid.inside(head + near_end * (tail - head))) {
       // Only the end is out (a straight part's far end past its cap): back along the bone to
       // where it leaves the mesh, then 0.4 of the part's radius in (its radius: from the
       // bone's middle to the nearest vertex).
       double lo = near_end, hi = 1.0;
       for (int i = 0; i < kBisections; ++i) {
         const double mid = 0.5 * (lo + hi);
-        (inside_mesh(reference, head + mid * (tail - head)) ? lo : hi) = mid;
+        (solid.inside(head + mid * (tail - head)) ? lo : hi) = mid;
       }
       const double length = (tail - head).norm();
       const Eigen::Vector3d middle = head + 0.5 * lo * (tail - head);

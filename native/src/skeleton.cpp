@@ -460,6 +460,7 @@ void place_joints_at_rotation_centres(const Mesh& mesh,
   if (J == 0 || K < 2) return;
   const auto members = inner_vertices(mesh, face_labels, S);
   const double diag = mesh.bbox_diagonal();
+  const WindingNumberTree solid(mesh);  // the inside tests of the bisections below
   for (int j = 0; j < J; ++j) {
     const int p = out.joint_segments(j, 0), c = out.joint_segments(j, 1);
     const Eigen::Vector3d b = out.C.row(j).transpose();
@@ -486,12 +487,12 @@ void place_joints_at_rotation_centres(const Mesh& mesh,
     if (!x.allFinite()) continue;
     if ((x - b).norm() > kMaxJointCentreShift * diag)
       x = b + kMaxJointCentreShift * diag * (x - b).normalized();
-    if (!inside_mesh(mesh, x)) {
-      if (!inside_mesh(mesh, b)) continue;  // an open cut's centroid on the surface: left there
+    if (!solid.inside(x)) {
+      if (!solid.inside(b)) continue;  // an open cut's centroid on the surface: left there
       double lo = 0.0, hi = 1.0;
       for (int i = 0; i < kJointBisections; ++i) {
         const double mid = 0.5 * (lo + hi);
-        (inside_mesh(mesh, b + mid * (x - b)) ? lo : hi) = mid;
+        (solid.inside(b + mid * (x - b)) ? lo : hi) = mid;
       }
       x = b + lo * (x - b);
     }
