@@ -1,6 +1,6 @@
 """Mesh input: arrays and OFF / OBJ / PLY files (polygons are fan-triangulated)."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -15,11 +15,14 @@ class Mesh:
     V: #V by 3 float64 positions. F: #F by 3 int32 triangles.
     face_source: #F int32, the polygon of the file each triangle comes from (identity for
     triangle input).
+    native: the native mesh built when the file was read (a _native.MeshHandle) or None; while
+    it lives, features and segmentation of these V and F reuse it instead of building their own.
     """
 
     V: np.ndarray
     F: np.ndarray
     face_source: np.ndarray
+    native: object = field(default=None, compare=False, repr=False)
 
     @property
     def num_vertices(self):
@@ -47,5 +50,5 @@ def mesh_edges(V, F):
 
 def load_mesh(path):
     """Read and validate an OFF, OBJ or PLY file (format from the extension); returns Mesh."""
-    V, F, face_source = _native.load_mesh_file(str(path))
-    return Mesh(V=V, F=F, face_source=face_source)
+    V, F, face_source, native = _native.load_mesh_file(str(path), with_handle=True)
+    return Mesh(V=V, F=F, face_source=face_source, native=native)

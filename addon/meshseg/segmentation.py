@@ -61,6 +61,8 @@ class Segmenter:
         self.V = as_vertices(V)
         self.F = as_faces(F)
         self.seconds = {}
+        # Built (or found) once; the features and every segment() of this V, F reuse it.
+        self._mesh = _native.MeshHandle(self.V, self.F)
         if H is None:
             if not isinstance(model, BoundaryModel):
                 model = load_model(model)
@@ -74,7 +76,7 @@ class Segmenter:
             self.H = model.evaluate(features.features)
             self.seconds["boundary_function"] = time.perf_counter() - t
         else:
-            self.edges = _native.mesh_edges(self.V, self.F)
+            self.edges = self._mesh.edges()
             self.H = np.ascontiguousarray(H, dtype=np.float64)
             if self.H.shape != (len(self.edges),):
                 raise ValueError(f"H must have one value per edge ({len(self.edges)}), got shape {self.H.shape}")

@@ -7,6 +7,7 @@
 #include "meshseg/edge_features.h"
 #include "meshseg/errors.h"
 #include "option_fields.h"
+#include "shared_mesh.h"
 
 namespace py = pybind11;
 
@@ -73,8 +74,7 @@ void bind_edge_features(py::module_& m) {
         {
           py::gil_scoped_release release;
           begin_stage(progress, "mesh", 1);
-          const Mesh mesh = Mesh::from_arrays(V, F);
-          result = edge_features(mesh, options, progress);
+          result = edge_features(*shared_mesh(V, F), options, progress);
         }
         py::dict seconds;
         for (const auto& [stage, s] : result.seconds) seconds[py::str(stage)] = s;

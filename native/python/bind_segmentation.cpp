@@ -6,6 +6,7 @@
 #include "meshseg/segment_merging.h"
 #include "meshseg/segmentation.h"
 #include "option_fields.h"
+#include "shared_mesh.h"
 
 namespace py = pybind11;
 
@@ -210,8 +211,7 @@ void bind_segmentation(py::module_& m) {
         {
           py::gil_scoped_release release;
           begin_stage(progress, "mesh", 1);
-          const Mesh mesh = Mesh::from_arrays(V, F);
-          result = segment(mesh, H, options, user_regions, progress);
+          result = segment(*shared_mesh(V, F), H, options, user_regions, progress);
         }
         py::dict seconds;
         for (const auto& [stage, s] : result.seconds) seconds[py::str(stage)] = s;
