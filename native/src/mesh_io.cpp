@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -12,6 +13,8 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <string_view>
+#include <type_traits>
 #include <vector>
 
 // Our own small readers instead of OpenMesh::IO: OpenMesh's readers repair what they cannot
@@ -64,18 +67,99 @@ std::string lower_extension(const std::string& path) {
   return ext;
 }
 
-/// OFF, read line by line so that per-face colours after the indices are ignored.
+/// The whole stream (a file: read at once; anything else: to its end).
+std::string read_all(std::istream& in, std::uintmax_t file_size) {
+  std::string text;
+  if (file_size != std::numeric_limits<std::uintmax_t>::max() &&
+      file_size < static_cast<std::uintmax_t>(std::numeric_limits<std::streamsize>::max())) {
+    text.resize(static_cast<size_t>(file_size));
+    in.read(text.data(), static_cast<std::streamsize>(file_size));
+    text.resize(static_cast<size_t>(in.gcount()));
+    if (in.gcount() < static_cast<std::streamsize>(file_size)) return text;
+  }
+  in.clear();
+  std::ostringstream rest;
+  rest << in.rdbuf();  // a file that grew meanwhile, or a pipe
+  return text + rest.str();
+}
+
+/// The lines of a text, split as std::getline splits them (a last line without a newline is
+/// a line; nothing after a final newline is not).
+class LineReader {
+ public:
+  explicit LineReader(std::string_view text) : text_(text) {}
+  bool next(std::string_view& line) {
+    if (pos_ >= text_.size()) return false;
+    const size_t end = text_.find('\n', pos_);
+    const size_t stop = end == std::string_view::npos ? text_.size() : end;
+    line = text_.substr(pos_, stop - pos_);
+    pos_ = end == std::string_view::npos ? text_.size() : end + 1;
+    return true;
+  }
+
+ private:
+  std::string_view text_;
+  size_t pos_ = 0;
+};
+
+bool is_space(char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; }
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+
+/// The next number of a line with std::from_chars, only where `istream >> value` would read the
+/// same characters: then both give the correctly rounded value, i.e. the same one. Anything
+/// else (a '+' sign, inf or nan, an exponent without digits, out of range, no number) returns
+/// false, and the caller reads the line the slow way, with the stream's own result and errors.
+template <typename T>
+bool fast_number(std::string_view line, size_t& pos, T& value) {
+  while (pos < line.size() && is_space(line[pos])) ++pos;
+  if (pos >= line.size()) return false;
+  const char* first = line.data() + pos;
+  const char* last = line.data() + line.size();
+  const char* digits = *first == '-' ? first + 1 : first;
+  if (digits == last) return false;
+  if constexpr (std::is_floating_point_v<T>) {
+    if (!is_digit(*digits) && *digits != '.') return false;
+  } else {
+    if (!is_digit(*digits)) return false;
+  }
+  std::from_chars_result r{};
+  if constexpr (std::is_floating_point_v<T>)
+    r = std::from_chars(first, last, value, std::chars_format::general);
+  else
+    r = std::from_chars(first, last, value);
+  if (r.ec != std::errc()) return false;
+  if constexpr (std::is_floating_point_v<T>) {
+    // The stream would also take an 'e' whose exponent from_chars refused, and then fail.
+    if (r.ptr != last && (*r.ptr == 'e' || *r.ptr == 'E')) return false;
+    if (!std::isfinite(value)) return false;
+  }
+  pos = static_cast<size_t>(r.ptr - line.data());
+  return true;
+}
+
+/// OFF, read line by line so that per-face colours after the indices are ignored. The vertex
+/// and face lines are parsed with from_chars (a stream per line cost about 7 us a line: 11 s
+/// for a 1.6M-vertex file); a line it does not take is read with a stream as before, so values
+/// and error messages are those of the stream.
 PolygonSoup read_off_file(std::istream& in, const std::string& path, std::uintmax_t file_size) {
-  std::string line;
+  const std::string text = read_all(in, file_size);
+  LineReader lines(text);
+  std::string_view view;
   int line_number = 0;
-  auto next_content_line = [&](std::string& out) {
-    while (std::getline(in, out)) {
+  auto next_content_view = [&](std::string_view& out) {
+    while (lines.next(out)) {
       ++line_number;
       const auto hash = out.find('#');
-      if (hash != std::string::npos) out.erase(hash);
-      if (out.find_first_not_of(" \t\r\n") != std::string::npos) return true;
+      if (hash != std::string_view::npos) out = out.substr(0, hash);
+      if (out.find_first_not_of(" \t\r\n") != std::string_view::npos) return true;
     }
     return false;
+  };
+  std::string line;
+  auto next_content_line = [&](std::string& out) {
+    if (!next_content_view(view)) return false;
+    out.assign(view);
+    return true;
   };
   auto where = [&]() { return "line " + std::to_string(line_number) + ": "; };
   if (!next_content_line(line)) fail(path, "empty file");
@@ -101,30 +185,42 @@ PolygonSoup read_off_file(std::istream& in, const std::string& path, std::uintma
   PolygonSoup soup;
   soup.xyz.resize(3 * nv);
   for (long long i = 0; i < nv; ++i) {
-    if (!next_content_line(line))
+    if (!next_content_view(view))
       fail(path, "unexpected end of file after " + std::to_string(i) + " of " +
                      std::to_string(nv) + " vertices");
-    std::istringstream s(line);
-    if (!(s >> soup.xyz[3 * i] >> soup.xyz[3 * i + 1] >> soup.xyz[3 * i + 2]))
+    size_t pos = 0;
+    double* xyz = &soup.xyz[3 * i];
+    if (fast_number(view, pos, xyz[0]) && fast_number(view, pos, xyz[1]) &&
+        fast_number(view, pos, xyz[2]))
+      continue;
+    std::istringstream s{std::string(view)};
+    if (!(s >> xyz[0] >> xyz[1] >> xyz[2]))
       fail(path, where() + "vertex " + std::to_string(i) + " needs three numbers");
   }
   soup.polygons.resize(nf);
   for (long long f = 0; f < nf; ++f) {
-    if (!next_content_line(line))
+    if (!next_content_view(view))
       fail(path, "unexpected end of file after " + std::to_string(f) + " of " +
                      std::to_string(nf) + " faces");
-    std::istringstream s(line);
+    auto& polygon = soup.polygons[f];
+    size_t pos = 0;
     long long n = 0;
+    if (fast_number(view, pos, n) && n >= 3 && n <= static_cast<long long>(view.size()) / 2) {
+      polygon.resize(n);
+      long long k = 0;
+      while (k < n && fast_number(view, pos, polygon[k])) ++k;
+      if (k == n) continue;
+    }
+    std::istringstream s{std::string(view)};
     if (!(s >> n)) fail(path, where() + "face " + std::to_string(f) + " has no vertex count");
     if (n < 3)
       fail(path, where() + "face " + std::to_string(f) + " has " + std::to_string(n) +
                      " vertices (at least 3 needed)");
     // Each index takes at least 2 characters: a larger count cannot be on this line.
-    if (n > static_cast<long long>(line.size()) / 2)
+    if (n > static_cast<long long>(view.size()) / 2)
       fail(path, where() + "face " + std::to_string(f) + " claims " + std::to_string(n) +
-                     " vertices, more than its line of " + std::to_string(line.size()) +
+                     " vertices, more than its line of " + std::to_string(view.size()) +
                      " characters can hold");
-    auto& polygon = soup.polygons[f];
     polygon.resize(n);
     for (long long k = 0; k < n; ++k)
       if (!(s >> polygon[k]))
