@@ -17,8 +17,10 @@ The growth exponent between two sizes is log(t2 / t1) / log(n2 / n1) (1 = linear
 
 Usage: bench/run_scaling_bench.py [--sizes 1,4,16,64] [--features-only] [--timeout S]
                                   [--series mesh,animation] [--addon DIR] [--json FILE]
+                                  [--labels DIR]
 --addon: the meshseg package folder to time (default: this worktree's addon/), e.g. a baseline
-build for before/after figures. Build first (scripts/setup.sh). A benchmark, not a test.
+build for before/after figures. --labels DIR: a first run writes the labels of each size
+there, a later one (another build) prints its Rand index against them. Build first (scripts/setup.sh). A benchmark, not a test.
 """
 
 import argparse
@@ -39,6 +41,8 @@ ANIMATIONS = os.path.join(SHARED, "animations")
 
 MESH_STAGES = ["load", "curvature", "global_curvature", "shape_diameter", "edge_assembly",
                "features", "H", "segment", "write", "total"]
+# Process CPU seconds of the same stages (both cores: up to twice the wall time).
+MESH_CPU_STAGES = ["load_cpu", "features_cpu", "H_cpu", "segment_cpu", "write_cpu", "total_cpu"]
 # segment()'s own stages (Segmentation.seconds), each summed over the levels.
 SEGMENT_STAGES = ["regions", "thinning", "completion", "snake", "labels"]
 ANIM_STAGES = ["load", "reference_features", "frame_features", "segmentation", "skeleton_rig",
@@ -150,42 +154,53 @@ def emit(key, value):
     print(f"{key} {value}", flush=True)
 
 
-def child_mesh(path, features_only, out_dir):
+def child_mesh(path, features_only, out_dir, labels_path=None):
     from meshseg.features import edge_features
     from meshseg.mesh import load_mesh
     from meshseg.model import load_model
     from meshseg.segmentation import Segmenter, write_seg
 
-    start = time.perf_counter()
+    start, start_cpu = time.perf_counter(), time.process_time()
+    marks = {}
+
+    def begin():
+        marks["t"], marks["c"] = time.perf_counter(), time.process_time()
+
+    def end(stage):  # wall seconds, and the process's CPU seconds (both cores) as stage_cpu
+        emit(stage, time.perf_counter() - marks["t"])
+        emit(stage + "_cpu", time.process_time() - marks["c"])
+
     model = load_model(None)
-    t = time.perf_counter()
+    begin()
     mesh = load_mesh(path)
-    emit("load", time.perf_counter() - t)
+    end("load")
     emit("vertices", len(mesh.V))
     emit("faces", len(mesh.F))
-    t = time.perf_counter()
+    begin()
     features = edge_features(mesh.V, mesh.F)
-    emit("features", time.perf_counter() - t)
+    end("features")
     for stage, seconds in features.seconds.items():
         emit(stage, seconds)
-    t = time.perf_counter()
+    begin()
     H = model.evaluate(features.features)
-    emit("H", time.perf_counter() - t)
+    end("H")
     edges = features.edges
     del features
     emit("peak_gb", peak_memory_gb())
     if not features_only:
-        t, cpu = time.perf_counter(), time.process_time()
+        begin()
         result = Segmenter(mesh.V, mesh.F, H=H).segment()
-        emit("segment", time.perf_counter() - t)
-        emit("segment_cpu", time.process_time() - cpu)
+        end("segment")
         for stage in SEGMENT_STAGES:  # summed over the levels (which run in parallel)
             emit("seg_" + stage, result.seconds.get(stage, 0.0))
-        t = time.perf_counter()
+        begin()
         write_seg(os.path.join(out_dir, "out.seg"), result.face_labels)
-        emit("write", time.perf_counter() - t)
+        end("write")
+        if labels_path:
+            write_seg(labels_path, result.face_labels)
         emit("segments", result.num_segments)
     emit("total", time.perf_counter() - start)
+    emit("total_cpu", time.process_time() - start_cpu)
     emit("peak_gb", peak_memory_gb())
     del edges
 
@@ -261,6 +276,19 @@ def run_child(argv, addon, timeout):
 # Tables
 
 
+def rand_index(a, b):
+    """Rand index of two face labellings (pairs of faces on which they agree), by counts."""
+    if len(a) != len(b):
+        return 0.0
+    n = len(a)
+    _, joint = np.unique(np.stack([a, b], axis=1), axis=0, return_counts=True)
+    _, ca = np.unique(a, return_counts=True)
+    _, cb = np.unique(b, return_counts=True)
+    pairs = lambda c: float((c.astype(np.float64) * (c - 1) / 2).sum())  # noqa: E731
+    total = n * (n - 1) / 2
+    return 1.0 - (pairs(ca) + pairs(cb) - 2 * pairs(joint)) / total if total else 1.0
+
+
 def exponent(t1, t2, n1, n2):
     if not (t1 and t2 and t1 > 0 and t2 > 0) or n1 == n2:
         return None
@@ -298,13 +326,17 @@ def main():
     parser.add_argument("--addon", default=os.path.join(ROOT, "addon"),
                         help="folder holding the meshseg package to time")
     parser.add_argument("--json", help="also write the figures to this JSON file")
+    parser.add_argument("--labels", help="folder: write each size's face labels there (x1.seg, "
+                        "x4.seg, ...) and, for the sizes it already holds, print the Rand index "
+                        "of the new labels against them (1 = identical)")
     parser.add_argument("--child", nargs="+", help=argparse.SUPPRESS)
     args = parser.parse_args()
 
     if args.child:
         kind = args.child[0]
         if kind == "mesh":
-            child_mesh(args.child[1], args.features_only, args.child[2])
+            child_mesh(args.child[1], args.features_only, args.child[2],
+                       args.child[3] if len(args.child) > 3 else None)
         else:
             child_animation(args.child[1], args.child[2], int(args.child[3]))
         return 0
@@ -315,15 +347,29 @@ def main():
             factors = [int(s) for s in args.sizes.split(",")]
             paths = subdivision_series(folder, factors)
             rows = []
+            if args.labels:
+                os.makedirs(args.labels, exist_ok=True)
             for factor in factors:
                 argv = ["--child", "mesh", paths[factor], folder]
+                new_labels = os.path.join(folder, f"x{factor}.seg")
+                if args.labels:
+                    argv.append(new_labels)
                 if args.features_only:
                     argv.insert(0, "--features-only")
                 r = run_child(argv, args.addon, args.timeout)
+                if args.labels and os.path.exists(new_labels):
+                    kept = os.path.join(args.labels, f"x{factor}.seg")
+                    if os.path.exists(kept):
+                        r["rand_index"] = rand_index(np.loadtxt(kept, dtype=np.int64),
+                                                     np.loadtxt(new_labels, dtype=np.int64))
+                    else:
+                        os.replace(new_labels, kept)
                 rows.append((f"284 x{factor}", r))
                 print(f"284 x{factor}: " + ", ".join(f"{k} {v:.3f}" if isinstance(v, float) else
                                                     f"{k} {v}" for k, v in r.items()), flush=True)
             print_table(rows, MESH_STAGES, "vertices", "segmentation series (seconds)")
+            print_table(rows, MESH_CPU_STAGES, "vertices",
+                        "segmentation series (process CPU seconds)")
             print_table(rows, ["segment", "segment_cpu"] + ["seg_" + s for s in SEGMENT_STAGES],
                         "vertices", "segment() stages (seconds; stages summed over the levels)")
             report["mesh"] = dict(rows)

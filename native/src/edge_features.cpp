@@ -7,6 +7,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <chrono>
@@ -120,25 +121,51 @@ MatrixXdRow compute_vertex_criteria(const Mesh& mesh, const FeatureOptions& opti
                                     const MatrixXdRow* reference,
                                     std::vector<std::pair<std::string, double>>& seconds,
                                     Progress* progress = nullptr) {
-  begin_stage(progress, "curvature", 1);
-  check_cancelled(progress);
-  auto start = Clock::now();
-  // k1 and k2 only: the criteria do not use the directions.
-  const PrincipalCurvatures curvature = principal_curvature_values(mesh, options.curvature);
-  seconds.emplace_back("curvature", seconds_since(start));
-  advance_stage(progress);
-
+  // The shape diameter does not depend on the curvature: with nobody watching the progress, it
+  // runs alongside the curvature and global curvature, whose serial parts (the centre net, the
+  // sample grouping) would leave a core idle. (A progress has one stage at a time, so a watched
+  // call runs them one after the other.) Each is deterministic, so the values are the same;
+  // their seconds then overlap.
+  const bool alongside = reference == nullptr && progress == nullptr;
+  VectorXd sdf;
+  double sdf_seconds = 0.0;
+  tbb::task_group group;
+  if (alongside)
+    group.run([&] {
+      const auto t = Clock::now();
+      sdf = shape_diameter(mesh, options.shape_diameter).vertex_normalized;
+      sdf_seconds = seconds_since(t);
+    });
   MatrixXdRow C;
-  curvature_criteria(curvature.k1, curvature.k2, C);
-  if (reference) {
-    copy_pose_invariant_criteria(*reference, C);
-  } else {
-    start = Clock::now();
-    const VectorXd mean = C.col(kMean);
-    C.col(kGlobalCurvature) = global_curvature(mesh, mean, options.global_curvature, progress);
-    seconds.emplace_back("global_curvature", seconds_since(start));
+  try {
+    begin_stage(progress, "curvature", 1);
+    check_cancelled(progress);
+    auto start = Clock::now();
+    // k1 and k2 only: the criteria do not use the directions.
+    const PrincipalCurvatures curvature = principal_curvature_values(mesh, options.curvature);
+    seconds.emplace_back("curvature", seconds_since(start));
+    advance_stage(progress);
 
-    start = Clock::now();
+    curvature_criteria(curvature.k1, curvature.k2, C);
+    if (reference) {
+      copy_pose_invariant_criteria(*reference, C);
+    } else {
+      start = Clock::now();
+      const VectorXd mean = C.col(kMean);
+      C.col(kGlobalCurvature) = global_curvature(mesh, mean, options.global_curvature, progress);
+      seconds.emplace_back("global_curvature", seconds_since(start));
+    }
+  } catch (...) {
+    group.cancel();
+    group.wait();
+    throw;
+  }
+  group.wait();  // rethrows what the shape diameter threw
+  if (alongside) {
+    C.col(kShapeDiameter) = sdf;
+    seconds.emplace_back("shape_diameter", sdf_seconds);
+  } else if (!reference) {
+    const auto start = Clock::now();
     C.col(kShapeDiameter) =
         shape_diameter(mesh, options.shape_diameter, progress).vertex_normalized;
     seconds.emplace_back("shape_diameter", seconds_since(start));
