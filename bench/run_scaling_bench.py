@@ -3,9 +3,11 @@
 
 Segmentation series: a shared Princeton model (284.off, the armadillo, 25k vertices) and the
 same mesh subdivided (each triangle into 4 at its edge midpoints) x4, x16, x64 faces, written
-to a temporary folder. Per size, in a fresh process: load, the features (each criterion:
-curvature, global curvature, shape diameter, edge assembly), H, segment(), write, and the
-process's peak memory (VmHWM); segment()'s CPU seconds and its stages (summed over the levels).
+to a temporary folder. Per size, in a fresh process: load, the features and H (as segment()
+computes them, together: "features" includes H; each criterion: curvature, global curvature,
+shape diameter, edge assembly and H), segment(), write, and the process's peak memory
+(VmHWM); wall and CPU seconds of each, and segment()'s stages (summed over the levels).
+--features-only: load, the features (the #E by 33 matrix) and H apart, no segment().
 
 Animation series: the shared sequences (crane 10k vertices x 175 frames, pdance 7k x 201), the
 crane at a quarter, half and all of its frames, and a synthetic 100k-vertex x 250-frame sequence
@@ -176,20 +178,27 @@ def child_mesh(path, features_only, out_dir, labels_path=None):
     end("load")
     emit("vertices", len(mesh.V))
     emit("faces", len(mesh.F))
-    begin()
-    features = edge_features(mesh.V, mesh.F)
-    end("features")
-    for stage, seconds in features.seconds.items():
-        emit(stage, seconds)
-    begin()
-    H = model.evaluate(features.features)
-    end("H")
-    edges = features.edges
-    del features
+    if features_only:
+        begin()
+        features = edge_features(mesh.V, mesh.F)
+        end("features")
+        for stage, seconds in features.seconds.items():
+            emit(stage, seconds)
+        begin()
+        model.evaluate(features.features)
+        end("H")
+        del features
+    else:
+        # As segment() does it: features and H together, block by block ("features" includes H).
+        begin()
+        segmenter = Segmenter(mesh.V, mesh.F, model=model)
+        end("features")
+        for stage, seconds in segmenter.feature_seconds.items():
+            emit(stage, seconds)
     emit("peak_gb", peak_memory_gb())
     if not features_only:
         begin()
-        result = Segmenter(mesh.V, mesh.F, H=H).segment()
+        result = segmenter.segment()
         end("segment")
         for stage in SEGMENT_STAGES:  # summed over the levels (which run in parallel)
             emit("seg_" + stage, result.seconds.get(stage, 0.0))
@@ -202,7 +211,6 @@ def child_mesh(path, features_only, out_dir, labels_path=None):
     emit("total", time.perf_counter() - start)
     emit("total_cpu", time.process_time() - start_cpu)
     emit("peak_gb", peak_memory_gb())
-    del edges
 
 
 def child_animation(mesh_path, frames_path, max_frames):

@@ -70,3 +70,17 @@ def edge_features(V, F, progress=None, **options):
         criterion_names=criterion_names(),
         seconds=dict(seconds),
     )
+
+
+def boundary_function(V, F, model, progress=None, **options):
+    """(edges #E by 2, H #E, seconds per stage): model.evaluate(edge_features(V, F).features),
+    the same values, computed block by block in C++ so that the #E by 33 feature matrix (1.3 GB
+    at 1.6M vertices) is never held. model: a model.BoundaryModel; options and progress as
+    edge_features()."""
+    try:
+        E, H, _, seconds = _native.boundary_function(
+            as_vertices(V), as_faces(F), model.feature, model.threshold, model.polarity,
+            model.alpha, len(model.feature_names), dict(options), progress)
+    except _native.Cancelled:
+        raise Cancelled("edge_features cancelled") from None
+    return E, H, dict(seconds)

@@ -11,7 +11,7 @@ import numpy as np
 from . import _native
 from ._arrays import as_faces, as_vertices
 from .errors import Cancelled
-from .features import edge_features
+from .features import boundary_function
 from .model import BoundaryModel, load_model
 
 
@@ -61,20 +61,21 @@ class Segmenter:
         self.V = as_vertices(V)
         self.F = as_faces(F)
         self.seconds = {}
+        self.feature_seconds = {}  # per native feature stage, when the features are computed here
         # Built (or found) once; the features and every segment() of this V, F reuse it.
         self._mesh = _native.MeshHandle(self.V, self.F)
         if H is None:
             if not isinstance(model, BoundaryModel):
                 model = load_model(model)
             t = time.perf_counter()
-            features = edge_features(self.V, self.F, progress=progress, **feature_options)
+            # Features and H together, block by block (the #E by 33 matrix is never held).
+            self.edges, self.H, stages = boundary_function(self.V, self.F, model,
+                                                           progress=progress, **feature_options)
             self.seconds["features"] = time.perf_counter() - t
+            self.seconds["boundary_function"] = 0.0  # included in features
+            self.feature_seconds = stages
             if progress is not None and progress.cancelled:
                 raise Cancelled("cancelled")
-            self.edges = features.edges
-            t = time.perf_counter()
-            self.H = model.evaluate(features.features)
-            self.seconds["boundary_function"] = time.perf_counter() - t
         else:
             self.edges = self._mesh.edges()
             self.H = np.ascontiguousarray(H, dtype=np.float64)

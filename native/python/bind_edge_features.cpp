@@ -8,6 +8,7 @@
 #include "meshseg/errors.h"
 #include "option_fields.h"
 #include "shared_mesh.h"
+#include "stump_arrays.h"
 
 namespace py = pybind11;
 
@@ -86,6 +87,33 @@ void bind_edge_features(py::module_& m) {
       "Edge features of a triangle mesh: returns (E #E by 2, X #E by 33, vertex criteria #V by "
       "8, seconds per stage). progress: a Progress (stages mesh, curvature, global_curvature, "
       "shape_diameter, edge_assembly), or None.");
+
+  m.def(
+      "boundary_function",
+      [](const MatrixX3d& V, const MatrixX3i& F, const VectorXi& feature,
+         const VectorXd& threshold, const VectorXi& polarity, const VectorXd& alpha,
+         int num_features, const py::dict& options_dict, Progress* progress) {
+        const auto options = options_from_dict(feature_option_fields(), options_dict, "feature");
+        const BoostedStumps model =
+            stumps_from_arrays(feature, threshold, polarity, alpha, num_features);
+        BoundaryFunction result;
+        {
+          py::gil_scoped_release release;
+          begin_stage(progress, "mesh", 1);
+          result = boundary_function(*shared_mesh(V, F), model, options, progress);
+        }
+        py::dict seconds;
+        for (const auto& [stage, s] : result.seconds) seconds[py::str(stage)] = s;
+        return py::make_tuple(std::move(result.edges), std::move(result.H),
+                              std::move(result.vertex_criteria), seconds);
+      },
+      py::arg("V"), py::arg("F"), py::arg("feature"), py::arg("threshold"), py::arg("polarity"),
+      py::arg("alpha"), py::arg("num_features"), py::arg("options") = py::dict(),
+      py::arg("progress") = static_cast<Progress*>(nullptr),
+      "H of every edge under the model's stumps, from features assembled block by block (the "
+      "#E by 33 matrix is never held; the values of evaluate_boundary_function(edge_features)): "
+      "returns (E #E by 2, H #E, vertex criteria #V by 8, seconds per stage). progress: as "
+      "edge_features'.");
 }
 
 }  // namespace meshseg::python

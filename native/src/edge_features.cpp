@@ -173,6 +173,9 @@ MatrixXdRow compute_vertex_criteria(const Mesh& mesh, const FeatureOptions& opti
   return C;
 }
 
+/// Edges per block of boundary_function() (1 MB of features: stays in cache).
+constexpr int kAssemblyBlock = 4096;
+
 /// The edges sorted by the spatial rank (Mesh::spatial_vertex_order) of their lower-ranked
 /// end, ties by edge index: a counting sort, linear in #E.
 std::vector<int> spatial_edge_order(const Mesh& mesh) {
@@ -442,6 +445,54 @@ void vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference_criter
 
 EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options, Progress* progress) {
   return compute_edge_features(mesh, options, nullptr, progress);
+}
+
+BoundaryFunction boundary_function(const Mesh& mesh, const BoostedStumps& model,
+                                   const FeatureOptions& options, Progress* progress) {
+  BoundaryFunction out;
+  if (options.edge_radius != 0.0 || mesh.num_edges() == 0) {
+    // The surface-scope assembly works on every edge at once (it shares disc means).
+    EdgeFeatures features = compute_edge_features(mesh, options, nullptr, progress);
+    out.H = evaluate(model, features.features);
+    out.edges = std::move(features.edges);
+    out.vertex_criteria = std::move(features.vertex_criteria);
+    out.seconds = std::move(features.seconds);
+    return out;
+  }
+  if (model.num_features != kNumEdgeFeatures)
+    throw InvalidInput("X has " + std::to_string(kNumEdgeFeatures) +
+                       " feature columns but the model expects " +
+                       std::to_string(model.num_features));
+  out.vertex_criteria = compute_vertex_criteria(mesh, options, nullptr, out.seconds, progress);
+  begin_stage(progress, "edge_assembly", mesh.num_edges());
+  const auto start = Clock::now();
+  out.edges = mesh.edges();
+  const int ne = mesh.num_edges();
+  out.H.resize(ne);
+  const std::vector<int> order = spatial_edge_order(mesh);
+  // Edges in the spatial order, as edge_features(); per edge its row of a block, then H of the
+  // block's rows (evaluate is row by row: the same value as over the whole matrix).
+  tbb::enumerable_thread_specific<MatrixXdRow> blocks(
+      [] { return MatrixXdRow(kAssemblyBlock, kNumEdgeFeatures); });
+  tbb::parallel_for(tbb::blocked_range<int>(0, ne, kAssemblyBlock), [&](const tbb::blocked_range<int>& r) {
+    MatrixXdRow& block = blocks.local();
+    const int n = static_cast<int>(r.size());
+    for (int i = 0; i < n; ++i) {
+      const int e = order[r.begin() + i];
+      assemble_edge_features(mesh, out.vertex_criteria, e, e + 1, block.middleRows(i, 1));
+    }
+    if (!block.topRows(n).allFinite())
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < kNumEdgeFeatures; ++j)
+          if (!std::isfinite(block(i, j)))  // evaluate()'s message, with the edge's own row
+            throw InvalidInput("X(" + std::to_string(order[r.begin() + i]) + ", " +
+                               std::to_string(j) + ") is not finite");
+    const VectorXd h = evaluate(model, block.topRows(n));
+    for (int i = 0; i < n; ++i) out.H(order[r.begin() + i]) = h(i);
+    advance_stage(progress, n);
+  });
+  out.seconds.emplace_back("edge_assembly", seconds_since(start));
+  return out;
 }
 
 EdgeFeatures edge_features_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,

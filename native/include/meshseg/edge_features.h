@@ -29,6 +29,7 @@
 
 #include "meshseg/curvature.h"
 #include "meshseg/global_curvature.h"
+#include "meshseg/adaboost.h"
 #include "meshseg/mesh.h"
 #include "meshseg/progress.h"
 #include "meshseg/shape_diameter.h"
@@ -112,5 +113,21 @@ void vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference_criter
 /// matrix of a 100k-vertex frame, 80 MB, is never written).
 void assemble_edge_features(const Mesh& mesh, const MatrixXdRow& C, int begin, int end,
                             Eigen::Ref<MatrixXdRow> features);
+
+/// The learned boundary function of every edge and what it was computed from.
+struct BoundaryFunction {
+  MatrixX2i edges;              ///< #E by 2 (a < b), Mesh::edges()
+  VectorXd H;                   ///< #E, evaluate(model, features), in [-1, 1]
+  MatrixXdRow vertex_criteria;  ///< #V by 8, columns as criterion_names()
+  /// Wall-clock seconds per stage: those of edge_features(), edge_assembly including H.
+  std::vector<std::pair<std::string, double>> seconds;
+};
+
+/// \brief evaluate(model, edge_features(mesh, options, progress).features) (the same values)
+/// with the edges' features assembled and evaluated block by block, so that the #E by 33
+/// matrix (1.3 GB at 1.6M vertices) is never held. Throws as edge_features() and evaluate().
+BoundaryFunction boundary_function(const Mesh& mesh, const BoostedStumps& model,
+                                   const FeatureOptions& options = {},
+                                   Progress* progress = nullptr);
 
 }  // namespace meshseg
