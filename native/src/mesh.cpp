@@ -9,6 +9,7 @@
 
 #include <OpenMesh/Core/System/omstream.hh>
 #include <tbb/parallel_sort.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -144,68 +145,79 @@ Mesh Mesh::from_arrays(const MatrixX3d& V, const MatrixX3i& F) {
   m.F_ = F;
 
   m.set_positions_and_scale(V);
+  const int nf = static_cast<int>(F.rows()), nv = static_cast<int>(V.rows());
 
-  OpenMeshTriMesh& om = m.mesh_;
-  om.reserve(V.rows(), 3 * F.rows() / 2 + 3, F.rows());
-  for (Eigen::Index i = 0; i < V.rows(); ++i)
-    om.add_vertex(OpenMesh::Vec3d(m.Vn_(i, 0), m.Vn_(i, 1), m.Vn_(i, 2)));
-  {
-    SilenceOpenMeshErrors silence;
-    for (int f = 0; f < static_cast<int>(F.rows()); ++f) {
-      const auto fh = om.add_face(om.vertex_handle(F(f, 0)), om.vertex_handle(F(f, 1)),
-                                  om.vertex_handle(F(f, 2)));
-      if (!fh.is_valid())
-        throw InvalidInput(face_text(f, F) +
-                           " cannot be added: it makes a non-manifold edge or vertex, or its "
-                           "orientation contradicts a neighbouring face (or it duplicates one)");
-    }
-  }
+  // The vertex-face table and the spatial orders need only V and F: they are built alongside
+  // the OpenMesh connectivity, which is serial (and half of the build on a large mesh).
+  tbb::task_group group;
+  group.run([&m, &F, nf, nv] {
+    // Faces around each vertex (compressed rows) with the vertex's corner in each.
+    m.vf_offsets_.assign(nv + 1, 0);
+    for (int f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) ++m.vf_offsets_[F(f, k) + 1];
+    for (int v = 0; v < nv; ++v) m.vf_offsets_[v + 1] += m.vf_offsets_[v];
+    m.vf_faces_.resize(m.vf_offsets_[nv]);
+    m.vf_corners_.resize(m.vf_offsets_[nv]);
+    std::vector<int> fill(m.vf_offsets_.begin(), m.vf_offsets_.end() - 1);
+    for (int f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int slot = fill[F(f, k)]++;
+        m.vf_faces_[slot] = f;
+        m.vf_corners_[slot] = static_cast<signed char>(k);
+      }
 
-  // Canonical edges.
-  m.E_.resize(om.n_edges(), 2);
-  for (const auto eh : om.edges()) {
-    const int a = eh.v0().idx(), b = eh.v1().idx();
-    m.E_(eh.idx(), 0) = std::min(a, b);
-    m.E_(eh.idx(), 1) = std::max(a, b);
-  }
-
-  m.compute_normals_and_areas();
-  const int nf = m.num_faces(), nv = m.num_vertices();
-
-  // Vertex adjacency (compressed rows) for graph algorithms that should not walk halfedges.
-  m.adj_offsets_.assign(nv + 1, 0);
-  for (int e = 0; e < m.num_edges(); ++e) {
-    ++m.adj_offsets_[m.E_(e, 0) + 1];
-    ++m.adj_offsets_[m.E_(e, 1) + 1];
-  }
-  for (int v = 0; v < nv; ++v) m.adj_offsets_[v + 1] += m.adj_offsets_[v];
-  m.adj_targets_.resize(m.adj_offsets_[nv]);
-  std::vector<int> fill(m.adj_offsets_.begin(), m.adj_offsets_.end() - 1);
-  for (int e = 0; e < m.num_edges(); ++e) {
-    m.adj_targets_[fill[m.E_(e, 0)]++] = m.E_(e, 1);
-    m.adj_targets_[fill[m.E_(e, 1)]++] = m.E_(e, 0);
-  }
-
-  // Faces around each vertex (compressed rows) with the vertex's corner in each.
-  m.vf_offsets_.assign(nv + 1, 0);
-  for (int f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) ++m.vf_offsets_[F(f, k) + 1];
-  for (int v = 0; v < nv; ++v) m.vf_offsets_[v + 1] += m.vf_offsets_[v];
-  m.vf_faces_.resize(m.vf_offsets_[nv]);
-  m.vf_corners_.resize(m.vf_offsets_[nv]);
-  fill.assign(m.vf_offsets_.begin(), m.vf_offsets_.end() - 1);
-  for (int f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int slot = fill[F(f, k)]++;
-      m.vf_faces_[slot] = f;
-      m.vf_corners_[slot] = static_cast<signed char>(k);
+    m.vertex_order_ = spatial_order(m.Vn_);
+    MatrixX3d centroids(nf, 3);
+    for (int f = 0; f < nf; ++f)
+      centroids.row(f) = (m.Vn_.row(F(f, 0)) + m.Vn_.row(F(f, 1)) + m.Vn_.row(F(f, 2))) / 3.0;
+    m.face_order_ = spatial_order(centroids);
+  });
+  try {
+    OpenMeshTriMesh& om = m.mesh_;
+    om.reserve(V.rows(), 3 * F.rows() / 2 + 3, F.rows());
+    for (Eigen::Index i = 0; i < V.rows(); ++i)
+      om.add_vertex(OpenMesh::Vec3d(m.Vn_(i, 0), m.Vn_(i, 1), m.Vn_(i, 2)));
+    {
+      SilenceOpenMeshErrors silence;
+      for (int f = 0; f < nf; ++f) {
+        const auto fh = om.add_face(om.vertex_handle(F(f, 0)), om.vertex_handle(F(f, 1)),
+                                    om.vertex_handle(F(f, 2)));
+        if (!fh.is_valid())
+          throw InvalidInput(face_text(f, F) +
+                             " cannot be added: it makes a non-manifold edge or vertex, or its "
+                             "orientation contradicts a neighbouring face (or it duplicates one)");
+      }
     }
 
-  m.vertex_order_ = spatial_order(m.Vn_);
-  MatrixX3d centroids(nf, 3);
-  for (int f = 0; f < nf; ++f)
-    centroids.row(f) = (m.Vn_.row(F(f, 0)) + m.Vn_.row(F(f, 1)) + m.Vn_.row(F(f, 2))) / 3.0;
-  m.face_order_ = spatial_order(centroids);
+    // Canonical edges.
+    m.E_.resize(om.n_edges(), 2);
+    for (const auto eh : om.edges()) {
+      const int a = eh.v0().idx(), b = eh.v1().idx();
+      m.E_(eh.idx(), 0) = std::min(a, b);
+      m.E_(eh.idx(), 1) = std::max(a, b);
+    }
+
+    m.compute_normals_and_areas();
+
+    // Vertex adjacency (compressed rows) for graph algorithms that should not walk halfedges.
+    m.adj_offsets_.assign(nv + 1, 0);
+    for (int e = 0; e < m.num_edges(); ++e) {
+      ++m.adj_offsets_[m.E_(e, 0) + 1];
+      ++m.adj_offsets_[m.E_(e, 1) + 1];
+    }
+    for (int v = 0; v < nv; ++v) m.adj_offsets_[v + 1] += m.adj_offsets_[v];
+    m.adj_targets_.resize(m.adj_offsets_[nv]);
+    std::vector<int> fill(m.adj_offsets_.begin(), m.adj_offsets_.end() - 1);
+    for (int e = 0; e < m.num_edges(); ++e) {
+      m.adj_targets_[fill[m.E_(e, 0)]++] = m.E_(e, 1);
+      m.adj_targets_[fill[m.E_(e, 1)]++] = m.E_(e, 0);
+    }
+  } catch (...) {
+    group.cancel();
+    group.wait();
+    throw;
+  }
+  group.wait();
   return m;
 }
 
