@@ -477,6 +477,7 @@ BoundaryFunction boundary_function(const Mesh& mesh, const BoostedStumps& model,
   tbb::parallel_for(tbb::blocked_range<int>(0, ne, kAssemblyBlock), [&](const tbb::blocked_range<int>& r) {
     MatrixXdRow& block = blocks.local();
     const int n = static_cast<int>(r.size());
+    if (block.rows() < n) block.resize(n, kNumEdgeFeatures);  // a guard: chunks fit the block
     for (int i = 0; i < n; ++i) {
       const int e = order[r.begin() + i];
       assemble_edge_features(mesh, out.vertex_criteria, e, e + 1, block.middleRows(i, 1));
@@ -490,7 +491,7 @@ BoundaryFunction boundary_function(const Mesh& mesh, const BoostedStumps& model,
     const VectorXd h = evaluate(model, block.topRows(n));
     for (int i = 0; i < n; ++i) out.H(order[r.begin() + i]) = h(i);
     advance_stage(progress, n);
-  });
+  }, tbb::simple_partitioner());  // chunks of at most kAssemblyBlock edges: the block's rows
   out.seconds.emplace_back("edge_assembly", seconds_since(start));
   return out;
 }
