@@ -24,6 +24,10 @@ class Mesh:
     face_source: np.ndarray
     native: object = field(default=None, compare=False, repr=False)
 
+    def __reduce__(self):
+        # Pickled and copied without the native mesh (a process-local object): the arrays alone.
+        return (Mesh, (self.V, self.F, self.face_source))
+
     @property
     def num_vertices(self):
         return len(self.V)

@@ -46,3 +46,19 @@ def test_results_with_and_without_a_shared_mesh_are_identical(tmp_path):
     assert (shared.face_labels == alone.face_labels).all()
     assert (shared.vertex_labels == alone.vertex_labels).all()
     assert (edge_features(V2, F2).features == shared_features).all()
+
+
+def test_a_loaded_mesh_pickles_and_copies_without_its_native_mesh(tmp_path):
+    import copy
+    import pickle
+
+    V, F, _ = waisted_tube(segments=16, stations=25)
+    path = tmp_path / "tube.off"
+    with open(path, "w") as out:
+        out.write(f"OFF\n{len(V)} {len(F)} 0\n")
+        np.savetxt(out, V, fmt="%.17g")
+        np.savetxt(out, np.column_stack([np.full(len(F), 3), F]), fmt="%d")
+    mesh = meshseg.load_mesh(path)
+    for other in (pickle.loads(pickle.dumps(mesh)), copy.deepcopy(mesh), copy.copy(mesh)):
+        assert other.native is None and (other.F == mesh.F).all()
+        assert (other.V == mesh.V).all() and (other.face_source == mesh.face_source).all()
