@@ -36,7 +36,7 @@ void bind_mesh(py::module_& m) {
 
   m.def(
       "load_mesh_file",
-      [](const std::string& path, bool with_handle) {
+      [](const std::string& path, bool with_handle) -> py::tuple {
         LoadedMesh loaded;
         MeshHandle handle;
         {
