@@ -7,6 +7,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <chrono>
@@ -120,31 +121,60 @@ MatrixXdRow compute_vertex_criteria(const Mesh& mesh, const FeatureOptions& opti
                                     const MatrixXdRow* reference,
                                     std::vector<std::pair<std::string, double>>& seconds,
                                     Progress* progress = nullptr) {
-  begin_stage(progress, "curvature", 1);
-  check_cancelled(progress);
-  auto start = Clock::now();
-  // k1 and k2 only: the criteria do not use the directions.
-  const PrincipalCurvatures curvature = principal_curvature_values(mesh, options.curvature);
-  seconds.emplace_back("curvature", seconds_since(start));
-  advance_stage(progress);
-
+  // The shape diameter does not depend on the curvature: with nobody watching the progress, it
+  // runs alongside the curvature and global curvature, whose serial parts (the centre net, the
+  // sample grouping) would leave a core idle. (A progress has one stage at a time, so a watched
+  // call runs them one after the other.) Each is deterministic, so the values are the same;
+  // their seconds then overlap.
+  const bool alongside = reference == nullptr && progress == nullptr;
+  VectorXd sdf;
+  double sdf_seconds = 0.0;
+  tbb::task_group group;
+  if (alongside)
+    group.run([&] {
+      const auto t = Clock::now();
+      sdf = shape_diameter(mesh, options.shape_diameter).vertex_normalized;
+      sdf_seconds = seconds_since(t);
+    });
   MatrixXdRow C;
-  curvature_criteria(curvature.k1, curvature.k2, C);
-  if (reference) {
-    copy_pose_invariant_criteria(*reference, C);
-  } else {
-    start = Clock::now();
-    const VectorXd mean = C.col(kMean);
-    C.col(kGlobalCurvature) = global_curvature(mesh, mean, options.global_curvature, progress);
-    seconds.emplace_back("global_curvature", seconds_since(start));
+  try {
+    begin_stage(progress, "curvature", 1);
+    check_cancelled(progress);
+    auto start = Clock::now();
+    // k1 and k2 only: the criteria do not use the directions.
+    const PrincipalCurvatures curvature = principal_curvature_values(mesh, options.curvature);
+    seconds.emplace_back("curvature", seconds_since(start));
+    advance_stage(progress);
 
-    start = Clock::now();
+    curvature_criteria(curvature.k1, curvature.k2, C);
+    if (reference) {
+      copy_pose_invariant_criteria(*reference, C);
+    } else {
+      start = Clock::now();
+      const VectorXd mean = C.col(kMean);
+      C.col(kGlobalCurvature) = global_curvature(mesh, mean, options.global_curvature, progress);
+      seconds.emplace_back("global_curvature", seconds_since(start));
+    }
+  } catch (...) {
+    group.cancel();
+    group.wait();
+    throw;
+  }
+  group.wait();  // rethrows what the shape diameter threw
+  if (alongside) {
+    C.col(kShapeDiameter) = sdf;
+    seconds.emplace_back("shape_diameter", sdf_seconds);
+  } else if (!reference) {
+    const auto start = Clock::now();
     C.col(kShapeDiameter) =
         shape_diameter(mesh, options.shape_diameter, progress).vertex_normalized;
     seconds.emplace_back("shape_diameter", seconds_since(start));
   }
   return C;
 }
+
+/// Edges per block of boundary_function() (1 MB of features: stays in cache).
+constexpr int kAssemblyBlock = 4096;
 
 /// The edges sorted by the spatial rank (Mesh::spatial_vertex_order) of their lower-ranked
 /// end, ties by edge index: a counting sort, linear in #E.
@@ -415,6 +445,55 @@ void vertex_criteria_posed(const Mesh& mesh, const MatrixXdRow& reference_criter
 
 EdgeFeatures edge_features(const Mesh& mesh, const FeatureOptions& options, Progress* progress) {
   return compute_edge_features(mesh, options, nullptr, progress);
+}
+
+BoundaryFunction boundary_function(const Mesh& mesh, const BoostedStumps& model,
+                                   const FeatureOptions& options, Progress* progress) {
+  BoundaryFunction out;
+  if (options.edge_radius != 0.0 || mesh.num_edges() == 0) {
+    // The surface-scope assembly works on every edge at once (it shares disc means).
+    EdgeFeatures features = compute_edge_features(mesh, options, nullptr, progress);
+    out.H = evaluate(model, features.features);
+    out.edges = std::move(features.edges);
+    out.vertex_criteria = std::move(features.vertex_criteria);
+    out.seconds = std::move(features.seconds);
+    return out;
+  }
+  if (model.num_features != kNumEdgeFeatures)
+    throw InvalidInput("X has " + std::to_string(kNumEdgeFeatures) +
+                       " feature columns but the model expects " +
+                       std::to_string(model.num_features));
+  out.vertex_criteria = compute_vertex_criteria(mesh, options, nullptr, out.seconds, progress);
+  begin_stage(progress, "edge_assembly", mesh.num_edges());
+  const auto start = Clock::now();
+  out.edges = mesh.edges();
+  const int ne = mesh.num_edges();
+  out.H.resize(ne);
+  const std::vector<int> order = spatial_edge_order(mesh);
+  // Edges in the spatial order, as edge_features(); per edge its row of a block, then H of the
+  // block's rows (evaluate is row by row: the same value as over the whole matrix).
+  tbb::enumerable_thread_specific<MatrixXdRow> blocks(
+      [] { return MatrixXdRow(kAssemblyBlock, kNumEdgeFeatures); });
+  tbb::parallel_for(tbb::blocked_range<int>(0, ne, kAssemblyBlock), [&](const tbb::blocked_range<int>& r) {
+    MatrixXdRow& block = blocks.local();
+    const int n = static_cast<int>(r.size());
+    if (block.rows() < n) block.resize(n, kNumEdgeFeatures);  // a guard: chunks fit the block
+    for (int i = 0; i < n; ++i) {
+      const int e = order[r.begin() + i];
+      assemble_edge_features(mesh, out.vertex_criteria, e, e + 1, block.middleRows(i, 1));
+    }
+    if (!block.topRows(n).allFinite())
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < kNumEdgeFeatures; ++j)
+          if (!std::isfinite(block(i, j)))  // evaluate()'s message, with the edge's own row
+            throw InvalidInput("X(" + std::to_string(order[r.begin() + i]) + ", " +
+                               std::to_string(j) + ") is not finite");
+    const VectorXd h = evaluate(model, block.topRows(n));
+    for (int i = 0; i < n; ++i) out.H(order[r.begin() + i]) = h(i);
+    advance_stage(progress, n);
+  }, tbb::simple_partitioner());  // chunks of at most kAssemblyBlock edges: the block's rows
+  out.seconds.emplace_back("edge_assembly", seconds_since(start));
+  return out;
 }
 
 EdgeFeatures edge_features_posed(const Mesh& mesh, const MatrixXdRow& reference_criteria,
