@@ -10,6 +10,17 @@ from meshseg.segmentation import Segmenter
 from shapes import waisted_tube
 
 
+def write_tube_off(folder, segments, stations):
+    """A waisted tube written as an OFF file (exact coordinates); its path."""
+    V, F, _ = waisted_tube(segments=segments, stations=stations)
+    path = folder / "tube.off"
+    with open(path, "w") as out:
+        out.write(f"OFF\n{len(V)} {len(F)} 0\n")
+        np.savetxt(out, V, fmt="%.17g")
+        np.savetxt(out, np.column_stack([np.full(len(F), 3), F]), fmt="%d")
+    return path
+
+
 def test_a_live_handle_is_shared_by_the_same_bytes_only():
     V, F, _ = waisted_tube(segments=16, stations=25)
     first = _native.MeshHandle(V, F)
@@ -29,13 +40,7 @@ def test_a_bad_mesh_raises_from_the_handle():
 
 
 def test_results_with_and_without_a_shared_mesh_are_identical(tmp_path):
-    V, F, _ = waisted_tube(segments=24, stations=49)
-    path = tmp_path / "tube.off"
-    with open(path, "w") as out:
-        out.write(f"OFF\n{len(V)} {len(F)} 0\n")
-        np.savetxt(out, V, fmt="%.17g")
-        np.savetxt(out, np.column_stack([np.full(len(F), 3), F]), fmt="%d")
-    mesh = meshseg.load_mesh(path)
+    mesh = meshseg.load_mesh(write_tube_off(tmp_path, segments=24, stations=49))
     assert mesh.native is not None
     assert mesh.native.shares_mesh_with(_native.MeshHandle(mesh.V, mesh.F))
     shared = Segmenter(mesh.V, mesh.F).segment()
@@ -52,13 +57,7 @@ def test_a_loaded_mesh_pickles_and_copies_without_its_native_mesh(tmp_path):
     import copy
     import pickle
 
-    V, F, _ = waisted_tube(segments=16, stations=25)
-    path = tmp_path / "tube.off"
-    with open(path, "w") as out:
-        out.write(f"OFF\n{len(V)} {len(F)} 0\n")
-        np.savetxt(out, V, fmt="%.17g")
-        np.savetxt(out, np.column_stack([np.full(len(F), 3), F]), fmt="%d")
-    mesh = meshseg.load_mesh(path)
+    mesh = meshseg.load_mesh(write_tube_off(tmp_path, segments=16, stations=25))
     for other in (pickle.loads(pickle.dumps(mesh)), copy.deepcopy(mesh), copy.copy(mesh)):
         assert other.native is None and (other.F == mesh.F).all()
         assert (other.V == mesh.V).all() and (other.face_source == mesh.face_source).all()
