@@ -10,6 +10,7 @@
 #include "meshseg/skeleton_from_labels.h"
 #include "meshseg/skeleton_pipeline.h"
 #include "option_fields.h"
+#include "shared_mesh.h"
 #include "stump_arrays.h"
 
 namespace py = pybind11;
@@ -111,7 +112,8 @@ void bind_animation(py::module_& m) {
         FrameBoundaryFunctions result;
         {
           py::gil_scoped_release release;
-          const Mesh mesh = Mesh::from_arrays(V, F);
+          const auto held = shared_mesh(V, F);
+          const Mesh& mesh = *held;
           result = frame_boundary_functions(mesh, reference_criteria, frames, model);
         }
         py::dict seconds;
@@ -168,7 +170,8 @@ void bind_animation(py::module_& m) {
         SkeletonPipelineResult result;
         {
           py::gil_scoped_release release;
-          const Mesh mesh = Mesh::from_arrays(V, F);
+          const auto held = shared_mesh(V, F);
+          const Mesh& mesh = *held;
           result = skeleton_pipeline(mesh, frames, face_labels, boundary_loops, options);
         }
         return result_dict(result);
@@ -185,7 +188,8 @@ void bind_animation(py::module_& m) {
         LabelSkeletonResult result;
         {
           py::gil_scoped_release release;
-          const Mesh mesh = Mesh::from_arrays(V, F);
+          const auto held = shared_mesh(V, F);
+          const Mesh& mesh = *held;
           result = skeleton_from_labels(mesh, frames, face_labels, options);
         }
         py::dict out = result_dict(result);

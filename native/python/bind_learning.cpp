@@ -4,6 +4,7 @@
 #include "meshseg/errors.h"
 #include "meshseg/ground_truth.h"
 #include "option_fields.h"
+#include "shared_mesh.h"
 #include "stump_arrays.h"
 
 #include <pybind11/eigen.h>
@@ -100,7 +101,7 @@ void bind_learning(py::module_& m) {
       "edge_boundary_probability",
       [](const MatrixX3d& V, const MatrixX3i& F, const std::vector<VectorXi>& face_labelings) {
         py::gil_scoped_release release;
-        return edge_boundary_probability(Mesh::from_arrays(V, F), face_labelings);
+        return edge_boundary_probability(*shared_mesh(V, F), face_labelings);
       },
       py::arg("V"), py::arg("F"), py::arg("face_labelings"),
       "p(e): fraction of the labelings in which edge e's two faces differ.");
@@ -108,7 +109,7 @@ void bind_learning(py::module_& m) {
       "edge_boundary_probability_from_vertex_labels",
       [](const MatrixX3d& V, const MatrixX3i& F, const std::vector<VectorXi>& vertex_labelings) {
         py::gil_scoped_release release;
-        return edge_boundary_probability_from_vertex_labels(Mesh::from_arrays(V, F),
+        return edge_boundary_probability_from_vertex_labels(*shared_mesh(V, F),
                                                             vertex_labelings);
       },
       py::arg("V"), py::arg("F"), py::arg("vertex_labelings"),

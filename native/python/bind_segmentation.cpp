@@ -84,7 +84,8 @@ void bind_segmentation(py::module_& m) {
         const auto options =
             options_from_dict(segmentation_option_fields(), options_dict, "segmentation");
         py::gil_scoped_release release;
-        const Mesh mesh = Mesh::from_arrays(V, F);
+        const auto held = shared_mesh(V, F);
+        const Mesh& mesh = *held;
         return level_loops(mesh, H, threshold, options).boundary_loops;
       },
       py::arg("V"), py::arg("F"), py::arg("H"), py::arg("threshold"),
@@ -100,7 +101,8 @@ void bind_segmentation(py::module_& m) {
         s.boundary_loops = loops;
         {
           py::gil_scoped_release release;
-          const Mesh mesh = Mesh::from_arrays(V, F);
+          const auto held = shared_mesh(V, F);
+          const Mesh& mesh = *held;
           label_loops(mesh, H, options, s);
         }
         py::dict out;
@@ -119,7 +121,8 @@ void bind_segmentation(py::module_& m) {
         std::vector<double> features;
         {
           py::gil_scoped_release release;
-          const Mesh mesh = Mesh::from_arrays(V, F);
+          const auto held = shared_mesh(V, F);
+          const Mesh& mesh = *held;
           probability = added_loop_hurt_probability(mesh, H, loop, &features);
         }
         py::dict out;
@@ -137,7 +140,8 @@ void bind_segmentation(py::module_& m) {
         std::vector<SegmentBoundary> boundaries;
         {
           py::gil_scoped_release release;
-          const Mesh mesh = Mesh::from_arrays(V, F);
+          const auto held = shared_mesh(V, F);
+          const Mesh& mesh = *held;
           boundaries = segment_boundaries(mesh, H, labels_of(face_labels));
         }
         Eigen::MatrixXi pairs(boundaries.size(), 2);
@@ -185,7 +189,8 @@ void bind_segmentation(py::module_& m) {
         std::vector<SegmentMerge> merges;
         {
           py::gil_scoped_release release;
-          const Mesh mesh = Mesh::from_arrays(V, F);
+          const auto held = shared_mesh(V, F);
+          const Mesh& mesh = *held;
           merges = weak_boundary_merges(
               mesh, H, labels_of(face_labels), score, max_cut_probability, {},
               {small_max_area_fraction, small_min_neighbours, small_max_cut_probability});

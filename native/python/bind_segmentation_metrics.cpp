@@ -1,6 +1,7 @@
 #include "bindings.h"
 
 #include "meshseg/segmentation_metrics.h"
+#include "shared_mesh.h"
 
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
@@ -21,7 +22,7 @@ void bind_segmentation_metrics(py::module_& m) {
         std::vector<NamedScore> scores;
         {
           py::gil_scoped_release release;
-          scores = evaluate_segmentation(Mesh::from_arrays(V, F), segmentation, ground_truths,
+          scores = evaluate_segmentation(*shared_mesh(V, F), segmentation, ground_truths,
                                          expected_pri);
         }
         py::dict out;
@@ -47,7 +48,7 @@ void bind_segmentation_metrics(py::module_& m) {
       "random_region_growing_segmentation",
       [](const MatrixX3d& V, const MatrixX3i& F, int num_segments, std::uint64_t seed) {
         py::gil_scoped_release release;
-        return random_region_growing_segmentation(Mesh::from_arrays(V, F), num_segments, seed);
+        return random_region_growing_segmentation(*shared_mesh(V, F), num_segments, seed);
       },
       py::arg("V"), py::arg("F"), py::arg("num_segments"), py::arg("seed") = 0,
       "Random segmentation into num_segments connected parts (thesis 3.3.4).");
@@ -79,7 +80,7 @@ void bind_segmentation_metrics(py::module_& m) {
       "rand_index_error",
       [](const MatrixX3d& V, const MatrixX3i& F, const VectorXi& a, const VectorXi& b) {
         py::gil_scoped_release release;
-        return rand_index_error(Mesh::from_arrays(V, F), a, b);
+        return rand_index_error(*shared_mesh(V, F), a, b);
       },
       py::arg("V"), py::arg("F"), py::arg("segmentation"), py::arg("ground_truth"));
 }
