@@ -124,6 +124,63 @@ int pair_bones(const Rig& rig, const Plane& plane, double diag, std::vector<int>
   return pairs;
 }
 
+/// The chain from bone s down while each bone has one child (a limb without branches).
+std::vector<int> chain_from(const std::vector<std::vector<int>>& children, int s) {
+  std::vector<int> chain{s};
+  while (children[chain.back()].size() == 1) chain.push_back(children[chain.back()][0]);
+  return chain;
+}
+
+/// Pairs the bones of two chains that leave the same bone, have as many bones and end in
+/// mirrored tails on opposite sides, where pair_bones left some of them unpaired: a limb cut
+/// into two bones by motion is cut at its own place on each side, so its inner joint need not
+/// mirror its partner's within kPairTolerance although the limb does (cheburashka's legs).
+void pair_chains(const Rig& rig, const Plane& plane, double diag,
+                 const std::vector<std::vector<int>>& children, std::vector<int>& partner,
+                 std::vector<int>& side) {
+  const int S = rig.num_bones;
+  const auto tail = [&](int s) -> Eigen::Vector3d { return rig.bone_tails.row(s).transpose(); };
+  const auto offset = [&](int s) { return plane.n.dot(tail(s)) - plane.d; };
+  for (int p = 0; p < S; ++p) {
+    std::vector<std::vector<int>> chains;
+    for (const int c : children[p]) chains.push_back(chain_from(children, c));
+    const int n = static_cast<int>(chains.size());
+    // Whether chain a may pair with chain b: bone by bone unpaired or already partners.
+    const auto compatible = [&](int a, int b) {
+      if (chains[a].size() != chains[b].size()) return false;
+      bool missing = false;
+      for (std::size_t i = 0; i < chains[a].size(); ++i) {
+        const int x = chains[a][i], y = chains[b][i];
+        if (partner[x] == y && partner[y] == x) continue;
+        if (partner[x] >= 0 || partner[y] >= 0) return false;
+        missing = true;
+      }
+      return missing;
+    };
+    std::vector<int> nearest(n, -1);
+    std::vector<double> distance(n, kPairTolerance * diag);
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) {
+        if (a == b || !compatible(a, b)) continue;
+        const int ea = chains[a].back(), eb = chains[b].back();
+        const double e = (reflect(tail(ea), plane.n, plane.d) - tail(eb)).norm();
+        if (e < distance[a] && offset(ea) * offset(eb) < 0.0 &&
+            std::abs(offset(ea)) > kOnPlane * diag && std::abs(offset(eb)) > kOnPlane * diag)
+          distance[a] = e, nearest[a] = b;
+      }
+    for (int a = 0; a < n; ++a) {
+      const int b = nearest[a];
+      if (b < a || nearest[b] != a) continue;
+      const int chain_side = offset(chains[a].back()) > 0 ? 1 : -1;
+      for (std::size_t i = 0; i < chains[a].size(); ++i) {
+        const int x = chains[a][i], y = chains[b][i];
+        partner[x] = y, partner[y] = x;
+        side[x] = chain_side, side[y] = -chain_side;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 bool mirror_plane(const Mesh& reference, Eigen::Vector3d& normal, double& offset) {
@@ -159,6 +216,7 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
       const int pairs = pair_bones(rig, plane, diag, p, sd);
       if (pairs > most) most = pairs, partner = std::move(p), side = std::move(sd), mirror = plane;
     }
+  if (most > 0) pair_chains(rig, mirror, diag, children, partner, side);
   std::vector<std::string> base(S);
   std::map<std::string, int> chains_of_place;  // place -> chains named so far
   const auto subtree_has_pair = [&](int s) {

@@ -1,8 +1,11 @@
 // Motion cuts (skeleton.h split_nonrigid_segments): segments that one rigid motion does not
 // explain are cut along a level set of the geodesic distance from one of their borders, where
-// one rigid motion per part explains them best. Measurements: bench/RESULTS.md.
+// one rigid motion per part explains them best; a limb's end that no such cut separates, along
+// the level set at the joint of a two-bone chain that explains it (chain_fit.h). Measurements:
+// bench/RESULTS.md.
 #include "meshseg/skeleton.h"
 
+#include "chain_fit.h"
 #include "edge_path_distance.h"
 #include "kabsch.h"
 #include "meshseg/errors.h"
@@ -46,6 +49,25 @@ constexpr double kThinBendPartLength = 0.04;
 /// (0.5 leaves cheburashka's head on its torso; 0.67 cuts cat's smoothly bending torso and tail,
 /// but also cuts a smooth two-joint chain three times).
 constexpr double kSplitMaxRatio = 0.6;
+/// A segment no cut separates is cut at the joint of a two-bone chain (chain_fit.h) when the
+/// chain brings the RMS residual of one bone (both blended with the parent) to at most this
+/// fraction (cheburashka's feet: 0.65 and 0.84; 0.8 leaves the right foot whole).
+constexpr double kChainMaxRatio = 0.85;
+/// ... and leaves an RMS residual of at most this fraction of the diagonal: two bones explain
+/// the part (cheburashka's feet: 0.0033 and 0.0019; a fold of horse-collapse's cloth that
+/// turns 100 degrees: 0.0048).
+constexpr double kChainMaxResidual = 0.004;
+/// Neither bone of a chain may be shorter than this along the distance from the source
+/// (fraction of the diagonal).
+constexpr double kMinChainPartLength = 0.03;
+/// A chain is looked for only in a segment whose border with one neighbour holds at least this
+/// fraction of its border vertices (a limb's end), measured from that border.
+constexpr double kChainMainBorder = 0.75;
+/// Joint levels tried per source for a chain: quantiles of the distance.
+constexpr int kChainCandidates = 24;
+/// The neighbour's starting weight in a chain fit falls from 0.5 at the border to 0 over this
+/// fraction of the diagonal (fit_rig's default blend_width).
+constexpr double kChainBorderBlend = 0.03;
 /// Neither part of a cut may have less than this fraction of the mesh's area.
 constexpr double kMinCutPartAreaFraction = 0.01;
 /// At most this many cuts in all (each adds one segment and one joint).
@@ -116,6 +138,7 @@ struct Splitter {
   double tolerance;  ///< RMS residual (input units) above which a segment is tested
   std::vector<int> label;  ///< per face, changed by each cut
   int next_label;
+  std::set<int> cut_parts;  ///< labels of the parts made by cuts
   std::vector<int> todo;  ///< segments still to test, last first
 
   Eigen::Vector3d y(int k, int v) const {
@@ -176,7 +199,7 @@ Residuals residuals_of(const Splitter& sp, const Members& m) {
 /// torso and the neck: a level set from one of them ends on the other and is no bend's cut),
 /// else (no neighbour) one end of its geodesic diameter.
 std::vector<std::vector<int>> cut_sources(const Splitter& sp, int s, const VectorXi& vlabel,
-                                          const Members& m) {
+                                          const Members& m, std::vector<int>& neighbours) {
   const auto& off = sp.mesh.adjacency_offsets();
   const auto& tgt = sp.mesh.adjacency_targets();
   std::map<int, std::vector<int>> border;
@@ -211,15 +234,18 @@ std::vector<std::vector<int>> cut_sources(const Splitter& sp, int s, const Vecto
   for (const auto& [n, b] : border)
     for (const int v : b) piece_neighbours[piece[v]].insert(n);
   for (const auto& [v, p] : piece) piece_vertices[p].push_back(v);
-  for (auto& [n, b] : border) sources.push_back(std::move(b));
+  neighbours.clear();
+  for (auto& [n, b] : border) sources.push_back(std::move(b)), neighbours.push_back(n);
   for (int p = 0; p < pieces; ++p)
-    if (piece_neighbours[p].size() > 1) sources.push_back(std::move(piece_vertices[p]));
+    if (piece_neighbours[p].size() > 1)
+      sources.push_back(std::move(piece_vertices[p])), neighbours.push_back(-1);
   if (sources.empty()) {
     const std::vector<double> d0 = distance_within(sp.mesh, m.inside, {m.vertices[0]});
     int far = m.vertices[0];
     for (const int v : m.vertices)
       if (std::isfinite(d0[v]) && d0[v] > d0[far]) far = v;
     sources.push_back({far});
+    neighbours.push_back(-1);
   }
   return sources;
 }
@@ -335,6 +361,7 @@ void relabel_parts(Splitter& sp, int s, const std::vector<int>& side) {
     if (side[f0] < 0 || component[f0] >= 0) continue;
     const int l = side[f0] == 0 && !kept ? s : sp.next_label++;
     if (l == s) kept = true;
+    sp.cut_parts.insert(l);
     std::vector<int> stack{f0};
     component[f0] = l;
     while (!stack.empty()) {
@@ -370,6 +397,98 @@ bool removes_frame_residual(const Splitter& sp, int s, const std::vector<int>& s
   return detail::fit_rigid(near).residual + detail::fit_rigid(far).residual <= bound;
 }
 
+/// Whether a trail is a closed loop (its ends joined by an edge).
+bool closed_trail(const Mesh& mesh, const VertexPath& t) {
+  return t.size() >= 3 && mesh.om()
+                              .find_halfedge(mesh.om().vertex_handle(t.back()),
+                                             mesh.om().vertex_handle(t.front()))
+                              .is_valid();
+}
+
+/// A segment that no cut separates but whose motion two smoothly blended bones explain (a foot
+/// skinned over its length to the bone above and the bone below the ankle): cut where the
+/// chain's joint is, so the rig gets the second bone; true when cut. The chain is measured
+/// against one bone, both blended with the neighbour the distance is measured from.
+bool try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m,
+               const std::vector<std::vector<int>>& sources, const std::vector<int>& neighbours,
+               std::vector<VertexPath>& loops) {
+  // Only the segmentation's own segments: the parts of a cut are pieces its greedy search chose
+  // (it may fall between two joints), and a chain in one would add a third joint.
+  if (sp.cut_parts.count(s)) return false;
+  // A limb's end: one neighbour holds most of the border. A segment between several has
+  // several bends (a torso's arm tops, hips and spine), which no one chain describes.
+  std::size_t border_size = 0, main = 0;
+  for (std::size_t si = 0; si < sources.size(); ++si)
+    if (neighbours[si] >= 0) {
+      border_size += sources[si].size();
+      if (sources[si].size() > sources[main].size() || neighbours[main] < 0) main = si;
+    }
+  if (border_size == 0 || neighbours[main] < 0 ||
+      static_cast<double>(sources[main].size()) < kChainMainBorder * static_cast<double>(border_size))
+    return false;
+  const double min_area = kMinCutPartAreaFraction * sp.total_area;
+  const int parent = neighbours[main];
+  detail::ChainInput in;
+  in.members = m.vertices;
+  in.dist = distance_within(sp.mesh, m.inside, sources[main]);
+  std::vector<std::pair<double, double>> sorted;  // (distance, area)
+  for (const int v : m.vertices)
+    if (std::isfinite(in.dist[v])) sorted.emplace_back(in.dist[v], sp.w(v));
+  if (sorted.size() != m.vertices.size()) return false;  // the chain fit needs every member
+  std::sort(sorted.begin(), sorted.end());
+  const double length = sorted.back().first;
+  if (length < 2.0 * kMinChainPartLength * sp.diag) return false;
+  std::vector<double> levels;
+  double near_area = 0.0;
+  std::size_t next = 0;
+  for (int i = 1; i < kChainCandidates; ++i) {
+    const double t = sorted[static_cast<std::size_t>(i) * (sorted.size() - 1) / kChainCandidates].first;
+    for (; next < sorted.size() && sorted[next].first < t; ++next) near_area += sorted[next].second;
+    if (t < kMinChainPartLength * sp.diag || length - t < kMinChainPartLength * sp.diag ||
+        near_area < min_area || m.weight - near_area < min_area)
+      continue;
+    if (levels.empty() || t > levels.back()) levels.push_back(t);
+  }
+  if (levels.empty()) return false;
+  in.parent.resize(sp.K);  // the parent's motion: its vertices' rigid fit per frame
+  in.border_blend = kChainBorderBlend * sp.diag;
+  tbb::parallel_for(0, sp.K, [&](int k) {
+    detail::RigidStats st;
+    for (int v = 0; v < sp.mesh.num_vertices(); ++v)
+      if (vlabel(v) == parent) st.add(sp.w(v), sp.x(v), sp.y(k, v));
+    const detail::RigidFit f = detail::fit_rigid(st);
+    for (int r = 0; r < 3; ++r)
+      for (int q = 0; q < 3; ++q) in.parent[k](3 * r + q) = f.R(r, q);
+    in.parent[k].tail<3>() = f.t;
+  });
+  detail::ChainFit best;
+  detail::fit_two_bone_chains(sp.mesh, sp.frames, in, levels, best);
+  if (best.frame_angle.empty()) return false;
+  const detail::ChainFit one = detail::fit_one_bone(sp.mesh, sp.frames, in);
+  if (!(one.cost > 0.0)) return false;
+  const double angle = *std::max_element(best.frame_angle.begin(), best.frame_angle.end());
+  const double chain_rms = std::sqrt(best.cost / (m.weight * sp.K));
+  if (best.cost > kChainMaxRatio * kChainMaxRatio * one.cost || angle < detail::kBendAngle ||
+      chain_rms > kChainMaxResidual * sp.diag)
+    return false;
+  Cut cut;
+  cut.t = best.t;
+  cut.dist = std::move(in.dist);
+  const std::vector<int> side = cut_sides(sp, s, cut);
+  const std::vector<int> edges = cut_edges(sp.mesh, side);
+  if (edges.empty()) return false;
+  std::vector<VertexPath> trails = cut_trails(sp.mesh, edges);
+  for (const auto& t : trails)
+    if (!closed_trail(sp.mesh, t)) return false;
+  // The two bones are the model of the segment's motion: its parts are not tested again (a
+  // part of a smooth blend is no more rigid than the whole and would be cut once more).
+  const std::size_t queued = sp.todo.size();
+  relabel_parts(sp, s, side);
+  sp.todo.resize(queued);
+  for (auto& t : trails) loops.push_back(std::move(t));
+  return true;
+}
+
 /// One attempt on segment s; true when it was cut (its cut's trails appended to `loops`).
 bool try_split(Splitter& sp, int s, const VectorXi& vlabel, std::vector<VertexPath>& loops) {
   const Members m = members_of(sp, s, vlabel);
@@ -378,7 +497,9 @@ bool try_split(Splitter& sp, int s, const VectorXi& vlabel, std::vector<VertexPa
   const Residuals r = residuals_of(sp, m);
   if (!r.residual_test && !r.bend_test) return false;
   Cut best;
-  for (const auto& source : cut_sources(sp, s, vlabel, m)) try_cuts_from(sp, m, source, best);
+  std::vector<int> neighbours;  // per source: the neighbour it borders, or -1
+  const std::vector<std::vector<int>> sources = cut_sources(sp, s, vlabel, m, neighbours);
+  for (const auto& source : sources) try_cuts_from(sp, m, source, best);
   if (best.dist.empty()) return false;
   // Kept when it removes most of the residual over all frames, or when the parts turn against
   // each other by kBendAngle in a frame whose residual the cut mostly removes (a bend: a knee
@@ -395,7 +516,7 @@ bool try_split(Splitter& sp, int s, const VectorXi& vlabel, std::vector<VertexPa
   const bool bends = r.bend_test && best.shorter >= kMinBendPartLength * sp.diag &&
                      best.frame_angle[most] >= detail::kBendAngle &&
                      best.frame_cost[most] <= kSplitMaxRatio * kSplitMaxRatio * r.frame[most];
-  if (!removes_residual && !bends) return false;
+  if (!removes_residual && !bends) return try_chain(sp, s, vlabel, m, sources, neighbours, loops);
   const std::vector<int> side = cut_sides(sp, s, best);
   const std::vector<int> cut = cut_edges(sp.mesh, side);
   if (cut.empty()) return false;
@@ -438,7 +559,7 @@ SegmentSplit split_nonrigid_segments(const Mesh& reference,
   const int next_label = *std::max_element(label.begin(), label.end()) + 1;
   Splitter sp{reference, frames, K, diag, reference.vertex_areas().sum(),
               std::max(kSplitTolerance, merge.rigid_tolerance) * diag, std::move(label),
-              next_label, {}};
+              next_label, {}, {}};
   for (int l = next_label - 1; l >= 0; --l) sp.todo.push_back(l);
   const auto vertex_labels = [&] {
     return detail::vertex_labels_or_zero(reference, Eigen::Map<const VectorXi>(sp.label.data(), nf));

@@ -167,6 +167,39 @@ TEST(BoneNames, UpAxisDecidesLegsFromArmsAndChainsAreNumbered) {
             2);
 }
 
+TEST(BoneNames, TwoBoneLimbsPairWhenOnlyTheirEndsMirror) {
+  // A figure symmetric about x = 0: a torso bone, two one-bone arms up and two two-bone legs
+  // down whose knees are at different heights (a limb cut by motion at its own place on each
+  // side, the knees 0.6 apart, beyond the bone pairing's tolerance): the legs' ends mirror,
+  // so the legs pair bone by bone, leg_1 / leg_2 .L and .R, as the arms do.
+  const auto body = test::cylinder(0.6, 4.0, 24, 24, true);
+  const Mesh mesh = Mesh::from_arrays(body.V, body.F);
+  Rig rig;
+  rig.num_bones = 7;
+  rig.bone_heads.resize(7, 3);
+  rig.bone_tails.resize(7, 3);
+  rig.bone_parents.resize(7);
+  const auto bone = [&](int b, Eigen::Vector3d h, Eigen::Vector3d t, int parent) {
+    rig.bone_heads.row(b) = h.transpose();
+    rig.bone_tails.row(b) = t.transpose();
+    rig.bone_parents(b) = parent;
+  };
+  bone(0, {0, 0, 0}, {0, 0, 1}, -1);
+  bone(1, {0.3, 0, 1}, {0.35, 0, 1.8}, 0);
+  bone(2, {-0.3, 0, 1}, {-0.35, 0, 1.8}, 0);
+  bone(3, {0.3, 0, 0}, {0.3, 0, -0.6}, 0);
+  bone(4, {0.3, 0, -0.6}, {0.3, 0, -1.8}, 3);
+  bone(5, {-0.3, 0, 0}, {-0.3, 0, -1.2}, 0);
+  bone(6, {-0.3, 0, -1.2}, {-0.3, 0, -1.8}, 5);
+  const auto names = bone_names(mesh, rig, {});
+  EXPECT_EQ(names[1], "arm.L");
+  EXPECT_EQ(names[2], "arm.R");
+  EXPECT_EQ(names[3], "leg_1.L");
+  EXPECT_EQ(names[4], "leg_2.L");
+  EXPECT_EQ(names[5], "leg_1.R");
+  EXPECT_EQ(names[6], "leg_2.R");
+}
+
 TEST(BoneNames, NoMirrorPlaneNoSuffixes) {
   // A wall with a bar along one edge has no mirror plane: no .L / .R.
   const auto solid = test::cell_solid(

@@ -70,7 +70,9 @@ struct SegmentSplit {
 /// neighbour, from one end of its geodesic diameter), so each cut is a loop across the segment and the joint sits at
 /// its centroid; the cut of least total residual (both parts' Kabsch residuals over the frames)
 /// is taken when it removes most of the residual. Parts are tested again, up to 16 cuts. A cut
-/// that ends on the segment's border with another segment (or on a hole) is an open path.
+/// that ends on the segment's border with another segment (or on a hole) is an open path. A
+/// limb's end that no such cut separates (its motion a smooth blend of two bones, a foot about
+/// its ankle) is cut at the joint of a two-bone chain fitted to it, when the chain explains it.
 /// \param face_labels #F segment per face (e.g. merge_segments' output).
 /// \param merge the merge that follows: a segment whose RMS residual is within its
 ///   rigid_tolerance is not cut, so no cut is merged back.

@@ -1,0 +1,292 @@
+// Two-bone chain fits inside one segment (chain_fit.h).
+#include "chain_fit.h"
+
+#include "kabsch.h"
+#include "relative_rotation.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+
+namespace meshseg::detail {
+namespace {
+
+/// Alternations of the bones' fits per frame in each round.
+constexpr int kTransformRounds = 4;
+/// Rounds of transforms then weights (SSDR's alternation).
+constexpr int kWeightRounds = 3;
+/// Jacobi smoothing steps of the weights over the mesh after each weight update.
+constexpr int kSmoothSteps = 2;
+/// A bone's weight below this leaves the vertex out of that bone's fit (its target, the
+/// residual divided by the weight, is noise).
+constexpr double kMinFitWeight = 1e-3;
+/// The weights are pulled towards their last values with the weight of a motion of 0.1% of the
+/// diagonal (this squared) in every frame (as rig.cpp's refined weights): where the bones
+/// barely move apart the data cannot decide.
+constexpr double kPriorSquared = 1e-6;
+/// The pull of the joint towards its starting cross-section, per frame, against the squared
+/// difference of the bones' rotations (a turn of about 6 degrees).
+constexpr double kJointPrior = 1e-2;
+/// The starting blend of a chain's two bones, as a fraction of the part's extent.
+constexpr double kStartWidth = 0.5;
+
+struct Bone {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  Eigen::Vector3d operator()(const Eigen::Vector3d& x) const { return R * x + t; }
+};
+
+double smoothstep01(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  return x * x * (3.0 - 2.0 * x);
+}
+
+/// The members' data, shared by every fit of one segment.
+struct Context {
+  explicit Context(const Eigen::Ref<const FrameMatrix>& f) : frames(f) {}
+  const Eigen::Ref<const FrameMatrix>& frames;
+  int K = 0, n = 0;
+  std::vector<int> members;
+  std::vector<Eigen::Vector3d> x;
+  std::vector<double> a, d;
+  std::vector<int> nb_off, nb;  ///< neighbours among the members (local indices)
+  std::vector<Bone> parent;     ///< per frame, empty without a parent
+  double total = 0.0, length = 0.0, border_blend = 0.0, prior = 0.0;
+
+  Eigen::Vector3d y(int k, int i) const {
+    const int v = members[i];
+    return Eigen::Vector3d(frames(k, 3 * v), frames(k, 3 * v + 1), frames(k, 3 * v + 2));
+  }
+};
+
+Context make_context(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames,
+                     const ChainInput& in) {
+  Context c(frames);
+  c.K = static_cast<int>(frames.rows());
+  c.members = in.members;
+  c.n = static_cast<int>(in.members.size());
+  std::vector<int> local(mesh.num_vertices(), -1);
+  for (int i = 0; i < c.n; ++i) local[in.members[i]] = i;
+  const auto& off = mesh.adjacency_offsets();
+  const auto& tgt = mesh.adjacency_targets();
+  c.nb_off.push_back(0);
+  for (int i = 0; i < c.n; ++i) {
+    const int v = in.members[i];
+    c.x.push_back(mesh.positions().row(v).transpose());
+    c.a.push_back(mesh.vertex_areas()(v) + 1e-300);
+    c.d.push_back(in.dist[v]);
+    c.total += c.a.back();
+    c.length = std::max(c.length, c.d.back());
+    for (int j = off[v]; j < off[v + 1]; ++j)
+      if (local[tgt[j]] >= 0) c.nb.push_back(local[tgt[j]]);
+    c.nb_off.push_back(static_cast<int>(c.nb.size()));
+  }
+  for (const auto& m : in.parent) {
+    Bone b;
+    for (int r = 0; r < 3; ++r)
+      for (int q = 0; q < 3; ++q) b.R(r, q) = m(3 * r + q);
+    b.t = m.tail<3>();
+    c.parent.push_back(b);
+  }
+  const double diag = mesh.bbox_diagonal();
+  c.border_blend = in.border_blend;
+  c.prior = c.K * kPriorSquared * diag * diag;
+  return c;
+}
+
+/// Weights per vertex: [parent, bone 1, bone 2].
+using Weights = std::vector<std::array<double, 3>>;
+
+/// The non-negative weights summing to 1 over the influences `use` minimising
+/// w^T G w - 2 c^T w + prior |w - w0|^2 (every subset of the influences tried).
+std::array<double, 3> simplex_least_squares(const Eigen::Matrix3d& G, const Eigen::Vector3d& c,
+                                            const std::array<double, 3>& w0,
+                                            const std::array<bool, 3>& use, double prior) {
+  std::array<double, 3> best = w0;
+  double best_f = std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d p(w0[0], w0[1], w0[2]);
+  for (int mask = 1; mask < 8; ++mask) {
+    std::array<int, 3> idx{};
+    int m = 0;
+    bool ok = true;
+    for (int b = 0; b < 3; ++b)
+      if (mask & (1 << b)) {
+        if (!use[b]) ok = false;
+        idx[m++] = b;
+      }
+    if (!ok) continue;
+    Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
+    Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < m; ++j) A(i, j) = 2.0 * G(idx[i], idx[j]);
+      A(i, i) += 2.0 * prior;
+      A(i, m) = A(m, i) = 1.0;
+      rhs(i) = 2.0 * (c(idx[i]) + prior * p(idx[i]));
+    }
+    rhs(m) = 1.0;
+    const Eigen::VectorXd sol = A.topLeftCorner(m + 1, m + 1).fullPivLu().solve(rhs.head(m + 1));
+    Eigen::Vector3d w = Eigen::Vector3d::Zero();
+    for (int i = 0; i < m; ++i) w(idx[i]) = sol(i);
+    if (!sol.allFinite() || w.minCoeff() < -1e-12) continue;
+    const double f = w.dot(G * w) - 2.0 * c.dot(w) + prior * (w - p).squaredNorm();
+    if (f < best_f) best_f = f, best = {std::max(0.0, w(0)), std::max(0.0, w(1)), std::max(0.0, w(2))};
+  }
+  const double s = best[0] + best[1] + best[2];
+  if (s > 0.0)
+    for (double& v : best) v /= s;
+  return best;
+}
+
+/// One SSDR fit: bones 1 (and 2 when `chain`, holding `joint`) with the parent fixed.
+ChainFit fit_blend(const Context& c, bool chain, double t, const Eigen::Vector3d& start_joint) {
+  Eigen::Vector3d joint = start_joint;
+  const int K = c.K, n = c.n;
+  const bool has_parent = !c.parent.empty();
+  const std::array<bool, 3> use{has_parent, true, chain};
+  Weights w(n);
+  for (int i = 0; i < n; ++i) {
+    const double w0 = has_parent && c.border_blend > 0.0
+                          ? 0.5 * (1.0 - smoothstep01(c.d[i] / c.border_blend))
+                          : 0.0;
+    const double w2 =
+        chain ? (1.0 - w0) * smoothstep01((c.d[i] - t) / (kStartWidth * c.length) + 0.5) : 0.0;
+    w[i] = {w0, 1.0 - w0 - w2, w2};
+  }
+  std::vector<Bone> b1(K), b2(K);
+  const auto fit_transforms = [&](bool first) {
+    tbb::parallel_for(0, K, [&](int k) {
+      const auto others = [&](int i, int skip) {  // what the other influences predict
+        Eigen::Vector3d p = Eigen::Vector3d::Zero();
+        if (has_parent) p += w[i][0] * c.parent[k](c.x[i]);
+        if (skip != 1) p += w[i][1] * b1[k](c.x[i]);
+        if (chain && skip != 2) p += w[i][2] * b2[k](c.x[i]);
+        return p;
+      };
+      const auto fit_bone = [&](int b, const Bone* hold) {
+        RigidStats s;
+        for (int i = 0; i < n; ++i) {
+          const double wb = w[i][b];
+          if (wb >= kMinFitWeight) s.add(c.a[i] * wb * wb, c.x[i], (c.y(k, i) - others(i, b)) / wb);
+        }
+        if (hold) s.add(c.total, joint, (*hold)(joint));
+        const RigidFit f = fit_rigid(s);
+        return Bone{f.R, f.t};
+      };
+      if (first) {  // each bone's own vertices, rigidly
+        RigidStats s1, s2;
+        for (int i = 0; i < n; ++i) (w[i][2] > w[i][1] ? s2 : s1).add(c.a[i], c.x[i], c.y(k, i));
+        const RigidFit f1 = fit_rigid(s1.w > 0.0 ? s1 : s2), f2 = fit_rigid(s2.w > 0.0 ? s2 : s1);
+        b1[k] = Bone{f1.R, f1.t};
+        b2[k] = Bone{f2.R, f2.t};
+      }
+      for (int round = 0; round < kTransformRounds; ++round) {
+        if (chain) b2[k] = fit_bone(2, &b1[k]);
+        b1[k] = fit_bone(1, chain ? &b2[k] : nullptr);
+      }
+    });
+  };
+  const auto fit_weights = [&] {
+    Weights next(n);
+    tbb::parallel_for(0, n, [&](int i) {
+      Eigen::Matrix3d G = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+      for (int k = 0; k < K; ++k) {
+        Eigen::Matrix3d P = Eigen::Matrix3d::Zero();  // columns: each influence's prediction
+        if (has_parent) P.col(0) = c.parent[k](c.x[i]);
+        P.col(1) = b1[k](c.x[i]);
+        if (chain) P.col(2) = b2[k](c.x[i]);
+        G += P.transpose() * P;
+        rhs += P.transpose() * c.y(k, i);
+      }
+      next[i] = simplex_least_squares(G, rhs, w[i], use, c.prior);
+    });
+    for (int step = 0; step < kSmoothSteps; ++step) {
+      Weights smooth(n);
+      for (int i = 0; i < n; ++i) {
+        std::array<double, 3> mean{0.0, 0.0, 0.0};
+        const int deg = c.nb_off[i + 1] - c.nb_off[i];
+        for (int j = c.nb_off[i]; j < c.nb_off[i + 1]; ++j)
+          for (int b = 0; b < 3; ++b) mean[b] += next[c.nb[j]][b];
+        for (int b = 0; b < 3; ++b)
+          smooth[i][b] = deg ? 0.5 * next[i][b] + 0.5 * mean[b] / deg : next[i][b];
+      }
+      next = std::move(smooth);
+    }
+    w = std::move(next);
+  };
+  // The joint moves to the point the two bones' motions share best over the frames, pulled
+  // towards the cross-section it started at (a hinge leaves its axis undetermined).
+  const auto move_joint = [&] {
+    Eigen::Matrix3d A = kJointPrior * K * Eigen::Matrix3d::Identity();
+    Eigen::Vector3d rhs = kJointPrior * K * start_joint;
+    for (int k = 0; k < K; ++k) {
+      const Eigen::Matrix3d D = b1[k].R - b2[k].R;
+      A += D.transpose() * D;
+      rhs += D.transpose() * (b2[k].t - b1[k].t);
+    }
+    const Eigen::Vector3d j = A.ldlt().solve(rhs);
+    if (j.allFinite()) joint = j;
+  };
+  for (int round = 0; round < kWeightRounds; ++round) {
+    fit_transforms(round == 0);
+    if (chain) {
+      move_joint();
+      fit_transforms(false);
+    }
+    fit_weights();
+  }
+  fit_transforms(false);
+  ChainFit out;
+  out.t = t;
+  out.joint = joint;
+  out.frame_cost.assign(K, 0.0);
+  out.frame_angle.assign(K, 0.0);
+  tbb::parallel_for(0, K, [&](int k) {
+    double sum = 0.0;
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector3d p = w[i][1] * b1[k](c.x[i]);
+      if (has_parent) p += w[i][0] * c.parent[k](c.x[i]);
+      if (chain) p += w[i][2] * b2[k](c.x[i]);
+      sum += c.a[i] * (p - c.y(k, i)).squaredNorm();
+    }
+    out.frame_cost[k] = sum;
+    out.frame_angle[k] = chain ? relative_angle(b1[k].R, b2[k].R) : 0.0;
+  });
+  out.cost = std::accumulate(out.frame_cost.begin(), out.frame_cost.end(), 0.0);
+  return out;
+}
+
+}  // namespace
+
+ChainFit fit_one_bone(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames,
+                      const ChainInput& in) {
+  if (in.members.empty() || frames.rows() == 0) return {};
+  return fit_blend(make_context(mesh, frames, in), false, 0.0, Eigen::Vector3d::Zero());
+}
+
+void fit_two_bone_chains(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames,
+                         const ChainInput& in, const std::vector<double>& levels, ChainFit& best) {
+  if (in.members.empty() || frames.rows() == 0) return;
+  const Context c = make_context(mesh, frames, in);
+  const int L = static_cast<int>(levels.size());
+  for (int li = 0; li < L; ++li) {
+    const double t = levels[li];
+    // The joint: the centroid of the cross-section between the neighbouring levels.
+    const double lo = li > 0 ? levels[li - 1] : t - (L > 1 ? levels[1] - t : 0.0);
+    const double hi = li + 1 < L ? levels[li + 1] : t + (L > 1 ? t - levels[L - 2] : 0.0);
+    Eigen::Vector3d joint = Eigen::Vector3d::Zero();
+    double jw = 0.0;
+    for (int i = 0; i < c.n; ++i)
+      if (c.d[i] >= lo && c.d[i] <= hi) joint += c.a[i] * c.x[i], jw += c.a[i];
+    if (!(jw > 0.0)) continue;
+    ChainFit fit = fit_blend(c, true, t, joint / jw);
+    if (fit.cost < best.cost) best = std::move(fit);
+  }
+}
+
+}  // namespace meshseg::detail

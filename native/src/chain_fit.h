@@ -1,0 +1,50 @@
+#pragma once
+// Two-bone chain fits inside one segment (private to native/src; used by the motion cuts,
+// segment_split.cpp): where no cut leaves two rigid parts because the part's motion is a smooth
+// blend of two bones (a foot turning about the ankle, skinned over its whole length), a joint on
+// the part's centreline with smoothly blended weights between the bone above and the bone below
+// it explains the motion. Linear blend skinning with the parent segment's motion as a third,
+// fixed, influence, fitted as SSDR does (Le and Deng 2012: each bone's weighted Kabsch fit to
+// what the others leave, then each vertex's non-negative weights summing to 1 by least squares,
+// here smoothed over the mesh), the two bones held together at the joint.
+
+#include "meshseg/animation.h"
+#include "meshseg/mesh.h"
+
+#include <Eigen/Core>
+
+#include <limits>
+#include <vector>
+
+namespace meshseg::detail {
+
+/// A fit of a segment's motion: one bone or a two-bone chain, blended with the parent's.
+struct ChainFit {
+  double cost = std::numeric_limits<double>::infinity();  ///< sum over frames of frame_cost
+  double t = 0.0;  ///< the joint's level of the distance (input units)
+  Eigen::Vector3d joint = Eigen::Vector3d::Zero();  ///< the cross-section centroid at t
+  std::vector<double> frame_cost;   ///< sum over the members of area |blend - y|^2, per frame
+  std::vector<double> frame_angle;  ///< the two bones' relative rotation per frame (radians)
+};
+
+/// The segment's members, their distance along the part from the border with the parent (per
+/// mesh vertex, finite on the members) and the parent's rigid motion per frame (12 numbers: R
+/// row-major, then t; empty rows = no parent).
+struct ChainInput {
+  std::vector<int> members;
+  std::vector<double> dist;
+  std::vector<Eigen::Matrix<double, 12, 1>> parent;  ///< one per frame, or none
+  double border_blend = 0.0;  ///< the parent's starting weight falls from 0.5 to 0 over this
+};
+
+/// The segment's motion as one bone blended with the parent (no joint): the baseline a chain
+/// must improve on.
+ChainFit fit_one_bone(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames,
+                      const ChainInput& in);
+
+/// Tries a joint at every level in `levels` (increasing) along in.dist; keeps the chain of
+/// least total residual in `best`.
+void fit_two_bone_chains(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames,
+                         const ChainInput& in, const std::vector<double>& levels, ChainFit& best);
+
+}  // namespace meshseg::detail

@@ -1,0 +1,107 @@
+// Motion cuts at the joint of a two-bone chain (segment_split.cpp, chain_fit.cpp): a limb's end
+// whose motion is a smooth blend of two bones, so that no cut leaves two rigid parts, gets its
+// second joint.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <vector>
+
+#include "../../native/src/chain_fit.h"  // private: the chain fit stage itself
+#include "meshseg/skeleton.h"
+#include "meshseg/skeleton_pipeline.h"
+#include "procedural_animations.h"
+
+namespace {
+
+using namespace meshseg;
+
+Eigen::Vector3d loop_centroid(const Mesh& mesh, const VertexPath& loop) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const int v : loop) c += mesh.positions().row(v).transpose();
+  return c / static_cast<double>(loop.size());
+}
+
+TEST(ChainFit, FindsTheKneeInsideASmoothlyBlendedLimb) {
+  // A tube turning at z = -1 and at a knee at z = 0.5, both blended by linear blend skinning
+  // over `band` on either side; the limb is every vertex above z = -1.6 (the top's blend inside
+  // it), measured along z from there, its parent static. For every blend, the best of the
+  // joint levels 0.1 apart is the knee's, the joint (the cross-section's centroid) at the knee,
+  // and the chain leaves a small fraction of one bone's residual.
+  const double deg = 3.14159265358979 / 180.0;
+  const std::vector<std::vector<double>> bend = {{0, 0},
+                                                 {40 * deg, 0},
+                                                 {0, 45 * deg},
+                                                 {-30 * deg, 35 * deg},
+                                                 {25 * deg, -40 * deg},
+                                                 {20 * deg, 20 * deg}};
+  const std::vector<std::vector<double>> twist(bend.size(), {0.0, 0.0});
+  for (const double band : {0.3, 0.6, 1.0}) {
+    SCOPED_TRACE(band);
+    const auto a = test::smooth_chain({-1.0, 0.5}, bend, twist, band);
+    const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+    detail::ChainInput in;
+    in.dist.assign(mesh.num_vertices(), INFINITY);
+    for (int v = 0; v < mesh.num_vertices(); ++v)
+      if (mesh.positions()(v, 2) > -1.6)
+        in.members.push_back(v), in.dist[v] = mesh.positions()(v, 2) + 1.6;
+    in.parent.assign(bend.size(), Eigen::Matrix<double, 12, 1>::Zero());
+    for (auto& p : in.parent) p(0) = p(4) = p(8) = 1.0;
+    in.border_blend = 0.03 * mesh.bbox_diagonal();
+    std::vector<double> levels;
+    for (int i = 2; i <= 34; ++i) levels.push_back(0.1 * i);
+    detail::ChainFit best;
+    detail::fit_two_bone_chains(mesh, a.frames, in, levels, best);
+    const detail::ChainFit one = detail::fit_one_bone(mesh, a.frames, in);
+    ASSERT_EQ(best.frame_angle.size(), bend.size());
+    EXPECT_NEAR(best.t, 2.1, 0.05);
+    EXPECT_LT((best.joint - a.joints[1]).norm(), 0.01 * mesh.bbox_diagonal());
+    EXPECT_LT(best.cost, 0.1 * 0.1 * one.cost);  // RMS: a tenth of one bone's
+    // The bones turn against each other by the knee's angle in frame 2 (45 degrees).
+    EXPECT_NEAR(best.frame_angle[2], 45 * deg, 5 * deg);
+  }
+}
+
+TEST(SplitNonrigidSegments, ASmoothlyBlendedLimbGetsTheJointInsideIt) {
+  // A limb (z > -1.6, one segment) on a static base (z < -1.6), turning at z = -1, its far part turning
+  // about a knee at z = 0.5 inside it: both joints blended by linear blend skinning over 0.6 on
+  // either side (the limb's motion is a smooth blend of two bones over most of its length, as
+  // cheburashka's feet are, bench/RESULTS.md), no crease. The whole limb turns at its top in
+  // some frames, the lower part at the knee in others, and both together. No rigid cut of the
+  // limb removes 60% of its residual; a two-bone chain does, with its joint at the knee.
+  const double top = -1.0, knee = 0.5, band = 0.6, deg = 3.14159265358979 / 180.0;
+  const std::vector<std::vector<double>> bend = {{0, 0},
+                                                 {40 * deg, 0},
+                                                 {0, 45 * deg},
+                                                 {-30 * deg, 35 * deg},
+                                                 {25 * deg, -40 * deg},
+                                                 {20 * deg, 20 * deg}};
+  const std::vector<std::vector<double>> twist(bend.size(), {0.0, 0.0});
+  auto a = test::smooth_chain({top, knee}, bend, twist, band);
+  a.face_labels = test::labels_by_centroid(
+      a.mesh, [&](const Eigen::Vector3d& c) { return c.z() > top - band ? 1 : 0; });
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const double diagonal = mesh.bbox_diagonal();
+  const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
+  // Closed rings across the limb, each at a true joint (the limb is 3.6 long, 87% of the
+  // diagonal), one at the knee.
+  ASSERT_GE(split.num_splits, 1);
+  double at_knee = INFINITY;
+  for (const auto& loop : split.loops) {
+    EXPECT_GE(loop.size(), 3u);
+    const Eigen::Vector3d c = loop_centroid(mesh, loop);
+    EXPECT_LT(std::min((c - a.joints[0]).norm(), (c - a.joints[1]).norm()), 0.03 * diagonal);
+    at_knee = std::min(at_knee, (c - a.joints[1]).norm());
+  }
+  EXPECT_LT(at_knee, 0.01 * diagonal);
+  // The pipeline's skeleton has its joint at the knee, and the rig a bone from it.
+  const SkeletonPipelineResult r = skeleton_pipeline(mesh, a.frames, a.face_labels, {});
+  EXPECT_LT(test::nearest_joint(r.skeleton, a.joints[1]), 0.02 * diagonal);
+  double nearest_head = INFINITY;
+  for (int b = 0; b < r.rig.num_bones; ++b)
+    nearest_head = std::min(nearest_head, (r.rig.bone_heads.row(b).transpose() - a.joints[1]).norm());
+  EXPECT_LT(nearest_head, 0.02 * diagonal);
+  EXPECT_LT(r.rig.error_percent, 0.5);
+}
+
+}  // namespace
