@@ -25,6 +25,11 @@ const std::vector<OptionField<SkeletonPipelineOptions>>& skeleton_option_fields(
                    "merge neighbouring segments that move as one within this RMS residual "
                    "(fraction of the bounding-box diagonal; default 0.004; 0 = off)",
                    &O::merge, &SegmentMergeOptions::rigid_tolerance),
+      nested_field("chain_cuts",
+                   "cut a limb's end that no rigid cut separates at the joint of a two-bone "
+                   "chain fitted to its motion, when its bones turn by 20 degrees or more "
+                   "(default true; false: rigid cuts only)",
+                   &O::split, &SegmentSplitOptions::chain_cuts),
       nested_field("blend_width",
                    "width of the weight blend on each side of a joint (fraction of the "
                    "bounding-box diagonal; default 0.03; > 0)",

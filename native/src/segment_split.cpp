@@ -50,13 +50,15 @@ constexpr double kThinBendPartLength = 0.04;
 /// but also cuts a smooth two-joint chain three times).
 constexpr double kSplitMaxRatio = 0.6;
 /// A segment no cut separates is cut at the joint of a two-bone chain (chain_fit.h) when the
-/// chain brings the RMS residual of one bone (both blended with the parent) to at most this
-/// fraction (cheburashka's feet: 0.65 and 0.84; 0.8 leaves the right foot whole).
-constexpr double kChainMaxRatio = 0.85;
+/// chain's bones turn against each other by kBendAngle in some frame (issue 17's bend) and, over
+/// those frames, the chain leaves at most this fraction of one bone's RMS residual (both blended
+/// with the parent): the gain is the bend's, not the extra bone's freedom. A limb that is one
+/// bone (cylinder's) leaves 0.94; the chains kept on cheburashka 0.46-0.74 (bench/RESULTS.md).
+constexpr double kChainMaxBendRatio = 0.88;
 /// ... and leaves an RMS residual of at most this fraction of the diagonal: two bones explain
-/// the part (cheburashka's feet: 0.0033 and 0.0019; a fold of horse-collapse's cloth that
-/// turns 100 degrees: 0.0048).
-constexpr double kChainMaxResidual = 0.004;
+/// the part (the chains kept: 0.0016-0.0033; a fold of horse-collapse's cloth that turns 100
+/// degrees: 0.0048).
+constexpr double kChainMaxResidual = 0.0042;
 /// Neither bone of a chain may be shorter than this along the distance from the source
 /// (fraction of the diagonal).
 constexpr double kMinChainPartLength = 0.03;
@@ -140,6 +142,7 @@ struct Splitter {
   int next_label;
   std::set<int> cut_parts;  ///< labels of the parts made by cuts
   std::vector<int> todo;  ///< segments still to test, last first
+  bool chain_cuts = true;  ///< SegmentSplitOptions::chain_cuts
 
   Eigen::Vector3d y(int k, int v) const {
     return Eigen::Vector3d(frames(k, 3 * v), frames(k, 3 * v + 1), frames(k, 3 * v + 2));
@@ -414,7 +417,7 @@ bool try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m,
                std::vector<VertexPath>& loops) {
   // Only the segmentation's own segments: the parts of a cut are pieces its greedy search chose
   // (it may fall between two joints), and a chain in one would add a third joint.
-  if (sp.cut_parts.count(s)) return false;
+  if (!sp.chain_cuts || sp.cut_parts.count(s)) return false;
   // A limb's end: one neighbour holds most of the border. A segment between several has
   // several bends (a torso's arm tops, hips and spine), which no one chain describes.
   std::size_t border_size = 0, main = 0;
@@ -428,6 +431,13 @@ bool try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m,
     return false;
   const double min_area = kMinCutPartAreaFraction * sp.total_area;
   const int parent = neighbours[main];
+  // A limb's end hangs from a larger part (a foot from the torso, an ear from the head). On the
+  // larger side of a border (the body, the bend at the border blended into it) a chain fits
+  // that blend with a band just under the border: a second joint beside the true one.
+  double parent_area = 0.0;
+  for (int v = 0; v < sp.mesh.num_vertices(); ++v)
+    if (vlabel(v) == parent) parent_area += sp.w(v);
+  if (parent_area <= m.weight) return false;
   detail::ChainInput in;
   in.members = m.vertices;
   in.dist = distance_within(sp.mesh, m.inside, sources[main]);
@@ -466,9 +476,12 @@ bool try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m,
   if (best.frame_angle.empty()) return false;
   const detail::ChainFit one = detail::fit_one_bone(sp.mesh, sp.frames, in);
   if (!(one.cost > 0.0)) return false;
-  const double angle = *std::max_element(best.frame_angle.begin(), best.frame_angle.end());
   const double chain_rms = std::sqrt(best.cost / (m.weight * sp.K));
-  if (best.cost > kChainMaxRatio * kChainMaxRatio * one.cost || angle < detail::kBendAngle ||
+  double bend_one = 0.0, bend_chain = 0.0;  // over the frames where the bones turn by kBendAngle
+  for (int k = 0; k < sp.K; ++k)
+    if (best.frame_angle[k] >= detail::kBendAngle)
+      bend_one += one.frame_cost[k], bend_chain += best.frame_cost[k];
+  if (!(bend_one > 0.0) || bend_chain > kChainMaxBendRatio * kChainMaxBendRatio * bend_one ||
       chain_rms > kChainMaxResidual * sp.diag)
     return false;
   Cut cut;
@@ -542,7 +555,8 @@ bool try_split(Splitter& sp, int s, const VectorXi& vlabel, std::vector<VertexPa
 SegmentSplit split_nonrigid_segments(const Mesh& reference,
                                      const Eigen::Ref<const FrameMatrix>& frames,
                                      const VectorXi& face_labels,
-                                     const SegmentMergeOptions& merge) {
+                                     const SegmentMergeOptions& merge,
+                                     const SegmentSplitOptions& options) {
   detail::check_face_labels(reference, face_labels);
   validate_frames(frames, reference.num_vertices());
   if (!(merge.rigid_tolerance >= 0.0) || !std::isfinite(merge.rigid_tolerance))
@@ -560,6 +574,7 @@ SegmentSplit split_nonrigid_segments(const Mesh& reference,
   Splitter sp{reference, frames, K, diag, reference.vertex_areas().sum(),
               std::max(kSplitTolerance, merge.rigid_tolerance) * diag, std::move(label),
               next_label, {}, {}};
+  sp.chain_cuts = options.chain_cuts;
   for (int l = next_label - 1; l >= 0; --l) sp.todo.push_back(l);
   const auto vertex_labels = [&] {
     return detail::vertex_labels_or_zero(reference, Eigen::Map<const VectorXi>(sp.label.data(), nf));

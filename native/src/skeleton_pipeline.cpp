@@ -28,7 +28,7 @@ SkeletonPipelineResult skeleton_pipeline(const Mesh& reference,
   start = Clock::now();
   std::vector<VertexPath> loops = boundary_loops;
   SegmentSplit split = split_nonrigid_segments(reference, frames, out.labels.face_labels,
-                                               options.merge);
+                                               options.merge, options.split);
   if (split.num_splits > 0) {
     // The new parts may move with a neighbour across an old boundary, or be slivers.
     out.labels = merge_segments(reference, frames, split.labels.face_labels, options.merge);

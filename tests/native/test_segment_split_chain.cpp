@@ -104,4 +104,46 @@ TEST(SplitNonrigidSegments, ASmoothlyBlendedLimbGetsTheJointInsideIt) {
   EXPECT_LT(r.rig.error_percent, 0.5);
 }
 
+TEST(SplitNonrigidSegments, AChainCutGivesAKneeThatNoRigidCutFinds) {
+  // A limb (z > 0.2, one segment, smaller than the base it hangs from) whose top turns at its
+  // border with the base and whose knee at z = 0.8 turns by 20-25 degrees in three frames of
+  // eight, both blended by linear blend skinning over `band` on either side: the limb's motion
+  // is a smooth blend of two bones over its length, so no rigid cut removes 60% of its residual
+  // (as on cheburashka's feet). The chain cut gives the knee; with chain_cuts off the limb stays
+  // one segment and the skeleton has no joint near the knee.
+  const double top = 0.2, knee = 0.8, deg = 3.14159265358979 / 180.0;
+  const std::vector<std::vector<double>> bend = {{0, 0},
+                                                 {40 * deg, 0},
+                                                 {-50 * deg, 0},
+                                                 {30 * deg, 5 * deg},
+                                                 {25 * deg, -25 * deg},
+                                                 {-20 * deg, 25 * deg},
+                                                 {60 * deg, 0},
+                                                 {0, 0}};
+  const std::vector<std::vector<double>> twist(bend.size(), {0.0, 0.0});
+  for (const double band : {0.5, 0.8}) {
+    SCOPED_TRACE(band);
+    auto a = test::smooth_chain({top, knee}, bend, twist, band);
+    a.face_labels =
+        test::labels_by_centroid(a.mesh, [&](const Eigen::Vector3d& c) { return c.z() > top ? 1 : 0; });
+    const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+    const double diagonal = mesh.bbox_diagonal();
+    const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
+    ASSERT_EQ(split.num_splits, 1);
+    ASSERT_EQ(split.loops.size(), 1u);
+    EXPECT_LT((loop_centroid(mesh, split.loops[0]) - a.joints[1]).norm(), 0.015 * diagonal);
+    SegmentSplitOptions rigid_only;
+    rigid_only.chain_cuts = false;
+    EXPECT_EQ(split_nonrigid_segments(mesh, a.frames, a.face_labels, {}, rigid_only).num_splits, 0);
+    // Through the pipeline: a joint and a bone head at the knee, none without chain cuts.
+    const SkeletonPipelineResult r = skeleton_pipeline(mesh, a.frames, a.face_labels, {});
+    EXPECT_LT(test::nearest_joint(r.skeleton, a.joints[1]), 0.02 * diagonal);
+    SkeletonPipelineOptions off;
+    off.split.chain_cuts = false;
+    const SkeletonPipelineResult o = skeleton_pipeline(mesh, a.frames, a.face_labels, {}, off);
+    EXPECT_GT(test::nearest_joint(o.skeleton, a.joints[1]), 0.05 * diagonal);
+    EXPECT_LT(r.rig.error_percent, o.rig.error_percent);
+  }
+}
+
 }  // namespace

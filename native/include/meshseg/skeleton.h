@@ -60,6 +60,12 @@ struct SegmentSplit {
   int num_splits = 0;
 };
 
+struct SegmentSplitOptions {
+  /// Cut a limb's end that no rigid cut separates at the joint of a two-bone chain fitted to
+  /// its motion (default true; false: rigid cuts only).
+  bool chain_cuts = true;
+};
+
 /// \brief Cut segments that do not move rigidly where one rigid motion per part explains them
 /// best (beyond the thesis, whose segments come from the edge function alone: where the geometry
 /// has no crease at a joint, a smooth tube that bends or twists, no boundary is found; the
@@ -72,7 +78,9 @@ struct SegmentSplit {
 /// is taken when it removes most of the residual. Parts are tested again, up to 16 cuts. A cut
 /// that ends on the segment's border with another segment (or on a hole) is an open path. A
 /// limb's end that no such cut separates (its motion a smooth blend of two bones, a foot about
-/// its ankle) is cut at the joint of a two-bone chain fitted to it, when the chain explains it.
+/// its ankle) is cut at the joint of a two-bone chain fitted to it, when the chain's bones turn
+/// by 20 degrees or more in some frame and explain those frames clearly better than one bone
+/// (SegmentSplitOptions::chain_cuts).
 /// \param face_labels #F segment per face (e.g. merge_segments' output).
 /// \param merge the merge that follows: a segment whose RMS residual is within its
 ///   rigid_tolerance is not cut, so no cut is merged back.
@@ -81,7 +89,8 @@ struct SegmentSplit {
 SegmentSplit split_nonrigid_segments(const Mesh& reference,
                                      const Eigen::Ref<const FrameMatrix>& frames,
                                      const VectorXi& face_labels,
-                                     const SegmentMergeOptions& merge = {});
+                                     const SegmentMergeOptions& merge = {},
+                                     const SegmentSplitOptions& options = {});
 
 struct KinematicSkeleton {
   int num_joints = 0;    ///< J: boundaries in the tree

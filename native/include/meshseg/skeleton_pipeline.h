@@ -28,6 +28,7 @@ namespace meshseg {
 /// The user options of the skeleton stages (every other choice is a named constant of its stage).
 struct SkeletonPipelineOptions {
   SegmentMergeOptions merge;  ///< rigid_tolerance
+  SegmentSplitOptions split;  ///< chain_cuts
   RigOptions rig;             ///< blend_width, refine_weights
   /// Refine fit_rig's weights and transforms against the frames with the joints kept
   /// (refine_rig, kept when its RMS error is lower; default true; false: fit_rig's rig, one
