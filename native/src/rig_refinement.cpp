@@ -666,13 +666,33 @@ VectorXd frame_squared_norms(const Eigen::Ref<const FrameMatrix>& frames) {
   return yy;
 }
 
+/// squared_error() of the weights before and after a weight update, with its transforms.
+struct WeightUpdateErrors {
+  double before = 0.0, after = 0.0;
+};
+
+/// sum_k |sum_i w_i T_ki x - y_kv|^2 of one vertex from the frames directly (for weights on a
+/// bone that is not among its candidates).
+double vertex_squared_error(const Eigen::Vector3d& x, const Eigen::Ref<const FrameMatrix>& frames,
+                            int v, const VertexWeights& wv, const FrameMatrix& T) {
+  double e = 0.0;
+  for (int k = 0; k < static_cast<int>(frames.rows()); ++k) {
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    for (int i = 0; i < wv.n; ++i) p += wv.w[i] * apply(get_transform(T, k, wv.bone[i]), x);
+    e += (p - frame_point(frames, k, v)).squaredNorm();
+  }
+  return e;
+}
+
 /// One weight update: per vertex (in parallel), the best weights over its candidates against
 /// every frame (yy: frame_squared_norms(frames)), pulled towards the neighbours' mean of the
-/// previous weights.
+/// previous weights. With `errors`, the squared skinning error (squared_error()) of the previous
+/// and of the new weights with T, from each vertex's Gram matrix of residuals (w^T G w, the same
+/// sum up to rounding) instead of two more passes over the frames.
 void update_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
                     const VectorXd& yy, const FrameMatrix& T,
                     const std::vector<Candidates>& candidates, int most,
-                    std::vector<VertexWeights>& weights) {
+                    std::vector<VertexWeights>& weights, WeightUpdateErrors* errors = nullptr) {
   const int nv = reference.num_vertices(), K = static_cast<int>(frames.rows());
   const MatrixX3d& X = reference.positions();
   const auto& off = reference.adjacency_offsets();
@@ -707,8 +727,12 @@ void update_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& 
         Tr[r].block<1, 4>(k, 4 * b) = Tk[static_cast<std::size_t>(k) * S + b].row(r);
   }
   const Eigen::Index stride = frames.outerStride();
-  tbb::parallel_for(0, (nv + kWeightBlock - 1) / kWeightBlock, [&](int block) {
+  const int num_blocks = (nv + kWeightBlock - 1) / kWeightBlock;
+  // Per block (summed in block order afterwards: the same total whatever the threads).
+  std::vector<double> block_before(errors ? num_blocks : 0), block_after(errors ? num_blocks : 0);
+  tbb::parallel_for(0, num_blocks, [&](int block) {
     const int v0 = block * kWeightBlock, nb = std::min(kWeightBlock, nv - v0);
+    double sum_before = 0.0, sum_after = 0.0;
     Eigen::MatrixXd Cb = Eigen::MatrixXd::Zero(nb, 4 * S);
     for (int r = 0; r < 3; ++r) {
       // y_kv,r for the block's vertices (rows) and the frames (columns), read in place.
@@ -740,7 +764,6 @@ void update_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& 
           for (int i = 0; i < n; ++i)
             if (c.bone[i] == u.bone[a]) mean(i) += u.w[a] / degree;
       }
-      G.diagonal().array() += lambda;
       // The previous weights on the candidates, when they all are (a warm start).
       CandidateVector start = CandidateVector::Zero(n);
       double found = 0.0;
@@ -748,10 +771,36 @@ void update_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& 
         for (int i = 0; i < n; ++i)
           if (c.bone[i] == previous[v].bone[a])
             start(i) += previous[v].w[a], found += previous[v].w[a];
-      if (std::abs(found - 1.0) > 1e-9) start.resize(0);
+      const bool on_candidates = std::abs(found - 1.0) <= 1e-9;
+      if (errors)
+        sum_before += on_candidates ? start.dot(G * start)
+                                    : vertex_squared_error(x.head<3>(), frames, v, previous[v], T);
+      if (!on_candidates) start.resize(0);
+      G.diagonal().array() += lambda;
       best_weights(G, lambda * mean, most, start, weights[v], c);
+      if (errors) {
+        // w^T (G - lambda I) w over the new weights' candidates.
+        const VertexWeights& wv = weights[v];
+        std::array<int, kMaxInfluences> slot{};
+        for (int a = 0; a < wv.n; ++a)
+          for (int i = 0; i < n; ++i)
+            if (c.bone[i] == wv.bone[a]) slot[a] = i;
+        double e = 0.0;
+        for (int a = 0; a < wv.n; ++a) {
+          double row = -lambda * wv.w[a];
+          for (int q = 0; q < wv.n; ++q) row += G(slot[a], slot[q]) * wv.w[q];
+          e += wv.w[a] * row;
+        }
+        sum_after += e;
+      }
     }
+    if (errors) block_before[block] = sum_before, block_after[block] = sum_after;
   });
+  if (errors) {
+    *errors = WeightUpdateErrors{};
+    for (int block = 0; block < num_blocks; ++block)
+      errors->before += block_before[block], errors->after += block_after[block];
+  }
 }
 
 /// Moves each child bone's head to the point its motion and its parent's agree on best over
@@ -930,9 +979,8 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
   double best = std::numeric_limits<double>::infinity();
   std::vector<VertexWeights> best_weights_found;
   Rig best_rig;
-  const auto keep_if_best = [&] {
-    const double e = squared_error(X, frames, weights, rig.transforms);
-    if (e < best) best = e, best_weights_found = weights, best_rig = rig;
+  const auto keep_if_best = [&](double e, const std::vector<VertexWeights>& state_weights) {
+    if (e < best) best = e, best_weights_found = state_weights, best_rig = rig;
   };
   // The chain's pull on its parents, when the first held rounds leave more than
   // options.chain_error: then the rounds start again from the free rounds' state, pulled.
@@ -943,10 +991,14 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
   for (int it = 0; it < iters; ++it) {
     update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, false,
                       kMaxJointGap * diag, released, chain_pull, rig.transforms);
-    keep_if_best();
+    // The errors of both states (the new transforms with the old weights, then with the new
+    // weights) come from the weight update's Gram matrices, not from two passes over the frames.
+    std::vector<VertexWeights> held_weights = weights;
+    WeightUpdateErrors errors;
     update_weights(reference, frames, frame_yy, rig.transforms, candidates,
-                   options.max_influences, weights);
-    keep_if_best();
+                   options.max_influences, weights, &errors);
+    keep_if_best(errors.before, held_weights);
+    keep_if_best(errors.after, weights);
     if (chain_pull == 0.0 && options.chain_error > 0.0 && it + 1 == kChainCheckRounds &&
         it + 1 < iters) {
       const double rms = std::sqrt(best / std::max(1.0, error_values));
