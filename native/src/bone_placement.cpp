@@ -101,7 +101,8 @@ BonePlacement place_bones_inside(const Mesh& reference, Rig& rig) {
   for (int s = 0; s < S; ++s)
     if (rig.bone_parents(s) >= 0 && rig.bone_connected(s)) joined_tail[rig.bone_parents(s)] = 1;
   std::vector<char> changed(S, 0);
-  const WindingNumberTree solid(reference);  // every inside test below
+  const auto shared_solid = shared_winding_number_tree(reference);  // every inside test below
+  const WindingNumberTree& solid = *shared_solid;
   for (int s = 0; s < S; ++s) {
     const Eigen::Vector3d head = row(rig.bone_heads, s);
     if (solid.inside(head)) continue;

@@ -958,7 +958,10 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
   const int round_factor = std::clamp(kUpdateFrames / std::max(1, num_update), 1, kMaxRoundFactor);
   const int iters = options.iterations * round_factor, free_iters = options.free_iterations;
   const MatrixX3d anchors = rig.bone_heads;
-  const WindingNumberTree solid(reference);  // place_joints' inside tests
+  // place_joints' inside tests.
+  const std::shared_ptr<const WindingNumberTree> shared_solid =
+      shared_winding_number_tree(reference);
+  const WindingNumberTree& solid = *shared_solid;
   const VectorXd frame_yy = frame_squared_norms(frames);
   std::vector<char> released(rig.num_bones, 0);  // joints held until place_joints says
   for (int it = 0; it < free_iters; ++it) {

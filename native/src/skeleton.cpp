@@ -460,7 +460,9 @@ void place_joints_at_rotation_centres(const Mesh& mesh,
   if (J == 0 || K < 2) return;
   const auto members = inner_vertices(mesh, face_labels, S);
   const double diag = mesh.bbox_diagonal();
-  const WindingNumberTree solid(mesh);  // the inside tests of the bisections below
+  // The inside tests of the bisections below.
+  const std::shared_ptr<const WindingNumberTree> shared_solid = shared_winding_number_tree(mesh);
+  const WindingNumberTree& solid = *shared_solid;
   for (int j = 0; j < J; ++j) {
     const int p = out.joint_segments(j, 0), c = out.joint_segments(j, 1);
     const Eigen::Vector3d b = out.C.row(j).transpose();

@@ -1,11 +1,13 @@
 #include "meshseg/skeleton_from_labels.h"
 
 #include "meshseg/errors.h"
+#include "meshseg/winding_number.h"
 #include "segment_labels.h"
 #include "stopwatch.h"
 
 #include <algorithm>
 #include <map>
+#include <memory>
 #include <utility>
 
 namespace meshseg {
@@ -151,6 +153,8 @@ LabelSkeletonResult skeleton_from_labels(const Mesh& reference,
   detail::check_face_labels(reference, face_labels);
   validate_frames(frames, reference.num_vertices());
   LabelSkeletonResult out;
+  // One tree of the rest mesh for every inside test of the stages below.
+  const std::shared_ptr<const WindingNumberTree> solid = shared_winding_number_tree(reference);
   auto start = Clock::now();
   out.labels = detail::renumbered(
       reference, std::vector<int>(face_labels.data(), face_labels.data() + face_labels.size()));

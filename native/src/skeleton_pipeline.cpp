@@ -1,9 +1,13 @@
 #include "meshseg/skeleton_pipeline.h"
 #include "meshseg/errors.h"
 #include "meshseg/skeleton_from_labels.h"
+#include "meshseg/winding_number.h"
 #include "stopwatch.h"
 
+#include <tbb/task_group.h>
+
 #include <chrono>
+#include <memory>
 
 namespace meshseg {
 namespace {
@@ -21,6 +25,11 @@ SkeletonPipelineResult skeleton_pipeline(const Mesh& reference,
   if (options.names.up_axis < 0 || options.names.up_axis > 2)
     throw InvalidInput("up_axis must be 0, 1 or 2");
   SkeletonPipelineResult out;
+  // One tree of the rest mesh for every inside test of the stages below (the skeleton's joint
+  // bisections, refine_rig's joints, the bone placement), built while the merge runs.
+  std::shared_ptr<const WindingNumberTree> solid;
+  tbb::task_group build;
+  build.run([&] { solid = shared_winding_number_tree(reference); });
   auto start = Clock::now();
   out.labels = merge_segments(reference, frames, face_labels, options.merge);
   out.seconds.emplace_back("merge", seconds_since(start));
@@ -38,6 +47,7 @@ SkeletonPipelineResult skeleton_pipeline(const Mesh& reference,
   out.motion_loops = std::move(split.loops);
   out.seconds.emplace_back("split", seconds_since(start));
 
+  build.wait();
   start = Clock::now();
   out.skeleton = kinematic_skeleton(reference, frames, out.labels.face_labels, loops);
   out.seconds.emplace_back("skeleton", seconds_since(start));

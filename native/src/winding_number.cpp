@@ -9,8 +9,10 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <numeric>
 #include <utility>
+#include <vector>
 
 namespace meshseg {
 namespace {
@@ -169,10 +171,33 @@ bool WindingNumberTree::inside(const Eigen::Vector3d& point) const {
   return std::abs((*this)(point)) >= 0.5;
 }
 
+bool WindingNumberTree::built_from(const Mesh& mesh) const {
+  return V_.rows() == mesh.positions().rows() && F_.rows() == mesh.faces().rows() &&
+         V_ == mesh.positions() && F_ == mesh.faces();
+}
+
+std::shared_ptr<const WindingNumberTree> shared_winding_number_tree(const Mesh& mesh) {
+  // The trees some caller holds (weak: a tree lives only as long as one does).
+  static std::mutex mutex;
+  static std::vector<std::weak_ptr<const WindingNumberTree>> live;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    live.erase(std::remove_if(live.begin(), live.end(), [](const auto& w) { return w.expired(); }),
+               live.end());
+    for (const auto& weak : live)
+      if (auto tree = weak.lock(); tree && tree->built_from(mesh)) return tree;
+  }
+  auto tree = std::make_shared<const WindingNumberTree>(mesh);  // built outside the lock
+  std::lock_guard<std::mutex> lock(mutex);
+  live.push_back(tree);
+  return tree;
+}
+
 VectorXd winding_numbers(const Mesh& mesh, const MatrixX3d& points) {
   VectorXd w(points.rows());
   if (points.rows() >= kTreePoints) {
-    const WindingNumberTree tree(mesh);
+    const std::shared_ptr<const WindingNumberTree> shared = shared_winding_number_tree(mesh);
+    const WindingNumberTree& tree = *shared;
     tbb::parallel_for(Eigen::Index{0}, points.rows(),
                       [&](Eigen::Index i) { w(i) = tree(points.row(i).transpose()); });
     return w;

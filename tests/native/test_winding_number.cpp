@@ -2,6 +2,7 @@
 // closed, open and merged meshes, at points inside, outside, near the surface and far away.
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <random>
 
 #include "meshseg/winding_number.h"
@@ -70,6 +71,31 @@ TEST(WindingNumberTree, EmptyAndSmallMeshes) {
   EXPECT_NEAR(tree(Eigen::Vector3d::Zero()), 1.0, 1e-12);
   EXPECT_NEAR(tree(Eigen::Vector3d(5.0, 0.0, 0.0)), 0.0, 1e-12);
   EXPECT_TRUE(tree.inside(Eigen::Vector3d(0.1, 0.2, 0.0)));
+}
+
+TEST(WindingNumberTree, SharedWhileHeldForTheSamePositionsAndFaces) {
+  const auto sphere = test::icosphere(1.0, 3);
+  const Mesh mesh = Mesh::from_arrays(sphere.V, sphere.F);
+  const Mesh copy = Mesh::from_arrays(sphere.V, sphere.F);  // another Mesh, the same arrays
+  const auto moved_arrays = test::translated(sphere, {0.5, 0.0, 0.0});
+  const Mesh moved = Mesh::from_arrays(moved_arrays.V, moved_arrays.F);
+  std::weak_ptr<const WindingNumberTree> released;
+  {
+    const auto held = shared_winding_number_tree(mesh);
+    EXPECT_TRUE(held->built_from(mesh));
+    EXPECT_EQ(shared_winding_number_tree(copy), held);  // compared by value
+    const auto other = shared_winding_number_tree(moved);  // other positions: its own tree
+    EXPECT_NE(other, held);
+    EXPECT_TRUE(other->built_from(moved));
+    EXPECT_FALSE(other->built_from(mesh));
+    EXPECT_NEAR((*other)(Eigen::Vector3d(1.3, 0.0, 0.0)), 1.0, 1e-10);
+    EXPECT_NEAR((*held)(Eigen::Vector3d(1.3, 0.0, 0.0)), 0.0, 1e-10);
+    released = held;
+  }
+  EXPECT_TRUE(released.expired());  // nobody holds it: not kept
+  const auto fresh = shared_winding_number_tree(mesh);
+  EXPECT_TRUE(fresh->built_from(mesh));
+  EXPECT_NEAR((*fresh)(Eigen::Vector3d::Zero()), 1.0, 1e-10);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include "meshseg/mesh.h"
 
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -30,6 +31,8 @@ class WindingNumberTree {
   double operator()(const Eigen::Vector3d& point) const;
   /// inside_mesh()'s test: |winding number| at least 0.5.
   bool inside(const Eigen::Vector3d& point) const;
+  /// Whether the tree is of a mesh with exactly these positions and faces.
+  bool built_from(const Mesh& mesh) const;
 
  private:
   struct Node;
@@ -40,9 +43,16 @@ class WindingNumberTree {
   std::vector<std::pair<int, int>> cap_;  // each node's boundary edges (directed)
 };
 
+/// \brief A WindingNumberTree of `mesh`: the one another caller still holds for the same
+/// positions and faces (compared by value), else a new one. A stage that makes several inside
+/// tests holds one for its duration, so that the stages it calls share it instead of each
+/// building its own (the build is O(#F log #F), serial). Thread-safe.
+std::shared_ptr<const WindingNumberTree> shared_winding_number_tree(const Mesh& mesh);
+
 /// \brief The winding number of `mesh` (its faces' orientation) at each row of `points`.
-/// Points in parallel; from 8 points on through a WindingNumberTree built for the call, else
-/// O(#F) per point. A point on the surface gets the value of one side.
+/// Points in parallel; from 8 points on through a WindingNumberTree (a held one,
+/// shared_winding_number_tree), else O(#F) per point. A point on the surface gets the value of
+/// one side.
 VectorXd winding_numbers(const Mesh& mesh, const MatrixX3d& points);
 
 /// \brief Inside test: |winding number| at least 0.5 (either orientation of the faces).
