@@ -268,8 +268,11 @@ def _cancel_requested(cancel):
 
 
 def _checked_reference(F, frames, reference_frame):
-    """(index of the reference frame, its (#V, 3) positions, #E of its mesh) after checking the
-    frame index and that F and the frames are one mesh; ValueError naming what is wrong."""
+    """(index of the reference frame, its (#V, 3) positions, #E of its mesh, a MeshHandle of
+    it) after checking the frame index and that F and the frames are one mesh; ValueError
+    naming what is wrong. While the handle lives, every native call on the reference frame
+    (features, the frame evaluator, the segmentation, the rig) shares its one mesh instead of
+    building its own (the OpenMesh build is serial: 0.07 s at 40k vertices)."""
     K, nv = frames.shape[0], frames.shape[1]
     if not isinstance(reference_frame, (int, np.integer)) or not -K <= reference_frame < K:
         raise ValueError(f"reference_frame {reference_frame!r} out of range for {K} frames")
@@ -278,10 +281,10 @@ def _checked_reference(F, frames, reference_frame):
     if len(F) and F.max() >= nv:
         raise ValueError(f"F refers to vertex {int(F.max())} but the frames have {nv} vertices "
                          "per frame (frames of another mesh?)")
-    num_vertices, num_edges, _ = _native.validate_mesh(V, F)
-    if num_vertices != nv:
-        raise ValueError(f"frames have {nv} vertices, F's mesh has {num_vertices}")
-    return reference_frame, V, num_edges
+    handle = _native.MeshHandle(V, F)
+    if handle.num_vertices != nv:
+        raise ValueError(f"frames have {nv} vertices, F's mesh has {handle.num_vertices}")
+    return reference_frame, V, handle.num_edges, handle
 
 
 def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, progress=None,
@@ -312,7 +315,8 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
     K, nv = frames.shape[0], frames.shape[1]
     if not isinstance(step, (int, np.integer)) or step < 1:
         raise ValueError(f"step must be an integer >= 1, got {step!r}")
-    reference_frame, V, num_edges = _checked_reference(F, frames, reference_frame)
+    # `mesh` is held to the end: the calls below share its native mesh.
+    reference_frame, V, num_edges, mesh = _checked_reference(F, frames, reference_frame)
     seg_options, skel_options = _split_options(options)
     flat = frames.reshape(K, 3 * nv)
     seconds = {}
@@ -394,6 +398,7 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
                               warnings=list(segmentation.warnings), seconds=seconds,
                               options=all_options)
     report(1.0, "done")
+    del mesh
     return result
 
 
@@ -454,7 +459,7 @@ def skeleton_from_labels(F, frames, face_labels, reference_frame=0, **options):
     F = as_faces(F)
     frames = as_frames(frames)
     K, nv = frames.shape[0], frames.shape[1]
-    reference_frame, V, _ = _checked_reference(F, frames, reference_frame)
+    reference_frame, V, _, mesh = _checked_reference(F, frames, reference_frame)
     skel_defaults = skeleton_option_defaults()
     unknown = sorted(set(options) - set(skel_defaults))
     if unknown:
@@ -474,6 +479,7 @@ def skeleton_from_labels(F, frames, face_labels, reference_frame=0, **options):
     t = time.perf_counter()
     out = _native.skeleton_from_labels(V, F, frames.reshape(K, 3 * nv),
                                        labels.astype(np.int32), dict(options))
+    del mesh  # (shared by the call above)
     seconds = dict(out["seconds"])
     seconds["total"] = time.perf_counter() - t
     all_options = dict(skel_defaults)
