@@ -91,6 +91,11 @@ constexpr int kMinFitVertices = 200;
 constexpr int kWeightBlock = 256;
 /// Weights below this are dropped and the others rescaled to sum 1.
 constexpr double kMinWeight = 1e-3;
+/// The rounds' best-state errors come from the weight update's Gram matrices (w^T G w) unless
+/// they are below this fraction of sum |y|^2 over the frames: their rounding is about 1e-16 of
+/// that sum (crane-x4: 3e-12 of the error at 4e-5 of it), so a nearly exact fit (a synthetic
+/// bend: 1e-9 of it) takes the direct sums over the frames.
+constexpr double kGramErrorFloor = 1e-6;
 
 struct VertexWeights {
   int n = 0;
@@ -963,6 +968,7 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
       shared_winding_number_tree(reference);
   const WindingNumberTree& solid = *shared_solid;
   const VectorXd frame_yy = frame_squared_norms(frames);
+  const double gram_error_floor = kGramErrorFloor * frame_yy.sum();
   std::vector<char> released(rig.num_bones, 0);  // joints held until place_joints says
   for (int it = 0; it < free_iters; ++it) {
     update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, true, 0.0,
@@ -1000,6 +1006,10 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
     WeightUpdateErrors errors;
     update_weights(reference, frames, frame_yy, rig.transforms, candidates,
                    options.max_influences, weights, &errors);
+    if (std::min(errors.before, errors.after) < gram_error_floor) {
+      errors.before = squared_error(X, frames, held_weights, rig.transforms);
+      errors.after = squared_error(X, frames, weights, rig.transforms);
+    }
     keep_if_best(errors.before, held_weights);
     keep_if_best(errors.after, weights);
     if (chain_pull == 0.0 && options.chain_error > 0.0 && it + 1 == kChainCheckRounds &&
