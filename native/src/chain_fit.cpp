@@ -56,11 +56,14 @@ struct Context {
   std::vector<double> a, d;
   std::vector<int> nb_off, nb;  ///< neighbours among the members (local indices)
   std::vector<Bone> parent;     ///< per frame, empty without a parent
+  // Per frame k and member i at k * n + i, made once for every fit of the segment: the
+  // member's position, and where the parent's (fixed) motion takes it.
+  std::vector<Eigen::Vector3d> positions, parent_positions;
   double total = 0.0, length = 0.0, border_blend = 0.0, prior = 0.0;
 
-  Eigen::Vector3d y(int k, int i) const {
-    const int v = members[i];
-    return Eigen::Vector3d(frames(k, 3 * v), frames(k, 3 * v + 1), frames(k, 3 * v + 2));
+  const Eigen::Vector3d& y(int k, int i) const { return positions[static_cast<std::size_t>(k) * n + i]; }
+  const Eigen::Vector3d& by_parent(int k, int i) const {
+    return parent_positions[static_cast<std::size_t>(k) * n + i];
   }
 };
 
@@ -93,6 +96,16 @@ Context make_context(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& fram
     b.t = m.tail<3>();
     c.parent.push_back(b);
   }
+  c.positions.resize(static_cast<std::size_t>(c.K) * c.n);
+  c.parent_positions.resize(c.parent.empty() ? 0 : c.positions.size());
+  tbb::parallel_for(0, c.K, [&](int k) {
+    for (int i = 0; i < c.n; ++i) {
+      const int v = c.members[i];
+      const std::size_t at = static_cast<std::size_t>(k) * c.n + i;
+      c.positions[at] = Eigen::Vector3d(frames(k, 3 * v), frames(k, 3 * v + 1), frames(k, 3 * v + 2));
+      if (!c.parent.empty()) c.parent_positions[at] = c.parent[k](c.x[i]);
+    }
+  });
   const double diag = mesh.bbox_diagonal();
   c.border_blend = in.border_blend;
   c.prior = c.K * kPriorSquared * diag * diag;
@@ -162,7 +175,7 @@ ChainFit fit_blend(const Context& c, bool chain, double t, const Eigen::Vector3d
     tbb::parallel_for(0, K, [&](int k) {
       const auto others = [&](int i, int skip) {  // what the other influences predict
         Eigen::Vector3d p = Eigen::Vector3d::Zero();
-        if (has_parent) p += w[i][0] * c.parent[k](c.x[i]);
+        if (has_parent) p += w[i][0] * c.by_parent(k, i);
         if (skip != 1) p += w[i][1] * b1[k](c.x[i]);
         if (chain && skip != 2) p += w[i][2] * b2[k](c.x[i]);
         return p;
@@ -197,7 +210,7 @@ ChainFit fit_blend(const Context& c, bool chain, double t, const Eigen::Vector3d
       Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
       for (int k = 0; k < K; ++k) {
         Eigen::Matrix3d P = Eigen::Matrix3d::Zero();  // columns: each influence's prediction
-        if (has_parent) P.col(0) = c.parent[k](c.x[i]);
+        if (has_parent) P.col(0) = c.by_parent(k, i);
         P.col(1) = b1[k](c.x[i]);
         if (chain) P.col(2) = b2[k](c.x[i]);
         G += P.transpose() * P;
@@ -250,7 +263,7 @@ ChainFit fit_blend(const Context& c, bool chain, double t, const Eigen::Vector3d
     double sum = 0.0;
     for (int i = 0; i < n; ++i) {
       Eigen::Vector3d p = w[i][1] * b1[k](c.x[i]);
-      if (has_parent) p += w[i][0] * c.parent[k](c.x[i]);
+      if (has_parent) p += w[i][0] * c.by_parent(k, i);
       if (chain) p += w[i][2] * b2[k](c.x[i]);
       sum += c.a[i] * (p - c.y(k, i)).squaredNorm();
     }

@@ -67,6 +67,11 @@ constexpr double kMinChainPartLength = 0.03;
 constexpr double kChainMainBorder = 0.75;
 /// Joint levels tried per source for a chain: quantiles of the distance.
 constexpr int kChainCandidates = 24;
+/// Frames a chain is fitted on (spread over a longer sequence): members x frames up to this,
+/// within the two bounds below.
+constexpr double kChainFitWork = 24000.0;
+constexpr int kChainMinFitFrames = 8;
+constexpr int kChainMaxFitFrames = 24;
 /// The neighbour's starting weight in a chain fit falls from 0.5 at the border to 0 over this
 /// fraction of the diagonal (fit_rig's default blend_width).
 constexpr double kChainBorderBlend = 0.03;
@@ -471,14 +476,32 @@ bool try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m,
       for (int q = 0; q < 3; ++q) in.parent[k](3 * r + q) = f.R(r, q);
     in.parent[k].tail<3>() = f.t;
   });
+  // The chain is fitted and judged on frames spread over the sequence (a fit costs members x
+  // frames; a long sequence repeats its poses).
+  const int fitted = std::clamp(
+      static_cast<int>(kChainFitWork / static_cast<double>(m.vertices.size())),
+      kChainMinFitFrames, kChainMaxFitFrames);
+  const int stride = (sp.K + fitted - 1) / fitted;
+  const int K = (sp.K + stride - 1) / stride;
+  FrameMatrix spread_frames;
+  if (stride > 1) {
+    spread_frames.resize(K, sp.frames.cols());
+    for (int i = 0; i < K; ++i) {
+      spread_frames.row(i) = sp.frames.row(i * stride);
+      in.parent[i] = in.parent[i * stride];
+    }
+    in.parent.resize(K);
+  }
+  const Eigen::Ref<const FrameMatrix> frames =
+      stride > 1 ? Eigen::Ref<const FrameMatrix>(spread_frames) : sp.frames;
   detail::ChainFit best;
-  detail::fit_two_bone_chains(sp.mesh, sp.frames, in, levels, best);
+  detail::fit_two_bone_chains(sp.mesh, frames, in, levels, best);
   if (best.frame_angle.empty()) return false;
-  const detail::ChainFit one = detail::fit_one_bone(sp.mesh, sp.frames, in);
+  const detail::ChainFit one = detail::fit_one_bone(sp.mesh, frames, in);
   if (!(one.cost > 0.0)) return false;
-  const double chain_rms = std::sqrt(best.cost / (m.weight * sp.K));
+  const double chain_rms = std::sqrt(best.cost / (m.weight * K));
   double bend_one = 0.0, bend_chain = 0.0;  // over the frames where the bones turn by kBendAngle
-  for (int k = 0; k < sp.K; ++k)
+  for (int k = 0; k < K; ++k)
     if (best.frame_angle[k] >= detail::kBendAngle)
       bend_one += one.frame_cost[k], bend_chain += best.frame_cost[k];
   if (!(bend_one > 0.0) || bend_chain > kChainMaxBendRatio * kChainMaxBendRatio * bend_one ||

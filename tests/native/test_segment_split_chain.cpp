@@ -146,4 +146,27 @@ TEST(SplitNonrigidSegments, AChainCutGivesAKneeThatNoRigidCutFinds) {
   }
 }
 
+TEST(SplitNonrigidSegments, AChainCutIsFoundInALongSequenceFittedOnSpreadFrames) {
+  // The knee of the test above in a sequence of 64 frames (its eight poses, eight times): more
+  // frames than a chain is fitted on, so the cut is decided on frames spread over the sequence.
+  const double top = 0.2, knee = 0.8, deg = 3.14159265358979 / 180.0;
+  const std::vector<std::vector<double>> poses = {{0, 0},          {40 * deg, 0},
+                                                  {-50 * deg, 0},  {30 * deg, 5 * deg},
+                                                  {25 * deg, -25 * deg}, {-20 * deg, 25 * deg},
+                                                  {60 * deg, 0},   {0, 0}};
+  std::vector<std::vector<double>> bend;
+  for (int repeat = 0; repeat < 8; ++repeat)
+    bend.insert(bend.end(), poses.begin(), poses.end());
+  const std::vector<std::vector<double>> twist(bend.size(), {0.0, 0.0});
+  auto a = test::smooth_chain({top, knee}, bend, twist, 0.5);
+  a.face_labels =
+      test::labels_by_centroid(a.mesh, [&](const Eigen::Vector3d& c) { return c.z() > top ? 1 : 0; });
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  ASSERT_EQ(a.frames.rows(), 64);
+  const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
+  ASSERT_EQ(split.num_splits, 1);
+  ASSERT_EQ(split.loops.size(), 1u);
+  EXPECT_LT((loop_centroid(mesh, split.loops[0]) - a.joints[1]).norm(), 0.015 * mesh.bbox_diagonal());
+}
+
 }  // namespace
