@@ -16,6 +16,22 @@ namespace {
 
 using namespace meshseg;
 
+constexpr double kDegree = 3.14159265358979 / 180.0;
+
+/// Per frame, the turns (radians) at the limb's top and at its knee: each alone, then both.
+std::vector<std::vector<double>> knee_and_top_turns() {
+  const double deg = kDegree;
+  return {{0, 0}, {40 * deg, 0}, {0, 45 * deg}, {-30 * deg, 35 * deg}, {25 * deg, -40 * deg},
+          {20 * deg, 20 * deg}};
+}
+
+/// Eight frames whose top turns by up to 60 degrees and whose knee by 20-25 degrees in three.
+std::vector<std::vector<double>> top_turns_and_small_knee_turns() {
+  const double deg = kDegree;
+  return {{0, 0},          {40 * deg, 0},          {-50 * deg, 0}, {30 * deg, 5 * deg},
+          {25 * deg, -25 * deg}, {-20 * deg, 25 * deg}, {60 * deg, 0}, {0, 0}};
+}
+
 Eigen::Vector3d loop_centroid(const Mesh& mesh, const VertexPath& loop) {
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (const int v : loop) c += mesh.positions().row(v).transpose();
@@ -28,13 +44,7 @@ TEST(ChainFit, FindsTheKneeInsideASmoothlyBlendedLimb) {
   // it), measured along z from there, its parent static. For every blend, the best of the
   // joint levels 0.1 apart is the knee's, the joint (the cross-section's centroid) at the knee,
   // and the chain leaves a small fraction of one bone's residual.
-  const double deg = 3.14159265358979 / 180.0;
-  const std::vector<std::vector<double>> bend = {{0, 0},
-                                                 {40 * deg, 0},
-                                                 {0, 45 * deg},
-                                                 {-30 * deg, 35 * deg},
-                                                 {25 * deg, -40 * deg},
-                                                 {20 * deg, 20 * deg}};
+  const std::vector<std::vector<double>> bend = knee_and_top_turns();
   const std::vector<std::vector<double>> twist(bend.size(), {0.0, 0.0});
   for (const double band : {0.3, 0.6, 1.0}) {
     SCOPED_TRACE(band);
@@ -58,7 +68,7 @@ TEST(ChainFit, FindsTheKneeInsideASmoothlyBlendedLimb) {
     EXPECT_LT((best.joint - a.joints[1]).norm(), 0.01 * mesh.bbox_diagonal());
     EXPECT_LT(best.cost, 0.1 * 0.1 * one.cost);  // RMS: a tenth of one bone's
     // The bones turn against each other by the knee's angle in frame 2 (45 degrees).
-    EXPECT_NEAR(best.frame_angle[2], 45 * deg, 5 * deg);
+    EXPECT_NEAR(best.frame_angle[2], 45 * kDegree, 5 * kDegree);
   }
 }
 
@@ -69,13 +79,8 @@ TEST(SplitNonrigidSegments, ASmoothlyBlendedLimbGetsTheJointInsideIt) {
   // cheburashka's feet are, bench/RESULTS.md), no crease. The whole limb turns at its top in
   // some frames, the lower part at the knee in others, and both together. No rigid cut of the
   // limb removes 60% of its residual; a two-bone chain does, with its joint at the knee.
-  const double top = -1.0, knee = 0.5, band = 0.6, deg = 3.14159265358979 / 180.0;
-  const std::vector<std::vector<double>> bend = {{0, 0},
-                                                 {40 * deg, 0},
-                                                 {0, 45 * deg},
-                                                 {-30 * deg, 35 * deg},
-                                                 {25 * deg, -40 * deg},
-                                                 {20 * deg, 20 * deg}};
+  const double top = -1.0, knee = 0.5, band = 0.6;
+  const std::vector<std::vector<double>> bend = knee_and_top_turns();
   const std::vector<std::vector<double>> twist(bend.size(), {0.0, 0.0});
   auto a = test::smooth_chain({top, knee}, bend, twist, band);
   a.face_labels = test::labels_by_centroid(
@@ -111,15 +116,8 @@ TEST(SplitNonrigidSegments, AChainCutGivesAKneeThatNoRigidCutFinds) {
   // is a smooth blend of two bones over its length, so no rigid cut removes 60% of its residual
   // (as on cheburashka's feet). The chain cut gives the knee; with chain_cuts off the limb stays
   // one segment and the skeleton has no joint near the knee.
-  const double top = 0.2, knee = 0.8, deg = 3.14159265358979 / 180.0;
-  const std::vector<std::vector<double>> bend = {{0, 0},
-                                                 {40 * deg, 0},
-                                                 {-50 * deg, 0},
-                                                 {30 * deg, 5 * deg},
-                                                 {25 * deg, -25 * deg},
-                                                 {-20 * deg, 25 * deg},
-                                                 {60 * deg, 0},
-                                                 {0, 0}};
+  const double top = 0.2, knee = 0.8;
+  const std::vector<std::vector<double>> bend = top_turns_and_small_knee_turns();
   const std::vector<std::vector<double>> twist(bend.size(), {0.0, 0.0});
   for (const double band : {0.5, 0.8}) {
     SCOPED_TRACE(band);
@@ -149,11 +147,8 @@ TEST(SplitNonrigidSegments, AChainCutGivesAKneeThatNoRigidCutFinds) {
 TEST(SplitNonrigidSegments, AChainCutIsFoundInALongSequenceFittedOnSpreadFrames) {
   // The knee of the test above in a sequence of 64 frames (its eight poses, eight times): more
   // frames than a chain is fitted on, so the cut is decided on frames spread over the sequence.
-  const double top = 0.2, knee = 0.8, deg = 3.14159265358979 / 180.0;
-  const std::vector<std::vector<double>> poses = {{0, 0},          {40 * deg, 0},
-                                                  {-50 * deg, 0},  {30 * deg, 5 * deg},
-                                                  {25 * deg, -25 * deg}, {-20 * deg, 25 * deg},
-                                                  {60 * deg, 0},   {0, 0}};
+  const double top = 0.2, knee = 0.8;
+  const std::vector<std::vector<double>> poses = top_turns_and_small_knee_turns();
   std::vector<std::vector<double>> bend;
   for (int repeat = 0; repeat < 8; ++repeat)
     bend.insert(bend.end(), poses.begin(), poses.end());
