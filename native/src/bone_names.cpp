@@ -26,6 +26,11 @@ constexpr double kPairTolerance = 0.05;
 constexpr double kMaxUpComponent = 0.9;
 /// A bone lies on the plane (no side) when its midpoint is within this distance of it.
 constexpr double kOnPlane = 0.01;
+/// Two chains whose first heads mirror within kPairTolerance pair when their end tails mirror
+/// within this many times it (others within kPairTolerance): a leaf's tail is the centroid of
+/// its part's far end, which moves with where the motion cut the limb (cheburashka's ears, cut
+/// at 19 % and 3 % of their length: tails 5.8 % of the diagonal apart when mirrored, heads 0.5 %).
+constexpr double kChainEndSlack = 2.0;
 
 Eigen::Vector3d reflect(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double d) {
   return p - 2.0 * (n.dot(p) - d) * n;
@@ -140,6 +145,7 @@ void pair_chains(const Rig& rig, const Plane& plane, double diag,
                  std::vector<int>& side) {
   const int S = rig.num_bones;
   const auto tail = [&](int s) -> Eigen::Vector3d { return rig.bone_tails.row(s).transpose(); };
+  const auto head = [&](int s) -> Eigen::Vector3d { return rig.bone_heads.row(s).transpose(); };
   const auto offset = [&](int s) { return plane.n.dot(tail(s)) - plane.d; };
   for (int p = 0; p < S; ++p) {
     std::vector<std::vector<int>> chains;
@@ -163,7 +169,10 @@ void pair_chains(const Rig& rig, const Plane& plane, double diag,
       for (int b = 0; b < n; ++b) {
         if (a == b || !compatible(a, b)) continue;
         const int ea = chains[a].back(), eb = chains[b].back();
-        const double e = (reflect(tail(ea), plane.n, plane.d) - tail(eb)).norm();
+        const double tails = (reflect(tail(ea), plane.n, plane.d) - tail(eb)).norm();
+        const double heads =
+            (reflect(head(chains[a][0]), plane.n, plane.d) - head(chains[b][0])).norm();
+        const double e = heads < kPairTolerance * diag ? tails / kChainEndSlack : tails;
         if (e < distance[a] && offset(ea) * offset(eb) < 0.0 &&
             std::abs(offset(ea)) > kOnPlane * diag && std::abs(offset(eb)) > kOnPlane * diag)
           distance[a] = e, nearest[a] = b;

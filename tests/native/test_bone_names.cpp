@@ -200,6 +200,44 @@ TEST(BoneNames, TwoBoneLimbsPairWhenOnlyTheirEndsMirror) {
   EXPECT_EQ(names[6], "leg_2.R");
 }
 
+TEST(BoneNames, TwoBoneLimbsFromMirroredHeadsPairWithEndsFurtherApart) {
+  // The figure above, the right leg ending 0.3 higher than the left (its far end's centroid
+  // moves with where the motion cut it): beyond the pairing tolerance (5 % of the diagonal,
+  // 0.22) but within twice it. The legs start at mirrored heads, so they still pair; started
+  // 0.4 apart as well, they do not.
+  const auto body = test::cylinder(0.6, 4.0, 24, 24, true);
+  const Mesh mesh = Mesh::from_arrays(body.V, body.F);
+  for (const double right_hip : {0.0, 0.4}) {
+    SCOPED_TRACE(right_hip);
+    Rig rig;
+    rig.num_bones = 7;
+    rig.bone_heads.resize(7, 3);
+    rig.bone_tails.resize(7, 3);
+    rig.bone_parents.resize(7);
+    const auto bone = [&](int b, Eigen::Vector3d h, Eigen::Vector3d t, int parent) {
+      rig.bone_heads.row(b) = h.transpose();
+      rig.bone_tails.row(b) = t.transpose();
+      rig.bone_parents(b) = parent;
+    };
+    bone(0, {0, 0, 0}, {0, 0, 1}, -1);
+    bone(1, {0.3, 0, 1}, {0.35, 0, 1.8}, 0);
+    bone(2, {-0.3, 0, 1}, {-0.35, 0, 1.8}, 0);
+    bone(3, {0.3, 0, 0}, {0.3, 0, -0.6}, 0);
+    bone(4, {0.3, 0, -0.6}, {0.3, 0, -1.8}, 3);
+    bone(5, {-0.3, 0, right_hip}, {-0.3, 0, -1.0}, 0);
+    bone(6, {-0.3, 0, -1.0}, {-0.3, 0, -1.5}, 5);
+    const auto names = bone_names(mesh, rig, {});
+    EXPECT_EQ(names[1], "arm.L");
+    if (right_hip == 0.0) {
+      EXPECT_EQ(names[3], "leg_1.L");
+      EXPECT_EQ(names[6], "leg_2.R");
+    } else {
+      EXPECT_EQ(names[3].find(".L"), std::string::npos) << names[3];
+      EXPECT_EQ(names[6].find(".R"), std::string::npos) << names[6];
+    }
+  }
+}
+
 TEST(BoneNames, NoMirrorPlaneNoSuffixes) {
   // A wall with a bar along one edge has no mirror plane: no .L / .R.
   const auto solid = test::cell_solid(
