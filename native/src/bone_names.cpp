@@ -242,8 +242,7 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
   name_chains = [&](int p) {
     for (const int first : children[p]) {
       if (side[first] < 0 && partner[first] >= 0) continue;  // named from its .L partner
-      std::vector<int> chain{first};
-      while (children[chain.back()].size() == 1) chain.push_back(children[chain.back()][0]);
+      const std::vector<int> chain = chain_from(children, first);
       const double end_up = tail(chain.back())(up), from_up = head(p)(up);
       std::string place;
       if (partner[first] < 0 && subtree_has_pair(first))

@@ -167,13 +167,10 @@ TEST(BoneNames, UpAxisDecidesLegsFromArmsAndChainsAreNumbered) {
             2);
 }
 
-TEST(BoneNames, TwoBoneLimbsPairWhenOnlyTheirEndsMirror) {
-  // A figure symmetric about x = 0: a torso bone, two one-bone arms up and two two-bone legs
-  // down whose knees are at different heights (a limb cut by motion at its own place on each
-  // side, the knees 0.6 apart, beyond the bone pairing's tolerance): the legs' ends mirror,
-  // so the legs pair bone by bone, leg_1 / leg_2 .L and .R, as the arms do.
-  const auto body = test::cylinder(0.6, 4.0, 24, 24, true);
-  const Mesh mesh = Mesh::from_arrays(body.V, body.F);
+/// A figure symmetric about x = 0 but for its right leg: a torso bone (0), two one-bone arms up
+/// (1 left, 2 right), a two-bone left leg (3, 4: hip at z = 0, knee -0.6, end -1.8) and a
+/// two-bone right leg (5, 6) with its hip, knee and end at the heights given.
+Rig two_legged_figure(double right_hip, double right_knee, double right_end) {
   Rig rig;
   rig.num_bones = 7;
   rig.bone_heads.resize(7, 3);
@@ -189,9 +186,18 @@ TEST(BoneNames, TwoBoneLimbsPairWhenOnlyTheirEndsMirror) {
   bone(2, {-0.3, 0, 1}, {-0.35, 0, 1.8}, 0);
   bone(3, {0.3, 0, 0}, {0.3, 0, -0.6}, 0);
   bone(4, {0.3, 0, -0.6}, {0.3, 0, -1.8}, 3);
-  bone(5, {-0.3, 0, 0}, {-0.3, 0, -1.2}, 0);
-  bone(6, {-0.3, 0, -1.2}, {-0.3, 0, -1.8}, 5);
-  const auto names = bone_names(mesh, rig, {});
+  bone(5, {-0.3, 0, right_hip}, {-0.3, 0, right_knee}, 0);
+  bone(6, {-0.3, 0, right_knee}, {-0.3, 0, right_end}, 5);
+  return rig;
+}
+
+TEST(BoneNames, TwoBoneLimbsPairWhenOnlyTheirEndsMirror) {
+  // Two two-bone legs whose knees are at different heights (a limb cut by motion at its own
+  // place on each side, the knees 0.6 apart, beyond the bone pairing's tolerance): the legs'
+  // ends mirror, so the legs pair bone by bone, leg_1 / leg_2 .L and .R, as the arms do.
+  const auto body = test::cylinder(0.6, 4.0, 24, 24, true);
+  const Mesh mesh = Mesh::from_arrays(body.V, body.F);
+  const auto names = bone_names(mesh, two_legged_figure(0.0, -1.2, -1.8), {});
   EXPECT_EQ(names[1], "arm.L");
   EXPECT_EQ(names[2], "arm.R");
   EXPECT_EQ(names[3], "leg_1.L");
@@ -201,32 +207,15 @@ TEST(BoneNames, TwoBoneLimbsPairWhenOnlyTheirEndsMirror) {
 }
 
 TEST(BoneNames, TwoBoneLimbsFromMirroredHeadsPairWithEndsFurtherApart) {
-  // The figure above, the right leg ending 0.3 higher than the left (its far end's centroid
-  // moves with where the motion cut it): beyond the pairing tolerance (5 % of the diagonal,
-  // 0.22) but within twice it. The legs start at mirrored heads, so they still pair; started
-  // 0.4 apart as well, they do not.
+  // The right leg ending 0.3 higher than the left (its far end's centroid moves with where the
+  // motion cut it): beyond the pairing tolerance (5 % of the diagonal, 0.22) but within twice
+  // it. The legs start at mirrored heads, so they still pair; started 0.4 apart as well, they
+  // do not.
   const auto body = test::cylinder(0.6, 4.0, 24, 24, true);
   const Mesh mesh = Mesh::from_arrays(body.V, body.F);
   for (const double right_hip : {0.0, 0.4}) {
     SCOPED_TRACE(right_hip);
-    Rig rig;
-    rig.num_bones = 7;
-    rig.bone_heads.resize(7, 3);
-    rig.bone_tails.resize(7, 3);
-    rig.bone_parents.resize(7);
-    const auto bone = [&](int b, Eigen::Vector3d h, Eigen::Vector3d t, int parent) {
-      rig.bone_heads.row(b) = h.transpose();
-      rig.bone_tails.row(b) = t.transpose();
-      rig.bone_parents(b) = parent;
-    };
-    bone(0, {0, 0, 0}, {0, 0, 1}, -1);
-    bone(1, {0.3, 0, 1}, {0.35, 0, 1.8}, 0);
-    bone(2, {-0.3, 0, 1}, {-0.35, 0, 1.8}, 0);
-    bone(3, {0.3, 0, 0}, {0.3, 0, -0.6}, 0);
-    bone(4, {0.3, 0, -0.6}, {0.3, 0, -1.8}, 3);
-    bone(5, {-0.3, 0, right_hip}, {-0.3, 0, -1.0}, 0);
-    bone(6, {-0.3, 0, -1.0}, {-0.3, 0, -1.5}, 5);
-    const auto names = bone_names(mesh, rig, {});
+    const auto names = bone_names(mesh, two_legged_figure(right_hip, -1.0, -1.5), {});
     EXPECT_EQ(names[1], "arm.L");
     if (right_hip == 0.0) {
       EXPECT_EQ(names[3], "leg_1.L");
