@@ -439,10 +439,8 @@ bool try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m,
   // A limb's end hangs from a larger part (a foot from the torso, an ear from the head). On the
   // larger side of a border (the body, the bend at the border blended into it) a chain fits
   // that blend with a band just under the border: a second joint beside the true one.
-  double parent_area = 0.0;
-  for (int v = 0; v < sp.mesh.num_vertices(); ++v)
-    if (vlabel(v) == parent) parent_area += sp.w(v);
-  if (parent_area <= m.weight) return false;
+  const Members parent_members = members_of(sp, parent, vlabel);
+  if (parent_members.weight <= m.weight) return false;
   detail::ChainInput in;
   in.members = m.vertices;
   in.dist = distance_within(sp.mesh, m.inside, sources[main]);
@@ -465,17 +463,6 @@ bool try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m,
     if (levels.empty() || t > levels.back()) levels.push_back(t);
   }
   if (levels.empty()) return false;
-  in.parent.resize(sp.K);  // the parent's motion: its vertices' rigid fit per frame
-  in.border_blend = kChainBorderBlend * sp.diag;
-  tbb::parallel_for(0, sp.K, [&](int k) {
-    detail::RigidStats st;
-    for (int v = 0; v < sp.mesh.num_vertices(); ++v)
-      if (vlabel(v) == parent) st.add(sp.w(v), sp.x(v), sp.y(k, v));
-    const detail::RigidFit f = detail::fit_rigid(st);
-    for (int r = 0; r < 3; ++r)
-      for (int q = 0; q < 3; ++q) in.parent[k](3 * r + q) = f.R(r, q);
-    in.parent[k].tail<3>() = f.t;
-  });
   // The chain is fitted and judged on frames spread over the sequence (a fit costs members x
   // frames; a long sequence repeats its poses).
   const int fitted = std::clamp(
@@ -486,12 +473,18 @@ bool try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m,
   FrameMatrix spread_frames;
   if (stride > 1) {
     spread_frames.resize(K, sp.frames.cols());
-    for (int i = 0; i < K; ++i) {
-      spread_frames.row(i) = sp.frames.row(i * stride);
-      in.parent[i] = in.parent[i * stride];
-    }
-    in.parent.resize(K);
+    for (int i = 0; i < K; ++i) spread_frames.row(i) = sp.frames.row(i * stride);
   }
+  in.parent.resize(K);  // the parent's motion on those frames: its vertices' rigid fit
+  in.border_blend = kChainBorderBlend * sp.diag;
+  tbb::parallel_for(0, K, [&](int i) {
+    detail::RigidStats st;
+    for (const int v : parent_members.vertices) st.add(sp.w(v), sp.x(v), sp.y(i * stride, v));
+    const detail::RigidFit f = detail::fit_rigid(st);
+    for (int r = 0; r < 3; ++r)
+      for (int q = 0; q < 3; ++q) in.parent[i](3 * r + q) = f.R(r, q);
+    in.parent[i].tail<3>() = f.t;
+  });
   const Eigen::Ref<const FrameMatrix> frames =
       stride > 1 ? Eigen::Ref<const FrameMatrix>(spread_frames) : sp.frames;
   detail::ChainFit best;
