@@ -398,7 +398,6 @@ def extract_skeleton(F, frames, step=1, model=None, reference_frame=0, H=None, p
                               warnings=list(segmentation.warnings), seconds=seconds,
                               options=all_options)
     report(1.0, "done")
-    del mesh
     return result
 
 
