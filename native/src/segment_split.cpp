@@ -413,6 +413,27 @@ bool closed_trail(const Mesh& mesh, const VertexPath& t) {
                               .is_valid();
 }
 
+/// The area of the faces reachable from segment `from`'s faces without entering segment
+/// `blocked`'s (the side of their border that `from` is on).
+double side_area(const Splitter& sp, int from, int blocked) {
+  const int nf = sp.mesh.num_faces();
+  std::vector<char> seen(nf, 0);
+  std::vector<int> stack;
+  for (int f = 0; f < nf; ++f)
+    if (sp.label[f] == from) seen[f] = 1, stack.push_back(f);
+  double area = 0.0;
+  while (!stack.empty()) {
+    const int f = stack.back();
+    stack.pop_back();
+    area += sp.mesh.face_areas()(f);
+    for (const auto gh : sp.mesh.om().ff_range(sp.mesh.om().face_handle(f))) {
+      const int g = gh.idx();
+      if (!seen[g] && sp.label[g] != blocked) seen[g] = 1, stack.push_back(g);
+    }
+  }
+  return area;
+}
+
 /// A segment that no cut separates but whose motion two smoothly blended bones explain (a foot
 /// skinned over its length to the bone above and the bone below the ankle): cut where the
 /// chain's joint is, so the rig gets the second bone; true when cut. The chain is measured
@@ -436,11 +457,12 @@ bool try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m,
     return false;
   const double min_area = kMinCutPartAreaFraction * sp.total_area;
   const int parent = neighbours[main];
-  // A limb's end hangs from a larger part (a foot from the torso, an ear from the head). On the
-  // larger side of a border (the body, the bend at the border blended into it) a chain fits
-  // that blend with a band just under the border: a second joint beside the true one.
+  // A limb's end hangs from the larger side of its border (a foot from the body, an ear from
+  // the head, a paw from the rest of the leg and the body). On the larger side (the body, the
+  // bend at the border blended into it) a chain fits that blend with a band just under the
+  // border: a second joint beside the true one.
   const Members parent_members = members_of(sp, parent, vlabel);
-  if (parent_members.weight <= m.weight) return false;
+  if (side_area(sp, parent, s) <= side_area(sp, s, parent)) return false;
   detail::ChainInput in;
   in.members = m.vertices;
   in.dist = distance_within(sp.mesh, m.inside, sources[main]);

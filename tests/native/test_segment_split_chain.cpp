@@ -144,6 +144,29 @@ TEST(SplitNonrigidSegments, AChainCutGivesAKneeThatNoRigidCutFinds) {
   }
 }
 
+TEST(SplitNonrigidSegments, AChainCutGoesIntoALimbEndLargerThanTheSegmentItHangsFrom) {
+  // The knee of the test above, but the limb (z > 0.2, 1.8 long) hangs from a shorter segment
+  // (-1 < z < 0.2, 1.2 long: a thigh) that hangs from a still shorter base (z < -1, 1.0): the
+  // limb is larger than its neighbour, smaller than the rest of the body on the neighbour's
+  // side of its border (as lion-poses' paws), so it gets the chain; the base, on the larger
+  // side of nothing, does not.
+  const double top = 0.2, knee = 0.8, hip = -1.0;
+  const std::vector<std::vector<double>> bend = top_turns_and_small_knee_turns();
+  const std::vector<std::vector<double>> twist(bend.size(), {0.0, 0.0});
+  for (const double band : {0.5, 0.8}) {
+    SCOPED_TRACE(band);
+    auto a = test::smooth_chain({top, knee}, bend, twist, band);
+    a.face_labels = test::labels_by_centroid(a.mesh, [&](const Eigen::Vector3d& c) {
+      return c.z() > top ? 2 : c.z() > hip ? 1 : 0;
+    });
+    const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+    const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
+    ASSERT_EQ(split.num_splits, 1);
+    ASSERT_EQ(split.loops.size(), 1u);
+    EXPECT_LT((loop_centroid(mesh, split.loops[0]) - a.joints[1]).norm(), 0.015 * mesh.bbox_diagonal());
+  }
+}
+
 TEST(SplitNonrigidSegments, AChainCutIsFoundInALongSequenceFittedOnSpreadFrames) {
   // The knee of the test above in a sequence of 64 frames (its eight poses, eight times): more
   // frames than a chain is fitted on, so the cut is decided on frames spread over the sequence.
