@@ -78,6 +78,11 @@ constexpr int kJointAttempts = 6;
 /// RMS / max % of the diagonal: 0.25 0.594 / 4.30, 0.35 0.573 / 4.43, 0.5 0.579 / 4.63,
 /// 1 0.600 / 5.21, 2 0.616 / 5.35 (bench/RESULTS.md, issue 17 items 2 and 3).
 constexpr double kChainPull = 0.35;
+/// The second run of the held rounds (RigRefinementOptions::second_joint_weight) ends, once
+/// its joints stopped moving, after this many rounds in a row without a state of less error
+/// than its best: with them fixed the rounds reach a local optimum and wander about it
+/// (lion-poses: the best state in round 15 of 40, the rest up to 15% above it).
+constexpr int kSecondRunStall = 8;
 /// RigRefinementOptions::chain_error is checked after this many joint-held rounds.
 constexpr int kChainCheckRounds = 2;
 /// Shortest bone, fraction of the diagonal (as fit_rig's).
@@ -181,6 +186,8 @@ void check_refinement_input(const Mesh& reference, const Eigen::Ref<const FrameM
     throw InvalidInput("rig refinement release_gap must be >= 0");
   if (!(options.chain_error >= 0.0))
     throw InvalidInput("rig refinement chain_error must be >= 0");
+  if (!(options.second_joint_weight >= 0.0) || !std::isfinite(options.second_joint_weight))
+    throw InvalidInput("rig refinement second_joint_weight must be finite and >= 0");
   if (options.max_influences < 1 || options.max_influences > kMaxInfluences)
     throw InvalidInput("rig refinement max_influences must be 1 to " +
                        std::to_string(kMaxInfluences));
@@ -245,11 +252,12 @@ std::vector<VertexWeights> sparse_weights(const MatrixXdRow& W) {
 /// rotation about the joint given the other bones (the rig.h layout of T); with `free`, the
 /// best rigid motion of every bone (the joints ignored). chain_pull > 0: a child's joint pulls
 /// on its parent with at least that fraction of its subtree's squared weights (kChainPull).
+/// joint_weight: the joint spring's (kJointWeight or RigRefinementOptions::second_joint_weight).
 void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& frames,
                        const std::vector<VertexWeights>& weights, const std::vector<int>& order,
                        const VectorXi& parents, const MatrixX3d& heads, double diag,
                        bool free, double max_gap, const std::vector<char>& released,
-                       double chain_pull, FrameMatrix& T) {
+                       double chain_pull, double joint_weight, FrameMatrix& T) {
   const int nv = static_cast<int>(X.rows()), S = static_cast<int>(parents.size());
   const int K = static_cast<int>(frames.rows());
   // The fits see every step-th vertex (all of them up to kTransformVertices), and every vertex
@@ -322,7 +330,7 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
         for (const int c : children[b]) {
           if (released[c]) continue;
           const Eigen::Vector3d j = heads.row(c).transpose();
-          st.add(std::max(kJointWeight * weight_sum[c], chain_pull * subtree_sum[c]) + prior, j,
+          st.add(std::max(joint_weight * weight_sum[c], chain_pull * subtree_sum[c]) + prior, j,
                  apply(A[c], j));
         }
       detail::RigidFit fit = detail::fit_rigid(st);
@@ -331,7 +339,7 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
         // weight of kJointWeight times the bone's vertices, raised until the head is within
         // max_gap of it (a stiffer spring at the joint where the bones pull apart).
         const Eigen::Vector3d j = heads.row(b).transpose(), a = apply(A[parents(b)], j);
-        double beta = kJointWeight * weight_sum[b] + prior;
+        double beta = joint_weight * weight_sum[b] + prior;
         for (int attempt = 0; attempt < kJointAttempts; ++attempt, beta *= 4.0) {
           detail::RigidStats with_joint = st;
           with_joint.add(beta, j, a);
@@ -972,7 +980,7 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
   std::vector<char> released(rig.num_bones, 0);  // joints held until place_joints says
   for (int it = 0; it < free_iters; ++it) {
     update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, true, 0.0,
-                      released, 0.0, rig.transforms);
+                      released, 0.0, kJointWeight, rig.transforms);
     update_weights(reference, frames, frame_yy, rig.transforms, candidates,
                    options.max_influences, weights);
   }
@@ -988,7 +996,9 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
   double best = std::numeric_limits<double>::infinity();
   std::vector<VertexWeights> best_weights_found;
   Rig best_rig;
+  double run_best = std::numeric_limits<double>::infinity();  // the current run's least error
   const auto keep_if_best = [&](double e, const std::vector<VertexWeights>& state_weights) {
+    run_best = std::min(run_best, e);
     if (e < best) best = e, best_weights_found = state_weights, best_rig = rig;
   };
   // The chain's pull on its parents, when the first held rounds leave more than
@@ -997,9 +1007,22 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
   const Rig free_rig = rig;
   const std::vector<VertexWeights> free_weights = weights;
   const double error_values = static_cast<double>(frames.rows()) * reference.num_vertices();
+  // Few frames (round_factor > 1): the held rounds run a second time from the free rounds'
+  // state with stiffer joint springs (options.second_joint_weight), the state of least error
+  // of both runs kept. The rounds end in different local optima of a few poses: lion-poses
+  // at 24 bones RMS 0.413% of the diagonal with kJointWeight alone, 0.387 with 0.2.
+  std::vector<double> joint_weights{kJointWeight};
+  if (round_factor > 1 && options.second_joint_weight > 0.0)
+    joint_weights.push_back(options.second_joint_weight);
+  for (std::size_t run = 0; run < joint_weights.size(); ++run) {
+  const double joint_weight = joint_weights[run];
+  if (run > 0) rig = free_rig, weights = free_weights;
+  run_best = std::numeric_limits<double>::infinity();
+  int stalled = 0;  // rounds since the run's least error last fell
   for (int it = 0; it < iters; ++it) {
+    const double run_best_before = run_best;
     update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, false,
-                      kMaxJointGap * diag, released, chain_pull, rig.transforms);
+                      kMaxJointGap * diag, released, chain_pull, joint_weight, rig.transforms);
     // The errors of both states (the new transforms with the old weights, then with the new
     // weights) come from the weight update's Gram matrices, not from two passes over the frames.
     std::vector<VertexWeights> held_weights = weights;
@@ -1012,6 +1035,8 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
     }
     keep_if_best(errors.before, held_weights);
     keep_if_best(errors.after, weights);
+    stalled = run_best < run_best_before ? 0 : stalled + 1;
+    if (run > 0 && it + 1 >= options.iterations && stalled >= kSecondRunStall) break;
     if (chain_pull == 0.0 && options.chain_error > 0.0 && it + 1 == kChainCheckRounds &&
         it + 1 < iters) {
       const double rms = std::sqrt(best / std::max(1.0, error_values));
@@ -1033,6 +1058,7 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
     if (free_iters > 0 && it + 1 < iters && (chain_pull > 0.0 || it + 1 < options.iterations))
       place_joints(reference, solid, rig.transforms, 0.0, anchors, rig);
   }
+  }
   weights = std::move(best_weights_found);
   rig = std::move(best_rig);
   if (subset) {
@@ -1042,13 +1068,15 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
     rig.transforms = std::move(all_transforms);
     for (int pass = 0; pass < kFinalTransformUpdates; ++pass)
       update_transforms(X, all_frames, weights, order, rig.bone_parents, rig.bone_heads, diag,
-                        false, kMaxJointGap * diag, released, chain_pull, rig.transforms);
+                        false, kMaxJointGap * diag, released, chain_pull, kJointWeight,
+                        rig.transforms);
     std::vector<VertexWeights> last_weights = weights;
     FrameMatrix last_transforms = rig.transforms;
     update_weights(reference, all_frames, frame_squared_norms(all_frames), last_transforms,
                    candidates, options.max_influences, last_weights);
     update_transforms(X, all_frames, last_weights, order, rig.bone_parents, rig.bone_heads, diag,
-                      false, kMaxJointGap * diag, released, chain_pull, last_transforms);
+                      false, kMaxJointGap * diag, released, chain_pull, kJointWeight,
+                      last_transforms);
     if (squared_error(X, all_frames, last_weights, last_transforms) <
         squared_error(X, all_frames, weights, rig.transforms)) {
       weights = std::move(last_weights);

@@ -326,4 +326,49 @@ TEST(RigRefinement, APartThatIsNotRigidDoesNotDragTheChainHangingFromIt) {
   EXPECT_THROW(refine_rig(mesh, a.frames, r.labels, pulled, bad), InvalidInput);
 }
 
+TEST(RigRefinement, FewFramesRunTheHeldRoundsAgainWithStifferJointsAndKeepTheBetter) {
+  // Six poses (the rounds run 5 times over) of the five-segment chain above, blended over 0.5:
+  // the held rounds run once with the joint springs at 0.1, then again from the free rounds'
+  // state at second_joint_weight, and the state of least error is kept: here the second run's
+  // (RMS 0.895% of the diagonal against 0.926). With 36 frames (more than 30) there is no
+  // second run.
+  const test::Animation a = test::smooth_chain(
+      {-1.4, -0.7, 0.0, 0.7, 1.4},
+      {{0, 0, 0, 0, 0}, {0.5, 0.4, 0.6, 0.4, -0.5}, {-0.4, 0.6, -0.7, 0.6, 0.5},
+       {0.7, -0.5, 0.5, -0.6, 0.3}, {0.2, 0.7, -0.6, 0.5, -0.6}, {-0.6, -0.4, 0.7, 0.8, 0.4}},
+      {{0, 0, 0, 0, 0}, {0.3, 0.2, 0.5, -0.4, 0.2}, {0.6, -0.3, -0.4, 0.2, 0.3},
+       {-0.2, 0.4, 0.6, 0.7, -0.3}, {0.4, 0.2, -0.5, 0, 0.5}, {0, 0.3, 0.3, 0.4, 0.2}},
+      0.5);
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const VectorXi segments = test::labels_by_centroid(
+      a.mesh, [](const Eigen::Vector3d& c) {
+        return c.z() < -1.4 ? 1 : c.z() < -0.7 ? 2 : c.z() < 0.7 ? 0 : c.z() < 1.4 ? 3 : 4;
+      });
+  SkeletonPipelineOptions plain;
+  plain.refine_rig = false;
+  const auto refined = [&](const Eigen::Ref<const FrameMatrix>& frames, double second) {
+    const LabelSkeletonResult r = skeleton_from_labels(mesh, frames, segments, plain);
+    Rig rig = r.rig;
+    RigRefinementOptions options;
+    options.second_joint_weight = second;
+    refine_rig(mesh, frames, r.labels, rig, options);
+    measure_rig(mesh, frames, r.labels, plain.rig, rig);
+    return rig;
+  };
+  const Rig one = refined(a.frames, 0.0), two = refined(a.frames, 0.2);
+  const Rig same = refined(a.frames, 0.1);  // the same run twice: nothing better to keep
+  EXPECT_LT(two.error_percent, one.error_percent);
+  EXPECT_EQ(same.transforms, one.transforms);
+  EXPECT_LT(mean_joint_gap(two), 0.005 * mesh.bbox_diagonal());
+  FrameMatrix many(6 * a.frames.rows(), a.frames.cols());
+  for (int r = 0; r < 6; ++r) many.middleRows(r * a.frames.rows(), a.frames.rows()) = a.frames;
+  EXPECT_EQ(refined(many, 0.0).transforms, refined(many, 0.2).transforms);
+  RigRefinementOptions bad;
+  bad.second_joint_weight = -1;
+  Rig rig = one;
+  EXPECT_THROW(
+      refine_rig(mesh, a.frames, skeleton_from_labels(mesh, a.frames, segments, plain).labels, rig, bad),
+      InvalidInput);
+}
+
 }  // namespace

@@ -22,7 +22,8 @@
 ///     a large error (chain_error: parts that are not rigid, whose rigid motion drags the
 ///     chains hanging from them), the rounds start again from the free rounds' state with
 ///     each joint pulling its parent with a share of the chain below it, the joints moved
-///     on every round, still held;
+///     on every round, still held; with at most 30 frames the held rounds run once more
+///     from the free rounds' state with stiffer joint springs, the better state kept;
 ///   - weights, per vertex: non-negative least squares over the frames with the weights summing
 ///     to 1, on at most 4 bones chosen among 16 candidates (its segment's bone and the bones
 ///     whose motion alone follows the vertex best, anywhere in the skeleton), pulled towards
@@ -60,6 +61,11 @@ struct RigRefinementOptions {
   /// chain below it, and the joints moved every round: for parts that are not rigid, whose own
   /// rigid motion would drag the limbs hanging from them (cat-poses' torso); joints stay held.
   double chain_error = 0.008;
+  /// For at most 30 frames (where the joint-held rounds run several times over and cost
+  /// little), they run a second time from the free rounds' state with the joint springs at
+  /// this weight (fraction of the bone's vertices; the first run's is 0.1), and the state of
+  /// least error of both runs is kept (default 0.2; 0 = one run).
+  double second_joint_weight = 0.2;
 };
 
 /// \brief Refine the rig's weights and transforms in place (rig.weights, rig.transforms).
