@@ -1,7 +1,10 @@
 // Bones inside the rest mesh (bone_placement.h).
 #include "meshseg/bone_placement.h"
 
+#include "meshseg/errors.h"
 #include "meshseg/winding_number.h"
+
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
@@ -22,6 +25,20 @@ constexpr double kTailInset = 0.4;
 constexpr int kBisections = 20;
 /// As rig.cpp's: no bone shorter (fraction of the diagonal).
 constexpr double kMinBoneLength = 0.01;
+/// The joint search tests twice as many points per bone as bone_samples_outside (its 9 among
+/// them), so that a bone found inside is not outside just between the counted samples.
+constexpr int kSearchSamples = 2 * kSamplesPerBone - 1;
+/// Distances (fractions of the diagonal) a joint is tried at, nearest first, in each of the
+/// 26 directions of a cube's neighbours: from a quarter of the inward step to the deepest
+/// joints' offsets (cow's hip, horse-collapse's neck: 5-8% of the diagonal from inside).
+constexpr double kJointRadii[] = {0.0025, 0.005, 0.01, 0.02, 0.035, 0.06, 0.10};
+/// Rounds over the bones still outside (a joint moved can free the next one's search).
+constexpr int kJointRounds = 4;
+/// A joint's gap growth counts this many times its distance moved (the gap is what the
+/// transforms were fitted to; a joint off its bones' common point shows in every frame).
+constexpr double kGapWeight = 1.0;
+/// A free tail is also tried this many points back along its bone (shortened).
+constexpr int kTailCuts = 16;
 
 Eigen::Vector3d row(const MatrixX3d& M, int i) { return M.row(i).transpose(); }
 
@@ -80,15 +97,272 @@ void update_rest_frame(Rig& rig, int s) {
   set_bone_rest_frame(rig, s, y, z.normalized());
 }
 
+/// The bones' end points joined into joints: a connected child's head is its parent's tail.
+struct Joints {
+  std::vector<int> of;                  // endpoint (2 s head, 2 s + 1 tail) -> joint
+  std::vector<std::vector<int>> ends;   // joint -> its endpoints
+  std::vector<std::vector<int>> bones;  // joint -> the bones with an end in it
+};
+
+Joints joints_of(const Rig& rig) {
+  const int S = rig.num_bones;
+  Joints J;
+  J.of.assign(2 * S, -1);
+  // A head's joint is that of the tail it is connected to (the walk is bounded: no cycles).
+  const auto find = [&](int e) {
+    int steps = 0;
+    while (e % 2 == 0 && steps++ <= S) {
+      const int s = e / 2, p = rig.bone_parents(s);
+      if (p < 0 || p >= S || p == s || !rig.bone_connected(s)) break;
+      e = 2 * p + 1;
+    }
+    return e;
+  };
+  std::vector<int> joint_of_root(2 * S, -1);
+  for (int e = 0; e < 2 * S; ++e) {
+    const int r = find(e);
+    if (joint_of_root[r] < 0) {
+      joint_of_root[r] = static_cast<int>(J.ends.size());
+      J.ends.emplace_back();
+      J.bones.emplace_back();
+    }
+    const int j = joint_of_root[r];
+    J.of[e] = j;
+    J.ends[j].push_back(e);
+    if (J.bones[j].empty() || J.bones[j].back() != e / 2) J.bones[j].push_back(e / 2);
+  }
+  return J;
+}
+
+Eigen::Vector3d end_point(const Rig& rig, int e) {
+  return e % 2 ? row(rig.bone_tails, e / 2) : row(rig.bone_heads, e / 2);
+}
+
+/// The search points of a bone in the order they are tested: its middle first, then halving
+/// (a stretch outside is found in a few tests), its ends last.
+constexpr int kSampleOrder[kSearchSamples] = {8, 4, 12, 2, 6, 10, 14, 1, 3,
+                                              5, 7, 9,  11, 13, 15, 0, 16};
+
+/// Search points of bone s outside (0 when it has none), with joint j at x; stops counting
+/// past `limit`.
+/// Search points of bone s outside (0 when it has none), with joint ja at xa and joint jb at
+/// xb (jb -1: only one joint moved); stops counting past `limit`.
+int outside_with(const Rig& rig, const Joints& J, const WindingNumberTree& solid, int s, int ja,
+                 const Eigen::Vector3d& xa, int limit, int jb = -1,
+                 const Eigen::Vector3d& xb = Eigen::Vector3d::Zero()) {
+  const auto at = [&](int e) {
+    return J.of[e] == ja ? xa : (jb >= 0 && J.of[e] == jb) ? xb : end_point(rig, e);
+  };
+  const Eigen::Vector3d head = at(2 * s), tail = at(2 * s + 1);
+  int out = 0;
+  for (int i = 0; i < kSearchSamples && out <= limit; ++i) {
+    const double t = static_cast<double>(kSampleOrder[i]) / (kSearchSamples - 1);
+    if (!solid.inside((1 - t) * head + t * tail)) ++out;
+  }
+  return out;
+}
+
+/// Mean over the frames of |T_child x - T_parent x| summed over the children whose head is at
+/// joint j (run_rig_quality.py's joint gap at x).
+double gap_at(const Rig& rig, const Joints& J, int j, const Eigen::Vector3d& x) {
+  const Eigen::Index K = rig.transforms.rows();
+  if (K == 0) return 0.0;
+  double gap = 0.0;
+  for (const int e : J.ends[j]) {
+    const int c = e / 2, p = rig.bone_parents(c);
+    if (e % 2 || p < 0) continue;
+    for (Eigen::Index k = 0; k < K; ++k) {
+      Eigen::Vector3d d;
+      for (int r = 0; r < 3; ++r) {
+        d(r) = rig.transforms(k, 12 * c + 9 + r) - rig.transforms(k, 12 * p + 9 + r);
+        for (int q = 0; q < 3; ++q)
+          d(r) += (rig.transforms(k, 12 * c + 3 * r + q) - rig.transforms(k, 12 * p + 3 * r + q)) * x(q);
+      }
+      gap += d.norm() / K;
+    }
+  }
+  return gap;
+}
+
+struct JointMove {
+  int outside = 0;  // search points of the joint's bones outside at `to`
+  double cost = 0.0;
+  Eigen::Vector3d to;
+};
+
+/// The position of joint j nearest its current one (the distance plus any growth of the joint
+/// gap) at which all search points of its bones are inside, else fewest of them outside.
+JointMove best_joint_move(const Rig& rig, const Joints& J, const WindingNumberTree& solid,
+                          int j, double diag, bool partial) {
+  const Eigen::Vector3d at = end_point(rig, J.ends[j].front());
+  JointMove best;
+  best.to = at;
+  for (const int s : J.bones[j]) best.outside += outside_with(rig, J, solid, s, j, at, 1 << 20);
+  if (best.outside == 0) return best;
+  // Candidates: a free tail shortened along its bone; the cube's 26 directions and, where
+  // children's heads are at the joint, the axes of the gap's quadratic form (its smallest one
+  // the relative rotation's axis, along which the gap does not grow); nearest first.
+  std::vector<Eigen::Vector3d> directions;
+  for (int dx = -1; dx <= 1; ++dx)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dz = -1; dz <= 1; ++dz)
+        if (dx != 0 || dy != 0 || dz != 0) directions.push_back(Eigen::Vector3d(dx, dy, dz).normalized());
+  Eigen::Matrix3d form = Eigen::Matrix3d::Zero();
+  for (const int e : J.ends[j]) {
+    const int c = e / 2, p = rig.bone_parents(c);
+    if (e % 2 || p < 0) continue;
+    for (Eigen::Index k = 0; k < rig.transforms.rows(); ++k) {
+      Eigen::Matrix3d D;
+      for (int r = 0; r < 3; ++r)
+        for (int q = 0; q < 3; ++q)
+          D(r, q) = rig.transforms(k, 12 * c + 3 * r + q) - rig.transforms(k, 12 * p + 3 * r + q);
+      form += D.transpose() * D;
+    }
+  }
+  if (form.allFinite() && form.norm() > 0.0) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(form);
+    for (int a = 0; a < 3; ++a)
+      for (const double sign : {-1.0, 1.0}) directions.push_back(sign * eig.eigenvectors().col(a));
+  }
+  std::vector<Eigen::Vector3d> candidates;
+  if (J.ends[j].size() == 1 && J.ends[j].front() % 2 == 1) {
+    const Eigen::Vector3d head = row(rig.bone_heads, J.ends[j].front() / 2);
+    for (int i = 1; i < kTailCuts; ++i)
+      candidates.push_back(head + (1.0 - static_cast<double>(i) / kTailCuts) * (at - head));
+  }
+  for (const double r : kJointRadii)
+    for (const Eigen::Vector3d& d : directions) candidates.push_back(at + r * diag * d);
+  std::sort(candidates.begin(), candidates.end(),
+            [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+              return (a - at).squaredNorm() < (b - at).squaredNorm();
+            });
+  const double gap0 = gap_at(rig, J, j, at);
+  const auto usable = [&](const Eigen::Vector3d& x) {
+    for (const int s : J.bones[j]) {
+      const int other = J.of[2 * s] == j ? 2 * s + 1 : 2 * s;
+      if (J.of[other] == j) continue;
+      const double length = (end_point(rig, other) - x).norm();
+      const double now = (row(rig.bone_tails, s) - row(rig.bone_heads, s)).norm();
+      if (length < std::min(kMinBoneLength * diag, now)) return false;
+    }
+    return solid.inside(x);
+  };
+  const auto cost_at = [&](const Eigen::Vector3d& x) {
+    return (x - at).norm() + kGapWeight * std::max(0.0, gap_at(rig, J, j, x) - gap0);
+  };
+  // Every bone inside: the cheapest such position (a candidate further than the best cost
+  // cannot cost less). Most candidates fail at their first search point.
+  bool found = false;
+  for (const Eigen::Vector3d& x : candidates) {
+    if (found && (x - at).norm() >= best.cost) break;
+    if (!usable(x)) continue;
+    bool inside = true;
+    for (const int s : J.bones[j])
+      if (outside_with(rig, J, solid, s, j, x, 0) > 0) {
+        inside = false;
+        break;
+      }
+    if (!inside) continue;
+    const double cost = cost_at(x);
+    if (!found || cost < best.cost) best = JointMove{0, cost, x};
+    found = true;
+  }
+  if (found || !partial) return best;
+  // None: the position with fewest outside (a bone whose both joints must move).
+  for (const Eigen::Vector3d& x : candidates) {
+    if (!usable(x)) continue;
+    int outside = 0;
+    for (const int s : J.bones[j]) {
+      outside += outside_with(rig, J, solid, s, j, x, best.outside - outside);
+      if (outside > best.outside) break;
+    }
+    if (outside > best.outside) continue;
+    const double cost = cost_at(x);
+    if (outside < best.outside || cost < best.cost) best = JointMove{outside, cost, x};
+  }
+  return best;
+}
+
+/// Moves joints so that bones outside in their middle (both ends inside, a curved part, a
+/// joint near the surface) come inside: per joint of a bone still outside, its nearest
+/// position at which fewer of its bones' points are outside.
+int move_joints_inside(const Mesh& reference, const WindingNumberTree& solid, Rig& rig,
+                       std::vector<char>& changed) {
+  const int S = rig.num_bones;
+  const double diag = reference.bbox_diagonal();
+  const Joints J = joints_of(rig);
+  int moved = 0;
+  for (int round = 0; round < kJointRounds; ++round) {
+    const VectorXd w = winding_numbers(reference, bone_samples(rig));
+    std::vector<int> bad;
+    for (int s = 0; s < S; ++s)
+      if ((w.segment(s * kSamplesPerBone, kSamplesPerBone).array().abs() < 0.5).any())
+        bad.push_back(s);
+    if (bad.empty()) break;
+    bool any = false;
+    for (const int s : bad) {
+      // The cheaper of moving the head's joint or the tail's to where all their bones are
+      // inside, else the one that brings most points in.
+      JointMove pick;
+      int pick_joint = -1, gain = 0;
+      for (const bool partial : {false, true}) {
+        for (const int j : {J.of[2 * s], J.of[2 * s + 1]}) {
+          int before = 0;
+          for (const int b : J.bones[j])
+            before += outside_with(rig, J, solid, b, j, end_point(rig, J.ends[j].front()), 1 << 20);
+          if (before == 0) continue;
+          const JointMove m = best_joint_move(rig, J, solid, j, diag, partial);
+          const int g = before - m.outside;
+          if (g <= 0) continue;
+          if (!partial ? (pick_joint < 0 || m.cost < pick.cost)
+                       : (g > gain || (g == gain && m.cost < pick.cost))) {
+            gain = g;
+            pick = m;
+            pick_joint = j;
+          }
+        }
+        if (pick_joint >= 0) break;
+      }
+      if (pick_joint < 0) continue;
+      for (const int e : J.ends[pick_joint]) {
+        (e % 2 ? rig.bone_tails : rig.bone_heads).row(e / 2) = pick.to.transpose();
+        changed[e / 2] = 1;
+      }
+      ++moved;
+      any = true;
+    }
+    if (!any) break;
+  }
+  return moved;
+}
+
+/// The bone arrays this file reads and writes match the bone count, parents are bones or -1.
+void check_rig(const Rig& rig) {
+  const Eigen::Index S = rig.num_bones;
+  if (S < 0 || rig.bone_heads.rows() != S || rig.bone_tails.rows() != S ||
+      rig.bone_z_axes.rows() != S || rig.rest_matrices.rows() != S ||
+      (S > 0 && rig.rest_matrices.cols() != 16) || rig.bone_parents.size() != S ||
+      rig.bone_connected.size() != S)
+    throw InvalidInput("place_bones_inside: the rig's bone arrays must have num_bones rows");
+  for (Eigen::Index s = 0; s < S; ++s)
+    if (rig.bone_parents(s) < -1 || rig.bone_parents(s) >= S || rig.bone_parents(s) == s)
+      throw InvalidInput("place_bones_inside: a bone's parent must be another bone or -1");
+  if (rig.transforms.rows() > 0 && rig.transforms.cols() != 12 * S)
+    throw InvalidInput("place_bones_inside: the rig's transforms must have 12 columns per bone");
+}
+
 }  // namespace
 
 int bone_samples_outside(const Mesh& reference, const Rig& rig) {
+  check_rig(rig);
   if (rig.num_bones == 0 || reference.num_faces() == 0) return 0;
   const VectorXd w = winding_numbers(reference, bone_samples(rig));
   return static_cast<int>((w.array().abs() < 0.5).count());
 }
 
-BonePlacement place_bones_inside(const Mesh& reference, Rig& rig) {
+BonePlacement place_bones_inside(const Mesh& reference, Rig& rig,
+                                 const BonePlacementOptions& options) {
+  check_rig(rig);
   BonePlacement out;
   const int S = rig.num_bones;
   out.samples = S * kSamplesPerBone;
@@ -145,6 +419,7 @@ BonePlacement place_bones_inside(const Mesh& reference, Rig& rig) {
     changed[s] = 1;
     ++out.moved_points;
   }
+  if (options.move_joints) out.moved_points += move_joints_inside(reference, solid, rig, changed);
   for (int s = 0; s < S; ++s)
     if (changed[s]) update_rest_frame(rig, s);
   out.outside_after = bone_samples_outside(reference, rig);

@@ -141,7 +141,7 @@ void fit_pipeline_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>
   out.rig = fitted_and_refined_rig(reference, frames, out.skeleton, out.labels, options,
                                    out.rig_refined);
   // Bone points outside the rest mesh moved in (rest frames only: the error does not change).
-  out.bone_placement = place_bones_inside(reference, out.rig);
+  out.bone_placement = place_bones_inside(reference, out.rig, options.placement);
   out.bone_names = bone_names(reference, out.rig, options.names);
   out.seconds.emplace_back("rig", seconds_since(start));
 }

@@ -91,6 +91,82 @@ TEST(BonePlacement, EveryBoneOfAFigureIsInsideAndPointsOutsideAreMovedIn) {
   EXPECT_EQ(rig.weights, r.rig.weights);
 }
 
+/// A rig of `heads`/`tails` (rows), parents and connections, rest frames set, no frames.
+Rig bare_rig(const MatrixX3d& heads, const MatrixX3d& tails, const std::vector<int>& parents) {
+  Rig rig;
+  rig.num_bones = static_cast<int>(heads.rows());
+  rig.bone_heads = heads;
+  rig.bone_tails = tails;
+  rig.bone_z_axes = MatrixX3d::Zero(rig.num_bones, 3);
+  rig.rest_matrices = MatrixXdRow::Zero(rig.num_bones, 16);
+  rig.bone_parents = VectorXi::Map(parents.data(), rig.num_bones);
+  rig.bone_connected = (rig.bone_parents.array() >= 0).cast<int>();
+  for (int s = 0; s < rig.num_bones; ++s) {
+    const Eigen::Vector3d y = (tails.row(s) - heads.row(s)).normalized().transpose();
+    set_bone_rest_frame(rig, s, y, y.unitOrthogonal());
+  }
+  return rig;
+}
+
+TEST(BonePlacement, AJointNearTheBendOfAnLMovesSoThatBothBonesAreInside) {
+  // An L-shaped tube of unit cubes: 5 along x (z 0..1) and 5 up z (x 0..1), its bend the cube
+  // at the origin. Both bones' ends are inside, but the joint sits past the bend's inner corner
+  // (x 1.2, z 0.8), so the upper bone crosses the empty cube (1, 0, 1) just above it.
+  const auto L = test::cell_solid(
+      5, 1, 5, [](int i, int, int k) { return i == 0 || k == 0; }, {1, 1, 1}, 2);
+  const Mesh mesh = Mesh::from_arrays(L.V, L.F);
+  const Eigen::RowVector3d joint(1.2, 0.5, 0.8);
+  MatrixX3d heads(2, 3), tails(2, 3);
+  heads << 4.5, 0.5, 0.5, joint;
+  tails << joint, 0.5, 0.5, 4.5;
+  Rig rig = bare_rig(heads, tails, {-1, 0});
+  for (int s = 0; s < 2; ++s) {
+    ASSERT_TRUE(inside_mesh(mesh, rig.bone_heads.row(s).transpose()));
+    ASSERT_TRUE(inside_mesh(mesh, rig.bone_tails.row(s).transpose()));
+  }
+  ASSERT_GT(bone_samples_outside(mesh, rig), 0);
+  // Without joint moves (points outside only) nothing is outside to move: the bone stays out.
+  Rig unmoved = rig;
+  BonePlacementOptions points_only;
+  points_only.move_joints = false;
+  EXPECT_GT(place_bones_inside(mesh, unmoved, points_only).outside_after, 0);
+  EXPECT_EQ(unmoved.bone_heads, rig.bone_heads);
+  const BonePlacement placed = place_bones_inside(mesh, rig);
+  EXPECT_GT(placed.outside_before, 0);
+  EXPECT_EQ(placed.outside_after, 0);
+  EXPECT_EQ(bone_samples_outside(mesh, rig), 0);
+  // The joint moved (its two ends together), little, and is still at the bend: inside the
+  // corner cube's reach, not slid along either arm. The far ends did not move.
+  EXPECT_EQ(rig.bone_tails.row(0), rig.bone_heads.row(1));
+  EXPECT_GT((rig.bone_heads.row(1) - joint).norm(), 0.1);
+  EXPECT_LT((rig.bone_heads.row(1) - joint).norm(), 0.5);
+  const Eigen::RowVector3d bend(0.5, 0.5, 0.5);
+  EXPECT_LT((rig.bone_heads.row(1) - bend).norm(), (joint - bend).norm());
+  EXPECT_LT(rig.bone_heads(1, 2), 1.0) << rig.bone_heads.row(1);
+  EXPECT_EQ(rig.bone_heads.row(0), heads.row(0));
+  EXPECT_EQ(rig.bone_tails.row(1), tails.row(1));
+  // Rest frames follow: y along the bone, the head the translation.
+  for (int s = 0; s < 2; ++s) {
+    const Eigen::RowVector3d y = (rig.bone_tails.row(s) - rig.bone_heads.row(s)).normalized();
+    EXPECT_NEAR(rig.rest_matrices(s, 1) * y(0) + rig.rest_matrices(s, 5) * y(1) +
+                    rig.rest_matrices(s, 9) * y(2), 1.0, 1e-9);
+    EXPECT_NEAR(rig.rest_matrices(s, 3), rig.bone_heads(s, 0), 1e-12);
+  }
+  // One straight bone from arm end to arm end (its ends inside, its middle across the empty
+  // corner): its free tail is pulled in (a root with no joint but its ends).
+  MatrixX3d h1(1, 3), t1(1, 3);
+  h1 << 4.5, 0.5, 0.5;
+  t1 << 0.5, 0.5, 4.5;
+  Rig single = bare_rig(h1, t1, {-1});
+  ASSERT_GT(bone_samples_outside(mesh, single), 0);
+  EXPECT_EQ(place_bones_inside(mesh, single).outside_after, 0);
+  EXPECT_EQ(bone_samples_outside(mesh, single), 0);
+  // A rig whose arrays do not match its bone count is refused.
+  Rig broken = rig;
+  broken.bone_parents.resize(1);
+  EXPECT_THROW(place_bones_inside(mesh, broken), InvalidInput);
+}
+
 TEST(BoneNames, SymmetricFigureGetsMirroredLimbsAndAHead) {
   const auto a = test::articulated_figure(6);
   const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);

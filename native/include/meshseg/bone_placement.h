@@ -20,11 +20,17 @@
 
 namespace meshseg {
 
+struct BonePlacementOptions {
+  /// After the points outside are moved in, move joints (and shorten free tails) until no bone
+  /// leaves the mesh between inside ends (default true; false: only points outside move).
+  bool move_joints = true;
+};
+
 struct BonePlacement {
   int samples = 0;         ///< points sampled along the bones (9 per bone, head to tail)
   int outside_before = 0;  ///< of them outside the rest mesh before
   int outside_after = 0;   ///< ... and after
-  int moved_points = 0;    ///< heads and tails moved
+  int moved_points = 0;    ///< heads, tails and joints moved
 };
 
 /// \brief Bone samples outside the rest mesh: 9 per bone, evenly from head to tail.
@@ -33,6 +39,10 @@ int bone_samples_outside(const Mesh& reference, const Rig& rig);
 /// \brief Move bone points that are outside the rest mesh inside (see the file comment).
 /// \param reference the rest (reference frame's) mesh.
 /// \param rig a rig of that mesh (fit_rig); changed in place.
-BonePlacement place_bones_inside(const Mesh& reference, Rig& rig);
+/// \param options move_joints.
+/// \throw InvalidInput for a rig whose bone arrays do not have num_bones rows (or transforms
+///   12 columns per bone) or a parent that is not a bone.
+BonePlacement place_bones_inside(const Mesh& reference, Rig& rig,
+                                 const BonePlacementOptions& options = {});
 
 }  // namespace meshseg

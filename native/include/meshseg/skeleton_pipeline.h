@@ -35,6 +35,7 @@ struct SkeletonPipelineOptions {
   /// rigid fit per segment blended across its boundaries, whose bones come apart at the joints).
   bool refine_rig = true;
   RigRefinementOptions refinement;  ///< iterations, max_influences (named constants for users)
+  BonePlacementOptions placement;   ///< move_joints (native only)
   BoneNameOptions names;            ///< up_axis (default z, Blender's)
 };
 
