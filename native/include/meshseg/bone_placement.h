@@ -11,7 +11,15 @@
 ///     hoof, a finger tip, just inside its surface), keeping the bone at least 1% long; when
 ///     only the tail's end is out (the last eighth of the bone), it moves back along the bone
 ///     to where it leaves the mesh, then 0.4 of the part's radius in (the radius: from the
-///     bone's middle to the nearest vertex).
+///     bone's middle to the nearest vertex);
+///   - then (move_joints) a bone still leaving the mesh between inside ends (a curved part, a
+///     joint near the surface, a root's axis through a concave body; 17 points per bone
+///     tested): one of its joints (a head with the parent's tail and the siblings' heads it is
+///     connected to, or a free tail, also tried shortened along its bone) moves to the position
+///     nearest it (the distance plus any growth of the joint gap |T_child x - T_parent x|, mean
+///     over the frames), 0.25-10% of the diagonal away in 26 + 6 directions (the cube's and the
+///     gap's principal axes), at which every bone at the joint is inside; where none is, the
+///     one with fewest points outside; up to 4 rounds.
 /// Only bone_heads, bone_tails, bone_z_axes and rest_matrices change (the transforms and weights
 /// do not, so neither does the rig's error).
 
