@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 
 namespace meshseg {
@@ -238,8 +239,23 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
     }
     return false;
   };
+  // Bone p is a head when a spine leaves it downwards (more down than across: the body hangs
+  // below it, cheburashka's head its largest part); a pair leaving it that ends above where
+  // that spine starts (ears, horns) is named after the head, not a leg. -infinity: no such spine.
+  const auto head_spine_top = [&](int p) {
+    double top = -std::numeric_limits<double>::infinity();
+    for (const int first : children[p]) {
+      if (partner[first] >= 0 || !subtree_has_pair(first)) continue;
+      const std::vector<int> chain = chain_from(children, first);
+      const Eigen::Vector3d drop = tail(chain.back()) - head(p);
+      const double down = -drop(up), across = std::sqrt(std::max(0.0, drop.squaredNorm() - drop(up) * drop(up)));
+      if (down > across) top = std::max(top, head(first)(up));
+    }
+    return top;
+  };
   std::function<void(int)> name_chains;  // names the chains leaving bone p
   name_chains = [&](int p) {
+    const double spine_top = head_spine_top(p);
     for (const int first : children[p]) {
       if (side[first] < 0 && partner[first] >= 0) continue;  // named from its .L partner
       const std::vector<int> chain = chain_from(children, first);
@@ -247,6 +263,8 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
       std::string place;
       if (partner[first] < 0 && subtree_has_pair(first))
         place = "spine";
+      else if (partner[first] >= 0 && std::isfinite(spine_top) && end_up > spine_top)
+        place = "head";  // on a head, above the body: not a limb (the issue names no ear)
       else if (partner[first] >= 0)
         place = end_up < from_up ? "leg" : "arm";
       else if (most > 0 && std::abs(mirror.n.dot(tail(chain.back())) - mirror.d) <

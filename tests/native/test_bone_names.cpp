@@ -282,6 +282,51 @@ TEST(BoneNames, TwoBoneLimbsPairWhenOnlyTheirEndsMirror) {
   EXPECT_EQ(names[6], "leg_2.R");
 }
 
+TEST(BoneNames, APairOnAHeadAboveTheBodyIsNamedAfterTheHeadNotLegs) {
+  // Cheburashka's shape: the root is the head (its largest part) and the body hangs below it
+  // (a spine going down, legs and arms leaving it); a pair of ears leaves the head, ending
+  // below the head's start (so by the end-below rule a "leg") but above the body.
+  const auto body = test::cylinder(0.6, 4.0, 24, 24, true);
+  const Mesh mesh = Mesh::from_arrays(body.V, body.F);
+  const auto figure = [](double ear_end, double arm_end) {
+    Rig rig;
+    rig.num_bones = 8;
+    rig.bone_heads.resize(8, 3);
+    rig.bone_tails.resize(8, 3);
+    rig.bone_parents.resize(8);
+    const auto bone = [&](int b, Eigen::Vector3d h, Eigen::Vector3d t, int parent) {
+      rig.bone_heads.row(b) = h.transpose();
+      rig.bone_tails.row(b) = t.transpose();
+      rig.bone_parents(b) = parent;
+    };
+    bone(0, {0, 0, 1.5}, {0, 0, 1.9}, -1);       // head (root)
+    bone(1, {0, 0, 1.0}, {0, 0, -0.2}, 0);       // body, down
+    bone(2, {0.3, 0, 1.4}, {0.5, 0, ear_end}, 0);  // ears
+    bone(3, {-0.3, 0, 1.4}, {-0.5, 0, ear_end}, 0);
+    bone(4, {0.3, 0, -0.2}, {0.3, 0, -1.8}, 1);  // legs
+    bone(5, {-0.3, 0, -0.2}, {-0.3, 0, -1.8}, 1);
+    bone(6, {0.3, 0, 0.8}, {0.5, 0, arm_end}, 1);  // arms
+    bone(7, {-0.3, 0, 0.8}, {-0.5, 0, arm_end}, 1);
+    return rig;
+  };
+  const auto names = bone_names(mesh, figure(1.2, 1.1), {});
+  EXPECT_EQ(names[0], "root");
+  EXPECT_EQ(names[1], "spine");
+  EXPECT_EQ(names[2], "head.L");
+  EXPECT_EQ(names[3], "head.R");
+  EXPECT_EQ(names[4], "leg.L");
+  EXPECT_EQ(names[5], "leg.R");
+  EXPECT_EQ(names[6], "arm.L");
+  EXPECT_EQ(names[7], "arm.R");
+  // A pair from the root ending below where the body starts (a chest's arms hanging down) is a
+  // limb as before, and so is every pair when the body leaves the root sideways (a quadruped's).
+  Rig chest = figure(0.6, 1.1);
+  EXPECT_EQ(bone_names(mesh, chest, {})[2], "leg2.L");
+  Rig sideways = figure(1.2, 1.1);
+  sideways.bone_tails.row(1) = Eigen::RowVector3d(0, 1.5, 0.8);
+  EXPECT_EQ(bone_names(mesh, sideways, {})[2].rfind("leg", 0), 0u) << bone_names(mesh, sideways, {})[2];
+}
+
 TEST(BoneNames, TwoBoneLimbsFromMirroredHeadsPairWithEndsFurtherApart) {
   // The right leg ending 0.3 higher than the left (its far end's centroid moves with where the
   // motion cut it): beyond the pairing tolerance (5 % of the diagonal, 0.22) but within twice
