@@ -29,13 +29,15 @@ constexpr double kMinBoneLength = 0.01;
 /// them), so that a bone found inside is not outside just between the counted samples.
 constexpr int kSearchSamples = 2 * kSamplesPerBone - 1;
 /// Distances (fractions of the diagonal) a joint is tried at, nearest first, in each of the
-/// 26 directions of a cube's neighbours: from a quarter of the inward step to the deepest
-/// joints' offsets (cow's hip, horse-collapse's neck: 5-8% of the diagonal from inside).
+/// 26 directions of a cube's neighbours and the gap's axes: from half the inward step to
+/// beyond the largest move the shared sequences need (6%, horse-collapse's tail_1 and leg_1.R
+/// heads); 11 radii instead of 7 cost twice as much for cow's bone ends 1.92 -> 1.87%.
 constexpr double kJointRadii[] = {0.0025, 0.005, 0.01, 0.02, 0.035, 0.06, 0.10};
 /// Rounds over the bones still outside (a joint moved can free the next one's search).
 constexpr int kJointRounds = 4;
 /// A joint's gap growth counts this many times its distance moved (the gap is what the
-/// transforms were fitted to; a joint off its bones' common point shows in every frame).
+/// transforms were fitted to; a joint off its bones' common point shows in every frame; 3
+/// gave the same rigs on cow, cat-poses and horse-collapse).
 constexpr double kGapWeight = 1.0;
 /// A free tail is also tried this many points back along its bone (shortened).
 constexpr int kTailCuts = 16;
