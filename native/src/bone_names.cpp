@@ -32,6 +32,10 @@ constexpr double kOnPlane = 0.01;
 /// its part's far end, which moves with where the motion cut the limb (cheburashka's ears, cut
 /// at 19 % and 3 % of their length: tails 5.8 % of the diagonal apart when mirrored, heads 0.5 %).
 constexpr double kChainEndSlack = 2.0;
+/// A mirrored chain that hangs down is a leg when it ends within this fraction of the rest
+/// mesh's height above its lowest point (a foot on the ground), else an arm: the shared legs
+/// end at 0.01-0.09 of the height, the arms (hanging or bent down) at 0.25-0.55.
+constexpr double kFootHeight = 0.15;
 
 Eigen::Vector3d reflect(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double d) {
   return p - 2.0 * (n.dot(p) - d) * n;
@@ -253,6 +257,8 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
     }
     return top;
   };
+  const double ground = reference.positions().col(up).minCoeff();
+  const double foot_top = ground + kFootHeight * (reference.positions().col(up).maxCoeff() - ground);
   std::function<void(int)> name_chains;  // names the chains leaving bone p
   name_chains = [&](int p) {
     const double spine_top = head_spine_top(p);
@@ -266,7 +272,7 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
       else if (partner[first] >= 0 && std::isfinite(spine_top) && end_up > spine_top)
         place = "head";  // on a head, above the body: not a limb (the issue names no ear)
       else if (partner[first] >= 0)
-        place = end_up < from_up ? "leg" : "arm";
+        place = end_up < from_up && end_up < foot_top ? "leg" : "arm";
       else if (most > 0 && std::abs(mirror.n.dot(tail(chain.back())) - mirror.d) <
                                kPairTolerance * diag)
         place = end_up > from_up ? "neck" : "tail";  // on the plane of a symmetric body

@@ -318,11 +318,14 @@ TEST(BoneNames, APairOnAHeadAboveTheBodyIsNamedAfterTheHeadNotLegs) {
   EXPECT_EQ(names[5], "leg.R");
   EXPECT_EQ(names[6], "arm.L");
   EXPECT_EQ(names[7], "arm.R");
-  // A pair from the root ending below where the body starts (a chest's arms hanging down) is a
-  // limb as before, and so is every pair when the body leaves the root sideways (a quadruped's).
+  // A pair from the root ending below where the body starts but far above the ground (a
+  // chest's arms hanging down, the mesh's lowest point at z = -2) is an arm; one reaching the
+  // ground is a leg, and so is every such pair when the body leaves the root sideways (a
+  // quadruped's).
   Rig chest = figure(0.6, 1.1);
-  EXPECT_EQ(bone_names(mesh, chest, {})[2], "leg2.L");
-  Rig sideways = figure(1.2, 1.1);
+  EXPECT_EQ(bone_names(mesh, chest, {})[2].rfind("arm", 0), 0u) << bone_names(mesh, chest, {})[2];
+  EXPECT_EQ(bone_names(mesh, figure(-1.7, 1.1), {})[2], "leg2.L");
+  Rig sideways = figure(-1.7, 1.1);
   sideways.bone_tails.row(1) = Eigen::RowVector3d(0, 1.5, 0.8);
   EXPECT_EQ(bone_names(mesh, sideways, {})[2].rfind("leg", 0), 0u) << bone_names(mesh, sideways, {})[2];
 }

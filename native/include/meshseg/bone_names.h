@@ -17,7 +17,8 @@
 ///     first branch); a paired chain leaving a head (a bone a spine leaves downwards, more
 ///     down than across: the body hangs below it) and ending above that spine's start is the
 ///     head's ("head_1.L": ears, horns; the places name no ear); another paired chain
-///     ending below its root bone's head along `up` is a leg, otherwise an arm; an unpaired chain ending on the mirror plane (within 5% of the
+///     ending below its root bone's head along `up` and within 15% of the mesh's height above
+///     its lowest point is a leg, otherwise an arm; an unpaired chain ending on the mirror plane (within 5% of the
 ///     diagonal) of a body with pairs is the neck with its last bone the head when it ends
 ///     above, otherwise the tail; any other chain is a limb (no symmetry to tell a leg from a
 ///     tail, or a limb whose mirror image did not match). Bones after a branch inside a chain are numbered ("bone_7"), the root
