@@ -398,26 +398,81 @@ bool equality_optimum(const double* A, int lda, const double* b, const int* idx,
   return true;
 }
 
-/// The equality-constrained optimum of w^T A w - 2 b^T w with sum w = 1 on the candidates of
-/// `support` (the others 0); false when the system is not positive definite.
-bool support_optimum(const CandidateMatrix& A, const CandidateVector& b, unsigned support,
-                     CandidateVector& w) {
-  const int n = static_cast<int>(b.size());
+/// The active set's support in increasing candidate order with equality_optimum()'s Cholesky
+/// rows of A on it and its forward substitutions of b and 1. Row r depends only on the rows
+/// before it, so when a candidate enters or leaves at position p only the rows from p on are
+/// formed again (the same operations in the same order as equality_optimum's on the support:
+/// the same values).
+struct SupportFactor {
+  int m = 0;      // candidates in the support
+  int valid = 0;  // rows [0, valid) of L, y1, y2 are those of idx[0..valid)
   std::array<int, kMaxCandidates> idx{};
-  int m = 0;
-  for (int i = 0; i < n; ++i)
-    if (support & (1u << i)) idx[m++] = i;
-  std::array<double, kMaxCandidates> ws;
-  if (!equality_optimum(A.data(), static_cast<int>(A.rows()), b.data(), idx.data(), m, ws.data()))
-    return false;
-  w = CandidateVector::Zero(n);
-  for (int r = 0; r < m; ++r) w(idx[r]) = ws[r];
-  return true;
-}
+  std::array<double, kMaxCandidates * kMaxCandidates> L;  // row-major, stride kMaxCandidates
+  std::array<double, kMaxCandidates> y1, y2;
+
+  void insert(int candidate) {
+    int p = m;
+    while (p > 0 && idx[p - 1] > candidate) idx[p] = idx[p - 1], --p;
+    idx[p] = candidate, ++m;
+    valid = std::min(valid, p);
+  }
+  void erase(int candidate) {
+    int p = 0;
+    while (idx[p] != candidate) ++p;
+    for (int r = p; r + 1 < m; ++r) idx[r] = idx[r + 1];
+    --m;
+    valid = std::min(valid, p);
+  }
+  /// The support's optimum into w (n values, 0 off the support); false as equality_optimum.
+  bool optimum(const CandidateMatrix& A, const CandidateVector& b, CandidateVector& w) {
+    constexpr int st = kMaxCandidates;
+    const int lda = static_cast<int>(A.rows());
+    const double* a = A.data();
+    for (int r = valid; r < m; ++r) {
+      const int i = idx[r];
+      for (int c = 0; c <= r; ++c) {
+        double sum = a[i + static_cast<std::ptrdiff_t>(lda) * idx[c]];
+        for (int j = 0; j < c; ++j) sum -= L[r * st + j] * L[c * st + j];
+        if (r == c) {
+          if (!(sum > 0.0)) {
+            valid = r;
+            return false;
+          }
+          L[r * st + r] = std::sqrt(sum);
+        } else {
+          L[r * st + c] = sum / L[c * st + c];
+        }
+      }
+      double s1 = b(i), s2 = 1.0;
+      for (int j = 0; j < r; ++j) s1 -= L[r * st + j] * y1[j], s2 -= L[r * st + j] * y2[j];
+      y1[r] = s1 / L[r * st + r], y2[r] = s2 / L[r * st + r];
+    }
+    valid = m;
+    std::array<double, kMaxCandidates> z1 = y1, z2 = y2;
+    for (int r = m - 1; r >= 0; --r) {
+      double t1 = z1[r], t2 = z2[r];
+      for (int j = r + 1; j < m; ++j) t1 -= L[j * st + r] * z1[j], t2 -= L[j * st + r] * z2[j];
+      z1[r] = t1 / L[r * st + r], z2[r] = t2 / L[r * st + r];
+    }
+    double sum1 = 0.0, den = 0.0;
+    for (int r = 0; r < m; ++r) sum1 += z1[r], den += z2[r];
+    if (!(std::abs(den) > 0.0)) return false;
+    const double shift = (sum1 - 1.0) / den;
+    std::array<double, kMaxCandidates> ws;
+    for (int r = 0; r < m; ++r) {
+      ws[r] = z1[r] - shift * z2[r];
+      if (!std::isfinite(ws[r])) return false;
+    }
+    w = CandidateVector::Zero(b.size());
+    for (int r = 0; r < m; ++r) w(idx[r]) = ws[r];
+    return true;
+  }
+};
 
 /// min w^T A w - 2 b^T w with w >= 0 and sum w = 1 (A positive definite), any number of
 /// non-zeros: a primal active-set method (Nocedal and Wright, 16.5) from the best single
-/// candidate. Returns the support; w the weights.
+/// candidate. Returns the support; w the weights. Each step's support optimum comes from a
+/// SupportFactor, which keeps the Cholesky rows before the candidate that entered or left.
 unsigned active_set_weights(const CandidateMatrix& A, const CandidateVector& b,
                             const CandidateVector& start, CandidateVector& w) {
   const int n = static_cast<int>(b.size());
@@ -438,9 +493,12 @@ unsigned active_set_weights(const CandidateMatrix& A, const CandidateVector& b,
     w(first) = 1.0;
     support = 1u << first;
   }
+  SupportFactor factor;
+  for (int i = 0; i < n; ++i)
+    if (support & (1u << i)) factor.idx[factor.m++] = i;
   for (int step = 0; step < 4 * kMaxCandidates; ++step) {  // a few steps in practice
     CandidateVector target;
-    if (!support_optimum(A, b, support, target)) break;
+    if (!factor.optimum(A, b, target)) break;
     // Towards the support's optimum until a weight reaches 0; that one leaves the support.
     double alpha = 1.0;
     int blocking = -1;
@@ -453,6 +511,7 @@ unsigned active_set_weights(const CandidateMatrix& A, const CandidateVector& b,
     if (blocking >= 0) {
       w(blocking) = 0.0;
       support &= ~(1u << blocking);
+      factor.erase(blocking);
       continue;
     }
     // Optimal on the support, where the gradient A w - b equals the sum's multiplier: the
@@ -475,16 +534,10 @@ unsigned active_set_weights(const CandidateMatrix& A, const CandidateVector& b,
       if (!(support & (1u << i)) && g[i] - nu < lowest) lowest = g[i] - nu, enter = i;
     if (enter < 0) break;
     support |= 1u << enter;
+    factor.insert(enter);
   }
   return support;
 }
-
-/// Bits set in each subset of kMaxExhaustive candidates.
-constexpr std::array<int, 1u << kMaxExhaustive> kSubsetSize = [] {
-  std::array<int, 1u << kMaxExhaustive> n{};
-  for (unsigned s = 1; s < n.size(); ++s) n[s] = n[s >> 1] + static_cast<int>(s & 1u);
-  return n;
-}();
 
 /// equality_optimum() of subsets of m candidates (A column-major m by m), by subset bit mask:
 /// done[mask] once solved, ok[mask] false where the system is not positive definite, w[mask]
@@ -573,6 +626,12 @@ void solve_subset(const double* A, const double* b, int m, unsigned mask, Subset
   out.done[mask] = 1;
 }
 
+/// The smallest mask above `mask` (non-zero) with as many bits set.
+unsigned next_subset_of_size(unsigned mask) {
+  const unsigned ripple = mask + (mask & (~mask + 1u));
+  return ripple | (((mask ^ ripple) >> 2) >> __builtin_ctz(mask));
+}
+
 /// The weights minimising w^T A w - 2 b^T w with w >= 0, sum w = 1 and at most `most`
 /// non-zeros. The optimum without the count (active_set_weights); when it uses more than
 /// `most` candidates, every subset of at most `most` of those (of its kMaxExhaustive largest)
@@ -616,9 +675,12 @@ void best_weights(const CandidateMatrix& A, const CandidateVector& b, int most,
     std::array<char, 1u << kMaxExhaustive> dominated{};
     std::array<double, kMaxExhaustive> best_ws{};
     unsigned best_local = 0;
+    // Each size's subsets in increasing mask order (the next mask with as many bits: Gosper's
+    // step), not a scan of every mask for each size.
     for (int size = std::min(most, m); size >= 1; --size)
-      for (unsigned local = 1; local < (1u << m); ++local) {
-        if (kSubsetSize[local] != size || dominated[local]) continue;
+      for (unsigned local = (1u << size) - 1; local < (1u << m);
+           local = next_subset_of_size(local)) {
+        if (dominated[local]) continue;
         solve_subset(Aw.data(), bw.data(), m, local, optima);
         if (!optima.ok[local]) continue;
         const double* ws = optima.w[local].data();
@@ -739,6 +801,7 @@ void update_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& 
     const int v0 = block * kWeightBlock, nb = std::min(kWeightBlock, nv - v0);
     double sum_before = 0.0, sum_after = 0.0;
     Eigen::MatrixXd Cb = Eigen::MatrixXd::Zero(nb, 4 * S);
+    std::vector<int> slot_of_bone(S, -1);
     for (int r = 0; r < 3; ++r) {
       // y_kv,r for the block's vertices (rows) and the frames (columns), read in place.
       using Strided = Eigen::Stride<Eigen::Dynamic, Eigen::Dynamic>;
@@ -761,21 +824,25 @@ void update_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& 
         for (int j = i; j < n; ++j)
           G(i, j) = G(j, i) = x.dot(M[static_cast<std::size_t>(c.bone[i]) * S + c.bone[j]] * x) -
                               cx(i) - cx(j) + yy(v);
+      // Each bone's candidate slot (-1: not a candidate of v), for the sums below.
+      for (int i = 0; i < n; ++i) slot_of_bone[c.bone[i]] = i;
       CandidateVector mean = CandidateVector::Zero(n);
       const int degree = off[v + 1] - off[v];
       for (int e = off[v]; e < off[v + 1]; ++e) {
         const VertexWeights& u = previous[tgt[e]];
-        for (int a = 0; a < u.n; ++a)
-          for (int i = 0; i < n; ++i)
-            if (c.bone[i] == u.bone[a]) mean(i) += u.w[a] / degree;
+        for (int a = 0; a < u.n; ++a) {
+          const int i = slot_of_bone[u.bone[a]];
+          if (i >= 0) mean(i) += u.w[a] / degree;
+        }
       }
       // The previous weights on the candidates, when they all are (a warm start).
       CandidateVector start = CandidateVector::Zero(n);
       double found = 0.0;
-      for (int a = 0; a < previous[v].n; ++a)
-        for (int i = 0; i < n; ++i)
-          if (c.bone[i] == previous[v].bone[a])
-            start(i) += previous[v].w[a], found += previous[v].w[a];
+      for (int a = 0; a < previous[v].n; ++a) {
+        const int i = slot_of_bone[previous[v].bone[a]];
+        if (i >= 0) start(i) += previous[v].w[a], found += previous[v].w[a];
+      }
+      for (int i = 0; i < n; ++i) slot_of_bone[c.bone[i]] = -1;
       const bool on_candidates = std::abs(found - 1.0) <= 1e-9;
       if (errors)
         sum_before += on_candidates ? start.dot(G * start)
