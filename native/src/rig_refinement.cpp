@@ -83,6 +83,10 @@ constexpr double kChainPull = 0.35;
 /// than its best: with them fixed the rounds reach a local optimum and wander about it
 /// (lion-poses: the best state in round 15 of 40, the rest up to 15% above it).
 constexpr int kSecondRunStall = 8;
+/// ... and after at most this many rounds: lion-poses' best state comes in round 15 (RMS
+/// 0.387% at 16 rounds or more, 0.390 at 12); on cat-poses no second-run state is better, and
+/// the uncapped run cost 2.5 s there (its rig's time against Dem Bones' went from 34% to 51%).
+constexpr int kSecondRunRounds = 16;
 /// RigRefinementOptions::chain_error is checked after this many joint-held rounds.
 constexpr int kChainCheckRounds = 2;
 /// Shortest bone, fraction of the diagonal (as fit_rig's).
@@ -1103,7 +1107,9 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
     keep_if_best(errors.before, held_weights);
     keep_if_best(errors.after, weights);
     stalled = run_best < run_best_before ? 0 : stalled + 1;
-    if (run > 0 && it + 1 >= options.iterations && stalled >= kSecondRunStall) break;
+    if (run > 0 && (it + 1 >= kSecondRunRounds ||
+                    (it + 1 >= options.iterations && stalled >= kSecondRunStall)))
+      break;
     if (chain_pull == 0.0 && options.chain_error > 0.0 && it + 1 == kChainCheckRounds &&
         it + 1 < iters) {
       const double rms = std::sqrt(best / std::max(1.0, error_values));
