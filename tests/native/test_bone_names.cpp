@@ -243,28 +243,38 @@ TEST(BoneNames, UpAxisDecidesLegsFromArmsAndChainsAreNumbered) {
             2);
 }
 
+/// A bone of a figure for the naming tests: head, tail, parent (-1: a root).
+struct FigureBone {
+  Eigen::Vector3d head, tail;
+  int parent;
+};
+
+/// A rig of the given bones (heads, tails and parents only: what bone_names reads).
+Rig figure_rig(const std::vector<FigureBone>& bones) {
+  Rig rig;
+  rig.num_bones = static_cast<int>(bones.size());
+  rig.bone_heads.resize(rig.num_bones, 3);
+  rig.bone_tails.resize(rig.num_bones, 3);
+  rig.bone_parents.resize(rig.num_bones);
+  for (int b = 0; b < rig.num_bones; ++b) {
+    rig.bone_heads.row(b) = bones[b].head.transpose();
+    rig.bone_tails.row(b) = bones[b].tail.transpose();
+    rig.bone_parents(b) = bones[b].parent;
+  }
+  return rig;
+}
+
 /// A figure symmetric about x = 0 but for its right leg: a torso bone (0), two one-bone arms up
 /// (1 left, 2 right), a two-bone left leg (3, 4: hip at z = 0, knee -0.6, end -1.8) and a
 /// two-bone right leg (5, 6) with its hip, knee and end at the heights given.
 Rig two_legged_figure(double right_hip, double right_knee, double right_end) {
-  Rig rig;
-  rig.num_bones = 7;
-  rig.bone_heads.resize(7, 3);
-  rig.bone_tails.resize(7, 3);
-  rig.bone_parents.resize(7);
-  const auto bone = [&](int b, Eigen::Vector3d h, Eigen::Vector3d t, int parent) {
-    rig.bone_heads.row(b) = h.transpose();
-    rig.bone_tails.row(b) = t.transpose();
-    rig.bone_parents(b) = parent;
-  };
-  bone(0, {0, 0, 0}, {0, 0, 1}, -1);
-  bone(1, {0.3, 0, 1}, {0.35, 0, 1.8}, 0);
-  bone(2, {-0.3, 0, 1}, {-0.35, 0, 1.8}, 0);
-  bone(3, {0.3, 0, 0}, {0.3, 0, -0.6}, 0);
-  bone(4, {0.3, 0, -0.6}, {0.3, 0, -1.8}, 3);
-  bone(5, {-0.3, 0, right_hip}, {-0.3, 0, right_knee}, 0);
-  bone(6, {-0.3, 0, right_knee}, {-0.3, 0, right_end}, 5);
-  return rig;
+  return figure_rig({{{0, 0, 0}, {0, 0, 1}, -1},
+                     {{0.3, 0, 1}, {0.35, 0, 1.8}, 0},
+                     {{-0.3, 0, 1}, {-0.35, 0, 1.8}, 0},
+                     {{0.3, 0, 0}, {0.3, 0, -0.6}, 0},
+                     {{0.3, 0, -0.6}, {0.3, 0, -1.8}, 3},
+                     {{-0.3, 0, right_hip}, {-0.3, 0, right_knee}, 0},
+                     {{-0.3, 0, right_knee}, {-0.3, 0, right_end}, 5}});
 }
 
 TEST(BoneNames, TwoBoneLimbsPairWhenOnlyTheirEndsMirror) {
@@ -289,25 +299,14 @@ TEST(BoneNames, APairOnAHeadAboveTheBodyIsNamedAfterTheHeadNotLegs) {
   const auto body = test::cylinder(0.6, 4.0, 24, 24, true);
   const Mesh mesh = Mesh::from_arrays(body.V, body.F);
   const auto figure = [](double ear_end, double arm_end) {
-    Rig rig;
-    rig.num_bones = 8;
-    rig.bone_heads.resize(8, 3);
-    rig.bone_tails.resize(8, 3);
-    rig.bone_parents.resize(8);
-    const auto bone = [&](int b, Eigen::Vector3d h, Eigen::Vector3d t, int parent) {
-      rig.bone_heads.row(b) = h.transpose();
-      rig.bone_tails.row(b) = t.transpose();
-      rig.bone_parents(b) = parent;
-    };
-    bone(0, {0, 0, 1.5}, {0, 0, 1.9}, -1);       // head (root)
-    bone(1, {0, 0, 1.0}, {0, 0, -0.2}, 0);       // body, down
-    bone(2, {0.3, 0, 1.4}, {0.5, 0, ear_end}, 0);  // ears
-    bone(3, {-0.3, 0, 1.4}, {-0.5, 0, ear_end}, 0);
-    bone(4, {0.3, 0, -0.2}, {0.3, 0, -1.8}, 1);  // legs
-    bone(5, {-0.3, 0, -0.2}, {-0.3, 0, -1.8}, 1);
-    bone(6, {0.3, 0, 0.8}, {0.5, 0, arm_end}, 1);  // arms
-    bone(7, {-0.3, 0, 0.8}, {-0.5, 0, arm_end}, 1);
-    return rig;
+    return figure_rig({{{0, 0, 1.5}, {0, 0, 1.9}, -1},         // head (root)
+                       {{0, 0, 1.0}, {0, 0, -0.2}, 0},         // body, down
+                       {{0.3, 0, 1.4}, {0.5, 0, ear_end}, 0},  // ears
+                       {{-0.3, 0, 1.4}, {-0.5, 0, ear_end}, 0},
+                       {{0.3, 0, -0.2}, {0.3, 0, -1.8}, 1},    // legs
+                       {{-0.3, 0, -0.2}, {-0.3, 0, -1.8}, 1},
+                       {{0.3, 0, 0.8}, {0.5, 0, arm_end}, 1},  // arms
+                       {{-0.3, 0, 0.8}, {-0.5, 0, arm_end}, 1}});
   };
   const auto names = bone_names(mesh, figure(1.2, 1.1), {});
   EXPECT_EQ(names[0], "root");

@@ -280,25 +280,35 @@ TEST(RigRefinement, LongSequencesFitEveryFrameNotOnlyTheUpdatedOnes) {
 
 namespace {
 
+/// Six true parts (joints z = -1.4, -0.7, 0, 0.7, 1.4) in six poses, bent and twisted at every
+/// joint, blended over `blend` about each joint.
+test::Animation five_part_chain(double blend) {
+  return test::smooth_chain(
+      {-1.4, -0.7, 0.0, 0.7, 1.4},
+      {{0, 0, 0, 0, 0}, {0.5, 0.4, 0.6, 0.4, -0.5}, {-0.4, 0.6, -0.7, 0.6, 0.5},
+       {0.7, -0.5, 0.5, -0.6, 0.3}, {0.2, 0.7, -0.6, 0.5, -0.6}, {-0.6, -0.4, 0.7, 0.8, 0.4}},
+      {{0, 0, 0, 0, 0}, {0.3, 0.2, 0.5, -0.4, 0.2}, {0.6, -0.3, -0.4, 0.2, 0.3},
+       {-0.2, 0.4, 0.6, 0.7, -0.3}, {0.4, 0.2, -0.5, 0, 0.5}, {0, 0.3, 0.3, 0.4, 0.2}},
+      blend);
+}
+
+/// five_part_chain's faces in five segments: the middle one (0) spans the joint at z = 0.
+VectorXi five_segments(const test::TriangleMesh& mesh) {
+  return test::labels_by_centroid(mesh, [](const Eigen::Vector3d& c) {
+    return c.z() < -1.4 ? 1 : c.z() < -0.7 ? 2 : c.z() < 0.7 ? 0 : c.z() < 1.4 ? 3 : 4;
+  });
+}
+
 TEST(RigRefinement, APartThatIsNotRigidDoesNotDragTheChainHangingFromIt) {
   // Six true parts (joints z = -1.4, -0.7, 0, 0.7, 1.4), segmented in five: the middle segment
   // bends at z = 0 inside (not rigid), two-bone chains hang from it at true joints. Held
   // with each bone fitted to its own vertices first, the ends follow wherever the middle's
   // compromise motion takes their joints; pulled by the chains below it (chain_error), the
   // middle carries them, the joints still held.
-  const test::Animation a = test::smooth_chain(
-      {-1.4, -0.7, 0.0, 0.7, 1.4},
-      {{0, 0, 0, 0, 0}, {0.5, 0.4, 0.6, 0.4, -0.5}, {-0.4, 0.6, -0.7, 0.6, 0.5},
-       {0.7, -0.5, 0.5, -0.6, 0.3}, {0.2, 0.7, -0.6, 0.5, -0.6}, {-0.6, -0.4, 0.7, 0.8, 0.4}},
-      {{0, 0, 0, 0, 0}, {0.3, 0.2, 0.5, -0.4, 0.2}, {0.6, -0.3, -0.4, 0.2, 0.3},
-       {-0.2, 0.4, 0.6, 0.7, -0.3}, {0.4, 0.2, -0.5, 0, 0.5}, {0, 0.3, 0.3, 0.4, 0.2}},
-      0.15);
+  const test::Animation a = five_part_chain(0.15);
   const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
   const double diagonal = mesh.bbox_diagonal();
-  const VectorXi segments = test::labels_by_centroid(
-      a.mesh, [](const Eigen::Vector3d& c) {
-        return c.z() < -1.4 ? 1 : c.z() < -0.7 ? 2 : c.z() < 0.7 ? 0 : c.z() < 1.4 ? 3 : 4;
-      });
+  const VectorXi segments = five_segments(a.mesh);
   SkeletonPipelineOptions plain;
   plain.refine_rig = false;
   const LabelSkeletonResult r = skeleton_from_labels(mesh, a.frames, segments, plain);
@@ -332,18 +342,9 @@ TEST(RigRefinement, FewFramesRunTheHeldRoundsAgainWithStifferJointsAndKeepTheBet
   // state at second_joint_weight, and the state of least error is kept: here the second run's
   // (RMS 0.895% of the diagonal against 0.926). With 36 frames (more than 30) there is no
   // second run.
-  const test::Animation a = test::smooth_chain(
-      {-1.4, -0.7, 0.0, 0.7, 1.4},
-      {{0, 0, 0, 0, 0}, {0.5, 0.4, 0.6, 0.4, -0.5}, {-0.4, 0.6, -0.7, 0.6, 0.5},
-       {0.7, -0.5, 0.5, -0.6, 0.3}, {0.2, 0.7, -0.6, 0.5, -0.6}, {-0.6, -0.4, 0.7, 0.8, 0.4}},
-      {{0, 0, 0, 0, 0}, {0.3, 0.2, 0.5, -0.4, 0.2}, {0.6, -0.3, -0.4, 0.2, 0.3},
-       {-0.2, 0.4, 0.6, 0.7, -0.3}, {0.4, 0.2, -0.5, 0, 0.5}, {0, 0.3, 0.3, 0.4, 0.2}},
-      0.5);
+  const test::Animation a = five_part_chain(0.5);
   const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
-  const VectorXi segments = test::labels_by_centroid(
-      a.mesh, [](const Eigen::Vector3d& c) {
-        return c.z() < -1.4 ? 1 : c.z() < -0.7 ? 2 : c.z() < 0.7 ? 0 : c.z() < 1.4 ? 3 : 4;
-      });
+  const VectorXi segments = five_segments(a.mesh);
   SkeletonPipelineOptions plain;
   plain.refine_rig = false;
   const auto refined = [&](const Eigen::Ref<const FrameMatrix>& frames, double second) {
