@@ -145,8 +145,6 @@ Eigen::Vector3d end_point(const Rig& rig, int e) {
 constexpr int kSampleOrder[kSearchSamples] = {8, 4, 12, 2, 6, 10, 14, 1, 3,
                                               5, 7, 9,  11, 13, 15, 0, 16};
 
-/// Search points of bone s outside (0 when it has none), with joint j at x; stops counting
-/// past `limit`.
 /// Search points of bone s outside (0 when it has none), with joint ja at xa and joint jb at
 /// xb (jb -1: only one joint moved); stops counting past `limit`.
 int outside_with(const Rig& rig, const Joints& J, const WindingNumberTree& solid, int s, int ja,
