@@ -368,59 +368,18 @@ void update_transforms(const MatrixX3d& X, const Eigen::Ref<const FrameMatrix>& 
   });
 }
 
-/// The equality-constrained optimum ws (m values) of w^T A w - 2 b^T w with sum w = 1 on the
-/// m candidates idx (A column-major with leading dimension lda); false when the system is not
-/// positive definite. A hand-written Cholesky on the stack: the weight update solves dozens of
-/// these tiny systems per vertex, and a general pivoted factorisation was most of its time.
-bool equality_optimum(const double* A, int lda, const double* b, const int* idx, int m,
-                      double* ws) {
-  // L (lower, row-major m by m) with L L^T = A restricted to idx.
-  std::array<double, kMaxCandidates * kMaxCandidates> L;
-  for (int r = 0; r < m; ++r)
-    for (int c = 0; c <= r; ++c) {
-      double sum = A[idx[r] + static_cast<std::ptrdiff_t>(lda) * idx[c]];
-      for (int j = 0; j < c; ++j) sum -= L[r * m + j] * L[c * m + j];
-      if (r == c) {
-        if (!(sum > 0.0)) return false;
-        L[r * m + r] = std::sqrt(sum);
-      } else {
-        L[r * m + c] = sum / L[c * m + c];
-      }
-    }
-  // y1 = A^-1 b, y2 = A^-1 1 (forward, then backward substitution, both at once).
-  std::array<double, kMaxCandidates> y1, y2;
-  for (int r = 0; r < m; ++r) {
-    double s1 = b[idx[r]], s2 = 1.0;
-    for (int j = 0; j < r; ++j) s1 -= L[r * m + j] * y1[j], s2 -= L[r * m + j] * y2[j];
-    y1[r] = s1 / L[r * m + r], y2[r] = s2 / L[r * m + r];
-  }
-  for (int r = m - 1; r >= 0; --r) {
-    double s1 = y1[r], s2 = y2[r];
-    for (int j = r + 1; j < m; ++j) s1 -= L[j * m + r] * y1[j], s2 -= L[j * m + r] * y2[j];
-    y1[r] = s1 / L[r * m + r], y2[r] = s2 / L[r * m + r];
-  }
-  double sum1 = 0.0, den = 0.0;
-  for (int r = 0; r < m; ++r) sum1 += y1[r], den += y2[r];
-  if (!(std::abs(den) > 0.0)) return false;
-  const double shift = (sum1 - 1.0) / den;
-  for (int r = 0; r < m; ++r) {
-    ws[r] = y1[r] - shift * y2[r];
-    if (!std::isfinite(ws[r])) return false;
-  }
-  return true;
-}
-
-/// The active set's support in increasing candidate order with equality_optimum()'s Cholesky
-/// rows of A on it and its forward substitutions of b and 1. Row r depends only on the rows
-/// before it, so when a candidate enters or leaves at position p only the rows from p on are
-/// formed again (the same operations in the same order as equality_optimum's on the support:
-/// the same values).
+/// The equality-constrained optimum of w^T A w - 2 b^T w with sum w = 1 on m candidates idx,
+/// from a hand-written Cholesky on the stack: the weight update solves dozens of these tiny
+/// systems per vertex, and a general pivoted factorisation was most of its time. Row r of the
+/// factor depends only on the rows before it, so when a candidate enters or leaves the active
+/// set's support at position p only the rows from p on are formed again (the same operations
+/// in the same order: the same values).
 struct SupportFactor {
   int m = 0;      // candidates in the support
   int valid = 0;  // rows [0, valid) of L, y1, y2 are those of idx[0..valid)
-  std::array<int, kMaxCandidates> idx{};
+  std::array<int, kMaxCandidates> idx{};  // increasing candidate order
   std::array<double, kMaxCandidates * kMaxCandidates> L;  // row-major, stride kMaxCandidates
-  std::array<double, kMaxCandidates> y1, y2;
+  std::array<double, kMaxCandidates> y1, y2;  // L^-1 b and L^-1 1 on the support
 
   void insert(int candidate) {
     int p = m;
@@ -435,15 +394,14 @@ struct SupportFactor {
     --m;
     valid = std::min(valid, p);
   }
-  /// The support's optimum into w (n values, 0 off the support); false as equality_optimum.
-  bool optimum(const CandidateMatrix& A, const CandidateVector& b, CandidateVector& w) {
+  /// Rows [valid, m) of L (L L^T = A on idx) and of the forward substitutions, A column-major
+  /// with leading dimension lda; false when the system is not positive definite.
+  bool factor(const double* A, int lda, const double* b) {
     constexpr int st = kMaxCandidates;
-    const int lda = static_cast<int>(A.rows());
-    const double* a = A.data();
     for (int r = valid; r < m; ++r) {
       const int i = idx[r];
       for (int c = 0; c <= r; ++c) {
-        double sum = a[i + static_cast<std::ptrdiff_t>(lda) * idx[c]];
+        double sum = A[i + static_cast<std::ptrdiff_t>(lda) * idx[c]];
         for (int j = 0; j < c; ++j) sum -= L[r * st + j] * L[c * st + j];
         if (r == c) {
           if (!(sum > 0.0)) {
@@ -455,11 +413,17 @@ struct SupportFactor {
           L[r * st + c] = sum / L[c * st + c];
         }
       }
-      double s1 = b(i), s2 = 1.0;
+      double s1 = b[i], s2 = 1.0;
       for (int j = 0; j < r; ++j) s1 -= L[r * st + j] * y1[j], s2 -= L[r * st + j] * y2[j];
       y1[r] = s1 / L[r * st + r], y2[r] = s2 / L[r * st + r];
     }
     valid = m;
+    return true;
+  }
+  /// The optimum ws (m values, in idx order) from a complete factor: the backward
+  /// substitutions, then the shift that makes the weights sum to 1; false when not finite.
+  bool solve(double* ws) const {
+    constexpr int st = kMaxCandidates;
     std::array<double, kMaxCandidates> z1 = y1, z2 = y2;
     for (int r = m - 1; r >= 0; --r) {
       double t1 = z1[r], t2 = z2[r];
@@ -470,16 +434,33 @@ struct SupportFactor {
     for (int r = 0; r < m; ++r) sum1 += z1[r], den += z2[r];
     if (!(std::abs(den) > 0.0)) return false;
     const double shift = (sum1 - 1.0) / den;
-    std::array<double, kMaxCandidates> ws;
     for (int r = 0; r < m; ++r) {
       ws[r] = z1[r] - shift * z2[r];
       if (!std::isfinite(ws[r])) return false;
     }
+    return true;
+  }
+  /// The support's optimum into w (n values, 0 off the support), the rows from `valid` on
+  /// formed again; false as factor() and solve().
+  bool optimum(const CandidateMatrix& A, const CandidateVector& b, CandidateVector& w) {
+    std::array<double, kMaxCandidates> ws;
+    if (!factor(A.data(), static_cast<int>(A.rows()), b.data()) || !solve(ws.data())) return false;
     w = CandidateVector::Zero(b.size());
     for (int r = 0; r < m; ++r) w(idx[r]) = ws[r];
     return true;
   }
 };
+
+/// The equality-constrained optimum ws (m values) of w^T A w - 2 b^T w with sum w = 1 on the
+/// m candidates idx (A column-major with leading dimension lda); false when the system is not
+/// positive definite.
+bool equality_optimum(const double* A, int lda, const double* b, const int* idx, int m,
+                      double* ws) {
+  SupportFactor f;
+  f.m = m;
+  std::copy(idx, idx + m, f.idx.begin());
+  return f.factor(A, lda, b) && f.solve(ws);
+}
 
 /// min w^T A w - 2 b^T w with w >= 0 and sum w = 1 (A positive definite), any number of
 /// non-zeros: a primal active-set method (Nocedal and Wright, 16.5) from the best single
@@ -1086,51 +1067,51 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
   if (round_factor > 1 && options.second_joint_weight > 0.0)
     joint_weights.push_back(options.second_joint_weight);
   for (std::size_t run = 0; run < joint_weights.size(); ++run) {
-  const double joint_weight = joint_weights[run];
-  if (run > 0) rig = free_rig, weights = free_weights;
-  run_best = std::numeric_limits<double>::infinity();
-  int stalled = 0;  // rounds since the run's least error last fell
-  for (int it = 0; it < iters; ++it) {
-    const double run_best_before = run_best;
-    update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, false,
-                      kMaxJointGap * diag, released, chain_pull, joint_weight, rig.transforms);
-    // The errors of both states (the new transforms with the old weights, then with the new
-    // weights) come from the weight update's Gram matrices, not from two passes over the frames.
-    std::vector<VertexWeights> held_weights = weights;
-    WeightUpdateErrors errors;
-    update_weights(reference, frames, frame_yy, rig.transforms, candidates,
-                   options.max_influences, weights, &errors);
-    if (std::min(errors.before, errors.after) < gram_error_floor) {
-      errors.before = squared_error(X, frames, held_weights, rig.transforms);
-      errors.after = squared_error(X, frames, weights, rig.transforms);
-    }
-    keep_if_best(errors.before, held_weights);
-    keep_if_best(errors.after, weights);
-    stalled = run_best < run_best_before ? 0 : stalled + 1;
-    if (run > 0 && (it + 1 >= kSecondRunRounds ||
-                    (it + 1 >= options.iterations && stalled >= kSecondRunStall)))
-      break;
-    if (chain_pull == 0.0 && options.chain_error > 0.0 && it + 1 == kChainCheckRounds &&
-        it + 1 < iters) {
-      const double rms = std::sqrt(best / std::max(1.0, error_values));
-      if (rms > options.chain_error * diag) {
-        // Parts that are not rigid about their joints: the states so far stay candidates
-        // (best), the rounds start again from where the free rounds left the rig.
-        chain_pull = kChainPull;
-        rig = free_rig, weights = free_weights;
-        it = -1;
-        continue;
+    const double joint_weight = joint_weights[run];
+    if (run > 0) rig = free_rig, weights = free_weights;
+    run_best = std::numeric_limits<double>::infinity();
+    int stalled = 0;  // rounds since the run's least error last fell
+    for (int it = 0; it < iters; ++it) {
+      const double run_best_before = run_best;
+      update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, false,
+                        kMaxJointGap * diag, released, chain_pull, joint_weight, rig.transforms);
+      // The errors of both states (the new transforms with the old weights, then with the new
+      // weights) come from the weight update's Gram matrices, not from two passes over the frames.
+      std::vector<VertexWeights> held_weights = weights;
+      WeightUpdateErrors errors;
+      update_weights(reference, frames, frame_yy, rig.transforms, candidates,
+                     options.max_influences, weights, &errors);
+      if (std::min(errors.before, errors.after) < gram_error_floor) {
+        errors.before = squared_error(X, frames, held_weights, rig.transforms);
+        errors.after = squared_error(X, frames, weights, rig.transforms);
       }
+      keep_if_best(errors.before, held_weights);
+      keep_if_best(errors.after, weights);
+      stalled = run_best < run_best_before ? 0 : stalled + 1;
+      if (run > 0 && (it + 1 >= kSecondRunRounds ||
+                      (it + 1 >= options.iterations && stalled >= kSecondRunStall)))
+        break;
+      if (chain_pull == 0.0 && options.chain_error > 0.0 && it + 1 == kChainCheckRounds &&
+          it + 1 < iters) {
+        const double rms = std::sqrt(best / std::max(1.0, error_values));
+        if (rms > options.chain_error * diag) {
+          // Parts that are not rigid about their joints: the states so far stay candidates
+          // (best), the rounds start again from where the free rounds left the rig.
+          chain_pull = kChainPull;
+          rig = free_rig, weights = free_weights;
+          it = -1;
+          continue;
+        }
+      }
+      // The joints move to where the held motions now turn about (the next transform update
+      // holds them there; released joints stay released), in the first `iterations` rounds: the
+      // extra rounds of few frames keep them (moved on, lion-poses' RMS fell to 0.611% of the
+      // diagonal instead of 0.688, but they drifted from the true joints of the gt-rig models:
+      // cheburashka's bone ends 3.24 -> 3.47% mean, cow's 11.27 -> 11.93% max). Pulled, they
+      // move on in every round: the chain's motions change much, and the points they turn about.
+      if (free_iters > 0 && it + 1 < iters && (chain_pull > 0.0 || it + 1 < options.iterations))
+        place_joints(reference, solid, rig.transforms, 0.0, anchors, rig);
     }
-    // The joints move to where the held motions now turn about (the next transform update
-    // holds them there; released joints stay released), in the first `iterations` rounds: the
-    // extra rounds of few frames keep them (moved on, lion-poses' RMS fell to 0.611% of the
-    // diagonal instead of 0.688, but they drifted from the true joints of the gt-rig models:
-    // cheburashka's bone ends 3.24 -> 3.47% mean, cow's 11.27 -> 11.93% max). Pulled, they
-    // move on in every round: the chain's motions change much, and the points they turn about.
-    if (free_iters > 0 && it + 1 < iters && (chain_pull > 0.0 || it + 1 < options.iterations))
-      place_joints(reference, solid, rig.transforms, 0.0, anchors, rig);
-  }
   }
   weights = std::move(best_weights_found);
   rig = std::move(best_rig);
