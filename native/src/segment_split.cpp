@@ -461,8 +461,8 @@ bool try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m,
   // the head, a paw from the rest of the leg and the body). On the larger side (the body, the
   // bend at the border blended into it) a chain fits that blend with a band just under the
   // border: a second joint beside the true one.
-  const Members parent_members = members_of(sp, parent, vlabel);
   if (side_area(sp, parent, s) <= side_area(sp, s, parent)) return false;
+  const Members parent_members = members_of(sp, parent, vlabel);
   detail::ChainInput in;
   in.members = m.vertices;
   in.dist = distance_within(sp.mesh, m.inside, sources[main]);
