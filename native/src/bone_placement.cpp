@@ -145,14 +145,11 @@ Eigen::Vector3d end_point(const Rig& rig, int e) {
 constexpr int kSampleOrder[kSearchSamples] = {8, 4, 12, 2, 6, 10, 14, 1, 3,
                                               5, 7, 9,  11, 13, 15, 0, 16};
 
-/// Search points of bone s outside (0 when it has none), with joint ja at xa and joint jb at
-/// xb (jb -1: only one joint moved); stops counting past `limit`.
-int outside_with(const Rig& rig, const Joints& J, const WindingNumberTree& solid, int s, int ja,
-                 const Eigen::Vector3d& xa, int limit, int jb = -1,
-                 const Eigen::Vector3d& xb = Eigen::Vector3d::Zero()) {
-  const auto at = [&](int e) {
-    return J.of[e] == ja ? xa : (jb >= 0 && J.of[e] == jb) ? xb : end_point(rig, e);
-  };
+/// Search points of bone s outside (0 when it has none), with joint j at x; stops counting
+/// past `limit`.
+int outside_with(const Rig& rig, const Joints& J, const WindingNumberTree& solid, int s, int j,
+                 const Eigen::Vector3d& x, int limit) {
+  const auto at = [&](int e) { return J.of[e] == j ? x : end_point(rig, e); };
   const Eigen::Vector3d head = at(2 * s), tail = at(2 * s + 1);
   int out = 0;
   for (int i = 0; i < kSearchSamples && out <= limit; ++i) {
@@ -185,7 +182,8 @@ double gap_at(const Rig& rig, const Joints& J, int j, const Eigen::Vector3d& x) 
 }
 
 struct JointMove {
-  int outside = 0;  // search points of the joint's bones outside at `to`
+  int outside_now = 0;  // search points of the joint's bones outside where it is
+  int outside = 0;      // ... and at `to`
   double cost = 0.0;
   Eigen::Vector3d to;
 };
@@ -198,6 +196,7 @@ JointMove best_joint_move(const Rig& rig, const Joints& J, const WindingNumberTr
   JointMove best;
   best.to = at;
   for (const int s : J.bones[j]) best.outside += outside_with(rig, J, solid, s, j, at, 1 << 20);
+  best.outside_now = best.outside;
   if (best.outside == 0) return best;
   // Candidates: a free tail shortened along its bone; the cube's 26 directions and, where
   // children's heads are at the joint, the axes of the gap's quadratic form (its smallest one
@@ -264,7 +263,7 @@ JointMove best_joint_move(const Rig& rig, const Joints& J, const WindingNumberTr
       }
     if (!inside) continue;
     const double cost = cost_at(x);
-    if (!found || cost < best.cost) best = JointMove{0, cost, x};
+    if (!found || cost < best.cost) best = JointMove{best.outside_now, 0, cost, x};
     found = true;
   }
   if (found || !partial) return best;
@@ -278,7 +277,8 @@ JointMove best_joint_move(const Rig& rig, const Joints& J, const WindingNumberTr
     }
     if (outside > best.outside) continue;
     const double cost = cost_at(x);
-    if (outside < best.outside || cost < best.cost) best = JointMove{outside, cost, x};
+    if (outside < best.outside || cost < best.cost)
+      best = JointMove{best.outside_now, outside, cost, x};
   }
   return best;
 }
@@ -307,12 +307,8 @@ int move_joints_inside(const Mesh& reference, const WindingNumberTree& solid, Ri
       int pick_joint = -1, gain = 0;
       for (const bool partial : {false, true}) {
         for (const int j : {J.of[2 * s], J.of[2 * s + 1]}) {
-          int before = 0;
-          for (const int b : J.bones[j])
-            before += outside_with(rig, J, solid, b, j, end_point(rig, J.ends[j].front()), 1 << 20);
-          if (before == 0) continue;
           const JointMove m = best_joint_move(rig, J, solid, j, diag, partial);
-          const int g = before - m.outside;
+          const int g = m.outside_now - m.outside;
           if (g <= 0) continue;
           if (!partial ? (pick_joint < 0 || m.cost < pick.cost)
                        : (g > gain || (g == gain && m.cost < pick.cost))) {
