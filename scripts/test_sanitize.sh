@@ -102,9 +102,22 @@ failed=()
 if [[ $MODE == address ]]; then
   # ---- C++ tests, leaks detected (in the build directory, as ctest runs them) -----------------
   if [[ " $SUITES " == *" native "* ]]; then
+    # One shard of the tests per core (GoogleTest's own sharding), each its own process: the
+    # run is serial code under ASan for the most part, so the shards halve its wall time here.
     timed "sanitize (address): GoogleTest" \
       env ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:detect_stack_use_after_return=1 \
-      bash -c 'cd "$0" && exec ./meshseg_tests --gtest_brief=1' "$BUILD" || failed+=(native)
+      bash -c 'cd "$0" || exit 1
+        shards=$(nproc) pids=() rc=0
+        for ((i = 0; i < shards; i++)); do
+          GTEST_TOTAL_SHARDS=$shards GTEST_SHARD_INDEX=$i ./meshseg_tests --gtest_brief=1 \
+            >"gtest-shard-$i.log" 2>&1 &
+          pids+=($!)
+        done
+        for i in "${!pids[@]}"; do
+          wait "${pids[$i]}" || rc=1
+          echo "-- shard $i of $shards"; cat "gtest-shard-$i.log"
+        done
+        exit $rc' "$BUILD" || failed+=(native)
   fi
   # ---- Python tests ----------------------------------------------------------------------------
   [[ " $SUITES " == *" python "* ]] || SKIP_PYTHON=1
