@@ -19,7 +19,13 @@ Every row also gives the cuts made by motion (split_nonrigid_segments), the smal
 the enclosed volume to the reference frame's (the articulated flag's volume test), the bone
 samples (9 per bone) outside the rest mesh before / after place_bones_inside ("out", the
 winding number computed here in numpy, independently of the C++ one, after; the C++ count
-before) and how many bones got a ".L" / ".R" name ("LR"). --names prints every bone's name.
+before), how many bones got a ".L" / ".R" name ("LR") and "root%": the distance from the root
+bone (the segment head-tail) to the rest mesh's volume centre, % of the diagonal (goal: the
+root inside the body near its centre). The centre is the centroid of the signed tetrahedra
+over the faces, each hole capped by a fan to its border's centroid; when it lies outside the
+mesh (winding number below 0.5: a bent or hollow body), the distance is to the surface point
+nearest the centre instead (the inside point nearest it; marked *). With several root bones (several
+connected parts), the nearest. --names prints every bone's name.
 
     /usr/bin/python3 bench/run_skeleton_quality.py [--render DIR] [--only NAME ...]
         [--option name=value ...] [--names] [--joints]
@@ -163,6 +169,77 @@ def bone_samples_outside(V, F, result, per_bone=9):
     return int(np.sum(np.abs(winding_numbers(V, F, points)) < 0.5)), len(points)
 
 
+def volume_centre(V, F):
+    """Centroid of the solid the rest mesh encloses: signed tetrahedra from the vertices' mean
+    over the faces and over a fan capping each hole (its border edges reversed, to the border's
+    centroid), so an open tube's ends count as closed."""
+    o = V.mean(axis=0)
+    tris = [V[F] - o]
+    edges = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    key = np.sort(edges, axis=1)
+    _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    border = edges[counts[inverse.ravel()] == 1]
+    if len(border):
+        # Hole loops: connected components of the border edges (union-find on vertices).
+        parent = {int(v): int(v) for v in border.ravel()}
+
+        def find(v):
+            while parent[v] != v:
+                parent[v] = parent[parent[v]]
+                v = parent[v]
+            return v
+
+        for a, b in border:
+            parent[find(int(a))] = find(int(b))
+        loop = np.array([find(int(a)) for a in border[:, 0]])
+        for r in np.unique(loop):
+            e = border[loop == r]
+            c = V[np.unique(e)].mean(axis=0)
+            cap = np.stack([V[e[:, 1]], V[e[:, 0]], np.broadcast_to(c, (len(e), 3))], axis=1)
+            tris.append(cap - o)
+    t = np.concatenate(tris)
+    vol = np.einsum("ij,ij->i", t[:, 0], np.cross(t[:, 1], t[:, 2])) / 6.0
+    return o + (vol[:, None] * t.sum(axis=1) / 4.0).sum(axis=0) / vol.sum()
+
+
+def nearest_surface_point(V, F, p):
+    """The point of the triangle mesh (V, F) nearest p: per face, the plane's foot when it lies
+    in the triangle, else the nearest point of its three edges."""
+    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    n = np.cross(b - a, c - a)
+    nn = np.einsum("ij,ij->i", n, n)
+    ok = nn > 0
+    foot = p - (np.einsum("ij,ij->i", p - a, n) / np.where(ok, nn, 1))[:, None] * n
+    inside = ok.copy()
+    for u, v in ((a, b), (b, c), (c, a)):  # the foot on the inner side of every edge
+        inside &= np.einsum("ij,ij->i", np.cross(v - u, foot - u), n) >= 0
+    best = np.where(inside[:, None], foot, np.inf)
+    for u, v in ((a, b), (b, c), (c, a)):
+        d = v - u
+        t = np.clip(np.einsum("ij,ij->i", p - u, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0, 1)
+        q = u + t[:, None] * d
+        closer = np.linalg.norm(q - p, axis=1) < np.linalg.norm(best - p, axis=1)
+        best[closer] = q[closer]
+    return best[np.argmin(np.linalg.norm(best - p, axis=1))]
+
+
+def segment_distance(p, head, tail):
+    d = tail - head
+    t = np.clip(np.dot(p - head, d) / max(np.dot(d, d), 1e-300), 0, 1)
+    return float(np.linalg.norm(head + t * d - p))
+
+
+def root_distance(V, F, result):
+    """Distance (% of the diagonal) from the nearest root bone to the volume centre, or to the
+    surface point nearest it when the centre is outside the mesh (then also returns False)."""
+    centre = volume_centre(V, F)
+    inside = abs(winding_numbers(V, F, centre[None])[0]) >= 0.5
+    target = centre if inside else nearest_surface_point(V, F, centre)
+    roots = np.flatnonzero(np.asarray(result.bone_parents) < 0)
+    d = min(segment_distance(target, result.bone_heads[r], result.bone_tails[r]) for r in roots)
+    return d / result.bbox_diagonal * 100, inside
+
+
 def render(path, name, F, frames, result, true_joints=None):
     import skeleton_render as R
 
@@ -199,7 +276,7 @@ def main(argv=None):
     print(f"{'sequence':16} {'V':>6} {'K':>4} {'seg':>4} {'jnt':>4} {'err%':>6} {'core%':>6} {'art':>5} "
           f"{'cuts':>4} {'vol':>5} {'gtJ':>4} {'mean%':>6} {'max%':>6} {'extra':>5} {'bmean%':>6} "
           f"{'bmax%':>6} {'time s':>7} "
-          f"{'out b/a':>9} {'LR':>3}")
+          f"{'out b/a':>9} {'LR':>3} {'root%':>6}")
     for name in names:
         true_joints = None
         if name in GT_MODELS:
@@ -222,8 +299,9 @@ def main(argv=None):
             row += f"{'':4} {'':6} {'':6} {'':5} {'':6} {'':6} "
         outside, samples = bone_samples_outside(frames[0], F, result)
         paired = sum(name.endswith((".L", ".R")) for name in result.bone_names)
-        print(row + f"{elapsed:7.2f} {result.bone_samples_outside_before:4d}/{outside:<4d} {paired:3d}",
-              flush=True)
+        root, centre_inside = root_distance(frames[0], F, result)
+        print(row + f"{elapsed:7.2f} {result.bone_samples_outside_before:4d}/{outside:<4d} {paired:3d} "
+              f"{root:6.2f}{'' if centre_inside else '*'}", flush=True)
         if args.names:
             print("    " + " ".join(f"{s}:{n}<{p}" for s, (n, p) in
                                     enumerate(zip(result.bone_names, result.bone_parents))))

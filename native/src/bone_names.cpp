@@ -111,10 +111,11 @@ int pair_bones(const Rig& rig, const Plane& plane, double diag, std::vector<int>
   std::vector<int> nearest(S, -1);
   std::vector<double> distance(S, kPairTolerance * diag);
   for (int s = 0; s < S; ++s) {
+    if (rig.bone_parents(s) < 0) continue;  // a root is the body's middle: it has no mirror
     const Eigen::Vector3d h = reflect(head(s), plane.n, plane.d);
     const Eigen::Vector3d t = reflect(tail(s), plane.n, plane.d);
     for (int o = 0; o < S; ++o) {
-      if (o == s) continue;
+      if (o == s || rig.bone_parents(o) < 0) continue;
       const double e = std::max((h - head(o)).norm(), (t - tail(o)).norm());
       if (e < distance[s]) distance[s] = e, nearest[s] = o;
     }
@@ -210,6 +211,9 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
   if (options.up_axis < 0 || options.up_axis > 2)
     throw InvalidInput("up_axis must be 0, 1 or 2");
   const int S = rig.num_bones;
+  if (S < 0 || rig.bone_parents.size() != S || rig.bone_heads.rows() != S ||
+      rig.bone_tails.rows() != S)
+    throw InvalidInput("bone_names: the rig's parents, heads and tails must have one row per bone");
   const int up = options.up_axis;
   const double diag = reference.bbox_diagonal();
   std::vector<std::vector<int>> children(S);

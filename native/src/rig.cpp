@@ -1,5 +1,6 @@
 #include "meshseg/rig.h"
 
+#include "border_cycles.h"
 #include "edge_path_distance.h"
 
 #include "kabsch.h"
@@ -17,7 +18,51 @@
 #include <vector>
 
 namespace meshseg {
+
+namespace detail {
+
+std::vector<std::vector<std::vector<int>>> border_cycles(const Mesh& mesh, const VectorXi& face_labels,
+                                                         int num_segments) {
+  const MatrixX3i& F = mesh.faces();
+  const auto& om = mesh.om();
+  std::vector<std::map<int, std::vector<int>>> border(num_segments);
+  for (int f = 0; f < F.rows(); ++f) {
+    const int s = face_labels(f);
+    for (int c = 0; c < 3; ++c) {
+      const int a = F(f, c), b = F(f, (c + 1) % 3);
+      const auto h = om.find_halfedge(om.vertex_handle(a), om.vertex_handle(b));
+      const auto g = h.is_valid() ? om.face_handle(om.opposite_halfedge_handle(h))
+                                  : OpenMesh::FaceHandle();
+      if (!g.is_valid() || face_labels(g.idx()) != s) border[s][a].push_back(b);
+    }
+  }
+  std::vector<std::vector<std::vector<int>>> cycles(num_segments);
+  for (int s = 0; s < num_segments; ++s) {
+    auto& out = border[s];
+    for (auto it = out.begin(); it != out.end(); ++it)
+      while (!it->second.empty()) {
+        std::vector<int> cycle{it->first};
+        int v = it->first;
+        for (;;) {
+          auto& next = out[v];
+          if (next.empty()) break;
+          const int w = next.back();
+          next.pop_back();
+          if (w == it->first) break;
+          cycle.push_back(w);
+          v = w;
+        }
+        cycles[s].push_back(std::move(cycle));
+      }
+  }
+  return cycles;
+}
+
+}  // namespace detail
+
 namespace {
+
+using detail::border_cycles;
 
 /// Weights are refined within this geodesic distance of a boundary (fraction of the diagonal):
 /// wider than the blend, so that a boundary placed a little off the true joint is corrected.
@@ -85,45 +130,6 @@ Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& d) {
   return d.cross(a).normalized();
 }
 
-/// The cycles of each segment's border: the half-edges a -> b of its faces whose other side is in
-/// another segment or is a hole, joined into closed vertex loops (every border vertex has as
-/// many border half-edges in as out). Loops run the way the segment's faces do.
-std::vector<std::vector<std::vector<int>>> border_cycles(const Mesh& mesh, const VectorXi& face_labels,
-                                                         int num_segments) {
-  const MatrixX3i& F = mesh.faces();
-  const auto& om = mesh.om();
-  std::vector<std::map<int, std::vector<int>>> border(num_segments);
-  for (int f = 0; f < F.rows(); ++f) {
-    const int s = face_labels(f);
-    for (int c = 0; c < 3; ++c) {
-      const int a = F(f, c), b = F(f, (c + 1) % 3);
-      const auto h = om.find_halfedge(om.vertex_handle(a), om.vertex_handle(b));
-      const auto g = h.is_valid() ? om.face_handle(om.opposite_halfedge_handle(h))
-                                  : OpenMesh::FaceHandle();
-      if (!g.is_valid() || face_labels(g.idx()) != s) border[s][a].push_back(b);
-    }
-  }
-  std::vector<std::vector<std::vector<int>>> cycles(num_segments);
-  for (int s = 0; s < num_segments; ++s) {
-    auto& out = border[s];
-    for (auto it = out.begin(); it != out.end(); ++it)
-      while (!it->second.empty()) {
-        std::vector<int> cycle{it->first};
-        int v = it->first;
-        for (;;) {
-          auto& next = out[v];
-          if (next.empty()) break;
-          const int w = next.back();
-          next.pop_back();
-          if (w == it->first) break;
-          cycle.push_back(w);
-          v = w;
-        }
-        cycles[s].push_back(std::move(cycle));
-      }
-  }
-  return cycles;
-}
 
 /// Enclosed volume of each frame: the divergence theorem over the faces, each hole of the mesh
 /// capped by a fan from its boundary's centroid (cap triangles follow the boundary half-edges,
@@ -216,6 +222,17 @@ void check_rig_input(const Mesh& reference, const Eigen::Ref<const FrameMatrix>&
     throw InvalidInput("labels do not match the skeleton's " + std::to_string(S) + " segments");
   if (skeleton.C.rows() != J + S || skeleton.segment_parent.size() != S)
     throw InvalidInput("malformed skeleton (C must have #joints + #segments rows)");
+  if (skeleton.segment_area.size() != S)
+    throw InvalidInput("malformed skeleton (segment_area must have #segments entries)");
+  for (int s = 0; s < S; ++s)
+    if (skeleton.segment_parent(s) < -1 || skeleton.segment_parent(s) >= S)
+      throw InvalidInput("malformed skeleton (a segment parent out of range)");
+  for (const int r : skeleton.roots)
+    if (r < 0 || r >= S) throw InvalidInput("malformed skeleton (a root out of range)");
+  if (skeleton.root_heads.rows() != 0 &&
+      (skeleton.root_heads.rows() != static_cast<Eigen::Index>(skeleton.roots.size()) ||
+       !skeleton.root_heads.allFinite()))
+    throw InvalidInput("malformed skeleton (root_heads must be empty or one finite row per root)");
   if (!(options.blend_width > 0.0) || !std::isfinite(options.blend_width))
     throw InvalidInput("rig option blend_width must be > 0");
 }
@@ -422,6 +439,11 @@ void place_bones(const Mesh& reference, const KinematicSkeleton& skeleton,
   const double diag = reference.bbox_diagonal(), min_length = kMinBoneLength * diag;
   std::vector<std::vector<int>> child_joints(S);
   for (int j = 0; j < J; ++j) child_joints[skeleton.joint_segments(j, 0)].push_back(j);
+  // Root bones from the tree's volume centre (skeleton.root_heads) where it is given.
+  std::vector<int> root_index(S, -1);
+  if (skeleton.root_heads.rows() > 0)
+    for (std::size_t r = 0; r < skeleton.roots.size(); ++r)
+      root_index[skeleton.roots[r]] = static_cast<int>(r);
   rig.bone_heads.resize(S, 3);
   rig.bone_tails.resize(S, 3);
   for (int s = 0; s < S; ++s) {
@@ -436,7 +458,10 @@ void place_bones(const Mesh& reference, const KinematicSkeleton& skeleton,
       return Eigen::Vector3d(head + std::max(extent(X, members[s], head, dir), min_length) * dir);
     };
     const int j = skeleton.segment_joint(s);
-    const Eigen::Vector3d head = j >= 0 ? Eigen::Vector3d(skeleton.C.row(j).transpose()) : node;
+    const Eigen::Vector3d head =
+        j >= 0                ? Eigen::Vector3d(skeleton.C.row(j).transpose())
+        : root_index[s] >= 0 ? Eigen::Vector3d(skeleton.root_heads.row(root_index[s]).transpose())
+                             : node;
     Eigen::Vector3d tail;
     if (child_joints[s].size() == 1) {
       tail = skeleton.C.row(child_joints[s][0]).transpose();

@@ -2,6 +2,7 @@
 // segment_split.cpp. Measurements: bench/RESULTS.md.
 #include "meshseg/skeleton.h"
 
+#include "border_cycles.h"
 #include "kabsch.h"
 #include "meshseg/errors.h"
 #include "meshseg/winding_number.h"
@@ -306,11 +307,143 @@ int central_segment(const std::vector<std::vector<std::pair<int, int>>>& adjacen
   return order[best];
 }
 
+/// The segments of the tree holding `start`, breadth first.
+std::vector<int> tree_segments(const std::vector<std::vector<std::pair<int, int>>>& adjacent,
+                               int start) {
+  std::vector<int> order{start};
+  std::vector<bool> seen(adjacent.size(), false);
+  seen[start] = true;
+  for (std::size_t i = 0; i < order.size(); ++i)
+    for (const auto& [t, c] : adjacent[order[i]])
+      if (!seen[t]) {
+        seen[t] = true;
+        order.push_back(t);
+      }
+  return order;
+}
+
+/// A tree whose capped solid's volume is below this fraction of the diagonal cubed encloses
+/// nothing (a sheet): its root stays the area centre.
+constexpr double kMinTreeVolume = 1e-9;
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// The signed solid angle of triangle (a, b, c) seen from the origin (Van Oosterom and
+/// Strackee), over 4 pi: its winding number there.
+double triangle_winding(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                        const Eigen::Vector3d& c) {
+  const double la = a.norm(), lb = b.norm(), lc = c.norm();
+  const double det = a.dot(b.cross(c));
+  const double den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+  return std::atan2(det, den) / (2.0 * kPi);
+}
+
+/// The point of triangle (a, b, c) nearest p (Ericson, Real-Time Collision Detection 5.1.5).
+Eigen::Vector3d nearest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                    const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0.0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return a + d1 / (d1 - d3) * ab;
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0.0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return a + d2 / (d2 - d6) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0)
+    return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  const double sum = va + vb + vc;
+  if (!(sum > 0.0)) return a;  // a degenerate triangle
+  return a + ab * (vb / sum) + ac * (vc / sum);
+}
+
+/// The triangles of each segment's solid: its faces and, over each cycle of its border, a fan to
+/// the cycle's centroid against the faces' direction (the cap where a neighbour or a hole is).
+/// Two neighbours' caps over their shared cycle cancel, so a tree's solid is the sum of its
+/// segments'.
+std::vector<std::vector<std::array<Eigen::Vector3d, 3>>> segment_solids(
+    const Mesh& mesh, const VectorXi& face_labels, int S) {
+  const MatrixX3i& F = mesh.faces();
+  const MatrixX3d& X = mesh.positions();
+  std::vector<std::vector<std::array<Eigen::Vector3d, 3>>> solids(S);
+  for (int f = 0; f < F.rows(); ++f)
+    solids[face_labels(f)].push_back({X.row(F(f, 0)).transpose(), X.row(F(f, 1)).transpose(),
+                                      X.row(F(f, 2)).transpose()});
+  const auto borders = detail::border_cycles(mesh, face_labels, S);
+  for (int s = 0; s < S; ++s)
+    for (const auto& cycle : borders[s]) {
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (const int u : cycle) c += X.row(u).transpose();
+      c /= static_cast<double>(cycle.size());
+      for (std::size_t i = 0; i < cycle.size(); ++i)
+        solids[s].push_back({X.row(cycle[(i + 1) % cycle.size()]).transpose(),
+                             X.row(cycle[i]).transpose(), c});
+    }
+  return solids;
+}
+
+/// The root of a tree at its volume centre: its segments' solids' signed-tetrahedra centroid;
+/// when that is inside (the tree's winding number there at least 0.5), the segment whose solid
+/// winds most about it, else the segment of the tree's face nearest it, and that point. False
+/// when the tree encloses no volume.
+bool volume_centre_root(const Mesh& mesh, const VectorXi& face_labels,
+                        const std::vector<std::vector<std::array<Eigen::Vector3d, 3>>>& solids,
+                        const std::vector<int>& tree, int& root, Eigen::Vector3d& head) {
+  const Eigen::Vector3d o = mesh.positions().colwise().mean().transpose();
+  double volume = 0.0;
+  Eigen::Vector3d first = Eigen::Vector3d::Zero();
+  for (const int s : tree)
+    for (const auto& t : solids[s]) {
+      const Eigen::Vector3d p = t[0] - o, q = t[1] - o, r = t[2] - o;
+      const double v = p.dot(q.cross(r)) / 6.0;
+      volume += v;
+      first += v * (p + q + r) / 4.0;
+    }
+  const double diag = mesh.bbox_diagonal();
+  if (!(std::abs(volume) > kMinTreeVolume * diag * diag * diag)) return false;
+  const Eigen::Vector3d centre = o + first / volume;
+  const double orientation = volume > 0.0 ? 1.0 : -1.0;  // faces inward: windings negative
+  double total = 0.0, best = -kInfinityArea;
+  for (const int s : tree) {
+    double w = 0.0;
+    for (const auto& t : solids[s]) w += triangle_winding(t[0] - centre, t[1] - centre, t[2] - centre);
+    w *= orientation;
+    total += w;
+    if (w > best) best = w, root = s;
+  }
+  head = centre;
+  if (total >= 0.5) return true;
+  // Outside (a bent or hollow body): the tree's surface point nearest the centre.
+  const MatrixX3i& F = mesh.faces();
+  const MatrixX3d& X = mesh.positions();
+  std::vector<bool> in_tree(solids.size(), false);
+  for (const int s : tree) in_tree[s] = true;
+  double nearest = kInfinityArea;
+  for (int f = 0; f < F.rows(); ++f) {
+    if (!in_tree[face_labels(f)]) continue;
+    const Eigen::Vector3d q = nearest_on_triangle(centre, X.row(F(f, 0)).transpose(),
+                                                  X.row(F(f, 1)).transpose(), X.row(F(f, 2)).transpose());
+    if ((q - centre).squaredNorm() < nearest) {
+      nearest = (q - centre).squaredNorm();
+      head = q;
+      root = face_labels(f);
+    }
+  }
+  return true;
+}
+
 /// The forest rooted at each part's central segment, breadth first: fills the skeleton's
 /// segment_parent, segment_joint, roots, num_joints and joint_segments. Returns the candidate of
 /// each joint and the segments in BFS order.
 std::pair<std::vector<int>, std::vector<int>> root_forest(
-    const std::vector<std::vector<std::pair<int, int>>>& adjacent, KinematicSkeleton& out) {
+    const Mesh& mesh, const VectorXi& face_labels,
+    const std::vector<std::vector<std::pair<int, int>>>& adjacent, const SkeletonOptions& options,
+    KinematicSkeleton& out) {
   const int S = out.num_segments;
   out.segment_parent.setConstant(S, -1);
   out.segment_joint.setConstant(S, -1);
@@ -321,9 +454,18 @@ std::pair<std::vector<int>, std::vector<int>> root_forest(
   std::stable_sort(by_area.begin(), by_area.end(),
                    [&](int a, int b) { return out.segment_area(a) > out.segment_area(b); });
   std::vector<bool> placed(S, false);
+  std::vector<std::vector<std::array<Eigen::Vector3d, 3>>> solids;
+  if (options.root_at_volume_centre) solids = segment_solids(mesh, face_labels, S);
+  std::vector<Eigen::Vector3d> heads;
   for (const int largest : by_area) {
     if (placed[largest]) continue;
-    const int root = central_segment(adjacent, out.segment_area, largest, placed);
+    int root = central_segment(adjacent, out.segment_area, largest, placed);
+    if (options.root_at_volume_centre) {
+      // NaN: the root's node (filled in once the nodes are placed).
+      Eigen::Vector3d head = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+      volume_centre_root(mesh, face_labels, solids, tree_segments(adjacent, largest), root, head);
+      heads.push_back(head);
+    }
     out.roots.push_back(root);
     std::queue<int> queue;
     queue.push(root);
@@ -342,6 +484,8 @@ std::pair<std::vector<int>, std::vector<int>> root_forest(
       }
     }
   }
+  out.root_heads.resize(static_cast<Eigen::Index>(heads.size()), 3);
+  for (std::size_t r = 0; r < heads.size(); ++r) out.root_heads.row(r) = heads[r].transpose();
   const int J = static_cast<int>(joint_candidate.size());
   out.num_joints = J;
   out.joint_segments.resize(J, 2);
@@ -550,7 +694,8 @@ Labels merge_segments(const Mesh& reference, const Eigen::Ref<const FrameMatrix>
 KinematicSkeleton kinematic_skeleton(const Mesh& reference,
                                      const Eigen::Ref<const FrameMatrix>& frames,
                                      const VectorXi& face_labels,
-                                     const std::vector<VertexPath>& boundary_loops) {
+                                     const std::vector<VertexPath>& boundary_loops,
+                                     const SkeletonOptions& options) {
   detail::check_face_labels(reference, face_labels);
   validate_frames(frames, reference.num_vertices());
   const int nf = reference.num_faces();
@@ -572,7 +717,8 @@ KinematicSkeleton kinematic_skeleton(const Mesh& reference,
                                   static_cast<int>(i), out.unjointed_loops))
       candidates.push_back(std::move(c));
   const auto adjacent = spanning_forest(candidates, S, out.unjointed_loops);
-  const auto [joint_candidate, segment_order] = root_forest(adjacent, out);
+  const auto [joint_candidate, segment_order] =
+      root_forest(reference, face_labels, adjacent, options, out);
   const int J = out.num_joints;
 
   // Point weights: joints from their boundary vertices, nodes from the area of their faces.
@@ -589,6 +735,8 @@ KinematicSkeleton kinematic_skeleton(const Mesh& reference,
     for (int k = 0; k < 3; ++k) node[face_labels(f)][F(f, k)] += area(f) / 3.0;
   for (int s = 0; s < S; ++s) point_weights[J + s].assign(node[s].begin(), node[s].end());
   place_points(reference, frames, point_weights, out);
+  for (Eigen::Index r = 0; r < out.root_heads.rows(); ++r)  // a tree of no volume: its node
+    if (!out.root_heads.row(r).allFinite()) out.root_heads.row(r) = out.C.row(J + out.roots[r]);
   place_joints_at_rotation_centres(reference, frames, face_labels, out.joint_vertices, out);
   make_bones(segment_order, out);
   return out;

@@ -159,7 +159,8 @@ LabelSkeletonResult skeleton_from_labels(const Mesh& reference,
   out.labels = detail::renumbered(
       reference, std::vector<int>(face_labels.data(), face_labels.data() + face_labels.size()));
   out.boundary_paths = label_boundary_paths(reference, out.labels.face_labels);
-  out.skeleton = kinematic_skeleton(reference, frames, out.labels.face_labels, out.boundary_paths);
+  out.skeleton = kinematic_skeleton(reference, frames, out.labels.face_labels,
+                                    out.boundary_paths, options.skeleton);
   out.seconds.emplace_back("skeleton", seconds_since(start));
   fit_pipeline_rig(reference, frames, options, out);
   return out;

@@ -49,7 +49,8 @@ SkeletonPipelineResult skeleton_pipeline(const Mesh& reference,
 
   build.wait();
   start = Clock::now();
-  out.skeleton = kinematic_skeleton(reference, frames, out.labels.face_labels, loops);
+  out.skeleton = kinematic_skeleton(reference, frames, out.labels.face_labels, loops,
+                                    options.skeleton);
   out.seconds.emplace_back("skeleton", seconds_since(start));
 
   fit_pipeline_rig(reference, frames, options, out);

@@ -10,6 +10,8 @@
 #include "meshseg/bone_names.h"
 #include "meshseg/bone_placement.h"
 #include "meshseg/errors.h"
+#include "meshseg/rig.h"
+#include "meshseg/skeleton_from_labels.h"
 #include "meshseg/skeleton_pipeline.h"
 #include "meshseg/winding_number.h"
 #include "procedural_animations.h"
@@ -165,6 +167,133 @@ TEST(BonePlacement, AJointNearTheBendOfAnLMovesSoThatBothBonesAreInside) {
   Rig broken = rig;
   broken.bone_parents.resize(1);
   EXPECT_THROW(place_bones_inside(mesh, broken), InvalidInput);
+}
+
+/// Centroid of the solid a closed triangle mesh encloses (signed tetrahedra from the origin).
+Eigen::Vector3d solid_centroid(const MatrixX3d& V, const MatrixX3i& F) {
+  double volume = 0.0;
+  Eigen::Vector3d first = Eigen::Vector3d::Zero();
+  for (int f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+    const double v = a.dot(b.cross(c)) / 6.0;
+    volume += v;
+    first += v * (a + b + c) / 4.0;
+  }
+  return first / volume;
+}
+
+/// Distance from p to the segment head-tail.
+double distance_to_bone(const Eigen::Vector3d& p, const Eigen::Vector3d& head,
+                        const Eigen::Vector3d& tail) {
+  const Eigen::Vector3d d = tail - head;
+  const double t = std::clamp((p - head).dot(d) / d.squaredNorm(), 0.0, 1.0);
+  return (head + t * d - p).norm();
+}
+
+int root_bone(const Rig& rig) {
+  for (int s = 0; s < rig.num_bones; ++s)
+    if (rig.bone_parents(s) < 0) return s;
+  return -1;
+}
+
+TEST(RootBone, ABodyOutweighedByAFlatHeadIsTheRootAndItsBoneStartsAtItsCentre) {
+  // Cells of 1 by 1 by 0.25: a torso 3 by 3 by 3 (z 2..5) on two legs (1 by 1 by 2), a neck
+  // (z 5..5.5) and a flat head, a 7 by 7 plate 0.25 thick (z 5.5..5.75). The plate has more
+  // area (about 104) than the rest together (about 71): the tree's area centre (the thesis'
+  // root) is the head; the volume (torso 27, head 12.25) centres in the torso.
+  const auto figure = test::cell_solid(
+      7, 7, 23,
+      [](int i, int j, int k) {
+        if (k < 8) return (i == 2 || i == 4) && j == 3;             // legs
+        if (k < 20) return i >= 2 && i <= 4 && j >= 2 && j <= 4;    // torso
+        if (k < 22) return i == 3 && j == 3;                        // neck
+        return true;                                                // head plate
+      },
+      {1, 1, 0.25}, 1);
+  const Mesh mesh = Mesh::from_arrays(figure.V, figure.F);
+  const VectorXi parts = test::labels_by_centroid(figure, [](const Eigen::Vector3d& c) {
+    return c.z() > 5.49 ? 0 : c.z() > 1.99 ? 1 : c.x() < 3.5 ? 2 : 3;
+  });
+  FrameMatrix frames(2, 3 * mesh.num_vertices());
+  for (int k = 0; k < 2; ++k)
+    for (int v = 0; v < mesh.num_vertices(); ++v)
+      for (int d = 0; d < 3; ++d) frames(k, 3 * v + d) = figure.V(v, d);
+  const Eigen::Vector3d centre = solid_centroid(figure.V, figure.F);
+  ASSERT_GT(centre.z(), 2.0);  // in the torso
+  ASSERT_LT(centre.z(), 5.0);
+  const double diag = mesh.bbox_diagonal();
+  int torso_face = -1, head_face = -1;
+  for (int f = 0; f < parts.size(); ++f) {
+    if (parts(f) == 1) torso_face = f;
+    if (parts(f) == 0) head_face = f;
+  }
+
+  const LabelSkeletonResult r = skeleton_from_labels(mesh, frames, parts);
+  ASSERT_EQ(r.skeleton.roots.size(), 1u);
+  EXPECT_EQ(r.skeleton.roots[0], r.labels.face_labels(torso_face));
+  ASSERT_EQ(r.skeleton.root_heads.rows(), 1);
+  EXPECT_LT((r.skeleton.root_heads.row(0).transpose() - centre).norm(), 1e-9);
+  const int root = root_bone(r.rig);
+  ASSERT_GE(root, 0);
+  EXPECT_EQ(root, r.skeleton.roots[0]);  // bone s deforms segment s
+  EXPECT_LT(distance_to_bone(centre, r.rig.bone_heads.row(root).transpose(),
+                             r.rig.bone_tails.row(root).transpose()),
+            0.02 * diag);
+  EXPECT_EQ(bone_samples_outside(mesh, r.rig), 0);
+  // The root bone starts at the centre; the head is the torso's child.
+  EXPECT_LT((r.rig.bone_heads.row(root).transpose() - centre).norm(), 0.02 * diag);
+  EXPECT_EQ(r.rig.bone_parents(r.labels.face_labels(head_face)), root);
+
+  // The thesis' rule: the head is the root, and its bone is far from the centre.
+  SkeletonPipelineOptions thesis;
+  thesis.skeleton.root_at_volume_centre = false;
+  const LabelSkeletonResult t = skeleton_from_labels(mesh, frames, parts, thesis);
+  EXPECT_EQ(t.skeleton.roots[0], t.labels.face_labels(head_face));
+  EXPECT_EQ(t.skeleton.root_heads.rows(), 0);
+  const int old_root = root_bone(t.rig);
+  EXPECT_GT(distance_to_bone(centre, t.rig.bone_heads.row(old_root).transpose(),
+                             t.rig.bone_tails.row(old_root).transpose()),
+            0.1 * diag);
+
+  // A skeleton whose root_heads do not match its roots is refused by fit_rig.
+  KinematicSkeleton broken = r.skeleton;
+  broken.root_heads.resize(2, 3);
+  broken.root_heads.setZero();
+  EXPECT_THROW(fit_rig(mesh, frames, broken, r.labels), InvalidInput);
+  broken.root_heads.resize(1, 3);
+  broken.root_heads << NAN, 0, 0;
+  EXPECT_THROW(fit_rig(mesh, frames, broken, r.labels), InvalidInput);
+}
+
+TEST(RootBone, ACentreOutsideABentBodyGoesToTheSurfacePointNearestIt) {
+  // A U of unit cubes: a bar (x 0..5, z 0..1) and two arms (x 0..1 and 4..5, z 1..5). The volume
+  // centre (2.5, 0.5, 2.04) is between the arms, outside; the surface point nearest it is on the
+  // bar's top, (2.5, 0.5, 1): the bar is the root and its bone passes by there.
+  const auto u = test::cell_solid(
+      5, 1, 5, [](int i, int, int k) { return k == 0 || i == 0 || i == 4; }, {1, 1, 1}, 2);
+  const Mesh mesh = Mesh::from_arrays(u.V, u.F);
+  const VectorXi parts = test::labels_by_centroid(u, [](const Eigen::Vector3d& c) {
+    return c.z() < 1.01 ? 0 : c.x() < 2.5 ? 1 : 2;
+  });
+  FrameMatrix frames(1, 3 * mesh.num_vertices());
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    for (int d = 0; d < 3; ++d) frames(0, 3 * v + d) = u.V(v, d);
+  const Eigen::Vector3d centre = solid_centroid(u.V, u.F);
+  ASSERT_FALSE(inside_mesh(mesh, centre));
+  const LabelSkeletonResult r = skeleton_from_labels(mesh, frames, parts);
+  ASSERT_EQ(r.skeleton.root_heads.rows(), 1);
+  const Eigen::Vector3d nearest(2.5, 0.5, 1.0);
+  EXPECT_LT((r.skeleton.root_heads.row(0).transpose() - nearest).norm(), 1e-9);
+  const int root = root_bone(r.rig);
+  for (int f = 0; f < parts.size(); ++f)
+    if (parts(f) == 0) {
+      EXPECT_EQ(root, r.labels.face_labels(f));
+      break;
+    }
+  EXPECT_LT(distance_to_bone(nearest, r.rig.bone_heads.row(root).transpose(),
+                             r.rig.bone_tails.row(root).transpose()),
+            0.05 * mesh.bbox_diagonal());
+  EXPECT_EQ(bone_samples_outside(mesh, r.rig), 0);
 }
 
 TEST(BoneNames, SymmetricFigureGetsMirroredLimbsAndAHead) {

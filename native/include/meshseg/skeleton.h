@@ -16,9 +16,12 @@
 /// two motions take it. A node sits at the centroid of each segment, recomputed per frame from
 /// the same weighted vertices, so the skeleton moves with the mesh. The graph (segments joined
 /// by joints) becomes a tree: the maximum spanning tree under shared boundary length, so where
-/// boundaries make a cycle the shortest boundary is dropped; per connected part of the mesh, the
-/// root is the tree's area centre, the segment whose removal leaves the least area in any one
-/// piece (a torso among its limbs, the middle of a chain; the larger segment on a tie). Arrays
+/// boundaries make a cycle the shortest boundary is dropped; per tree, the root is the segment
+/// whose solid (its faces, its borders capped) holds the tree's volume centre, or the inside
+/// point nearest it (SkeletonOptions::root_at_volume_centre: the body that moves the figure, a
+/// pelvis or a torso), or, the thesis' rule, the tree's area centre, the segment whose removal
+/// leaves the least area in any one piece (a torso among its limbs, the middle of a chain; the
+/// larger segment on a tie; a big head outweighs a smaller body). Arrays
 /// follow libigl (forward_kinematics.h): points C, bone edges BE into C, parents P per bone (-1
 /// for a root bone).
 
@@ -92,6 +95,12 @@ SegmentSplit split_nonrigid_segments(const Mesh& reference,
                                      const SegmentMergeOptions& merge = {},
                                      const SegmentSplitOptions& options = {});
 
+struct SkeletonOptions {
+  /// Root each tree at the segment holding its volume centre and start its root bone there
+  /// (default true; false: the thesis' area centre of the tree, its root bone from its node).
+  bool root_at_volume_centre = true;
+};
+
 struct KinematicSkeleton {
   int num_joints = 0;    ///< J: boundaries in the tree
   int num_segments = 0;  ///< S: segments (= nodes)
@@ -117,6 +126,11 @@ struct KinematicSkeleton {
   VectorXd segment_area;
   /// Root segments, one per connected part of the segment graph.
   std::vector<int> roots;
+  /// #roots by 3 (reference frame), with root_at_volume_centre: where each root bone starts,
+  /// the tree's volume centre (its faces with the holes capped, signed tetrahedra) when it is
+  /// inside the mesh, else the point of the tree's surface nearest it; empty otherwise (the
+  /// root bone starts at its node). A tree enclosing no volume gets its root's node.
+  MatrixX3d root_heads;
   /// Boundaries that got no joint, and why: one closing a cycle of segments (the skeleton is a
   /// tree), or one whose two sides were merged into one segment. Normal; nothing to fix.
   std::vector<std::string> unjointed_loops;
@@ -135,6 +149,7 @@ struct KinematicSkeleton {
 KinematicSkeleton kinematic_skeleton(const Mesh& reference,
                                      const Eigen::Ref<const FrameMatrix>& frames,
                                      const VectorXi& face_labels,
-                                     const std::vector<VertexPath>& boundary_loops);
+                                     const std::vector<VertexPath>& boundary_loops,
+                                     const SkeletonOptions& options = {});
 
 }  // namespace meshseg

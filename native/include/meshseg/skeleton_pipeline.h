@@ -29,6 +29,7 @@ namespace meshseg {
 struct SkeletonPipelineOptions {
   SegmentMergeOptions merge;  ///< rigid_tolerance
   SegmentSplitOptions split;  ///< chain_cuts
+  SkeletonOptions skeleton;   ///< root_at_volume_centre (native only)
   RigOptions rig;             ///< blend_width, refine_weights
   /// Refine fit_rig's weights and transforms against the frames with the joints kept
   /// (refine_rig, kept when its RMS error is lower; default true; false: fit_rig's rig, one
