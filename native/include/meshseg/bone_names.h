@@ -7,8 +7,8 @@
 ///     reflected, mean distance to the nearest vertex within 1.5% of the diagonal); of these,
 ///     the one across which the most bones pair (a slab is symmetric about its middle too),
 ///     never one whose normal is within 25 degrees of `up` (no body mirrors top to bottom). Two
-///     bones pair when each one's reflected head and tail are nearest the other's (within 5% of
-///     the diagonal) and they lie on opposite sides; the pair gets ".L" (the side the plane's
+///     bones other than roots (the body's middle) pair when each one's reflected head and tail
+///     are nearest the other's (within 5% of the diagonal) and they lie on opposite sides; the pair gets ".L" (the side the plane's
 ///     normal points to, the normal's largest component positive: +x is Blender's left) and
 ///     ".R", and the same name otherwise, so Blender's pose mirroring (X-Axis Mirror, Paste
 ///     Flipped) finds them;

@@ -9,8 +9,9 @@
 /// Bones, as a Blender armature needs them (all in the reference frame's coordinates):
 ///   - bone s deforms segment s (weights column s); its parent is the bone of the parent
 ///     segment (KinematicSkeleton::segment_parent), -1 for a root;
-///   - head: the joint to the parent (the point the two parts turn about, skeleton.h), or the
-///     segment's centroid for a root; tail: the joint to the only child when there is one, the
+///   - head: the joint to the parent (the point the two parts turn about, skeleton.h), or for a
+///     root the tree's volume centre (KinematicSkeleton::root_heads, when given), else the
+///     segment's centroid; tail: the joint to the only child when there is one, the
 ///     far end of the segment for a leaf (along head -> centroid, the 95th percentile of the
 ///     vertices' extent), the centroid when there are several children; a root with several or
 ///     no children points along the segment's principal axis, towards its larger extent (95th
