@@ -228,7 +228,9 @@ TEST(RootBone, ABodyOutweighedByAFlatHeadIsTheRootAndItsBoneStartsAtItsCentre) {
     if (parts(f) == 0) head_face = f;
   }
 
-  const LabelSkeletonResult r = skeleton_from_labels(mesh, frames, parts);
+  SkeletonPipelineOptions at_centre;
+  at_centre.skeleton.root_at_volume_centre = true;
+  const LabelSkeletonResult r = skeleton_from_labels(mesh, frames, parts, at_centre);
   ASSERT_EQ(r.skeleton.roots.size(), 1u);
   EXPECT_EQ(r.skeleton.roots[0], r.labels.face_labels(torso_face));
   ASSERT_EQ(r.skeleton.root_heads.rows(), 1);
@@ -244,10 +246,8 @@ TEST(RootBone, ABodyOutweighedByAFlatHeadIsTheRootAndItsBoneStartsAtItsCentre) {
   EXPECT_LT((r.rig.bone_heads.row(root).transpose() - centre).norm(), 0.02 * diag);
   EXPECT_EQ(r.rig.bone_parents(r.labels.face_labels(head_face)), root);
 
-  // The thesis' rule: the head is the root, and its bone is far from the centre.
-  SkeletonPipelineOptions thesis;
-  thesis.skeleton.root_at_volume_centre = false;
-  const LabelSkeletonResult t = skeleton_from_labels(mesh, frames, parts, thesis);
+  // The default, the thesis' rule: the head is the root, and its bone is far from the centre.
+  const LabelSkeletonResult t = skeleton_from_labels(mesh, frames, parts);
   EXPECT_EQ(t.skeleton.roots[0], t.labels.face_labels(head_face));
   EXPECT_EQ(t.skeleton.root_heads.rows(), 0);
   const int old_root = root_bone(t.rig);
@@ -280,7 +280,9 @@ TEST(RootBone, ACentreOutsideABentBodyGoesToTheSurfacePointNearestIt) {
     for (int d = 0; d < 3; ++d) frames(0, 3 * v + d) = u.V(v, d);
   const Eigen::Vector3d centre = solid_centroid(u.V, u.F);
   ASSERT_FALSE(inside_mesh(mesh, centre));
-  const LabelSkeletonResult r = skeleton_from_labels(mesh, frames, parts);
+  SkeletonPipelineOptions at_centre;
+  at_centre.skeleton.root_at_volume_centre = true;
+  const LabelSkeletonResult r = skeleton_from_labels(mesh, frames, parts, at_centre);
   ASSERT_EQ(r.skeleton.root_heads.rows(), 1);
   const Eigen::Vector3d nearest(2.5, 0.5, 1.0);
   EXPECT_LT((r.skeleton.root_heads.row(0).transpose() - nearest).norm(), 1e-9);

@@ -19,12 +19,11 @@ struct Fitted {
   Rig rig;
 };
 
-Fitted fit(const test::Animation& a, const RigOptions& options = {},
-           const SkeletonOptions& skeleton = {}) {
+Fitted fit(const test::Animation& a, const RigOptions& options = {}) {
   const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
   Fitted out;
   out.labels = merge_segments(mesh, a.frames, a.face_labels);
-  out.skeleton = kinematic_skeleton(mesh, a.frames, out.labels.face_labels, a.loops, skeleton);
+  out.skeleton = kinematic_skeleton(mesh, a.frames, out.labels.face_labels, a.loops);
   out.rig = fit_rig(mesh, a.frames, out.skeleton, out.labels, options);
   return out;
 }
@@ -61,9 +60,7 @@ void expect_valid_bones(const Rig& rig, double diagonal) {
 
 TEST(Rig, BendingTubeIsReproducedAndRefinementHelps) {
   const auto a = test::bending_tube({0.0, 0.3, 0.6, 0.9, 1.2});
-  // Rooted by area (the halves tie; the volume centre is on the joint): the static half.
-  const SkeletonOptions by_area{false};
-  const Fitted f = fit(a, {}, by_area);
+  const Fitted f = fit(a);
   const double diagonal = Mesh::from_arrays(a.mesh.V, a.mesh.F).bbox_diagonal();
   EXPECT_EQ(f.rig.num_bones, 2);
   EXPECT_TRUE(f.rig.articulated);
@@ -75,7 +72,7 @@ TEST(Rig, BendingTubeIsReproducedAndRefinementHelps) {
   EXPECT_LT(f.rig.core_error_percent, 0.1);
   RigOptions geometric;
   geometric.refine_weights = false;
-  const Fitted g = fit(a, geometric, by_area);
+  const Fitted g = fit(a, geometric);
   EXPECT_GT(g.rig.error_percent, f.rig.error_percent);
   // The transform of the moving half in the last frame is the 1.2 rad turn about x (up to the
   // same small bias).
@@ -221,8 +218,7 @@ TEST(Rig, ALeafThatEndsWideGetsItsTailAtTheEndsCentre) {
       a.frames.block(static_cast<Eigen::Index>(k), 3 * v, 1, 3) = x.transpose();
     }
   }
-  // Rooted by area, at the wide base (the volume centre is just past the joint, in the limb).
-  const Fitted f = fit(a, {}, SkeletonOptions{false});
+  const Fitted f = fit(a);
   const double diagonal = Mesh::from_arrays(a.mesh.V, a.mesh.F).bbox_diagonal();
   ASSERT_EQ(f.rig.num_bones, 2);
   const int limb = f.skeleton.C(f.skeleton.num_joints + 0, 2) > -1.0 ? 0 : 1;

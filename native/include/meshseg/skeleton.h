@@ -97,8 +97,9 @@ SegmentSplit split_nonrigid_segments(const Mesh& reference,
 
 struct SkeletonOptions {
   /// Root each tree at the segment holding its volume centre and start its root bone there
-  /// (default true; false: the thesis' area centre of the tree, its root bone from its node).
-  bool root_at_volume_centre = true;
+  /// (false, the default: the thesis' area centre of the tree, its root bone from its node;
+  /// true moves a bone end off a true joint on cheburashka, bench/RESULTS.md).
+  bool root_at_volume_centre = false;
 };
 
 struct KinematicSkeleton {
