@@ -44,7 +44,7 @@ Choices (documented once here and in the C++ headers):
   volume, does not.
 
 Options (skeleton_option_defaults(), skeleton_option_help()): rigid_tolerance, chain_cuts,
-blend_width, refine_weights and refine_rig, besides the segmentation options; every other choice is a named constant of
+max_chain_bones, blend_width, refine_weights and refine_rig, besides the segmentation options; every other choice is a named constant of
 its C++ stage.
 
 Bones, for building a Blender armature (see SkeletonResult): bone s deforms segment s (vertex

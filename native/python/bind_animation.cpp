@@ -30,6 +30,11 @@ const std::vector<OptionField<SkeletonPipelineOptions>>& skeleton_option_fields(
                    "chain fitted to its motion, when its bones turn by 20 degrees or more "
                    "(default true; false: rigid cuts only)",
                    &O::split, &SegmentSplitOptions::chain_cuts),
+      nested_field("max_chain_bones",
+                   "most bones in one chain cut: a chain that bends but leaves too much residual "
+                   "has its far part fitted again as a chain (default 4; 2: two-bone chains only; "
+                   "2..8)",
+                   &O::split, &SegmentSplitOptions::max_chain_bones),
       nested_field("blend_width",
                    "width of the weight blend on each side of a joint (fraction of the "
                    "bounding-box diagonal; default 0.03; > 0)",

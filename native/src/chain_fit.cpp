@@ -11,7 +11,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numeric>
+#include <vector>
 
 namespace meshseg::detail {
 namespace {
@@ -32,8 +34,11 @@ constexpr double kPriorSquared = 1e-6;
 /// The pull of the joint towards its starting cross-section, per frame, against the squared
 /// difference of the bones' rotations (a turn of about 6 degrees).
 constexpr double kJointPrior = 1e-2;
-/// The starting blend of a chain's two bones, as a fraction of the part's extent.
+/// The starting blend of a chain's two bones, as a fraction of the part's extent (of the extent
+/// over the number of joints for a longer chain).
 constexpr double kStartWidth = 0.5;
+/// A vertex of a longer chain takes at most this many influences (the parent's and the bones').
+constexpr int kMultiInfluences = 3;
 
 struct Bone {
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
@@ -274,6 +279,204 @@ ChainFit fit_blend(const Context& c, bool chain, double t, const Eigen::Vector3d
   return out;
 }
 
+
+/// Per-vertex vectors and matrices of a longer chain's influences (the parent's and up to
+/// kMaxBones bones'), sized at run time without allocating.
+constexpr int kMaxInfluences = 9;
+using InfluenceVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxInfluences, 1>;
+using InfluenceMatrix =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxInfluences, kMaxInfluences>;
+
+/// The non-negative weights summing to 1 over at most kMultiInfluences of the influences with
+/// use[b] minimising w^T G w - 2 c^T w + prior |w - w0|^2 (every such subset tried).
+InfluenceVector simplex_least_squares_n(const InfluenceMatrix& G, const InfluenceVector& c,
+                                        const InfluenceVector& w0, const std::vector<char>& use,
+                                        double prior) {
+  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMultiInfluences + 1,
+                              kMultiInfluences + 1>;
+  using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMultiInfluences + 1, 1>;
+  const int B = static_cast<int>(c.size());
+  InfluenceVector best = w0;
+  double best_f = std::numeric_limits<double>::infinity();
+  std::array<int, kMultiInfluences> idx{};
+  for (int mask = 1; mask < (1 << B); ++mask) {
+    int m = 0;
+    bool ok = true;
+    for (int b = 0; b < B && ok; ++b)
+      if (mask & (1 << b)) {
+        if (!use[b] || m == kMultiInfluences) ok = false;
+        else idx[m++] = b;
+      }
+    if (!ok) continue;
+    Small A = Small::Zero(m + 1, m + 1);
+    SmallVector rhs = SmallVector::Zero(m + 1);
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < m; ++j) A(i, j) = 2.0 * G(idx[i], idx[j]);
+      A(i, i) += 2.0 * prior;
+      A(i, m) = A(m, i) = 1.0;
+      rhs(i) = 2.0 * (c(idx[i]) + prior * w0(idx[i]));
+    }
+    rhs(m) = 1.0;
+    const SmallVector sol = A.fullPivLu().solve(rhs);
+    InfluenceVector w = InfluenceVector::Zero(B);
+    for (int i = 0; i < m; ++i) w(idx[i]) = sol(i);
+    if (!sol.allFinite() || w.minCoeff() < -1e-12) continue;
+    const double f = w.dot(G * w) - 2.0 * c.dot(w) + prior * (w - w0).squaredNorm();
+    if (f < best_f) best_f = f, best = w.cwiseMax(0.0);
+  }
+  const double s = best.sum();
+  if (s > 0.0) best /= s;
+  return best;
+}
+
+/// One SSDR fit of a chain of levels.size() + 1 bones (joint j between bones j and j + 1 at
+/// levels[j], starting at start_joints[j]) with the parent fixed, as fit_blend's chain.
+ChainFit fit_multi_blend(const Context& c, const std::vector<double>& levels,
+                         const std::vector<Eigen::Vector3d>& start_joints) {
+  const int J = static_cast<int>(levels.size()), N = J + 1, B = N + 1;  // B: parent + bones
+  if (B > kMaxInfluences) return {};
+  std::vector<Eigen::Vector3d> joint = start_joints;
+  const int K = c.K, n = c.n;
+  const bool has_parent = !c.parent.empty();
+  std::vector<char> use(B, 1);
+  use[0] = has_parent;
+  const double width = kStartWidth * c.length / J;
+  std::vector<InfluenceVector> w(n, InfluenceVector::Zero(B));
+  for (int i = 0; i < n; ++i) {
+    const double w0 = has_parent && c.border_blend > 0.0
+                          ? 0.5 * (1.0 - smoothstep01(c.d[i] / c.border_blend))
+                          : 0.0;
+    w[i](0) = w0;
+    double above = 1.0;  // the share of the bones beyond joint j - 1
+    for (int j = 0; j < N; ++j) {
+      const double next = j < J ? smoothstep01((c.d[i] - levels[j]) / width + 0.5) : 0.0;
+      w[i](1 + j) = (1.0 - w0) * (above - next);
+      above = next;
+    }
+  }
+  std::vector<std::vector<Bone>> bone(N, std::vector<Bone>(K));  // bone[j][k]
+  const auto fit_transforms = [&](bool first) {
+    tbb::parallel_for(0, K, [&](int k) {
+      const auto others = [&](int i, int skip) {
+        Eigen::Vector3d p = Eigen::Vector3d::Zero();
+        if (has_parent) p += w[i](0) * c.by_parent(k, i);
+        for (int j = 0; j < N; ++j)
+          if (j != skip) p += w[i](1 + j) * bone[j][k](c.x[i]);
+        return p;
+      };
+      const auto fit_bone = [&](int j) {
+        RigidStats s;
+        for (int i = 0; i < n; ++i) {
+          const double wb = w[i](1 + j);
+          if (wb >= kMinFitWeight) s.add(c.a[i] * wb * wb, c.x[i], (c.y(k, i) - others(i, j)) / wb);
+        }
+        if (j > 0) s.add(c.total, joint[j - 1], bone[j - 1][k](joint[j - 1]));
+        if (j + 1 < N) s.add(c.total, joint[j], bone[j + 1][k](joint[j]));
+        const RigidFit f = fit_rigid(s);
+        return Bone{f.R, f.t};
+      };
+      if (first) {  // each bone's own vertices, rigidly
+        std::vector<RigidStats> st(N);
+        RigidStats all;
+        for (int i = 0; i < n; ++i) {
+          int b = 0;
+          for (int j = 1; j < N; ++j)
+            if (w[i](1 + j) > w[i](1 + b)) b = j;
+          st[b].add(c.a[i], c.x[i], c.y(k, i));
+          all.add(c.a[i], c.x[i], c.y(k, i));
+        }
+        for (int j = 0; j < N; ++j) {
+          const RigidFit f = fit_rigid(st[j].w > 0.0 ? st[j] : all);
+          bone[j][k] = Bone{f.R, f.t};
+        }
+      }
+      for (int round = 0; round < kTransformRounds; ++round)
+        for (int j = N - 1; j >= 0; --j) bone[j][k] = fit_bone(j);
+    });
+  };
+  const auto fit_weights = [&] {
+    std::vector<InfluenceVector> next(n);
+    tbb::parallel_for(0, n, [&](int i) {
+      InfluenceMatrix G = InfluenceMatrix::Zero(B, B);
+      InfluenceVector rhs = InfluenceVector::Zero(B);
+      Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxInfluences> P =
+          Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxInfluences>::Zero(3, B);
+      for (int k = 0; k < K; ++k) {
+        if (has_parent) P.col(0) = c.by_parent(k, i);
+        for (int j = 0; j < N; ++j) P.col(1 + j) = bone[j][k](c.x[i]);
+        G += P.transpose() * P;
+        rhs += P.transpose() * c.y(k, i);
+      }
+      next[i] = simplex_least_squares_n(G, rhs, w[i], use, c.prior);
+    });
+    for (int step = 0; step < kSmoothSteps; ++step) {
+      std::vector<InfluenceVector> smooth(n);
+      for (int i = 0; i < n; ++i) {
+        InfluenceVector mean = InfluenceVector::Zero(B);
+        const int deg = c.nb_off[i + 1] - c.nb_off[i];
+        for (int j = c.nb_off[i]; j < c.nb_off[i + 1]; ++j) mean += next[c.nb[j]];
+        smooth[i] = deg ? InfluenceVector(0.5 * next[i] + 0.5 * mean / deg) : next[i];
+      }
+      next = std::move(smooth);
+    }
+    w = std::move(next);
+  };
+  const auto move_joints = [&] {
+    for (int j = 0; j < J; ++j) {
+      Eigen::Matrix3d A = kJointPrior * K * Eigen::Matrix3d::Identity();
+      Eigen::Vector3d rhs = kJointPrior * K * start_joints[j];
+      for (int k = 0; k < K; ++k) {
+        const Eigen::Matrix3d D = bone[j][k].R - bone[j + 1][k].R;
+        A += D.transpose() * D;
+        rhs += D.transpose() * (bone[j + 1][k].t - bone[j][k].t);
+      }
+      const Eigen::Vector3d p = A.ldlt().solve(rhs);
+      if (p.allFinite()) joint[j] = p;
+    }
+  };
+  for (int round = 0; round < kWeightRounds; ++round) {
+    fit_transforms(round == 0);
+    move_joints();
+    fit_transforms(false);
+    fit_weights();
+  }
+  fit_transforms(false);
+  ChainFit out;
+  out.t = levels.back();
+  out.joint = joint.back();
+  out.frame_cost.assign(K, 0.0);
+  out.frame_angle.assign(K, 0.0);
+  out.joint_frame_angle.assign(J, std::vector<double>(K, 0.0));
+  tbb::parallel_for(0, K, [&](int k) {
+    double sum = 0.0;
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector3d p = Eigen::Vector3d::Zero();
+      if (has_parent) p += w[i](0) * c.by_parent(k, i);
+      for (int j = 0; j < N; ++j) p += w[i](1 + j) * bone[j][k](c.x[i]);
+      sum += c.a[i] * (p - c.y(k, i)).squaredNorm();
+    }
+    out.frame_cost[k] = sum;
+    for (int j = 0; j < J; ++j) {
+      out.joint_frame_angle[j][k] = relative_angle(bone[j][k].R, bone[j + 1][k].R);
+      out.frame_angle[k] = std::max(out.frame_angle[k], out.joint_frame_angle[j][k]);
+    }
+  });
+  out.cost = std::accumulate(out.frame_cost.begin(), out.frame_cost.end(), 0.0);
+  out.levels = levels;
+  return out;
+}
+
+/// The centroid of the cross-section of the members between distances lo and hi (false: none).
+bool cross_section(const Context& c, double lo, double hi, Eigen::Vector3d& at) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double jw = 0.0;
+  for (int i = 0; i < c.n; ++i)
+    if (c.d[i] >= lo && c.d[i] <= hi) sum += c.a[i] * c.x[i], jw += c.a[i];
+  if (!(jw > 0.0)) return false;
+  at = sum / jw;
+  return true;
+}
+
 }  // namespace
 
 ChainFit fit_one_bone(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames,
@@ -298,6 +501,38 @@ void fit_two_bone_chains(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& 
       if (c.d[i] >= lo && c.d[i] <= hi) joint += c.a[i] * c.x[i], jw += c.a[i];
     if (!(jw > 0.0)) continue;
     ChainFit fit = fit_blend(c, true, t, joint / jw);
+    if (fit.cost < best.cost) best = std::move(fit);
+  }
+}
+
+void fit_longer_chains(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames,
+                       const ChainInput& in, const std::vector<double>& joints,
+                       const std::vector<double>& levels, ChainFit& best) {
+  if (in.members.empty() || frames.rows() == 0 || joints.empty() ||
+      static_cast<int>(joints.size()) + 3 > kMaxInfluences)
+    return;
+  const Context c = make_context(mesh, frames, in);
+  const int L = static_cast<int>(levels.size());
+  for (int li = 0; li < L; ++li) {
+    const double t = levels[li];
+    if (std::find(joints.begin(), joints.end(), t) != joints.end()) continue;
+    std::vector<double> chain = joints;
+    chain.push_back(t);
+    std::sort(chain.begin(), chain.end());
+    // The start joints: the cross-sections between each level's neighbouring candidates.
+    std::vector<Eigen::Vector3d> start;
+    for (const double u : chain) {
+      const auto it = std::lower_bound(levels.begin(), levels.end(), u);
+      const int ui = static_cast<int>(it - levels.begin());
+      const double lo = ui > 0 ? levels[ui - 1] : u - (L > 1 ? levels[1] - u : 0.0);
+      const double hi = ui + 1 < L ? levels[ui + 1] : u + (L > 1 ? u - levels[L - 2] : 0.0);
+      Eigen::Vector3d at;
+      if (!cross_section(c, lo, hi, at)) break;
+      start.push_back(at);
+    }
+    if (start.size() != chain.size()) continue;
+    ChainFit fit = fit_multi_blend(c, chain, start);
+    fit.added = t;
     if (fit.cost < best.cost) best = std::move(fit);
   }
 }

@@ -25,6 +25,11 @@ struct ChainFit {
   Eigen::Vector3d joint = Eigen::Vector3d::Zero();  ///< the cross-section centroid at t
   std::vector<double> frame_cost;   ///< sum over the members of area |blend - y|^2, per frame
   std::vector<double> frame_angle;  ///< the two bones' relative rotation per frame (radians)
+  // A longer chain (fit_longer_chains): its joints' levels, increasing, the one it added, and
+  // per joint the relative rotation of the bones either side of it per frame.
+  std::vector<double> levels;
+  double added = 0.0;
+  std::vector<std::vector<double>> joint_frame_angle;
 };
 
 /// The segment's members, their distance along the part from the border with the parent (per
@@ -46,5 +51,13 @@ ChainFit fit_one_bone(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& fra
 /// least total residual in `best`.
 void fit_two_bone_chains(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames,
                          const ChainInput& in, const std::vector<double>& levels, ChainFit& best);
+
+/// Tries the chain of the joints at levels `joints` along in.dist and one more at every level
+/// of `levels` (increasing; the joints among them) that is not one of them: a chain of
+/// joints.size() + 2 bones, fitted as fit_two_bone_chains' chains (every vertex on at most 3
+/// influences). Keeps the chain of least total residual in `best`.
+void fit_longer_chains(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames,
+                       const ChainInput& in, const std::vector<double>& joints,
+                       const std::vector<double>& levels, ChainFit& best);
 
 }  // namespace meshseg::detail

@@ -65,6 +65,8 @@ constexpr double kMinChainPartLength = 0.03;
 /// A chain is looked for only in a segment whose border with one neighbour holds at least this
 /// fraction of its border vertices (a limb's end), measured from that border.
 constexpr double kChainMainBorder = 0.75;
+/// The largest SegmentSplitOptions::max_chain_bones accepted (each bone is one more chain fit).
+constexpr int kMaxChainBonesLimit = 8;
 /// Joint levels tried per source for a chain: quantiles of the distance.
 constexpr int kChainCandidates = 24;
 /// Frames a chain is fitted on (spread over a longer sequence): members x frames up to this,
@@ -148,6 +150,8 @@ struct Splitter {
   std::set<int> cut_parts;  ///< labels of the parts made by cuts
   std::vector<int> todo;  ///< segments still to test, last first
   bool chain_cuts = true;  ///< SegmentSplitOptions::chain_cuts
+  int max_chain_bones = 2;  ///< SegmentSplitOptions::max_chain_bones
+  int cuts = 0;             ///< made so far
 
   Eigen::Vector3d y(int k, int v) const {
     return Eigen::Vector3d(frames(k, 3 * v), frames(k, 3 * v + 1), frames(k, 3 * v + 2));
@@ -434,16 +438,147 @@ double side_area(const Splitter& sp, int from, int blocked) {
   return area;
 }
 
-/// A segment that no cut separates but whose motion two smoothly blended bones explain (a foot
+/// A chain fitted inside one part of a limb's end, hanging from the vertices `parent`: its best
+/// two-bone chain, the one-bone baseline, and whether its bones bend (kBendAngle in some frame,
+/// where the chain explains the motion clearly better than one bone).
+struct ChainTry {
+  detail::ChainFit best;    ///< the two-bone chain of least residual (over the fitted frames)
+  double one_cost = 0.0;    ///< one bone blended with the parent, same frames
+  detail::ChainInput in;      ///< the fit's input (in.dist: the distance from the border)
+  std::vector<double> levels;  ///< the joint levels tried
+  FrameMatrix spread_frames;   ///< the fitted frames when spread (stride > 1)
+  bool bends = false;
+};
+
+/// The fitted frames: spread over a longer sequence (a fit costs members x frames; a long
+/// sequence repeats its poses), chosen by the segment's size so every part of it uses the same.
+int chain_stride(const Splitter& sp, std::size_t members) {
+  const int fitted = std::clamp(static_cast<int>(kChainFitWork / static_cast<double>(members)),
+                                kChainMinFitFrames, kChainMaxFitFrames);
+  return (sp.K + fitted - 1) / fitted;
+}
+
+/// The part's rigid motion (its vertices' Kabsch fit) on every stride-th frame, as ChainInput's
+/// parent rows.
+std::vector<Eigen::Matrix<double, 12, 1>> part_motion(const Splitter& sp,
+                                                      const std::vector<int>& vertices, int stride) {
+  const int K = (sp.K + stride - 1) / stride;
+  std::vector<Eigen::Matrix<double, 12, 1>> out(K);
+  tbb::parallel_for(0, K, [&](int i) {
+    detail::RigidStats st;
+    for (const int v : vertices) st.add(sp.w(v), sp.x(v), sp.y(i * stride, v));
+    const detail::RigidFit f = detail::fit_rigid(st);
+    for (int r = 0; r < 3; ++r)
+      for (int q = 0; q < 3; ++q) out[i](3 * r + q) = f.R(r, q);
+    out[i].tail<3>() = f.t;
+  });
+  return out;
+}
+
+/// Fits the two-bone chains of the part `members` (inside[v] per mesh vertex, total area
+/// `weight`), measured from `source`, blended with `parent`'s rigid motion.
+ChainTry fit_chain(const Splitter& sp, const std::vector<int>& members,
+                   const std::vector<char>& inside, double weight, const std::vector<int>& source,
+                   const std::vector<int>& parent, int stride) {
+  ChainTry out;
+  detail::ChainInput& in = out.in;
+  in.members = members;
+  in.dist = distance_within(sp.mesh, inside, source);
+  std::vector<std::pair<double, double>> sorted;  // (distance, area)
+  for (const int v : members)
+    if (std::isfinite(in.dist[v])) sorted.emplace_back(in.dist[v], sp.w(v));
+  if (sorted.empty() || sorted.size() != members.size()) return out;  // every member needed
+  std::sort(sorted.begin(), sorted.end());
+  const double length = sorted.back().first;
+  if (length < 2.0 * kMinChainPartLength * sp.diag) return out;
+  const double min_area = kMinCutPartAreaFraction * sp.total_area;
+  std::vector<double>& levels = out.levels;
+  double near_area = 0.0;
+  std::size_t next = 0;
+  for (int i = 1; i < kChainCandidates; ++i) {
+    const double t = sorted[static_cast<std::size_t>(i) * (sorted.size() - 1) / kChainCandidates].first;
+    for (; next < sorted.size() && sorted[next].first < t; ++next) near_area += sorted[next].second;
+    if (t < kMinChainPartLength * sp.diag || length - t < kMinChainPartLength * sp.diag ||
+        near_area < min_area || weight - near_area < min_area)
+      continue;
+    if (levels.empty() || t > levels.back()) levels.push_back(t);
+  }
+  if (levels.empty()) return out;
+  const int K = (sp.K + stride - 1) / stride;
+  FrameMatrix& spread_frames = out.spread_frames;
+  if (stride > 1) {
+    spread_frames.resize(K, sp.frames.cols());
+    for (int i = 0; i < K; ++i) spread_frames.row(i) = sp.frames.row(i * stride);
+  }
+  in.parent = part_motion(sp, parent, stride);
+  in.border_blend = kChainBorderBlend * sp.diag;
+  const Eigen::Ref<const FrameMatrix> frames =
+      stride > 1 ? Eigen::Ref<const FrameMatrix>(spread_frames) : sp.frames;
+  detail::fit_two_bone_chains(sp.mesh, frames, in, levels, out.best);
+  if (out.best.frame_angle.empty()) return out;
+  const detail::ChainFit one = detail::fit_one_bone(sp.mesh, frames, in);
+  out.one_cost = one.cost;
+  if (!(one.cost > 0.0)) return out;
+  double bend_one = 0.0, bend_chain = 0.0;  // over the frames where the bones turn by kBendAngle
+  for (int k = 0; k < K; ++k)
+    if (out.best.frame_angle[k] >= detail::kBendAngle)
+      bend_one += one.frame_cost[k], bend_chain += out.best.frame_cost[k];
+  out.bends = bend_one > 0.0 && bend_chain <= kChainMaxBendRatio * kChainMaxBendRatio * bend_one;
+  return out;
+}
+
+/// Side of each face with mask[f]: 0 near (the mean distance of its finite vertices below t),
+/// 1 far; -1 for the other faces.
+std::vector<int> sides_by_level(const Splitter& sp, const std::vector<char>& mask,
+                                const std::vector<double>& dist, double t) {
+  const MatrixX3i& F = sp.mesh.faces();
+  std::vector<int> side(sp.mesh.num_faces(), -1);
+  for (int f = 0; f < sp.mesh.num_faces(); ++f) {
+    if (!mask[f]) continue;
+    double sum = 0.0;
+    int n = 0;
+    for (int c = 0; c < 3; ++c)
+      if (std::isfinite(dist[F(f, c)])) sum += dist[F(f, c)], ++n;
+    side[f] = n && sum / n < t ? 0 : 1;
+  }
+  return side;
+}
+
+/// Whether the faces with mask[f] form one piece (by shared edges).
+bool one_piece(const Splitter& sp, const std::vector<char>& mask) {
+  const int nf = sp.mesh.num_faces();
+  const int f0 = static_cast<int>(std::find(mask.begin(), mask.end(), 1) - mask.begin());
+  if (f0 >= nf) return false;
+  std::vector<char> seen(nf, 0);
+  std::vector<int> stack{f0};
+  seen[f0] = 1;
+  int count = 0;
+  while (!stack.empty()) {
+    const int f = stack.back();
+    stack.pop_back();
+    ++count;
+    for (const auto gh : sp.mesh.om().ff_range(sp.mesh.om().face_handle(f))) {
+      const int g = gh.idx();
+      if (!seen[g] && mask[g]) seen[g] = 1, stack.push_back(g);
+    }
+  }
+  return count == std::count(mask.begin(), mask.end(), 1);
+}
+
+/// A segment that no cut separates but whose motion smoothly blended bones explain (a foot
 /// skinned over its length to the bone above and the bone below the ankle): cut where the
-/// chain's joint is, so the rig gets the second bone; true when cut. The chain is measured
-/// against one bone, both blended with the neighbour the distance is measured from.
-bool try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m,
-               const std::vector<std::vector<int>>& sources, const std::vector<int>& neighbours,
-               std::vector<VertexPath>& loops) {
+/// chain's joints are, so the rig gets the bones; returns the number of cuts made. A two-bone
+/// chain is measured against one bone, both blended with the neighbour the distance is
+/// measured from. When it bends but leaves too much residual (a leg bending at its elbow and
+/// its wrist), a joint is added at the level that lowers the residual most, up to
+/// sp.max_chain_bones bones, each added joint judged against the chain without it as the
+/// first is against one bone.
+int try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m,
+              const std::vector<std::vector<int>>& sources, const std::vector<int>& neighbours,
+              std::vector<VertexPath>& loops) {
   // Only the segmentation's own segments: the parts of a cut are pieces its greedy search chose
   // (it may fall between two joints), and a chain in one would add a third joint.
-  if (!sp.chain_cuts || sp.cut_parts.count(s)) return false;
+  if (!sp.chain_cuts || sp.cut_parts.count(s)) return 0;
   // A limb's end: one neighbour holds most of the border. A segment between several has
   // several bends (a torso's arm tops, hips and spine), which no one chain describes.
   std::size_t border_size = 0, main = 0;
@@ -454,104 +589,107 @@ bool try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m,
     }
   if (border_size == 0 || neighbours[main] < 0 ||
       static_cast<double>(sources[main].size()) < kChainMainBorder * static_cast<double>(border_size))
-    return false;
-  const double min_area = kMinCutPartAreaFraction * sp.total_area;
+    return 0;
   const int parent = neighbours[main];
   // A limb's end hangs from the larger side of its border (a foot from the body, an ear from
   // the head, a paw from the rest of the leg and the body). On the larger side (the body, the
   // bend at the border blended into it) a chain fits that blend with a band just under the
   // border: a second joint beside the true one.
-  if (side_area(sp, parent, s) <= side_area(sp, s, parent)) return false;
+  if (side_area(sp, parent, s) <= side_area(sp, s, parent)) return 0;
   const Members parent_members = members_of(sp, parent, vlabel);
-  detail::ChainInput in;
-  in.members = m.vertices;
-  in.dist = distance_within(sp.mesh, m.inside, sources[main]);
-  std::vector<std::pair<double, double>> sorted;  // (distance, area)
-  for (const int v : m.vertices)
-    if (std::isfinite(in.dist[v])) sorted.emplace_back(in.dist[v], sp.w(v));
-  if (sorted.size() != m.vertices.size()) return false;  // the chain fit needs every member
-  std::sort(sorted.begin(), sorted.end());
-  const double length = sorted.back().first;
-  if (length < 2.0 * kMinChainPartLength * sp.diag) return false;
-  std::vector<double> levels;
-  double near_area = 0.0;
-  std::size_t next = 0;
-  for (int i = 1; i < kChainCandidates; ++i) {
-    const double t = sorted[static_cast<std::size_t>(i) * (sorted.size() - 1) / kChainCandidates].first;
-    for (; next < sorted.size() && sorted[next].first < t; ++next) near_area += sorted[next].second;
-    if (t < kMinChainPartLength * sp.diag || length - t < kMinChainPartLength * sp.diag ||
-        near_area < min_area || m.weight - near_area < min_area)
-      continue;
-    if (levels.empty() || t > levels.back()) levels.push_back(t);
-  }
-  if (levels.empty()) return false;
-  // The chain is fitted and judged on frames spread over the sequence (a fit costs members x
-  // frames; a long sequence repeats its poses).
-  const int fitted = std::clamp(
-      static_cast<int>(kChainFitWork / static_cast<double>(m.vertices.size())),
-      kChainMinFitFrames, kChainMaxFitFrames);
-  const int stride = (sp.K + fitted - 1) / fitted;
+  const int stride = chain_stride(sp, m.vertices.size());
   const int K = (sp.K + stride - 1) / stride;
-  FrameMatrix spread_frames;
-  if (stride > 1) {
-    spread_frames.resize(K, sp.frames.cols());
-    for (int i = 0; i < K; ++i) spread_frames.row(i) = sp.frames.row(i * stride);
-  }
-  in.parent.resize(K);  // the parent's motion on those frames: its vertices' rigid fit
-  in.border_blend = kChainBorderBlend * sp.diag;
-  tbb::parallel_for(0, K, [&](int i) {
-    detail::RigidStats st;
-    for (const int v : parent_members.vertices) st.add(sp.w(v), sp.x(v), sp.y(i * stride, v));
-    const detail::RigidFit f = detail::fit_rigid(st);
-    for (int r = 0; r < 3; ++r)
-      for (int q = 0; q < 3; ++q) in.parent[i](3 * r + q) = f.R(r, q);
-    in.parent[i].tail<3>() = f.t;
-  });
+  ChainTry c = fit_chain(sp, m.vertices, m.inside, m.weight, sources[main],
+                         parent_members.vertices, stride);
+  if (!c.bends) return 0;
+  // A chain of b bones may leave sqrt(b - 1) times kChainMaxResidual: each of its b - 1 joints
+  // a two-bone chain's worth of residual, in quadrature.
+  const auto limit = [&](std::size_t joints) {
+    return kChainMaxResidual * std::sqrt(static_cast<double>(joints)) * sp.diag;
+  };
+  detail::ChainFit chain = std::move(c.best);
+  std::vector<double> joints{chain.t};
+  const int most = std::min(sp.max_chain_bones, kMaxCuts - sp.cuts + 1);
   const Eigen::Ref<const FrameMatrix> frames =
-      stride > 1 ? Eigen::Ref<const FrameMatrix>(spread_frames) : sp.frames;
-  detail::ChainFit best;
-  detail::fit_two_bone_chains(sp.mesh, frames, in, levels, best);
-  if (best.frame_angle.empty()) return false;
-  const detail::ChainFit one = detail::fit_one_bone(sp.mesh, frames, in);
-  if (!(one.cost > 0.0)) return false;
-  const double chain_rms = std::sqrt(best.cost / (m.weight * K));
-  double bend_one = 0.0, bend_chain = 0.0;  // over the frames where the bones turn by kBendAngle
-  for (int k = 0; k < K; ++k)
-    if (best.frame_angle[k] >= detail::kBendAngle)
-      bend_one += one.frame_cost[k], bend_chain += best.frame_cost[k];
-  if (!(bend_one > 0.0) || bend_chain > kChainMaxBendRatio * kChainMaxBendRatio * bend_one ||
-      chain_rms > kChainMaxResidual * sp.diag)
-    return false;
-  Cut cut;
-  cut.t = best.t;
-  cut.dist = std::move(in.dist);
-  const std::vector<int> side = cut_sides(sp, s, cut);
-  const std::vector<int> edges = cut_edges(sp.mesh, side);
-  if (edges.empty()) return false;
-  std::vector<VertexPath> trails = cut_trails(sp.mesh, edges);
-  for (const auto& t : trails)
-    if (!closed_trail(sp.mesh, t)) return false;
-  // The two bones are the model of the segment's motion: its parts are not tested again (a
-  // part of a smooth blend is no more rigid than the whole and would be cut once more).
+      stride > 1 ? Eigen::Ref<const FrameMatrix>(c.spread_frames) : sp.frames;
+  while (std::sqrt(chain.cost / (m.weight * K)) > limit(joints.size())) {
+    if (static_cast<int>(joints.size()) + 1 >= most) return 0;
+    detail::ChainFit longer;
+    detail::fit_longer_chains(sp.mesh, frames, c.in, joints, c.levels, longer);
+    if (longer.joint_frame_angle.empty()) return 0;
+    // Each earlier joint chosen again with the others held (the best two-bone joint of a limb
+    // bending in two places need not be either of the three-bone chain's).
+    const double added_level = longer.added;
+    for (std::size_t i = 0; i < longer.levels.size(); ++i) {
+      if (longer.levels[i] == added_level) continue;
+      std::vector<double> held = longer.levels;
+      held.erase(held.begin() + static_cast<std::ptrdiff_t>(i));
+      detail::ChainFit moved;
+      detail::fit_longer_chains(sp.mesh, frames, c.in, held, c.levels, moved);
+      if (moved.cost < longer.cost) longer = std::move(moved);
+    }
+    longer.added = added_level;
+    if (longer.joint_frame_angle.empty()) return 0;
+    // The added joint, judged as the first: over the frames where its bones turn by
+    // kBendAngle, the longer chain leaves at most kChainMaxBendRatio of the shorter's residual.
+    const std::size_t added = static_cast<std::size_t>(
+        std::find(longer.levels.begin(), longer.levels.end(), longer.added) - longer.levels.begin());
+    if (added >= longer.joint_frame_angle.size()) return 0;
+    double bend_short = 0.0, bend_long = 0.0;
+    for (int k = 0; k < K; ++k)
+      if (longer.joint_frame_angle[added][k] >= detail::kBendAngle)
+        bend_short += chain.frame_cost[k], bend_long += longer.frame_cost[k];
+    if (!(bend_short > 0.0) || bend_long > kChainMaxBendRatio * kChainMaxBendRatio * bend_short ||
+        !(longer.cost < chain.cost))
+      return 0;
+    joints = longer.levels;
+    chain = std::move(longer);
+  }
+  // The cuts, from the border down, each inside the far side of the one before: every one a
+  // closed loop round the part.
+  std::vector<char> mask(sp.mesh.num_faces(), 0);
+  for (int f = 0; f < sp.mesh.num_faces(); ++f) mask[f] = sp.label[f] == s;
+  std::vector<std::vector<int>> sides;
+  std::vector<VertexPath> all_trails;
+  for (const double t : joints) {
+    std::vector<int> side = sides_by_level(sp, mask, c.in.dist, t);
+    const std::vector<int> edges = cut_edges(sp.mesh, side);
+    if (edges.empty()) return 0;
+    std::vector<VertexPath> trails = cut_trails(sp.mesh, edges);
+    for (const auto& tr : trails)
+      if (!closed_trail(sp.mesh, tr)) return 0;
+    for (int f = 0; f < sp.mesh.num_faces(); ++f) mask[f] = side[f] == 1;
+    // A further cut splits one piece: its label is the label of every face it splits.
+    if (sides.size() + 1 < joints.size() && !one_piece(sp, mask)) return 0;
+    for (auto& tr : trails) all_trails.push_back(std::move(tr));
+    sides.push_back(std::move(side));
+  }
+  // The bones are the model of the segment's motion: its parts are not tested again (a part of
+  // a smooth blend is no more rigid than the whole and would be cut once more).
   const std::size_t queued = sp.todo.size();
-  relabel_parts(sp, s, side);
+  int l = s;
+  for (const auto& side : sides) {
+    relabel_parts(sp, l, side);
+    for (int f = 0; f < sp.mesh.num_faces(); ++f)
+      if (side[f] == 1) l = sp.label[f];
+  }
   sp.todo.resize(queued);
-  for (auto& t : trails) loops.push_back(std::move(t));
-  return true;
+  for (auto& tr : all_trails) loops.push_back(std::move(tr));
+  return static_cast<int>(sides.size());
 }
 
-/// One attempt on segment s; true when it was cut (its cut's trails appended to `loops`).
-bool try_split(Splitter& sp, int s, const VectorXi& vlabel, std::vector<VertexPath>& loops) {
+/// One attempt on segment s; the number of cuts made (their trails appended to `loops`).
+int try_split(Splitter& sp, int s, const VectorXi& vlabel, std::vector<VertexPath>& loops) {
   const Members m = members_of(sp, s, vlabel);
   if (m.vertices.size() < static_cast<std::size_t>(kMinCutVertices) || !(m.weight > 0.0))
-    return false;
+    return 0;
   const Residuals r = residuals_of(sp, m);
-  if (!r.residual_test && !r.bend_test) return false;
+  if (!r.residual_test && !r.bend_test) return 0;
   Cut best;
   std::vector<int> neighbours;  // per source: the neighbour it borders, or -1
   const std::vector<std::vector<int>> sources = cut_sources(sp, s, vlabel, m, neighbours);
   for (const auto& source : sources) try_cuts_from(sp, m, source, best);
-  if (best.dist.empty()) return false;
+  if (best.dist.empty()) return 0;
   // Kept when it removes most of the residual over all frames, or when the parts turn against
   // each other by kBendAngle in a frame whose residual the cut mostly removes (a bend: a knee
   // bent in one pose of a long sequence, a short tip turning on a longer part).
@@ -570,7 +708,7 @@ bool try_split(Splitter& sp, int s, const VectorXi& vlabel, std::vector<VertexPa
   if (!removes_residual && !bends) return try_chain(sp, s, vlabel, m, sources, neighbours, loops);
   const std::vector<int> side = cut_sides(sp, s, best);
   const std::vector<int> cut = cut_edges(sp.mesh, side);
-  if (cut.empty()) return false;
+  if (cut.empty()) return 0;
   std::vector<VertexPath> trails = cut_trails(sp.mesh, cut);
   // A bend's cut goes round the part: one ending on another boundary runs along the part.
   if (!removes_residual)
@@ -579,13 +717,13 @@ bool try_split(Splitter& sp, int s, const VectorXi& vlabel, std::vector<VertexPa
                                .find_halfedge(sp.mesh.om().vertex_handle(t.back()),
                                               sp.mesh.om().vertex_handle(t.front()))
                                .is_valid())
-        return false;
+        return 0;
   if (!removes_residual && best.shorter < kThinBendPartLength * sp.diag &&
       !removes_frame_residual(sp, s, side, most, kSplitMaxRatio * kSplitMaxRatio * r.frame[most]))
-    return false;
+    return 0;
   relabel_parts(sp, s, side);
   for (auto& t : trails) loops.push_back(std::move(t));
-  return true;
+  return 1;
 }
 
 }  // namespace
@@ -599,6 +737,8 @@ SegmentSplit split_nonrigid_segments(const Mesh& reference,
   validate_frames(frames, reference.num_vertices());
   if (!(merge.rigid_tolerance >= 0.0) || !std::isfinite(merge.rigid_tolerance))
     throw InvalidInput("rigid_tolerance must be >= 0");
+  if (options.max_chain_bones < 2 || options.max_chain_bones > kMaxChainBonesLimit)
+    throw InvalidInput("max_chain_bones must be in 2..8");
   const int nf = reference.num_faces();
   const int K = static_cast<int>(frames.rows());
   std::vector<int> label(face_labels.data(), face_labels.data() + nf);
@@ -613,6 +753,7 @@ SegmentSplit split_nonrigid_segments(const Mesh& reference,
               std::max(kSplitTolerance, merge.rigid_tolerance) * diag, std::move(label),
               next_label, {}, {}};
   sp.chain_cuts = options.chain_cuts;
+  sp.max_chain_bones = options.max_chain_bones;
   for (int l = next_label - 1; l >= 0; --l) sp.todo.push_back(l);
   const auto vertex_labels = [&] {
     return detail::vertex_labels_or_zero(reference, Eigen::Map<const VectorXi>(sp.label.data(), nf));
@@ -621,8 +762,9 @@ SegmentSplit split_nonrigid_segments(const Mesh& reference,
   while (!sp.todo.empty() && out.num_splits < kMaxCuts) {
     const int s = sp.todo.back();
     sp.todo.pop_back();
-    if (try_split(sp, s, vlabel, out.loops)) {
-      ++out.num_splits;
+    if (const int cuts = try_split(sp, s, vlabel, out.loops)) {
+      out.num_splits += cuts;
+      sp.cuts = out.num_splits;
       vlabel = vertex_labels();
     }
   }

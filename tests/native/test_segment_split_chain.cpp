@@ -1,6 +1,6 @@
 // Motion cuts at the joint of a two-bone chain (segment_split.cpp, chain_fit.cpp): a limb's end
 // whose motion is a smooth blend of two bones, so that no cut leaves two rigid parts, gets its
-// second joint.
+// second joint; one that bends in more places, a longer chain.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -185,6 +185,59 @@ TEST(SplitNonrigidSegments, AChainCutIsFoundInALongSequenceFittedOnSpreadFrames)
   ASSERT_EQ(split.num_splits, 1);
   ASSERT_EQ(split.loops.size(), 1u);
   EXPECT_LT((loop_centroid(mesh, split.loops[0]) - a.joints[1]).norm(), 0.015 * mesh.bbox_diagonal());
+}
+
+/// Per frame, the turns (radians) at a limb's top and at its two knees: the knees bend by up to
+/// 50 degrees, alone, together and against each other.
+std::vector<std::vector<double>> two_knee_turns() {
+  const double deg = kDegree;
+  return {{0, 0, 0},           {30 * deg, 0, 0},          {0, 45 * deg, 0},
+          {0, 0, 50 * deg},    {-20 * deg, 40 * deg, 45 * deg}, {10 * deg, -35 * deg, 40 * deg},
+          {0, 30 * deg, -30 * deg}, {25 * deg, 50 * deg, 50 * deg}};
+}
+
+TEST(ChainFit, ALongerChainFindsBothKneesOfALimbBendingInTwoPlaces) {
+  // A tube turning at z = -1 and at two knees, z = 0.2 and z = 1.0, every joint blended over
+  // `band` on either side; the limb is every vertex above z = -1.6, measured along z from
+  // there, its parent static. The best two-bone chain has one knee; a third bone added at the
+  // best level, with the first joint chosen again with it held, has both knees, leaves a small
+  // fraction of the two-bone chain's residual and turns by each knee's angle where that knee
+  // turns alone.
+  const std::vector<std::vector<double>> bend = two_knee_turns();
+  const std::vector<std::vector<double>> twist(bend.size(), {0.0, 0.0, 0.0});
+  {
+    const double band = 0.25;
+    const auto a = test::smooth_chain({-1.0, 0.2, 1.0}, bend, twist, band);
+    const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+    detail::ChainInput in;
+    in.dist.assign(mesh.num_vertices(), INFINITY);
+    for (int v = 0; v < mesh.num_vertices(); ++v)
+      if (mesh.positions()(v, 2) > -1.6)
+        in.members.push_back(v), in.dist[v] = mesh.positions()(v, 2) + 1.6;
+    in.parent.assign(bend.size(), Eigen::Matrix<double, 12, 1>::Zero());
+    for (auto& p : in.parent) p(0) = p(4) = p(8) = 1.0;
+    in.border_blend = 0.03 * mesh.bbox_diagonal();
+    std::vector<double> levels;  // 0.2 apart: the knees at 1.8 and 2.6 among them
+    for (int i = 1; i <= 17; ++i) levels.push_back(0.2 * i);
+    detail::ChainFit two;
+    detail::fit_two_bone_chains(mesh, a.frames, in, levels, two);
+    ASSERT_FALSE(two.frame_angle.empty());
+    detail::ChainFit three;
+    detail::fit_longer_chains(mesh, a.frames, in, {two.t}, levels, three);
+    ASSERT_EQ(three.levels.size(), 2u);
+    // The two-bone chain's joint chosen again with the added one held (as segment_split does).
+    detail::fit_longer_chains(mesh, a.frames, in, {three.added}, levels, three);
+    ASSERT_EQ(three.levels.size(), 2u);
+    ASSERT_EQ(three.joint_frame_angle.size(), 2u);
+    EXPECT_NEAR(three.levels[0], 1.8, 0.05);
+    EXPECT_NEAR(three.levels[1], 2.6, 0.05);
+    EXPECT_LT(three.cost, 0.3 * 0.3 * two.cost);
+    // Frame 2: the first knee alone turns by 45 degrees; frame 3: the second alone by 50.
+    EXPECT_NEAR(three.joint_frame_angle[0][2], 45 * kDegree, 5 * kDegree);
+    EXPECT_LT(three.joint_frame_angle[1][2], 5 * kDegree);
+    EXPECT_NEAR(three.joint_frame_angle[1][3], 50 * kDegree, 5 * kDegree);
+    EXPECT_LT(three.joint_frame_angle[0][3], 5 * kDegree);
+  }
 }
 
 }  // namespace

@@ -429,6 +429,11 @@ TEST(SplitNonrigidSegments, RigidPartsAreNotCutAndBadInputIsRefused) {
   EXPECT_THROW(split_nonrigid_segments(mesh, a.frames, one, bad), InvalidInput);
   EXPECT_THROW(split_nonrigid_segments(mesh, a.frames, one.head(5)), InvalidInput);
   EXPECT_THROW(split_nonrigid_segments(mesh, a.frames.leftCols(9), one), InvalidInput);
+  for (const int bones : {1, 9}) {
+    SegmentSplitOptions chain;
+    chain.max_chain_bones = bones;
+    EXPECT_THROW(split_nonrigid_segments(mesh, a.frames, one, {}, chain), InvalidInput);
+  }
 }
 
 }  // namespace

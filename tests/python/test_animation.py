@@ -310,7 +310,8 @@ def test_refined_rig_weights_keep_their_shapes_and_the_joints():
 def test_skeleton_options_and_their_help():
     defaults = skeleton_option_defaults()
     assert defaults == {"rigid_tolerance": 0.004, "blend_width": 0.03, "refine_weights": True,
-                        "refine_rig": True, "up_axis": 2, "chain_cuts": True}
+                        "refine_rig": True, "up_axis": 2, "chain_cuts": True,
+                        "max_chain_bones": 4}
     help_lines = skeleton_option_help()
     assert set(help_lines) == set(defaults)
     for name, line in help_lines.items():

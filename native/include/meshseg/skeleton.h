@@ -64,6 +64,10 @@ struct SegmentSplitOptions {
   /// Cut a limb's end that no rigid cut separates at the joint of a two-bone chain fitted to
   /// its motion (default true; false: rigid cuts only).
   bool chain_cuts = true;
+  /// Most bones in one limb's end's chain: a chain that bends but leaves too much residual
+  /// has its far part fitted again as a chain, up to this many bones (default 4; 2: two-bone
+  /// chains only; at most 8).
+  int max_chain_bones = 4;
 };
 
 /// \brief Cut segments that do not move rigidly where one rigid motion per part explains them
