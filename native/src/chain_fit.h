@@ -1,5 +1,5 @@
 #pragma once
-// Two-bone chain fits inside one segment (private to native/src; used by the motion cuts,
+// Two-bone (and longer) chain fits inside one segment (private to native/src; used by the motion cuts,
 // segment_split.cpp): where no cut leaves two rigid parts because the part's motion is a smooth
 // blend of two bones (a foot turning about the ankle, skinned over its whole length), a joint on
 // the part's centreline with smoothly blended weights between the bone above and the bone below

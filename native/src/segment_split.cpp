@@ -1,8 +1,8 @@
 // Motion cuts (skeleton.h split_nonrigid_segments): segments that one rigid motion does not
 // explain are cut along a level set of the geodesic distance from one of their borders, where
 // one rigid motion per part explains them best; a limb's end that no such cut separates, along
-// the level set at the joint of a two-bone chain that explains it (chain_fit.h). Measurements:
-// bench/RESULTS.md.
+// the level sets at the joints of a two-bone (or longer) chain that explains it (chain_fit.h).
+// Measurements: bench/RESULTS.md.
 #include "meshseg/skeleton.h"
 
 #include "chain_fit.h"
@@ -57,7 +57,8 @@ constexpr double kSplitMaxRatio = 0.6;
 constexpr double kChainMaxBendRatio = 0.88;
 /// ... and leaves an RMS residual of at most this fraction of the diagonal: two bones explain
 /// the part (the chains kept: 0.0016-0.0033; a fold of horse-collapse's cloth that turns 100
-/// degrees: 0.0048).
+/// degrees: 0.0048). A chain of b bones may leave sqrt(b - 1) times this (lion's front leg, which
+/// bends at its shoulder, elbow and wrist: 4 bones 0.0052).
 constexpr double kChainMaxResidual = 0.0042;
 /// Neither bone of a chain may be shorter than this along the distance from the source
 /// (fraction of the diagonal).

@@ -84,7 +84,9 @@ struct SegmentSplitOptions {
 /// limb's end that no such cut separates (its motion a smooth blend of two bones, a foot about
 /// its ankle) is cut at the joint of a two-bone chain fitted to it, when the chain's bones turn
 /// by 20 degrees or more in some frame and explain those frames clearly better than one bone
-/// (SegmentSplitOptions::chain_cuts).
+/// (SegmentSplitOptions::chain_cuts); one that bends in several places (a leg at its elbow and
+/// wrist), at the joints of a longer chain, each added joint judged as the first
+/// (SegmentSplitOptions::max_chain_bones).
 /// \param face_labels #F segment per face (e.g. merge_segments' output).
 /// \param merge the merge that follows: a segment whose RMS residual is within its
 ///   rigid_tolerance is not cut, so no cut is merged back.
