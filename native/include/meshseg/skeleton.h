@@ -67,6 +67,10 @@ struct SegmentSplitOptions {
   /// Cut a limb's end that no rigid cut separates at the joint of a two-bone chain fitted to
   /// its motion (default true; false: rigid cuts only).
   bool chain_cuts = true;
+  /// Most bones in one limb's end's chain: a chain that bends but leaves too much residual
+  /// has its far part fitted again as a chain, up to this many bones (default 4; 2: two-bone
+  /// chains only; at most 8).
+  int max_chain_bones = 4;
 };
 
 /// \brief Cut segments that do not move rigidly where one rigid motion per part explains them
@@ -83,7 +87,9 @@ struct SegmentSplitOptions {
 /// limb's end that no such cut separates (its motion a smooth blend of two bones, a foot about
 /// its ankle) is cut at the joint of a two-bone chain fitted to it, when the chain's bones turn
 /// by 20 degrees or more in some frame and explain those frames clearly better than one bone
-/// (SegmentSplitOptions::chain_cuts).
+/// (SegmentSplitOptions::chain_cuts); one that bends in several places (a leg at its elbow and
+/// wrist), at the joints of a longer chain, each added joint judged as the first
+/// (SegmentSplitOptions::max_chain_bones).
 /// \param face_labels #F segment per face (e.g. merge_segments' output).
 /// \param merge the merge that follows: a segment whose RMS residual is within its
 ///   rigid_tolerance is not cut, so no cut is merged back.
