@@ -3,6 +3,7 @@
 #include "meshseg/skeleton.h"
 
 #include "border_cycles.h"
+#include "solid_angle.h"
 #include "kabsch.h"
 #include "meshseg/errors.h"
 #include "meshseg/winding_number.h"
@@ -326,18 +327,6 @@ std::vector<int> tree_segments(const std::vector<std::vector<std::pair<int, int>
 /// nothing (a sheet): its root stays the area centre.
 constexpr double kMinTreeVolume = 1e-9;
 
-constexpr double kPi = 3.14159265358979323846;
-
-/// The signed solid angle of triangle (a, b, c) seen from the origin (Van Oosterom and
-/// Strackee), over 4 pi: its winding number there.
-double triangle_winding(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                        const Eigen::Vector3d& c) {
-  const double la = a.norm(), lb = b.norm(), lc = c.norm();
-  const double det = a.dot(b.cross(c));
-  const double den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
-  return std::atan2(det, den) / (2.0 * kPi);
-}
-
 /// The point of triangle (a, b, c) nearest p (Ericson, Real-Time Collision Detection 5.1.5).
 Eigen::Vector3d nearest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                     const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
@@ -411,7 +400,8 @@ bool volume_centre_root(const Mesh& mesh, const VectorXi& face_labels,
   double total = 0.0, best = -kInfinityArea;
   for (const int s : tree) {
     double w = 0.0;
-    for (const auto& t : solids[s]) w += triangle_winding(t[0] - centre, t[1] - centre, t[2] - centre);
+    for (const auto& t : solids[s])
+      w += detail::solid_angle(t[0], t[1], t[2], centre) / detail::kFourPi;
     w *= orientation;
     total += w;
     if (w > best) best = w, root = s;

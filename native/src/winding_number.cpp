@@ -3,6 +3,8 @@
 // same solid angles with far clusters of faces replaced by the fan over their boundary.
 #include "meshseg/winding_number.h"
 
+#include "solid_angle.h"
+
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -17,29 +19,20 @@
 namespace meshseg {
 namespace {
 
-constexpr double kFourPi = 4.0 * 3.14159265358979323846;
+using detail::kFourPi;
+using detail::solid_angle;
 /// Faces per leaf of the tree.
 constexpr int kLeafFaces = 16;
 /// Points of one winding_numbers() call from which the tree is built (its build costs about
 /// as much as this many points' sums over the faces).
 constexpr Eigen::Index kTreePoints = 8;
 
-/// Twice the signed solid angle of triangle (a, b, c) seen from p (half-angle atan2 form).
-inline double solid_angle2(const Eigen::Vector3d& pa, const Eigen::Vector3d& pb,
-                           const Eigen::Vector3d& pc, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d a = pa - p, b = pb - p, c = pc - p;
-  const double la = a.norm(), lb = b.norm(), lc = c.norm();
-  const double det = a.dot(b.cross(c));
-  const double den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
-  return 2.0 * std::atan2(det, den);
-}
-
 double winding_number_at(const Mesh& mesh, const Eigen::Vector3d& p) {
   const MatrixX3d& V = mesh.positions();
   const MatrixX3i& F = mesh.faces();
   double sum = 0.0;
   for (Eigen::Index f = 0; f < F.rows(); ++f)
-    sum += solid_angle2(V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(),
+    sum += solid_angle(V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(),
                         V.row(F(f, 2)).transpose(), p);
   return sum / kFourPi;
 }
@@ -151,12 +144,12 @@ double WindingNumberTree::operator()(const Eigen::Vector3d& p) const {
       // number at p is 0: the faces' solid angle is the fan's.
       const Eigen::Vector3d apex = 0.5 * (node.lo + node.hi);
       for (int i = node.cap_first; i < node.cap_first + node.cap_count; ++i)
-        sum += solid_angle2(apex, V_.row(cap_[i].first).transpose(),
+        sum += solid_angle(apex, V_.row(cap_[i].first).transpose(),
                             V_.row(cap_[i].second).transpose(), p);
     } else if (node.left < 0 || top + 2 > static_cast<int>(stack.size())) {
       for (int i = node.first; i < node.first + node.count; ++i) {
         const int f = order_[i];
-        sum += solid_angle2(V_.row(F_(f, 0)).transpose(), V_.row(F_(f, 1)).transpose(),
+        sum += solid_angle(V_.row(F_(f, 0)).transpose(), V_.row(F_(f, 1)).transpose(),
                             V_.row(F_(f, 2)).transpose(), p);
       }
     } else {

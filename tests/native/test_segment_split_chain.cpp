@@ -38,6 +38,20 @@ Eigen::Vector3d loop_centroid(const Mesh& mesh, const VertexPath& loop) {
   return c / static_cast<double>(loop.size());
 }
 
+/// The chain input of a smooth_chain's limb: the vertices above z = -1.6 (the base's end),
+/// their distance from that border, and a parent that stays at rest in every frame.
+detail::ChainInput limb_below_the_base(const Mesh& mesh, std::size_t num_frames) {
+  detail::ChainInput in;
+  in.dist.assign(mesh.num_vertices(), INFINITY);
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (mesh.positions()(v, 2) > -1.6)
+      in.members.push_back(v), in.dist[v] = mesh.positions()(v, 2) + 1.6;
+  in.parent.assign(num_frames, Eigen::Matrix<double, 12, 1>::Zero());
+  for (auto& p : in.parent) p(0) = p(4) = p(8) = 1.0;
+  in.border_blend = 0.03 * mesh.bbox_diagonal();
+  return in;
+}
+
 TEST(ChainFit, FindsTheKneeInsideASmoothlyBlendedLimb) {
   // A tube turning at z = -1 and at a knee at z = 0.5, both blended by linear blend skinning
   // over `band` on either side; the limb is every vertex above z = -1.6 (the top's blend inside
@@ -50,14 +64,7 @@ TEST(ChainFit, FindsTheKneeInsideASmoothlyBlendedLimb) {
     SCOPED_TRACE(band);
     const auto a = test::smooth_chain({-1.0, 0.5}, bend, twist, band);
     const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
-    detail::ChainInput in;
-    in.dist.assign(mesh.num_vertices(), INFINITY);
-    for (int v = 0; v < mesh.num_vertices(); ++v)
-      if (mesh.positions()(v, 2) > -1.6)
-        in.members.push_back(v), in.dist[v] = mesh.positions()(v, 2) + 1.6;
-    in.parent.assign(bend.size(), Eigen::Matrix<double, 12, 1>::Zero());
-    for (auto& p : in.parent) p(0) = p(4) = p(8) = 1.0;
-    in.border_blend = 0.03 * mesh.bbox_diagonal();
+    detail::ChainInput in = limb_below_the_base(mesh, bend.size());
     std::vector<double> levels;
     for (int i = 2; i <= 34; ++i) levels.push_back(0.1 * i);
     detail::ChainFit best;
@@ -209,14 +216,7 @@ TEST(ChainFit, ALongerChainFindsBothKneesOfALimbBendingInTwoPlaces) {
     const double band = 0.25;
     const auto a = test::smooth_chain({-1.0, 0.2, 1.0}, bend, twist, band);
     const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
-    detail::ChainInput in;
-    in.dist.assign(mesh.num_vertices(), INFINITY);
-    for (int v = 0; v < mesh.num_vertices(); ++v)
-      if (mesh.positions()(v, 2) > -1.6)
-        in.members.push_back(v), in.dist[v] = mesh.positions()(v, 2) + 1.6;
-    in.parent.assign(bend.size(), Eigen::Matrix<double, 12, 1>::Zero());
-    for (auto& p : in.parent) p(0) = p(4) = p(8) = 1.0;
-    in.border_blend = 0.03 * mesh.bbox_diagonal();
+    detail::ChainInput in = limb_below_the_base(mesh, bend.size());
     std::vector<double> levels;  // 0.2 apart: the knees at 1.8 and 2.6 among them
     for (int i = 1; i <= 17; ++i) levels.push_back(0.2 * i);
     detail::ChainFit two;
