@@ -169,8 +169,6 @@ VectorXd enclosed_volumes(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>&
 std::vector<Eigen::Vector3d> solid_principal_axes(const Mesh& mesh, const VectorXi& face_labels,
                                                   const MatrixX3d& nodes, double diag) {
   const int S = static_cast<int>(nodes.rows());
-  const MatrixX3i& F = mesh.faces();
-  const MatrixX3d& X = mesh.positions();
   std::vector<double> volume(S, 0.0);
   std::vector<Eigen::Vector3d> first(S, Eigen::Vector3d::Zero());
   std::vector<Eigen::Matrix3d> second(S, Eigen::Matrix3d::Zero());
@@ -184,21 +182,9 @@ std::vector<Eigen::Vector3d> solid_principal_axes(const Mesh& mesh, const Vector
     second[s] += v / 20.0 *
                  (p * p.transpose() + q * q.transpose() + r * r.transpose() + sum * sum.transpose());
   };
-  for (int f = 0; f < F.rows(); ++f)
-    add_tet(face_labels(f), X.row(F(f, 0)).transpose(), X.row(F(f, 1)).transpose(),
-            X.row(F(f, 2)).transpose());
-  const auto borders = border_cycles(mesh, face_labels, S);
+  detail::for_each_solid_triangle(mesh, face_labels, border_cycles(mesh, face_labels, S), add_tet);
   std::vector<Eigen::Vector3d> axes(S, Eigen::Vector3d::Zero());
   for (int s = 0; s < S; ++s) {
-    for (const auto& cycle : borders[s]) {  // capped by a fan, against the faces' direction
-      Eigen::Vector3d c = Eigen::Vector3d::Zero();
-      for (const int u : cycle) c += X.row(u).transpose();
-      c /= static_cast<double>(cycle.size());
-      for (std::size_t i = 0; i < cycle.size(); ++i) {
-        const int a = cycle[i], b = cycle[(i + 1) % cycle.size()];
-        add_tet(s, X.row(b).transpose(), X.row(a).transpose(), c);
-      }
-    }
     if (!(volume[s] > 1e-6 * diag * diag * diag)) continue;
     const Eigen::Vector3d mean = first[s] / volume[s];
     const Eigen::Matrix3d cov = second[s] / volume[s] - mean * mean.transpose();

@@ -351,58 +351,40 @@ Eigen::Vector3d nearest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vecto
   return a + ab * (vb / sum) + ac * (vc / sum);
 }
 
-/// The triangles of each segment's solid: its faces and, over each cycle of its border, a fan to
-/// the cycle's centroid against the faces' direction (the cap where a neighbour or a hole is).
-/// Two neighbours' caps over their shared cycle cancel, so a tree's solid is the sum of its
-/// segments'.
-std::vector<std::vector<std::array<Eigen::Vector3d, 3>>> segment_solids(
-    const Mesh& mesh, const VectorXi& face_labels, int S) {
-  const MatrixX3i& F = mesh.faces();
-  const MatrixX3d& X = mesh.positions();
-  std::vector<std::vector<std::array<Eigen::Vector3d, 3>>> solids(S);
-  for (int f = 0; f < F.rows(); ++f)
-    solids[face_labels(f)].push_back({X.row(F(f, 0)).transpose(), X.row(F(f, 1)).transpose(),
-                                      X.row(F(f, 2)).transpose()});
-  const auto borders = detail::border_cycles(mesh, face_labels, S);
-  for (int s = 0; s < S; ++s)
-    for (const auto& cycle : borders[s]) {
-      Eigen::Vector3d c = Eigen::Vector3d::Zero();
-      for (const int u : cycle) c += X.row(u).transpose();
-      c /= static_cast<double>(cycle.size());
-      for (std::size_t i = 0; i < cycle.size(); ++i)
-        solids[s].push_back({X.row(cycle[(i + 1) % cycle.size()]).transpose(),
-                             X.row(cycle[i]).transpose(), c});
-    }
-  return solids;
-}
-
 /// The root of a tree at its volume centre: its segments' solids' signed-tetrahedra centroid;
 /// when that is inside (the tree's winding number there at least 0.5), the segment whose solid
 /// winds most about it, else the segment of the tree's face nearest it, and that point. False
 /// when the tree encloses no volume.
 bool volume_centre_root(const Mesh& mesh, const VectorXi& face_labels,
-                        const std::vector<std::vector<std::array<Eigen::Vector3d, 3>>>& solids,
+                        const std::vector<std::vector<std::vector<int>>>& borders,
                         const std::vector<int>& tree, int& root, Eigen::Vector3d& head) {
   const Eigen::Vector3d o = mesh.positions().colwise().mean().transpose();
+  std::vector<bool> in_tree(borders.size(), false);
+  for (const int s : tree) in_tree[s] = true;
   double volume = 0.0;
   Eigen::Vector3d first = Eigen::Vector3d::Zero();
-  for (const int s : tree)
-    for (const auto& t : solids[s]) {
-      const Eigen::Vector3d p = t[0] - o, q = t[1] - o, r = t[2] - o;
-      const double v = p.dot(q.cross(r)) / 6.0;
-      volume += v;
-      first += v * (p + q + r) / 4.0;
-    }
+  detail::for_each_solid_triangle(
+      mesh, face_labels, borders,
+      [&](int s, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+        if (!in_tree[s]) return;
+        const Eigen::Vector3d p = a - o, q = b - o, r = c - o;
+        const double v = p.dot(q.cross(r)) / 6.0;
+        volume += v;
+        first += v * (p + q + r) / 4.0;
+      });
   const double diag = mesh.bbox_diagonal();
   if (!(std::abs(volume) > kMinTreeVolume * diag * diag * diag)) return false;
   const Eigen::Vector3d centre = o + first / volume;
   const double orientation = volume > 0.0 ? 1.0 : -1.0;  // faces inward: windings negative
+  std::vector<double> winding(borders.size(), 0.0);
+  detail::for_each_solid_triangle(
+      mesh, face_labels, borders,
+      [&](int s, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+        if (in_tree[s]) winding[s] += detail::solid_angle(a, b, c, centre) / detail::kFourPi;
+      });
   double total = 0.0, best = -kInfinityArea;
   for (const int s : tree) {
-    double w = 0.0;
-    for (const auto& t : solids[s])
-      w += detail::solid_angle(t[0], t[1], t[2], centre) / detail::kFourPi;
-    w *= orientation;
+    const double w = orientation * winding[s];
     total += w;
     if (w > best) best = w, root = s;
   }
@@ -411,8 +393,6 @@ bool volume_centre_root(const Mesh& mesh, const VectorXi& face_labels,
   // Outside (a bent or hollow body): the tree's surface point nearest the centre.
   const MatrixX3i& F = mesh.faces();
   const MatrixX3d& X = mesh.positions();
-  std::vector<bool> in_tree(solids.size(), false);
-  for (const int s : tree) in_tree[s] = true;
   double nearest = kInfinityArea;
   for (int f = 0; f < F.rows(); ++f) {
     if (!in_tree[face_labels(f)]) continue;
@@ -444,8 +424,8 @@ std::pair<std::vector<int>, std::vector<int>> root_forest(
   std::stable_sort(by_area.begin(), by_area.end(),
                    [&](int a, int b) { return out.segment_area(a) > out.segment_area(b); });
   std::vector<bool> placed(S, false);
-  std::vector<std::vector<std::array<Eigen::Vector3d, 3>>> solids;
-  if (options.root_at_volume_centre) solids = segment_solids(mesh, face_labels, S);
+  std::vector<std::vector<std::vector<int>>> borders;
+  if (options.root_at_volume_centre) borders = detail::border_cycles(mesh, face_labels, S);
   std::vector<Eigen::Vector3d> heads;
   for (const int largest : by_area) {
     if (placed[largest]) continue;
@@ -453,7 +433,7 @@ std::pair<std::vector<int>, std::vector<int>> root_forest(
     if (options.root_at_volume_centre) {
       // NaN: the root's node (filled in once the nodes are placed).
       Eigen::Vector3d head = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-      volume_centre_root(mesh, face_labels, solids, tree_segments(adjacent, largest), root, head);
+      volume_centre_root(mesh, face_labels, borders, tree_segments(adjacent, largest), root, head);
       heads.push_back(head);
     }
     out.roots.push_back(root);
