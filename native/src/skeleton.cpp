@@ -267,21 +267,33 @@ std::vector<std::vector<std::pair<int, int>>> spanning_forest(
   return adjacent;
 }
 
-/// The segment at the area centre of the tree holding `start` (marked in `placed`): the one
-/// whose removal leaves the least area in any one remaining piece (a weighted tree centroid),
-/// the larger on a tie. A torso among its limbs, the middle of a chain: the root bone sits
-/// near the body's centre, not at one end of it.
-int central_segment(const std::vector<std::vector<std::pair<int, int>>>& adjacent,
-                    const VectorXd& area, int start, std::vector<bool>& placed) {
-  std::vector<int> order{start}, parent{-1};
+/// The segments of one tree, breadth first from its first, each with the index in `order` of
+/// the segment it was reached from (-1 for the first).
+struct TreeOrder {
+  std::vector<int> order, parent;
+};
+
+/// The tree holding `start`, its segments marked in `placed` (none of them marked before).
+TreeOrder breadth_first(const std::vector<std::vector<std::pair<int, int>>>& adjacent, int start,
+                        std::vector<bool>& placed) {
+  TreeOrder tree{{start}, {-1}};
   placed[start] = true;
-  for (std::size_t i = 0; i < order.size(); ++i)
-    for (const auto& [t, c] : adjacent[order[i]])
+  for (std::size_t i = 0; i < tree.order.size(); ++i)
+    for (const auto& [t, c] : adjacent[tree.order[i]])
       if (!placed[t]) {
         placed[t] = true;
-        order.push_back(t);
-        parent.push_back(static_cast<int>(i));
+        tree.order.push_back(t);
+        tree.parent.push_back(static_cast<int>(i));
       }
+  return tree;
+}
+
+/// The segment at the area centre of a tree: the one whose removal leaves the least area in any
+/// one remaining piece (a weighted tree centroid), the larger on a tie. A torso among its limbs,
+/// the middle of a chain: the root bone sits near the body's centre, not at one end of it.
+int central_segment(const TreeOrder& tree, const VectorXd& area) {
+  const std::vector<int>& order = tree.order;
+  const std::vector<int>& parent = tree.parent;
   const int n = static_cast<int>(order.size());
   std::vector<double> below(n, 0.0), largest_child(n, 0.0);
   double total = 0.0;
@@ -306,21 +318,6 @@ int central_segment(const std::vector<std::vector<std::pair<int, int>>>& adjacen
     }
   }
   return order[best];
-}
-
-/// The segments of the tree holding `start`, breadth first.
-std::vector<int> tree_segments(const std::vector<std::vector<std::pair<int, int>>>& adjacent,
-                               int start) {
-  std::vector<int> order{start};
-  std::vector<bool> seen(adjacent.size(), false);
-  seen[start] = true;
-  for (std::size_t i = 0; i < order.size(); ++i)
-    for (const auto& [t, c] : adjacent[order[i]])
-      if (!seen[t]) {
-        seen[t] = true;
-        order.push_back(t);
-      }
-  return order;
 }
 
 /// A tree whose capped solid's volume is below this fraction of the diagonal cubed encloses
@@ -429,11 +426,12 @@ std::pair<std::vector<int>, std::vector<int>> root_forest(
   std::vector<Eigen::Vector3d> heads;
   for (const int largest : by_area) {
     if (placed[largest]) continue;
-    int root = central_segment(adjacent, out.segment_area, largest, placed);
+    const TreeOrder tree = breadth_first(adjacent, largest, placed);
+    int root = central_segment(tree, out.segment_area);
     if (options.root_at_volume_centre) {
       // NaN: the root's node (filled in once the nodes are placed).
       Eigen::Vector3d head = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-      volume_centre_root(mesh, face_labels, borders, tree_segments(adjacent, largest), root, head);
+      volume_centre_root(mesh, face_labels, borders, tree.order, root, head);
       heads.push_back(head);
     }
     out.roots.push_back(root);
