@@ -29,6 +29,10 @@ raw=build/wheel-raw
 rm -rf "$raw"
 echo "build_wheel.sh: building (the first build compiles the C++ core: minutes)" >&2
 start=$SECONDS
+# Through ccache when there (scripts/setup.sh installs it): the core's objects are then those
+# of the developer build (same compiler name, flags and absolute paths), not compiled again.
+launcher=${CMAKE_CXX_COMPILER_LAUNCHER-$(command -v ccache || true)}
+CXX=${CXX:-g++} CMAKE_CXX_COMPILER_LAUNCHER=$launcher \
 CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc)} \
   "$tools/bin/python" -m pip wheel . --no-deps --no-build-isolation -q -w "$raw" \
   --config-settings=build-dir=build/wheel-dist >&2

@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-PACKAGES=(cmake g++ make
+PACKAGES=(cmake g++ make ccache
           libopenmesh-dev libeigen3-dev pybind11-dev python3-dev python3-venv python3-numpy python3-pytest python3-distributed
           libembree-dev libtbb-dev libgtest-dev libcgal-dev blender)
 
@@ -27,7 +27,11 @@ fi
 BUILD_DIR=${MESHSEG_BUILD_DIR:-build}
 if [[ ! -f "$BUILD_DIR/CMakeCache.txt" ]]; then
   echo "setup: configuring the build in $BUILD_DIR/ (Release)"
-  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=/usr/bin/python3 >/dev/null
+  # Through ccache, as g++ (the name scripts/build_wheel.sh's Ninja build uses): the wheel's
+  # build then reuses these objects of the C++ core instead of compiling them again.
+  launcher=$(command -v ccache || true)
+  CXX=${CXX:-g++} cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release \
+    ${launcher:+-DCMAKE_CXX_COMPILER_LAUNCHER=$launcher} -DPython_EXECUTABLE=/usr/bin/python3 >/dev/null
   echo "setup: building the library, the Python module and the tests (a few minutes the first time)"
 fi
 log=$(mktemp)
