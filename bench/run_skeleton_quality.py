@@ -51,6 +51,7 @@ from meshseg.cli_options import option_values  # noqa: E402
 from meshseg.animation import extract_skeleton  # noqa: E402
 from meshseg.animation_io import load_sequence, natural_key, read_mesh_frames  # noqa: E402
 from meshseg.mesh import load_mesh  # noqa: E402
+from meshseg.polygons import connected_components  # noqa: E402
 
 DATA = os.path.join(os.path.dirname(ROOT), "shared", "data", "animations")
 GT_MODELS = ["cylinder", "cheburashka", "cow"]
@@ -180,18 +181,9 @@ def volume_centre(V, F):
     _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
     border = edges[counts[inverse.ravel()] == 1]
     if len(border):
-        # Hole loops: connected components of the border edges (union-find on vertices).
-        parent = {int(v): int(v) for v in border.ravel()}
-
-        def find(v):
-            while parent[v] != v:
-                parent[v] = parent[parent[v]]
-                v = parent[v]
-            return v
-
-        for a, b in border:
-            parent[find(int(a))] = find(int(b))
-        loop = np.array([find(int(a)) for a in border[:, 0]])
+        # Hole loops: connected components of the border edges' vertices.
+        component = connected_components(border.ravel(), border)
+        loop = np.array([component[int(a)] for a in border[:, 0]])
         for r in np.unique(loop):
             e = border[loop == r]
             c = V[np.unique(e)].mean(axis=0)

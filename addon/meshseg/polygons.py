@@ -213,6 +213,24 @@ def _vertex_labels(mesh, polygon_labels, polygon_areas, num_segments):
     return out
 
 
+def connected_components(nodes, links):
+    """{node: component} over `nodes` (integers) joined by `links` (pairs of them), each
+    component named by its smallest node (union-find)."""
+    parent = {int(n): int(n) for n in nodes}
+
+    def find(n):
+        while parent[n] != n:
+            parent[n] = parent[parent[n]]
+            n = parent[n]
+        return n
+
+    for a, b in links:
+        ra, rb = find(int(a)), find(int(b))
+        if ra != rb:
+            parent[max(ra, rb)] = min(ra, rb)
+    return {n: find(n) for n in parent}
+
+
 def nearest_vertices(V, queries, candidates):
     """Index (into V) of the nearest candidate vertex for each query vertex (brute force: loose
     vertices are few; chunks keep the distance matrix near 16 M entries)."""

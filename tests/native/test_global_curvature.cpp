@@ -11,10 +11,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <functional>
 #include <iostream>
 #include <limits>
 #include <queue>
@@ -211,31 +209,16 @@ TEST(GlobalCurvature, RejectsInvalidInput) {
   EXPECT_THROW(global_curvature(mesh, H, infinite), InvalidInput);
 }
 
-/// Time of the fastest of `repeats` calls of f, in seconds.
-double fastest_seconds(int repeats, const std::function<void()>& f) {
-  double best = std::numeric_limits<double>::infinity();
-  for (int r = 0; r < repeats; ++r) {
-    const auto start = std::chrono::steady_clock::now();
-    f();
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  }
-  return best;
-}
-
-TEST(SharedData, Princeton284CurvatureTimingAndGlobalCurvatureAccuracy) {
+TEST(SharedData, Princeton284GlobalCurvatureMatchesTheExactDefinition) {
   const std::string path = std::string(MESHSEG_SHARED_DATA) + "/princeton-seg/off/284.off";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared data at " << path;
   const LoadedMesh loaded = load_mesh_file(path);
   const Mesh mesh = Mesh::from_arrays(loaded.V, loaded.F);
 
-  PrincipalCurvatures c;
-  const double curvature_seconds = fastest_seconds(3, [&] { c = principal_curvatures(mesh); });
+  // Their times: bench/bench_features.cpp.
+  const PrincipalCurvatures c = principal_curvatures(mesh);
   const VectorXd H = 0.5 * (c.k1 + c.k2);
-  VectorXd G;
-  const double global_seconds = fastest_seconds(3, [&] { G = global_curvature(mesh, H); });
-  std::cout << "[ info     ] 284.off, " << mesh.num_vertices()
-            << " vertices: principal_curvatures " << curvature_seconds
-            << " s, global_curvature " << global_seconds << " s (fastest of 3)\n";
+  const VectorXd G = global_curvature(mesh, H);
   EXPECT_TRUE(c.k1.allFinite());
   EXPECT_TRUE(c.k2.allFinite());
   EXPECT_TRUE(G.allFinite());

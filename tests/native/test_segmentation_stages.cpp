@@ -197,22 +197,28 @@ TEST(SegmentationStages, InOrderTheyGiveWhatSegmentGivesOnAProceduralMesh) {
   EXPECT_EQ(level.labels.face_labels, by_stages.labels.face_labels);
 }
 
-TEST(SegmentationStages, InOrderTheyGiveWhatSegmentGivesOnAPrincetonModel) {
+// One test per option set, so that GoogleTest's shards (scripts/test_sanitize.sh runs one per
+// core under ASan, where this model's seven sets take most of the run) share them out.
+class SegmentationStagesOnAPrincetonModel : public testing::TestWithParam<int> {};
+
+TEST_P(SegmentationStagesOnAPrincetonModel, InOrderTheyGiveWhatSegmentGives) {
   const auto off = std::filesystem::path(MESHSEG_SHARED_DATA) / "princeton-seg" / "off" / "1.off";
   if (!std::filesystem::exists(off)) GTEST_SKIP() << "no shared data at " << off;
   const auto loaded = load_mesh_file(off.string());
   const Mesh mesh = Mesh::from_arrays(loaded.V, loaded.F);
   const VectorXd H = concavity(mesh, 4.0, 0.3);
-  for (const auto& options : option_sets()) {
-    SCOPED_TRACE(testing::Message() << "levels " << options.levels << " thesis "
-                                    << options.thesis_pipeline << " score "
-                                    << options.score_added_loops << " merge "
-                                    << options.merge_weak_boundaries);
-    const auto s = segment(mesh, H, options);
-    EXPECT_GE(s.boundary_loops.size(), 1u);
-    expect_same(segment_by_stages(mesh, H, options), s);
-  }
+  const auto options = option_sets().at(GetParam());
+  SCOPED_TRACE(testing::Message() << "levels " << options.levels << " thesis "
+                                  << options.thesis_pipeline << " score "
+                                  << options.score_added_loops << " merge "
+                                  << options.merge_weak_boundaries);
+  const auto s = segment(mesh, H, options);
+  EXPECT_GE(s.boundary_loops.size(), 1u);
+  expect_same(segment_by_stages(mesh, H, options), s);
 }
+
+INSTANTIATE_TEST_SUITE_P(EveryOptionSet, SegmentationStagesOnAPrincetonModel,
+                         testing::Range(0, static_cast<int>(option_sets().size())));
 
 TEST(SegmentationStages, BoundedCompletionGivesTheUnboundedResultUnderNoise) {
   // Noise in H makes many short open contours: their bounded completion searches are cut at

@@ -4,6 +4,7 @@
 
 #include "meshseg/errors.h"
 #include "meshseg/mesh.h"
+#include "meshseg/mesh_io.h"
 #include "meshseg/shape_diameter.h"
 #include "sdf_test_meshes.h"
 
@@ -12,7 +13,6 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -301,43 +301,14 @@ TEST(ShapeDiameter, RejectsOptionsOutOfRange) {
   }
 }
 
-/// Minimal OFF reader for the timing test (triangles only).
-bool read_off(const std::string& path, TriangleArrays& out) {
-  std::ifstream in(path);
-  std::string header;
-  if (!(in >> header) || header != "OFF") return false;
-  long nv = 0, nf = 0, ne = 0;
-  if (!(in >> nv >> nf >> ne)) return false;
-  out.V.resize(nv, 3);
-  out.F.resize(nf, 3);
-  for (long i = 0; i < nv; ++i)
-    if (!(in >> out.V(i, 0) >> out.V(i, 1) >> out.V(i, 2))) return false;
-  for (long i = 0; i < nf; ++i) {
-    int n = 0;
-    if (!(in >> n) || n != 3 || !(in >> out.F(i, 0) >> out.F(i, 1) >> out.F(i, 2))) return false;
-  }
-  return true;
-}
-
-TEST(ShapeDiameter, TimingOnPrincetonModel284) {
+TEST(ShapeDiameter, FiniteWithAHitOnAlmostEveryFaceOfPrincetonModel284) {
   const std::string path = std::string(MESHSEG_SHARED_DATA) + "/princeton-seg/off/284.off";
-  TriangleArrays arrays;
   if (!std::ifstream(path).good()) GTEST_SKIP() << path << " not found (shared data absent)";
-  ASSERT_TRUE(read_off(path, arrays)) << "cannot parse " << path;
-  const Mesh mesh = make_mesh(arrays);
-  std::vector<double> seconds;
-  ShapeDiameter s;
-  for (int run = 0; run < 5; ++run) {
-    const auto start = std::chrono::steady_clock::now();
-    s = shape_diameter(mesh);
-    seconds.push_back(
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  }
-  std::sort(seconds.begin(), seconds.end());
+  const LoadedMesh loaded = load_mesh_file(path);
+  const Mesh mesh = Mesh::from_arrays(loaded.V, loaded.F);
+  const ShapeDiameter s = shape_diameter(mesh);  // its time: bench/bench_features.cpp
   int with_hit = 0;
   for (Eigen::Index f = 0; f < s.face_has_hit.size(); ++f) with_hit += s.face_has_hit(f);
-  std::cout << "[ timing ] shape_diameter on 284.off (" << mesh.num_faces() << " faces): median "
-            << seconds[seconds.size() / 2] << " s, faces with a hit " << with_hit << "\n";
   expect_all_finite(s);
   EXPECT_GT(with_hit, 0.95 * mesh.num_faces());
 }

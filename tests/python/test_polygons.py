@@ -4,7 +4,7 @@ vertices and edges; labels mapped back per polygon and per vertex."""
 import numpy as np
 import pytest
 
-from meshseg.polygons import PolygonMesh, segment_polygon_mesh, triangle_areas
+from meshseg.polygons import PolygonMesh, connected_components, segment_polygon_mesh, triangle_areas
 
 
 def waisted_tube(rings=60, around=24, length=4.0):
@@ -133,3 +133,9 @@ def test_stage_callback_can_cancel():
     with pytest.raises(Cancelled):
         segment_polygon_mesh(polygon_mesh(V, polygons), on_stage=on_stage)
     assert stages == ["features", "segmentation"]
+
+
+def test_connected_components_name_each_part_by_its_smallest_node():
+    # Two chains linked out of order and a node with no link.
+    parts = connected_components([7, 3, 5, 9, 1, 4], [(9, 5), (7, 3), (5, 1), (3, 7)])
+    assert parts == {7: 3, 3: 3, 5: 1, 9: 1, 1: 1, 4: 4}

@@ -22,7 +22,7 @@ import numpy as np
 from bpy.props import IntProperty
 from bpy.types import Operator
 
-from ..polygons import compact_triangles
+from ..polygons import compact_triangles, connected_components
 from ..progress import Stopwatch
 from ..segmentation import segment_colors
 from . import interest_edges, mesh_io
@@ -192,23 +192,6 @@ def edge_polygons(loop_edge, loop_polygon, num_edges):
     return out
 
 
-def polygon_components(polygons, links):
-    """{polygon: component} over `polygons` joined by `links` (pairs of polygons)."""
-    parent = {int(p): int(p) for p in polygons}
-
-    def find(p):
-        while parent[p] != p:
-            parent[p] = parent[parent[p]]
-            p = parent[p]
-        return p
-
-    for a, b in links:
-        ra, rb = find(int(a)), find(int(b))
-        if ra != rb:
-            parent[max(ra, rb)] = min(ra, rb)
-    return {p: find(p) for p in parent}
-
-
 def split_labels(vertex_labels, polygon_labels, polygon_area, loop_vertex, loop_polygon,
                  edge_pairs, cut_edges):
     """Labels with the segment that the edges `cut_edges` lie in cut along them: the smaller
@@ -228,10 +211,10 @@ def split_labels(vertex_labels, polygon_labels, polygon_area, loop_vertex, loop_
     both = (edge_pairs[:, 1] >= 0)
     same = both & (polygon_labels[edge_pairs[:, 0]] == segment) \
         & (polygon_labels[np.maximum(edge_pairs[:, 1], 0)] == segment)
-    before = polygon_components(members, edge_pairs[same])
+    before = connected_components(members, edge_pairs[same])
     is_cut = np.zeros(len(edge_pairs), dtype=bool)
     is_cut[cut_edges] = True
-    after = polygon_components(members, edge_pairs[same & ~is_cut])
+    after = connected_components(members, edge_pairs[same & ~is_cut])
     count_before, count_after = len(set(before.values())), len(set(after.values()))
     if count_after == count_before:
         raise FixError(f"the painted loop does not cut segment {segment} in two: paint a closed "
