@@ -418,25 +418,38 @@ bool closed_trail(const Mesh& mesh, const VertexPath& t) {
                               .is_valid();
 }
 
-/// The area of the faces reachable from segment `from`'s faces without entering segment
-/// `blocked`'s (the side of their border that `from` is on).
-double side_area(const Splitter& sp, int from, int blocked) {
+/// The faces reachable from segment `from`'s faces without entering segment `blocked`'s (the
+/// side of their border that `from` is on), by shared edges.
+std::vector<char> side_of(const Splitter& sp, int from, int blocked) {
   const int nf = sp.mesh.num_faces();
   std::vector<char> seen(nf, 0);
   std::vector<int> stack;
   for (int f = 0; f < nf; ++f)
     if (sp.label[f] == from) seen[f] = 1, stack.push_back(f);
-  double area = 0.0;
   while (!stack.empty()) {
     const int f = stack.back();
     stack.pop_back();
-    area += sp.mesh.face_areas()(f);
     for (const auto gh : sp.mesh.om().ff_range(sp.mesh.om().face_handle(f))) {
       const int g = gh.idx();
       if (!seen[g] && sp.label[g] != blocked) seen[g] = 1, stack.push_back(g);
     }
   }
-  return area;
+  return seen;
+}
+
+/// The areas on either side of the border between segment `part` and its neighbour `parent`:
+/// first the faces reachable from the parent without entering the part, then those reachable
+/// from the part without entering the parent and not from the parent's side (a part bordering
+/// other segments too, a head that an arm touches beside its neck, reaches round through them
+/// to the whole body: that body is the parent's side, not the part's).
+std::pair<double, double> side_areas(const Splitter& sp, int part, int parent) {
+  const std::vector<char> theirs = side_of(sp, parent, part), own = side_of(sp, part, parent);
+  std::pair<double, double> out{0.0, 0.0};
+  for (int f = 0; f < sp.mesh.num_faces(); ++f) {
+    if (theirs[f]) out.first += sp.mesh.face_areas()(f);
+    else if (own[f]) out.second += sp.mesh.face_areas()(f);
+  }
+  return out;
 }
 
 /// A chain fitted inside one part of a limb's end, hanging from the vertices `parent`: its best
@@ -596,7 +609,8 @@ int try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m,
   // the head, a paw from the rest of the leg and the body). On the larger side (the body, the
   // bend at the border blended into it) a chain fits that blend with a band just under the
   // border: a second joint beside the true one.
-  if (side_area(sp, parent, s) <= side_area(sp, s, parent)) return 0;
+  const auto [parent_side, own_side] = side_areas(sp, s, parent);
+  if (parent_side <= own_side) return 0;
   const Members parent_members = members_of(sp, parent, vlabel);
   const int stride = chain_stride(sp, m.vertices.size());
   const int K = (sp.K + stride - 1) / stride;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include "../../native/src/chain_fit.h"  // private: the chain fit stage itself
@@ -171,6 +172,33 @@ TEST(SplitNonrigidSegments, AChainCutGoesIntoALimbEndLargerThanTheSegmentItHangs
     ASSERT_EQ(split.num_splits, 1);
     ASSERT_EQ(split.loops.size(), 1u);
     EXPECT_LT((loop_centroid(mesh, split.loops[0]) - a.joints[1]).norm(), 0.015 * mesh.bbox_diagonal());
+  }
+}
+
+TEST(SplitNonrigidSegments, ALimbEndTouchingAnotherSegmentBesideItsBorderStillGetsItsChain) {
+  // The limb, thigh and base of the test above, and a narrow strip down the tube's side (within
+  // 20 degrees of +x, -1.5 < z < 0.26: a hand resting on the body beside a head's neck) that
+  // borders all three. The limb's main border is still the thigh's; from the limb, without
+  // entering the thigh, the strip leads round to the base, but that is the thigh's side of the
+  // border (reached from it too), so the limb's own side is itself, smaller than the rest, and
+  // it gets its knee. Counting what the strip leads to on the limb's side makes the sides
+  // compare the limb with the thigh, and the chain is refused.
+  const double top = 0.2, knee = 0.8, hip = -1.0;
+  const std::vector<std::vector<double>> bend = top_turns_and_small_knee_turns();
+  const std::vector<std::vector<double>> twist(bend.size(), {0.0, 0.0});
+  for (const double band : {0.5, 0.8}) {
+    SCOPED_TRACE(band);
+    auto a = test::smooth_chain({top, knee}, bend, twist, band);
+    a.face_labels = test::labels_by_centroid(a.mesh, [&](const Eigen::Vector3d& c) {
+      if (std::abs(std::atan2(c.y(), c.x())) < 20 * kDegree && c.z() > -1.5 && c.z() < 0.26) return 3;
+      return c.z() > top ? 2 : c.z() > hip ? 1 : 0;
+    });
+    const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+    const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
+    double at_knee = INFINITY;
+    for (const auto& loop : split.loops)
+      at_knee = std::min(at_knee, (loop_centroid(mesh, loop) - a.joints[1]).norm());
+    EXPECT_LT(at_knee, 0.015 * mesh.bbox_diagonal());
   }
 }
 
