@@ -268,4 +268,45 @@ TEST(ChainFit, ALongerChainFindsBothKneesOfALimbBendingInTwoPlaces) {
   }
 }
 
+/// Nine frames whose limb top turns by up to 60 degrees and whose two knees by 16-20 degrees,
+/// alone and together.
+std::vector<std::vector<double>> top_turns_and_two_small_knee_turns() {
+  const double deg = kDegree;
+  return {{0, 0, 0},           {40 * deg, 0, 0},          {-50 * deg, 0, 0},
+          {0, 20 * deg, 0},    {0, 0, 20 * deg},          {30 * deg, -17.6 * deg, 16 * deg},
+          {-20 * deg, 16 * deg, -20 * deg}, {60 * deg, 0, 0}, {0, 0, 0}};
+}
+
+TEST(SplitNonrigidSegments, ALimbBendingAtTwoKneesGetsAThreeBoneChain) {
+  // The limb of AChainCutGivesAKneeThatNoRigidCutFinds (z > 0.2, one segment, its top turning
+  // at its border with the base) with two knees, at z = 0.8 and z = 1.4, each turning by 16-20
+  // degrees in a few frames, every joint blended over `band` on either side: no rigid cut
+  // takes a knee (the bends are small and blended), one two-bone chain leaves more than its
+  // residual limit, and a three-bone chain has both knees. With max_chain_bones = 2 the
+  // two-bone chain is refused on its residual and the limb is not cut.
+  const double top = 0.2, knee1 = 0.8, knee2 = 1.4;
+  const std::vector<std::vector<double>> bend = top_turns_and_two_small_knee_turns();
+  const std::vector<std::vector<double>> twist(bend.size(), {0.0, 0.0, 0.0});
+  for (const double band : {0.25, 0.35, 0.5}) {
+    SCOPED_TRACE(band);
+    auto a = test::smooth_chain({top, knee1, knee2}, bend, twist, band);
+    a.face_labels =
+        test::labels_by_centroid(a.mesh, [&](const Eigen::Vector3d& c) { return c.z() > top ? 1 : 0; });
+    const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+    const double diagonal = mesh.bbox_diagonal();
+    const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
+    EXPECT_GE(split.num_splits, 2);  // 3-4 bones in the limb
+    EXPECT_LE(split.num_splits, 3);
+    for (const int j : {1, 2}) {
+      double nearest = INFINITY;
+      for (const auto& loop : split.loops)
+        nearest = std::min(nearest, (loop_centroid(mesh, loop) - a.joints[j]).norm());
+      EXPECT_LT(nearest, 0.015 * diagonal) << "knee " << j;
+    }
+    SegmentSplitOptions two_bones;
+    two_bones.max_chain_bones = 2;
+    EXPECT_EQ(split_nonrigid_segments(mesh, a.frames, a.face_labels, {}, two_bones).num_splits, 0);
+  }
+}
+
 }  // namespace
