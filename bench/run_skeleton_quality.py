@@ -9,7 +9,8 @@ Prints one table:
   tails, reference frame = rest mesh) as % of the rest mesh's bounding-box diagonal: mean and
   max; "extra" counts extracted joints that are nobody's nearest joint; "bmean/bmax": the
   same to the nearest bone head or tail of the rig only (the armature the add-on builds, after
-  refine_rig). Goal (issue 17): mean <= 3%, max <= 6%. --joints prints one line per true joint
+  refine_rig; "+rmean/+rmax": with the non-deforming root bones' ends too). Goal (issue 17):
+  mean <= 3%, max <= 6%. --joints prints one line per true joint
   (its distance, the nearest skeleton point and the nearest bone end).
 * crane, pdance, cat-poses, lion-poses, horse-collapse: segments, joints, rig error (RMS, %
   of the diagonal; goal <= 1.5% on crane and pdance) and the articulated flag (horse-collapse,
@@ -19,8 +20,9 @@ Every row also gives the cuts made by motion (split_nonrigid_segments), the smal
 the enclosed volume to the reference frame's (the articulated flag's volume test), the bone
 samples (9 per bone) outside the rest mesh before / after place_bones_inside ("out", the
 winding number computed here in numpy, independently of the C++ one, after; the C++ count
-before), how many bones got a ".L" / ".R" name ("LR") and "root%": the distance from the root
-bone (the segment head-tail) to the rest mesh's volume centre, % of the diagonal (goal: the
+before; every bone's, the root bones' too), how many bones got a ".L" / ".R" name ("LR") and
+"root%": the distance from the root bone (the segment head-tail; the non-deforming root bone
+when the rig has one, option root_bone) to the rest mesh's volume centre, % of the diagonal (goal: the
 root inside the body near its centre). The centre is the centroid of the signed tetrahedra
 over the faces, each hole capped by a fan to its border's centroid; when it lies outside the
 mesh (winding number below 0.5: a bent or hollow body), the distance is to the surface point
@@ -102,10 +104,13 @@ def skeleton_points(result):
     return np.concatenate([result.C, result.bone_tails])
 
 
-def bone_end_errors(result, true_joints, diagonal):
+def bone_end_errors(result, true_joints, diagonal, root_bones=False):
     """Distance of every true joint to the nearest bone head or tail of the rig (% of the
-    diagonal): the armature an animator gets, without the segment nodes."""
+    diagonal): the armature an animator gets, without the segment nodes; root_bones: the
+    non-deforming root bones' ends too."""
     points = np.concatenate([result.bone_heads, result.bone_tails])
+    if root_bones:
+        points = np.concatenate([points, result.root_bone_heads, result.root_bone_tails])
     d = np.linalg.norm(true_joints[:, None] - points[None], axis=2)
     return d.min(axis=1) / diagonal * 100
 
@@ -164,8 +169,11 @@ def winding_numbers(V, F, points):
 
 
 def bone_samples_outside(V, F, result, per_bone=9):
+    """Samples outside the rest mesh, of per_bone along every bone (the root bones too)."""
     t = np.linspace(0, 1, per_bone)[None, :, None]
-    points = (result.bone_heads[:, None] * (1 - t) + result.bone_tails[:, None] * t).reshape(-1, 3)
+    heads = np.concatenate([result.bone_heads, result.root_bone_heads])
+    tails = np.concatenate([result.bone_tails, result.root_bone_tails])
+    points = (heads[:, None] * (1 - t) + tails[:, None] * t).reshape(-1, 3)
     return int(np.sum(np.abs(winding_numbers(V, F, points)) < 0.5)), len(points)
 
 
@@ -235,8 +243,12 @@ def root_distance(V, F, result):
     centre = volume_centre(V, F)
     inside = abs(winding_numbers(V, F, centre[None])[0]) >= 0.5
     target = centre if inside else nearest_surface_point(V, F, centre)
-    roots = np.flatnonzero(np.asarray(result.bone_parents) < 0)
-    d = min(segment_distance(target, result.bone_heads[r], result.bone_tails[r]) for r in roots)
+    if result.num_root_bones:  # the non-deforming root bones (option root_bone)
+        heads, tails = result.root_bone_heads, result.root_bone_tails
+    else:
+        roots = np.flatnonzero(np.asarray(result.bone_parents) < 0)
+        heads, tails = result.bone_heads[roots], result.bone_tails[roots]
+    d = min(segment_distance(target, h, t) for h, t in zip(heads, tails))
     return d / result.bbox_diagonal * 100, inside
 
 
@@ -275,7 +287,7 @@ def main(argv=None):
     names = args.only or GT_MODELS + SEQUENCES
     print(f"{'sequence':16} {'V':>6} {'K':>4} {'seg':>4} {'jnt':>4} {'err%':>6} {'core%':>6} {'art':>5} "
           f"{'cuts':>4} {'vol':>5} {'gtJ':>4} {'mean%':>6} {'max%':>6} {'extra':>5} {'bmean%':>6} "
-          f"{'bmax%':>6} {'time s':>7} "
+          f"{'bmax%':>6} {'+rmean':>6} {'+rmax':>6} {'time s':>7} "
           f"{'out b/a':>9} {'LR':>3} {'root%':>6}")
     for name in names:
         true_joints = None
@@ -293,10 +305,12 @@ def main(argv=None):
         if true_joints is not None:
             nearest, extra = joint_errors(result, true_joints, result.bbox_diagonal)
             ends = bone_end_errors(result, true_joints, result.bbox_diagonal)
+            with_root = bone_end_errors(result, true_joints, result.bbox_diagonal, True)
             row += (f"{len(true_joints):4d} {nearest.mean():6.2f} {nearest.max():6.2f} {extra:5d} "
-                    f"{ends.mean():6.2f} {ends.max():6.2f} ")
+                    f"{ends.mean():6.2f} {ends.max():6.2f} {with_root.mean():6.2f} "
+                    f"{with_root.max():6.2f} ")
         else:
-            row += f"{'':4} {'':6} {'':6} {'':5} {'':6} {'':6} "
+            row += f"{'':4} {'':6} {'':6} {'':5} {'':6} {'':6} {'':6} {'':6} "
         outside, samples = bone_samples_outside(frames[0], F, result)
         paired = sum(name.endswith((".L", ".R")) for name in result.bone_names)
         root, centre_inside = root_distance(frames[0], F, result)
@@ -304,7 +318,9 @@ def main(argv=None):
               f"{root:6.2f}{'' if centre_inside else '*'}", flush=True)
         if args.names:
             print("    " + " ".join(f"{s}:{n}<{p}" for s, (n, p) in
-                                    enumerate(zip(result.bone_names, result.bone_parents))))
+                                    enumerate(zip(result.bone_names, result.bone_parents)))
+                  + "".join(f" {n}>{c}" for n, c in zip(result.root_bone_names,
+                                                         result.root_bone_children)))
         if args.joints and true_joints is not None:
             print_joint_rows(result, true_joints, true_bones, result.bbox_diagonal)
         if args.render:

@@ -44,7 +44,7 @@ Choices (documented once here and in the C++ headers):
   volume, does not.
 
 Options (skeleton_option_defaults(), skeleton_option_help()): rigid_tolerance, chain_cuts,
-max_chain_bones, blend_width, refine_weights and refine_rig, besides the segmentation options; every other choice is a named constant of
+max_chain_bones, blend_width, refine_weights, root_bone and refine_rig, besides the segmentation options; every other choice is a named constant of
 its C++ stage.
 
 Bones, for building a Blender armature (see SkeletonResult): bone s deforms segment s (vertex
@@ -52,7 +52,9 @@ group s = weights[:, s]); bone_heads / bone_tails / bone_z_axes are in the coord
 reference frame; bone_parents[s] is the parent bone (-1: root); transforms[k, s] is the 4x4
 rigid motion of segment s from the reference frame to frame k, so (armature object at the
 identity) pose_bone.matrix = transforms[k, s] @ rest_matrices()[s]; the rest matrices (and so
-the roll) are computed once, in C++ (rig.h).
+the roll) are computed once, in C++ (rig.h). With root_bone (the default) each connected part
+also gets a non-deforming bone at its volume centre (root_bone_*), the parent of its root bone,
+posed with that bone's transform: root_bone_transforms()[k, r] @ root_bone_rest_matrices[r].
 """
 
 import json
@@ -117,6 +119,12 @@ class SkeletonResult:
         largest vertex error; rigid_error_percent without blending; frame_error_percent (K).
       rig_refined: the weights and transforms are refine_rig's (False: the segmentation's rig,
         refine_rig off or no better).
+      root_bone_children (R), root_bone_heads, root_bone_tails, root_bone_z_axes (R, 3),
+        root_bone_rest_matrices (R, 4, 4), root_bone_names (R): the non-deforming root bones
+        (option root_bone; R = 0 without), one per connected part at its volume centre
+        (volume_centres (R, 3)): root bone r is the parent of bone root_bone_children[r] (whose
+        bone_parents is -1) and moves with it (root_bone_transforms()); no weights column, not
+        in num_bones. root_bone_samples_outside: of its 9 samples, how many are outside.
       bone_names (S): Blender-convention names (bone_names.h): by place (root, spine, neck,
         head, tail, arm, leg, bone) and position in their chain, ".L" / ".R" for bones that
         mirror each other across the rest pose's symmetry plane, so pose mirroring works.
@@ -165,6 +173,14 @@ class SkeletonResult:
     num_motion_cuts: int = 0
     rig_refined: bool = False
     bone_names: list = field(default_factory=list)
+    root_bone_children: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int32))
+    root_bone_heads: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    root_bone_tails: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    root_bone_z_axes: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    root_bone_rest_matrices: np.ndarray = field(default_factory=lambda: np.zeros((0, 4, 4)))
+    root_bone_names: list = field(default_factory=list)
+    root_bone_samples_outside: int = 0
+    volume_centres: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     bone_samples_outside: int = 0
     bone_samples_outside_before: int = 0
     min_volume_ratio: float = 1.0
@@ -177,6 +193,14 @@ class SkeletonResult:
     @property
     def num_bones(self):
         return len(self.bone_heads)
+
+    @property
+    def num_root_bones(self):
+        return len(self.root_bone_children)
+
+    def root_bone_transforms(self):
+        """(K, R, 4, 4) motion of each root bone: its child's (transforms[:, child])."""
+        return self.transforms[:, np.asarray(self.root_bone_children, dtype=np.int64)]
 
     @property
     def joints(self):
@@ -429,6 +453,13 @@ def _skeleton_result(out, V, reference_frame, **fields):
         motion_loops=[list(map(int, l)) for l in out["split_loops"]],
         num_motion_cuts=int(out["num_splits"]), rig_refined=bool(out["rig_refined"]),
         bone_names=list(out["bone_names"]),
+        root_bone_children=np.asarray(out["root_bone_children"]),
+        root_bone_heads=out["root_bone_heads"], root_bone_tails=out["root_bone_tails"],
+        root_bone_z_axes=out["root_bone_z_axes"],
+        root_bone_rest_matrices=out["root_rest_matrices"].reshape(-1, 4, 4),
+        root_bone_names=list(out["root_bone_names"]),
+        root_bone_samples_outside=int(out["root_bone_samples_outside"]),
+        volume_centres=out["volume_centres"],
         bone_samples_outside=int(out["bone_samples_outside"]),
         bone_samples_outside_before=int(out["bone_samples_outside_before"]),
         min_volume_ratio=float(out["min_volume_ratio"]),
@@ -500,6 +531,12 @@ def save_skeleton(result, path_prefix):
                 "z_axis": result.bone_z_axes[s].tolist(),
                 "connected": bool(result.bone_connected[s])}
                for s in range(result.num_bones)],
+        root_bones=[{"index": r, "child": int(result.root_bone_children[r]),
+                     "name": result.root_bone_names[r], "deform": False,
+                     "head": result.root_bone_heads[r].tolist(),
+                     "tail": result.root_bone_tails[r].tolist(),
+                     "z_axis": result.root_bone_z_axes[r].tolist()}
+                    for r in range(result.num_root_bones)],
         skeleton={"C": result.C.tolist(), "BE": result.BE.tolist(), "P": result.P.tolist(),
                   "num_joints": int(result.num_joints),
                   "joint_segments": result.joint_segments.tolist(),
@@ -515,6 +552,9 @@ def save_skeleton(result, path_prefix):
         weights=result.weights, bone_heads=result.bone_heads, bone_tails=result.bone_tails,
         bone_z_axes=result.bone_z_axes, bone_parents=result.bone_parents,
         bone_connected=result.bone_connected, transforms=result.transforms,
+        root_bone_children=result.root_bone_children, root_bone_heads=result.root_bone_heads,
+        root_bone_tails=result.root_bone_tails,
+        root_bone_rest_matrices=result.root_bone_rest_matrices,
         rest_matrices=result.rest_matrices(), frame_error_percent=result.frame_error_percent,
         error_percent=result.error_percent, articulated=result.articulated)
     return json_path, npz_path

@@ -43,6 +43,11 @@ const std::vector<OptionField<SkeletonPipelineOptions>>& skeleton_option_fields(
                    "fit the weights near the joints to the frames by least squares (default "
                    "true; false: geometric blend only)",
                    &O::rig, &RigOptions::refine_weights),
+      nested_field("root_bone",
+                   "add a non-deforming bone 'root' per connected part at its volume centre, the "
+                   "parent of the part's root bone and keyed with its motion (default true; "
+                   "false: the root segment's bone is the root)",
+                   &O::rig, &RigOptions::root_bone),
       direct_field("refine_rig",
                    "refine the rig's weights (up to 4 per vertex) and transforms against the "
                    "frames with the bones rotating about their joints, kept when it lowers the "
@@ -83,6 +88,14 @@ py::dict result_dict(SkeletonPipelineResult& r) {
   out["rest_matrices"] = rig.rest_matrices;
   out["bone_parents"] = rig.bone_parents;
   out["bone_connected"] = rig.bone_connected;
+  out["root_bone_children"] = rig.root_bone_children;
+  out["root_bone_heads"] = rig.root_bone_heads;
+  out["root_bone_tails"] = rig.root_bone_tails;
+  out["root_bone_z_axes"] = rig.root_bone_z_axes;
+  out["root_rest_matrices"] = rig.root_rest_matrices;
+  out["root_bone_names"] = r.root_bone_names;
+  out["root_bone_samples_outside"] = r.root_bone_samples_outside;
+  out["volume_centres"] = skeleton.volume_centres;
   out["frame_error_percent"] = rig.frame_error_percent;
   out["error_percent"] = rig.error_percent;
   out["max_error_percent"] = rig.max_error_percent;

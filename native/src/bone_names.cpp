@@ -198,6 +198,13 @@ void pair_chains(const Rig& rig, const Plane& plane, double diag,
 
 }  // namespace
 
+std::vector<std::string> root_bone_names(const Rig& rig) {
+  std::vector<std::string> out;
+  for (Eigen::Index r = 0; r < rig.root_bone_children.size(); ++r)
+    out.push_back(r ? "root" + std::to_string(r + 1) : "root");
+  return out;
+}
+
 bool mirror_plane(const Mesh& reference, Eigen::Vector3d& normal, double& offset) {
   const std::vector<Plane> planes = mirror_planes(reference);
   if (planes.empty()) return false;
@@ -303,10 +310,12 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
       if (place == "spine") name_chains(chain.back());
     }
   };
+  // Under a non-deforming root bone (named "root"), a tree's root bone is the body it carries.
+  const std::string root_name = rig.root_bone_children.size() > 0 ? "body" : "root";
   int roots = 0;
   for (int s = 0; s < S; ++s)
     if (rig.bone_parents(s) < 0) {
-      base[s] = roots++ ? "root" + std::to_string(roots) : "root";
+      base[s] = roots++ ? root_name + std::to_string(roots) : root_name;
       name_chains(s);
     }
   // Everything else (after a branch inside a limb, neck or tail): numbered.

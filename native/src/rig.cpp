@@ -5,6 +5,7 @@
 
 #include "kabsch.h"
 #include "meshseg/errors.h"
+#include "meshseg/winding_number.h"
 
 #include <Eigen/Eigenvalues>
 #include <tbb/parallel_for.h>
@@ -87,6 +88,12 @@ constexpr double kLeafSectionTo = 0.95;
 /// the diagonal (this squared) in every frame: where two segments barely move apart, the data
 /// cannot decide.
 constexpr double kRefinePriorSquared = 1e-6;
+
+/// A root bone's length before it is shortened to stay inside (fraction of the diagonal): a
+/// handle to see and grab in Blender, shorter than the shared bodies' half thickness.
+constexpr double kRootBoneLength = 0.05;
+/// Samples tested along a root bone, head to tail (as bone_samples_outside's).
+constexpr int kRootBoneSamples = 9;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -576,6 +583,61 @@ void measure_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& fra
   distance_to_border(reference, labels.vertex_labels, blend, dist, across);
   reconstruction_errors(reference, frames, labels.vertex_labels, dist, blend, rig);
   articulation_test(reference, frames, rig);
+}
+
+int add_root_bones(const Mesh& reference, const KinematicSkeleton& skeleton, Rig& rig) {
+  const int S = rig.num_bones;
+  const int R = static_cast<int>(skeleton.roots.size());
+  if (skeleton.num_segments != S || rig.bone_heads.rows() != S || rig.bone_tails.rows() != S ||
+      rig.bone_z_axes.rows() != S || rig.bone_parents.size() != S)
+    throw InvalidInput("add_root_bones: the rig's bone arrays must have one row per segment of "
+                       "the skeleton");
+  if (skeleton.volume_centres.rows() != R || !skeleton.volume_centres.allFinite())
+    throw InvalidInput("add_root_bones: the skeleton needs one finite volume centre per root");
+  for (const int r : skeleton.roots)
+    if (r < 0 || r >= S || rig.bone_parents(r) >= 0)
+      throw InvalidInput("add_root_bones: a root of the skeleton is not a root bone of the rig");
+  const double diag = reference.bbox_diagonal(), min_length = kMinBoneLength * diag;
+  rig.root_bone_children.resize(R);
+  rig.root_bone_heads.resize(R, 3);
+  rig.root_bone_tails.resize(R, 3);
+  rig.root_bone_z_axes.resize(R, 3);
+  rig.root_rest_matrices.setZero(R, 16);
+  int outside = 0;
+  for (int r = 0; r < R; ++r) {
+    const int child = skeleton.roots[r];
+    const Eigen::Vector3d head = skeleton.volume_centres.row(r).transpose();
+    const Eigen::Vector3d child_head = rig.bone_heads.row(child).transpose();
+    Eigen::Vector3d y = child_head - head;
+    if (y.norm() < min_length) y = rig.bone_tails.row(child) - rig.bone_heads.row(child);
+    y = y.norm() > 0.0 ? Eigen::Vector3d(y.normalized()) : Eigen::Vector3d::UnitZ();
+    double length = std::max(kRootBoneLength * diag, min_length);
+    int out_of_mesh = 0;
+    for (;;) {
+      MatrixX3d samples(kRootBoneSamples, 3);
+      for (int i = 0; i < kRootBoneSamples; ++i)
+        samples.row(i) = (head + length * i / (kRootBoneSamples - 1.0) * y).transpose();
+      out_of_mesh = static_cast<int>(
+          (winding_numbers(reference, samples).array().abs() < 0.5).count());
+      if (out_of_mesh == 0 || length <= min_length) break;
+      length = std::max(0.5 * length, min_length);
+    }
+    outside += out_of_mesh;
+    Eigen::Vector3d z = rig.bone_z_axes.row(child).transpose();
+    z -= z.dot(y) * y;
+    z = z.norm() > 1e-6 ? Eigen::Vector3d(z.normalized()) : any_perpendicular(y);
+    rig.root_bone_children(r) = child;
+    rig.root_bone_heads.row(r) = head.transpose();
+    rig.root_bone_tails.row(r) = (head + length * y).transpose();
+    rig.root_bone_z_axes.row(r) = z.transpose();
+    Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> M(rig.root_rest_matrices.row(r).data());
+    M.block<3, 1>(0, 0) = y.cross(z);
+    M.block<3, 1>(0, 1) = y;
+    M.block<3, 1>(0, 2) = z;
+    M.block<3, 1>(0, 3) = head;
+    M(3, 3) = 1.0;
+  }
+  return outside;
 }
 
 void set_bone_rest_frame(Rig& rig, int s, const Eigen::Vector3d& y, const Eigen::Vector3d& z) {

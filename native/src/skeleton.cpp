@@ -421,19 +421,19 @@ std::pair<std::vector<int>, std::vector<int>> root_forest(
   std::stable_sort(by_area.begin(), by_area.end(),
                    [&](int a, int b) { return out.segment_area(a) > out.segment_area(b); });
   std::vector<bool> placed(S, false);
-  std::vector<std::vector<std::vector<int>>> borders;
-  if (options.root_at_volume_centre) borders = detail::border_cycles(mesh, face_labels, S);
+  const std::vector<std::vector<std::vector<int>>> borders =
+      detail::border_cycles(mesh, face_labels, S);
   std::vector<Eigen::Vector3d> heads;
   for (const int largest : by_area) {
     if (placed[largest]) continue;
     const TreeOrder tree = breadth_first(adjacent, largest, placed);
     int root = central_segment(tree, out.segment_area);
-    if (options.root_at_volume_centre) {
-      // NaN: the root's node (filled in once the nodes are placed).
-      Eigen::Vector3d head = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-      volume_centre_root(mesh, face_labels, borders, tree.order, root, head);
-      heads.push_back(head);
-    }
+    // NaN: the root's node (filled in once the nodes are placed).
+    Eigen::Vector3d head = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    int centre_root = root;
+    volume_centre_root(mesh, face_labels, borders, tree.order, centre_root, head);
+    if (options.root_at_volume_centre) root = centre_root;
+    heads.push_back(head);
     out.roots.push_back(root);
     std::queue<int> queue;
     queue.push(root);
@@ -452,8 +452,8 @@ std::pair<std::vector<int>, std::vector<int>> root_forest(
       }
     }
   }
-  out.root_heads.resize(static_cast<Eigen::Index>(heads.size()), 3);
-  for (std::size_t r = 0; r < heads.size(); ++r) out.root_heads.row(r) = heads[r].transpose();
+  out.volume_centres.resize(static_cast<Eigen::Index>(heads.size()), 3);
+  for (std::size_t r = 0; r < heads.size(); ++r) out.volume_centres.row(r) = heads[r].transpose();
   const int J = static_cast<int>(joint_candidate.size());
   out.num_joints = J;
   out.joint_segments.resize(J, 2);
@@ -703,8 +703,10 @@ KinematicSkeleton kinematic_skeleton(const Mesh& reference,
     for (int k = 0; k < 3; ++k) node[face_labels(f)][F(f, k)] += area(f) / 3.0;
   for (int s = 0; s < S; ++s) point_weights[J + s].assign(node[s].begin(), node[s].end());
   place_points(reference, frames, point_weights, out);
-  for (Eigen::Index r = 0; r < out.root_heads.rows(); ++r)  // a tree of no volume: its node
-    if (!out.root_heads.row(r).allFinite()) out.root_heads.row(r) = out.C.row(J + out.roots[r]);
+  for (Eigen::Index r = 0; r < out.volume_centres.rows(); ++r)  // a tree of no volume: its node
+    if (!out.volume_centres.row(r).allFinite())
+      out.volume_centres.row(r) = out.C.row(J + out.roots[r]);
+  if (options.root_at_volume_centre) out.root_heads = out.volume_centres;
   place_joints_at_rotation_centres(reference, frames, face_labels, out.joint_vertices, out);
   make_bones(segment_order, out);
   return out;

@@ -142,7 +142,10 @@ void fit_pipeline_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>
                                    out.rig_refined);
   // Bone points outside the rest mesh moved in (rest frames only: the error does not change).
   out.bone_placement = place_bones_inside(reference, out.rig, options.placement);
+  // The non-deforming root bones last: they start from the placed root bones' heads.
+  if (options.rig.root_bone) out.root_bone_samples_outside = add_root_bones(reference, out.skeleton, out.rig);
   out.bone_names = bone_names(reference, out.rig, options.names);
+  out.root_bone_names = root_bone_names(out.rig);
   out.seconds.emplace_back("rig", seconds_since(start));
 }
 

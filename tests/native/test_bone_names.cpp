@@ -311,8 +311,10 @@ TEST(BoneNames, SymmetricFigureGetsMirroredLimbsAndAHead) {
   std::map<std::string, int> bone;
   for (int s = 0; s < 6; ++s) bone[r.bone_names[s]] = s;
   ASSERT_EQ(bone.size(), 6u) << "names must be unique";
-  for (const char* name : {"root", "head", "leg.L", "leg.R", "arm.L", "arm.R"})
+  // The root segment's bone is "body", carried by the non-deforming "root" (the default).
+  for (const char* name : {"body", "head", "leg.L", "leg.R", "arm.L", "arm.R"})
     ASSERT_TRUE(bone.count(name)) << name;
+  EXPECT_EQ(r.root_bone_names, std::vector<std::string>{"root"});
   // .L is the +x side (Blender's left), each name's partner is its mirror image.
   const auto mid_x = [&](const std::string& name) {
     const int s = bone.at(name);
@@ -324,7 +326,8 @@ TEST(BoneNames, SymmetricFigureGetsMirroredLimbsAndAHead) {
   EXPECT_LT(mid_x("arm.R"), 2.5);
   EXPECT_LT(r.rig.bone_tails(bone.at("leg.L"), 2), 2.0);
   EXPECT_GT(r.rig.bone_tails(bone.at("head"), 2), 5.0);
-  EXPECT_EQ(r.rig.bone_parents(bone.at("root")), -1);
+  EXPECT_EQ(r.rig.bone_parents(bone.at("body")), -1);
+  EXPECT_EQ(r.rig.root_bone_children(0), bone.at("body"));
 }
 
 TEST(BoneNames, UpAxisDecidesLegsFromArmsAndChainsAreNumbered) {
@@ -337,7 +340,7 @@ TEST(BoneNames, UpAxisDecidesLegsFromArmsAndChainsAreNumbered) {
   sideways.up_axis = 0;
   const auto names = bone_names(mesh, r.rig, sideways);
   EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(), 6u);
-  EXPECT_TRUE(std::count(names.begin(), names.end(), std::string("root")) == 1);
+  EXPECT_TRUE(std::count(names.begin(), names.end(), std::string("body")) == 1);
   BoneNameOptions bad;
   bad.up_axis = 3;
   EXPECT_THROW(bone_names(mesh, r.rig, bad), InvalidInput);
@@ -354,10 +357,10 @@ TEST(BoneNames, UpAxisDecidesLegsFromArmsAndChainsAreNumbered) {
   ASSERT_GE(t.rig.num_bones, 3);
   std::set<std::string> got(t.bone_names.begin(), t.bone_names.end());
   EXPECT_EQ(got.size(), t.bone_names.size());
-  EXPECT_TRUE(got.count("root"));
+  EXPECT_TRUE(got.count("body"));
   // No pair: the chains are limbs (nothing tells a leg from a tail or a neck).
   for (const auto& name : t.bone_names)
-    EXPECT_TRUE(name == "root" || name.rfind("limb", 0) == 0) << name;
+    EXPECT_TRUE(name == "body" || name.rfind("limb", 0) == 0) << name;
   // The round tube is symmetric about planes through its axis, but its bones lie on them, and
   // about z = 0, whose normal is the up axis: nothing pairs, no suffix. The root is the middle
   // part (the tree's area centre), not an end.
@@ -372,6 +375,97 @@ TEST(BoneNames, UpAxisDecidesLegsFromArmsAndChainsAreNumbered) {
   EXPECT_EQ(std::count_if(paired.begin(), paired.end(),
                           [](const std::string& n) { return n.size() > 2 && n[n.size() - 2] == '.'; }),
             2);
+}
+
+TEST(RootBone, ANonDeformingBoneAtTheVolumeCentreCarriesTheTreeAndChangesNoOtherBone) {
+  // The flat-headed figure above, moving: its legs swing about the hips (frames 1, 2). The
+  // thesis' rule roots the tree at the plate head (area 104 against 71), more than 10 % of the
+  // diagonal from the volume centre in the torso; the root bone starts at that centre.
+  const auto figure = test::cell_solid(
+      7, 7, 23,
+      [](int i, int j, int k) {
+        if (k < 8) return (i == 2 || i == 4) && j == 3;
+        if (k < 20) return i >= 2 && i <= 4 && j >= 2 && j <= 4;
+        if (k < 22) return i == 3 && j == 3;
+        return true;
+      },
+      {1, 1, 0.25}, 1);
+  const Mesh mesh = Mesh::from_arrays(figure.V, figure.F);
+  const VectorXi parts = test::labels_by_centroid(figure, [](const Eigen::Vector3d& c) {
+    return c.z() > 5.49 ? 0 : c.z() > 1.99 ? 1 : c.x() < 3.5 ? 2 : 3;
+  });
+  const int nv = mesh.num_vertices();
+  FrameMatrix frames(3, 3 * nv);
+  for (int k = 0; k < 3; ++k)
+    for (int v = 0; v < nv; ++v) {
+      Eigen::Vector3d x = figure.V.row(v).transpose();
+      if (x.z() < 2.0 - 1e-9) {  // a leg vertex: turn about its hip (y axis at z = 2)
+        const double a = (x.x() < 3.5 ? 1.0 : -1.0) * 0.3 * k;
+        const Eigen::Vector3d hip(x.x(), x.y(), 2.0);
+        x = hip + Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()) * (x - hip);
+      }
+      for (int d = 0; d < 3; ++d) frames(k, 3 * v + d) = x(d);
+    }
+  const Eigen::Vector3d centre = solid_centroid(figure.V, figure.F);
+  const double diag = mesh.bbox_diagonal();
+
+  const LabelSkeletonResult on = skeleton_from_labels(mesh, frames, parts);  // the default
+  SkeletonPipelineOptions thesis;
+  thesis.rig.root_bone = false;
+  const LabelSkeletonResult off = skeleton_from_labels(mesh, frames, parts, thesis);
+  ASSERT_EQ(off.rig.root_bone_children.size(), 0);
+  ASSERT_EQ(on.rig.root_bone_children.size(), 1);
+  const int child = on.rig.root_bone_children(0);
+  EXPECT_EQ(child, on.skeleton.roots[0]);
+  EXPECT_EQ(on.rig.bone_parents(child), -1);
+  int head_face = 0;
+  while (parts(head_face) != 0) ++head_face;
+  EXPECT_EQ(child, on.labels.face_labels(head_face));  // the area rule's root, the head
+  EXPECT_GT(distance_to_bone(centre, on.rig.bone_heads.row(child).transpose(),
+                             on.rig.bone_tails.row(child).transpose()),
+            0.1 * diag);
+  // The root bone: at the centre, inside, 1-5 % of the diagonal long, named "root"; the bone
+  // it carries is "body".
+  const Eigen::Vector3d head = on.rig.root_bone_heads.row(0).transpose();
+  const Eigen::Vector3d tail = on.rig.root_bone_tails.row(0).transpose();
+  EXPECT_LT((head - centre).norm(), 1e-9 * diag);
+  EXPECT_GE((tail - head).norm(), 0.01 * diag - 1e-12);
+  EXPECT_LE((tail - head).norm(), 0.05 * diag + 1e-12);
+  MatrixX3d samples(9, 3);
+  for (int i = 0; i < 9; ++i) samples.row(i) = (head + i / 8.0 * (tail - head)).transpose();
+  EXPECT_TRUE((winding_numbers(mesh, samples).array().abs() >= 0.5).all());
+  EXPECT_EQ(on.root_bone_samples_outside, 0);
+  ASSERT_EQ(on.root_bone_names, std::vector<std::string>{"root"});
+  EXPECT_EQ(on.bone_names[child], "body");
+  EXPECT_EQ(off.bone_names[child], "root");
+  // Its rest matrix is [y cross z, y, z, head] with y along it.
+  const Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> M(
+      on.rig.root_rest_matrices.row(0).data());
+  EXPECT_LT((M.block<3, 1>(0, 1) - (tail - head).normalized()).norm(), 1e-9);
+  EXPECT_LT((M.block<3, 1>(0, 3) - head).norm(), 1e-12);
+  const Eigen::Vector3d y = M.block<3, 1>(0, 1), z = M.block<3, 1>(0, 2);
+  EXPECT_NEAR(z.dot(y), 0.0, 1e-9);
+  // Every other bone, weight, transform and name exactly as without it.
+  EXPECT_EQ(on.rig.num_bones, off.rig.num_bones);
+  EXPECT_EQ(on.rig.weights, off.rig.weights);
+  EXPECT_EQ(on.rig.transforms, off.rig.transforms);
+  EXPECT_EQ(on.rig.bone_heads, off.rig.bone_heads);
+  EXPECT_EQ(on.rig.bone_tails, off.rig.bone_tails);
+  EXPECT_EQ(on.rig.rest_matrices, off.rig.rest_matrices);
+  EXPECT_EQ(on.rig.bone_parents, off.rig.bone_parents);
+  EXPECT_EQ(on.rig.error_percent, off.rig.error_percent);
+  for (int s = 0; s < on.rig.num_bones; ++s)
+    EXPECT_EQ(on.bone_names[s], s == child ? std::string("body") : off.bone_names[s]);
+  // A skeleton without one finite volume centre per root is refused.
+  KinematicSkeleton broken = on.skeleton;
+  Rig rig = on.rig;
+  broken.volume_centres.resize(0, 3);
+  EXPECT_THROW(add_root_bones(mesh, broken, rig), InvalidInput);
+  broken.volume_centres = on.skeleton.volume_centres;
+  broken.volume_centres(0, 1) = NAN;
+  EXPECT_THROW(add_root_bones(mesh, broken, rig), InvalidInput);
+  rig.bone_parents(child) = (child + 1) % rig.num_bones;  // its root is not a root bone
+  EXPECT_THROW(add_root_bones(mesh, on.skeleton, rig), InvalidInput);
 }
 
 /// A bone of a figure for the naming tests: head, tail, parent (-1: a root).

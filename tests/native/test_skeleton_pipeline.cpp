@@ -112,7 +112,12 @@ TEST(SkeletonPipeline, IsTheStagesCalledInOrder) {
   measure_rig(mesh, a.frames, labels, options.rig, rig);
   const BonePlacement placed = place_bones_inside(mesh, rig);
   EXPECT_EQ(r.bone_placement.outside_after, placed.outside_after);
+  EXPECT_EQ(r.root_bone_samples_outside, add_root_bones(mesh, s, rig));
   EXPECT_EQ(r.bone_names, bone_names(mesh, rig, options.names));
+  EXPECT_EQ(r.root_bone_names, root_bone_names(rig));
+  EXPECT_EQ(r.rig.root_bone_heads, rig.root_bone_heads);
+  EXPECT_EQ(r.rig.root_bone_tails, rig.root_bone_tails);
+  EXPECT_EQ(r.rig.root_rest_matrices, rig.root_rest_matrices);
   EXPECT_EQ(r.labels.face_labels, labels.face_labels);
   EXPECT_EQ(r.motion_loops, split.loops);
   EXPECT_EQ(r.skeleton.C, s.C);

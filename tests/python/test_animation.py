@@ -311,7 +311,7 @@ def test_skeleton_options_and_their_help():
     defaults = skeleton_option_defaults()
     assert defaults == {"rigid_tolerance": 0.004, "blend_width": 0.03, "refine_weights": True,
                         "refine_rig": True, "up_axis": 2, "chain_cuts": True,
-                        "max_chain_bones": 4}
+                        "max_chain_bones": 4, "root_bone": True}
     help_lines = skeleton_option_help()
     assert set(help_lines) == set(defaults)
     for name, line in help_lines.items():
@@ -327,6 +327,41 @@ def test_skeleton_options_and_their_help():
         extract_skeleton(F, frames, H=H, blend_width=0.0)
     with pytest.raises(ValueError, match="rigid_tolerance"):
         extract_skeleton(F, frames, H=H, rigid_tolerance=-1.0)
+
+
+def test_root_bone_option_adds_a_non_deforming_root_that_changes_no_bone(tmp_path):
+    V, F, frames = bending_tube([0.0, 0.4, 0.8])
+    H = ring_H(V, F, [0.0])
+    r = extract_skeleton(F, frames, H=H)  # root_bone on by default
+    plain = extract_skeleton(F, frames, H=H, root_bone=False)
+    assert r.options["root_bone"] is True and plain.options["root_bone"] is False
+    assert plain.num_root_bones == 0 and r.num_root_bones == 1
+    assert r.root_bone_names == ["root"] and r.root_bone_samples_outside == 0
+    child = int(r.root_bone_children[0])
+    assert r.bone_parents[child] == -1 and child == r.roots[0]
+    assert r.bone_names[child] == "body" and plain.bone_names[child] == "root"
+    # It starts at the volume centre; every deforming bone, weight and key as without it.
+    assert np.allclose(r.root_bone_heads[0], r.volume_centres[0])
+    assert r.num_bones == plain.num_bones
+    for name in ("weights", "bone_heads", "bone_tails", "bone_rest_matrices", "transforms",
+                 "bone_parents"):
+        assert np.array_equal(getattr(r, name), getattr(plain, name)), name
+    assert r.error_percent == plain.error_percent
+    # Keyed with the bone it carries: that bone's motion relative to it is the identity.
+    keys = r.root_bone_transforms()
+    assert keys.shape == (len(frames), 1, 4, 4)
+    assert np.array_equal(keys[:, 0], r.transforms[:, child])
+    rest = r.root_bone_rest_matrices[0]
+    assert np.allclose(rest[:3, 3], r.root_bone_heads[0])
+    y = r.root_bone_tails[0] - r.root_bone_heads[0]
+    assert np.allclose(rest[:3, 1], y / np.linalg.norm(y))
+    # Saved beside the bones.
+    json_path, npz_path = save_skeleton(r, str(tmp_path / "rig"))
+    with open(json_path) as f:
+        saved = json.load(f)
+    assert saved["root_bones"][0]["name"] == "root" and saved["root_bones"][0]["child"] == child
+    assert saved["root_bones"][0]["deform"] is False
+    assert np.array_equal(np.load(npz_path)["root_bone_children"], r.root_bone_children)
 
 
 def test_step_uses_every_nth_frame_and_the_reference():

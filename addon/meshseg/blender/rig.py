@@ -21,7 +21,10 @@ Design (documented in the README too):
   on its rigged copy) replaces the rig and the copy made before.
 * Bone names: the result's bone_names (Blender's convention: "leg_1.L", "spine_2", "head";
   mirrored bones ".L" / ".R", so pose mirroring works); "meshseg_bone_NNN" for a result
-  without them. Bone s deforms segment s.
+  without them. Bone s deforms segment s. With the root_bone option (default) each connected
+  part also has a bone "root" at its volume centre that deforms nothing (use_deform off, no
+  vertex group): the parent of the part's root bone ("body"), keyed with its motion, so that
+  posing "root" moves the whole figure.
 * Vertex groups on the copy: the deforming groups are named after the bones (skin weights, up
   to four per vertex; a user's group of the same name on the copy is replaced); the
   segmentation is written as Segment writes it (groups "meshseg_segment_NNN" with weight 1,
@@ -56,6 +59,34 @@ def bone_names(result):
     if len(names) == result.num_bones and len(set(names)) == len(names) and all(names):
         return names
     return [bone_name(s) for s in range(result.num_bones)]
+
+
+def root_bones(result):
+    """(names, children) of the result's non-deforming root bones (none for a result without)."""
+    children = [int(c) for c in getattr(result, "root_bone_children", [])]
+    names = list(getattr(result, "root_bone_names", None) or [])
+    if len(names) != len(children) or not all(names):
+        names = [f"{BONE_PREFIX}root_{r:03d}" for r in range(len(children))]
+    taken = set(bone_names(result))
+    names = [n if n not in taken else f"{BONE_PREFIX}root_{r:03d}" for r, n in enumerate(names)]
+    return names, children
+
+
+def armature_bones(result):
+    """Every bone of the armature in order, the deforming bones then the root bones: (names,
+    parents into that order, rest matrices (N, 4, 4), transform index per bone (the root
+    bones: their child's, whose motion they carry))."""
+    names = bone_names(result)
+    extra, children = root_bones(result)
+    S = result.num_bones
+    parents = np.array(result.bone_parents, dtype=np.int64)
+    for r, child in enumerate(children):
+        parents[child] = S + r
+    parents = np.concatenate([parents, -np.ones(len(children), dtype=np.int64)])
+    rest = np.concatenate([result.rest_matrices(),
+                           np.asarray(result.root_bone_rest_matrices).reshape(-1, 4, 4)])
+    motion = np.concatenate([np.arange(S), np.array(children, dtype=np.int64)])
+    return names + extra, parents, rest, motion
 
 
 # ---- prepare (main thread) ------------------------------------------------------------------
@@ -236,8 +267,11 @@ def stage_build_bones(context, rig, result, connect_bones):
     """All bones in one Edit Mode pass: each bone's rest matrix as the result gives it
     (result.rest_matrices(): head, direction and roll, Bone.matrix_local's convention) at its
     length, then parents and connection."""
-    heads, tails = safe_bones(result.bone_heads, result.bone_tails, result.bbox_diagonal)
-    rest = result.rest_matrices()
+    names, parents, rest, _ = armature_bones(result)
+    S = result.num_bones
+    heads = np.concatenate([result.bone_heads, np.reshape(result.root_bone_heads, (-1, 3))])
+    tails = np.concatenate([result.bone_tails, np.reshape(result.root_bone_tails, (-1, 3))])
+    heads, tails = safe_bones(heads, tails, result.bbox_diagonal)
     view_layer = context.view_layer
     previous_active = view_layer.objects.active
     view_layer.objects.active = rig
@@ -248,23 +282,24 @@ def stage_build_bones(context, rig, result, connect_bones):
             try:
                 edit_bones = rig.data.edit_bones
                 created = []
-                names = bone_names(result)
-                for s in range(result.num_bones):
-                    bone = edit_bones.new(names[s])
+                for s, name in enumerate(names):
+                    bone = edit_bones.new(name)
                     # head and tail give the length, which setting the matrix keeps.
                     bone.head, bone.tail = Vector(heads[s]), Vector(tails[s])
                     bone.matrix = Matrix(rest[s].tolist())
+                    bone.use_deform = s < S  # a root bone only carries the figure
                     created.append(bone)
-                for s, parent in enumerate(result.bone_parents):
+                for s, parent in enumerate(parents):
                     if parent >= 0:
                         created[s].parent = created[parent]
-                        created[s].use_connect = bool(connect_bones and result.bone_connected[s])
+                        created[s].use_connect = bool(connect_bones and parent < S
+                                                      and result.bone_connected[s])
             finally:
                 bpy.ops.object.mode_set(mode='OBJECT')
     finally:
         view_layer.objects.active = previous_active
-    if len(rig.data.bones) != result.num_bones:
-        raise RuntimeError(f"{result.num_bones - len(rig.data.bones)} bone(s) were lost in Edit Mode")
+    if len(rig.data.bones) != len(names):
+        raise RuntimeError(f"{len(names) - len(rig.data.bones)} bone(s) were lost in Edit Mode")
 
 
 def stage_create_rigged_copy(context, source, rig, job):
@@ -350,9 +385,8 @@ def local_pose_matrices(transforms, rest, parents):
 def stage_bake_keys(rig, result, frame_numbers, report=None):
     """Bone keyframes per frame (location, rotation_quaternion), so that the armature alone
     reproduces the animation. keyframe_insert, not Action.fcurves (gone in Blender 5.0)."""
-    names = bone_names(result)
+    names, parents, _, motion = armature_bones(result)
     rest = armature_rest_matrices(rig, names)
-    parents = np.asarray(result.bone_parents)
     pose_bones = [rig.pose.bones[name] for name in names]
     for bone in pose_bones:
         bone.rotation_mode = 'QUATERNION'
@@ -360,7 +394,7 @@ def stage_bake_keys(rig, result, frame_numbers, report=None):
     for k, frame in enumerate(frame_numbers):
         if report is not None:
             report(k / len(frame_numbers), f"baking frame {frame}")
-        basis = local_pose_matrices(result.transforms[k], rest, parents)
+        basis = local_pose_matrices(result.transforms[k][motion], rest, parents)
         for s, bone in enumerate(pose_bones):
             matrix = Matrix(basis[s].tolist())
             location, rotation, _ = matrix.decompose()

@@ -22,7 +22,7 @@
 ///     diagonal) of a body with pairs is the neck with its last bone the head when it ends
 ///     above, otherwise the tail; any other chain is a limb (no symmetry to tell a leg from a
 ///     tail, or a limb whose mirror image did not match). Bones after a branch inside a chain are numbered ("bone_7"), the root
-///     bone is "root". Chains of the same place get a number from the second on ("leg2_1.L").
+///     bone is "root" (or "body" below a non-deforming root bone, Rig::root_bone_children). Chains of the same place get a number from the second on ("leg2_1.L").
 /// Bone i of a chain is "<place>_<i>" counted from the root (a one-bone chain: "<place>").
 /// Names that would repeat get "-<bone index>" before the suffix (a pair: its lower index).
 
@@ -43,6 +43,10 @@ struct BoneNameOptions {
 /// \throw InvalidInput for an up_axis outside 0..2.
 std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
                                     const BoneNameOptions& options = {});
+
+/// \brief One name per non-deforming root bone (Rig::root_bone_children): "root", then "root2",
+/// ... (bone_names then calls the bones they carry "body", "body2", ...).
+std::vector<std::string> root_bone_names(const Rig& rig);
 
 /// \brief The rest mesh's best mirror plane (see bone_names; the one of least distance, not the
 /// one pairing the most bones): returns false when none is found;

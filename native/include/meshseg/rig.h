@@ -45,6 +45,10 @@ struct RigOptions {
   /// Refine the weights near the boundaries by least squares against the frames (default true;
   /// false: the geometric blend only).
   bool refine_weights = true;
+  /// Add one non-deforming bone "root" per tree at its volume centre, the parent of the tree's
+  /// root bone, keyed with that bone's motion (add_root_bones; default true; false: the
+  /// thesis' tree, the root segment's bone is the root).
+  bool root_bone = true;
 };
 
 struct Rig {
@@ -64,6 +68,16 @@ struct Rig {
   VectorXi bone_parents;  ///< #bones parent bone, -1 for a root
   /// #bones 1 where the head is the parent's tail (Blender's use_connect).
   VectorXi bone_connected;
+  /// The non-deforming root bones (add_root_bones), one per tree, empty without: root bone r
+  /// is the parent of bone root_bone_children(r) (a bone whose bone_parents is -1) and moves
+  /// with that bone's transform in every frame (so the child's motion relative to it is the
+  /// identity). It has no weights column and is not counted in num_bones. Heads, tails, roll
+  /// axes and rest matrices as the bones' (#R by 3, #R by 16).
+  VectorXi root_bone_children;
+  MatrixX3d root_bone_heads;
+  MatrixX3d root_bone_tails;
+  MatrixX3d root_bone_z_axes;
+  MatrixXdRow root_rest_matrices;
   /// K RMS over the vertices of |LBS(weights, transforms) - frame| per frame, % of the
   /// reference frame's bounding-box diagonal.
   VectorXd frame_error_percent;
@@ -94,6 +108,16 @@ struct Rig {
 Rig fit_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
             const KinematicSkeleton& skeleton, const Labels& labels,
             const RigOptions& options = {});
+
+/// \brief Add the non-deforming root bones (Rig::root_bone_children ..., replacing any): per
+/// tree of the skeleton, a bone from its volume centre (KinematicSkeleton::volume_centres)
+/// towards its root bone's head (along that bone when the head is within 1% of the diagonal of
+/// the centre), 5% of the diagonal long, halved (down to 1%) until its 9 samples are inside the
+/// rest mesh; its roll the root bone's. No other bone changes. Returns how many of the root
+/// bones' samples are outside (0 unless the centre itself is on the surface).
+/// \throw InvalidInput for a skeleton whose volume_centres do not have one finite row per root
+///   or a rig whose bone arrays do not match the skeleton's segments.
+int add_root_bones(const Mesh& reference, const KinematicSkeleton& skeleton, Rig& rig);
 
 /// \brief Bone s's rest frame, the one place it is computed: bone_z_axes row s = z and
 /// rest_matrices row s = [y cross z, y, z, head] (Blender's Bone.matrix_local).

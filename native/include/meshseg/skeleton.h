@@ -133,10 +133,13 @@ struct KinematicSkeleton {
   VectorXd segment_area;
   /// Root segments, one per connected part of the segment graph.
   std::vector<int> roots;
-  /// #roots by 3 (reference frame), with root_at_volume_centre: where each root bone starts,
-  /// the tree's volume centre (its faces with the holes capped, signed tetrahedra) when it is
-  /// inside the mesh, else the point of the tree's surface nearest it; empty otherwise (the
-  /// root bone starts at its node). A tree enclosing no volume gets its root's node.
+  /// #roots by 3 (reference frame): each tree's volume centre (its faces with the holes capped,
+  /// signed tetrahedra) when it is inside the mesh, else the point of the tree's surface nearest
+  /// it; a tree enclosing no volume gets its root's node. Where RigOptions::root_bone puts the
+  /// tree's non-deforming root bone.
+  MatrixX3d volume_centres;
+  /// With root_at_volume_centre: volume_centres, where each root segment's bone starts; empty
+  /// otherwise (the root segment's bone starts at its node).
   MatrixX3d root_heads;
   /// Boundaries that got no joint, and why: one closing a cycle of segments (the skeleton is a
   /// tree), or one whose two sides were merged into one segment. Normal; nothing to fix.

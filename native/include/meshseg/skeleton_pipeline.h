@@ -5,7 +5,8 @@
 ///   merge_segments -> split_nonrigid_segments -> merge_segments (only after a cut)
 ///     -> kinematic_skeleton (the segmentation's loops and the cuts') -> fit_rig
 ///     -> refine_rig (weights and transforms with joint constraints, rig_refinement.h)
-///     -> measure_rig -> place_bones_inside (bone_placement.h) -> bone_names (bone_names.h)
+///     -> measure_rig -> place_bones_inside (bone_placement.h) -> add_root_bones (rig.h)
+///     -> bone_names (bone_names.h)
 ///
 /// The segmentation comes first (segmentation.h, on the merged edge function of animation.h);
 /// Python's meshseg.animation.extract_skeleton runs all of it.
@@ -30,7 +31,7 @@ struct SkeletonPipelineOptions {
   SegmentMergeOptions merge;  ///< rigid_tolerance
   SegmentSplitOptions split;  ///< chain_cuts
   SkeletonOptions skeleton;   ///< root_at_volume_centre (native only)
-  RigOptions rig;             ///< blend_width, refine_weights
+  RigOptions rig;             ///< blend_width, refine_weights, root_bone
   /// Refine fit_rig's weights and transforms against the frames with the joints kept
   /// (refine_rig, kept when its RMS error is lower; default true; false: fit_rig's rig, one
   /// rigid fit per segment blended across its boundaries, whose bones come apart at the joints).
@@ -54,6 +55,11 @@ struct SkeletonPipelineResult {
   BonePlacement bone_placement;
   /// One name per bone in Blender's convention (bone_names.h; mirror pairs .L / .R).
   std::vector<std::string> bone_names;
+  /// One name per non-deforming root bone (root_bone_names: "root", "root2", ...).
+  std::vector<std::string> root_bone_names;
+  /// The root bones' samples outside the rest mesh (add_root_bones; 0 unless a centre is on
+  /// the surface).
+  int root_bone_samples_outside = 0;
   /// Wall-clock seconds per stage: merge, split (with the second merge), skeleton, rig (fit,
   /// refinement and errors).
   std::vector<std::pair<std::string, double>> seconds;
