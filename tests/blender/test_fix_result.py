@@ -111,7 +111,7 @@ def test_split_at_the_painted_loop_then_refit_finds_the_missing_joint(tmp_path, 
     assert bpy.ops.meshseg.refit_rig(use_scene_range=True) == {'FINISHED'}
     rig, copy = rig_objects("tube")
     two = copy.meshseg_result.error_percent
-    assert len(rig.data.bones) == 2
+    assert len(rig.data.bones) == 2 + 1  # and the non-deforming root
     # Paint the ring at the missed joint on the rigged copy and split there.
     make_active(copy)
     assert paint_ring(copy, JOINTS[1]) == 1
@@ -136,7 +136,9 @@ def test_split_at_the_painted_loop_then_refit_finds_the_missing_joint(tmp_path, 
     assert bpy.ops.meshseg.refit_rig(use_scene_range=True) == {'FINISHED'}
     rig, copy = rig_objects("tube")
     assert bpy.context.active_object == copy
-    assert len(rig.data.bones) == 3 and copy.meshseg_result.num_bones == 3
+    # Three deforming bones and the non-deforming "root" that carries them.
+    assert len(rig.data.bones) == 4 and copy.meshseg_result.num_bones == 4
+    assert sum(b.use_deform for b in rig.data.bones) == 3 and not rig.data.bones["root"].use_deform
     assert copy.meshseg_result.error_percent < 0.5 * two
     diagonal = np.linalg.norm(np.ptp(V, axis=0))
     ends = bone_heads_and_tails(rig)
@@ -163,7 +165,7 @@ def test_merge_by_numbers_and_by_selection_in_edit_mode(tmp_path):
     assert sorted(set(polygon_segment_index(copy.data).tolist())) == [0, 1]
     assert bpy.ops.meshseg.refit_rig(use_scene_range=True) == {'FINISHED'}
     rig, copy = rig_objects("tube")
-    assert len(rig.data.bones) == 2 and copy.meshseg_result.error_percent > 2 * three
+    assert len(rig.data.bones) == 2 + 1 and copy.meshseg_result.error_percent > 2 * three
     # By selection in Edit Mode: a face of each segment, and back in Edit Mode after it.
     make_active(copy)
     mesh = copy.data

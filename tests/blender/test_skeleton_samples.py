@@ -31,6 +31,21 @@ def bone_index(bone):
     return BONE_NAMES.index(bone.name)
 
 
+def armature_arrays(native):
+    """What the armature must hold, bone by bone in BONE_NAMES' order: the deforming bones then
+    the non-deforming root bones (each the parent of the root bone it carries): parents,
+    heads, tails, rest matrices, roll axes."""
+    S = native.num_bones
+    parents = np.array(native.bone_parents)
+    for r, child in enumerate(native.root_bone_children):
+        parents[child] = S + r
+    parents = np.concatenate([parents, -np.ones(native.num_root_bones, dtype=int)])
+    return (parents, np.concatenate([native.bone_heads, native.root_bone_heads]),
+            np.concatenate([native.bone_tails, native.root_bone_tails]),
+            np.concatenate([native.rest_matrices(), native.root_bone_rest_matrices]),
+            np.concatenate([native.bone_z_axes, native.root_bone_z_axes]))
+
+
 def bone_parent_indices(rig):
     """Parent per bone, in bone number order (Blender keeps bones in hierarchy order)."""
     bones = sorted(rig.data.bones, key=bone_index)
@@ -40,7 +55,7 @@ def bone_parent_indices(rig):
 def check_edit_bones(rig, native):
     """Each edit bone's matrix is the result's rest matrix (head, direction, roll), and its roll
     is what Blender's align_roll gives with the result's z axis (a scratch bone, removed)."""
-    rest = native.rest_matrices()
+    _, _, _, rest, z_axes = armature_arrays(native)
     view_layer = bpy.context.view_layer
     previous = view_layer.objects.active
     view_layer.objects.active = rig
@@ -55,7 +70,7 @@ def check_edit_bones(rig, native):
                 s = bone_index(bone)
                 assert np.allclose(np.array(bone.matrix), rest[s], atol=1e-5), bone.name
                 scratch.head, scratch.tail = bone.head, bone.tail
-                scratch.align_roll(Vector(native.bone_z_axes[s]))
+                scratch.align_roll(Vector(z_axes[s]))
                 turn = (scratch.roll - bone.roll + np.pi) % (2 * np.pi) - np.pi
                 assert abs(turn) < 1e-5, (bone.name, scratch.roll, bone.roll)
             rig.data.edit_bones.remove(scratch)
@@ -84,19 +99,24 @@ def test_extract_skeleton_on_sample(sample):
 
     # Bones and hierarchy are the native skeleton's (same input, same options).
     native, positions = native_skeleton(source)
-    BONE_NAMES[:] = native.bone_names
+    BONE_NAMES[:] = native.bone_names + native.root_bone_names
+    parents, heads, tails, _, _ = armature_arrays(native)
     summary = source.meshseg_result
-    assert summary.has_skeleton and summary.num_bones == native.num_bones == len(rig.data.bones)
+    # Every deforming bone and, by default, a non-deforming "root" per part that carries it.
+    assert native.num_root_bones == len(native.roots) and native.root_bone_names[0] == "root"
+    assert summary.has_skeleton and summary.num_bones == len(BONE_NAMES) == len(rig.data.bones)
     assert summary.skeleton_segments == native.num_segments
-    assert np.array_equal(bone_parent_indices(rig), native.bone_parents)
+    assert np.array_equal(bone_parent_indices(rig), parents)
     assert sum(b.parent is None for b in rig.data.bones) == len(native.roots)
+    for bone in rig.data.bones:
+        assert bone.use_deform == (bone_index(bone) < native.num_bones), bone.name
     # Blender-convention names (bone_names.h), mirrored pairs .L / .R.
-    assert sorted(b.name for b in rig.data.bones) == sorted(native.bone_names)
-    assert len(set(native.bone_names)) == native.num_bones
+    assert sorted(b.name for b in rig.data.bones) == sorted(BONE_NAMES)
+    assert len(set(BONE_NAMES)) == len(BONE_NAMES)
     for bone in rig.data.bones:
         s = bone_index(bone)
-        assert np.allclose(bone.head_local, native.bone_heads[s], atol=1e-5)
-        assert np.allclose(bone.tail_local, native.bone_tails[s], atol=1e-5)
+        assert np.allclose(bone.head_local, heads[s], atol=1e-5)
+        assert np.allclose(bone.tail_local, tails[s], atol=1e-5)
         assert bone.length > 0
     check_edit_bones(rig, native)
     assert summary.error_percent == pytest.approx(native.error_percent, rel=1e-4)
@@ -109,6 +129,7 @@ def test_extract_skeleton_on_sample(sample):
     assert np.all(member.sum(axis=1) == 1)
     assert np.array_equal(member.argmax(axis=1), native.vertex_labels)
     weights = group_weights(copy)
+    assert not set(native.root_bone_names) & set(weights)  # a root bone has no group
     for s in range(native.num_bones):
         column = np.zeros(len(copy.data.vertices))
         for vertex, weight in weights[native.bone_names[s]].items():
@@ -126,6 +147,29 @@ def test_extract_skeleton_on_sample(sample):
     assert baked_error <= 1.02 * summary.error_percent + 1e-3, (baked_error, summary.error_percent)
     # At rest (first frame) the copy sits on the source.
     assert rms_percent(rigged[0], positions[0], diagonal) <= 1.02 * native.frame_error_percent[0] + 1e-3
+
+
+def test_posing_the_root_bone_moves_the_whole_figure():
+    source = open_sample("waving_arm")
+    assert extract(bake_keys=False, hide_source=False) == {'FINISHED'}
+    rig, copy = rig_objects(source.name)
+    root = rig.pose.bones["root"]
+    assert not root.bone.use_deform and root.parent is None
+    carried = [b for b in rig.data.bones if b.parent == root.bone]
+    assert len(carried) == 1 and carried[0].use_deform and carried[0].name == "body"
+    rest = evaluated_positions(copy, 1)
+    # 0.3 along the bone (its local y) and a quarter turn about its local z.
+    root.location = (0.0, 0.3, 0.0)
+    root.rotation_mode = 'QUATERNION'
+    root.rotation_quaternion = (np.cos(np.pi / 8), 0.0, 0.0, np.sin(np.pi / 8))
+    bpy.context.view_layer.update()
+    moved = evaluated_positions(copy, 1)
+    rest_matrix = np.array(root.bone.matrix_local)
+    pose = np.array(root.matrix)  # armature space: pose = M @ rest, M rigid
+    M = pose @ np.linalg.inv(rest_matrix)
+    expected = rest @ M[:3, :3].T + M[:3, 3]
+    assert np.abs(moved - rest).max() > 0.1  # it moved
+    assert np.allclose(moved, expected, atol=1e-4)  # every vertex rigidly with the root
 
 
 def test_without_baking_the_rig_stays_at_rest_and_a_rerun_replaces_it():
