@@ -270,8 +270,18 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
   };
   const double ground = reference.positions().col(up).minCoeff();
   const double foot_top = ground + kFootHeight * (reference.positions().col(up).maxCoeff() - ground);
-  std::function<void(int)> name_chains;  // names the chains leaving bone p
-  name_chains = [&](int p) {
+  // A pair leaving the last bone p of a spine that rises to its end (a neck up to the head)
+  // and rising itself (more up than across, from its first head to its end) above p's end is
+  // on a head too (a quadruped's ears): arms leave a chest across, hang down, or leave a spine
+  // that goes down from a head (cheburashka's body).
+  const auto rises_above = [&](int p, const std::vector<int>& chain) {
+    const Eigen::Vector3d rise = tail(chain.back()) - head(chain[0]);
+    const double across = std::sqrt(std::max(0.0, rise.squaredNorm() - rise(up) * rise(up)));
+    return tail(p)(up) > head(p)(up) && rise(up) > across &&
+           tail(chain.back())(up) > tail(p)(up);
+  };
+  std::function<void(int, bool)> name_chains;  // names the chains leaving bone p
+  name_chains = [&](int p, bool spine_end) {
     const double spine_top = head_spine_top(p);
     for (const int first : children[p]) {
       if (side[first] < 0 && partner[first] >= 0) continue;  // named from its .L partner
@@ -282,6 +292,8 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
         place = "spine";
       else if (partner[first] >= 0 && std::isfinite(spine_top) && end_up > spine_top)
         place = "head";  // on a head, above the body: not a limb (the issue names no ear)
+      else if (partner[first] >= 0 && spine_end && rises_above(p, chain))
+        place = "head";
       else if (partner[first] >= 0)
         place = end_up < from_up && end_up < foot_top ? "leg" : "arm";
       else if (most > 0 && std::abs(mirror.n.dot(tail(chain.back())) - mirror.d) <
@@ -307,7 +319,7 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
       if (partner[first] >= 0)
         for (std::size_t i = 0; i < chain.size(); ++i)
           if (mirrored || i == 0) base[partner[chain[i]] >= 0 ? partner[chain[i]] : chain[i]] = base[chain[i]];
-      if (place == "spine") name_chains(chain.back());
+      if (place == "spine") name_chains(chain.back(), true);
     }
   };
   // Under a non-deforming root bone (named "root"), a tree's root bone is the body it carries.
@@ -316,7 +328,7 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
   for (int s = 0; s < S; ++s)
     if (rig.bone_parents(s) < 0) {
       base[s] = roots++ ? root_name + std::to_string(roots) : root_name;
-      name_chains(s);
+      name_chains(s, false);
     }
   // Everything else (after a branch inside a limb, neck or tail): numbered.
   for (int s = 0; s < S; ++s)

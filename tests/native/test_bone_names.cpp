@@ -502,6 +502,36 @@ Rig two_legged_figure(double right_hip, double right_knee, double right_end) {
                      {{-0.3, 0, right_knee}, {-0.3, 0, right_end}, 5}});
 }
 
+TEST(BoneNames, APairRisingFromTheSpinesLastBoneIsOnTheHeadNotArms) {
+  // A quadruped (body along y, up z): legs hang from the root, a neck goes forward and up
+  // (the spine's last bone) and a pair rises from it above its top (cat-poses' ears). The same
+  // pair leaving the neck across (more across than up) stays arms, and so does the pair
+  // rising from the root (not a spine's end).
+  const auto body = test::cylinder(0.6, 4.0, 24, 24, true);
+  const Mesh mesh = Mesh::from_arrays(body.V, body.F);
+  const auto quadruped = [](const Eigen::Vector3d& ear_tail, int ear_parent) {
+    const Eigen::Vector3d mirrored(-ear_tail.x(), ear_tail.y(), ear_tail.z());
+    return figure_rig({{{0, -1, 0}, {0, 1, 0}, -1},                // root, the body
+                       {{0, 1, 0}, {0, 1.5, 0.4}, 0},              // neck, forward and up
+                       {{0.15, 1.5, 0.5}, ear_tail, ear_parent},   // ears
+                       {{-0.15, 1.5, 0.5}, mirrored, ear_parent},
+                       {{0.3, 0.9, 0}, {0.3, 0.9, -1.8}, 0},       // front legs
+                       {{-0.3, 0.9, 0}, {-0.3, 0.9, -1.8}, 0}});
+  };
+  const auto names = bone_names(mesh, quadruped({0.25, 1.55, 1.0}, 1), {});
+  EXPECT_EQ(names[1], "spine");
+  EXPECT_EQ(names[2], "head.L");
+  EXPECT_EQ(names[3], "head.R");
+  EXPECT_EQ(names[4], "leg.L");
+  EXPECT_EQ(names[5], "leg.R");
+  EXPECT_EQ(bone_names(mesh, quadruped({1.2, 1.55, 0.6}, 1), {})[2], "arm.L");  // across
+  EXPECT_EQ(bone_names(mesh, quadruped({0.25, 1.55, 0.35}, 1), {})[2], "arm.L");  // below the top
+  EXPECT_EQ(bone_names(mesh, quadruped({0.25, 1.55, 1.0}, 0), {})[2], "arm.L");  // from the root
+  Rig hanging = quadruped({0.25, 1.55, 1.0}, 1);  // a spine going down: its end is no head
+  hanging.bone_tails.row(1) = Eigen::RowVector3d(0, 1.5, -0.4);
+  EXPECT_EQ(bone_names(mesh, hanging, {})[2], "arm.L");
+}
+
 TEST(BoneNames, TwoBoneLimbsPairWhenOnlyTheirEndsMirror) {
   // Two two-bone legs whose knees are at different heights (a limb cut by motion at its own
   // place on each side, the knees 0.6 apart, beyond the bone pairing's tolerance): the legs'

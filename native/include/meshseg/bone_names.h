@@ -15,14 +15,17 @@
 ///   - place, per chain leaving the root (a child of a root bone and its descendants): a chain
 ///     whose descendants include a pair is the spine ("spine_1", ... for the bones up to the
 ///     first branch); a paired chain leaving a head (a bone a spine leaves downwards, more
-///     down than across: the body hangs below it) and ending above that spine's start is the
-///     head's ("head_1.L": ears, horns; the issue's places name no ear); another paired chain
+///     down than across: the body hangs below it) and ending above that spine's start, or
+///     leaving a spine's last bone and rising (more up than across) above that bone's top (a
+///     quadruped's ears), is the head's ("head_1.L": ears, horns; the issue names no ear); another paired chain
 ///     ending below its root bone's head along `up` and within 15% of the mesh's height above
 ///     its lowest point is a leg, otherwise an arm; an unpaired chain ending on the mirror plane (within 5% of the
 ///     diagonal) of a body with pairs is the neck with its last bone the head when it ends
 ///     above, otherwise the tail; any other chain is a limb (no symmetry to tell a leg from a
-///     tail, or a limb whose mirror image did not match). Bones after a branch inside a chain are numbered ("bone_7"), the root
-///     bone is "root" (or "body" below a non-deforming root bone, Rig::root_bone_children). Chains of the same place get a number from the second on ("leg2_1.L").
+///     tail, or a limb whose mirror image did not match). Bones after a branch inside a chain
+///     are numbered ("bone_7"), the root bone is "root" (or "body" below a non-deforming root
+///     bone, Rig::root_bone_children). Chains of the same place get a number from the second on
+///     ("leg2_1.L").
 /// Bone i of a chain is "<place>_<i>" counted from the root (a one-bone chain: "<place>").
 /// Names that would repeat get "-<bone index>" before the suffix (a pair: its lower index).
 
