@@ -117,7 +117,8 @@ def test_skeleton_run_fills_the_skeleton_fields_only():
     assert extract() == {'FINISHED'}
     summary = obj.meshseg_result
     assert summary.has_skeleton and not summary.has_segmentation
-    assert summary.skeleton_segments == summary.num_bones > 1 and summary.num_segments == 0
+    # A bone per segment and the non-deforming root.
+    assert summary.skeleton_segments + 1 == summary.num_bones > 2 and summary.num_segments == 0
     copy = bpy.data.objects["tube_rigged"]
     assert copy.meshseg_result.skeleton_segments == summary.skeleton_segments
     assert f"Segments {summary.skeleton_segments}, bones {summary.num_bones}" in \
@@ -175,7 +176,8 @@ def test_tooltips_give_units_and_the_library_help():
     assert _descriptions("MESHSEG_OT_extract_skeleton")["blend_width"] == settings["blend_width"]
     mapped = {"threshold": "threshold", "snake_alpha": "snake_alpha", "snake_beta": "snake_beta",
               "refine_weights": "refine_weights", "blend_width": "blend_width",
-              "rigid_tolerance": "rigid_tolerance", "skeleton_threshold": "threshold"}
+              "rigid_tolerance": "rigid_tolerance", "skeleton_threshold": "threshold",
+              "root_bone": "root_bone"}
     library = {**segmentation.segmentation_option_help(), **animation.skeleton_option_help()}
     for prop, option in mapped.items():
         first = library[option].rstrip(". ")

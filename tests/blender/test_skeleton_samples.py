@@ -172,6 +172,15 @@ def test_posing_the_root_bone_moves_the_whole_figure():
     assert np.allclose(moved, expected, atol=1e-4)  # every vertex rigidly with the root
 
 
+def test_root_bone_off_gives_the_thesis_tree():
+    source = open_sample("bending_tube")
+    assert extract(root_bone=False) == {'FINISHED'}
+    rig, _ = rig_objects(source.name)
+    assert all(b.use_deform for b in rig.data.bones) and "root" in rig.data.bones
+    assert len(rig.data.bones) == source.meshseg_result.skeleton_segments
+    assert rig.data.bones["root"].parent is None
+
+
 def test_without_baking_the_rig_stays_at_rest_and_a_rerun_replaces_it():
     source = open_sample("bending_tube")
     assert extract(bake_keys=False, hide_source=False) == {'FINISHED'}

@@ -444,7 +444,8 @@ class MESHSEG_OT_refit_rig(SkeletonOptions, Operator):
         if not self.use_scene_range:
             layout.prop(self, "frame_start")
             layout.prop(self, "frame_end")
-        for name in ("refine_weights", "blend_width", "bake_keys", "connect_bones", "hide_source"):
+        for name in ("refine_weights", "blend_width", "root_bone", "bake_keys", "connect_bones",
+                     "hide_source"):
             layout.prop(self, name)
 
     def execute(self, context):

@@ -91,6 +91,7 @@ class MESHSEG_PT_skeleton(_MeshsegPanel, bpy.types.Panel):
         layout.prop(settings, "rigid_tolerance")
         column = layout.column(heading="Rig")
         column.prop(settings, "bake_keys")
+        column.prop(settings, "root_bone", text="Root Bone")
         column.prop(settings, "connect_bones", text="Connect")
         column.prop(settings, "hide_source", text="Hide Source")
         operator = layout.operator("meshseg.extract_skeleton", icon='ARMATURE_DATA')

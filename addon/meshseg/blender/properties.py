@@ -160,6 +160,13 @@ class SkeletonOptions:
             "only"),
         default=_SKELETON_DEFAULTS["refine_weights"],
     )
+    root_bone: BoolProperty(
+        name="Root Bone",
+        description=_describe(
+            "root_bone", "add a non-deforming bone 'root' at the volume centre",
+            "On: posing it moves the whole figure; off: the root segment's bone is the root"),
+        default=_SKELETON_DEFAULTS["root_bone"],
+    )
     blend_width: FloatProperty(
         name="Blend Width",
         description=_describe(
@@ -204,7 +211,7 @@ class SkeletonOptions:
     def skeleton_options(self):
         """Options of meshseg.animation.extract_skeleton these properties set."""
         options = dict(refine_weights=self.refine_weights, blend_width=self.blend_width,
-                       rigid_tolerance=self.rigid_tolerance)
+                       rigid_tolerance=self.rigid_tolerance, root_bone=self.root_bone)
         if not self.auto_threshold:
             options["threshold"] = self.skeleton_threshold
         return options
