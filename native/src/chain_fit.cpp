@@ -138,16 +138,33 @@ std::array<double, 3> simplex_least_squares(const Eigen::Matrix3d& G, const Eige
         idx[m++] = b;
       }
     if (!ok) continue;
-    Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
-    Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
-    for (int i = 0; i < m; ++i) {
-      for (int j = 0; j < m; ++j) A(i, j) = 2.0 * G(idx[i], idx[j]);
-      A(i, i) += 2.0 * prior;
-      A(i, m) = A(m, i) = 1.0;
-      rhs(i) = 2.0 * (c(idx[i]) + prior * p(idx[i]));
+    // The optimum on the subset: w = H^-1 (r - nu 1) with H = G + prior I and r = c + prior
+    // w0 on it, nu making the weights sum to 1 (H positive definite: prior > 0), from H's
+    // Cholesky factor (the same optimum as the bordered system, up to rounding).
+    Eigen::Vector3d sol = Eigen::Vector3d::Zero();
+    if (m == 1) {
+      sol(0) = 1.0;
+    } else {
+      Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+      Eigen::Vector3d r = Eigen::Vector3d::Zero();
+      for (int i = 0; i < m; ++i) {
+        for (int j = 0; j < m; ++j) H(i, j) = G(idx[i], idx[j]);
+        H(i, i) += prior;
+        r(i) = c(idx[i]) + prior * p(idx[i]);
+      }
+      Eigen::Vector3d z1 = Eigen::Vector3d::Zero(), z2 = Eigen::Vector3d::Zero();
+      if (m == 2) {
+        const Eigen::LLT<Eigen::Matrix2d> llt(H.topLeftCorner<2, 2>());
+        z1.head<2>() = llt.solve(r.head<2>());
+        z2.head<2>() = llt.solve(Eigen::Vector2d::Ones());
+      } else {
+        const Eigen::LLT<Eigen::Matrix3d> llt(H);
+        z1 = llt.solve(r);
+        z2 = llt.solve(Eigen::Vector3d::Ones());
+      }
+      const double nu = (z1.head(m).sum() - 1.0) / z2.head(m).sum();
+      sol.head(m) = z1.head(m) - nu * z2.head(m);
     }
-    rhs(m) = 1.0;
-    const Eigen::VectorXd sol = A.topLeftCorner(m + 1, m + 1).fullPivLu().solve(rhs.head(m + 1));
     Eigen::Vector3d w = Eigen::Vector3d::Zero();
     for (int i = 0; i < m; ++i) w(idx[i]) = sol(i);
     if (!sol.allFinite() || w.minCoeff() < -1e-12) continue;
@@ -176,7 +193,42 @@ ChainFit fit_blend(const Context& c, bool chain, double t, const Eigen::Vector3d
     w[i] = {w0, 1.0 - w0 - w2, w2};
   }
   std::vector<Bone> b1(K), b2(K);
+  // A chain bone's Kabsch statistics given the other bone's motion (R_o, t_o): with the
+  // target (y - w0 p - wo (R_o x + t_o)) / wb at weight a wb^2, its sums are the sums over the
+  // members of a wb (y - w0 p) (per frame), minus the other bone's motion applied to sums of
+  // a wb wo (1, x, x x^T) that do not depend on the frame: each of a frame's
+  // kTransformRounds alternations costs no pass over the members (the same statistics up to
+  // rounding).
+  struct Cross {
+    double w = 0.0;
+    Eigen::Vector3d x = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d xx = Eigen::Matrix3d::Zero();
+  };
+  std::array<Cross, 3> cross;  // per bone (1, 2), with the other bone's weights
+  const auto chain_stats = [&](int b, const RigidStats& own, const Bone& other, const Bone* hold) {
+    RigidStats s = own;
+    const Cross& o = cross[b];
+    s.sy -= other.R * o.x + o.w * other.t;
+    s.sxy -= o.xx * other.R.transpose() + o.x * other.t.transpose();
+    if (hold) s.add(c.total, joint, (*hold)(joint));
+    const RigidFit f = fit_rigid(s);
+    return Bone{f.R, f.t};
+  };
   const auto fit_transforms = [&](bool first) {
+    if (chain) {
+      for (int b = 1; b <= 2; ++b) {
+        Cross o;
+        for (int i = 0; i < n; ++i) {
+          const double wb = w[i][b];
+          if (wb < kMinFitWeight) continue;
+          const double q = c.a[i] * wb * w[i][3 - b];
+          o.w += q;
+          o.x += q * c.x[i];
+          o.xx += q * c.x[i] * c.x[i].transpose();
+        }
+        cross[b] = o;
+      }
+    }
     tbb::parallel_for(0, K, [&](int k) {
       const auto others = [&](int i, int skip) {  // what the other influences predict
         Eigen::Vector3d p = Eigen::Vector3d::Zero();
@@ -202,9 +254,32 @@ ChainFit fit_blend(const Context& c, bool chain, double t, const Eigen::Vector3d
         b1[k] = Bone{f1.R, f1.t};
         b2[k] = Bone{f2.R, f2.t};
       }
+      if (!chain) {
+        // One bone: what the others predict does not depend on it, so every alternation
+        // would give the same fit.
+        b1[k] = fit_bone(1, nullptr);
+        return;
+      }
+      // Each bone's own part of its statistics in this frame: a wb^2 (1, x, |x|^2) and
+      // a wb (y - w0 p) with x.
+      std::array<RigidStats, 3> own;
+      for (int i = 0; i < n; ++i)
+        for (int b = 1; b <= 2; ++b) {
+          const double wb = w[i][b];
+          if (wb < kMinFitWeight) continue;
+          const double aw = c.a[i] * wb;
+          Eigen::Vector3d r = c.y(k, i);
+          if (has_parent) r -= w[i][0] * c.by_parent(k, i);
+          RigidStats& s = own[b];
+          s.w += aw * wb;
+          s.sx += aw * wb * c.x[i];
+          s.sxx += aw * wb * c.x[i].squaredNorm();
+          s.sy += aw * r;
+          s.sxy += aw * c.x[i] * r.transpose();
+        }
       for (int round = 0; round < kTransformRounds; ++round) {
-        if (chain) b2[k] = fit_bone(2, &b1[k]);
-        b1[k] = fit_bone(1, chain ? &b2[k] : nullptr);
+        b2[k] = chain_stats(2, own[2], b1[k], &b1[k]);
+        b1[k] = chain_stats(1, own[1], b2[k], &b2[k]);
       }
     });
   };
