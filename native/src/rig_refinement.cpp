@@ -96,6 +96,9 @@ constexpr double kMinBoneLength = 0.01;
 constexpr int kTransformVertices = 12000;
 /// ... and every vertex of a bone that would keep fewer than this many.
 constexpr int kMinFitVertices = 200;
+/// Monomials of a homogeneous point's quadratic form: x0^2, x1^2, x2^2, x0 x1, x0 x2, x1 x2,
+/// x0, x1, x2, 1.
+constexpr int kMonomials = 10;
 /// The weight update takes the vertices in blocks of this many (its matrix products' rows).
 constexpr int kWeightBlock = 256;
 /// Weights below this are dropped and the others rescaled to sum 1.
@@ -746,34 +749,41 @@ double vertex_squared_error(const Eigen::Vector3d& x, const Eigen::Ref<const Fra
 
 /// One weight update: per vertex (in parallel), the best weights over its candidates against
 /// every frame (yy: frame_squared_norms(frames)), pulled towards the neighbours' mean of the
-/// previous weights. With `errors`, the squared skinning error (squared_error()) of the previous
+/// previous weights (`previous`, not the same vector as `weights`, which gets the new ones). With `errors`, the squared skinning error (squared_error()) of the previous
 /// and of the new weights with T, from each vertex's Gram matrix of residuals (w^T G w, the same
 /// sum up to rounding) instead of two more passes over the frames.
 void update_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
                     const VectorXd& yy, const FrameMatrix& T,
                     const std::vector<Candidates>& candidates, int most,
-                    std::vector<VertexWeights>& weights, WeightUpdateErrors* errors = nullptr) {
+                    const std::vector<VertexWeights>& previous, std::vector<VertexWeights>& weights,
+                    WeightUpdateErrors* errors = nullptr) {
   const int nv = reference.num_vertices(), K = static_cast<int>(frames.rows());
   const MatrixX3d& X = reference.positions();
   const auto& off = reference.adjacency_offsets();
   const auto& tgt = reference.adjacency_targets();
   const double diag = reference.bbox_diagonal();
   const double lambda = K * kSmoothSquared * diag * diag;
-  const std::vector<VertexWeights> previous = weights;
+  weights.resize(previous.size());
   const int S = static_cast<int>(T.cols() / 12);
   // sum_k T_ki^T T_kj (4 by 4; T_k the 3 by 4 transforms) for every pair of bones: the part of
   // every vertex's Gram matrix that does not depend on the vertex.
   std::vector<Matrix34> Tk(static_cast<std::size_t>(K) * S);
   for (int k = 0; k < K; ++k)
     for (int b = 0; b < S; ++b) Tk[static_cast<std::size_t>(k) * S + b] = get_transform(T, k, b);
-  std::vector<Eigen::Matrix4d> M(static_cast<std::size_t>(S) * S);
+  // x^T M_ij x (x homogeneous) is a sum over the 10 monomials of x (kMonomials) with the
+  // coefficients of M_ij's symmetric part: 10 products per pair of candidates instead of a 4 by
+  // 4 matrix-vector product and a dot product (the same value up to rounding).
+  std::vector<std::array<double, kMonomials>> M(static_cast<std::size_t>(S) * S);
   tbb::parallel_for(0, S, [&](int i) {
     for (int j = 0; j < S; ++j) {
       Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
       for (int k = 0; k < K; ++k)
         m.noalias() += Tk[static_cast<std::size_t>(k) * S + i].transpose() *
                        Tk[static_cast<std::size_t>(k) * S + j];
-      M[static_cast<std::size_t>(i) * S + j] = m;
+      M[static_cast<std::size_t>(i) * S + j] = {
+          m(0, 0),           m(1, 1),           m(2, 2),           m(0, 1) + m(1, 0),
+          m(0, 2) + m(2, 0), m(1, 2) + m(2, 1), m(0, 3) + m(3, 0), m(1, 3) + m(3, 1),
+          m(2, 3) + m(3, 2), m(3, 3)};
     }
   });
   // Row r of every transform, frame by frame: Tr[r](k, 4b + c) = T_kb(r, c), so that for a
@@ -812,11 +822,18 @@ void update_weights(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& 
       // homogeneous): K products per candidate instead of K per pair of candidates.
       CandidateVector cx(n);
       for (int i = 0; i < n; ++i) cx(i) = x.dot(Cb.block<1, 4>(v - v0, 4 * c.bone[i]).transpose());
+      const std::array<double, kMonomials> mono = {
+          x(0) * x(0), x(1) * x(1), x(2) * x(2), x(0) * x(1), x(0) * x(2),
+          x(1) * x(2), x(0),        x(1),        x(2),        1.0};
       CandidateMatrix G(n, n);
       for (int i = 0; i < n; ++i)
-        for (int j = i; j < n; ++j)
-          G(i, j) = G(j, i) = x.dot(M[static_cast<std::size_t>(c.bone[i]) * S + c.bone[j]] * x) -
-                              cx(i) - cx(j) + yy(v);
+        for (int j = i; j < n; ++j) {
+          const std::array<double, kMonomials>& q =
+              M[static_cast<std::size_t>(c.bone[i]) * S + c.bone[j]];
+          double xmx = 0.0;
+          for (int t = 0; t < kMonomials; ++t) xmx += q[t] * mono[t];
+          G(i, j) = G(j, i) = xmx - cx(i) - cx(j) + yy(v);
+        }
       // Each bone's candidate slot (-1: not a candidate of v), for the sums below.
       for (int i = 0; i < n; ++i) slot_of_bone[c.bone[i]] = i;
       CandidateVector mean = CandidateVector::Zero(n);
@@ -1015,6 +1032,11 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
   const double diag = reference.bbox_diagonal();
   const std::vector<int> order = parents_first(rig.bone_parents);
   std::vector<VertexWeights> weights = sparse_weights(rig.weights);
+  // The dense weights are written from `weights` at the end and not read before: released, so
+  // the rounds' copies of the rig (the best and the free rounds' states) do not copy them.
+  rig.weights.resize(0, rig.num_bones);
+  // The weights a weight update starts from (buffers kept across the rounds).
+  std::vector<VertexWeights> previous_weights, held_weights;
   std::vector<Candidates> candidates =
       candidate_bones(X, frames, labels.vertex_labels, rig.transforms);
   // Few frames (a set of poses): a round costs little and converges slowly (lion-poses, 10
@@ -1033,8 +1055,9 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
   for (int it = 0; it < free_iters; ++it) {
     update_transforms(X, frames, weights, order, rig.bone_parents, rig.bone_heads, diag, true, 0.0,
                       released, 0.0, kJointWeight, rig.transforms);
+    previous_weights = weights;
     update_weights(reference, frames, frame_yy, rig.transforms, candidates,
-                   options.max_influences, weights);
+                   options.max_influences, previous_weights, weights);
   }
   if (free_iters > 0) {
     released = place_joints(reference, solid, rig.transforms, options.release_gap, anchors, rig);
@@ -1077,10 +1100,10 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
                         kMaxJointGap * diag, released, chain_pull, joint_weight, rig.transforms);
       // The errors of both states (the new transforms with the old weights, then with the new
       // weights) come from the weight update's Gram matrices, not from two passes over the frames.
-      std::vector<VertexWeights> held_weights = weights;
+      held_weights = weights;
       WeightUpdateErrors errors;
       update_weights(reference, frames, frame_yy, rig.transforms, candidates,
-                     options.max_influences, weights, &errors);
+                     options.max_influences, held_weights, weights, &errors);
       if (std::min(errors.before, errors.after) < gram_error_floor) {
         errors.before = squared_error(X, frames, held_weights, rig.transforms);
         errors.after = squared_error(X, frames, weights, rig.transforms);
@@ -1124,10 +1147,10 @@ void refine_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& all_
       update_transforms(X, all_frames, weights, order, rig.bone_parents, rig.bone_heads, diag,
                         false, kMaxJointGap * diag, released, chain_pull, kJointWeight,
                         rig.transforms);
-    std::vector<VertexWeights> last_weights = weights;
+    std::vector<VertexWeights> last_weights;
     FrameMatrix last_transforms = rig.transforms;
     update_weights(reference, all_frames, frame_squared_norms(all_frames), last_transforms,
-                   candidates, options.max_influences, last_weights);
+                   candidates, options.max_influences, weights, last_weights);
     update_transforms(X, all_frames, last_weights, order, rig.bone_parents, rig.bone_heads, diag,
                       false, kMaxJointGap * diag, released, chain_pull, kJointWeight,
                       last_transforms);
