@@ -430,20 +430,56 @@ ChainFit fit_multi_blend(const Context& c, const std::vector<double>& levels,
     }
   }
   std::vector<std::vector<Bone>> bone(N, std::vector<Bone>(K));  // bone[j][k]
+  // As fit_blend's chain: bone j's Kabsch sums are its own per-frame sums of a wj (y - w0 p)
+  // minus every other bone o's motion applied to the frame-independent sums of a wj wo
+  // (1, x, x x^T) (cross[j * N + o]), so an alternation makes no pass over the members.
+  struct Cross {
+    double w = 0.0;
+    Eigen::Vector3d x = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d xx = Eigen::Matrix3d::Zero();
+  };
+  std::vector<Cross> cross(static_cast<std::size_t>(N) * N);
   const auto fit_transforms = [&](bool first) {
-    tbb::parallel_for(0, K, [&](int k) {
-      const auto others = [&](int i, int skip) {
-        Eigen::Vector3d p = Eigen::Vector3d::Zero();
-        if (has_parent) p += w[i](0) * c.by_parent(k, i);
-        for (int j = 0; j < N; ++j)
-          if (j != skip) p += w[i](1 + j) * bone[j][k](c.x[i]);
-        return p;
-      };
-      const auto fit_bone = [&](int j) {
-        RigidStats s;
+    tbb::parallel_for(0, N, [&](int j) {
+      for (int o = 0; o < N; ++o) {
+        if (o == j) continue;
+        Cross q;
         for (int i = 0; i < n; ++i) {
           const double wb = w[i](1 + j);
-          if (wb >= kMinFitWeight) s.add(c.a[i] * wb * wb, c.x[i], (c.y(k, i) - others(i, j)) / wb);
+          if (wb < kMinFitWeight) continue;
+          const double a = c.a[i] * wb * w[i](1 + o);
+          q.w += a;
+          q.x += a * c.x[i];
+          q.xx += a * c.x[i] * c.x[i].transpose();
+        }
+        cross[static_cast<std::size_t>(j) * N + o] = q;
+      }
+    });
+    tbb::parallel_for(0, K, [&](int k) {
+      std::vector<RigidStats> own(N);  // a wj^2 (1, x, |x|^2) and a wj (y - w0 p) with x
+      for (int i = 0; i < n; ++i) {
+        Eigen::Vector3d r = c.y(k, i);
+        if (has_parent) r -= w[i](0) * c.by_parent(k, i);
+        for (int j = 0; j < N; ++j) {
+          const double wb = w[i](1 + j);
+          if (wb < kMinFitWeight) continue;
+          const double aw = c.a[i] * wb;
+          RigidStats& s = own[j];
+          s.w += aw * wb;
+          s.sx += aw * wb * c.x[i];
+          s.sxx += aw * wb * c.x[i].squaredNorm();
+          s.sy += aw * r;
+          s.sxy += aw * c.x[i] * r.transpose();
+        }
+      }
+      const auto fit_bone = [&](int j) {
+        RigidStats s = own[j];
+        for (int o = 0; o < N; ++o) {
+          if (o == j) continue;
+          const Cross& q = cross[static_cast<std::size_t>(j) * N + o];
+          const Bone& other = bone[o][k];
+          s.sy -= other.R * q.x + q.w * other.t;
+          s.sxy -= q.xx * other.R.transpose() + q.x * other.t.transpose();
         }
         if (j > 0) s.add(c.total, joint[j - 1], bone[j - 1][k](joint[j - 1]));
         if (j + 1 < N) s.add(c.total, joint[j], bone[j + 1][k](joint[j]));
