@@ -40,6 +40,17 @@ constexpr double kStartWidth = 0.5;
 /// A vertex of a longer chain takes at most this many influences (the parent's and the bones').
 constexpr int kMultiInfluences = 3;
 
+/// A member's share of one bone's Kabsch sums: its rest position x weighted by aw * wb, its
+/// residual r (wb times the bone's target) by aw; syy is not needed by the fits.
+void add_member(RigidStats& s, double aw, double wb, const Eigen::Vector3d& x,
+                const Eigen::Vector3d& r) {
+  s.w += aw * wb;
+  s.sx += aw * wb * x;
+  s.sxx += aw * wb * x.squaredNorm();
+  s.sy += aw * r;
+  s.sxy += aw * x * r.transpose();
+}
+
 struct Bone {
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
@@ -270,12 +281,7 @@ ChainFit fit_blend(const Context& c, bool chain, double t, const Eigen::Vector3d
           const double aw = c.a[i] * wb;
           Eigen::Vector3d r = c.y(k, i);
           if (has_parent) r -= w[i][0] * c.by_parent(k, i);
-          RigidStats& s = own[b];
-          s.w += aw * wb;
-          s.sx += aw * wb * c.x[i];
-          s.sxx += aw * wb * c.x[i].squaredNorm();
-          s.sy += aw * r;
-          s.sxy += aw * c.x[i] * r.transpose();
+          add_member(own[b], aw, wb, c.x[i], r);
         }
       for (int round = 0; round < kTransformRounds; ++round) {
         b2[k] = chain_stats(2, own[2], b1[k], &b1[k]);
@@ -464,12 +470,7 @@ ChainFit fit_multi_blend(const Context& c, const std::vector<double>& levels,
           const double wb = w[i](1 + j);
           if (wb < kMinFitWeight) continue;
           const double aw = c.a[i] * wb;
-          RigidStats& s = own[j];
-          s.w += aw * wb;
-          s.sx += aw * wb * c.x[i];
-          s.sxx += aw * wb * c.x[i].squaredNorm();
-          s.sy += aw * r;
-          s.sxy += aw * c.x[i] * r.transpose();
+          add_member(own[j], aw, wb, c.x[i], r);
         }
       }
       const auto fit_bone = [&](int j) {
