@@ -280,9 +280,32 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
     return tail(p)(up) > head(p)(up) && rise(up) > across &&
            tail(chain.back())(up) > tail(p)(up);
   };
+  // An unpaired chain that no mirror places (none, or off the plane of a symmetric body): the
+  // tree and the rest pose name it (spine, leg, neck, arm) where they can, else "limb".
+  const auto by_place_only = [&](int first, const std::vector<int>& chain) {
+    return partner[first] < 0 && !subtree_has_pair(first) &&
+           !(most > 0 && std::abs(mirror.n.dot(tail(chain.back())) - mirror.d) < kPairTolerance * diag);
+  };
+  // Of the unbranched chains leaving spine end p that only their place names, the neck: the one
+  // whose end is highest, if it rises (more up than across from its first head) above p's end.
+  // -1: none.
+  const auto neck_of = [&](int p) {
+    int neck = -1;
+    double highest = tail(p)(up);
+    for (const int first : children[p]) {
+      const std::vector<int> chain = chain_from(children, first);
+      if (!by_place_only(first, chain) || !children[chain.back()].empty()) continue;
+      const Eigen::Vector3d rise = tail(chain.back()) - head(first);
+      const double across = std::sqrt(std::max(0.0, rise.squaredNorm() - rise(up) * rise(up)));
+      if (rise(up) > across && tail(chain.back())(up) > highest)
+        highest = tail(chain.back())(up), neck = first;
+    }
+    return neck;
+  };
   std::function<void(int, bool)> name_chains;  // names the chains leaving bone p
   name_chains = [&](int p, bool spine_end) {
     const double spine_top = head_spine_top(p);
+    const int neck = spine_end ? neck_of(p) : -1;
     for (const int first : children[p]) {
       if (side[first] < 0 && partner[first] >= 0) continue;  // named from its .L partner
       const std::vector<int> chain = chain_from(children, first);
@@ -299,8 +322,16 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
       else if (most > 0 && std::abs(mirror.n.dot(tail(chain.back())) - mirror.d) <
                                kPairTolerance * diag)
         place = end_up > from_up ? "neck" : "tail";  // on the plane of a symmetric body
+      else if (!children[chain.back()].empty())
+        place = "spine";  // its end branches: the body goes on
+      else if (end_up < from_up && end_up < foot_top)
+        place = "leg";  // down to the ground
+      else if (first == neck)
+        place = "neck";  // the head at its end
+      else if (spine_end)
+        place = "arm";  // the spine's other chains
       else
-        place = "limb";  // no symmetry to tell a leg from a tail, or off the plane unpaired
+        place = "limb";  // nothing tells a tail from an arm or a neck
       const int group = chains_of_place[place]++;
       const std::string stem = group ? place + std::to_string(group + 1) : place;
       const int L = static_cast<int>(chain.size());

@@ -358,9 +358,15 @@ TEST(BoneNames, UpAxisDecidesLegsFromArmsAndChainsAreNumbered) {
   std::set<std::string> got(t.bone_names.begin(), t.bone_names.end());
   EXPECT_EQ(got.size(), t.bone_names.size());
   EXPECT_TRUE(got.count("body"));
-  // No pair: the chains are limbs (nothing tells a leg from a tail or a neck).
-  for (const auto& name : t.bone_names)
-    EXPECT_TRUE(name == "body" || name.rfind("limb", 0) == 0) << name;
+  // No pair: the chain down to the tube's bottom (the ground) is a leg, the one going up a limb
+  // (no spine below it to tell a neck from a tail).
+  int legs = 0;
+  for (const auto& name : t.bone_names) {
+    EXPECT_TRUE(name == "body" || name.rfind("limb", 0) == 0 || name.rfind("leg", 0) == 0) << name;
+    legs += name.rfind("leg", 0) == 0;
+  }
+  EXPECT_GE(legs, 1);
+  EXPECT_LT(legs, t.rig.num_bones - 1);
   // The round tube is symmetric about planes through its axis, but its bones lie on them, and
   // about z = 0, whose normal is the up axis: nothing pairs, no suffix. The root is the middle
   // part (the tree's area centre), not an end.
@@ -613,6 +619,47 @@ TEST(BoneNames, NoMirrorPlaneNoSuffixes) {
   Eigen::Vector3d n;
   double d;
   EXPECT_FALSE(mirror_plane(mesh, n, d));
+}
+
+TEST(BoneNames, WithoutSymmetryTheTreeAndRestPoseNameSpineLegsArmsAndHead) {
+  // A dancer's shape with no mirror plane (a wall with a bar, z -2..2, up z) and an asymmetric
+  // rig: a chest (1) whose end branches into a neck and head (2, 3), a bent two-bone arm (4, 5)
+  // and a one-bone arm (6); two two-bone legs down to the ground (7, 8 and 9, 10). No pair, so
+  // no .L / .R; the tree and the rest pose still say which chain is which.
+  const auto solid = test::translated(
+      test::cell_solid(3, 2, 3, [](int i, int j, int k) { return i == 0 || (j == 0 && k == 0); },
+                       {0.5, 0.5, 4.0 / 3.0}, 2),
+      {-0.75, -0.5, -2.0});
+  const Mesh mesh = Mesh::from_arrays(solid.V, solid.F);
+  Eigen::Vector3d n;
+  double d;
+  ASSERT_FALSE(mirror_plane(mesh, n, d));
+  const auto dancer = [](const Eigen::Vector3d& head_tail) {
+    return figure_rig({{{0, 0, 0}, {0, 0, 0.6}, -1},           // body (root)
+                       {{0, 0, 0.6}, {0.05, 0, 1.0}, 0},       // chest
+                       {{0.05, 0, 1.0}, {0.1, 0, 1.3}, 1},     // neck
+                       {{0.1, 0, 1.3}, head_tail, 2},          // head
+                       {{0.2, 0, 1.0}, {0.8, 0, 0.8}, 1},      // arm, bent down
+                       {{0.8, 0, 0.8}, {1.0, 0, 0.3}, 4},
+                       {{-0.2, 0, 1.0}, {-0.5, 0.3, 0.6}, 1},  // arm
+                       {{0.2, 0, 0}, {0.3, 0, -1.0}, 0},       // legs
+                       {{0.3, 0, -1.0}, {0.3, 0, -1.95}, 7},
+                       {{-0.2, 0, 0}, {-0.6, 0, -0.9}, 0},
+                       {{-0.6, 0, -0.9}, {-0.5, 0.2, -1.9}, 9}});
+  };
+  const std::vector<std::string> expected = {"root",  "spine", "neck_1", "head",  "arm_1", "arm_2",
+                                             "arm2",  "leg_1", "leg_2", "leg2_1", "leg2_2"};
+  EXPECT_EQ(bone_names(mesh, dancer({0.1, 0, 1.7}), {}), expected);
+  // The head bent down below the chest's end: no chain rises above it, so no neck (all arms).
+  const auto bent = bone_names(mesh, dancer({0.4, 0, 0.9}), {});
+  EXPECT_EQ(bent[2].rfind("arm", 0), 0u) << bent[2];
+  EXPECT_EQ(bent[3].rfind("arm", 0), 0u) << bent[3];
+  // With up = x nothing reaches the ground below its start and the chest's end is no higher
+  // than its chains': the root's chains are "limb" (nothing tells them apart), none a leg.
+  BoneNameOptions sideways;
+  sideways.up_axis = 0;
+  for (const auto& name : bone_names(mesh, dancer({0.1, 0, 1.7}), sideways))
+    EXPECT_EQ(name.rfind("leg", 0), std::string::npos) << name;
 }
 
 }  // namespace

@@ -21,8 +21,12 @@
 ///     ending below its root bone's head along `up` and within 15% of the mesh's height above
 ///     its lowest point is a leg, otherwise an arm; an unpaired chain ending on the mirror plane (within 5% of the
 ///     diagonal) of a body with pairs is the neck with its last bone the head when it ends
-///     above, otherwise the tail; any other chain is a limb (no symmetry to tell a leg from a
-///     tail, or a limb whose mirror image did not match). Bones after a branch inside a chain
+///     above, otherwise the tail. Any other (unpaired) chain is named by the tree and the rest
+///     pose: a spine when its end branches; a leg when it ends below its root bone's head and
+///     within those 15% of the ground; leaving a spine's last bone, the neck (last bone the
+///     head) when its end is the highest of those unbranched chains and it rises (more up than
+///     across) above that bone's end, the others arms; else a limb (nothing tells a tail from
+///     an arm or a neck). No .L / .R without a mirror pair. Bones after a branch inside a chain
 ///     are numbered ("bone_7"), the root bone is "root" (or "body" below a non-deforming root
 ///     bone, Rig::root_bone_children). Chains of the same place get a number from the second on
 ///     ("leg2_1.L").
