@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <vector>
 
 #include "../../native/src/chain_fit.h"  // private: the chain fit stage itself
@@ -152,21 +153,30 @@ TEST(SplitNonrigidSegments, AChainCutGivesAKneeThatNoRigidCutFinds) {
   }
 }
 
+/// The knee tube of the test above (blend `band`) labelled limb 2 (z > 0.2, 1.8 long), thigh 1
+/// (z > -1, 1.2 long) and base 0, except where `strip` gives a face its own label (>= 0).
+test::Animation limb_thigh_and_base(double band,
+                                    const std::function<int(const Eigen::Vector3d&)>& strip = {}) {
+  const double top = 0.2, knee = 0.8, hip = -1.0;
+  const std::vector<std::vector<double>> bend = top_turns_and_small_knee_turns();
+  const std::vector<std::vector<double>> twist(bend.size(), {0.0, 0.0});
+  auto a = test::smooth_chain({top, knee}, bend, twist, band);
+  a.face_labels = test::labels_by_centroid(a.mesh, [&](const Eigen::Vector3d& c) {
+    const int own = strip ? strip(c) : -1;
+    return own >= 0 ? own : c.z() > top ? 2 : c.z() > hip ? 1 : 0;
+  });
+  return a;
+}
+
 TEST(SplitNonrigidSegments, AChainCutGoesIntoALimbEndLargerThanTheSegmentItHangsFrom) {
   // The knee of the test above, but the limb (z > 0.2, 1.8 long) hangs from a shorter segment
   // (-1 < z < 0.2, 1.2 long: a thigh) that hangs from a still shorter base (z < -1, 1.0): the
   // limb is larger than its neighbour, smaller than the rest of the body on the neighbour's
   // side of its border (as lion-poses' paws), so it gets the chain; the base, on the larger
   // side of nothing, does not.
-  const double top = 0.2, knee = 0.8, hip = -1.0;
-  const std::vector<std::vector<double>> bend = top_turns_and_small_knee_turns();
-  const std::vector<std::vector<double>> twist(bend.size(), {0.0, 0.0});
   for (const double band : {0.5, 0.8}) {
     SCOPED_TRACE(band);
-    auto a = test::smooth_chain({top, knee}, bend, twist, band);
-    a.face_labels = test::labels_by_centroid(a.mesh, [&](const Eigen::Vector3d& c) {
-      return c.z() > top ? 2 : c.z() > hip ? 1 : 0;
-    });
+    const auto a = limb_thigh_and_base(band);
     const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
     const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
     ASSERT_EQ(split.num_splits, 1);
@@ -183,15 +193,10 @@ TEST(SplitNonrigidSegments, ALimbEndTouchingAnotherSegmentBesideItsBorderStillGe
   // border (reached from it too), so the limb's own side is itself, smaller than the rest, and
   // it gets its knee. Counting what the strip leads to on the limb's side makes the sides
   // compare the limb with the thigh, and the chain is refused.
-  const double top = 0.2, knee = 0.8, hip = -1.0;
-  const std::vector<std::vector<double>> bend = top_turns_and_small_knee_turns();
-  const std::vector<std::vector<double>> twist(bend.size(), {0.0, 0.0});
   for (const double band : {0.5, 0.8}) {
     SCOPED_TRACE(band);
-    auto a = test::smooth_chain({top, knee}, bend, twist, band);
-    a.face_labels = test::labels_by_centroid(a.mesh, [&](const Eigen::Vector3d& c) {
-      if (std::abs(std::atan2(c.y(), c.x())) < 20 * kDegree && c.z() > -1.5 && c.z() < 0.26) return 3;
-      return c.z() > top ? 2 : c.z() > hip ? 1 : 0;
+    const auto a = limb_thigh_and_base(band, [](const Eigen::Vector3d& c) {
+      return std::abs(std::atan2(c.y(), c.x())) < 20 * kDegree && c.z() > -1.5 && c.z() < 0.26 ? 3 : -1;
     });
     const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
     const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
