@@ -585,6 +585,24 @@ void measure_rig(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& fra
   articulation_test(reference, frames, rig);
 }
 
+namespace {
+
+/// Row `row` of a bone's rest frame: z_axes = z and matrices = [y cross z, y, z, head]
+/// (Blender's Bone.matrix_local), for the deforming bones and the root bones alike.
+void write_rest_frame(MatrixX3d& z_axes, MatrixXdRow& matrices, int row, const Eigen::Vector3d& y,
+                      const Eigen::Vector3d& z, const Eigen::Vector3d& head) {
+  z_axes.row(row) = z.transpose();
+  Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> M(matrices.row(row).data());
+  M.setZero();
+  M.block<3, 1>(0, 0) = y.cross(z);
+  M.block<3, 1>(0, 1) = y;
+  M.block<3, 1>(0, 2) = z;
+  M.block<3, 1>(0, 3) = head;
+  M(3, 3) = 1.0;
+}
+
+}  // namespace
+
 int add_root_bones(const Mesh& reference, const KinematicSkeleton& skeleton, Rig& rig) {
   const int S = rig.num_bones;
   const int R = static_cast<int>(skeleton.roots.size());
@@ -629,26 +647,13 @@ int add_root_bones(const Mesh& reference, const KinematicSkeleton& skeleton, Rig
     rig.root_bone_children(r) = child;
     rig.root_bone_heads.row(r) = head.transpose();
     rig.root_bone_tails.row(r) = (head + length * y).transpose();
-    rig.root_bone_z_axes.row(r) = z.transpose();
-    Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> M(rig.root_rest_matrices.row(r).data());
-    M.block<3, 1>(0, 0) = y.cross(z);
-    M.block<3, 1>(0, 1) = y;
-    M.block<3, 1>(0, 2) = z;
-    M.block<3, 1>(0, 3) = head;
-    M(3, 3) = 1.0;
+    write_rest_frame(rig.root_bone_z_axes, rig.root_rest_matrices, r, y, z, head);
   }
   return outside;
 }
 
 void set_bone_rest_frame(Rig& rig, int s, const Eigen::Vector3d& y, const Eigen::Vector3d& z) {
-  rig.bone_z_axes.row(s) = z.transpose();
-  Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> M(rig.rest_matrices.row(s).data());
-  M.setZero();
-  M.block<3, 1>(0, 0) = y.cross(z);
-  M.block<3, 1>(0, 1) = y;
-  M.block<3, 1>(0, 2) = z;
-  M.block<3, 1>(0, 3) = rig.bone_heads.row(s).transpose();
-  M(3, 3) = 1.0;
+  write_rest_frame(rig.bone_z_axes, rig.rest_matrices, s, y, z, rig.bone_heads.row(s).transpose());
 }
 
 }  // namespace meshseg
