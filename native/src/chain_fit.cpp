@@ -5,7 +5,6 @@
 #include "relative_rotation.h"
 
 #include <Eigen/Cholesky>
-#include <Eigen/LU>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -37,8 +36,6 @@ constexpr double kJointPrior = 1e-2;
 /// The starting blend of a chain's two bones, as a fraction of the part's extent (of the extent
 /// over the number of joints for a longer chain).
 constexpr double kStartWidth = 0.5;
-/// A vertex of a longer chain takes at most this many influences (the parent's and the bones').
-constexpr int kMultiInfluences = 3;
 
 /// A member's share of one bone's Kabsch sums: its rest position x weighted by aw * wb, its
 /// residual r (wb times the bone's target) by aw; syy is not needed by the fits.
@@ -131,69 +128,12 @@ Context make_context(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& fram
 /// Weights per vertex: [parent, bone 1, bone 2].
 using Weights = std::vector<std::array<double, 3>>;
 
-/// The non-negative weights summing to 1 over the influences `use` minimising
-/// w^T G w - 2 c^T w + prior |w - w0|^2 (every subset of the influences tried).
-std::array<double, 3> simplex_least_squares(const Eigen::Matrix3d& G, const Eigen::Vector3d& c,
-                                            const std::array<double, 3>& w0,
-                                            const std::array<bool, 3>& use, double prior) {
-  std::array<double, 3> best = w0;
-  double best_f = std::numeric_limits<double>::infinity();
-  const Eigen::Vector3d p(w0[0], w0[1], w0[2]);
-  for (int mask = 1; mask < 8; ++mask) {
-    std::array<int, 3> idx{};
-    int m = 0;
-    bool ok = true;
-    for (int b = 0; b < 3; ++b)
-      if (mask & (1 << b)) {
-        if (!use[b]) ok = false;
-        idx[m++] = b;
-      }
-    if (!ok) continue;
-    // The optimum on the subset: w = H^-1 (r - nu 1) with H = G + prior I and r = c + prior
-    // w0 on it, nu making the weights sum to 1 (H positive definite: prior > 0), from H's
-    // Cholesky factor (the same optimum as the bordered system, up to rounding).
-    Eigen::Vector3d sol = Eigen::Vector3d::Zero();
-    if (m == 1) {
-      sol(0) = 1.0;
-    } else {
-      Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
-      Eigen::Vector3d r = Eigen::Vector3d::Zero();
-      for (int i = 0; i < m; ++i) {
-        for (int j = 0; j < m; ++j) H(i, j) = G(idx[i], idx[j]);
-        H(i, i) += prior;
-        r(i) = c(idx[i]) + prior * p(idx[i]);
-      }
-      Eigen::Vector3d z1 = Eigen::Vector3d::Zero(), z2 = Eigen::Vector3d::Zero();
-      if (m == 2) {
-        const Eigen::LLT<Eigen::Matrix2d> llt(H.topLeftCorner<2, 2>());
-        z1.head<2>() = llt.solve(r.head<2>());
-        z2.head<2>() = llt.solve(Eigen::Vector2d::Ones());
-      } else {
-        const Eigen::LLT<Eigen::Matrix3d> llt(H);
-        z1 = llt.solve(r);
-        z2 = llt.solve(Eigen::Vector3d::Ones());
-      }
-      const double nu = (z1.head(m).sum() - 1.0) / z2.head(m).sum();
-      sol.head(m) = z1.head(m) - nu * z2.head(m);
-    }
-    Eigen::Vector3d w = Eigen::Vector3d::Zero();
-    for (int i = 0; i < m; ++i) w(idx[i]) = sol(i);
-    if (!sol.allFinite() || w.minCoeff() < -1e-12) continue;
-    const double f = w.dot(G * w) - 2.0 * c.dot(w) + prior * (w - p).squaredNorm();
-    if (f < best_f) best_f = f, best = {std::max(0.0, w(0)), std::max(0.0, w(1)), std::max(0.0, w(2))};
-  }
-  const double s = best[0] + best[1] + best[2];
-  if (s > 0.0)
-    for (double& v : best) v /= s;
-  return best;
-}
-
 /// One SSDR fit: bones 1 (and 2 when `chain`, holding `joint`) with the parent fixed.
 ChainFit fit_blend(const Context& c, bool chain, double t, const Eigen::Vector3d& start_joint) {
   Eigen::Vector3d joint = start_joint;
   const int K = c.K, n = c.n;
   const bool has_parent = !c.parent.empty();
-  const std::array<bool, 3> use{has_parent, true, chain};
+  const unsigned allowed = (has_parent ? 1u : 0u) | 2u | (chain ? 4u : 0u);  // parent, bone 1, 2
   Weights w(n);
   for (int i = 0; i < n; ++i) {
     const double w0 = has_parent && c.border_blend > 0.0
@@ -302,7 +242,9 @@ ChainFit fit_blend(const Context& c, bool chain, double t, const Eigen::Vector3d
         G += P.transpose() * P;
         rhs += P.transpose() * c.y(k, i);
       }
-      next[i] = simplex_least_squares(G, rhs, w[i], use, c.prior);
+      const InfluenceVector best = simplex_least_squares(
+          G, rhs, Eigen::Map<const Eigen::Vector3d>(w[i].data()), allowed, c.prior);
+      next[i] = {best(0), best(1), best(2)};
     });
     for (int step = 0; step < kSmoothSteps; ++step) {
       Weights smooth(n);
@@ -361,55 +303,6 @@ ChainFit fit_blend(const Context& c, bool chain, double t, const Eigen::Vector3d
 }
 
 
-/// Per-vertex vectors and matrices of a longer chain's influences (the parent's and up to
-/// kMaxBones bones'), sized at run time without allocating.
-constexpr int kMaxInfluences = 9;
-using InfluenceVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxInfluences, 1>;
-using InfluenceMatrix =
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxInfluences, kMaxInfluences>;
-
-/// The non-negative weights summing to 1 over at most kMultiInfluences of the influences with
-/// use[b] minimising w^T G w - 2 c^T w + prior |w - w0|^2 (every such subset tried).
-InfluenceVector simplex_least_squares_n(const InfluenceMatrix& G, const InfluenceVector& c,
-                                        const InfluenceVector& w0, const std::vector<char>& use,
-                                        double prior) {
-  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMultiInfluences + 1,
-                              kMultiInfluences + 1>;
-  using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMultiInfluences + 1, 1>;
-  const int B = static_cast<int>(c.size());
-  InfluenceVector best = w0;
-  double best_f = std::numeric_limits<double>::infinity();
-  std::array<int, kMultiInfluences> idx{};
-  for (int mask = 1; mask < (1 << B); ++mask) {
-    int m = 0;
-    bool ok = true;
-    for (int b = 0; b < B && ok; ++b)
-      if (mask & (1 << b)) {
-        if (!use[b] || m == kMultiInfluences) ok = false;
-        else idx[m++] = b;
-      }
-    if (!ok) continue;
-    Small A = Small::Zero(m + 1, m + 1);
-    SmallVector rhs = SmallVector::Zero(m + 1);
-    for (int i = 0; i < m; ++i) {
-      for (int j = 0; j < m; ++j) A(i, j) = 2.0 * G(idx[i], idx[j]);
-      A(i, i) += 2.0 * prior;
-      A(i, m) = A(m, i) = 1.0;
-      rhs(i) = 2.0 * (c(idx[i]) + prior * w0(idx[i]));
-    }
-    rhs(m) = 1.0;
-    const SmallVector sol = A.fullPivLu().solve(rhs);
-    InfluenceVector w = InfluenceVector::Zero(B);
-    for (int i = 0; i < m; ++i) w(idx[i]) = sol(i);
-    if (!sol.allFinite() || w.minCoeff() < -1e-12) continue;
-    const double f = w.dot(G * w) - 2.0 * c.dot(w) + prior * (w - w0).squaredNorm();
-    if (f < best_f) best_f = f, best = w.cwiseMax(0.0);
-  }
-  const double s = best.sum();
-  if (s > 0.0) best /= s;
-  return best;
-}
-
 /// One SSDR fit of a chain of levels.size() + 1 bones (joint j between bones j and j + 1 at
 /// levels[j], starting at start_joints[j]) with the parent fixed, as fit_blend's chain.
 ChainFit fit_multi_blend(const Context& c, const std::vector<double>& levels,
@@ -419,8 +312,7 @@ ChainFit fit_multi_blend(const Context& c, const std::vector<double>& levels,
   std::vector<Eigen::Vector3d> joint = start_joints;
   const int K = c.K, n = c.n;
   const bool has_parent = !c.parent.empty();
-  std::vector<char> use(B, 1);
-  use[0] = has_parent;
+  const unsigned allowed = ((1u << B) - 1u) & ~(has_parent ? 0u : 1u);  // every bone, the parent
   const double width = kStartWidth * c.length / J;
   std::vector<InfluenceVector> w(n, InfluenceVector::Zero(B));
   for (int i = 0; i < n; ++i) {
@@ -519,7 +411,7 @@ ChainFit fit_multi_blend(const Context& c, const std::vector<double>& levels,
         G += P.transpose() * P;
         rhs += P.transpose() * c.y(k, i);
       }
-      next[i] = simplex_least_squares_n(G, rhs, w[i], use, c.prior);
+      next[i] = simplex_least_squares(G, rhs, w[i], allowed, c.prior);
     });
     for (int step = 0; step < kSmoothSteps; ++step) {
       std::vector<InfluenceVector> smooth(n);
@@ -590,6 +482,48 @@ bool cross_section(const Context& c, double lo, double hi, Eigen::Vector3d& at) 
 }
 
 }  // namespace
+
+InfluenceVector simplex_least_squares(const InfluenceMatrix& G, const InfluenceVector& c,
+                                      const InfluenceVector& w0, unsigned allowed, double prior) {
+  using Subset = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxVertexInfluences,
+                               kMaxVertexInfluences>;
+  using SubsetVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxVertexInfluences, 1>;
+  const int B = static_cast<int>(c.size());
+  InfluenceVector best = w0;
+  double best_f = std::numeric_limits<double>::infinity();
+  std::array<int, kMaxVertexInfluences> idx{};
+  for (unsigned mask = 1; mask < (1u << B); ++mask) {
+    const int m = __builtin_popcount(mask);
+    if ((mask & ~allowed) != 0 || m > kMaxVertexInfluences) continue;
+    for (int b = 0, i = 0; b < B; ++b)
+      if ((mask >> b) & 1u) idx[i++] = b;
+    InfluenceVector w = InfluenceVector::Zero(B);
+    if (m == 1) {
+      w(idx[0]) = 1.0;
+    } else {
+      // The optimum on the subset: w = H^-1 (r - nu 1) with H = G + prior I and r = c + prior
+      // w0 on it, nu making the weights sum to 1 (H positive definite: prior > 0), from H's
+      // Cholesky factor (the bordered system's solution without its LU).
+      Subset H(m, m);
+      SubsetVector r(m);
+      for (int i = 0; i < m; ++i) {
+        for (int j = 0; j < m; ++j) H(i, j) = G(idx[i], idx[j]);
+        H(i, i) += prior;
+        r(i) = c(idx[i]) + prior * w0(idx[i]);
+      }
+      const Eigen::LLT<Subset> llt(H);
+      const SubsetVector z1 = llt.solve(r), z2 = llt.solve(SubsetVector::Ones(m));
+      const double nu = (z1.sum() - 1.0) / z2.sum();
+      for (int i = 0; i < m; ++i) w(idx[i]) = z1(i) - nu * z2(i);
+    }
+    if (!w.allFinite() || w.minCoeff() < -1e-12) continue;
+    const double f = w.dot(G * w) - 2.0 * c.dot(w) + prior * (w - w0).squaredNorm();
+    if (f < best_f) best_f = f, best = w.cwiseMax(0.0);
+  }
+  const double s = best.sum();
+  if (s > 0.0) best /= s;
+  return best;
+}
 
 ChainFit fit_one_bone(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames,
                       const ChainInput& in) {

@@ -18,6 +18,21 @@
 
 namespace meshseg::detail {
 
+/// Influences of a vertex in a chain fit: the parent's and up to 8 bones'.
+constexpr int kMaxInfluences = 9;
+/// A vertex takes at most this many of them.
+constexpr int kMaxVertexInfluences = 3;
+using InfluenceVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxInfluences, 1>;
+using InfluenceMatrix =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxInfluences, kMaxInfluences>;
+
+/// A vertex's weights in a chain fit's weight step: non-negative, summing to 1, on at most
+/// kMaxVertexInfluences of the B influences whose bit is set in `allowed`, minimising
+/// w^T G w - 2 c^T w + prior |w - w0|^2 (G B by B positive semi-definite, prior > 0; every such
+/// subset is tried). w0 when no subset is feasible.
+InfluenceVector simplex_least_squares(const InfluenceMatrix& G, const InfluenceVector& c,
+                                      const InfluenceVector& w0, unsigned allowed, double prior);
+
 /// A fit of a segment's motion: one bone or a two-bone chain, blended with the parent's.
 struct ChainFit {
   double cost = std::numeric_limits<double>::infinity();  ///< sum over frames of frame_cost

@@ -3,10 +3,14 @@
 // second joint; one that bends in more places, a longer chain.
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
+#include <limits>
+#include <random>
 #include <vector>
 
 #include "../../native/src/chain_fit.h"  // private: the chain fit stage itself
@@ -52,6 +56,87 @@ detail::ChainInput limb_below_the_base(const Mesh& mesh, std::size_t num_frames)
   for (auto& p : in.parent) p(0) = p(4) = p(8) = 1.0;
   in.border_blend = 0.03 * mesh.bbox_diagonal();
   return in;
+}
+
+/// w^T G w - 2 c^T w + prior |w - w0|^2, what simplex_least_squares minimises.
+double simplex_objective(const detail::InfluenceMatrix& G, const detail::InfluenceVector& c,
+                         const detail::InfluenceVector& w0, double prior,
+                         const detail::InfluenceVector& w) {
+  return w.dot(G * w) - 2.0 * c.dot(w) + prior * (w - w0).squaredNorm();
+}
+
+/// The least objective over the simplex's faces of at most three allowed influences, each
+/// face's optimum from its bordered (Lagrange) system: the reference simplex_least_squares
+/// must reach.
+double best_simplex_objective(const detail::InfluenceMatrix& G, const detail::InfluenceVector& c,
+                              const detail::InfluenceVector& w0, unsigned allowed, double prior) {
+  const int B = static_cast<int>(c.size());
+  double best = std::numeric_limits<double>::infinity();
+  for (unsigned mask = 1; mask < (1u << B); ++mask) {
+    std::vector<int> idx;
+    for (int b = 0; b < B; ++b)
+      if ((mask >> b) & 1u) idx.push_back(b);
+    const int m = static_cast<int>(idx.size());
+    if ((mask & ~allowed) != 0 || m > 3) continue;
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(m + 1, m + 1);
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(m + 1);
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < m; ++j) A(i, j) = 2.0 * G(idx[i], idx[j]);
+      A(i, i) += 2.0 * prior;
+      A(i, m) = A(m, i) = 1.0;
+      rhs(i) = 2.0 * (c(idx[i]) + prior * w0(idx[i]));
+    }
+    rhs(m) = 1.0;
+    const Eigen::VectorXd sol = A.fullPivLu().solve(rhs);
+    detail::InfluenceVector w = detail::InfluenceVector::Zero(B);
+    for (int i = 0; i < m; ++i) w(idx[i]) = sol(i);
+    if (w.minCoeff() >= -1e-12) best = std::min(best, simplex_objective(G, c, w0, prior, w));
+  }
+  return best;
+}
+
+TEST(ChainFit, AVertexsWeightsAreTheBestPointOfTheSimplexOnAtMostThreeInfluences) {
+  std::mt19937 random(7);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (const int B : {3, 5}) {
+    for (int trial = 0; trial < 40; ++trial) {
+      SCOPED_TRACE(std::to_string(B) + " influences, trial " + std::to_string(trial));
+      // Predictions of B influences in 6 frames (3 rows each) and a target that is a blend of
+      // them plus noise: G and c as the weight step forms them.
+      Eigen::MatrixXd P(18, B);
+      for (int i = 0; i < P.size(); ++i) P(i) = normal(random);
+      Eigen::VectorXd blend(B);
+      for (int b = 0; b < B; ++b) blend(b) = uniform(random) - 0.2;
+      Eigen::VectorXd y = P * blend;
+      for (int i = 0; i < y.size(); ++i) y(i) += 0.3 * normal(random);
+      const detail::InfluenceMatrix G = P.transpose() * P;
+      const detail::InfluenceVector c = P.transpose() * y;
+      detail::InfluenceVector w0 = detail::InfluenceVector::Constant(B, 1.0 / B);
+      const double prior = 1e-3;
+      const unsigned allowed = trial % 2 ? (1u << B) - 1u : ((1u << B) - 1u) & ~1u;
+      const detail::InfluenceVector w =
+          detail::simplex_least_squares(G, c, w0, allowed, prior);
+      ASSERT_EQ(w.size(), B);
+      EXPECT_NEAR(w.sum(), 1.0, 1e-12);
+      EXPECT_GE(w.minCoeff(), 0.0);
+      EXPECT_LE((w.array() > 0.0).count(), 3);
+      if (!(allowed & 1u)) {
+        EXPECT_EQ(w(0), 0.0);
+      }
+      const double best = best_simplex_objective(G, c, w0, allowed, prior);
+      EXPECT_NEAR(simplex_objective(G, c, w0, prior, w), best, 1e-9 * std::max(1.0, std::abs(best)));
+    }
+  }
+  // A target that is exactly an inner blend of three influences gives that blend back.
+  Eigen::MatrixXd P(18, 3);
+  for (int i = 0; i < P.size(); ++i) P(i) = normal(random);
+  const Eigen::Vector3d truth(0.2, 0.5, 0.3);
+  const detail::InfluenceMatrix G = P.transpose() * P;
+  const detail::InfluenceVector c = P.transpose() * (P * truth);
+  const detail::InfluenceVector w = detail::simplex_least_squares(
+      G, c, detail::InfluenceVector::Constant(3, 1.0 / 3.0), 7u, 1e-9);
+  EXPECT_LT((w - detail::InfluenceVector(truth)).norm(), 1e-6);
 }
 
 TEST(ChainFit, FindsTheKneeInsideASmoothlyBlendedLimb) {
