@@ -13,7 +13,6 @@
 namespace meshseg {
 namespace {
 
-constexpr int kSamplesPerBone = 9;
 /// The inward search from the nearest vertex: steps (fraction of the diagonal) and how many.
 constexpr double kInwardStep = 0.005;
 constexpr int kInwardSteps = 40;
@@ -50,13 +49,12 @@ int nearest_vertex(const Mesh& mesh, const Eigen::Vector3d& p) {
   return static_cast<int>(best);
 }
 
+/// Every bone's samples, bone by bone.
 MatrixX3d bone_samples(const Rig& rig) {
   MatrixX3d P(rig.num_bones * kSamplesPerBone, 3);
   for (int s = 0; s < rig.num_bones; ++s)
-    for (int i = 0; i < kSamplesPerBone; ++i) {
-      const double t = static_cast<double>(i) / (kSamplesPerBone - 1);
-      P.row(s * kSamplesPerBone + i) = (1 - t) * rig.bone_heads.row(s) + t * rig.bone_tails.row(s);
-    }
+    P.middleRows(s * kSamplesPerBone, kSamplesPerBone) =
+        meshseg::bone_samples(row(rig.bone_heads, s), row(rig.bone_tails, s));
   return P;
 }
 
@@ -348,6 +346,15 @@ void check_rig(const Rig& rig) {
 }
 
 }  // namespace
+
+MatrixX3d bone_samples(const Eigen::Vector3d& head, const Eigen::Vector3d& tail) {
+  MatrixX3d P(kSamplesPerBone, 3);
+  for (int i = 0; i < kSamplesPerBone; ++i) {
+    const double t = static_cast<double>(i) / (kSamplesPerBone - 1);
+    P.row(i) = ((1 - t) * head + t * tail).transpose();
+  }
+  return P;
+}
 
 int bone_samples_outside(const Mesh& reference, const Rig& rig) {
   check_rig(rig);

@@ -4,6 +4,7 @@
 #include "edge_path_distance.h"
 
 #include "kabsch.h"
+#include "meshseg/bone_placement.h"
 #include "meshseg/errors.h"
 #include "meshseg/winding_number.h"
 
@@ -92,8 +93,6 @@ constexpr double kRefinePriorSquared = 1e-6;
 /// A root bone's length before it is shortened to stay inside (fraction of the diagonal): a
 /// handle to see and grab in Blender, shorter than the shared bodies' half thickness.
 constexpr double kRootBoneLength = 0.05;
-/// Samples tested along a root bone, head to tail (as bone_samples_outside's).
-constexpr int kRootBoneSamples = 9;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -632,11 +631,9 @@ int add_root_bones(const Mesh& reference, const KinematicSkeleton& skeleton, Rig
     double length = std::max(kRootBoneLength * diag, min_length);
     int out_of_mesh = 0;
     for (;;) {
-      MatrixX3d samples(kRootBoneSamples, 3);
-      for (int i = 0; i < kRootBoneSamples; ++i)
-        samples.row(i) = (head + length * i / (kRootBoneSamples - 1.0) * y).transpose();
       out_of_mesh = static_cast<int>(
-          (winding_numbers(reference, samples).array().abs() < 0.5).count());
+          (winding_numbers(reference, bone_samples(head, head + length * y)).array().abs() < 0.5)
+              .count());
       if (out_of_mesh == 0 || length <= min_length) break;
       length = std::max(0.5 * length, min_length);
     }

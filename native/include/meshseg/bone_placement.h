@@ -28,6 +28,12 @@
 
 namespace meshseg {
 
+/// Points tested along a bone for being inside the rest mesh.
+constexpr int kSamplesPerBone = 9;
+
+/// \brief kSamplesPerBone points evenly from a bone's head to its tail.
+MatrixX3d bone_samples(const Eigen::Vector3d& head, const Eigen::Vector3d& tail);
+
 struct BonePlacementOptions {
   /// After the points outside are moved in, move joints (and shorten free tails) until no bone
   /// leaves the mesh between inside ends (default true; false: only points outside move).
