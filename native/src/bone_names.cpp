@@ -196,6 +196,99 @@ void pair_chains(const Rig& rig, const Plane& plane, double diag,
   }
 }
 
+/// Mirrored limbs: two chains leaving the same bone whose ends lie on opposite sides of the
+/// plane and whose bones pair only with each other's, in order (at least one pair), or, without
+/// pairs, whose end tails mirror as pair_chains asks: a limb cut by motion at its own places on
+/// each side (crane's legs, five bones a side, only the lower two pair). Every bone of a limb
+/// gets its chain's side; number[b] (1-based, 0: in no limb) is bone b's place along the limb,
+/// the same for a bone and its partner (or the other side's bone its mirrored midpoint is
+/// nearest, in order, between two pairs): the side with more bones between two pairs numbers
+/// them, the other skips numbers, so Blender's name mirroring maps a bone onto its counterpart.
+struct MirroredLimbs {
+  std::vector<int> other;   ///< first bone of a limb's chain -> the other side's first bone, -1
+  std::vector<int> number;  ///< bone -> its number along its limb, 0 in none
+  std::vector<int> length;  ///< first bone of a limb's chain -> the numbers along the limb
+};
+
+MirroredLimbs mirrored_limbs(const Rig& rig, const Plane& plane, double diag,
+                             const std::vector<std::vector<int>>& children,
+                             const std::vector<int>& partner, std::vector<int>& side) {
+  const int S = rig.num_bones;
+  MirroredLimbs out{std::vector<int>(S, -1), std::vector<int>(S, 0), std::vector<int>(S, 0)};
+  const auto head = [&](int s) -> Eigen::Vector3d { return rig.bone_heads.row(s).transpose(); };
+  const auto tail = [&](int s) -> Eigen::Vector3d { return rig.bone_tails.row(s).transpose(); };
+  const auto offset = [&](int s) { return plane.n.dot(tail(s)) - plane.d; };
+  const auto mirrored_mid = [&](int a, int b) {  // a's reflected midpoint to b's midpoint
+    return (reflect(0.5 * (head(a) + tail(a)), plane.n, plane.d) - 0.5 * (head(b) + tail(b))).norm();
+  };
+  for (int p = 0; p < S; ++p) {
+    std::vector<std::vector<int>> chains;
+    for (const int c : children[p]) chains.push_back(chain_from(children, c));
+    const int n = static_cast<int>(chains.size());
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) {
+        const std::vector<int>& A = chains[a];
+        const std::vector<int>& B = chains[b];
+        if (a == b || out.other[A[0]] >= 0 || out.other[B[0]] >= 0) continue;
+        if (offset(A.back()) <= kOnPlane * diag || offset(B.back()) >= -kOnPlane * diag)
+          continue;  // a is the .L chain, b the .R one
+        // Anchors: (i, j) with A[i] and B[j] partners, rising in both; any other pair: no limb.
+        std::vector<std::pair<int, int>> anchors;
+        bool limb = true;
+        for (int i = 0; i < static_cast<int>(A.size()) && limb; ++i) {
+          if (partner[A[i]] < 0) continue;
+          const auto j = std::find(B.begin(), B.end(), partner[A[i]]) - B.begin();
+          limb = j < static_cast<int>(B.size()) && side[A[i]] > 0 &&
+                 (anchors.empty() || j > anchors.back().second);
+          anchors.emplace_back(i, static_cast<int>(j));
+        }
+        for (const int y : B) limb = limb && (partner[y] < 0 || std::count(A.begin(), A.end(), partner[y]));
+        if (!limb) continue;
+        if (anchors.empty()) {  // no pair: the ends must mirror (as pair_chains asks)
+          const double tails = (reflect(tail(A.back()), plane.n, plane.d) - tail(B.back())).norm();
+          const double heads = (reflect(head(A[0]), plane.n, plane.d) - head(B[0])).norm();
+          if ((heads < kPairTolerance * diag ? tails / kChainEndSlack : tails) >= kPairTolerance * diag)
+            continue;
+          anchors.emplace_back(static_cast<int>(A.size()) - 1, static_cast<int>(B.size()) - 1);
+        }
+        // Number the gaps before, between and after the anchors: the longer side's bones in
+        // order, the shorter side's on the nearest of those (dynamic programming, in order).
+        int next = 1;
+        std::pair<int, int> from{0, 0};
+        anchors.emplace_back(static_cast<int>(A.size()), static_cast<int>(B.size()));  // sentinel
+        for (const auto& [ia, jb] : anchors) {
+          const bool a_longer = ia - from.first >= jb - from.second;
+          const std::vector<int>& Long = a_longer ? A : B;
+          const std::vector<int>& Short = a_longer ? B : A;
+          const int l0 = a_longer ? from.first : from.second, l1 = a_longer ? ia : jb;
+          const int s0 = a_longer ? from.second : from.first, s1 = a_longer ? jb : ia;
+          const int nl = l1 - l0, ns = s1 - s0;
+          // cost[i][j]: least distance placing the first i short bones among the first j long.
+          const double inf = std::numeric_limits<double>::infinity();
+          std::vector<std::vector<double>> cost(ns + 1, std::vector<double>(nl + 1, inf));
+          for (int j = 0; j <= nl; ++j) cost[0][j] = 0.0;
+          for (int i = 1; i <= ns; ++i)
+            for (int j = i; j <= nl; ++j)
+              cost[i][j] = std::min(cost[i][j - 1], cost[i - 1][j - 1] +
+                                                        mirrored_mid(Short[s0 + i - 1], Long[l0 + j - 1]));
+          for (int j = 0; j < nl; ++j) out.number[Long[l0 + j]] = next + j;
+          for (int i = ns, j = nl; i > 0; --j)  // walk the choices back
+            if (cost[i][j] != cost[i][j - 1] || j == i) out.number[Short[s0 + --i]] = next + j - 1;
+          next += nl;
+          if (ia < static_cast<int>(A.size())) {
+            out.number[A[ia]] = out.number[B[jb]] = next++;
+            from = {ia + 1, jb + 1};
+          }
+        }
+        out.other[A[0]] = B[0], out.other[B[0]] = A[0];
+        out.length[A[0]] = out.length[B[0]] = next - 1;
+        for (const int x : A) side[x] = 1;
+        for (const int y : B) side[y] = -1;
+      }
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<std::string> root_bone_names(const Rig& rig) {
@@ -242,6 +335,11 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
       if (pairs > most) most = pairs, partner = std::move(p), side = std::move(sd), mirror = plane;
     }
   if (most > 0) pair_chains(rig, mirror, diag, children, partner, side);
+  const MirroredLimbs limbs = most > 0 ? mirrored_limbs(rig, mirror, diag, children, partner, side)
+                                       : MirroredLimbs{std::vector<int>(S, -1), std::vector<int>(S, 0),
+                                                       std::vector<int>(S, 0)};
+  // A chain that starts a mirror pair or a mirrored limb: named as a pair (leg, arm, head).
+  const auto paired = [&](int first) { return partner[first] >= 0 || limbs.other[first] >= 0; };
   std::vector<std::string> base(S);
   std::map<std::string, int> chains_of_place;  // place -> chains named so far
   const auto subtree_has_pair = [&](int s) {
@@ -260,7 +358,7 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
   const auto head_spine_top = [&](int p) {
     double top = -std::numeric_limits<double>::infinity();
     for (const int first : children[p]) {
-      if (partner[first] >= 0 || !subtree_has_pair(first)) continue;
+      if (paired(first) || !subtree_has_pair(first)) continue;
       const std::vector<int> chain = chain_from(children, first);
       const Eigen::Vector3d drop = tail(chain.back()) - head(p);
       const double down = -drop(up), across = std::sqrt(std::max(0.0, drop.squaredNorm() - drop(up) * drop(up)));
@@ -283,7 +381,7 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
   // An unpaired chain that no mirror places (none, or off the plane of a symmetric body): the
   // tree and the rest pose name it (spine, leg, neck, arm) where they can, else "limb".
   const auto by_place_only = [&](int first, const std::vector<int>& chain) {
-    return partner[first] < 0 && !subtree_has_pair(first) &&
+    return !paired(first) && !subtree_has_pair(first) &&
            !(most > 0 && std::abs(mirror.n.dot(tail(chain.back())) - mirror.d) < kPairTolerance * diag);
   };
   // Of the unbranched chains leaving spine end p that only their place names, the neck: the one
@@ -307,17 +405,17 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
     const double spine_top = head_spine_top(p);
     const int neck = spine_end ? neck_of(p) : -1;
     for (const int first : children[p]) {
-      if (side[first] < 0 && partner[first] >= 0) continue;  // named from its .L partner
+      if (side[first] < 0 && paired(first)) continue;  // named from its .L partner
       const std::vector<int> chain = chain_from(children, first);
       const double end_up = tail(chain.back())(up), from_up = head(p)(up);
       std::string place;
-      if (partner[first] < 0 && subtree_has_pair(first))
+      if (!paired(first) && subtree_has_pair(first))
         place = "spine";
-      else if (partner[first] >= 0 && std::isfinite(spine_top) && end_up > spine_top)
+      else if (paired(first) && std::isfinite(spine_top) && end_up > spine_top)
         place = "head";  // on a head, above the body: not a limb (the issue names no ear)
-      else if (partner[first] >= 0 && spine_end && rises_above(p, chain))
+      else if (paired(first) && spine_end && rises_above(p, chain))
         place = "head";
-      else if (partner[first] >= 0)
+      else if (paired(first))
         place = end_up < from_up && end_up < foot_top ? "leg" : "arm";
       else if (most > 0 && std::abs(mirror.n.dot(tail(chain.back())) - mirror.d) <
                                kPairTolerance * diag)
@@ -335,6 +433,13 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
       const int group = chains_of_place[place]++;
       const std::string stem = group ? place + std::to_string(group + 1) : place;
       const int L = static_cast<int>(chain.size());
+      if (limbs.other[first] >= 0) {  // both sides, numbered along the limb
+        const int length = limbs.length[first];
+        for (const int b : {first, limbs.other[first]})
+          for (const int x : chain_from(children, b))
+            base[x] = length == 1 ? stem : stem + "_" + std::to_string(limbs.number[x]);
+        continue;  // a limb is no spine
+      }
       for (int i = 0; i < L; ++i) {
         std::string name = L == 1 ? stem : stem + "_" + std::to_string(i + 1);
         if (place == "neck" && i == L - 1) name = group ? "head" + std::to_string(group + 1) : "head";
@@ -366,7 +471,7 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
     if (base[s].empty()) base[s] = "bone_" + std::to_string(s);
   // A pair shares its name (the .L bone's); .R takes it whatever it got above.
   for (int s = 0; s < S; ++s)
-    if (side[s] > 0) base[partner[s]] = base[s];
+    if (side[s] > 0 && partner[s] >= 0) base[partner[s]] = base[s];
   const auto full = [&](int s) {
     return base[s] + (side[s] > 0 ? ".L" : side[s] < 0 ? ".R" : "");
   };

@@ -374,13 +374,19 @@ TEST(BoneNames, UpAxisDecidesLegsFromArmsAndChainsAreNumbered) {
   const int root = t.skeleton.roots.at(0);
   const double root_z = t.skeleton.C(t.skeleton.num_joints + root, 2);
   EXPECT_LT(std::abs(root_z), 0.6);
-  // With up = x the plane z = 0 counts: the two ends pair.
+  // With up = x the plane z = 0 counts: the two ends pair, and the chains to them are one
+  // mirrored limb (the upper chain starts with an unpaired bone, still .L): 3 suffixes, and the
+  // ends' names differ only in theirs.
   BoneNameOptions along_x;
   along_x.up_axis = 0;
   const auto paired = bone_names(tube, t.rig, along_x);
   EXPECT_EQ(std::count_if(paired.begin(), paired.end(),
                           [](const std::string& n) { return n.size() > 2 && n[n.size() - 2] == '.'; }),
-            2);
+            3);
+  std::set<std::string> stems;
+  for (const auto& n : paired)
+    if (n.size() > 2 && n[n.size() - 2] == '.') stems.insert(n.substr(0, n.size() - 2));
+  EXPECT_EQ(stems.size(), 2u);
 }
 
 TEST(RootBone, ANonDeformingBoneAtTheVolumeCentreCarriesTheTreeAndChangesNoOtherBone) {
@@ -609,6 +615,61 @@ TEST(BoneNames, TwoBoneLimbsFromMirroredHeadsPairWithEndsFurtherApart) {
       EXPECT_EQ(names[6].find(".R"), std::string::npos) << names[6];
     }
   }
+}
+
+/// The two_legged_figure's torso and arms with a left leg and a right leg given as chains of
+/// joint heights (x = 0.3 and -0.3; the legs' first heads and last tails mirror), mirrored
+/// left to right when `flip` (x -> -x).
+Rig legs_cut_at(const std::vector<double>& left, const std::vector<double>& right, bool flip) {
+  const double x = flip ? -1.0 : 1.0;
+  std::vector<FigureBone> bones = {{{0, 0, 0}, {0, 0, 1}, -1},
+                                   {{0.3 * x, 0, 1}, {0.35 * x, 0, 1.8}, 0},
+                                   {{-0.3 * x, 0, 1}, {-0.35 * x, 0, 1.8}, 0}};
+  for (const auto& [joints, at] : {std::pair{left, 0.3 * x}, std::pair{right, -0.3 * x}})
+    for (std::size_t i = 0; i + 1 < joints.size(); ++i)
+      bones.push_back({{at, 0, joints[i]}, {at, 0, joints[i + 1]},
+                       i ? static_cast<int>(bones.size()) - 1 : 0});
+  return figure_rig(bones);
+}
+
+TEST(BoneNames, LegsCutAtDifferentPlacesOnEachSideAreOneMirroredLimb) {
+  // Crane's legs: the motion cut each leg at its own places, so only some bones pair (here
+  // the shins, 1.0 to 1.8 down; the left hip piece and thigh, 0 to 0.3 and 0.3 to 1.0, mirror
+  // neither the right thigh, 0 to 1.0, within 5 % of the diagonal). Both legs are one mirrored
+  // limb: every bone has its side (an unpaired one too), the limb reaches the ground (a leg),
+  // and the numbers are aligned: the right thigh takes the number of the left bone its
+  // mirrored midpoint is nearest (the thigh's, 2, not the hip piece's), so the shins share 3.
+  const auto body = test::cylinder(0.6, 4.0, 24, 24, true);
+  const Mesh mesh = Mesh::from_arrays(body.V, body.F);
+  for (const bool flip : {false, true}) {
+    SCOPED_TRACE(flip);
+    const std::string l = flip ? ".R" : ".L", r = flip ? ".L" : ".R";
+    const auto names = bone_names(mesh, legs_cut_at({0, -0.3, -1.0, -1.8}, {0, -1.0, -1.8}, flip), {});
+    EXPECT_EQ(names[1], "arm" + l);
+    EXPECT_EQ(names[3], "leg_1" + l);
+    EXPECT_EQ(names[4], "leg_2" + l);
+    EXPECT_EQ(names[5], "leg_3" + l);
+    EXPECT_EQ(names[6], "leg_2" + r);
+    EXPECT_EQ(names[7], "leg_3" + r);
+  }
+  // A short bone between two pairs (crane's wings: the first bones and the last pair): the
+  // side with it numbers it, the other skips its number.
+  const auto middle = bone_names(mesh, legs_cut_at({0, -0.6, -0.7, -1.8}, {0, -0.6, -1.8}, false), {});
+  EXPECT_EQ(middle[3], "leg_1.L");
+  EXPECT_EQ(middle[4], "leg_2.L");
+  EXPECT_EQ(middle[5], "leg_3.L");
+  EXPECT_EQ(middle[6], "leg_1.R");
+  EXPECT_EQ(middle[7], "leg_3.R");
+  // No bone pairs but the ends mirror: still one limb, the end bones share the last number.
+  const auto ends = bone_names(mesh, legs_cut_at({0, -0.3, -1.8}, {0, -1.2, -1.5, -1.8}, false), {});
+  EXPECT_EQ(ends[3], "leg_1.L");
+  EXPECT_EQ(ends[4], "leg_3.L");
+  EXPECT_EQ(ends[5], "leg_1.R");
+  EXPECT_EQ(ends[6], "leg_2.R");
+  EXPECT_EQ(ends[7], "leg_3.R");
+  // The right leg's end 0.6 higher (more than twice the tolerance) and nothing paired: no limb.
+  const auto apart = bone_names(mesh, legs_cut_at({0, -0.3, -1.8}, {0, -0.7, -1.2}, false), {});
+  for (int s = 3; s < 7; ++s) EXPECT_EQ(apart[s].find('.'), std::string::npos) << apart[s];
 }
 
 TEST(BoneNames, NoMirrorPlaneNoSuffixes) {

@@ -12,8 +12,15 @@
 ///     normal points to, the normal's largest component positive: +x is Blender's left) and
 ///     ".R", and the same name otherwise, so Blender's pose mirroring (X-Axis Mirror, Paste
 ///     Flipped) finds them;
+///   - mirrored limbs: two chains leaving the same bone, ending on opposite sides, whose bones
+///     pair only with each other's and in order (or, none pairing, whose end tails mirror
+///     within 5% of the diagonal, 10% when their first heads do) are one limb cut at its own
+///     places on each side (crane's legs): each bone gets its chain's suffix, paired or not,
+///     the limb is named as a pair, and its numbers are aligned so that partners share theirs
+///     (between two pairs the side with more bones numbers them; each bone of the other side
+///     takes the number of the one nearest its mirrored midpoint, in order; the rest are skipped);
 ///   - place, per chain leaving the root (a child of a root bone and its descendants): a chain
-///     whose descendants include a pair is the spine ("spine_1", ... for the bones up to the
+///     (not a mirrored limb's) whose descendants include a pair is the spine ("spine_1", ... for the bones up to the
 ///     first branch); a paired chain leaving a head (a bone a spine leaves downwards, more
 ///     down than across: the body hangs below it) and ending above that spine's start, or
 ///     leaving a spine's last bone and rising (more up than across) above that bone's top (a
@@ -26,11 +33,12 @@
 ///     within those 15% of the ground; leaving a spine's last bone, the neck (last bone the
 ///     head) when its end is the highest of those unbranched chains and it rises (more up than
 ///     across) above that bone's end, the others arms; else a limb (nothing tells a tail from
-///     an arm or a neck). No .L / .R without a mirror pair. Bones after a branch inside a chain
+///     an arm or a neck). No .L / .R outside mirror pairs and limbs. Bones after a branch inside a chain
 ///     are numbered ("bone_7"), the root bone is "root" (or "body" below a non-deforming root
 ///     bone, Rig::root_bone_children). Chains of the same place get a number from the second on
 ///     ("leg2_1.L").
-/// Bone i of a chain is "<place>_<i>" counted from the root (a one-bone chain: "<place>").
+/// Bone i of a chain is "<place>_<i>" counted from the root (a one-bone chain: "<place>"; in a
+/// mirrored limb, i is the bone's number along the limb).
 /// Names that would repeat get "-<bone index>" before the suffix (a pair: its lower index).
 
 #include "meshseg/mesh.h"
