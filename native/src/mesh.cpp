@@ -67,11 +67,11 @@ Eigen::RowVector3d area_centroid(const MatrixX3d& V, const MatrixX3i& F) {
   return area > 0.0 ? Eigen::RowVector3d(sum / area) : Eigen::RowVector3d(V.colwise().mean());
 }
 
-/// 2 sqrt(3) x the RMS distance of the surface from its area centroid (Mesh::scale()). The
-/// integral of |p|^2 over a triangle with corners a, b, c is A (|a|^2 + |b|^2 + |c|^2 + a.b +
+/// 2 sqrt(3) x the RMS distance of the surface from its area centroid `centre` (Mesh::scale()).
+/// The integral of |p|^2 over a triangle with corners a, b, c is A (|a|^2 + |b|^2 + |c|^2 + a.b +
 /// b.c + c.a) / 6, exactly. Falls back to the vertices' RMS distance when the area is 0.
-double rotation_invariant_scale(const MatrixX3d& V, const MatrixX3i& F) {
-  const Eigen::RowVector3d centre = area_centroid(V, F);
+double rotation_invariant_scale(const MatrixX3d& V, const MatrixX3i& F,
+                                const Eigen::RowVector3d& centre) {
   double second_moment = 0.0, area = 0.0;
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     const Eigen::RowVector3d a = V.row(F(f, 0)) - centre, b = V.row(F(f, 1)) - centre,
@@ -129,14 +129,15 @@ void Mesh::set_positions_and_scale(const MatrixX3d& V) {
   diagonal_ = (hi - lo).norm();
   if (!(diagonal_ > 0.0) || !std::isfinite(diagonal_))
     throw InvalidInput("degenerate mesh: all vertices coincide (bounding-box diagonal is 0)");
-  scale_ = rotation_invariant_scale(V, F);
+  const Eigen::RowVector3d centre = area_centroid(V, F);  // once: the scale and Vn_ share it
+  scale_ = rotation_invariant_scale(V, F, centre);
   if (!(scale_ > 0.0) || !std::isfinite(scale_)) {
     std::ostringstream s;
     s << "degenerate mesh: its size (RMS distance from the centroid) is " << scale_
       << (std::isfinite(scale_) ? ", it has no extent" : ": coordinates too large for double precision");
     throw InvalidInput(s.str());
   }
-  Vn_ = (V.rowwise() - area_centroid(V, F)) / scale_;
+  Vn_ = (V.rowwise() - centre) / scale_;
 }
 
 Mesh Mesh::from_arrays(const MatrixX3d& V, const MatrixX3i& F) {
