@@ -20,8 +20,10 @@ over several seeds estimates the error on unseen models better than one partitio
 each category, fixed before any choice was made) out of everything that chooses: the
 cross-validation runs on the other 95 models (5 folds of one model per category: the
 "chosen-on" figure), then a model trained on all 95 segments the 19 (the "untouched" figure).
-Every report then prints both, and each one's mean segment count per category against the
-humans' mean (mean over a model's human segmentations, then over the category's models).
+Every report then prints both, and a table of the mean segment count per category against the
+humans' mean (mean over a model's human segmentations, then over the category's models) and
+their ratio, for the chosen-on CV, the untouched 19 and all 114 together (a chosen-on model's
+count is its mean over the partition seeds), '*' marking the ratios outside 1.3x (issue 16).
 --partition-seed takes a comma list (the repeated figure: the mean over those seeds).
 
 Usage: bench/run_learning_cv.py [--rounds 10,25,50,100,200,300] [--segment-rounds 50,200]
@@ -95,9 +97,34 @@ def train_model(X, p, rows, T, feature_options, saved):
     return model
 
 
+COUNT_BOUND = 1.3  # issue 16 item 2: per category, our mean segment count within 1.3x the humans'
+
+
+def category_counts(rows):
+    """Category -> (our mean segment count, the humans' mean, ratio) over score rows; a model
+    that appears in several rows (partition seeds) counts once, with its mean over them."""
+    per_model = {}
+    for r in rows:
+        per_model.setdefault(r[0], (r[1], [], np.mean(r[5])))[1].append(r[3])
+    by_category = {}
+    for category, ours, humans in per_model.values():
+        by_category.setdefault(category, []).append((np.mean(ours), humans))
+    out = {}
+    for category, v in by_category.items():
+        ours, humans = np.mean([o for o, _ in v]), np.mean([h for _, h in v])
+        out[category] = (ours, humans, ours / humans)
+    return out
+
+
+def outside(counts):
+    """The categories whose ratio lies outside [1/COUNT_BOUND, COUNT_BOUND]."""
+    return sorted(c for c, (_, _, q) in counts.items()
+                  if not 1 / COUNT_BOUND <= q <= COUNT_BOUND)
+
+
 def report(rows, title):
-    """Print the mean 1 - RI of score rows, per category, and the segment counts against the
-    humans' (per category: our mean over its models / the humans' mean)."""
+    """Print the mean 1 - RI of score rows, per category, and the mean segment counts against
+    the humans' with the categories outside COUNT_BOUND (the per-category counts: count_table)."""
     print(f"{title}: mean 1 - Rand Index over {len(rows)} segmentations "
           f"= {100 * np.mean([r[2] for r in rows]):.2f}%  (median pipeline "
           f"{np.median([r[4] for r in rows]):.2f} s)")
@@ -106,16 +133,32 @@ def report(rows, title):
         by_category.setdefault(r[1], []).append(r)
     print("  1 - RI: " + "  ".join(f"{c} {100 * np.mean([r[2] for r in v]):.1f}"
                                    for c, v in sorted(by_category.items())))
-    ours = np.mean([r[3] for r in rows])
-    humans = np.mean([np.mean(r[5]) for r in rows])
-    ratios = {c: np.mean([r[3] for r in v]) / np.mean([np.mean(r[5]) for r in v])
-              for c, v in by_category.items()}
-    outside = sorted(c for c, q in ratios.items() if not 1 / 1.3 <= q <= 1.3)
-    print(f"  segments: ours {ours:.1f}, humans {humans:.1f} per model; categories outside "
-          f"1.3x the humans' mean: {len(outside)} of {len(ratios)}")
-    print("  ours/humans: " + "  ".join(
-        f"{c} {np.mean([r[3] for r in v]):.1f}/{np.mean([np.mean(r[5]) for r in v]):.1f}"
-        for c, v in sorted(by_category.items())))
+    counts = category_counts(rows)
+    names = outside(counts)
+    print(f"  segments: ours {np.mean([r[3] for r in rows]):.1f}, humans "
+          f"{np.mean([np.mean(r[5]) for r in rows]):.1f} per model; categories outside "
+          f"{COUNT_BOUND}x the humans' mean: {len(names)} of {len(counts)}"
+          + (f" ({', '.join(names)})" if names else ""))
+
+
+def count_table(columns):
+    """Print per category ours / humans = ratio for each (name, rows) column, '*' marking the
+    ratios outside [1/COUNT_BOUND, COUNT_BOUND]."""
+    counts = [(name, category_counts(rows)) for name, rows in columns]
+    width = 20
+    print(f"  segments per model, ours/humans = ratio (* outside [1/{COUNT_BOUND}, {COUNT_BOUND}]):")
+    print(("  " + f"{'':<10}" + "".join(f"{name:<{width}}" for name, _ in counts)).rstrip())
+    for category in sorted(set().union(*(c.keys() for _, c in counts))):
+        cells = []
+        for _, c in counts:
+            if category not in c:
+                cells.append(f"{'-':<{width}}")
+                continue
+            ours, humans, q = c[category]
+            mark = "" if 1 / COUNT_BOUND <= q <= COUNT_BOUND else "*"
+            cells.append(f"{f'{ours:.1f}/{humans:.1f} = {q:.2f}{mark}':<{width}}")
+        print(("  " + f"{category:<10}" + "".join(cells)).rstrip())
+    print(("  " + f"{'outside':<10}" + "".join(f"{len(outside(c)):<{width}}" for _, c in counts)).rstrip())
 
 
 def main():
@@ -234,8 +277,12 @@ def main():
         report(rows, f"{name}, seeds {args.partition_seed}")
         if len(seeds) > 1:
             print("  per seed: " + " / ".join(f"{v:.2f}" for v in per_seed[T]))
+        columns = [("chosen-on" if args.internal_test else "held out", rows)]
         if T in untouched:
             report(untouched[T], "untouched (19 internal test models, model trained on the 95)")
+            n = len({r[0] for r in rows}) + len(untouched[T])
+            columns += [("untouched", untouched[T]), (f"all {n}", rows + untouched[T])]
+        count_table(columns)
         if args.every_model:
             pairs = rows + every_rows[T]
             print(f"  every fold model on every model it could see ({len(pairs)} segmentations): "
