@@ -248,16 +248,39 @@ BEND_CORE_WEIGHT = 0.8  # a bone's core: the vertices it moves with at least thi
 BEND_DEGREES = 20.0  # issue 17 item 1: a part bending this much needs a joint
 
 
-def inner_bends(frames, result, min_vertices=30):
-    """Per bone whose core (BEND_CORE_WEIGHT) has at least min_vertices vertices, the largest
-    bend (degrees, any frame) inside it: the core cut across the bone (head to tail) at 1/3,
-    1/2 and 2/3 of its vertices, each side's rotation from the rest pose fitted (Kabsch) per
-    frame, the bend the angle by which one relative to the other swings the bone's axis (a
-    twist about the axis is no bend). Where the rig's weights follow a joint, the core stops
-    at it; a core that bends moves with one bone where the body bends (a missing joint, or
-    weights that spread a bone past its joint)."""
+def core_bend(frames, members, axis):
+    """The largest bend (degrees, any frame) inside the vertex set members along axis (unit):
+    the set cut across the axis at 1/3, 1/2 and 2/3 of its vertices, each side's rotation from
+    the rest pose fitted (Kabsch) per frame, the bend the angle by which one relative to the
+    other swings the axis (a twist about the axis is no bend)."""
     rest = frames[0]
+    order = np.argsort(rest[members] @ axis)
+    worst = 0.0
+    for cut in (1 / 3, 1 / 2, 2 / 3):
+        k = int(cut * len(order))
+        rotations = []
+        for side in (members[order[:k]], members[order[k:]]):
+            A = rest[side] - rest[side].mean(axis=0)
+            B = frames[:, side] - frames[:, side].mean(axis=1, keepdims=True)
+            U, _, Vt = np.linalg.svd(np.einsum("ni,knj->kij", A, B))
+            D = np.ones((len(frames), 3))
+            D[:, 2] = np.sign(np.linalg.det(U @ Vt))
+            rotations.append(np.einsum("kji,kj,klj->kil", Vt, D, U))  # B ~ R A
+        relative = np.einsum("kji,kjl->kil", rotations[0], rotations[1])
+        cosine = np.einsum("i,kij,j->k", axis, relative, axis)
+        worst = max(worst, float(np.degrees(np.arccos(np.clip(cosine, -1, 1))).max()))
+    return worst
+
+
+def inner_bends(frames, result, min_vertices=30):
+    """Per bone whose core (BEND_CORE_WEIGHT) has at least min_vertices vertices, (bend of the
+    core, bend of the core's vertices of the bone's own segment or None when fewer than
+    min_vertices), each core_bend along the bone's axis. Where the rig's weights follow a joint,
+    the core stops at it; a core that bends moves with one bone where the body bends: a missing
+    joint when its own segment bends too, else weights that spread the bone past its joint onto
+    another segment (a segment boundary the weights do not follow)."""
     weights = np.asarray(result.weights)
+    labels = np.asarray(result.vertex_labels)
     out = {}
     for s in range(result.num_segments):
         members = np.flatnonzero(weights[:, s] >= BEND_CORE_WEIGHT)
@@ -265,22 +288,9 @@ def inner_bends(frames, result, min_vertices=30):
         if len(members) < min_vertices or not np.linalg.norm(axis) > 0:
             continue
         axis = axis / np.linalg.norm(axis)
-        order = np.argsort(rest[members] @ axis)
-        worst = 0.0
-        for cut in (1 / 3, 1 / 2, 2 / 3):
-            k = int(cut * len(order))
-            rotations = []
-            for side in (members[order[:k]], members[order[k:]]):
-                A = rest[side] - rest[side].mean(axis=0)
-                B = frames[:, side] - frames[:, side].mean(axis=1, keepdims=True)
-                U, _, Vt = np.linalg.svd(np.einsum("ni,knj->kij", A, B))
-                D = np.ones((len(frames), 3))
-                D[:, 2] = np.sign(np.linalg.det(U @ Vt))
-                rotations.append(np.einsum("kji,kj,klj->kil", Vt, D, U))  # B ~ R A
-            relative = np.einsum("kji,kjl->kil", rotations[0], rotations[1])
-            cosine = np.einsum("i,kij,j->k", axis, relative, axis)
-            worst = max(worst, float(np.degrees(np.arccos(np.clip(cosine, -1, 1))).max()))
-        out[s] = worst
+        own = members[labels[members] == s]
+        out[s] = (core_bend(frames, members, axis),
+                  core_bend(frames, own, axis) if len(own) >= min_vertices else None)
     return out
 
 
@@ -307,7 +317,8 @@ def main(argv=None):
     parser.add_argument("--option", action="append", help="extract_skeleton option name=value")
     parser.add_argument("--names", action="store_true", help="print the bone names")
     parser.add_argument("--bends", action="store_true",
-                        help="print the bones whose core bends 20 degrees or more inside")
+                        help="print the bones whose core bends 20 degrees or more inside, and how much its "
+                             "own segment's part of it bends (/-: under 30 vertices)")
     parser.add_argument("--joints", action="store_true",
                         help="print every true joint's distance and nearest point (gt-rig models)")
     args = parser.parse_args(argv)
@@ -357,9 +368,12 @@ def main(argv=None):
                                                          result.root_bone_children)))
         if args.bends:
             bends = inner_bends(frames, result)
-            bent = sorted(s for s, a in bends.items() if a >= BEND_DEGREES)
+            bent = sorted(s for s, (a, _) in bends.items() if a >= BEND_DEGREES)
+            inside = [s for s in bent if bends[s][1] is not None and bends[s][1] >= BEND_DEGREES]
             print(f"    cores bending {BEND_DEGREES:.0f} degrees or more: {len(bent)} of {len(bends)}"
-                  + "".join(f" {result.bone_names[s]}({s}):{bends[s]:.0f}" for s in bent))
+                  f", {len(inside)} inside their own segment (core/own):"
+                  + "".join(f" {result.bone_names[s]}({s}):{bends[s][0]:.0f}/"
+                            + ("-" if bends[s][1] is None else f"{bends[s][1]:.0f}") for s in bent))
         if args.joints and true_joints is not None:
             print_joint_rows(result, true_joints, true_bones, result.bbox_diagonal)
         if args.render:
