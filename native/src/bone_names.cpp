@@ -142,6 +142,20 @@ std::vector<int> chain_from(const std::vector<std::vector<int>>& children, int s
   return chain;
 }
 
+/// How far chain b's end tail is from chain a's mirrored, divided by kChainEndSlack when their
+/// first heads mirror within kPairTolerance: two chains pair when this is below kPairTolerance.
+double chain_end_mismatch(const Rig& rig, const Plane& plane, double diag,
+                          const std::vector<int>& a, const std::vector<int>& b) {
+  const auto reflected = [&](const MatrixX3d& M, int s) {
+    return reflect(M.row(s).transpose(), plane.n, plane.d);
+  };
+  const double tails =
+      (reflected(rig.bone_tails, a.back()) - rig.bone_tails.row(b.back()).transpose()).norm();
+  const double heads =
+      (reflected(rig.bone_heads, a[0]) - rig.bone_heads.row(b[0]).transpose()).norm();
+  return heads < kPairTolerance * diag ? tails / kChainEndSlack : tails;
+}
+
 /// Pairs the bones of two chains that leave the same bone, have as many bones and end in
 /// mirrored tails on opposite sides, where pair_bones left some of them unpaired: a limb cut
 /// into two bones by motion is cut at its own place on each side, so its inner joint need not
@@ -151,7 +165,6 @@ void pair_chains(const Rig& rig, const Plane& plane, double diag,
                  std::vector<int>& side) {
   const int S = rig.num_bones;
   const auto tail = [&](int s) -> Eigen::Vector3d { return rig.bone_tails.row(s).transpose(); };
-  const auto head = [&](int s) -> Eigen::Vector3d { return rig.bone_heads.row(s).transpose(); };
   const auto offset = [&](int s) { return plane.n.dot(tail(s)) - plane.d; };
   for (int p = 0; p < S; ++p) {
     std::vector<std::vector<int>> chains;
@@ -175,10 +188,7 @@ void pair_chains(const Rig& rig, const Plane& plane, double diag,
       for (int b = 0; b < n; ++b) {
         if (a == b || !compatible(a, b)) continue;
         const int ea = chains[a].back(), eb = chains[b].back();
-        const double tails = (reflect(tail(ea), plane.n, plane.d) - tail(eb)).norm();
-        const double heads =
-            (reflect(head(chains[a][0]), plane.n, plane.d) - head(chains[b][0])).norm();
-        const double e = heads < kPairTolerance * diag ? tails / kChainEndSlack : tails;
+        const double e = chain_end_mismatch(rig, plane, diag, chains[a], chains[b]);
         if (e < distance[a] && offset(ea) * offset(eb) < 0.0 &&
             std::abs(offset(ea)) > kOnPlane * diag && std::abs(offset(eb)) > kOnPlane * diag)
           distance[a] = e, nearest[a] = b;
@@ -205,6 +215,7 @@ void pair_chains(const Rig& rig, const Plane& plane, double diag,
 /// nearest, in order, between two pairs): the side with more bones between two pairs numbers
 /// them, the other skips numbers, so Blender's name mirroring maps a bone onto its counterpart.
 struct MirroredLimbs {
+  explicit MirroredLimbs(int S) : other(S, -1), number(S, 0), length(S, 0) {}  ///< no limb
   std::vector<int> other;   ///< first bone of a limb's chain -> the other side's first bone, -1
   std::vector<int> number;  ///< bone -> its number along its limb, 0 in none
   std::vector<int> length;  ///< first bone of a limb's chain -> the numbers along the limb
@@ -214,7 +225,7 @@ MirroredLimbs mirrored_limbs(const Rig& rig, const Plane& plane, double diag,
                              const std::vector<std::vector<int>>& children,
                              const std::vector<int>& partner, std::vector<int>& side) {
   const int S = rig.num_bones;
-  MirroredLimbs out{std::vector<int>(S, -1), std::vector<int>(S, 0), std::vector<int>(S, 0)};
+  MirroredLimbs out(S);
   const auto head = [&](int s) -> Eigen::Vector3d { return rig.bone_heads.row(s).transpose(); };
   const auto tail = [&](int s) -> Eigen::Vector3d { return rig.bone_tails.row(s).transpose(); };
   const auto offset = [&](int s) { return plane.n.dot(tail(s)) - plane.d; };
@@ -245,10 +256,7 @@ MirroredLimbs mirrored_limbs(const Rig& rig, const Plane& plane, double diag,
         for (const int y : B) limb = limb && (partner[y] < 0 || std::count(A.begin(), A.end(), partner[y]));
         if (!limb) continue;
         if (anchors.empty()) {  // no pair: the ends must mirror (as pair_chains asks)
-          const double tails = (reflect(tail(A.back()), plane.n, plane.d) - tail(B.back())).norm();
-          const double heads = (reflect(head(A[0]), plane.n, plane.d) - head(B[0])).norm();
-          if ((heads < kPairTolerance * diag ? tails / kChainEndSlack : tails) >= kPairTolerance * diag)
-            continue;
+          if (chain_end_mismatch(rig, plane, diag, A, B) >= kPairTolerance * diag) continue;
           anchors.emplace_back(static_cast<int>(A.size()) - 1, static_cast<int>(B.size()) - 1);
         }
         // Number the gaps before, between and after the anchors: the longer side's bones in
@@ -335,9 +343,8 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
       if (pairs > most) most = pairs, partner = std::move(p), side = std::move(sd), mirror = plane;
     }
   if (most > 0) pair_chains(rig, mirror, diag, children, partner, side);
-  const MirroredLimbs limbs = most > 0 ? mirrored_limbs(rig, mirror, diag, children, partner, side)
-                                       : MirroredLimbs{std::vector<int>(S, -1), std::vector<int>(S, 0),
-                                                       std::vector<int>(S, 0)};
+  const MirroredLimbs limbs =
+      most > 0 ? mirrored_limbs(rig, mirror, diag, children, partner, side) : MirroredLimbs(S);
   // A chain that starts a mirror pair or a mirrored limb: named as a pair (leg, arm, head).
   const auto paired = [&](int first) { return partner[first] >= 0 || limbs.other[first] >= 0; };
   std::vector<std::string> base(S);
