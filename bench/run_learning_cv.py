@@ -148,17 +148,18 @@ def count_table(columns):
     width = 20
     print(f"  segments per model, ours/humans = ratio (* outside [1/{COUNT_BOUND}, {COUNT_BOUND}]):")
     print(("  " + f"{'':<10}" + "".join(f"{name:<{width}}" for name, _ in counts)).rstrip())
+    marked = [set(outside(c)) for _, c in counts]
     for category in sorted(set().union(*(c.keys() for _, c in counts))):
         cells = []
-        for _, c in counts:
+        for (_, c), out in zip(counts, marked):
             if category not in c:
                 cells.append(f"{'-':<{width}}")
                 continue
             ours, humans, q = c[category]
-            mark = "" if 1 / COUNT_BOUND <= q <= COUNT_BOUND else "*"
+            mark = "*" if category in out else ""
             cells.append(f"{f'{ours:.1f}/{humans:.1f} = {q:.2f}{mark}':<{width}}")
         print(("  " + f"{category:<10}" + "".join(cells)).rstrip())
-    print(("  " + f"{'outside':<10}" + "".join(f"{len(outside(c)):<{width}}" for _, c in counts)).rstrip())
+    print(("  " + f"{'outside':<10}" + "".join(f"{len(out):<{width}}" for out in marked)).rstrip())
 
 
 def main():
