@@ -291,10 +291,10 @@ int move_joints_inside(const Mesh& reference, const WindingNumberTree& solid, Ri
   const Joints J = joints_of(rig);
   int moved = 0;
   for (int round = 0; round < kJointRounds; ++round) {
-    const VectorXd w = winding_numbers(reference, bone_samples(rig));
+    const auto outside = outside_mesh(reference, bone_samples(rig));
     std::vector<int> bad;
     for (int s = 0; s < S; ++s)
-      if ((w.segment(s * kSamplesPerBone, kSamplesPerBone).array().abs() < 0.5).any())
+      if (outside.segment(s * kSamplesPerBone, kSamplesPerBone).any())
         bad.push_back(s);
     if (bad.empty()) break;
     bool any = false;
@@ -359,8 +359,7 @@ MatrixX3d bone_samples(const Eigen::Vector3d& head, const Eigen::Vector3d& tail)
 int bone_samples_outside(const Mesh& reference, const Rig& rig) {
   check_rig(rig);
   if (rig.num_bones == 0 || reference.num_faces() == 0) return 0;
-  const VectorXd w = winding_numbers(reference, bone_samples(rig));
-  return static_cast<int>((w.array().abs() < 0.5).count());
+  return static_cast<int>(outside_mesh(reference, bone_samples(rig)).count());
 }
 
 BonePlacement place_bones_inside(const Mesh& reference, Rig& rig,

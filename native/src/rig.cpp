@@ -631,9 +631,8 @@ int add_root_bones(const Mesh& reference, const KinematicSkeleton& skeleton, Rig
     double length = std::max(kRootBoneLength * diag, min_length);
     int out_of_mesh = 0;
     for (;;) {
-      out_of_mesh = static_cast<int>(
-          (winding_numbers(reference, bone_samples(head, head + length * y)).array().abs() < 0.5)
-              .count());
+      out_of_mesh =
+          static_cast<int>(outside_mesh(reference, bone_samples(head, head + length * y)).count());
       if (out_of_mesh == 0 || length <= min_length) break;
       length = std::max(0.5 * length, min_length);
     }

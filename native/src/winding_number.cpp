@@ -161,7 +161,7 @@ double WindingNumberTree::operator()(const Eigen::Vector3d& p) const {
 }
 
 bool WindingNumberTree::inside(const Eigen::Vector3d& point) const {
-  return std::abs((*this)(point)) >= 0.5;
+  return std::abs((*this)(point)) >= kInsideWindingNumber;
 }
 
 bool WindingNumberTree::built_from(const Mesh& mesh) const {
@@ -202,7 +202,11 @@ VectorXd winding_numbers(const Mesh& mesh, const MatrixX3d& points) {
 }
 
 bool inside_mesh(const Mesh& mesh, const Eigen::Vector3d& point) {
-  return std::abs(winding_number_at(mesh, point)) >= 0.5;
+  return std::abs(winding_number_at(mesh, point)) >= kInsideWindingNumber;
+}
+
+Eigen::Array<bool, Eigen::Dynamic, 1> outside_mesh(const Mesh& mesh, const MatrixX3d& points) {
+  return winding_numbers(mesh, points).array().abs() < kInsideWindingNumber;
 }
 
 }  // namespace meshseg

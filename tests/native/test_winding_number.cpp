@@ -40,12 +40,16 @@ void expect_tree_equals_face_sum(const test::TriangleMesh& m, int num_points, un
   }
   points.row(0) = (3.0 * hi - 2.0 * lo).transpose();  // far outside
   const VectorXd batch = winding_numbers(mesh, points);  // through a tree (>= 8 points)
+  const auto outside = outside_mesh(mesh, points);
+  ASSERT_EQ(outside.size(), num_points);
+  EXPECT_TRUE(outside(0));
   for (int i = 0; i < num_points; ++i) {
     const Eigen::Vector3d p = points.row(i).transpose();
     const double exact = face_sum(mesh, p);
     EXPECT_NEAR(tree(p), exact, 1e-10) << "point " << i;
     EXPECT_NEAR(batch(i), exact, 1e-10) << "point " << i;
     EXPECT_EQ(tree.inside(p), inside_mesh(mesh, p)) << "point " << i;
+    EXPECT_EQ(outside(i), !inside_mesh(mesh, p)) << "point " << i;
   }
 }
 

@@ -14,6 +14,9 @@
 
 namespace meshseg {
 
+/// A point is inside when its |winding number| is at least this (either face orientation).
+constexpr double kInsideWindingNumber = 0.5;
+
 /// \brief The winding number of a mesh at many points, summed over a tree of its faces: a
 /// cluster whose bounding box the point is outside of contributes the solid angle of the fan
 /// from the box's centre over the cluster's boundary edges, which equals the cluster's own
@@ -29,7 +32,7 @@ class WindingNumberTree {
   WindingNumberTree& operator=(const WindingNumberTree&) = delete;
   /// The winding number at `point`.
   double operator()(const Eigen::Vector3d& point) const;
-  /// inside_mesh()'s test: |winding number| at least 0.5.
+  /// inside_mesh()'s test: |winding number| at least kInsideWindingNumber.
   bool inside(const Eigen::Vector3d& point) const;
   /// Whether the tree is of a mesh with exactly these positions and faces.
   bool built_from(const Mesh& mesh) const;
@@ -55,7 +58,11 @@ std::shared_ptr<const WindingNumberTree> shared_winding_number_tree(const Mesh& 
 /// one side.
 VectorXd winding_numbers(const Mesh& mesh, const MatrixX3d& points);
 
-/// \brief Inside test: |winding number| at least 0.5 (either orientation of the faces).
+/// \brief Inside test: |winding number| at least kInsideWindingNumber.
 bool inside_mesh(const Mesh& mesh, const Eigen::Vector3d& point);
+
+/// \brief Per row of `points`, whether it is outside `mesh` (the negation of inside_mesh's
+/// test), from winding_numbers().
+Eigen::Array<bool, Eigen::Dynamic, 1> outside_mesh(const Mesh& mesh, const MatrixX3d& points);
 
 }  // namespace meshseg
