@@ -1,7 +1,8 @@
 // Motion cuts (skeleton.h split_nonrigid_segments): segments that one rigid motion does not
 // explain are cut along a level set of the geodesic distance from one of their borders, where
-// one rigid motion per part explains them best; a limb's end that no such cut separates, along
-// the level sets at the joints of a two-bone (or longer) chain that explains it (chain_fit.h).
+// one rigid motion per part explains them best; a limb's end (or middle) that no such cut
+// separates, along the level sets at the joints of a two-bone (or longer) chain that explains it
+// (chain_fit.h).
 // Measurements: bench/RESULTS.md.
 #include "meshseg/skeleton.h"
 
@@ -63,8 +64,10 @@ constexpr double kChainMaxResidual = 0.0042;
 /// Neither bone of a chain may be shorter than this along the distance from the source
 /// (fraction of the diagonal).
 constexpr double kMinChainPartLength = 0.03;
-/// A chain is looked for only in a segment whose border with one neighbour holds at least this
-/// fraction of its border vertices (a limb's end), measured from that border.
+/// A chain is looked for in a segment whose border with one neighbour holds at least this
+/// fraction of its border vertices (a limb's end), measured from that border, or, when the
+/// segment is above the residual test, between two neighbours whose borders do not touch (a
+/// limb's middle, SegmentSplitOptions::nonrigid_chains).
 constexpr double kChainMainBorder = 0.75;
 /// The largest SegmentSplitOptions::max_chain_bones accepted (each bone is one more chain fit).
 constexpr int kMaxChainBonesLimit = 8;
@@ -151,6 +154,7 @@ struct Splitter {
   std::set<int> cut_parts;  ///< labels of the parts made by cuts
   std::vector<int> todo;  ///< segments still to test, last first
   bool chain_cuts = true;  ///< SegmentSplitOptions::chain_cuts
+  bool nonrigid_chains = true;  ///< SegmentSplitOptions::nonrigid_chains
   int max_chain_bones = 2;  ///< SegmentSplitOptions::max_chain_bones
   int cuts = 0;             ///< made so far
 
@@ -586,8 +590,10 @@ bool one_piece(const Splitter& sp, const std::vector<char>& mask) {
 /// measured from. When it bends but leaves too much residual (a leg bending at its elbow and
 /// its wrist), a joint is added at the level that lowers the residual most, up to
 /// sp.max_chain_bones bones, each added joint judged against the chain without it as the
-/// first is against one bone.
-int try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m,
+/// first is against one bone. `nonrigid`: the segment is above the residual test and
+/// SegmentSplitOptions::nonrigid_chains is on (a limb's middle is tried too, and the joints that
+/// bend are kept when the residual stays above the limit).
+int try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m, bool nonrigid,
               const std::vector<std::vector<int>>& sources, const std::vector<int>& neighbours,
               std::vector<VertexPath>& loops) {
   // Only the segmentation's own segments: the parts of a cut are pieces its greedy search chose
@@ -596,14 +602,24 @@ int try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m,
   // A limb's end: one neighbour holds most of the border. A segment between several has
   // several bends (a torso's arm tops, hips and spine), which no one chain describes.
   std::size_t border_size = 0, main = 0;
+  int pieces = 0;  // border pieces along two or more neighbours
   for (std::size_t si = 0; si < sources.size(); ++si)
     if (neighbours[si] >= 0) {
       border_size += sources[si].size();
       if (sources[si].size() > sources[main].size() || neighbours[main] < 0) main = si;
+    } else {
+      ++pieces;
     }
-  if (border_size == 0 || neighbours[main] < 0 ||
-      static_cast<double>(sources[main].size()) < kChainMainBorder * static_cast<double>(border_size))
-    return 0;
+  if (border_size == 0 || neighbours[main] < 0) return 0;
+  if (static_cast<double>(sources[main].size()) < kChainMainBorder * static_cast<double>(border_size)) {
+    // A limb's middle (an upper arm between the body and the forearm) well off rigid: two
+    // neighbours whose borders do not touch, so the level sets from one are rings across the
+    // tube up to the other. Its chain hangs from the neighbour on the larger side (the body's).
+    // Not for a nearly rigid middle (the bend test): on crane such a joint left the rig's RMS
+    // as it was and its max error larger.
+    if (!nonrigid || sources.size() != 2 || pieces != 0) return 0;
+    main = side_areas(sp, s, neighbours[0]).first >= side_areas(sp, s, neighbours[1]).first ? 0 : 1;
+  }
   const int parent = neighbours[main];
   // A limb's end hangs from the larger side of its border (a foot from the body, an ear from
   // the head, a paw from the rest of the leg and the body). On the larger side (the body, the
@@ -627,11 +643,21 @@ int try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m,
   const int most = std::min(sp.max_chain_bones, kMaxCuts - sp.cuts + 1);
   const Eigen::Ref<const FrameMatrix> frames =
       stride > 1 ? Eigen::Ref<const FrameMatrix>(c.spread_frames) : sp.frames;
-  while (std::sqrt(chain.cost / (m.weight * K)) > limit(joints.size())) {
-    if (static_cast<int>(joints.size()) + 1 >= most) return 0;
+  // A segment well off rigid keeps the joints its chain bends at when no longer chain passes
+  // (each explains a 20-degree bend clearly better than one bone, and no rigid cut does):
+  // one nearly rigid is cut only by a chain that explains it.
+  bool keep = false;
+  while (!keep && std::sqrt(chain.cost / (m.weight * K)) > limit(joints.size())) {
+    if (static_cast<int>(joints.size()) + 1 >= most) {
+      if (nonrigid) { keep = true; continue; }
+      return 0;
+    }
     detail::ChainFit longer;
     detail::fit_longer_chains(sp.mesh, frames, c.in, joints, c.levels, longer);
-    if (longer.joint_frame_angle.empty()) return 0;
+    if (longer.joint_frame_angle.empty()) {
+      if (nonrigid) { keep = true; continue; }
+      return 0;
+    }
     // Each earlier joint chosen again with the others held (the best two-bone joint of a limb
     // bending in two places need not be either of the three-bone chain's).
     const double added_level = longer.added;
@@ -644,19 +670,24 @@ int try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m,
       if (moved.cost < longer.cost) longer = std::move(moved);
     }
     longer.added = added_level;
-    if (longer.joint_frame_angle.empty()) return 0;
     // The added joint, judged as the first: over the frames where its bones turn by
     // kBendAngle, the longer chain leaves at most kChainMaxBendRatio of the shorter's residual.
+    bool passes = !longer.joint_frame_angle.empty();
     const std::size_t added = static_cast<std::size_t>(
         std::find(longer.levels.begin(), longer.levels.end(), longer.added) - longer.levels.begin());
-    if (added >= longer.joint_frame_angle.size()) return 0;
-    double bend_short = 0.0, bend_long = 0.0;
-    for (int k = 0; k < K; ++k)
-      if (longer.joint_frame_angle[added][k] >= detail::kBendAngle)
-        bend_short += chain.frame_cost[k], bend_long += longer.frame_cost[k];
-    if (!(bend_short > 0.0) || bend_long > kChainMaxBendRatio * kChainMaxBendRatio * bend_short ||
-        !(longer.cost < chain.cost))
+    passes = passes && added < longer.joint_frame_angle.size();
+    if (passes) {
+      double bend_short = 0.0, bend_long = 0.0;
+      for (int k = 0; k < K; ++k)
+        if (longer.joint_frame_angle[added][k] >= detail::kBendAngle)
+          bend_short += chain.frame_cost[k], bend_long += longer.frame_cost[k];
+      passes = bend_short > 0.0 && bend_long <= kChainMaxBendRatio * kChainMaxBendRatio * bend_short &&
+               longer.cost < chain.cost;
+    }
+    if (!passes) {
+      if (nonrigid) { keep = true; continue; }
       return 0;
+    }
     joints = longer.levels;
     chain = std::move(longer);
   }
@@ -720,7 +751,8 @@ int try_split(Splitter& sp, int s, const VectorXi& vlabel, std::vector<VertexPat
   const bool bends = r.bend_test && best.shorter >= kMinBendPartLength * sp.diag &&
                      best.frame_angle[most] >= detail::kBendAngle &&
                      best.frame_cost[most] <= kSplitMaxRatio * kSplitMaxRatio * r.frame[most];
-  if (!removes_residual && !bends) return try_chain(sp, s, vlabel, m, sources, neighbours, loops);
+  if (!removes_residual && !bends) return try_chain(sp, s, vlabel, m, sp.nonrigid_chains && r.residual_test, sources, neighbours,
+                     loops);
   const std::vector<int> side = cut_sides(sp, s, best);
   const std::vector<int> cut = cut_edges(sp.mesh, side);
   if (cut.empty()) return 0;
@@ -768,6 +800,7 @@ SegmentSplit split_nonrigid_segments(const Mesh& reference,
               std::max(kSplitTolerance, merge.rigid_tolerance) * diag, std::move(label),
               next_label, {}, {}};
   sp.chain_cuts = options.chain_cuts;
+  sp.nonrigid_chains = options.nonrigid_chains;
   sp.max_chain_bones = options.max_chain_bones;
   for (int l = next_label - 1; l >= 0; --l) sp.todo.push_back(l);
   const auto vertex_labels = [&] {

@@ -270,6 +270,55 @@ TEST(SplitNonrigidSegments, AChainCutGoesIntoALimbEndLargerThanTheSegmentItHangs
   }
 }
 
+/// Adds to every frame's position of the vertices with bottom < z < top (rest frame) a swelling
+/// away from the tube's axis, amount[k] times a bump falling to 0 at both ends: a part that
+/// deforms besides bending (a muscle), which no rigid part and no chain explains.
+void swell(test::Animation& a, double bottom, double top, const std::vector<double>& amount) {
+  for (int v = 0; v < a.mesh.V.rows(); ++v) {
+    const Eigen::Vector3d x = a.mesh.V.row(v).transpose();
+    const double r = std::hypot(x.x(), x.y());
+    if (x.z() <= bottom || x.z() >= top || !(r > 0.0)) continue;
+    const double bump = std::sin(3.14159265358979 * (x.z() - bottom) / (top - bottom));
+    for (int k = 0; k < a.frames.rows(); ++k) {
+      a.frames(k, 3 * v) += amount[k] * bump * x.x() / r;
+      a.frames(k, 3 * v + 1) += amount[k] * bump * x.y() / r;
+    }
+  }
+}
+
+TEST(SplitNonrigidSegments, ALimbsMiddleThatAlsoSwellsGetsTheKneeInsideIt) {
+  // A tube labelled base (z < 0.2), middle (0.2 < z < 1.4) and tip (z > 1.4), bending smoothly
+  // at a knee inside the middle (z = 0.8, by 30-60 degrees, blended over `band` on either side;
+  // the tip moves with the bone below the knee) and swelling in every bent frame: the middle is
+  // far from rigid (the residual test), no rigid cut removes 40% of its residual, and no chain
+  // brings it under kChainMaxResidual. It borders two segments by rings of the same size, so it
+  // is no limb's end (its main border holds half of it), and the old rule (nonrigid_chains =
+  // false) leaves it whole. As a limb's middle well off rigid its chain hangs from the base (the
+  // larger side), and its knee is kept although the swelling is left.
+  const double top = 0.2, knee = 0.8, ankle = 1.4;
+  const double deg = kDegree;
+  const std::vector<std::vector<double>> bend = {{0, 0},        {0, 50 * deg}, {0, -45 * deg},
+                                                 {0, 60 * deg}, {0, 30 * deg}, {0, -60 * deg},
+                                                 {0, 0},        {0, 0}};
+  const std::vector<std::vector<double>> twist(bend.size(), {0.0, 0.0});
+  for (const double band : {0.5, 0.6}) {
+    SCOPED_TRACE(band);
+    auto a = test::smooth_chain({top, knee}, bend, twist, band);
+    swell(a, top, ankle, {0, 0, 0, 0, 0, 0, 0.25, -0.25});
+    a.face_labels = test::labels_by_centroid(
+        a.mesh, [&](const Eigen::Vector3d& c) { return c.z() > ankle ? 2 : c.z() > top ? 1 : 0; });
+    const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+    const double diagonal = mesh.bbox_diagonal();
+    const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
+    ASSERT_EQ(split.num_splits, 1);
+    ASSERT_EQ(split.loops.size(), 1u);
+    EXPECT_LT((loop_centroid(mesh, split.loops[0]) - a.joints[1]).norm(), 0.015 * diagonal);
+    SegmentSplitOptions old;
+    old.nonrigid_chains = false;
+    EXPECT_EQ(split_nonrigid_segments(mesh, a.frames, a.face_labels, {}, old).num_splits, 0);
+  }
+}
+
 TEST(SplitNonrigidSegments, ALimbEndTouchingAnotherSegmentBesideItsBorderStillGetsItsChain) {
   // The limb, thigh and base of the test above, and a narrow strip down the tube's side (within
   // 20 degrees of +x, -1.5 < z < 0.26: a hand resting on the body beside a head's neck) that

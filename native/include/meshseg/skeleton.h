@@ -71,6 +71,12 @@ struct SegmentSplitOptions {
   /// has its far part fitted again as a chain, up to this many bones (default 4; 2: two-bone
   /// chains only; at most 8).
   int max_chain_bones = 4;
+  /// For a segment well off rigid (above the residual test) that no rigid cut separates: look
+  /// for its chain in a limb's middle too (between two neighbours whose borders do not touch, an
+  /// upper arm between the body and the forearm; hung from the one on the larger side), and
+  /// keep the joints its chain bends at when no longer chain reaches the residual limit
+  /// (default true; false: limb ends only, and a chain that leaves too much residual cuts nothing).
+  bool nonrigid_chains = true;
 };
 
 /// \brief Cut segments that do not move rigidly where one rigid motion per part explains them
@@ -85,7 +91,8 @@ struct SegmentSplitOptions {
 /// is taken when it removes most of the residual. Parts are tested again, up to 16 cuts. A cut
 /// that ends on the segment's border with another segment (or on a hole) is an open path. A
 /// limb's end that no such cut separates (its motion a smooth blend of two bones, a foot about
-/// its ankle) is cut at the joint of a two-bone chain fitted to it, when the chain's bones turn
+/// its ankle), or a limb's middle between two segments (SegmentSplitOptions::nonrigid_chains),
+/// is cut at the joint of a two-bone chain fitted to it, when the chain's bones turn
 /// by 20 degrees or more in some frame and explain those frames clearly better than one bone
 /// (SegmentSplitOptions::chain_cuts); one that bends in several places (a leg at its elbow and
 /// wrist), at the joints of a longer chain, each added joint judged as the first
