@@ -407,6 +407,22 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
     }
     return neck;
   };
+  // Spine ends that carry a head's pair (a quadruped's ears, rises_above): the chain on the
+  // mirror plane leaving such an end is the neck (the head at its end) and those leaving other
+  // spine ends are tails, whichever way the rest pose tilts them (cat-poses' raised tail).
+  std::vector<char> has_ears(S, 0);
+  std::function<void(int)> find_ears = [&](int p) {
+    for (const int first : children[p]) {
+      const std::vector<int> chain = chain_from(children, first);
+      if (paired(first) && rises_above(p, chain)) has_ears[p] = 1;
+      if (!paired(first) && subtree_has_pair(first)) find_ears(chain.back());
+    }
+  };
+  for (int s = 0; s < S; ++s)
+    if (rig.bone_parents(s) < 0)
+      for (const int first : children[s])
+        if (!paired(first) && subtree_has_pair(first)) find_ears(chain_from(children, first).back());
+  const bool any_ears = std::find(has_ears.begin(), has_ears.end(), 1) != has_ears.end();
   std::function<void(int, bool)> name_chains;  // names the chains leaving bone p
   name_chains = [&](int p, bool spine_end) {
     const double spine_top = head_spine_top(p);
@@ -426,7 +442,8 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
         place = end_up < from_up && end_up < foot_top ? "leg" : "arm";
       else if (most > 0 && std::abs(mirror.n.dot(tail(chain.back())) - mirror.d) <
                                kPairTolerance * diag)
-        place = end_up > from_up ? "neck" : "tail";  // on the plane of a symmetric body
+        place = any_ears ? (spine_end && has_ears[p] ? "neck" : "tail")
+                         : (end_up > from_up ? "neck" : "tail");  // on the plane of a symmetric body
       else if (!children[chain.back()].empty())
         place = "spine";  // its end branches: the body goes on
       else if (end_up < from_up && end_up < foot_top)

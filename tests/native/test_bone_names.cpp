@@ -542,6 +542,21 @@ TEST(BoneNames, APairRisingFromTheSpinesLastBoneIsOnTheHeadNotArms) {
   Rig hanging = quadruped({0.25, 1.55, 1.0}, 1);  // a spine going down: its end is no head
   hanging.bone_tails.row(1) = Eigen::RowVector3d(0, 1.5, -0.4);
   EXPECT_EQ(bone_names(mesh, hanging, {})[2], "arm.L");
+  // A tail on the mirror plane, raised a little at its end (cat-poses'): a tail, not a neck,
+  // since the ears say where the head is; without ears its rise makes it a neck (one bone: "head").
+  Rig tailed = quadruped({0.25, 1.55, 1.0}, 1);
+  tailed.num_bones = 7;
+  tailed.bone_heads.conservativeResize(7, 3);
+  tailed.bone_tails.conservativeResize(7, 3);
+  tailed.bone_parents.conservativeResize(7);
+  tailed.bone_heads.row(6) = Eigen::RowVector3d(0, -1, 0);
+  tailed.bone_tails.row(6) = Eigen::RowVector3d(0, -1.8, 0.1);
+  tailed.bone_parents(6) = 0;
+  EXPECT_EQ(bone_names(mesh, tailed, {})[6], "tail");
+  tailed.bone_tails.row(2) = Eigen::RowVector3d(1.2, 1.55, 0.6);  // the pair across: arms
+  tailed.bone_tails.row(3) = Eigen::RowVector3d(-1.2, 1.55, 0.6);
+  EXPECT_EQ(bone_names(mesh, tailed, {})[2], "arm.L");
+  EXPECT_EQ(bone_names(mesh, tailed, {})[6], "head");  // a one-bone neck: the head
 }
 
 TEST(BoneNames, TwoBoneLimbsPairWhenOnlyTheirEndsMirror) {
