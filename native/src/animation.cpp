@@ -84,7 +84,9 @@ struct FrameBoundaryEvaluator::FrameWorkspace {
   Mesh posed;  // the reference's topology tables and spatial orders, a frame's geometry
   CurvatureWorkspace curvature;
   MatrixXdRow criteria;
-  // Row-major copies of the posed face normals and positions: an edge reads whole rows.
+  // The criteria rows by spatial rank (the edge loop reads them), row-major copies of the posed
+  // face normals and (by rank) positions: an edge reads whole rows.
+  MatrixXdRow ranked_criteria;
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> normals, P;
   // Without keep_frames: a frame's H, and the maximum over the frames this workspace took in
   // the current evaluate() call (valid while the call holds it).
@@ -148,9 +150,19 @@ FrameBoundaryEvaluator::FrameBoundaryEvaluator(const Mesh& reference,
   for (int i = 0; i < ne; ++i) {
     const int e = keyed[i].second, a = E(e, 0), b = E(e, 1);
     const auto [f0, f1] = reference.edge_faces(e);
-    const int c = third_vertex(F, f0, a, b);
-    edges_[i] = {e, a, b, c, f1 >= 0 ? third_vertex(F, f1, a, b) : c, f0, f1};
+    const int c = third_vertex(F, f0, a, b), d = f1 >= 0 ? third_vertex(F, f1, a, b) : c;
+    edges_[i] = {e, rank[a], rank[b], rank[c], rank[d], f0, f1};
     position[e] = i;
+  }
+  const std::vector<int>& offsets = reference.adjacency_offsets();
+  const std::vector<int>& targets = reference.adjacency_targets();
+  rank_offsets_.assign(nv + 1, 0);
+  rank_targets_.clear();
+  rank_targets_.reserve(targets.size());
+  for (int i = 0; i < nv; ++i) {
+    const int v = vertex_order[i];
+    for (int s = offsets[v]; s < offsets[v + 1]; ++s) rank_targets_.push_back(rank[targets[s]]);
+    rank_offsets_[i + 1] = static_cast<int>(rank_targets_.size());
   }
 
   // The votes of the stumps on pose-invariant features, once: those features are the same in
@@ -184,16 +196,23 @@ FrameBoundaryEvaluator::FrameBoundaryEvaluator(const Mesh& reference,
 
 void FrameBoundaryEvaluator::evaluate_frame(FrameWorkspace& work, double* H) const {
   const Mesh& mesh = work.posed;
-  const MatrixXdRow& C = work.criteria;
   const bool dihedral = needs_feature_[kDihedral];
+  const std::vector<int>& order = mesh.spatial_vertex_order();
+  const int nv = mesh.num_vertices();
+  // Rows by rank (the same values: only where they are stored changes).
+  work.ranked_criteria.resize(nv, kNumCriteria);
+  for (int i = 0; i < nv; ++i) work.ranked_criteria.row(i) = work.criteria.row(order[i]);
   if (dihedral) {
     work.normals = mesh.face_normals();
-    work.P = mesh.normalized_positions();
+    const MatrixX3d& Vn = mesh.normalized_positions();
+    work.P.resize(nv, 3);
+    for (int i = 0; i < nv; ++i) work.P.row(i) = Vn.row(order[i]);
   }
+  const MatrixXdRow& C = work.ranked_criteria;
   const auto& normals = work.normals;
   const auto& P = work.P;
-  const std::vector<int>& offsets = mesh.adjacency_offsets();
-  const std::vector<int>& targets = mesh.adjacency_targets();
+  const std::vector<int>& offsets = rank_offsets_;
+  const std::vector<int>& targets = rank_targets_;
   const int ns = static_cast<int>(model_.stumps.size());
   const std::vector<int>& needed = needed_;
   const std::vector<double>& votes = votes_;

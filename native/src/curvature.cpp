@@ -25,6 +25,7 @@
 #include "meshseg/curvature.h"
 
 #include "meshseg/errors.h"
+#include "ldlt3.h"
 #include "surface_ball.h"
 
 #include <Eigen/Dense>
@@ -163,8 +164,11 @@ FaceCurvature face_curvature(const Points& P, const Points& N, const MatrixX3i& 
   w(1, 2) = w(0, 1);
   w(1, 0) = w(0, 1);
   w(2, 1) = w(1, 2);
-  const Eigen::LDLT<Eigen::Matrix3d> ldlt(w);
-  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-14 * w.trace()))
+  // Eigen::LDLT<Matrix3d>, bit for bit (ldlt3.h); the smallest D is min(min(d0, d1), d2) as
+  // Eigen's minCoeff() reduces it.
+  const detail::Ldlt3 ldlt(w);
+  if (!ldlt.ok() ||
+      !(std::min(std::min(ldlt.d(0), ldlt.d(1)), ldlt.d(2)) > 1e-14 * w.trace()))
     return out;
   const Eigen::Vector3d m = ldlt.solve(rhs);
   if (!m.allFinite()) return out;

@@ -4,14 +4,18 @@
 #include "meshseg/curvature.h"
 
 #include "meshseg/errors.h"
+#include "../../native/src/ldlt3.h"  // private: the face fit's 3 by 3 solve
 #include "procedural_meshes.h"
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <cstring>
 #include <functional>
+#include <random>
 
 namespace meshseg {
 namespace {
@@ -407,6 +411,62 @@ TEST(PrincipalCurvatures, AWorkspaceReusedAcrossMeshesGivesTheFreshValues) {
       }
     }
   }
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
+
+/// Ldlt3 against Eigen::LDLT on `w`: info, the factors, the solve, bit for bit.
+void expect_ldlt3_is_eigens(const Eigen::Matrix3d& w, const Eigen::Vector3d& b) {
+  const Eigen::LDLT<Eigen::Matrix3d> eigen(w);
+  const detail::Ldlt3 ours(w);
+  ASSERT_EQ(ours.ok(), eigen.info() == Eigen::Success) << w;
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(same_bits(ours.d(i), eigen.vectorD()(i))) << w << "\nd " << i;
+    for (int j = 0; j < i; ++j)
+      ASSERT_TRUE(same_bits(ours.factor(i, j), eigen.matrixLDLT()(i, j))) << w << "\n" << i << j;
+  }
+  if (!ours.ok()) return;
+  const Eigen::Vector3d x = eigen.solve(b), y = ours.solve(b);
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(same_bits(x(i), y(i))) << w << "\nb " << b.transpose();
+}
+
+TEST(FaceFitSolve, Ldlt3IsEigensLdltBitForBit) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  std::uniform_int_distribution<int> pick(0, 5);
+  const auto entry = [&] {
+    // Some exact zeros, ties and magnitudes far apart: every pivot order and branch.
+    switch (pick(rng)) {
+      case 0: return 0.0;
+      case 1: return 1.0;
+      case 2: return uniform(rng) * 1e-20;
+      case 3: return uniform(rng) * 1e12;
+      default: return uniform(rng);
+    }
+  };
+  for (int trial = 0; trial < 200000; ++trial) {
+    Eigen::Matrix3d w;
+    const Eigen::Vector3d b(uniform(rng), uniform(rng), entry());
+    if (trial % 2 == 0) {
+      // The face fit's normal matrix [[a, c, 0], [c, a + e, c], [0, c, e]] of three edges.
+      double a = 0.0, c = 0.0, e = 0.0;
+      const double squash = trial % 3 == 0 ? 1e-9 : 1.0;  // slivers: e << a
+      for (int j = 0; j < 3; ++j) {
+        const double u = uniform(rng), v = squash * uniform(rng);
+        a += u * u;
+        c += u * v;
+        e += v * v;
+      }
+      w << a, c, 0.0, c, a + e, c, 0.0, c, e;
+    } else {
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j <= i; ++j) w(i, j) = w(j, i) = entry();
+    }
+    expect_ldlt3_is_eigens(w, b);
+    if (HasFatalFailure()) return;
+  }
+  expect_ldlt3_is_eigens(Eigen::Matrix3d::Zero(), Eigen::Vector3d(1.0, 2.0, 3.0));
+  expect_ldlt3_is_eigens(Eigen::Matrix3d::Identity(), Eigen::Vector3d(1.0, 2.0, 3.0));
 }
 
 TEST(PrincipalCurvatures, InwardOrientationFlipsTheSign) {

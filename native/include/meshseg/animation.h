@@ -73,7 +73,8 @@ class FrameBoundaryEvaluator {
   const Mesh& reference() const { return reference_; }
 
  private:
-  /// Edge e = (a, b) with side vertices c, d (d = c and f1 = -1 on a boundary edge).
+  /// Edge e = (a, b) with side vertices c, d (d = c and f1 = -1 on a boundary edge); a, b, c
+  /// and d are spatial ranks (positions in Mesh::spatial_vertex_order), e, f0 and f1 ids.
   struct EdgeCorners {
     int e, a, b, c, d, f0, f1;
   };
@@ -89,6 +90,10 @@ class FrameBoundaryEvaluator {
   FrameBoundaryOptions options_;
   double alpha_sum_ = 0.0;
   std::vector<EdgeCorners> edges_;            ///< in spatial order
+  /// The reference's vertex adjacency by spatial rank (rank i: the ranks of the neighbours of
+  /// spatial_vertex_order()[i], in adjacency order): a frame's per-vertex rows are read in
+  /// rank order, where neighbours lie close in memory.
+  std::vector<int> rank_offsets_, rank_targets_;
   std::vector<char> invariant_stump_;         ///< per stump: reads a pose-invariant feature
   std::vector<char> needs_feature_;           ///< per feature: read by a pose-dependent stump
   std::vector<std::uint64_t> invariant_above_;  ///< per edge (edges_ order), bit per stump
