@@ -73,6 +73,24 @@ int feature_criterion(int feature) {
   return (feature % (2 * kNumCriteria)) / 2;
 }
 
+/// The mesh with vertex i the i-th of reference.spatial_vertex_order(), its faces (and corners)
+/// in the reference's order.
+Mesh ranked_by_spatial_order(const Mesh& reference) {
+  const std::vector<int>& order = reference.spatial_vertex_order();
+  const int nv = reference.num_vertices();
+  std::vector<int> rank(nv);
+  MatrixX3d V(nv, 3);
+  for (int i = 0; i < nv; ++i) {
+    rank[order[i]] = i;
+    V.row(i) = reference.positions().row(order[i]);
+  }
+  const MatrixX3i& F = reference.faces();
+  MatrixX3i ranked_faces(F.rows(), 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) ranked_faces(f, k) = rank[F(f, k)];
+  return Mesh::from_arrays(V, ranked_faces);
+}
+
 constexpr int kGlobalCurvatureColumn = 6, kShapeDiameterColumn = 7;
 constexpr int kRingBegin = 2 * kNumCriteria;
 constexpr int kDihedral = kNumEdgeFeatures - 1;
@@ -84,10 +102,9 @@ struct FrameBoundaryEvaluator::FrameWorkspace {
   Mesh posed;  // the reference's topology tables and spatial orders, a frame's geometry
   CurvatureWorkspace curvature;
   MatrixXdRow criteria;
-  // The criteria rows by spatial rank (the edge loop reads them), row-major copies of the posed
-  // face normals and (by rank) positions: an edge reads whole rows.
-  MatrixXdRow ranked_criteria;
+  // Row-major copies of the posed face normals and positions: an edge reads whole rows.
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> normals, P;
+  MatrixX3d positions;  // the frame's positions by rank
   // Without keep_frames: a frame's H, and the maximum over the frames this workspace took in
   // the current evaluate() call (valid while the call holds it).
   VectorXd H, H_max;
@@ -102,7 +119,8 @@ FrameBoundaryEvaluator::FrameBoundaryEvaluator(const Mesh& reference,
     : reference_(reference),
       reference_criteria_(reference_criteria),
       model_(model),
-      options_(options) {
+      options_(options),
+      ranked_(ranked_by_spatial_order(reference)) {
   if (kReusePoseInvariantCriteria &&
       (reference_criteria.rows() != reference.num_vertices() ||
        reference_criteria.cols() != kNumCriteria))
@@ -154,16 +172,19 @@ FrameBoundaryEvaluator::FrameBoundaryEvaluator(const Mesh& reference,
     edges_[i] = {e, rank[a], rank[b], rank[c], rank[d], f0, f1};
     position[e] = i;
   }
-  const std::vector<int>& offsets = reference.adjacency_offsets();
-  const std::vector<int>& targets = reference.adjacency_targets();
-  rank_offsets_.assign(nv + 1, 0);
-  rank_targets_.clear();
-  rank_targets_.reserve(targets.size());
-  for (int i = 0; i < nv; ++i) {
-    const int v = vertex_order[i];
-    for (int s = offsets[v]; s < offsets[v + 1]; ++s) rank_targets_.push_back(rank[targets[s]]);
-    rank_offsets_[i + 1] = static_cast<int>(rank_targets_.size());
+  vertex_order_ = vertex_order;
+  // OpenMesh numbers edges and their halfedges in the order the faces create them, whatever
+  // the vertex numbers: the same edges and edge faces as the reference (checked).
+  const MatrixX2i& ranked_edges = ranked_.edges();
+  for (int e = 0; e < ne; ++e) {
+    const int a = rank[E(e, 0)], b = rank[E(e, 1)];
+    if (ranked_.num_edges() != ne || ranked_edges(e, 0) != std::min(a, b) ||
+        ranked_edges(e, 1) != std::max(a, b) || ranked_.edge_faces(e) != reference.edge_faces(e))
+      throw InvalidInput("FrameBoundaryEvaluator: the renumbered reference has other edges");
   }
+  ranked_criteria_.resize(nv, reference_criteria.cols());
+  if (reference_criteria.rows() == nv)
+    for (int i = 0; i < nv; ++i) ranked_criteria_.row(i) = reference_criteria.row(vertex_order[i]);
 
   // The votes of the stumps on pose-invariant features, once: those features are the same in
   // every frame (assembled from the reference's criteria as edge_features_posed does).
@@ -195,24 +216,17 @@ FrameBoundaryEvaluator::FrameBoundaryEvaluator(const Mesh& reference,
 }
 
 void FrameBoundaryEvaluator::evaluate_frame(FrameWorkspace& work, double* H) const {
-  const Mesh& mesh = work.posed;
+  const Mesh& mesh = work.posed;  // ranked_'s numbering
+  const MatrixXdRow& C = work.criteria;
   const bool dihedral = needs_feature_[kDihedral];
-  const std::vector<int>& order = mesh.spatial_vertex_order();
-  const int nv = mesh.num_vertices();
-  // Rows by rank (the same values: only where they are stored changes).
-  work.ranked_criteria.resize(nv, kNumCriteria);
-  for (int i = 0; i < nv; ++i) work.ranked_criteria.row(i) = work.criteria.row(order[i]);
   if (dihedral) {
     work.normals = mesh.face_normals();
-    const MatrixX3d& Vn = mesh.normalized_positions();
-    work.P.resize(nv, 3);
-    for (int i = 0; i < nv; ++i) work.P.row(i) = Vn.row(order[i]);
+    work.P = mesh.normalized_positions();
   }
-  const MatrixXdRow& C = work.ranked_criteria;
   const auto& normals = work.normals;
   const auto& P = work.P;
-  const std::vector<int>& offsets = rank_offsets_;
-  const std::vector<int>& targets = rank_targets_;
+  const std::vector<int>& offsets = mesh.adjacency_offsets();
+  const std::vector<int>& targets = mesh.adjacency_targets();
   const int ns = static_cast<int>(model_.stumps.size());
   const std::vector<int>& needed = needed_;
   const std::vector<double>& votes = votes_;
@@ -350,11 +364,15 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
     }
     try {
       auto start = Clock::now();
-      if (!work) work = std::make_unique<FrameWorkspace>(reference_);
-      work->posed.update_positions(frame_positions(frames, k));
+      if (!work) work = std::make_unique<FrameWorkspace>(ranked_);
+      MatrixX3d& positions = work->positions;
+      positions.resize(reference_.num_vertices(), 3);
+      for (Eigen::Index i = 0; i < positions.rows(); ++i)
+        for (int c = 0; c < 3; ++c) positions(i, c) = frames(k, 3 * vertex_order_[i] + c);
+      work->posed.update_positions(positions);
       const Mesh& mesh = work->posed;
       if (kReusePoseInvariantCriteria)
-        vertex_criteria_posed(mesh, reference_criteria_, options_.features, work->curvature,
+        vertex_criteria_posed(mesh, ranked_criteria_, options_.features, work->curvature,
                               work->criteria);
       else
         work->criteria = edge_features(mesh, options_.features).vertex_criteria;

@@ -74,7 +74,7 @@ class FrameBoundaryEvaluator {
 
  private:
   /// Edge e = (a, b) with side vertices c, d (d = c and f1 = -1 on a boundary edge); a, b, c
-  /// and d are spatial ranks (positions in Mesh::spatial_vertex_order), e, f0 and f1 ids.
+  /// and d are vertices of ranked_ (spatial ranks), e, f0 and f1 the reference's ids.
   struct EdgeCorners {
     int e, a, b, c, d, f0, f1;
   };
@@ -89,11 +89,14 @@ class FrameBoundaryEvaluator {
   BoostedStumps model_;
   FrameBoundaryOptions options_;
   double alpha_sum_ = 0.0;
+  /// The reference with its vertices renumbered by spatial rank (vertex i is the reference's
+  /// spatial_vertex_order()[i]; faces, corners and edges in the reference's order, so every
+  /// sum over a vertex's faces or neighbours runs in the same order and gives the same value):
+  /// the frames are posed on it, where a vertex's neighbours lie close in memory.
+  Mesh ranked_;
+  MatrixXdRow ranked_criteria_;  ///< reference_criteria_ by rank
+  std::vector<int> vertex_order_;  ///< the reference's spatial_vertex_order()
   std::vector<EdgeCorners> edges_;            ///< in spatial order
-  /// The reference's vertex adjacency by spatial rank (rank i: the ranks of the neighbours of
-  /// spatial_vertex_order()[i], in adjacency order): a frame's per-vertex rows are read in
-  /// rank order, where neighbours lie close in memory.
-  std::vector<int> rank_offsets_, rank_targets_;
   std::vector<char> invariant_stump_;         ///< per stump: reads a pose-invariant feature
   std::vector<char> needs_feature_;           ///< per feature: read by a pose-dependent stump
   std::vector<std::uint64_t> invariant_above_;  ///< per edge (edges_ order), bit per stump
