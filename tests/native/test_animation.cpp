@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include "meshseg/adaboost.h"
@@ -29,6 +30,39 @@ BoostedStumps every_feature_model(const MatrixXdRow& X) {
     model.stumps.push_back({j, column[column.size() / 3], 1, 0.05});
   }
   return model;
+}
+
+TEST(FrameBoundaryEvaluator, EqualsEvaluateOfThePosedFeaturesWithShuffledVertices) {
+  // The evaluator poses the frames on the reference renumbered by spatial rank: with the
+  // vertices numbered at random (far from that order), H must still be the plain features'
+  // evaluate() bit for bit, edge by edge in the input's edge numbering.
+  const auto a = test::bending_tube({0.0, 0.7, 1.3});
+  const int nv = static_cast<int>(a.mesh.V.rows());
+  std::vector<int> old_of(nv), new_of(nv);
+  for (int i = 0; i < nv; ++i) old_of[i] = i;
+  std::mt19937 rng(11);
+  std::shuffle(old_of.begin(), old_of.end(), rng);
+  for (int i = 0; i < nv; ++i) new_of[old_of[i]] = i;
+  MatrixX3d V(nv, 3);
+  for (int i = 0; i < nv; ++i) V.row(i) = a.mesh.V.row(old_of[i]);
+  MatrixX3i F = a.mesh.F;
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) F(f, k) = new_of[a.mesh.F(f, k)];
+  FrameMatrix frames(a.frames.rows(), a.frames.cols());
+  for (Eigen::Index k = 0; k < frames.rows(); ++k)
+    for (int i = 0; i < nv; ++i)
+      frames.row(k).segment<3>(3 * i) = a.frames.row(k).segment<3>(3 * old_of[i]);
+  const Mesh mesh = Mesh::from_arrays(V, F);
+  const EdgeFeatures reference = edge_features(mesh);
+  const BoostedStumps model = every_feature_model(reference.features);
+  const auto all = FrameBoundaryEvaluator(mesh, reference.vertex_criteria, model).evaluate(frames);
+  ASSERT_EQ(all.H.cols(), mesh.num_edges());
+  for (int k = 0; k < frames.rows(); ++k) {
+    const Mesh frame = Mesh::from_arrays(frame_positions(frames, k), F);
+    const VectorXd expected =
+        evaluate(model, edge_features_posed(frame, reference.vertex_criteria).features);
+    EXPECT_EQ((expected.transpose() - all.H.row(k)).cwiseAbs().maxCoeff(), 0.0) << "frame " << k;
+  }
 }
 
 TEST(FrameBoundaryEvaluator, EqualsEvaluateOfThePosedFeatures) {
