@@ -44,6 +44,15 @@ Eigen::Vector3d loop_centroid(const Mesh& mesh, const VertexPath& loop) {
   return c / static_cast<double>(loop.size());
 }
 
+/// Splits `a` with the default options and expects one cut, at the joint a.joints[1] (its
+/// loop's centroid within 1.5% of the diagonal).
+void expect_one_cut_at_the_knee(const Mesh& mesh, const test::Animation& a) {
+  const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
+  ASSERT_EQ(split.num_splits, 1);
+  ASSERT_EQ(split.loops.size(), 1u);
+  EXPECT_LT((loop_centroid(mesh, split.loops[0]) - a.joints[1]).norm(), 0.015 * mesh.bbox_diagonal());
+}
+
 /// The chain input of a smooth_chain's limb: the vertices above z = -1.6 (the base's end),
 /// their distance from that border, and a parent that stays at rest in every frame.
 detail::ChainInput limb_below_the_base(const Mesh& mesh, std::size_t num_frames) {
@@ -220,10 +229,7 @@ TEST(SplitNonrigidSegments, AChainCutGivesAKneeThatNoRigidCutFinds) {
         test::labels_by_centroid(a.mesh, [&](const Eigen::Vector3d& c) { return c.z() > top ? 1 : 0; });
     const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
     const double diagonal = mesh.bbox_diagonal();
-    const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
-    ASSERT_EQ(split.num_splits, 1);
-    ASSERT_EQ(split.loops.size(), 1u);
-    EXPECT_LT((loop_centroid(mesh, split.loops[0]) - a.joints[1]).norm(), 0.015 * diagonal);
+    ASSERT_NO_FATAL_FAILURE(expect_one_cut_at_the_knee(mesh, a));
     SegmentSplitOptions rigid_only;
     rigid_only.chain_cuts = false;
     EXPECT_EQ(split_nonrigid_segments(mesh, a.frames, a.face_labels, {}, rigid_only).num_splits, 0);
@@ -308,11 +314,7 @@ TEST(SplitNonrigidSegments, ALimbsMiddleThatAlsoSwellsGetsTheKneeInsideIt) {
     a.face_labels = test::labels_by_centroid(
         a.mesh, [&](const Eigen::Vector3d& c) { return c.z() > ankle ? 2 : c.z() > top ? 1 : 0; });
     const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
-    const double diagonal = mesh.bbox_diagonal();
-    const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
-    ASSERT_EQ(split.num_splits, 1);
-    ASSERT_EQ(split.loops.size(), 1u);
-    EXPECT_LT((loop_centroid(mesh, split.loops[0]) - a.joints[1]).norm(), 0.015 * diagonal);
+    ASSERT_NO_FATAL_FAILURE(expect_one_cut_at_the_knee(mesh, a));
     SegmentSplitOptions old;
     old.nonrigid_chains = false;
     EXPECT_EQ(split_nonrigid_segments(mesh, a.frames, a.face_labels, {}, old).num_splits, 0);
