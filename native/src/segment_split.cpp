@@ -20,6 +20,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <utility>
 #include <vector>
@@ -643,21 +644,14 @@ int try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m, boo
   const int most = std::min(sp.max_chain_bones, kMaxCuts - sp.cuts + 1);
   const Eigen::Ref<const FrameMatrix> frames =
       stride > 1 ? Eigen::Ref<const FrameMatrix>(c.spread_frames) : sp.frames;
-  // A segment well off rigid keeps the joints its chain bends at when no longer chain passes
-  // (each explains a 20-degree bend clearly better than one bone, and no rigid cut does):
-  // one nearly rigid is cut only by a chain that explains it.
-  bool keep = false;
-  while (!keep && std::sqrt(chain.cost / (m.weight * K)) > limit(joints.size())) {
-    if (static_cast<int>(joints.size()) + 1 >= most) {
-      if (nonrigid) { keep = true; continue; }
-      return 0;
-    }
+  // The chain with one more joint, when it is allowed (at most `most` bones) and its added
+  // joint is judged as the first: over the frames where its bones turn by kBendAngle, it leaves
+  // at most kChainMaxBendRatio of the shorter chain's residual. Else nothing.
+  const auto longer_chain = [&]() -> std::optional<detail::ChainFit> {
+    if (static_cast<int>(joints.size()) + 1 >= most) return std::nullopt;
     detail::ChainFit longer;
     detail::fit_longer_chains(sp.mesh, frames, c.in, joints, c.levels, longer);
-    if (longer.joint_frame_angle.empty()) {
-      if (nonrigid) { keep = true; continue; }
-      return 0;
-    }
+    if (longer.joint_frame_angle.empty()) return std::nullopt;
     // Each earlier joint chosen again with the others held (the best two-bone joint of a limb
     // bending in two places need not be either of the three-bone chain's).
     const double added_level = longer.added;
@@ -670,26 +664,30 @@ int try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m, boo
       if (moved.cost < longer.cost) longer = std::move(moved);
     }
     longer.added = added_level;
-    // The added joint, judged as the first: over the frames where its bones turn by
-    // kBendAngle, the longer chain leaves at most kChainMaxBendRatio of the shorter's residual.
-    bool passes = !longer.joint_frame_angle.empty();
+    if (longer.joint_frame_angle.empty()) return std::nullopt;
     const std::size_t added = static_cast<std::size_t>(
         std::find(longer.levels.begin(), longer.levels.end(), longer.added) - longer.levels.begin());
-    passes = passes && added < longer.joint_frame_angle.size();
-    if (passes) {
-      double bend_short = 0.0, bend_long = 0.0;
-      for (int k = 0; k < K; ++k)
-        if (longer.joint_frame_angle[added][k] >= detail::kBendAngle)
-          bend_short += chain.frame_cost[k], bend_long += longer.frame_cost[k];
-      passes = bend_short > 0.0 && bend_long <= kChainMaxBendRatio * kChainMaxBendRatio * bend_short &&
-               longer.cost < chain.cost;
-    }
-    if (!passes) {
-      if (nonrigid) { keep = true; continue; }
+    if (added >= longer.joint_frame_angle.size()) return std::nullopt;
+    double bend_short = 0.0, bend_long = 0.0;
+    for (int k = 0; k < K; ++k)
+      if (longer.joint_frame_angle[added][k] >= detail::kBendAngle)
+        bend_short += chain.frame_cost[k], bend_long += longer.frame_cost[k];
+    if (!(bend_short > 0.0) || bend_long > kChainMaxBendRatio * kChainMaxBendRatio * bend_short ||
+        !(longer.cost < chain.cost))
+      return std::nullopt;
+    return longer;
+  };
+  while (std::sqrt(chain.cost / (m.weight * K)) > limit(joints.size())) {
+    std::optional<detail::ChainFit> longer = longer_chain();
+    // No longer chain passes. A segment well off rigid keeps the joints its chain bends at (each
+    // explains a 20-degree bend clearly better than one bone, and no rigid cut does); one nearly
+    // rigid is cut only by a chain that explains it.
+    if (!longer) {
+      if (nonrigid) break;
       return 0;
     }
-    joints = longer.levels;
-    chain = std::move(longer);
+    joints = longer->levels;
+    chain = std::move(*longer);
   }
   // The cuts, from the border down, each inside the far side of the one before: every one a
   // closed loop round the part.
@@ -751,7 +749,8 @@ int try_split(Splitter& sp, int s, const VectorXi& vlabel, std::vector<VertexPat
   const bool bends = r.bend_test && best.shorter >= kMinBendPartLength * sp.diag &&
                      best.frame_angle[most] >= detail::kBendAngle &&
                      best.frame_cost[most] <= kSplitMaxRatio * kSplitMaxRatio * r.frame[most];
-  if (!removes_residual && !bends) return try_chain(sp, s, vlabel, m, sp.nonrigid_chains && r.residual_test, sources, neighbours,
+  if (!removes_residual && !bends)
+    return try_chain(sp, s, vlabel, m, sp.nonrigid_chains && r.residual_test, sources, neighbours,
                      loops);
   const std::vector<int> side = cut_sides(sp, s, best);
   const std::vector<int> cut = cut_edges(sp.mesh, side);
