@@ -172,16 +172,16 @@ FrameBoundaryEvaluator::FrameBoundaryEvaluator(const Mesh& reference,
     edges_[i] = {e, rank[a], rank[b], rank[c], rank[d], f0, f1};
     position[e] = i;
   }
-  vertex_order_ = vertex_order;
   // OpenMesh numbers edges and their halfedges in the order the faces create them, whatever
   // the vertex numbers: the same edges and edge faces as the reference (checked).
   const MatrixX2i& ranked_edges = ranked_.edges();
-  for (int e = 0; e < ne; ++e) {
+  bool same_edges = ranked_.num_edges() == ne;
+  for (int e = 0; same_edges && e < ne; ++e) {
     const int a = rank[E(e, 0)], b = rank[E(e, 1)];
-    if (ranked_.num_edges() != ne || ranked_edges(e, 0) != std::min(a, b) ||
-        ranked_edges(e, 1) != std::max(a, b) || ranked_.edge_faces(e) != reference.edge_faces(e))
-      throw InvalidInput("FrameBoundaryEvaluator: the renumbered reference has other edges");
+    same_edges = ranked_edges(e, 0) == std::min(a, b) && ranked_edges(e, 1) == std::max(a, b) &&
+                 ranked_.edge_faces(e) == reference.edge_faces(e);
   }
+  if (!same_edges) throw InvalidInput("FrameBoundaryEvaluator: the renumbered reference has other edges");
   ranked_criteria_.resize(nv, reference_criteria.cols());
   if (reference_criteria.rows() == nv)
     for (int i = 0; i < nv; ++i) ranked_criteria_.row(i) = reference_criteria.row(vertex_order[i]);
@@ -367,8 +367,10 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
       if (!work) work = std::make_unique<FrameWorkspace>(ranked_);
       MatrixX3d& positions = work->positions;
       positions.resize(reference_.num_vertices(), 3);
+      // ranked_'s vertex i is the reference's vertex_order[i].
+      const std::vector<int>& vertex_order = reference_.spatial_vertex_order();
       for (Eigen::Index i = 0; i < positions.rows(); ++i)
-        for (int c = 0; c < 3; ++c) positions(i, c) = frames(k, 3 * vertex_order_[i] + c);
+        for (int c = 0; c < 3; ++c) positions(i, c) = frames(k, 3 * vertex_order[i] + c);
       work->posed.update_positions(positions);
       const Mesh& mesh = work->posed;
       if (kReusePoseInvariantCriteria)

@@ -95,7 +95,6 @@ class FrameBoundaryEvaluator {
   /// the frames are posed on it, where a vertex's neighbours lie close in memory.
   Mesh ranked_;
   MatrixXdRow ranked_criteria_;  ///< reference_criteria_ by rank
-  std::vector<int> vertex_order_;  ///< the reference's spatial_vertex_order()
   std::vector<EdgeCorners> edges_;            ///< in spatial order
   std::vector<char> invariant_stump_;         ///< per stump: reads a pose-invariant feature
   std::vector<char> needs_feature_;           ///< per feature: read by a pose-dependent stump
