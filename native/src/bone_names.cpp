@@ -411,17 +411,15 @@ std::vector<std::string> bone_names(const Mesh& reference, const Rig& rig,
   // mirror plane leaving such an end is the neck (the head at its end) and those leaving other
   // spine ends are tails, whichever way the rest pose tilts them (cat-poses' raised tail).
   std::vector<char> has_ears(S, 0);
-  std::function<void(int)> find_ears = [&](int p) {
+  std::function<void(int, bool)> find_ears = [&](int p, bool spine_end) {  // as name_chains
     for (const int first : children[p]) {
       const std::vector<int> chain = chain_from(children, first);
-      if (paired(first) && rises_above(p, chain)) has_ears[p] = 1;
-      if (!paired(first) && subtree_has_pair(first)) find_ears(chain.back());
+      if (spine_end && paired(first) && rises_above(p, chain)) has_ears[p] = 1;
+      if (!paired(first) && subtree_has_pair(first)) find_ears(chain.back(), true);
     }
   };
   for (int s = 0; s < S; ++s)
-    if (rig.bone_parents(s) < 0)
-      for (const int first : children[s])
-        if (!paired(first) && subtree_has_pair(first)) find_ears(chain_from(children, first).back());
+    if (rig.bone_parents(s) < 0) find_ears(s, false);
   const bool any_ears = std::find(has_ears.begin(), has_ears.end(), 1) != has_ears.end();
   std::function<void(int, bool)> name_chains;  // names the chains leaving bone p
   name_chains = [&](int p, bool spine_end) {
