@@ -156,6 +156,7 @@ struct Splitter {
   std::vector<int> todo;  ///< segments still to test, last first
   bool chain_cuts = true;  ///< SegmentSplitOptions::chain_cuts
   bool nonrigid_chains = true;  ///< SegmentSplitOptions::nonrigid_chains
+  bool round_neighbours = true;  ///< SegmentSplitOptions::bend_cuts_round_neighbours
   int max_chain_bones = 2;  ///< SegmentSplitOptions::max_chain_bones
   int cuts = 0;             ///< made so far
 
@@ -421,6 +422,37 @@ bool closed_trail(const Mesh& mesh, const VertexPath& t) {
                               .find_halfedge(mesh.om().vertex_handle(t.back()),
                                              mesh.om().vertex_handle(t.front()))
                               .is_valid();
+}
+
+/// Moves a cut of segment s (side: cut_sides) round each neighbouring segment whose border it
+/// crosses: the faces of s at that border (sharing a vertex with one of the neighbour's) all go
+/// to the side holding most of their area, so no cut edge ends on that border. Whether any moved.
+bool round_neighbours(const Splitter& sp, int s, std::vector<int>& side) {
+  const MatrixX3i& F = sp.mesh.faces();
+  const int nf = sp.mesh.num_faces();
+  std::map<int, std::set<int>> others;  // vertex of s's faces -> other segments at it
+  for (int f = 0; f < nf; ++f)
+    if (sp.label[f] != s)
+      for (int c = 0; c < 3; ++c) others[F(f, c)].insert(sp.label[f]);
+  std::map<int, std::vector<int>> at_border;  // neighbour -> faces of s at its border
+  for (int f = 0; f < nf; ++f) {
+    if (side[f] < 0) continue;
+    std::set<int> seen;
+    for (int c = 0; c < 3; ++c)
+      if (const auto it = others.find(F(f, c)); it != others.end())
+        for (const int n : it->second)
+          if (seen.insert(n).second) at_border[n].push_back(f);
+  }
+  bool moved = false;
+  for (const auto& [n, faces] : at_border) {
+    double area[2] = {0.0, 0.0};
+    for (const int f : faces) area[side[f]] += sp.mesh.face_areas()(f);
+    if (!(area[0] > 0.0) || !(area[1] > 0.0)) continue;
+    const int to = area[0] >= area[1] ? 0 : 1;
+    for (const int f : faces) side[f] = to;
+    moved = true;
+  }
+  return moved;
 }
 
 /// The faces reachable from segment `from`'s faces without entering segment `blocked`'s (the
@@ -752,19 +784,20 @@ int try_split(Splitter& sp, int s, const VectorXi& vlabel, std::vector<VertexPat
   if (!removes_residual && !bends)
     return try_chain(sp, s, vlabel, m, sp.nonrigid_chains && r.residual_test, sources, neighbours,
                      loops);
-  const std::vector<int> side = cut_sides(sp, s, best);
+  std::vector<int> side = cut_sides(sp, s, best);
+  // A bend's level set that crosses a neighbour's border (a torso's across a leg's top) goes
+  // round it: the neighbour then hangs from one part, and the cut is a loop.
+  const bool moved = !removes_residual && sp.round_neighbours && round_neighbours(sp, s, side);
   const std::vector<int> cut = cut_edges(sp.mesh, side);
   if (cut.empty()) return 0;
   std::vector<VertexPath> trails = cut_trails(sp.mesh, cut);
-  // A bend's cut goes round the part: one ending on another boundary runs along the part.
+  // A bend's cut goes round the part: one still ending on another boundary (between two
+  // neighbours, or on a hole) runs along the part.
   if (!removes_residual)
     for (const auto& t : trails)
-      if (t.size() < 3 || !sp.mesh.om()
-                               .find_halfedge(sp.mesh.om().vertex_handle(t.back()),
-                                              sp.mesh.om().vertex_handle(t.front()))
-                               .is_valid())
-        return 0;
-  if (!removes_residual && best.shorter < kThinBendPartLength * sp.diag &&
+      if (!closed_trail(sp.mesh, t)) return 0;
+  // A thin part, or one whose faces were moved, is checked again with its faces' vertices.
+  if (!removes_residual && (best.shorter < kThinBendPartLength * sp.diag || moved) &&
       !removes_frame_residual(sp, s, side, most, kSplitMaxRatio * kSplitMaxRatio * r.frame[most]))
     return 0;
   relabel_parts(sp, s, side);
@@ -800,6 +833,7 @@ SegmentSplit split_nonrigid_segments(const Mesh& reference,
               next_label, {}, {}};
   sp.chain_cuts = options.chain_cuts;
   sp.nonrigid_chains = options.nonrigid_chains;
+  sp.round_neighbours = options.bend_cuts_round_neighbours;
   sp.max_chain_bones = options.max_chain_bones;
   for (int l = next_label - 1; l >= 0; --l) sp.todo.push_back(l);
   const auto vertex_labels = [&] {

@@ -381,6 +381,48 @@ TEST(SplitNonrigidSegments, TwentyDegreeBendsWithSmallResidualsGetJoints) {
   EXPECT_EQ(split_nonrigid_segments(mesh, slight.frames, slight.face_labels).num_splits, 0);
 }
 
+TEST(SplitNonrigidSegments, ABendsCutAcrossANeighboursBorderGoesRoundIt) {
+  // The smooth tube bends by 25 degrees at z = 0 in frame 3 of 12 (a bend-test segment, as the
+  // test above). Its top end (z > 1.5) is another segment, and a small patch on its side
+  // straddling the joint (|z| < 0.2, x > 0.3: a leg's top on a bending torso) a third. The
+  // bend's level set from the top end's border crosses the patch, so its cut ends on the
+  // patch's border at both ends. It goes round the patch instead: a cut near the joint (within
+  // 4% of the diagonal: its way round the patch pulls its centroid along the tube, 3.4%), and
+  // the patch borders one part. With bend_cuts_round_neighbours = false it is refused.
+  std::vector<std::vector<double>> bend(12, {0.0}), twist(12, {0.0});
+  bend[3] = {25.0 * 3.14159265358979 / 180.0};
+  auto anim = test::smooth_chain({0.0}, bend, twist, 0.1);
+  anim.face_labels = test::labels_by_centroid(anim.mesh, [](const Eigen::Vector3d& c) {
+    if (c.z() > 1.5) return 2;
+    return std::abs(c.z()) < 0.2 && c.x() > 0.3 ? 1 : 0;
+  });
+  const Mesh mesh = Mesh::from_arrays(anim.mesh.V, anim.mesh.F);
+  const double diagonal = mesh.bbox_diagonal();
+  const SegmentSplit split = split_nonrigid_segments(mesh, anim.frames, anim.face_labels);
+  ASSERT_GE(split.num_splits, 1);
+  double best = 1e9;
+  for (const auto& loop : split.loops)
+    best = std::min(best, (centroid(mesh, loop) - anim.joints[0]).norm());
+  EXPECT_LT(best, 0.04 * diagonal);
+  // The faces of the tube (label 0) sharing a vertex with the patch all have one label.
+  std::vector<char> on_patch(mesh.num_vertices(), 0);
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    if (anim.face_labels(f) == 1)
+      for (int c = 0; c < 3; ++c) on_patch[mesh.faces()(f, c)] = 1;
+  std::set<int> around;
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    if (anim.face_labels(f) == 0)
+      for (int c = 0; c < 3; ++c)
+        if (on_patch[mesh.faces()(f, c)]) around.insert(split.labels.face_labels(f));
+  EXPECT_EQ(around.size(), 1u);
+  // The old rule: the cut ends on the patch's border, so the tube is not cut at its bend.
+  SegmentSplitOptions old;
+  old.bend_cuts_round_neighbours = false;
+  const SegmentSplit refused = split_nonrigid_segments(mesh, anim.frames, anim.face_labels, {}, old);
+  for (const auto& loop : refused.loops)
+    EXPECT_GT((centroid(mesh, loop) - anim.joints[0]).norm(), 0.1 * diagonal);
+}
+
 TEST(SplitNonrigidSegments, AShortPartAtTheTopOfALimbOnTwoSegmentsGetsItsJoint) {
   // A limb (z > -1) on a base of two static segments (x < 0 and x >= 0, as a leg on the torso
   // and the neck) with a short part at its top (z -1 to -0.854, 3.5% of the diagonal, like the

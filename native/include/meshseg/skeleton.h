@@ -77,6 +77,11 @@ struct SegmentSplitOptions {
   /// keep the joints its chain bends at when no longer chain reaches the residual limit
   /// (default true; false: limb ends only, and a chain that leaves too much residual cuts nothing).
   bool nonrigid_chains = true;
+  /// A bend's cut that crosses a neighbouring segment's border (a torso's bend level set across
+  /// a leg's top) goes round that neighbour instead, one ring of faces in, so the neighbour
+  /// borders one part (the side holding most of its border); default true; false: such a cut
+  /// ends on the border and is refused.
+  bool bend_cuts_round_neighbours = true;
 };
 
 /// \brief Cut segments that do not move rigidly where one rigid motion per part explains them
@@ -89,7 +94,9 @@ struct SegmentSplitOptions {
 /// neighbour, from one end of its geodesic diameter), so each cut is a loop across the segment and the joint sits at
 /// its centroid; the cut of least total residual (both parts' Kabsch residuals over the frames)
 /// is taken when it removes most of the residual. Parts are tested again, up to 16 cuts. A cut
-/// that ends on the segment's border with another segment (or on a hole) is an open path. A
+/// that ends on the segment's border with another segment (or on a hole) is an open path; a
+/// bend's cut (a 20-degree turn in one frame) that crosses a neighbour's border goes round that
+/// neighbour (SegmentSplitOptions::bend_cuts_round_neighbours), and one still open is not made. A
 /// limb's end that no such cut separates (its motion a smooth blend of two bones, a foot about
 /// its ankle), or a limb's middle between two segments (SegmentSplitOptions::nonrigid_chains),
 /// is cut at the joint of a two-bone chain fitted to it, when the chain's bones turn
