@@ -158,6 +158,7 @@ struct Splitter {
   bool nonrigid_chains = true;  ///< SegmentSplitOptions::nonrigid_chains
   int max_chain_bones = 2;  ///< SegmentSplitOptions::max_chain_bones
   int cuts = 0;             ///< made so far
+  std::vector<int> chain_edges{};  ///< the chain cuts' edges (SegmentSplit::chain_cut_edges)
 
   Eigen::Vector3d y(int k, int v) const {
     return Eigen::Vector3d(frames(k, 3 * v), frames(k, 3 * v + 1), frames(k, 3 * v + 2));
@@ -695,10 +696,12 @@ int try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m, boo
   for (int f = 0; f < sp.mesh.num_faces(); ++f) mask[f] = sp.label[f] == s;
   std::vector<std::vector<int>> sides;
   std::vector<VertexPath> all_trails;
+  std::vector<int> chain_edges;
   for (const double t : joints) {
     std::vector<int> side = sides_by_level(sp, mask, c.in.dist, t);
     const std::vector<int> edges = cut_edges(sp.mesh, side);
     if (edges.empty()) return 0;
+    chain_edges.insert(chain_edges.end(), edges.begin(), edges.end());
     std::vector<VertexPath> trails = cut_trails(sp.mesh, edges);
     for (const auto& tr : trails)
       if (!closed_trail(sp.mesh, tr)) return 0;
@@ -718,6 +721,7 @@ int try_chain(Splitter& sp, int s, const VectorXi& vlabel, const Members& m, boo
       if (side[f] == 1) l = sp.label[f];
   }
   sp.todo.resize(queued);
+  sp.chain_edges.insert(sp.chain_edges.end(), chain_edges.begin(), chain_edges.end());
   for (auto& tr : all_trails) loops.push_back(std::move(tr));
   return static_cast<int>(sides.size());
 }
@@ -816,6 +820,7 @@ SegmentSplit split_nonrigid_segments(const Mesh& reference,
     }
   }
   out.labels = detail::renumbered(reference, sp.label);
+  out.chain_cut_edges = std::move(sp.chain_edges);
   return out;
 }
 

@@ -122,9 +122,11 @@ bool bend_between(const std::vector<detail::RigidStats>& a, const std::vector<de
 
 /// Segments that move as one, greedily, least residual first. Rigid-fit statistics per segment
 /// and frame are additive, so a merge costs a sum; the union is merged when one rigid motion
-/// fits it within `tolerance` (input units, RMS) and the two do not bend against each other.
+/// fits it within `tolerance` (input units, RMS) and the two do not bend against each other (nor
+/// lie on either side of one of `kept_edges`).
 void merge_rigid_neighbours(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames,
-                            double tolerance, std::vector<int>& label) {
+                            double tolerance, const std::vector<int>& kept_edges,
+                            std::vector<int>& label) {
   const int K = static_cast<int>(frames.rows()), nf = mesh.num_faces();
   const Labels current = detail::renumbered(mesh, label);
   const int S = current.num_segments, nv = mesh.num_vertices();
@@ -147,6 +149,10 @@ void merge_rigid_neighbours(const Mesh& mesh, const Eigen::Ref<const FrameMatrix
   for (int v = 0; v < nv; ++v) weight[current.vertex_labels(v)] += w(v);
   for (;;) {
     std::map<LabelPair, double> border = border_lengths(mesh, label);
+    for (const int e : kept_edges) {  // the pairs across a kept cut are not merged
+      const auto [f0, f1] = mesh.edge_faces(e);
+      if (f1 >= 0 && label[f0] != label[f1]) border.erase(ordered(label[f0], label[f1]));
+    }
     double best_cost = tolerance;
     LabelPair best{-1, -1};
     std::vector<detail::RigidStats> best_stats;
@@ -647,6 +653,15 @@ void make_bones(const std::vector<int>& segment_order, KinematicSkeleton& out) {
 
 Labels merge_segments(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
                       const VectorXi& face_labels, const SegmentMergeOptions& options) {
+  return merge_segments(reference, frames, face_labels, options, {});
+}
+
+Labels merge_segments(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                      const VectorXi& face_labels, const SegmentMergeOptions& options,
+                      const std::vector<int>& kept_edges) {
+  for (const int e : kept_edges)
+    if (e < 0 || e >= reference.num_edges())
+      throw InvalidInput("kept edge " + std::to_string(e) + " is out of range");
   detail::check_face_labels(reference, face_labels);
   validate_frames(frames, reference.num_vertices());
   if (!(options.rigid_tolerance >= 0.0) || !std::isfinite(options.rigid_tolerance))
@@ -655,7 +670,7 @@ Labels merge_segments(const Mesh& reference, const Eigen::Ref<const FrameMatrix>
   merge_slivers(reference, label);
   if (options.rigid_tolerance > 0.0 && frames.rows() > 1)
     merge_rigid_neighbours(reference, frames, options.rigid_tolerance * reference.bbox_diagonal(),
-                           label);
+                           kept_edges, label);
   return detail::renumbered(reference, label);
 }
 

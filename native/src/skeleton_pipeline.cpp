@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <memory>
+#include <vector>
 
 namespace meshseg {
 namespace {
@@ -40,7 +41,9 @@ SkeletonPipelineResult skeleton_pipeline(const Mesh& reference,
                                                options.merge, options.split);
   if (split.num_splits > 0) {
     // The new parts may move with a neighbour across an old boundary, or be slivers.
-    out.labels = merge_segments(reference, frames, split.labels.face_labels, options.merge);
+    out.labels = merge_segments(reference, frames, split.labels.face_labels, options.merge,
+                                options.split.keep_chain_cuts ? split.chain_cut_edges
+                                                              : std::vector<int>{});
     loops.insert(loops.end(), split.loops.begin(), split.loops.end());
   }
   out.num_motion_cuts = split.num_splits;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "../../native/src/chain_fit.h"  // private: the chain fit stage itself
+#include "meshseg/errors.h"
 #include "meshseg/skeleton.h"
 #include "meshseg/skeleton_pipeline.h"
 #include "procedural_animations.h"
@@ -451,3 +452,44 @@ TEST(SplitNonrigidSegments, ALimbBendingAtTwoKneesGetsAThreeBoneChain) {
 }
 
 }  // namespace
+
+TEST(SplitNonrigidSegments, ANearlyRigidLimbsChainCutIsNotMergedBack) {
+  // The knee tube (a limb z > 0.2 on a static base, both joints blended over 0.5 on either
+  // side) turning at its top by 35 degrees in two frames and at its knee (z = 0.8) by 21 in two
+  // others, at rest in 25: the limb is nearly rigid over the sequence (under the merge's
+  // rigid_tolerance), its knee bends only as a smooth blend (the parts' rigid fits turn under
+  // 20 degrees, as crane's leg does), so the chain cut finds it and the rigid merge that follows
+  // would merge its parts back. The pipeline keeps the cut: a joint at the knee; with
+  // keep_chain_cuts off (the old rule) the limb is one segment again.
+  const double top = 0.2, knee = 0.8, band = 0.5, deg = kDegree;
+  std::vector<std::vector<double>> bend = {
+      {0, 0}, {35 * deg, 0}, {-35 * deg, 0}, {0, 21 * deg}, {0, -21 * deg}};
+  bend.resize(bend.size() + 24, {0.0, 0.0});
+  const std::vector<std::vector<double>> twist(bend.size(), {0.0, 0.0});
+  auto a = test::smooth_chain({top, knee}, bend, twist, band);
+  a.face_labels =
+      test::labels_by_centroid(a.mesh, [&](const Eigen::Vector3d& c) { return c.z() > top ? 1 : 0; });
+  const Mesh mesh = Mesh::from_arrays(a.mesh.V, a.mesh.F);
+  const double diagonal = mesh.bbox_diagonal();
+  const SegmentSplit split = split_nonrigid_segments(mesh, a.frames, a.face_labels);
+  ASSERT_EQ(split.num_splits, 1);
+  ASSERT_FALSE(split.chain_cut_edges.empty());
+  // The premise: without the kept edges the merge undoes the cut; with them it does not.
+  EXPECT_EQ(merge_segments(mesh, a.frames, split.labels.face_labels).num_segments, 2);
+  EXPECT_EQ(merge_segments(mesh, a.frames, split.labels.face_labels, {}, split.chain_cut_edges)
+                .num_segments,
+            3);
+  const SkeletonPipelineResult r = skeleton_pipeline(mesh, a.frames, a.face_labels, {});
+  EXPECT_EQ(r.labels.num_segments, 3);
+  EXPECT_LT(test::nearest_joint(r.skeleton, a.joints[1]), 0.01 * diagonal);
+  SkeletonPipelineOptions old;
+  old.split.keep_chain_cuts = false;
+  const SkeletonPipelineResult o = skeleton_pipeline(mesh, a.frames, a.face_labels, {}, old);
+  EXPECT_EQ(o.labels.num_segments, 2);
+  EXPECT_GT(test::nearest_joint(o.skeleton, a.joints[1]), 0.05 * diagonal);
+  EXPECT_LT(r.rig.error_percent, 0.5 * o.rig.error_percent);
+  // A kept edge out of range is refused.
+  EXPECT_THROW(merge_segments(mesh, a.frames, split.labels.face_labels, {}, {mesh.num_edges()}),
+               InvalidInput);
+  EXPECT_THROW(merge_segments(mesh, a.frames, split.labels.face_labels, {}, {-1}), InvalidInput);
+}

@@ -54,6 +54,14 @@ struct SegmentMergeOptions {
 Labels merge_segments(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
                       const VectorXi& face_labels, const SegmentMergeOptions& options = {});
 
+/// \brief merge_segments that never merges, by rigidity, two segments on either side of one of
+/// `kept_edges` (mesh edge indices; SegmentSplit::chain_cut_edges: a chain's joint, judged by
+/// its blended bones' turn, which the parts' rigid fits understate). Slivers are merged as
+/// before. \throw InvalidInput as merge_segments, or for an edge index out of range.
+Labels merge_segments(const Mesh& reference, const Eigen::Ref<const FrameMatrix>& frames,
+                      const VectorXi& face_labels, const SegmentMergeOptions& options,
+                      const std::vector<int>& kept_edges);
+
 struct SegmentSplit {
   /// Labels renumbered 0.. by decreasing area (as merge_segments').
   Labels labels;
@@ -61,6 +69,9 @@ struct SegmentSplit {
   /// cut ends on another boundary), to pass to kinematic_skeleton with the segmentation's own.
   std::vector<VertexPath> loops;
   int num_splits = 0;
+  /// The mesh edges of the chain cuts (between the parts of each chain), for the merge that
+  /// follows to keep (merge_segments' kept_edges).
+  std::vector<int> chain_cut_edges;
 };
 
 struct SegmentSplitOptions {
@@ -77,6 +88,10 @@ struct SegmentSplitOptions {
   /// keep the joints its chain bends at when no longer chain reaches the residual limit
   /// (default true; false: limb ends only, and a chain that leaves too much residual cuts nothing).
   bool nonrigid_chains = true;
+  /// The merge that follows the split (skeleton_pipeline) keeps the chain cuts: a nearly rigid
+  /// part whose chain's bones turn by 20 degrees is not merged back because its parts' rigid
+  /// fits turn less (default true; false: the rigid merge may undo a chain cut).
+  bool keep_chain_cuts = true;
 };
 
 /// \brief Cut segments that do not move rigidly where one rigid motion per part explains them
@@ -99,7 +114,8 @@ struct SegmentSplitOptions {
 /// (SegmentSplitOptions::max_chain_bones).
 /// \param face_labels #F segment per face (e.g. merge_segments' output).
 /// \param merge the merge that follows: a segment whose RMS residual is within its
-///   rigid_tolerance is not cut, so no cut is merged back.
+///   rigid_tolerance is cut only at a bend (a rigid cut whose parts turn by 20 degrees, or a
+///   chain, whose edges SegmentSplit::chain_cut_edges gives for that merge to keep).
 /// \throw InvalidInput for labels of the wrong size or negative, frames of the wrong width or
 ///   with a non-finite position, a negative rigid_tolerance.
 SegmentSplit split_nonrigid_segments(const Mesh& reference,
