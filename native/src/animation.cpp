@@ -371,7 +371,7 @@ FrameBoundaryFunctions FrameBoundaryEvaluator::evaluate(
       const std::vector<int>& vertex_order = reference_.spatial_vertex_order();
       for (Eigen::Index i = 0; i < positions.rows(); ++i)
         for (int c = 0; c < 3; ++c) positions(i, c) = frames(k, 3 * vertex_order[i] + c);
-      work->posed.update_positions(positions);
+      work->posed.update_array_positions(positions);  // the frame path reads no OpenMesh geometry
       const Mesh& mesh = work->posed;
       if (kReusePoseInvariantCriteria)
         vertex_criteria_posed(mesh, ranked_criteria_, options_.features, work->curvature,

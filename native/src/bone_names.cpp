@@ -4,6 +4,7 @@
 #include "meshseg/errors.h"
 
 #include <Eigen/Eigenvalues>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <array>
@@ -52,14 +53,18 @@ Eigen::Vector3d canonical(Eigen::Vector3d n) {
 double mean_mirror_distance(const MatrixX3d& V, const Eigen::Vector3d& n, double d) {
   const Eigen::Index nv = V.rows();
   const Eigen::Index step = std::max<Eigen::Index>(1, nv / kMirrorSamples);
+  const Eigen::Index count = nv > 0 ? (nv - 1) / step + 1 : 0;
+  // Each sample's nearest vertex on its own (a pass over every vertex: in parallel), summed in
+  // sample order.
+  std::vector<double> nearest(static_cast<std::size_t>(count));
+  tbb::parallel_for(Eigen::Index{0}, count, [&](Eigen::Index j) {
+    const Eigen::Vector3d r = reflect(V.row(j * step).transpose(), n, d);
+    nearest[static_cast<std::size_t>(j)] =
+        std::sqrt((V.rowwise() - r.transpose()).rowwise().squaredNorm().minCoeff());
+  });
   double sum = 0.0;
-  int count = 0;
-  for (Eigen::Index i = 0; i < nv; i += step) {
-    const Eigen::Vector3d r = reflect(V.row(i).transpose(), n, d);
-    sum += std::sqrt((V.rowwise() - r.transpose()).rowwise().squaredNorm().minCoeff());
-    ++count;
-  }
-  return count ? sum / count : 0.0;
+  for (const double e : nearest) sum += e;
+  return count ? sum / static_cast<double>(count) : 0.0;
 }
 
 }  // namespace

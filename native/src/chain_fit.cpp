@@ -12,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <vector>
 
 namespace meshseg::detail {
@@ -470,6 +471,13 @@ ChainFit fit_multi_blend(const Context& c, const std::vector<double>& levels,
   return out;
 }
 
+/// The fits in order, each taken when it costs less than `best` so far (a loop's choice: the
+/// first of equal costs).
+void take_cheapest(std::vector<std::optional<ChainFit>>& fits, ChainFit& best) {
+  for (auto& fit : fits)
+    if (fit && fit->cost < best.cost) best = std::move(*fit);
+}
+
 /// The centroid of the cross-section of the members between distances lo and hi (false: none).
 bool cross_section(const Context& c, double lo, double hi, Eigen::Vector3d& at) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -536,7 +544,10 @@ void fit_two_bone_chains(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& 
   if (in.members.empty() || frames.rows() == 0) return;
   const Context c = make_context(mesh, frames, in);
   const int L = static_cast<int>(levels.size());
-  for (int li = 0; li < L; ++li) {
+  // The levels' fits are independent: fitted side by side (a fit's own parallel loops are too
+  // short to keep two cores busy), then taken in level order as one loop would.
+  std::vector<std::optional<ChainFit>> fits(L);
+  tbb::parallel_for(0, L, [&](int li) {
     const double t = levels[li];
     // The joint: the centroid of the cross-section between the neighbouring levels.
     const double lo = li > 0 ? levels[li - 1] : t - (L > 1 ? levels[1] - t : 0.0);
@@ -545,10 +556,10 @@ void fit_two_bone_chains(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& 
     double jw = 0.0;
     for (int i = 0; i < c.n; ++i)
       if (c.d[i] >= lo && c.d[i] <= hi) joint += c.a[i] * c.x[i], jw += c.a[i];
-    if (!(jw > 0.0)) continue;
-    ChainFit fit = fit_blend(c, true, t, joint / jw);
-    if (fit.cost < best.cost) best = std::move(fit);
-  }
+    if (!(jw > 0.0)) return;
+    fits[li] = fit_blend(c, true, t, joint / jw);
+  });
+  take_cheapest(fits, best);
 }
 
 void fit_longer_chains(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames,
@@ -559,9 +570,10 @@ void fit_longer_chains(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& fr
     return;
   const Context c = make_context(mesh, frames, in);
   const int L = static_cast<int>(levels.size());
-  for (int li = 0; li < L; ++li) {
+  std::vector<std::optional<ChainFit>> fits(L);  // side by side, as fit_two_bone_chains'
+  tbb::parallel_for(0, L, [&](int li) {
     const double t = levels[li];
-    if (std::find(joints.begin(), joints.end(), t) != joints.end()) continue;
+    if (std::find(joints.begin(), joints.end(), t) != joints.end()) return;
     std::vector<double> chain = joints;
     chain.push_back(t);
     std::sort(chain.begin(), chain.end());
@@ -576,11 +588,12 @@ void fit_longer_chains(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& fr
       if (!cross_section(c, lo, hi, at)) break;
       start.push_back(at);
     }
-    if (start.size() != chain.size()) continue;
+    if (start.size() != chain.size()) return;
     ChainFit fit = fit_multi_blend(c, chain, start);
     fit.added = t;
-    if (fit.cost < best.cost) best = std::move(fit);
-  }
+    fits[li] = std::move(fit);
+  });
+  take_cheapest(fits, best);
 }
 
 }  // namespace meshseg::detail

@@ -199,6 +199,7 @@ Mesh Mesh::from_arrays(const MatrixX3d& V, const MatrixX3i& F) {
     }
 
     m.compute_normals_and_areas();
+    m.write_openmesh_geometry();
 
     // Vertex adjacency (compressed rows) for graph algorithms that should not walk halfedges.
     m.adj_offsets_.assign(nv + 1, 0);
@@ -249,6 +250,13 @@ void Mesh::compute_normals_and_areas() {
   for (int v = 0; v < nv; ++v) {
     const double len = vertex_normals_.row(v).norm();
     if (len > 0.0) vertex_normals_.row(v) /= len;
+  }
+}
+
+void Mesh::write_openmesh_geometry() {
+  for (const auto vh : mesh_.vertices()) {
+    const int v = vh.idx();
+    mesh_.set_point(vh, OpenMesh::Vec3d(Vn_(v, 0), Vn_(v, 1), Vn_(v, 2)));
   }
   for (const auto fh : mesh_.faces()) {
     const int f = fh.idx();
@@ -304,10 +312,19 @@ void Mesh::update_positions(const MatrixX3d& V) {
   }
   if (!V.allFinite()) validate_arrays(V, F_);  // names the vertex at fault
   set_positions_and_scale(V);
-  for (const auto vh : mesh_.vertices()) {
-    const int v = vh.idx();
-    mesh_.set_point(vh, OpenMesh::Vec3d(Vn_(v, 0), Vn_(v, 1), Vn_(v, 2)));
+  compute_normals_and_areas();
+  write_openmesh_geometry();
+}
+
+void Mesh::update_array_positions(const MatrixX3d& V) {
+  if (V.rows() != V_.rows()) {
+    std::ostringstream s;
+    s << "update_array_positions: " << V.rows() << " positions for a mesh of " << V_.rows()
+      << " vertices";
+    throw InvalidInput(s.str());
   }
+  if (!V.allFinite()) validate_arrays(V, F_);  // names the vertex at fault
+  set_positions_and_scale(V);
   compute_normals_and_areas();
 }
 

@@ -30,12 +30,12 @@ std::vector<std::vector<std::vector<int>>> border_cycles(const Mesh& mesh, const
   std::vector<std::map<int, std::vector<int>>> border(num_segments);
   for (int f = 0; f < F.rows(); ++f) {
     const int s = face_labels(f);
-    for (int c = 0; c < 3; ++c) {
-      const int a = F(f, c), b = F(f, (c + 1) % 3);
-      const auto h = om.find_halfedge(om.vertex_handle(a), om.vertex_handle(b));
-      const auto g = h.is_valid() ? om.face_handle(om.opposite_halfedge_handle(h))
-                                  : OpenMesh::FaceHandle();
-      if (!g.is_valid() || face_labels(g.idx()) != s) border[s][a].push_back(b);
+    // Face f's own half-edges a -> b (its corners' order; each pushes to its own a, so the order
+    // within the face does not matter), the face across each from its opposite.
+    for (const auto h : om.fh_range(om.face_handle(f))) {
+      const auto g = om.opposite_face_handle(h);
+      if (!g.is_valid() || face_labels(g.idx()) != s)
+        border[s][om.from_vertex_handle(h).idx()].push_back(om.to_vertex_handle(h).idx());
     }
   }
   std::vector<std::vector<std::vector<int>>> cycles(num_segments);
@@ -140,8 +140,9 @@ Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& d) {
 /// Enclosed volume of each frame: the divergence theorem over the faces, each hole of the mesh
 /// capped by a fan from its boundary's centroid (cap triangles follow the boundary half-edges,
 /// which run opposite to the faces', so the capped surface is consistently oriented).
-VectorXd enclosed_volumes(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames) {
-  const auto holes = border_cycles(mesh, VectorXi::Zero(mesh.num_faces()), 1)[0];
+/// `holes`: the mesh's hole cycles (border_cycles of one segment).
+VectorXd enclosed_volumes(const Mesh& mesh, const Eigen::Ref<const FrameMatrix>& frames,
+                          const std::vector<std::vector<int>>& holes) {
   const MatrixX3i& F = mesh.faces();
   const int K = static_cast<int>(frames.rows()), nv = mesh.num_vertices();
   VectorXd volume(K);
@@ -359,10 +360,11 @@ void articulation_test(const Mesh& reference, const Eigen::Ref<const FrameMatrix
   FrameMatrix reference_row(1, 3 * nv);
   for (int v = 0; v < nv; ++v)
     for (int d = 0; d < 3; ++d) reference_row(0, 3 * v + d) = X(v, d);
-  const double v0 = enclosed_volumes(reference, reference_row)(0);
+  const auto holes = border_cycles(reference, VectorXi::Zero(reference.num_faces()), 1)[0];
+  const double v0 = enclosed_volumes(reference, reference_row, holes)(0);
   // A surface enclosing less than a 1e-6 fraction of its bounding box's cube is a sheet.
   if (!(std::abs(v0) > 1e-6 * diag * diag * diag)) return;
-  const VectorXd ratio = enclosed_volumes(reference, frames) / v0;
+  const VectorXd ratio = enclosed_volumes(reference, frames, holes) / v0;
   rig.min_volume_ratio = ratio.minCoeff();
   rig.max_volume_ratio = ratio.maxCoeff();
   if (!(rig.min_volume_ratio >= kArticulatedMinVolumeRatio &&

@@ -732,7 +732,15 @@ int try_split(Splitter& sp, int s, const VectorXi& vlabel, std::vector<VertexPat
   Cut best;
   std::vector<int> neighbours;  // per source: the neighbour it borders, or -1
   const std::vector<std::vector<int>> sources = cut_sources(sp, s, vlabel, m, neighbours);
-  for (const auto& source : sources) try_cuts_from(sp, m, source, best);
+  {
+    // Each source's search on its own (side by side: one search's loops are short), then the
+    // cheapest taken in source order, as one search after the other would.
+    std::vector<Cut> per_source(sources.size());
+    tbb::parallel_for(std::size_t{0}, sources.size(),
+                      [&](std::size_t i) { try_cuts_from(sp, m, sources[i], per_source[i]); });
+    for (Cut& cut : per_source)
+      if (cut.cost < best.cost) best = std::move(cut);
+  }
   if (best.dist.empty()) return 0;
   // Kept when it removes most of the residual over all frames, or when the parts turn against
   // each other by kBendAngle in a frame whose residual the cut mostly removes (a bend: a knee

@@ -365,6 +365,39 @@ TEST(Mesh, WithPositionsEqualsFromArrays) {
   EXPECT_THROW(reference.with_positions(MatrixX3d::Zero(5, 3)), InvalidInput);
 }
 
+// The frame evaluator's update: every array as a fresh build of the pose, OpenMesh's points
+// left as they were, the same checks as update_positions.
+TEST(Mesh, UpdateArrayPositionsEqualsFromArraysWithoutOpenMeshGeometry) {
+  MatrixX3d V(5, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1;
+  MatrixX3i F(6, 3);
+  F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 4, 1, 4, 3, 2, 3, 4;
+  Mesh posed = Mesh::from_arrays(V, F);
+  const Mesh reference = posed;
+  MatrixX3d W = V * 2.5;
+  W.col(0).array() += 3.0;
+  W(4, 2) = 1.7;
+  posed.update_array_positions(W);
+  const Mesh fresh = Mesh::from_arrays(W, F);
+  EXPECT_EQ(posed.positions(), fresh.positions());
+  EXPECT_EQ(posed.normalized_positions(), fresh.normalized_positions());
+  EXPECT_EQ(posed.face_normals(), fresh.face_normals());
+  EXPECT_EQ(posed.face_areas(), fresh.face_areas());
+  EXPECT_EQ(posed.vertex_normals(), fresh.vertex_normals());
+  EXPECT_EQ(posed.vertex_areas(), fresh.vertex_areas());
+  EXPECT_EQ(posed.total_area(), fresh.total_area());
+  EXPECT_EQ(posed.scale(), fresh.scale());
+  EXPECT_EQ(posed.bbox_diagonal(), fresh.bbox_diagonal());
+  for (int v = 0; v < 5; ++v)
+    EXPECT_EQ(posed.om().point(posed.om().vertex_handle(v))[2],
+              reference.normalized_positions()(v, 2));
+  EXPECT_THROW(posed.update_array_positions(V.topRows(4)), InvalidInput);
+  MatrixX3d bad = V;
+  bad(3, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(posed.update_array_positions(bad), InvalidInput);
+  EXPECT_THROW(posed.update_array_positions(MatrixX3d::Zero(5, 3)), InvalidInput);
+}
+
 TEST(Mesh, SpatialOrderIsAPermutationAlongTheZCurve) {
   MatrixX3d P(8, 3);
   // The corners of a cube in a scrambled order: the Morton curve visits x fastest, then y, z.

@@ -8,6 +8,12 @@
 #include "meshseg/rig.h"
 #include "meshseg/skeleton.h"
 #include "procedural_animations.h"
+#include "procedural_meshes.h"
+
+#include "../../native/src/border_cycles.h"  // private: the border walk of the rig's solids
+
+#include <map>
+#include <vector>
 
 namespace {
 
@@ -248,6 +254,54 @@ TEST(Rig, BadInputIsRefused) {
   wrong.num_segments = 5;
   EXPECT_THROW(fit_rig(mesh, a.frames, s, wrong, {}), InvalidInput);
   EXPECT_THROW(fit_rig(mesh, a.frames.leftCols(9), s, labels, {}), InvalidInput);
+}
+
+// The border cycles from the faces' own half-edges are the walk over the half-edges found by
+// vertex pairs (find_halfedge) that they replaced, cycle for cycle: an open tube (two holes)
+// cut into bands and a patch of another label.
+TEST(BorderCycles, EqualTheWalkOverHalfedgesFoundByTheirEnds) {
+  const test::TriangleMesh tube = test::cylinder(1.0, 3.0, 12, 9, false);
+  const Mesh mesh = Mesh::from_arrays(tube.V, tube.F);
+  const int nf = mesh.num_faces(), S = 4;
+  VectorXi labels(nf);
+  for (int f = 0; f < nf; ++f) {
+    const double z = (tube.V(tube.F(f, 0), 2) + tube.V(tube.F(f, 1), 2) + tube.V(tube.F(f, 2), 2)) / 3.0;
+    labels(f) = z < 1.0 ? 0 : z < 2.0 ? 1 : 2;
+    if (f % 37 == 5) labels(f) = 3;  // lone faces of another segment
+  }
+  const auto& om = mesh.om();
+  std::vector<std::map<int, std::vector<int>>> border(S);
+  for (int f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int a = tube.F(f, c), b = tube.F(f, (c + 1) % 3);
+      const auto h = om.find_halfedge(om.vertex_handle(a), om.vertex_handle(b));
+      ASSERT_TRUE(h.is_valid());
+      const auto g = om.face_handle(om.opposite_halfedge_handle(h));
+      if (!g.is_valid() || labels(g.idx()) != labels(f)) border[labels(f)][a].push_back(b);
+    }
+  std::vector<std::vector<std::vector<int>>> expected(S);
+  for (int s = 0; s < S; ++s)
+    for (auto it = border[s].begin(); it != border[s].end(); ++it)
+      while (!it->second.empty()) {
+        std::vector<int> cycle{it->first};
+        for (int v = it->first;;) {
+          auto& next = border[s][v];
+          if (next.empty()) break;
+          const int w = next.back();
+          next.pop_back();
+          if (w == it->first) break;
+          cycle.push_back(w);
+          v = w;
+        }
+        expected[s].push_back(std::move(cycle));
+      }
+  const auto cycles = meshseg::detail::border_cycles(mesh, labels, S);
+  EXPECT_EQ(cycles, expected);
+  EXPECT_GE(cycles[0].size(), 2u);  // the bottom hole, the band's top (and lone faces)
+  EXPECT_GE(cycles[3].size(), 3u);  // one per lone face
+  const auto holes = meshseg::detail::border_cycles(mesh, VectorXi::Zero(nf), 1)[0];
+  ASSERT_EQ(holes.size(), 2u);
+  EXPECT_EQ(holes[0].size(), 12u);
 }
 
 }  // namespace

@@ -56,6 +56,9 @@ class Mesh {
   /// throws; on a throw the mesh is left unusable). Reuses every buffer, so a caller that
   /// poses one mesh frame after frame allocates nothing per frame.
   void update_positions(const MatrixX3d& V);
+  /// \brief update_positions() for a caller that reads only the arrays (positions, normals,
+  /// areas, scale): om()'s points and normals are not written and keep the previous positions'.
+  void update_array_positions(const MatrixX3d& V);
 
   const OpenMeshTriMesh& om() const { return mesh_; }
   int num_vertices() const { return static_cast<int>(mesh_.n_vertices()); }
@@ -123,8 +126,10 @@ class Mesh {
   /// V_ = V, diagonal, scale and normalised positions (F_ must be set). Throws for a
   /// degenerate mesh.
   void set_positions_and_scale(const MatrixX3d& V);
-  /// Face and vertex normals and areas of the normalised positions (into OpenMesh as well).
+  /// Face and vertex normals and areas of the normalised positions.
   void compute_normals_and_areas();
+  /// OpenMesh's points (the normalised positions) and normals from the arrays.
+  void write_openmesh_geometry();
   OpenMeshTriMesh mesh_;
   MatrixX3d V_, Vn_;
   MatrixX3i F_;
