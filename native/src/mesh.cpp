@@ -304,22 +304,14 @@ Mesh Mesh::with_positions(const MatrixX3d& V) const {
 }
 
 void Mesh::update_positions(const MatrixX3d& V) {
-  if (V.rows() != V_.rows()) {
-    std::ostringstream s;
-    s << "update_positions: " << V.rows() << " positions for a mesh of " << V_.rows()
-      << " vertices";
-    throw InvalidInput(s.str());
-  }
-  if (!V.allFinite()) validate_arrays(V, F_);  // names the vertex at fault
-  set_positions_and_scale(V);
-  compute_normals_and_areas();
+  update_array_positions(V);
   write_openmesh_geometry();
 }
 
 void Mesh::update_array_positions(const MatrixX3d& V) {
   if (V.rows() != V_.rows()) {
     std::ostringstream s;
-    s << "update_array_positions: " << V.rows() << " positions for a mesh of " << V_.rows()
+    s << "update_positions: " << V.rows() << " positions for a mesh of " << V_.rows()
       << " vertices";
     throw InvalidInput(s.str());
   }
